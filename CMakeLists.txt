@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.20)
+project(iiwa_mpc LANGUAGES CXX VERSION 0.1.0)
+
+# ---------------------------------------------------------------------------
+# Build settings: C++20, warnings are errors, Release by default, named ISA.
+# ---------------------------------------------------------------------------
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# The deployable binary must run on any CPU of the named ISA level: a
+# -march=native binary dies with SIGILL elsewhere. Use IIWA_ISA=native only
+# for benchmarks on the machine that runs them.
+set(IIWA_ISA "x86-64-v3" CACHE STRING "Target ISA level passed to -march (x86-64-v2, x86-64-v3, x86-64-v4, native)")
+add_compile_options(-Wall -Wextra -Werror -march=${IIWA_ISA})
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+# /usr/bin/python3 owns Debian's python3-* packages (matplotlib, protobuf).
+set(IIWA_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with Debian's python3-* packages")
+set(IIWA_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared CACHE PATH "The read-only shared/ folder (reference data)")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+enable_testing()
+
+add_subdirectory(codegen)   # URDF -> fixed-size C++ dynamics (the generator and robot_codegen())
+add_subdirectory(robot)     # the iiwa model: generated dynamics library iiwa14::dynamics
+foreach(dir solver sim control rt fri firmware apps)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+add_subdirectory(tools)
+add_subdirectory(bench)
+add_subdirectory(tests)

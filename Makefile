@@ -1,0 +1,30 @@
+# Thin wrapper around CMake. `make test` and `make demo` install missing Debian packages first.
+BUILD ?= build
+ISA ?= x86-64-v3
+JOBS ?= $(shell nproc)
+CMAKE_ARGS ?=
+
+.PHONY: all deps configure build test bench demo clean
+
+all: build
+
+deps:
+	@tools/install-deps.sh
+
+configure:
+	@cmake -S . -B $(BUILD) -DIIWA_ISA=$(ISA) $(CMAKE_ARGS) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+test: deps build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: deps build
+	@$(BUILD)/bin/iiwa-bench $(BENCH_ARGS)
+
+demo: deps build
+	@tools/demo.sh $(BUILD)
+
+clean:
+	rm -rf $(BUILD)

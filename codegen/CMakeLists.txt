@@ -1,0 +1,52 @@
+# The generator: URDF (urdfdom) -> fixed-size C++ dynamics. See src/main.cpp for the stages.
+add_executable(robot-codegen
+  src/main.cpp
+  src/robot_config.cpp
+  src/kinematic_tree.cpp
+  src/code_writer.cpp
+  src/emit_header.cpp
+  src/emit_detail.cpp
+  src/emit_passes.cpp
+  src/emit_kinematics.cpp
+  src/emit_dynamics.cpp
+  src/emit_derivatives.cpp)
+target_include_directories(robot-codegen PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(robot-codegen PRIVATE ${urdfdom_LIBRARIES} yaml-cpp Eigen3::Eigen CLI11::CLI11)
+
+# The spatial-algebra header the generated code includes.
+add_library(rbd_runtime INTERFACE)
+target_include_directories(rbd_runtime INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_link_libraries(rbd_runtime INTERFACE Eigen3::Eigen)
+
+set(ROBOT_CODEGEN_SOURCES
+  src/model_detail.hpp src/kinematics.cpp src/rnea.cpp src/crba.cpp src/minv.cpp src/aba.cpp
+  src/rnea_derivatives.cpp src/aba_derivatives.cpp)
+set(ROBOT_CODEGEN_SOURCES ${ROBOT_CODEGEN_SOURCES} PARENT_SCOPE)
+
+# robot_codegen(<target> CONFIG <robot.yaml> URDF <file.urdf> NAMESPACE <ns>)
+# Generates the robot's code at build time (regenerated when the URDF, the config or the
+# generator change) and builds it into the static library <target>, alias <ns>::dynamics.
+function(robot_codegen target)
+  cmake_parse_arguments(RC "" "CONFIG;URDF;NAMESPACE" "" ${ARGN})
+  set(out ${CMAKE_BINARY_DIR}/generated/${RC_NAMESPACE})
+  set(header ${out}/include/${RC_NAMESPACE}/dynamics.hpp)
+  set(outputs ${header})
+  set(sources)
+  foreach(s ${ROBOT_CODEGEN_SOURCES})
+    list(APPEND outputs ${out}/${s})
+    if(s MATCHES "\\.cpp$")
+      list(APPEND sources ${out}/${s})
+    endif()
+  endforeach()
+  file(RELATIVE_PATH rel_config ${CMAKE_SOURCE_DIR} ${RC_CONFIG})
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND robot-codegen --config ${RC_CONFIG} --out ${out} --label ${rel_config}
+    DEPENDS robot-codegen ${RC_CONFIG} ${RC_URDF}
+    COMMENT "robot-codegen: generating ${RC_NAMESPACE} dynamics from ${rel_config}"
+    VERBATIM)
+  add_library(${target} STATIC ${sources})
+  target_include_directories(${target} PUBLIC ${out}/include PRIVATE ${out}/src)
+  target_link_libraries(${target} PUBLIC Eigen3::Eigen PRIVATE rbd_runtime)
+  add_library(${RC_NAMESPACE}::dynamics ALIAS ${target})
+endfunction()

@@ -1,0 +1,133 @@
+// Emits src/kinematics.cpp: frame placements, the end-effector Jacobian and velocity derivatives.
+#include <cmath>
+
+#include "emitters.hpp"
+
+namespace codegen {
+namespace {
+
+// out = placement of frame f (constant pose in its body frame folded in).
+void emit_frame(CodeWriter& w, const KinematicTree& t, int fi, const std::string& out) {
+  const Frame& f = t.frames[static_cast<size_t>(fi)];
+  w.line("// frame '" + f.name + "'" + (f.body < 0 ? " (fixed to the base)" : " on body " + idx(f.body)));
+  const Eigen::Matrix3d R = f.R.unaryExpr([](double x) { return std::fabs(x) < 1e-14 ? 0.0 : x; });
+  const auto mat = [&](const Eigen::Matrix3d& M) {
+    std::string s;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) s += (s.empty() ? "" : ", ") + lit(M(r, c));
+    return s;
+  };
+  if (f.body < 0) {
+    w.line(out + ".rotation << " + mat(R) + ";");
+    w.line(out + ".translation = rbd::Vec3(" + lit(f.p.x()) + ", " + lit(f.p.y()) + ", " + lit(f.p.z()) + ");");
+    return;
+  }
+  const std::string Rb = "k.R[" + idx(f.body) + "]", pb = "k.p[" + idx(f.body) + "]";
+  if (R.isIdentity(0.0)) {
+    w.line(out + ".rotation = " + Rb + ";");
+  } else {
+    w.open("");
+    w.line("rbd::Mat3 Rf;");
+    w.line("Rf << " + mat(R) + ";");
+    w.line(out + ".rotation.noalias() = " + Rb + " * Rf;");
+    w.close();
+  }
+  std::string sum = pb;
+  for (int r = 0; r < 3; ++r) {
+    if (f.p[r] == 0.0) continue;
+    sum += (f.p[r] < 0 ? " - " + lit(-f.p[r]) : " + " + lit(f.p[r])) + " * " + Rb + ".col(" + idx(r) + ")";
+  }
+  w.line(out + ".translation = " + sum + ";");
+}
+
+}  // namespace
+
+std::string emit_kinematics(const EmitContext& ctx) {
+  const KinematicTree& t = ctx.tree;
+  const int n = t.size();
+  const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
+  CodeWriter w;
+  w.line(banner(ctx, "Forward kinematics: placements, end-effector Jacobian and velocity derivatives."));
+  w.line("#include \"model_detail.hpp\"");
+  w.line();
+  w.open("namespace " + ctx.ns);
+  w.line();
+  w.open("void ee_placement(const VectorQ& q, Placement& oMee) noexcept");
+  w.line("detail::Kinematics k;");
+  w.line("detail::poses(q, k);");
+  emit_frame(w, t, t.ee_frame, "oMee");
+  w.close();
+  w.line();
+  w.open("void link_placements(const VectorQ& q, std::array<Placement, kNumFrames>& oMf) noexcept");
+  w.line("detail::Kinematics k;");
+  w.line("detail::poses(q, k);");
+  for (int f = 0; f < static_cast<int>(t.frames.size()); ++f) emit_frame(w, t, f, "oMf[" + idx(f) + "]");
+  w.close();
+  w.line();
+  w.line("// Column j (joint j supports the frame): angular s_j.w, linear s_j.v + s_j.w x p_ee; other columns 0.");
+  w.open("void ee_jacobian(const VectorQ& q, Placement& oMee, Matrix6Q& J) noexcept");
+  w.line("detail::Kinematics k;");
+  w.line("detail::poses(q, k);");
+  w.line("detail::joint_axes(k);");
+  emit_frame(w, t, t.ee_frame, "oMee");
+  w.line("const rbd::Vec3& pe = oMee.translation;");
+  for (int j = 0; j < n; ++j) {
+    const std::string J = idx(j);
+    if (ee.body >= 0 && t.supports(j, ee.body)) {
+      w.line("J.col(" + J + ").head<3>() = k.s[" + J + "].v + k.s[" + J + "].w.cross(pe);");
+      w.line("J.col(" + J + ").tail<3>() = k.s[" + J + "].w;");
+    } else {
+      w.line("J.col(" + J + ").setZero();");
+    }
+  }
+  w.close();
+  w.line();
+  w.line("// v_ee = vel_b.v + vel_b.w x p_ee with vel_b the world twist of the frame's body b. For joint j supporting b:");
+  w.line("//   d vel_b / dq_j = s_j x (vel_b - vel_parent(j)),  d p_ee / dq_j = J_lin,j,  d v_ee / dv_j = J_lin,j.");
+  w.open("void ee_velocity_derivatives(const VectorQ& q, const VectorQ& v, Eigen::Vector3d& ee_linear_velocity,\n"
+         "                             Matrix3Q& d_dq, Matrix3Q& d_dv) noexcept");
+  w.line("detail::Kinematics k;");
+  w.line("detail::poses(q, k);");
+  w.line("detail::joint_axes(k);");
+  w.line("Placement oMee;");
+  emit_frame(w, t, t.ee_frame, "oMee");
+  w.line("const rbd::Vec3& pe = oMee.translation;");
+  if (ee.body < 0) {
+    w.line("(void)v;");
+    w.line("ee_linear_velocity.setZero();");
+    w.line("d_dq.setZero();");
+    w.line("d_dv.setZero();");
+  } else {
+    w.line("rbd::Motion vel[kNumBodies];");
+    for (int i = 0; i < n; ++i) {
+      if (!t.supports(i, ee.body)) continue;
+      const int p = t.bodies[static_cast<size_t>(i)].parent;
+      w.line("vel[" + idx(i) + "] = " + (p >= 0 ? "vel[" + idx(p) + "] + " : std::string()) + "k.s[" + idx(i) + "] * v[" +
+             idx(i) + "];");
+    }
+    const std::string B = idx(ee.body);
+    w.line("const rbd::Motion& vb = vel[" + B + "];");
+    w.line("ee_linear_velocity = vb.v + vb.w.cross(pe);");
+    for (int j = 0; j < n; ++j) {
+      const std::string J = idx(j);
+      if (!t.supports(j, ee.body)) {
+        w.line("d_dq.col(" + J + ").setZero();");
+        w.line("d_dv.col(" + J + ").setZero();");
+        continue;
+      }
+      const int p = t.bodies[static_cast<size_t>(j)].parent;
+      w.open("");
+      w.line("const rbd::Vec3 jl = k.s[" + J + "].v + k.s[" + J + "].w.cross(pe);");
+      w.line("const rbd::Motion dvb = rbd::cross(k.s[" + J + "], " + (p >= 0 ? "vb - vel[" + idx(p) + "]" : "vb") + ");");
+      w.line("d_dq.col(" + J + ") = dvb.v + dvb.w.cross(pe) + vb.w.cross(jl);");
+      w.line("d_dv.col(" + J + ") = jl;");
+      w.close();
+    }
+  }
+  w.close();
+  w.line();
+  w.close("}  // namespace " + ctx.ns);
+  return w.str();
+}
+
+}  // namespace codegen

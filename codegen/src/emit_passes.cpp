@@ -1,0 +1,30 @@
+// Passes shared by several algorithm files.
+#include "emitters.hpp"
+
+namespace codegen::passes {
+
+void velocities(CodeWriter& w, const KinematicTree& t, bool with_sd) {
+  for (int i = 0; i < t.size(); ++i) {
+    const std::string I = idx(i);
+    const int p = t.bodies[static_cast<size_t>(i)].parent;
+    w.line("vel[" + I + "] = " + (p >= 0 ? "vel[" + idx(p) + "] + " : std::string()) + "k.s[" + I + "] * v[" + I + "];");
+    if (with_sd) w.line("sd[" + I + "] = rbd::cross(vel[" + I + "], k.s[" + I + "]);");
+  }
+}
+
+void composite_sums(CodeWriter& w, const KinematicTree& t, const std::vector<std::string>& arrays) {
+  for (int i = t.size() - 1; i >= 0; --i) {
+    const int p = t.bodies[static_cast<size_t>(i)].parent;
+    if (p < 0) continue;
+    std::string l;
+    for (const auto& a : arrays) l += (l.empty() ? "" : " ") + a + "[" + idx(p) + "] += " + a + "[" + idx(i) + "];";
+    w.line(l);
+  }
+}
+
+void world_inertias(CodeWriter& w) {
+  w.line("rbd::Inertia Y[kNumBodies];");
+  w.line("detail::world_inertias(k, Y);");
+}
+
+}  // namespace codegen::passes

@@ -1,0 +1,48 @@
+// One emitter per generated file. Each returns the file's full text; nothing is written
+// until every emitter has succeeded (main.cpp), so a failure leaves no partial output.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "code_writer.hpp"
+#include "kinematic_tree.hpp"
+
+namespace codegen {
+
+struct EmitContext {
+  const KinematicTree& tree;
+  std::string ns;          // C++ namespace
+  std::string provenance;  // "from <urdf> and <config>" for the file banners
+};
+
+struct GeneratedFile {
+  std::string path;  // relative to the output folder
+  std::string content;
+};
+
+std::string banner(const EmitContext& ctx, const std::string& what);
+
+std::string emit_header(const EmitContext& ctx);            // include/<ns>/dynamics.hpp
+std::string emit_detail(const EmitContext& ctx);            // src/model_detail.hpp
+std::string emit_kinematics(const EmitContext& ctx);        // src/kinematics.cpp
+std::string emit_rnea(const EmitContext& ctx);              // src/rnea.cpp
+std::string emit_crba(const EmitContext& ctx);              // src/crba.cpp
+std::string emit_aba(const EmitContext& ctx);               // src/aba.cpp
+std::string emit_minv(const EmitContext& ctx);              // src/minv.cpp
+std::string emit_rnea_derivatives(const EmitContext& ctx);  // src/rnea_derivatives.cpp
+std::string emit_aba_derivatives(const EmitContext& ctx);   // src/aba_derivatives.cpp
+
+std::vector<GeneratedFile> emit_all(const EmitContext& ctx);
+
+// Shared passes, written into the algorithm files (emit_passes.cpp).
+namespace passes {
+// vel[i] = vel[parent] + s[i] v[i]   (and sd[i] = vel[i] x s[i] if with_sd)
+void velocities(CodeWriter& w, const KinematicTree& t, bool with_sd);
+// Composite sums over subtrees, leaves first: for each name in `arrays`, x[parent] += x[i].
+void composite_sums(CodeWriter& w, const KinematicTree& t, const std::vector<std::string>& arrays);
+// Y[i] = world inertia of body i.
+void world_inertias(CodeWriter& w);
+}  // namespace passes
+
+}  // namespace codegen

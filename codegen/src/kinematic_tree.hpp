@@ -1,0 +1,66 @@
+// The generator's input representation: a fixed-base kinematic tree of 1-DoF bodies.
+//
+// Every moving URDF joint becomes a body whose frame is the joint frame, rotated (at
+// generation time) so that the joint axis is the body's local z axis. URDF links hung on
+// fixed joints are merged into their parent body (inertia summed) and kept as frames.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace codegen {
+
+enum class JointType { Revolute, Prismatic };
+
+struct Body {
+  std::string joint_name;   // the URDF joint that moves this body
+  std::string link_name;    // the URDF link it drives
+  JointType type = JointType::Revolute;
+  bool continuous = false;  // URDF 'continuous': revolute without position limits
+  int parent = -1;          // index of the parent body, -1 for the fixed base
+  // Pose of the body frame in the parent body frame at q = 0 (joint origin and axis alignment).
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  // Inertia in the body frame, merged fixed children included: mass, first moment h = m c,
+  // rotational inertia about the body-frame origin (not about the centre of mass).
+  double mass = 0.0;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+  double armature = 0.0;
+  double lower = 0.0, upper = 0.0, velocity = 0.0, effort = 0.0;
+};
+
+// A URDF link frame: pose relative to its body frame (body -1: the fixed base).
+struct Frame {
+  std::string name;
+  int body = -1;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+};
+
+struct KinematicTree {
+  std::string robot_name;       // URDF robot name
+  std::string base_link;        // URDF root link
+  std::vector<Body> bodies;     // topological order: parent index < own index
+  std::vector<Frame> frames;    // one per URDF link, in body order
+  int ee_frame = -1;            // index into frames
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);
+
+  // True if body a is an ancestor of body b or b itself.
+  bool supports(int a, int b) const {
+    for (int k = b; k >= 0; k = bodies[static_cast<size_t>(k)].parent) {
+      if (k == a) return true;
+    }
+    return false;
+  }
+  int size() const { return static_cast<int>(bodies.size()); }
+};
+
+struct RobotConfig;
+
+// Parses the URDF file with urdfdom and builds the tree. Throws codegen::Error with a
+// message naming the file, the element and the problem.
+KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config);
+
+}  // namespace codegen

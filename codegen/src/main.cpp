@@ -1,0 +1,60 @@
+// robot-codegen: URDF + robot config -> fixed-size, allocation-free C++ dynamics.
+//
+//   robot-codegen --config robot/iiwa14/robot.yaml --out build/generated/iiwa14
+//
+// Stages: parse the config and the URDF (urdfdom) into a KinematicTree, run every emitter in
+// memory, then write the files atomically. Exits 1 with "robot-codegen: error: FILE: ..." on
+// any bad input and writes nothing.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "emitters.hpp"
+#include "error.hpp"
+#include "robot_config.hpp"
+
+namespace codegen {
+
+std::vector<GeneratedFile> emit_all(const EmitContext& ctx) {
+  return {
+      {"include/" + ctx.ns + "/dynamics.hpp", emit_header(ctx)},
+      {"src/model_detail.hpp", emit_detail(ctx)},
+      {"src/kinematics.cpp", emit_kinematics(ctx)},
+      {"src/rnea.cpp", emit_rnea(ctx)},
+      {"src/crba.cpp", emit_crba(ctx)},
+      {"src/minv.cpp", emit_minv(ctx)},
+      {"src/aba.cpp", emit_aba(ctx)},
+      {"src/rnea_derivatives.cpp", emit_rnea_derivatives(ctx)},
+      {"src/aba_derivatives.cpp", emit_aba_derivatives(ctx)},
+  };
+}
+
+}  // namespace codegen
+
+int main(int argc, char** argv) {
+  CLI::App app{"robot-codegen: generate fixed-size C++ dynamics for a fixed-base robot from its URDF"};
+  std::string config_path, out_dir, label;
+  app.add_option("--config", config_path, "robot config (YAML: name, urdf, ee_frame, gravity, armature)")->required();
+  app.add_option("--out", out_dir, "output folder (include/<name>/dynamics.hpp and src/*.cpp are written there)")->required();
+  app.add_option("--label", label, "how the sources are named in the file banners (default: the paths as given)");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const codegen::RobotConfig config = codegen::load_config(config_path);
+    const std::string urdf = codegen::resolved_urdf_path(config);
+    const codegen::KinematicTree tree = codegen::build_tree(urdf, config);
+    const codegen::EmitContext ctx{tree, config.name,
+                                   label.empty() ? "from " + urdf + " and " + config_path : "from " + label};
+    const std::vector<codegen::GeneratedFile> files = codegen::emit_all(ctx);
+    for (const auto& f : files) {
+      codegen::write_file_atomically((std::filesystem::path(out_dir) / f.path).string(), f.content);
+    }
+  } catch (const codegen::Error& e) {
+    std::cerr << "robot-codegen: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "robot-codegen: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,89 @@
+#include "robot_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <regex>
+
+#include "error.hpp"
+
+namespace codegen {
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw Error(path + ": " + what);
+}
+
+double finite_number(const YAML::Node& n, const std::string& path, const std::string& key) {
+  double x = 0.0;
+  try {
+    x = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(path, "key '" + key + "' must be a number");
+  }
+  if (!std::isfinite(x)) fail(path, "key '" + key + "' must be finite");
+  return x;
+}
+
+std::string required_string(const YAML::Node& root, const std::string& path, const std::string& key) {
+  const YAML::Node n = root[key];
+  if (!n) fail(path, "missing key '" + key + "'");
+  if (!n.IsScalar()) fail(path, "key '" + key + "' must be a string");
+  return n.as<std::string>();
+}
+
+}  // namespace
+
+RobotConfig load_config(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    fail(path, "cannot open the robot config file");
+  } catch (const YAML::Exception& e) {
+    fail(path, std::string("malformed YAML: ") + e.what());
+  }
+  if (!root.IsMap()) fail(path, "the robot config must be a YAML mapping");
+
+  RobotConfig c;
+  c.path = path;
+  c.name = required_string(root, path, "name");
+  if (!std::regex_match(c.name, std::regex("[A-Za-z_][A-Za-z0-9_]*"))) {
+    fail(path, "key 'name' must be a C++ identifier, got '" + c.name + "'");
+  }
+  c.urdf = required_string(root, path, "urdf");
+  c.ee_frame = required_string(root, path, "ee_frame");
+
+  if (const YAML::Node g = root["gravity"]) {
+    if (!g.IsSequence() || g.size() != 3) fail(path, "key 'gravity' must be a list of 3 numbers");
+    for (int i = 0; i < 3; ++i) c.gravity[i] = finite_number(g[static_cast<size_t>(i)], path, "gravity");
+  }
+  const YAML::Node a = root["armature"];
+  if (!a) fail(path, "missing key 'armature' (rotor inertia, kg m^2; use 0 for none)");
+  if (a.IsScalar()) {
+    c.armature.push_back(finite_number(a, path, "armature"));
+  } else if (a.IsSequence() && a.size() > 0) {
+    for (const auto& x : a) c.armature.push_back(finite_number(x, path, "armature"));
+  } else {
+    fail(path, "key 'armature' must be a number or a list of numbers");
+  }
+  for (double x : c.armature) {
+    if (x < 0.0) fail(path, "key 'armature' must not be negative");
+  }
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (key != "name" && key != "urdf" && key != "ee_frame" && key != "gravity" && key != "armature") {
+      fail(path, "unknown key '" + key + "'");
+    }
+  }
+  return c;
+}
+
+std::string resolved_urdf_path(const RobotConfig& config) {
+  const std::filesystem::path u(config.urdf);
+  if (u.is_absolute()) return u.string();
+  return (std::filesystem::path(config.path).parent_path() / u).lexically_normal().string();
+}
+
+}  // namespace codegen

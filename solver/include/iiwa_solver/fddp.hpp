@@ -1,0 +1,176 @@
+// FDDP: feasibility-driven differential dynamic programming (Mastalli et al., "Crocoddyl: An Efficient
+// and Versatile Framework for Multi-Contact Optimal Control", ICRA 2020), and box-FDDP (Mastalli et al.,
+// "A Feasibility-Driven Approach to Control-Limited DDP", 2022) when the problem has torque limits.
+// Statically sized (kMaxHorizon), allocation-free solve(); conventions and numbers follow Crocoddyl 3.0.1.
+//
+// Notation: trajectory (x_k, u_k), gaps  f_0 = x0 - x_0,  f_{k+1} = f(x_k, u_k) - x_{k+1}.
+//
+// computeDerivatives (compute_derivatives): at (x_k, u_k) evaluate l_k and f(x_k, u_k), the gaps, and the
+//   linearisation Fx = Phi + E A, Fu = E B, Lx, Lu, Lxx, Lxu, Luu (node.hpp). While the trajectory is
+//   infeasible the gaps are recomputed; on the first iteration after it became feasible they are zeroed.
+//
+// backwardPass (backward_pass): Riccati recursion with gaps and regularisation mu (preg):
+//   V_N,xx = l_N,xx + mu I,   V_N,x = l_N,x + V_N,xx f_N
+//   Q_xx = l_xx + Fx^T V'_xx Fx      Q_x = l_x + Fx^T V'_x
+//   Q_xu = l_xu + Fx^T V'_xx Fu      Q_u = l_u + Fu^T V'_x
+//   Q_uu = l_uu + Fu^T V'_xx Fu + mu I
+//   k = Q_uu^-1 Q_u,   K = Q_uu^-1 Q_ux                           (computeGains; a failed Cholesky
+//                                                                   raises mu and retries)
+//   V_xx = Q_xx - Q_xu K + mu I (symmetrised),   V_x = Q_x - K^T Q_u + V_xx f_k
+//   Structure: with W = E^T V' E, G = Phi^T V' E and Z = G + A^T W / 2,
+//   Fx^T V' Fx = Phi^T V' Phi + Z A + (Z A)^T,  Fx^T V' Fu = (G + A^T W) B,  Fu^T V' Fu = B^T W B;
+//   Phi, E only scale and add blocks, so a node costs a few 16x7x7 and 16x16x7 products.
+//   box-FDDP: when the trajectory is feasible, k and K come from the box-QP on Q_uu, Q_u with bounds
+//   u_lb - u_k <= du <= u_ub - u_k (box_qp.hpp): k = -du*, K = Q_uu,ff^-1 Q_ux (free rows), and the
+//   clamped entries of Q_u are zeroed (stopping criterion).
+//
+// updateExpectedImprovement: with the backward pass,
+//   dg = sum_k Q_u.k - [infeasible] sum_{k=0..N} V_x,k . f_k
+//   dq = -sum_k k.Q_uu k + [infeasible] sum_{k=0..N} f_k . V_xx,k f_k
+//
+// forwardPass (forward_pass(alpha)): the feasibility-driven rollout
+//   x^_0 = x0 - (1 - alpha) f_0,  x^_{k+1} = f(x^_k, u^_k) - (1 - alpha) f_{k+1}   (gaps closed by alpha;
+//   a plain rollout when feasible or alpha = 1),   u^_k = u_k - alpha k_k - K_k (x^_k - x_k),
+//   with box-FDDP u^_k clamped to the bounds. Non-finite values (or >= 1e30) reject the trial.
+//
+// expectedImprovement / tryStep: dv = -[infeasible] sum_k f_k . V_xx,k (x_k - x^_k),
+//   d1 = dg + dv, d2 = dq - 2 dv,  dVexp = alpha (d1 + alpha d2 / 2),  dV = J - J^.
+//   Accept: if dVexp >= 0: |d1| < th_grad or dV > th_acceptstep dVexp; else dV > th_acceptnegstep dVexp.
+//   After accepting, was_feasible = is_feasible and is_feasible |= (alpha == 1).
+//
+// increase/decreaseRegularization: mu starts at reg_min; mu /= 10 (>= reg_min) when alpha > th_stepdec;
+//   mu *= 10 (<= reg_max) when alpha <= th_stepinc (also after a failed backward pass); reaching reg_max
+//   ends the solve (RegularisationLimit / LineSearchFailed).
+//
+// stoppingCriteria: stop = |d1 + d2/2| of the last trial; converged when was_feasible and stop < th_stop.
+//   Iterations are counted like Crocoddyl: `iterations` is the 0-based index of the iteration whose test
+//   passed (n + 1 backward passes were done), or max_iterations.
+//
+// Policy: u = u_k - k_k - K_k (x - x_k) around the returned trajectory.
+// Real-time contract: solve(), the phase functions and the setters never allocate, throw, print or
+// lock. Invalid input returns InvalidInput and changes nothing; a non-finite evaluation returns
+// NonFinite and keeps the last accepted trajectory and the last complete policy (k, K are double
+// buffered: a backward pass only becomes visible when it finishes).
+#pragma once
+
+#include <memory>
+#include <span>
+
+#include "iiwa_solver/problem.hpp"
+
+namespace iiwa_solver {
+
+struct SolverOptions {
+  int max_iterations = 100;
+  double stop_threshold = 1e-9;  // th_stop
+  double time_limit_s = 0.0;     // wall-clock budget of one solve(); 0 = none
+  double reg_min = 1e-9;         // also the initial regularisation
+  double reg_max = 1e9;
+  double reg_increase_factor = 10.0;
+  double reg_decrease_factor = 10.0;
+  double th_acceptstep = 0.1;
+  double th_acceptnegstep = 2.0;
+  double th_stepdec = 0.5;
+  double th_stepinc = 0.01;
+  double th_grad = 1e-12;
+  int box_qp_max_iterations = 100;
+  double box_qp_th_grad = 1e-5;
+  double box_qp_th_acceptstep = 0.1;
+};
+// nullptr when valid, else the offending field.
+const char* validate_options(const SolverOptions& o) noexcept;
+
+struct SolveInfo {
+  Status status = Status::NotInitialised;
+  int iterations = 0;      // Crocoddyl's solver.iter
+  double cost = 0.0;       // total cost of the returned trajectory
+  double stop = 0.0;       // last stopping value |d1 + d2/2|
+  double preg = 0.0;       // regularisation at the end
+  double steplength = 0.0; // last step length tried
+  bool is_feasible = false;
+  double gap_norm = 0.0;   // max |f_k|_inf at the last derivative evaluation
+  int backward_passes = 0;
+  int forward_passes = 0;
+};
+
+struct IterationRecord {
+  double cost_before;  // cost of the trajectory the iteration started from
+  double cost;         // cost after the iteration (accepted trial or unchanged)
+  double gap_norm;     // max |f_k|_inf of the starting trajectory (0 if it was feasible)
+  double steplength;
+  double dV, dV_expected;
+  double preg;         // regularisation used by the backward pass
+  double stop;
+  bool accepted;
+  bool was_feasible;
+};
+inline constexpr int kMaxLoggedIterations = 512;
+
+struct FddpWorkspace;
+
+class FddpSolver {
+ public:
+  explicit FddpSolver(const RobotModel& robot);  // allocates the whole workspace (once)
+  ~FddpSolver();
+  FddpSolver(const FddpSolver&) = delete;
+  FddpSolver& operator=(const FddpSolver&) = delete;
+
+  // Validates and copies the problem; resolves 'gravity_q0' references; sets the quasi-static guess.
+  Status init(const OcpProblem& problem, const SolverOptions& options = {}) noexcept;
+  Status set_options(const SolverOptions& options) noexcept;
+
+  // --- Updates between solves (validated; no allocation).
+  Status set_x0(const VectorX& x0) noexcept;
+  Status set_node_costs(int k, const NodeCosts& costs) noexcept;  // k in [0, N]
+  Status set_ee_position(int k, double weight, const Vector3& target) noexcept;
+  Status set_ee_velocity_weight(int k, double weight) noexcept;
+
+  // --- Solving.
+  // From the warm start (xs: N+1 states, us: N controls), Crocoddyl's solve(xs, us, maxiter, is_feasible).
+  // max_iterations < 0: the options' value.
+  Status solve(std::span<const VectorX> xs, std::span<const VectorU> us, bool is_feasible,
+               int max_iterations = -1) noexcept;
+  // From the current trajectory, as infeasible (e.g. after set_x0 in MPC).
+  Status solve(int max_iterations = -1) noexcept;
+  // xs = x0 repeated, us = g(q0) repeated (the reference files' 'quasi_static' guess).
+  void set_quasi_static_guess() noexcept;
+  // MPC warm start: x_k <- x_{k+1}, u_k <- u_{k+1}, the last node repeated.
+  void shift_warm_start() noexcept;
+
+  // --- Results.
+  int horizon() const noexcept;
+  const OcpProblem& problem() const noexcept;
+  const SolverOptions& options() const noexcept;
+  const SolveInfo& info() const noexcept;
+  std::span<const VectorX> xs() const noexcept;
+  std::span<const VectorU> us() const noexcept;
+  const VectorU& feedforward(int k) const noexcept;  // k_k
+  MatrixUX feedback(int k) const noexcept;           // K_k (7x14)
+  VectorX gap(int k) const noexcept;                 // f_k from the last derivative evaluation
+  std::span<const IterationRecord> iteration_log() const noexcept;  // records of the last solve()
+
+  // --- The phases (public for benchmarks and tests; solve() composes them).
+  // Cost of the current trajectory (values only: dynamics and costs per node).
+  double calc() noexcept;
+  // Values, gaps and linearisation at the current trajectory; false on a non-finite result.
+  bool compute_derivatives() noexcept;
+  // Riccati pass with the current regularisation; false if Quu was not positive definite or non-finite.
+  bool backward_pass() noexcept;
+  // Trial rollout with step length alpha into the trial buffers; false if it became non-finite.
+  // Returns the trial cost in *cost_try when given.
+  bool forward_pass(double alpha, double* cost_try = nullptr) noexcept;
+
+ private:
+  bool initialised_ = false;
+  const RobotModel& robot_;
+  std::unique_ptr<FddpWorkspace> ws_;
+
+  Status run(int max_iterations) noexcept;
+  void expected_improvement(double& d1, double& d2) const noexcept;
+  void accept_trial() noexcept;
+  void increase_regularisation() noexcept;
+  void decrease_regularisation() noexcept;
+  void resolve_references(NodeCosts& c) const noexcept;
+};
+
+}  // namespace iiwa_solver

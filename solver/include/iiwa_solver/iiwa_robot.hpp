@@ -1,0 +1,20 @@
+// The KUKA iiwa 14 as a RobotModel, backed by the generated iiwa14::dynamics code (frame 'contact').
+// This header does not include the generated header, so solver users do not pay for it.
+#pragma once
+
+#include <array>
+
+#include "iiwa_solver/robot_model.hpp"
+
+namespace iiwa_solver {
+
+// The process-wide, stateless iiwa14 model.
+const RobotModel& iiwa14_robot() noexcept;
+
+// Limits from the URDF (the generated constants), in the joint order A1..A7.
+struct Iiwa14Limits {
+  std::array<double, kNq> q_lower, q_upper, v_max, effort;
+};
+const Iiwa14Limits& iiwa14_limits() noexcept;
+
+}  // namespace iiwa_solver

@@ -1,0 +1,39 @@
+// The robot as the solver sees it: forward dynamics, end-effector kinematics and the gravity torque,
+// each with its first derivatives. All functions are noexcept and must not allocate.
+//
+// Two implementations ship with the library: Iiwa14Robot (iiwa_robot.hpp; the generated iiwa14::dynamics
+// code) and LinearRobot (linear_robot.hpp; an affine model used for the LQ and solver-logic tests,
+// a mock peer of the real robot).
+#pragma once
+
+#include "iiwa_solver/types.hpp"
+
+namespace iiwa_solver {
+
+class RobotModel {
+ public:
+  virtual ~RobotModel() = default;
+
+  // a = M(q)^-1 (tau - nle(q, v)).
+  virtual void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau,
+                                VectorQ& a) const noexcept = 0;
+  // a and its partials da/dq, da/dv, da/dtau = M(q)^-1.
+  virtual void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
+                                            VectorQ& a, MatrixQ& da_dq, MatrixQ& da_dv,
+                                            MatrixQ& Minv) const noexcept = 0;
+  // Position of the end-effector frame origin in the world.
+  virtual void ee_position(const VectorQ& q, Vector3& p) const noexcept = 0;
+  // Position and the linear rows of the LOCAL_WORLD_ALIGNED frame Jacobian (dp/dq).
+  virtual void ee_position_jacobian(const VectorQ& q, Vector3& p, Matrix3Q& J) const noexcept = 0;
+  // Position and linear velocity of the frame origin in world axes (value only).
+  virtual void ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p,
+                                  Vector3& vel) const noexcept = 0;
+  // Linear velocity and its partial derivatives.
+  virtual void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, Vector3& vel,
+                                              Matrix3Q& dvel_dq, Matrix3Q& dvel_dv) const noexcept = 0;
+  // Generalised gravity g(q) = rnea(q, 0, 0) and dg/dq.
+  virtual void gravity(const VectorQ& q, VectorQ& g) const noexcept = 0;
+  virtual void gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) const noexcept = 0;
+};
+
+}  // namespace iiwa_solver

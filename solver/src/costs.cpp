@@ -1,0 +1,111 @@
+// Validation and single-term evaluation of the cost terms (costs.hpp).
+#include "iiwa_solver/costs.hpp"
+
+#include <cmath>
+
+#include "cost_kernels.hpp"
+
+namespace iiwa_solver {
+
+namespace {
+bool finite_nonneg(double w) noexcept { return std::isfinite(w) && w >= 0.0; }
+}  // namespace
+
+const char* validate_node_costs(const NodeCosts& c) noexcept {
+  if (!finite_nonneg(c.ee_position_weight)) return "ee_position.weight";
+  if (!c.ee_position_target.allFinite()) return "ee_position.target";
+  if (!finite_nonneg(c.ee_velocity_weight)) return "ee_velocity.weight";
+  if (!finite_nonneg(c.state_weight)) return "state_reg.weight";
+  if (!c.state_ref.allFinite()) return "state_reg.q_ref/v_ref";
+  if (!c.state_activation.allFinite() || (c.state_activation.array() < 0.0).any())
+    return "state_reg.q_weights/v_weights";
+  if (!finite_nonneg(c.control_weight)) return "control_reg.weight";
+  if (!c.control_ref_value.allFinite()) return "control_reg.reference";
+  if (c.control_ref != ControlReference::Constant && c.control_ref != ControlReference::GravityQ0 &&
+      c.control_ref != ControlReference::GravityQ)
+    return "control_reg.reference";
+  if (!finite_nonneg(c.limits_weight)) return "state_limits.weight";
+  if (!c.limits_lower.allFinite()) return "state_limits.lower";
+  if (!c.limits_upper.allFinite()) return "state_limits.upper";
+  if ((c.limits_lower.array() > c.limits_upper.array()).any()) return "state_limits.lower>upper";
+  return nullptr;
+}
+
+namespace {
+NodeCosts only(const NodeCosts& c, CostTerm term) noexcept {
+  NodeCosts o = c;
+  if (term != CostTerm::EePosition) o.ee_position_weight = 0.0;
+  if (term != CostTerm::EeVelocity) o.ee_velocity_weight = 0.0;
+  if (term != CostTerm::StateReg) o.state_weight = 0.0;
+  if (term != CostTerm::ControlReg) o.control_weight = 0.0;
+  if (term != CostTerm::StateLimits) o.limits_weight = 0.0;
+  return o;
+}
+}  // namespace
+
+void evaluate_cost_term(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x,
+                        const VectorU* u, CostDerivatives& out) noexcept {
+  const NodeCosts c = only(costs, term);
+  const VectorQ q = x.head<kNq>();
+  const VectorQ v = x.tail<kNv>();
+  const detail::CostNeeds n = detail::cost_needs(c, u != nullptr);
+  detail::Kinematics k;
+  detail::kinematics_derivatives(robot, n, q, v, k);
+  VectorP Lx = VectorP::Zero();
+  MatrixP Lxx = MatrixP::Zero();
+  VectorU Lu = VectorU::Zero();
+  MatrixPU Lxu = MatrixPU::Zero();
+  MatrixU Luu = MatrixU::Zero();
+  detail::PaddedAcc acc{Lx, Lxx, &Lu, &Lxu, &Luu};
+  double l = 0.0;
+  switch (term) {
+    case CostTerm::EePosition:
+      if (n.position) l = detail::acc_ee_position(c, k, 1.0, acc);
+      break;
+    case CostTerm::EeVelocity:
+      if (n.velocity) l = detail::acc_ee_velocity(c, k, 1.0, acc);
+      break;
+    case CostTerm::StateReg:
+      if (c.state_weight != 0.0) l = detail::acc_state_reg(c, x, 1.0, acc);
+      break;
+    case CostTerm::ControlReg:
+      if (u != nullptr && c.control_weight != 0.0) l = detail::acc_control_reg(c, k, *u, 1.0, acc);
+      break;
+    case CostTerm::StateLimits:
+      if (c.limits_weight != 0.0) l = detail::acc_state_limits(c, x, 1.0, acc);
+      break;
+  }
+  out.value = l;
+  unpad(Lx, out.Lx);
+  out.Lu = Lu;
+  for (int i = 0; i < kNx; ++i) {
+    for (int j = 0; j < kNx; ++j) out.Lxx(i, j) = Lxx(detail::pidx(i), detail::pidx(j));
+    out.Lxu.row(i) = Lxu.row(detail::pidx(i));
+  }
+  out.Luu = Luu;
+}
+
+double cost_term_value(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x,
+                       const VectorU* u) noexcept {
+  const NodeCosts c = only(costs, term);
+  const VectorQ q = x.head<kNq>();
+  const VectorQ v = x.tail<kNv>();
+  const detail::CostNeeds n = detail::cost_needs(c, u != nullptr);
+  detail::Kinematics k;
+  detail::kinematics_values(robot, n, q, v, k);
+  switch (term) {
+    case CostTerm::EePosition:
+      return n.position ? detail::value_ee_position(c, k) : 0.0;
+    case CostTerm::EeVelocity:
+      return n.velocity ? detail::value_ee_velocity(c, k) : 0.0;
+    case CostTerm::StateReg:
+      return c.state_weight != 0.0 ? detail::value_state_reg(c, x) : 0.0;
+    case CostTerm::ControlReg:
+      return (u != nullptr && c.control_weight != 0.0) ? detail::value_control_reg(c, k, *u) : 0.0;
+    case CostTerm::StateLimits:
+      return c.limits_weight != 0.0 ? detail::value_state_limits(c, x) : 0.0;
+  }
+  return 0.0;
+}
+
+}  // namespace iiwa_solver

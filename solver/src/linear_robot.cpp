@@ -1,0 +1,64 @@
+#include "iiwa_solver/linear_robot.hpp"
+
+#include <limits>
+
+namespace iiwa_solver {
+
+void LinearRobot::forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau,
+                                   VectorQ& a) const noexcept {
+  if (nan_in_dynamics) {
+    a.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  a.noalias() = Aq * q;
+  a.noalias() += Av * v;
+  a.noalias() += B * tau;
+  a += a0;
+}
+
+void LinearRobot::forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
+                                               VectorQ& a, MatrixQ& da_dq, MatrixQ& da_dv,
+                                               MatrixQ& Minv) const noexcept {
+  a.noalias() = Aq * q;
+  a.noalias() += Av * v;
+  a.noalias() += B * tau;
+  a += a0;
+  da_dq = Aq;
+  da_dv = Av;
+  Minv = derivative_scale * B;
+}
+
+void LinearRobot::ee_position(const VectorQ& q, Vector3& p) const noexcept {
+  p.noalias() = C * q;
+  p += p0;
+}
+
+void LinearRobot::ee_position_jacobian(const VectorQ& q, Vector3& p, Matrix3Q& J) const noexcept {
+  ee_position(q, p);
+  J = C;
+}
+
+void LinearRobot::ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p,
+                                     Vector3& vel) const noexcept {
+  ee_position(q, p);
+  vel.noalias() = C * v;
+}
+
+void LinearRobot::ee_linear_velocity_derivatives(const VectorQ& /*q*/, const VectorQ& v, Vector3& vel,
+                                                 Matrix3Q& dvel_dq, Matrix3Q& dvel_dv) const noexcept {
+  vel.noalias() = C * v;
+  dvel_dq.setZero();
+  dvel_dv = C;
+}
+
+void LinearRobot::gravity(const VectorQ& q, VectorQ& g) const noexcept {
+  g.noalias() = G * q;
+  g += g0;
+}
+
+void LinearRobot::gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) const noexcept {
+  gravity(q, g);
+  dg_dq = G;
+}
+
+}  // namespace iiwa_solver

@@ -1,0 +1,41 @@
+#include "iiwa_solver/problem.hpp"
+
+#include <cmath>
+
+namespace iiwa_solver {
+
+const char* to_string(Status s) noexcept {
+  switch (s) {
+    case Status::Converged: return "Converged";
+    case Status::MaxIterations: return "MaxIterations";
+    case Status::Timeout: return "Timeout";
+    case Status::NonFinite: return "NonFinite";
+    case Status::LineSearchFailed: return "LineSearchFailed";
+    case Status::RegularisationLimit: return "RegularisationLimit";
+    case Status::InvalidInput: return "InvalidInput";
+    case Status::NotInitialised: return "NotInitialised";
+  }
+  return "Unknown";
+}
+
+void OcpProblem::set_costs(const NodeCosts& running_costs, const NodeCosts& terminal_costs) {
+  for (int k = 0; k < N; ++k) nodes[static_cast<std::size_t>(k)] = running_costs;
+  nodes[static_cast<std::size_t>(N)] = terminal_costs;
+}
+
+ProblemError validate_problem(const OcpProblem& p) noexcept {
+  if (p.N < 1 || p.N > kMaxHorizon) return {"N", -1};
+  if (!std::isfinite(p.dt) || p.dt <= 0.0) return {"dt", -1};
+  if (!p.x0.allFinite()) return {"x0", -1};
+  for (int k = 0; k <= p.N; ++k) {
+    if (const char* f = validate_node_costs(p.node(k))) return {f, k};
+  }
+  if (p.has_torque_limits) {
+    if (!p.u_lower.allFinite()) return {"torque_limits.lower", -1};
+    if (!p.u_upper.allFinite()) return {"torque_limits.upper", -1};
+    if ((p.u_lower.array() > p.u_upper.array()).any()) return {"torque_limits.lower>upper", -1};
+  }
+  return {};
+}
+
+}  // namespace iiwa_solver
