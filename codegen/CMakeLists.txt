@@ -11,7 +11,7 @@ add_executable(robot-codegen
   src/emit_dynamics.cpp
   src/emit_derivatives.cpp)
 target_include_directories(robot-codegen PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(robot-codegen PRIVATE ${urdfdom_LIBRARIES} yaml-cpp Eigen3::Eigen CLI11::CLI11)
+target_link_libraries(robot-codegen PRIVATE ${urdfdom_LIBRARIES} tinyxml2 yaml-cpp Eigen3::Eigen CLI11::CLI11)
 
 # The spatial-algebra header the generated code includes.
 add_library(rbd_runtime INTERFACE)

@@ -1,1 +1,48 @@
+# The test suite (make test): GoogleTest binaries registered with CTest.
+include(GoogleTest)
 
+add_library(test_support STATIC support/alloc_counter.cpp)
+target_include_directories(test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+# --- generated dynamics: iiwa14 and the generator on a second URDF -------------------------
+robot_codegen(testarm_dynamics
+  CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/robots/testarm/robot.yaml
+  URDF ${CMAKE_CURRENT_SOURCE_DIR}/robots/testarm/testarm.urdf
+  NAMESPACE testarm)
+
+add_executable(test_iiwa_dynamics dynamics/test_iiwa_dynamics.cpp)
+target_link_libraries(test_iiwa_dynamics PRIVATE iiwa14::dynamics test_support GTest::gtest_main)
+gtest_discover_tests(test_iiwa_dynamics)
+
+add_executable(test_testarm dynamics/test_testarm.cpp)
+target_include_directories(test_testarm PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(test_testarm PRIVATE testarm::dynamics ${urdfdom_LIBRARIES} GTest::gtest_main)
+target_compile_definitions(test_testarm PRIVATE TESTARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/robots/testarm/testarm.urdf")
+gtest_discover_tests(test_testarm)
+
+# --- the generator and the checker as programs ---------------------------------------------
+add_executable(test_codegen codegen/test_codegen.cpp)
+target_link_libraries(test_codegen PRIVATE GTest::gtest_main)
+add_dependencies(test_codegen robot-codegen iiwa14_dynamics)
+target_compile_definitions(test_codegen PRIVATE
+  ROBOT_CODEGEN_EXE="$<TARGET_FILE:robot-codegen>"
+  IIWA_CONFIG="${CMAKE_SOURCE_DIR}/robot/iiwa14/robot.yaml"
+  IIWA_GENERATED_DIR="${CMAKE_BINARY_DIR}/generated/iiwa14"
+  SHARED_IIWA_URDF="${IIWA_SHARED_DIR}/robot/iiwa14.urdf")
+gtest_discover_tests(test_codegen)
+
+add_executable(test_dyncheck_cli codegen/test_dyncheck_cli.cpp)
+target_link_libraries(test_dyncheck_cli PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+add_dependencies(test_dyncheck_cli iiwa-dyncheck)
+target_compile_definitions(test_dyncheck_cli PRIVATE
+  DYNCHECK_EXE="$<TARGET_FILE:iiwa-dyncheck>"
+  REFERENCE_FILE="${IIWA_SHARED_DIR}/reference/iiwa14_pinocchio_public.json")
+gtest_discover_tests(test_dyncheck_cli)
+
+# The issue's acceptance command itself.
+add_test(NAME dyncheck_pinocchio_public
+  COMMAND iiwa-dyncheck ${IIWA_SHARED_DIR}/reference/iiwa14_pinocchio_public.json)
+
+if(IIWA_BUILD_SOLVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solver/CMakeLists.txt)
+  add_subdirectory(solver)
+endif()

@@ -1,6 +1,7 @@
 #include "kinematic_tree.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
@@ -8,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "error.hpp"
@@ -107,6 +110,7 @@ class TreeBuilder {
 
   // Depth-first over the URDF tree; children in urdfdom's (joint-name) order, as Pinocchio.
   void visit(const urdf::Link& link, int body, const Pose& T, bool driven) {
+    if (!visited_.insert(link.name).second) fail("link '" + link.name + "' is reached twice: the structure has a loop");
     Frame f;
     f.name = link.name;
     f.body = body;
@@ -192,6 +196,13 @@ class TreeBuilder {
     std::stringstream ss;
     ss << in.rdbuf();
     const std::string xml = ss.str();
+    {
+      tinyxml2::XMLDocument doc;
+      if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) {
+        fail("malformed XML at line " + std::to_string(doc.ErrorLineNum()) + ": " + doc.ErrorStr());
+      }
+      if (!doc.FirstChildElement("robot")) fail("malformed URDF: no <robot> root element");
+    }
 
     CapturingHandler handler;
     console_bridge::useOutputHandler(&handler);
@@ -200,6 +211,7 @@ class TreeBuilder {
     if (!model_) {
       fail("invalid URDF: " + (handler.messages.empty() ? std::string("urdfdom rejected the file") : handler.messages));
     }
+    check_tree();
     tree_.robot_name = model_->getName();
     const urdf::LinkConstSharedPtr root = model_->getRoot();
     if (!root) fail("no root link");
@@ -208,11 +220,24 @@ class TreeBuilder {
     if (tree_.bodies.empty()) fail("the robot has no moving joint");
   }
 
+  // urdfdom accepts a link with two parent joints (a loop hanging from a valid root).
+  void check_tree() const {
+    std::map<std::string, std::string> parent_joint;
+    for (const auto& [name, j] : model_->joints_) {
+      const auto [it, fresh] = parent_joint.emplace(j->child_link_name, name);
+      if (!fresh) {
+        fail("link '" + j->child_link_name + "' is the child of two joints ('" + it->second + "' and '" + name +
+             "'): the kinematic structure has a loop, only trees are supported");
+      }
+    }
+  }
+
  private:
   std::string file_;
   const RobotConfig& cfg_;
   KinematicTree& tree_;
   urdf::ModelInterfaceSharedPtr model_;
+  std::set<std::string> visited_;
 };
 
 }  // namespace

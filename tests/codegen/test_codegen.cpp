@@ -1,0 +1,214 @@
+// robot-codegen as a program: deterministic output, and every bad input rejected with a
+// message naming the file, the element and the problem, without writing anything.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <regex>
+#include <sstream>
+
+#include "../support/run_command.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using testing_support::run_command;
+using testing_support::write_text;
+
+const std::string kInertial =
+    "<inertial><origin xyz=\"0 0 0.1\"/><mass value=\"1\"/>"
+    "<inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.005\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>";
+
+std::string joint(const std::string& name, const std::string& type, const std::string& parent, const std::string& child,
+                  const std::string& axis = "0 0 1") {
+  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent + "\"/><child link=\"" + child +
+         "\"/><origin xyz=\"0 0 0.2\"/><axis xyz=\"" + axis +
+         "\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"1\"/></joint>";
+}
+
+// base -j1-> l1 -j2-> l2 -fixed-> tip
+std::string good_urdf(const std::string& l2_inertial = kInertial, const std::string& j2_axis = "0 1 0",
+                      const std::string& j2_type = "revolute", const std::string& extra = "") {
+  return "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n<link name=\"base\"/>\n" + joint("j1", "revolute", "base", "l1") +
+         "\n<link name=\"l1\">" + kInertial + "</link>\n" + joint("j2", j2_type, "l1", "l2", j2_axis) + "\n<link name=\"l2\">" +
+         l2_inertial + "</link>\n" + joint("tipj", "fixed", "l2", "tip") + "\n<link name=\"tip\"/>\n" + extra + "</robot>\n";
+}
+
+class Codegen : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing_support::fresh_dir(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Writes the URDF (if given) and a config, runs the generator into dir/out.
+  testing_support::CommandResult generate(const std::string* urdf, const std::string& config_extra = "",
+                                          const std::string& ee = "tip", const std::string& armature = "0.1") {
+    if (urdf) write_text(dir_ / "r.urdf", *urdf);
+    write_text(dir_ / "robot.yaml", "name: r\nurdf: r.urdf\nee_frame: " + ee + "\narmature: " + armature + "\n" + config_extra);
+    return run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + (dir_ / "robot.yaml").string() + " --out " +
+                       (dir_ / "out").string());
+  }
+
+  // The generator failed, said why (every fragment), and wrote nothing.
+  void expect_rejected(const testing_support::CommandResult& r, const std::vector<std::string>& fragments) {
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("robot-codegen: error: "), std::string::npos) << r.output;
+    for (const auto& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << "missing '" << f << "' in: " << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "out") && !fs::is_empty(dir_ / "out")) << "partial output written";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Codegen, GoodUrdfGeneratesAllFiles) {
+  const std::string u = good_urdf();
+  const auto r = generate(&u);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"include/r/dynamics.hpp", "src/model_detail.hpp", "src/kinematics.cpp", "src/rnea.cpp", "src/crba.cpp",
+                        "src/minv.cpp", "src/aba.cpp", "src/rnea_derivatives.cpp", "src/aba_derivatives.cpp"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  }
+}
+
+TEST_F(Codegen, OutputIsDeterministicAndMatchesTheBuild) {
+  const std::string cfg = std::string(IIWA_CONFIG);
+  const auto a = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + cfg + " --label robot/iiwa14/robot.yaml --out " + (dir_ / "a").string());
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ::sleep(1);  // a timestamp would differ
+  const auto b = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + cfg + " --label robot/iiwa14/robot.yaml --out " + (dir_ / "b").string());
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  int files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "a")) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), dir_ / "a");
+    const auto read = [](const fs::path& p) {
+      std::ifstream in(p, std::ios::binary);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      return ss.str();
+    };
+    const std::string x = read(e.path());
+    EXPECT_EQ(x, read(dir_ / "b" / rel)) << rel;
+    EXPECT_EQ(x, read(fs::path(IIWA_GENERATED_DIR) / rel)) << rel << " differs from the build's generated file";
+    EXPECT_FALSE(std::regex_search(x, std::regex("[0-9]{2}:[0-9]{2}:[0-9]{2}|20[0-9]{2}-[0-9]{2}-[0-9]{2}"))) << rel << " has a timestamp";
+    ++files;
+  }
+  EXPECT_EQ(files, 9);
+}
+
+TEST_F(Codegen, SharedIiwaUrdfWithEdgeInertiaIsAccepted) {
+  // L2's inertia sits exactly on the triangle-inequality edge (Ixx + Iyy = Izz).
+  write_text(dir_ / "robot.yaml", "name: iiwa\nurdf: " + std::string(SHARED_IIWA_URDF) + "\nee_frame: contact\narmature: 0.1\n");
+  const auto r = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + (dir_ / "robot.yaml").string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+TEST_F(Codegen, MissingUrdfFile) {
+  const auto r = generate(nullptr);
+  expect_rejected(r, {"r.urdf", "cannot open the URDF file"});
+}
+
+TEST_F(Codegen, MissingConfigFile) {
+  const auto r = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + (dir_ / "nope.yaml").string() + " --out " + (dir_ / "out").string());
+  expect_rejected(r, {"nope.yaml", "cannot open"});
+}
+
+TEST_F(Codegen, MalformedXml) {
+  std::string u = good_urdf();
+  u.resize(u.size() - 10);  // cut the closing tags
+  expect_rejected(generate(&u), {"r.urdf", "malformed XML at line"});
+}
+
+TEST_F(Codegen, NoRobotElement) {
+  const std::string u = "<?xml version=\"1.0\"?>\n<robut name=\"x\"/>\n";
+  expect_rejected(generate(&u), {"r.urdf", "no <robot>"});
+}
+
+TEST_F(Codegen, SeveralRoots) {
+  const std::string u = good_urdf(kInertial, "0 1 0", "revolute", "<link name=\"stray\"/>\n");
+  expect_rejected(generate(&u), {"r.urdf", "Two root links", "stray"});
+}
+
+TEST_F(Codegen, NoRootBecauseOfALoop) {
+  const std::string u = good_urdf(kInertial, "0 1 0", "revolute", joint("back", "revolute", "tip", "base") + "\n");
+  expect_rejected(generate(&u), {"r.urdf", "No root link"});
+}
+
+TEST_F(Codegen, LoopBelowAValidRoot) {
+  // l2 gets a second parent joint: urdfdom accepts this, the generator must not loop.
+  const std::string u = "<robot name=\"r\"><link name=\"w\"/>" + joint("a", "revolute", "w", "l1") + "<link name=\"l1\">" + kInertial +
+                        "</link>" + joint("b", "revolute", "l1", "l2") + "<link name=\"l2\">" + kInertial + "</link>" +
+                        joint("c", "revolute", "l2", "l1") + "<link name=\"tip\"/>" + joint("d", "fixed", "l2", "tip") + "</robot>";
+  expect_rejected(generate(&u), {"r.urdf", "link 'l1' is the child of two joints", "loop"});
+}
+
+TEST_F(Codegen, FloatingJoint) {
+  const std::string u = good_urdf(kInertial, "0 1 0", "floating");
+  expect_rejected(generate(&u), {"r.urdf", "joint 'j2'", "'floating' is not supported"});
+}
+
+TEST_F(Codegen, PlanarJoint) {
+  const std::string u = good_urdf(kInertial, "0 1 0", "planar");
+  expect_rejected(generate(&u), {"r.urdf", "joint 'j2'", "'planar' is not supported"});
+}
+
+TEST_F(Codegen, ContinuousJointIsSupported) {
+  const std::string u = good_urdf(kInertial, "0 1 0", "continuous");
+  EXPECT_EQ(generate(&u).exit_code, 0);
+}
+
+TEST_F(Codegen, ZeroLengthAxis) {
+  const std::string u = good_urdf(kInertial, "0 0 0");
+  expect_rejected(generate(&u), {"r.urdf", "joint 'j2'", "<axis xyz> has zero length"});
+}
+
+TEST_F(Codegen, MovingLinkWithoutInertial) {
+  const std::string u = good_urdf("");
+  expect_rejected(generate(&u), {"r.urdf", "link 'l2'", "has no <inertial>"});
+}
+
+TEST_F(Codegen, ZeroMass) {
+  const std::string u = good_urdf("<inertial><mass value=\"0\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>");
+  expect_rejected(generate(&u), {"r.urdf", "link 'l2'", "must be positive"});
+}
+
+TEST_F(Codegen, NegativeMass) {
+  const std::string u = good_urdf("<inertial><mass value=\"-2\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>");
+  expect_rejected(generate(&u), {"r.urdf", "link 'l2'", "<mass value=-2> must be positive"});
+}
+
+TEST_F(Codegen, InertiaNotPositiveDefinite) {
+  const std::string u = good_urdf("<inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"-1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>");
+  expect_rejected(generate(&u), {"r.urdf", "link 'l2'", "not positive definite"});
+}
+
+TEST_F(Codegen, InertiaViolatesTriangleInequality) {
+  const std::string u = good_urdf("<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" iyy=\"0.1\" izz=\"0.3\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>");
+  expect_rejected(generate(&u), {"r.urdf", "link 'l2'", "triangle inequality"});
+}
+
+TEST_F(Codegen, MissingEndEffectorFrame) {
+  const std::string u = good_urdf();
+  expect_rejected(generate(&u, "", "gripper"), {"robot.yaml", "ee_frame", "'gripper'", "tip"});
+}
+
+TEST_F(Codegen, ArmatureCountMismatch) {
+  const std::string u = good_urdf();
+  expect_rejected(generate(&u, "", "tip", "[0.1, 0.1, 0.1]"), {"robot.yaml", "'armature' has 3 values", "2 moving joints"});
+}
+
+TEST_F(Codegen, ConfigUnknownKey) {
+  const std::string u = good_urdf();
+  expect_rejected(generate(&u, "gravty: [0, 0, -9.81]\n"), {"robot.yaml", "unknown key 'gravty'"});
+}
+
+TEST_F(Codegen, ConfigBadGravity) {
+  const std::string u = good_urdf();
+  expect_rejected(generate(&u, "gravity: [0, -9.81]\n"), {"robot.yaml", "'gravity' must be a list of 3 numbers"});
+}
+
+TEST_F(Codegen, ConfigMissingKey) {
+  write_text(dir_ / "robot.yaml", "name: r\nurdf: r.urdf\narmature: 0\n");
+  const auto r = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + (dir_ / "robot.yaml").string() + " --out " + (dir_ / "out").string());
+  expect_rejected(r, {"robot.yaml", "missing key 'ee_frame'"});
+}
+
+}  // namespace

@@ -1,0 +1,32 @@
+// Binds a generated robot namespace to dyncheck::Api.
+#pragma once
+
+#include "checks.hpp"
+
+#define DYNCHECK_BIND(NS)                                                                                     \
+  [] {                                                                                                        \
+    dyncheck::Api<NS::kNv, NS::kNumFrames> api;                                                               \
+    api.ee_placement = [](const NS::VectorQ& q, Eigen::Matrix3d& R, Eigen::Vector3d& p) {                     \
+      NS::Placement m;                                                                                        \
+      NS::ee_placement(q, m);                                                                                 \
+      R = m.rotation;                                                                                         \
+      p = m.translation;                                                                                      \
+    };                                                                                                        \
+    api.ee_jacobian = [](const NS::VectorQ& q, NS::Matrix6Q& J) {                                             \
+      NS::Placement m;                                                                                        \
+      NS::ee_jacobian(q, m, J);                                                                               \
+    };                                                                                                        \
+    api.ee_velocity_derivatives = &NS::ee_velocity_derivatives;                                               \
+    api.rnea = &NS::rnea;                                                                                     \
+    api.nle = &NS::nle;                                                                                       \
+    api.gravity = &NS::gravity;                                                                               \
+    api.crba = &NS::crba;                                                                                     \
+    api.minv = &NS::minv;                                                                                     \
+    api.aba = &NS::aba;                                                                                       \
+    api.rnea_derivatives = &NS::rnea_derivatives;                                                             \
+    api.gravity_derivatives = &NS::gravity_derivatives;                                                       \
+    api.aba_derivatives = &NS::aba_derivatives;                                                               \
+    api.lower = NS::kLowerPositionLimit;                                                                      \
+    api.upper = NS::kUpperPositionLimit;                                                                      \
+    return api;                                                                                               \
+  }()

@@ -1,0 +1,20 @@
+// Counts heap allocations made by this process (global operator new and malloc family are
+// replaced in alloc_counter.cpp). Link alloc_counter.cpp into a test binary to use it.
+#pragma once
+
+#include <cstddef>
+
+namespace testing_support {
+
+// Number of allocations since program start (operator new, malloc, calloc, realloc, aligned).
+std::size_t allocation_count() noexcept;
+
+// Allocations made while running f.
+template <class F>
+std::size_t allocations_during(F&& f) {
+  const std::size_t before = allocation_count();
+  f();
+  return allocation_count() - before;
+}
+
+}  // namespace testing_support
