@@ -1,5 +1,8 @@
 # iiwa-bench: every benchmark of the project in one Google Benchmark binary (make bench).
-file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(bench_sources bench_dynamics.cpp)
+if(TARGET iiwa_solver)
+  list(APPEND bench_sources bench_solver.cpp)
+endif()
 add_executable(iiwa-bench ${bench_sources})
 target_link_libraries(iiwa-bench PRIVATE iiwa14::dynamics benchmark::benchmark_main)
 if(TARGET iiwa_solver)

@@ -26,7 +26,9 @@ std::string body_comment(const KinematicTree& t, int i) {
 void emit_poses(CodeWriter& w, const KinematicTree& t) {
   w.line("// World placement of every body frame: R[i] = R[parent] A_i(q), p[i] = p[parent] + R[parent] t_i(q),");
   w.line("// where A_i = R_T Rz(q) (revolute) or R_T (prismatic) and t_i = p_T (+ q R_T e_z, prismatic).");
-  w.open("inline void poses(const VectorQ& q, Kinematics& k) noexcept");
+  w.open("RBD_INLINE void poses(const VectorQ& q, Kinematics& k) noexcept");
+  w.line("double sq[kNv], cq[kNv];");
+  w.line("rbd::sincos_array<kNv>(q.data(), sq, cq);");
   for (int i = 0; i < t.size(); ++i) {
     const Body& b = t.bodies[static_cast<size_t>(i)];
     Eigen::Matrix3d RT = b.R.unaryExpr([](double x) { return clean(x); });
@@ -36,8 +38,7 @@ void emit_poses(CodeWriter& w, const KinematicTree& t) {
     w.open("");
     std::string A[3][3];
     if (b.type == JointType::Revolute) {
-      w.line("double s, c;");
-      w.line("::sincos(" + qi + ", &s, &c);");
+      w.line("const double s = sq[" + idx(i) + "], c = cq[" + idx(i) + "];");
       for (int r = 0; r < 3; ++r) {
         A[r][0] = linear_combination({{RT(r, 0), "c"}, {RT(r, 1), "s"}});
         A[r][1] = linear_combination({{RT(r, 1), "c"}, {-RT(r, 0), "s"}});
@@ -87,12 +88,12 @@ void emit_poses(CodeWriter& w, const KinematicTree& t) {
 
 void emit_axes(CodeWriter& w, const KinematicTree& t) {
   w.line("// Joint motion subspaces in world coordinates (the body z axis, as a Pluecker line).");
-  w.open("inline void joint_axes(Kinematics& k) noexcept");
+  w.open("RBD_INLINE void joint_axes(Kinematics& k) noexcept");
   for (int i = 0; i < t.size(); ++i) {
     const std::string I = idx(i);
     if (t.bodies[static_cast<size_t>(i)].type == JointType::Revolute) {
       w.line("k.s[" + I + "].w = k.R[" + I + "].col(2);");
-      w.line("k.s[" + I + "].v = k.p[" + I + "].cross(k.s[" + I + "].w);");
+      w.line("k.s[" + I + "].v = rbd::cross3(k.p[" + I + "], k.s[" + I + "].w);");
     } else {
       w.line("k.s[" + I + "].w.setZero();");
       w.line("k.s[" + I + "].v = k.R[" + I + "].col(2);");
@@ -104,7 +105,7 @@ void emit_axes(CodeWriter& w, const KinematicTree& t) {
 
 void emit_inertias(CodeWriter& w, const KinematicTree& t) {
   w.line("// Body inertias (merged fixed links included) in world coordinates.");
-  w.open("inline void world_inertias(const Kinematics& k, rbd::Inertia* Y) noexcept");
+  w.open("RBD_INLINE void world_inertias(const Kinematics& k, rbd::Inertia* Y) noexcept");
   for (int i = 0; i < t.size(); ++i) {
     const Body& b = t.bodies[static_cast<size_t>(i)];
     const Eigen::Vector3d c = b.h / b.mass;
@@ -129,7 +130,7 @@ void emit_inverse(CodeWriter& w, const KinematicTree& t) {
   const auto parent = [&](int i) { return t.bodies[static_cast<size_t>(i)].parent; };
   w.line("// M^-1 from M: M = L^T D L with L unit lower-triangular and the tree's sparsity (RBDA 6.5),");
   w.line("// N = L^-1 (same sparsity), M^-1 = N D^-1 N^T. Only ancestor pairs are touched.");
-  w.open("inline void invert_inertia(const MatrixQ& M, MatrixQ& Minv) noexcept");
+  w.open("RBD_INLINE void invert_inertia(const MatrixQ& M, MatrixQ& Minv) noexcept");
   w.line("MatrixQ H = M;");
   w.line("double Dinv[kNv];");
   for (int k = n - 1; k >= 0; --k) {
@@ -183,12 +184,13 @@ std::string emit_detail(const EmitContext& ctx) {
   w.line("#include <cmath>");
   w.line();
   w.line("#include \"" + ctx.ns + "/dynamics.hpp\"");
+  w.line("#include \"rbd/sincos.hpp\"");
   w.line("#include \"rbd/spatial.hpp\"");
   w.line();
   w.open("namespace " + ctx.ns + "::detail");
   w.line();
   w.line("// Gravity enters as an acceleration of the base (RBDA 5.3): a_0 = -g.");
-  w.open("inline rbd::Motion base_acceleration() noexcept");
+  w.open("RBD_INLINE rbd::Motion base_acceleration() noexcept");
   w.line("return {rbd::Vec3::Zero(), " + vec3(-t.gravity) + "};");
   w.close();
   w.line();

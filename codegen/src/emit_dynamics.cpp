@@ -155,7 +155,7 @@ std::string emit_aba(const EmitContext& ctx) {
   w.line("// pass 1: velocities, velocity-product accelerations c, rigid-body inertias and bias forces");
   w.line("rbd::Motion vel[kNumBodies];");
   w.line("rbd::Vec6 S[kNumBodies], c[kNumBodies], pA[kNumBodies], U[kNumBodies];");
-  w.line("rbd::Mat6 IA[kNumBodies];");
+  w.line("rbd::SymMat6 IA[kNumBodies];");
   w.line("double D[kNumBodies], u[kNumBodies];");
   for (int i = 0; i < n; ++i) {
     const std::string I = idx(i);
@@ -163,24 +163,23 @@ std::string emit_aba(const EmitContext& ctx) {
     w.line("vel[" + I + "] = " + (p >= 0 ? "vel[" + idx(p) + "] + " : std::string()) + "k.s[" + I + "] * v[" + I + "];");
     w.line("S[" + I + "] = rbd::to_vector(k.s[" + I + "]);");
     w.line("c[" + I + "] = rbd::to_vector(rbd::cross(vel[" + I + "], k.s[" + I + "]) * v[" + I + "]);");
-    w.line("IA[" + I + "] = rbd::to_matrix(Y[" + I + "]);");
+    w.line("IA[" + I + "] = rbd::to_sym(Y[" + I + "]);");
     w.line("pA[" + I + "] = rbd::to_vector(rbd::cross(vel[" + I + "], Y[" + I + "] * vel[" + I + "]));");
   }
   w.line("// pass 2: articulated inertias, leaves first");
   for (int i = n - 1; i >= 0; --i) {
     const std::string I = idx(i);
     const Body& b = t.bodies[static_cast<size_t>(i)];
-    w.line("U[" + I + "].noalias() = IA[" + I + "] * S[" + I + "];");
+    w.line("U[" + I + "] = IA[" + I + "] * S[" + I + "];");
     w.line("D[" + I + "] = S[" + I + "].dot(U[" + I + "])" + (b.armature != 0.0 ? " + " + lit(b.armature) : "") + ";");
     w.line("u[" + I + "] = tau[" + I + "] - S[" + I + "].dot(pA[" + I + "]);");
     if (b.parent >= 0) {
+      // Ia = IA - U U^T / D;  pa = pA + Ia c + U u / D = pA + IA c + U (u - U.c) / D
       const std::string P = idx(b.parent);
       w.open("");
       w.line("const double Dinv = 1.0 / D[" + I + "];");
-      w.line("rbd::Mat6 Ia = IA[" + I + "];");
-      w.line("Ia.noalias() -= (U[" + I + "] * Dinv) * U[" + I + "].transpose();");
-      w.line("pA[" + P + "].noalias() += pA[" + I + "] + Ia * c[" + I + "] + U[" + I + "] * (u[" + I + "] * Dinv);");
-      w.line("IA[" + P + "] += Ia;");
+      w.line("pA[" + P + "] += pA[" + I + "] + IA[" + I + "] * c[" + I + "] + U[" + I + "] * ((u[" + I + "] - U[" + I + "].dot(c[" + I + "])) * Dinv);");
+      w.line("rbd::add_downdated(IA[" + P + "], IA[" + I + "], U[" + I + "], Dinv);");
       w.close();
     }
   }

@@ -74,7 +74,7 @@ std::string emit_kinematics(const EmitContext& ctx) {
   for (int j = 0; j < n; ++j) {
     const std::string J = idx(j);
     if (ee.body >= 0 && t.supports(j, ee.body)) {
-      w.line("J.col(" + J + ").head<3>() = k.s[" + J + "].v + k.s[" + J + "].w.cross(pe);");
+      w.line("J.col(" + J + ").head<3>() = k.s[" + J + "].v + rbd::cross3(k.s[" + J + "].w, pe);");
       w.line("J.col(" + J + ").tail<3>() = k.s[" + J + "].w;");
     } else {
       w.line("J.col(" + J + ").setZero();");
@@ -107,7 +107,7 @@ std::string emit_kinematics(const EmitContext& ctx) {
     }
     const std::string B = idx(ee.body);
     w.line("const rbd::Motion& vb = vel[" + B + "];");
-    w.line("ee_linear_velocity = vb.v + vb.w.cross(pe);");
+    w.line("ee_linear_velocity = vb.v + rbd::cross3(vb.w, pe);");
     for (int j = 0; j < n; ++j) {
       const std::string J = idx(j);
       if (!t.supports(j, ee.body)) {
@@ -117,9 +117,9 @@ std::string emit_kinematics(const EmitContext& ctx) {
       }
       const int p = t.bodies[static_cast<size_t>(j)].parent;
       w.open("");
-      w.line("const rbd::Vec3 jl = k.s[" + J + "].v + k.s[" + J + "].w.cross(pe);");
+      w.line("const rbd::Vec3 jl = k.s[" + J + "].v + rbd::cross3(k.s[" + J + "].w, pe);");
       w.line("const rbd::Motion dvb = rbd::cross(k.s[" + J + "], " + (p >= 0 ? "vb - vel[" + idx(p) + "]" : "vb") + ");");
-      w.line("d_dq.col(" + J + ") = dvb.v + dvb.w.cross(pe) + vb.w.cross(jl);");
+      w.line("d_dq.col(" + J + ") = dvb.v + rbd::cross3(dvb.w, pe) + rbd::cross3(vb.w, jl);");
       w.line("d_dv.col(" + J + ") = jl;");
       w.close();
     }
