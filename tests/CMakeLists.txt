@@ -46,3 +46,10 @@ add_test(NAME dyncheck_pinocchio_public
 if(IIWA_BUILD_SOLVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solver/CMakeLists.txt)
   add_subdirectory(solver)
 endif()
+
+# --- the simulated robot --------------------------------------------------------------------
+if(TARGET iiwa_sim)
+  add_executable(test_robot_sim sim/test_robot_sim.cpp)
+  target_link_libraries(test_robot_sim PRIVATE iiwa_sim test_support GTest::gtest_main)
+  gtest_discover_tests(test_robot_sim)
+endif()

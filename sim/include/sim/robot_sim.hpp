@@ -1,0 +1,97 @@
+// The simulated iiwa: the true rigid-body dynamics (generated ABA, armature included)
+// integrated with RK4 (or semi-implicit Euler) at `substeps` internal steps per control tick,
+// with the KUKA controller's behaviour on the robot side:
+//   tau_motor = sat(tau_cmd + g(q)) + J^T F_push      (gravity compensated inside the robot,
+//                                                      Kleff et al. eq. 17-18; URDF effort limits)
+// and what a real arm's measurements look like: Gaussian noise, encoder quantisation, velocity
+// estimated by a filtered finite difference of the measured positions, an optional one-tick
+// I/O delay of the command. Deterministic for a given seed. No allocation after construction.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <iiwa14/dynamics.hpp>
+#include <random>
+#include <string>
+
+namespace sim {
+
+using iiwa14::VectorQ;
+
+enum class Integrator { RK4, SemiImplicitEuler };
+
+struct SimConfig {
+  double control_dt = 1e-3;         // s, one control tick
+  int substeps = 10;                // internal integration steps per tick (10 -> 10 kHz at 1 kHz)
+  Integrator integrator = Integrator::RK4;
+  bool gravity_compensation = true; // the robot adds g(q) to every command, like the KUKA controller
+  bool saturate = true;             // clamp the motor torque to the URDF effort limits
+  double position_noise = 0.0;      // rad, standard deviation of the measured joint positions
+  double encoder_resolution = 0.0;  // rad, quantisation step of the measured positions (0: none)
+  double velocity_cutoff_hz = 0.0;  // 0: the true velocity (plus velocity_noise); > 0: filtered FD
+  double velocity_noise = 0.0;      // rad/s, standard deviation when the true velocity is reported
+  int command_delay_ticks = 0;      // 0 or 1: the command acts this many ticks later
+  double hold_damping = 5.0;        // Nm s/rad: the damped hold -D v used for a non-finite command
+  std::uint64_t seed = 1;
+};
+
+// A force on the end-effector origin (world frame) during [start, start + duration).
+struct Push {
+  double start = 0.0;
+  double duration = 0.0;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+};
+
+struct Measurement {
+  double t = 0.0;      // s
+  VectorQ q;           // measured joint positions
+  VectorQ v;           // estimated joint velocities
+  VectorQ tau_motor;   // torque the motors applied over the last tick (incl. gravity compensation)
+};
+
+enum class SimStatus { Ok, InvalidConfig, InvalidState, NonFinite };
+const char* to_string(SimStatus s) noexcept;
+
+class RobotSim {
+ public:
+  // Check a config; empty string if valid, else the reason naming the field.
+  static std::string validate(const SimConfig& c);
+
+  explicit RobotSim(const SimConfig& c);  // throws std::invalid_argument on an invalid config
+
+  // Puts the arm at (q, v) at t = 0; clears the filters and the command queue.
+  SimStatus reset(const VectorQ& q, const VectorQ& v) noexcept;
+
+  // Applies tau_cmd (gravity NOT included: the robot adds it) for one control tick.
+  // A non-finite command is replaced by a damped hold (-hold_damping v, plus the robot's own
+  // gravity compensation) and reported as InvalidState; a diverging integration as NonFinite.
+  SimStatus step(const VectorQ& tau_cmd) noexcept;
+
+  void set_push(const Push& p) noexcept { push_ = p; }
+
+  const Measurement& measurement() const noexcept { return meas_; }
+  const VectorQ& q() const noexcept { return q_; }   // true state
+  const VectorQ& v() const noexcept { return v_; }
+  double time() const noexcept { return t_; }
+  const SimConfig& config() const noexcept { return cfg_; }
+
+ private:
+  void motor_torque(const VectorQ& tau_cmd, VectorQ& tau) const noexcept;
+  void acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, double t, VectorQ& a) const noexcept;
+  void measure() noexcept;
+
+  SimConfig cfg_;
+  Push push_;
+  VectorQ q_, v_;
+  double t_ = 0.0;
+  VectorQ pending_cmd_;   // for the one-tick delay
+  VectorQ q_meas_prev_;
+  VectorQ v_filtered_;
+  bool have_prev_ = false;
+  Measurement meas_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+}  // namespace sim

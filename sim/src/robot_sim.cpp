@@ -1,0 +1,141 @@
+#include "sim/robot_sim.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace sim {
+
+const char* to_string(SimStatus s) noexcept {
+  switch (s) {
+    case SimStatus::Ok: return "ok";
+    case SimStatus::InvalidConfig: return "invalid config";
+    case SimStatus::InvalidState: return "invalid state or command";
+    case SimStatus::NonFinite: return "non-finite state (integration diverged)";
+  }
+  return "unknown";
+}
+
+std::string RobotSim::validate(const SimConfig& c) {
+  if (!(c.control_dt > 0.0) || !std::isfinite(c.control_dt)) return "control_dt must be positive";
+  if (c.substeps < 1 || c.substeps > 1000) return "substeps must be in [1, 1000]";
+  if (!(c.position_noise >= 0.0) || !std::isfinite(c.position_noise)) return "position_noise must be >= 0";
+  if (!(c.velocity_noise >= 0.0) || !std::isfinite(c.velocity_noise)) return "velocity_noise must be >= 0";
+  if (!(c.encoder_resolution >= 0.0) || !std::isfinite(c.encoder_resolution)) return "encoder_resolution must be >= 0";
+  if (!(c.velocity_cutoff_hz >= 0.0) || !std::isfinite(c.velocity_cutoff_hz)) return "velocity_cutoff_hz must be >= 0";
+  if (!(c.hold_damping >= 0.0) || !std::isfinite(c.hold_damping)) return "hold_damping must be >= 0";
+  if (c.command_delay_ticks < 0 || c.command_delay_ticks > 1) return "command_delay_ticks must be 0 or 1";
+  return {};
+}
+
+RobotSim::RobotSim(const SimConfig& c) : cfg_(c), rng_(c.seed) {
+  const std::string why = validate(c);
+  if (!why.empty()) throw std::invalid_argument("sim config: " + why);
+  reset(VectorQ::Zero(), VectorQ::Zero());
+}
+
+SimStatus RobotSim::reset(const VectorQ& q, const VectorQ& v) noexcept {
+  if (!q.allFinite() || !v.allFinite()) return SimStatus::InvalidState;
+  q_ = q;
+  v_ = v;
+  t_ = 0.0;
+  pending_cmd_.setZero();
+  have_prev_ = false;
+  v_filtered_ = v;
+  meas_.tau_motor.setZero();
+  measure();
+  return SimStatus::Ok;
+}
+
+void RobotSim::motor_torque(const VectorQ& tau_cmd, VectorQ& tau) const noexcept {
+  tau = tau_cmd;
+  if (cfg_.gravity_compensation) {
+    VectorQ g;
+    iiwa14::gravity(q_, g);
+    tau += g;
+  }
+  if (cfg_.saturate) {
+    for (int i = 0; i < iiwa14::kNv; ++i) {
+      const double lim = iiwa14::kEffortLimit[static_cast<size_t>(i)];
+      tau[i] = std::fmin(lim, std::fmax(-lim, tau[i]));
+    }
+  }
+}
+
+void RobotSim::acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, double t, VectorQ& a) const noexcept {
+  VectorQ total = tau;
+  if (push_.duration > 0.0 && t >= push_.start && t < push_.start + push_.duration) {
+    iiwa14::Placement p;
+    iiwa14::Matrix6Q J;
+    iiwa14::ee_jacobian(q, p, J);
+    total.noalias() += J.topRows<3>().transpose() * push_.force;
+  }
+  iiwa14::aba(q, v, total, a);
+}
+
+SimStatus RobotSim::step(const VectorQ& tau_cmd_in) noexcept {
+  SimStatus status = SimStatus::Ok;
+  VectorQ tau_cmd = tau_cmd_in;
+  if (!tau_cmd.allFinite()) {
+    tau_cmd = -cfg_.hold_damping * v_;
+    status = SimStatus::InvalidState;
+  }
+  if (cfg_.command_delay_ticks == 1) std::swap(tau_cmd, pending_cmd_);
+
+  // The motor torque is held over the tick (zero-order hold), as the drives do between commands;
+  // gravity compensation and saturation are evaluated at the start of the tick.
+  VectorQ tau;
+  motor_torque(tau_cmd, tau);
+  const double h = cfg_.control_dt / cfg_.substeps;
+  for (int k = 0; k < cfg_.substeps; ++k) {
+    const double t = t_ + k * h;
+    if (cfg_.integrator == Integrator::RK4) {
+      VectorQ a1, a2, a3, a4;
+      acceleration(q_, v_, tau, t, a1);
+      const VectorQ q2 = q_ + 0.5 * h * v_, v2 = v_ + 0.5 * h * a1;
+      acceleration(q2, v2, tau, t + 0.5 * h, a2);
+      const VectorQ q3 = q_ + 0.5 * h * v2, v3 = v_ + 0.5 * h * a2;
+      acceleration(q3, v3, tau, t + 0.5 * h, a3);
+      const VectorQ q4 = q_ + h * v3, v4 = v_ + h * a3;
+      acceleration(q4, v4, tau, t + h, a4);
+      q_ += h / 6.0 * (v_ + 2.0 * v2 + 2.0 * v3 + v4);
+      v_ += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    } else {
+      VectorQ a;
+      acceleration(q_, v_, tau, t, a);
+      v_ += h * a;
+      q_ += h * v_;
+    }
+  }
+  t_ += cfg_.control_dt;
+  meas_.tau_motor = tau;
+  if (!q_.allFinite() || !v_.allFinite()) return SimStatus::NonFinite;
+  measure();
+  return status;
+}
+
+void RobotSim::measure() noexcept {
+  VectorQ qm = q_;
+  for (int i = 0; i < iiwa14::kNv; ++i) {
+    if (cfg_.position_noise > 0.0) qm[i] += cfg_.position_noise * normal_(rng_);
+    if (cfg_.encoder_resolution > 0.0) qm[i] = cfg_.encoder_resolution * std::round(qm[i] / cfg_.encoder_resolution);
+  }
+  if (cfg_.velocity_cutoff_hz > 0.0) {
+    // First-order low-pass of the backward difference of the measured positions.
+    if (have_prev_) {
+      const double dt = cfg_.control_dt;
+      const double alpha = dt / (dt + 1.0 / (2.0 * M_PI * cfg_.velocity_cutoff_hz));
+      v_filtered_ += alpha * ((qm - q_meas_prev_) / dt - v_filtered_);
+    }
+    meas_.v = v_filtered_;
+  } else {
+    meas_.v = v_;
+    if (cfg_.velocity_noise > 0.0)
+      for (int i = 0; i < iiwa14::kNv; ++i) meas_.v[i] += cfg_.velocity_noise * normal_(rng_);
+  }
+  q_meas_prev_ = qm;
+  have_prev_ = true;
+  meas_.q = qm;
+  meas_.t = t_;
+}
+
+}  // namespace sim
