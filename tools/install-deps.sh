@@ -1,30 +1,32 @@
 #!/usr/bin/env bash
-# Installs the Debian packages the project needs, skipping those already present.
-# Idempotent. Usage: tools/install-deps.sh [build|all]   (default: build)
+# Installs the Debian packages the project needs, skipping those already present (idempotent).
+# Called by `make test`, `make demo` and `make bench`; safe to run by hand.
 set -euo pipefail
 
-build_pkgs=(cmake g++ make pkg-config libeigen3-dev liburdfdom-dev liburdfdom-headers-dev
-            libtinyxml2-dev libconsole-bridge-dev nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
-            libgtest-dev libbenchmark-dev python3-matplotlib)
-
-want=("${build_pkgs[@]}")
+packages=(
+  cmake g++ make pkg-config                      # toolchain
+  libeigen3-dev                                  # fixed-size linear algebra (hot path)
+  liburdfdom-dev liburdfdom-headers-dev libtinyxml2-dev libconsole-bridge-dev   # the generator's URDF input
+  libyaml-cpp-dev                                # robot and task configs
+  nlohmann-json3-dev libcli11-dev                # reference files / reports, command lines
+  libgtest-dev libbenchmark-dev                  # tests, benchmarks
+  python3-matplotlib                             # plots (tools/, run with /usr/bin/python3)
+)
 
 missing=()
-for p in "${want[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+[ ${#missing[@]} -eq 0 ] && exit 0
 
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
-fi
 echo "install-deps: installing ${missing[*]}"
-if [ "$(id -u)" -ne 0 ]; then
-  SUDO=sudo
-else
-  SUDO=
-fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo=sudo
+log=$(mktemp /tmp/install-deps.XXXXXX.log)
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q >/dev/null
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+if ! { $sudo apt-get update -q && $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"; } >"$log" 2>&1; then
+  echo "install-deps: apt-get failed; its output:" >&2
+  tail -n 40 "$log" >&2
+  exit 1
+fi
+rm -f "$log"
