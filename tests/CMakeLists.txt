@@ -53,3 +53,10 @@ if(TARGET iiwa_sim)
   target_link_libraries(test_robot_sim PRIVATE iiwa_sim test_support GTest::gtest_main)
   gtest_discover_tests(test_robot_sim)
 endif()
+
+# --- controllers ----------------------------------------------------------------------------
+if(TARGET iiwa_control)
+  add_executable(test_control control/test_tsid.cpp)
+  target_link_libraries(test_control PRIVATE iiwa_control iiwa_sim test_support GTest::gtest_main)
+  gtest_discover_tests(test_control)
+endif()

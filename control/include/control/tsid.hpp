@@ -1,0 +1,47 @@
+// Task-space inverse dynamics baseline (Kleff et al., Appendix eq. 19): one small dense QP per
+// tick over the joint accelerations a (tau = M a + b is an affine bijection, so the dynamics
+// equality is eliminated exactly):
+//   min_a  w_task/2 |J a + Jdot v - a_task|^2 + w_post/2 |a - a_post|^2 + w_tau/2 |M a + b - g|^2
+//   a_task = Kp (p* - p) - Kd pdot          (end-effector linear PD, p* the target)
+//   a_post = Kp_post (q_ref - q) - Kd_post v  (joint-space PD)
+// Normal equations (w_task J^T J + w_post I + w_tau M^T M) a = w_task J^T (a_task - Jdot v)
+//   + w_post a_post + w_tau M^T (g - b);  tau = M a + b;  sent: tau - g.
+// No QP library: without torque bounds the problem is an unconstrained 7x7 SPD solve.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+
+#include "control/controller.hpp"
+
+namespace control {
+
+struct TsidParams {
+  double kp_task = 100.0, kd_task = 20.0, w_task = 1.0;
+  double kp_post = 10.0, kd_post = 6.0, w_post = 1e-2;
+  double w_tau = 1e-4;
+  VectorQ q_ref = VectorQ::Zero();
+  double hold_damping = 5.0;
+};
+
+class TsidController final : public Controller {
+ public:
+  // target(t) -> end-effector position p*(t) in the world frame (called every tick; must not allocate).
+  using Target = Eigen::Vector3d (*)(double t, const void* user);
+  TsidController(const TsidParams& p, Target target, const void* user);
+
+  const char* name() const noexcept override { return "tsid"; }
+  bool init(const JointState& x0) override;
+  TickStatus tick(double t, const JointState& measured, VectorQ& tau_cmd) noexcept override;
+
+  // The full torque tau (gravity included) of the last tick, for comparisons.
+  const VectorQ& last_torque() const noexcept { return tau_; }
+
+ private:
+  TsidParams p_;
+  Target target_;
+  const void* user_;
+  VectorQ tau_ = VectorQ::Zero();
+};
+
+}  // namespace control

@@ -1,0 +1,50 @@
+#include "control/tsid.hpp"
+
+#include <Eigen/Cholesky>
+
+namespace control {
+
+TsidController::TsidController(const TsidParams& p, Target target, const void* user)
+    : p_(p), target_(target), user_(user) {}
+
+bool TsidController::init(const JointState& x0) { return x0.q.allFinite() && x0.v.allFinite() && target_ != nullptr; }
+
+TickStatus TsidController::tick(double t, const JointState& x, VectorQ& tau_cmd) noexcept {
+  if (!x.q.allFinite() || !x.v.allFinite()) {
+    damped_hold(x.v, p_.hold_damping, tau_cmd);
+    return TickStatus::Fallback;
+  }
+  using iiwa14::MatrixQ;
+  iiwa14::Placement oMee;
+  iiwa14::Matrix6Q J6;
+  iiwa14::ee_jacobian(x.q, oMee, J6);
+  Eigen::Vector3d pdot;
+  iiwa14::Matrix3Q dv_dq, dv_dv;
+  iiwa14::ee_velocity_derivatives(x.q, x.v, pdot, dv_dq, dv_dv);
+  const Eigen::Vector3d Jdot_v = dv_dq * x.v;  // d/dt (J v) at constant v = (d(Jv)/dq) v
+  const auto J = J6.topRows<3>();
+
+  MatrixQ M;
+  iiwa14::crba(x.q, M);
+  VectorQ b, g;
+  iiwa14::nle(x.q, x.v, b);
+  iiwa14::gravity(x.q, g);
+
+  const Eigen::Vector3d a_task = p_.kp_task * (target_(t, user_) - oMee.translation) - p_.kd_task * pdot;
+  const VectorQ a_post = p_.kp_post * (p_.q_ref - x.q) - p_.kd_post * x.v;
+
+  MatrixQ H = p_.w_task * J.transpose() * J + p_.w_tau * M.transpose() * M;
+  H.diagonal().array() += p_.w_post;
+  const VectorQ rhs = p_.w_task * J.transpose() * (a_task - Jdot_v) + p_.w_post * a_post + p_.w_tau * M.transpose() * (g - b);
+  const Eigen::LLT<MatrixQ> llt(H);
+  const VectorQ a = llt.solve(rhs);
+  tau_ = M * a + b;
+  tau_cmd = tau_ - g;
+  if (llt.info() != Eigen::Success || !tau_cmd.allFinite()) {
+    damped_hold(x.v, p_.hold_damping, tau_cmd);
+    return TickStatus::Fallback;
+  }
+  return TickStatus::Ok;
+}
+
+}  // namespace control
