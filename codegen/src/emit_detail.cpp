@@ -12,6 +12,18 @@ namespace {
 // folding them to zero changes results by < 1e-14 and exposes the structure.
 double clean(double x) { return std::fabs(x) < 1e-14 ? 0.0 : x; }
 
+std::vector<std::string> split_lines(const std::string& s) {
+  std::vector<std::string> out(1);
+  for (char c : s) {
+    if (c == '\n') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
 std::string vec3(const Eigen::Vector3d& v) {
   return "rbd::Vec3(" + lit(v.x()) + ", " + lit(v.y()) + ", " + lit(v.z()) + ")";
 }
@@ -56,16 +68,19 @@ void emit_poses(CodeWriter& w, const KinematicTree& t) {
         tr[r] = RT(r, 2) == 0.0 ? lit(b.p[r]) : lit(b.p[r]) + " + " + linear_combination({{RT(r, 2), qi}});
       }
     }
-    const std::string Aexpr = "A << " + A[0][0] + ", " + A[0][1] + ", " + A[0][2] + ",\n" + "         " + A[1][0] + ", " +
-                              A[1][1] + ", " + A[1][2] + ",\n" + "         " + A[2][0] + ", " + A[2][1] + ", " + A[2][2] + ";";
+    // entry by entry (no comma initialiser: in these long inlined passes GCC stops inlining it)
+    std::string Aexpr;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) Aexpr += (Aexpr.empty() || c > 0 ? "" : "\n") + std::string(c ? " " : "") + "A(" + idx(r) + ", " + idx(c) + ") = " + A[r][c] + ";";
+    }
     if (b.parent < 0) {
       w.line("rbd::Mat3& A = " + Ri + ";");
-      w.line(Aexpr);
+      for (const auto& l : split_lines(Aexpr)) w.line(l);
       w.line(pi + " = rbd::Vec3(" + tr[0] + ", " + tr[1] + ", " + tr[2] + ");");
     } else {
       const std::string Rp = "k.R[" + idx(b.parent) + "]", pp = "k.p[" + idx(b.parent) + "]";
       w.line("rbd::Mat3 A;");
-      w.line(Aexpr);
+      for (const auto& l : split_lines(Aexpr)) w.line(l);
       w.line(Ri + ".noalias() = " + Rp + " * A;");
       std::vector<std::pair<double, std::string>> terms;
       bool any = false;
@@ -114,8 +129,11 @@ void emit_inertias(CodeWriter& w, const KinematicTree& t) {
     w.open("");
     w.line("rbd::Mat3 I;");
     const Eigen::Matrix3d& I = b.I;
-    w.line("I << " + lit(I(0, 0)) + ", " + lit(I(0, 1)) + ", " + lit(I(0, 2)) + ", " + lit(I(1, 0)) + ", " + lit(I(1, 1)) + ", " +
-           lit(I(1, 2)) + ", " + lit(I(2, 0)) + ", " + lit(I(2, 1)) + ", " + lit(I(2, 2)) + ";");
+    for (int r = 0; r < 3; ++r) {
+      std::string row;
+      for (int c = 0; c < 3; ++c) row += std::string(c ? " " : "") + "I(" + idx(r) + ", " + idx(c) + ") = " + lit(I(r, c)) + ";";
+      w.line(row);
+    }
     w.line("Y[" + idx(i) + "] = rbd::to_world(" + lit(b.mass) + ", " + vec3(b.h) + ", I, k.R[" + idx(i) + "], k.p[" + idx(i) +
            "]);");
     w.close();

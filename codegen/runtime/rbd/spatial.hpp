@@ -48,7 +48,9 @@ RBD_INLINE Force& operator+=(Force& a, const Force& b) noexcept {
 }
 
 // m . f (power pairing of a motion and a force).
-RBD_INLINE double dot(const Motion& m, const Force& f) noexcept { return m.w.dot(f.n) + m.v.dot(f.f); }
+RBD_INLINE double dot(const Motion& m, const Force& f) noexcept {
+  return m.w[0] * f.n[0] + m.w[1] * f.n[1] + m.w[2] * f.n[2] + m.v[0] * f.f[0] + m.v[1] * f.f[1] + m.v[2] * f.f[2];
+}
 
 // a x b, the motion cross product.
 RBD_INLINE Motion cross(const Motion& a, const Motion& b) noexcept {
@@ -160,12 +162,12 @@ RBD_INLINE Mat6 to_matrix(const Inertia& Y) noexcept {
 
 RBD_INLINE Vec6 to_vector(const Motion& m) noexcept {
   Vec6 x;
-  x << m.w, m.v;
+  x[0] = m.w[0], x[1] = m.w[1], x[2] = m.w[2], x[3] = m.v[0], x[4] = m.v[1], x[5] = m.v[2];
   return x;
 }
 RBD_INLINE Vec6 to_vector(const Force& f) noexcept {
   Vec6 x;
-  x << f.n, f.f;
+  x[0] = f.n[0], x[1] = f.n[1], x[2] = f.n[2], x[3] = f.f[0], x[4] = f.f[1], x[5] = f.f[2];
   return x;
 }
 RBD_INLINE Motion to_motion(const Vec6& x) noexcept { return {x.head<3>(), x.tail<3>()}; }
