@@ -87,9 +87,15 @@ double derivative(F f, double h = 1e-4) {
   return (-f(2 * h) + 8.0 * f(h) - 8.0 * f(-h) + f(-2 * h)) / (12.0 * h);
 }
 
-// max_ij |A - B| / max(1, |B|)
+// max_ij |A - B| / max(1, |B_ij|)
 inline double rel_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return ((A - B).array().abs() / B.array().abs().max(1.0)).maxCoeff();
+}
+
+// max_ij |A - B| / max(1, max_ij |B_ij|): the measure for finite differences, whose round-off
+// error scales with the size of the function's values, not with each entry.
+inline double fd_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  return (A - B).cwiseAbs().maxCoeff() / std::max(1.0, B.cwiseAbs().maxCoeff());
 }
 
 inline Eigen::Vector3d vee(const Eigen::Matrix3d& S) {
@@ -100,14 +106,14 @@ template <int N, int NF>
 void check_derivatives_against_finite_differences(const Api<N, NF>& api, unsigned seed) {
   using VQ = typename Api<N, NF>::VQ;
   using MQ = typename Api<N, NF>::MQ;
-  const double tol = 1e-7;  // fourth-order differences, h = 1e-4: truncation ~1e-14, round-off ~1e-12
+  const double tol = 1e-8;  // fourth-order differences, h = 1e-4: truncation ~1e-14, round-off ~1e-12 |f|
   for (const auto& s : samples(api, 8, seed)) {
     MQ dq, dv;
     api.rnea_derivatives(s.q, s.v, s.a, dq, dv);
     const auto rnea_q = [&](const VQ& q) { VQ t; api.rnea(q, s.v, s.a, t); return Eigen::VectorXd(t); };
     const auto rnea_v = [&](const VQ& v) { VQ t; api.rnea(s.q, v, s.a, t); return Eigen::VectorXd(t); };
-    EXPECT_LT(rel_error(dq, central_difference<N>(rnea_q, s.q)), tol) << "drnea/dq";
-    EXPECT_LT(rel_error(dv, central_difference<N>(rnea_v, s.v)), tol) << "drnea/dv";
+    EXPECT_LT(fd_error(dq, central_difference<N>(rnea_q, s.q)), tol) << "drnea/dq";
+    EXPECT_LT(fd_error(dv, central_difference<N>(rnea_v, s.v)), tol) << "drnea/dv";
 
     VQ ddq, g;
     MQ Minv, dg;
@@ -115,13 +121,13 @@ void check_derivatives_against_finite_differences(const Api<N, NF>& api, unsigne
     const auto aba_q = [&](const VQ& q) { VQ t; api.aba(q, s.v, s.tau, t); return Eigen::VectorXd(t); };
     const auto aba_v = [&](const VQ& v) { VQ t; api.aba(s.q, v, s.tau, t); return Eigen::VectorXd(t); };
     const auto aba_u = [&](const VQ& u) { VQ t; api.aba(s.q, s.v, u, t); return Eigen::VectorXd(t); };
-    EXPECT_LT(rel_error(dq, central_difference<N>(aba_q, s.q)), tol) << "daba/dq";
-    EXPECT_LT(rel_error(dv, central_difference<N>(aba_v, s.v)), tol) << "daba/dv";
-    EXPECT_LT(rel_error(Minv, central_difference<N>(aba_u, s.tau)), tol) << "daba/dtau";
+    EXPECT_LT(fd_error(dq, central_difference<N>(aba_q, s.q)), tol) << "daba/dq";
+    EXPECT_LT(fd_error(dv, central_difference<N>(aba_v, s.v)), tol) << "daba/dv";
+    EXPECT_LT(fd_error(Minv, central_difference<N>(aba_u, s.tau)), tol) << "daba/dtau";
 
     api.gravity_derivatives(s.q, g, dg);
     const auto grav = [&](const VQ& q) { VQ t; api.gravity(q, t); return Eigen::VectorXd(t); };
-    EXPECT_LT(rel_error(dg, central_difference<N>(grav, s.q)), tol) << "dg/dq";
+    EXPECT_LT(fd_error(dg, central_difference<N>(grav, s.q)), tol) << "dg/dq";
 
     Eigen::Vector3d vel;
     typename Api<N, NF>::M3Q vq, vv;
@@ -138,8 +144,8 @@ void check_derivatives_against_finite_differences(const Api<N, NF>& api, unsigne
       api.ee_velocity_derivatives(s.q, v, x, a, b);
       return Eigen::VectorXd(x);
     };
-    EXPECT_LT(rel_error(vq, central_difference<N>(ee_vel_q, s.q)), tol) << "d v_ee / dq";
-    EXPECT_LT(rel_error(vv, central_difference<N>(ee_vel_v, s.v)), tol) << "d v_ee / dv";
+    EXPECT_LT(fd_error(vq, central_difference<N>(ee_vel_q, s.q)), tol) << "d v_ee / dq";
+    EXPECT_LT(fd_error(vv, central_difference<N>(ee_vel_v, s.v)), tol) << "d v_ee / dv";
 
     // Jacobian against the placement: linear rows = d p / dq, angular rows = vee(dR/dq_j R^T).
     typename Api<N, NF>::M6Q J;
@@ -150,7 +156,7 @@ void check_derivatives_against_finite_differences(const Api<N, NF>& api, unsigne
       api.ee_placement(q, R, p);
       return Eigen::VectorXd(p);
     };
-    EXPECT_LT(rel_error(J.template topRows<3>(), central_difference<N>(pos, s.q)), tol) << "J linear";
+    EXPECT_LT(fd_error(J.template topRows<3>(), central_difference<N>(pos, s.q)), tol) << "J linear";
     Eigen::Matrix3d R0;
     Eigen::Vector3d p0;
     api.ee_placement(s.q, R0, p0);
@@ -168,7 +174,7 @@ void check_derivatives_against_finite_differences(const Api<N, NF>& api, unsigne
         dR += c[k] * Rk / (12.0 * h);
       }
       const Eigen::Vector3d w = vee(dR * R0.transpose());
-      EXPECT_LT(rel_error(J.col(j).template tail<3>(), w), tol) << "J angular, column " << j;
+      EXPECT_LT(fd_error(J.col(j).template tail<3>(), w), tol) << "J angular, column " << j;
     }
     // The velocity derivative's d/dv is the linear Jacobian, and v_ee = J_lin v.
     EXPECT_LT(rel_error(vv, J.template topRows<3>()), 1e-12);
