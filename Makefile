@@ -1,6 +1,7 @@
 # Thin wrapper around CMake. `make test` and `make demo` install missing Debian packages first.
-BUILD ?= build
 ISA ?= x86-64-v3
+# A native build gets its own folder, so that it never replaces the deployable one.
+BUILD ?= build$(if $(filter native,$(ISA)),-native,)
 JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
 
