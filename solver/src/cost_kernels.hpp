@@ -22,7 +22,7 @@ inline CostNeeds cost_needs(const NodeCosts& c, bool has_control) noexcept {
 
 struct Kinematics {
   Vector3 p;
-  Matrix3Q J;
+  Matrix6Q J;  // LOCAL_WORLD_ALIGNED frame Jacobian (linear rows 0-2)
   Vector3 vel;
   Matrix3Q dvel_dq, dvel_dv;
   VectorQ g;
@@ -41,7 +41,7 @@ inline void kinematics_values(const RobotModel& robot, const CostNeeds& n, const
 
 inline void kinematics_derivatives(const RobotModel& robot, const CostNeeds& n, const VectorQ& q,
                                    const VectorQ& v, Kinematics& k) noexcept {
-  if (n.position) robot.ee_position_jacobian(q, k.p, k.J);
+  if (n.position || n.velocity) robot.ee_jacobian(q, k.p, k.J);
   if (n.velocity) robot.ee_linear_velocity_derivatives(q, v, k.vel, k.dvel_dq, k.dvel_dv);
   if (n.gravity) robot.gravity_derivatives(q, k.g, k.dg_dq);
 }
@@ -92,20 +92,40 @@ struct PaddedAcc {
 inline double acc_ee_position(const NodeCosts& c, const Kinematics& k, double scale, PaddedAcc& a) noexcept {
   const double s = scale * c.ee_position_weight;
   const Vector3 r = k.p - c.ee_position_target;
-  a.Lx.head<kNq>().noalias() += s * (k.J.transpose() * r);
-  a.Lxx.topLeftCorner<kNq, kNq>().noalias() += s * (k.J.transpose() * k.J);
+  // J^T with a zero 8th row: the 8x7 products below vectorise (the padding row of Lxx stays zero).
+  Eigen::Matrix<double, 8, 3> Jt8;
+  Jt8.topRows<kNq>() = k.J.topRows<3>().transpose();
+  Jt8.row(kNq).setZero();
+  const Eigen::Matrix<double, 3, kNq> sJ = s * k.J.topRows<3>();
+  Eigen::Matrix<double, 8, 1> g;
+  g.noalias() = Jt8.lazyProduct(s * r);
+  a.Lx.head<8>() += g;
+  a.Lxx.topLeftCorner<8, kNq>().noalias() += Jt8.lazyProduct(sJ);
   return 0.5 * s * r.squaredNorm();
 }
 
-inline double acc_ee_velocity(const NodeCosts& c, const Kinematics& k, double scale, PaddedAcc& a) noexcept {
+// The q-part of the ee_velocity residual Jacobian (exact, or Pinocchio's LWA convention, costs.hpp).
+inline Matrix3Q velocity_residual_dq(const NodeCosts& c, const Kinematics& k, const VectorQ& v) noexcept {
+  if (!c.ee_velocity_pinocchio_dq) return k.dvel_dq;
+  const Vector3 w = k.J.bottomRows<3>() * v;
+  Matrix3 W;
+  W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+  Matrix3Q Dq = k.dvel_dq;
+  Dq.noalias() -= W * k.J.topRows<3>();
+  return Dq;
+}
+
+inline double acc_ee_velocity(const NodeCosts& c, const Kinematics& k, const VectorQ& v, double scale,
+                              PaddedAcc& a) noexcept {
   const double s = scale * c.ee_velocity_weight;
   const Vector3 sv = s * k.vel;
-  a.Lx.head<kNq>().noalias() += k.dvel_dq.transpose() * sv;
+  const Matrix3Q Dq = velocity_residual_dq(c, k, v);
+  a.Lx.head<kNq>().noalias() += Dq.transpose() * sv;
   a.Lx.segment<kNv>(kVOff).noalias() += k.dvel_dv.transpose() * sv;
-  const Matrix3Q sDq = s * k.dvel_dq;
+  const Matrix3Q sDq = s * Dq;
   const Matrix3Q sDv = s * k.dvel_dv;
-  a.Lxx.topLeftCorner<kNq, kNq>().noalias() += k.dvel_dq.transpose() * sDq;
-  const MatrixQ qv = k.dvel_dq.transpose() * sDv;
+  a.Lxx.topLeftCorner<kNq, kNq>().noalias() += Dq.transpose() * sDq;
+  const MatrixQ qv = Dq.transpose() * sDv;
   a.Lxx.block<kNq, kNv>(0, kVOff) += qv;
   a.Lxx.block<kNv, kNq>(kVOff, 0) += qv.transpose();
   a.Lxx.block<kNv, kNv>(kVOff, kVOff).noalias() += k.dvel_dv.transpose() * sDv;

@@ -63,7 +63,7 @@ void evaluate_cost_term(const RobotModel& robot, const NodeCosts& costs, CostTer
       if (n.position) l = detail::acc_ee_position(c, k, 1.0, acc);
       break;
     case CostTerm::EeVelocity:
-      if (n.velocity) l = detail::acc_ee_velocity(c, k, 1.0, acc);
+      if (n.velocity) l = detail::acc_ee_velocity(c, k, v, 1.0, acc);
       break;
     case CostTerm::StateReg:
       if (c.state_weight != 0.0) l = detail::acc_state_reg(c, x, 1.0, acc);

@@ -19,6 +19,11 @@ void LinearRobot::forward_dynamics(const VectorQ& q, const VectorQ& v, const Vec
 void LinearRobot::forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
                                                VectorQ& a, MatrixQ& da_dq, MatrixQ& da_dv,
                                                MatrixQ& Minv) const noexcept {
+  if (nan_in_dynamics) {
+    a.setConstant(std::numeric_limits<double>::quiet_NaN());
+    da_dq = da_dv = Minv = MatrixQ::Constant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   a.noalias() = Aq * q;
   a.noalias() += Av * v;
   a.noalias() += B * tau;
@@ -33,9 +38,10 @@ void LinearRobot::ee_position(const VectorQ& q, Vector3& p) const noexcept {
   p += p0;
 }
 
-void LinearRobot::ee_position_jacobian(const VectorQ& q, Vector3& p, Matrix3Q& J) const noexcept {
+void LinearRobot::ee_jacobian(const VectorQ& q, Vector3& p, Matrix6Q& J) const noexcept {
   ee_position(q, p);
-  J = C;
+  J.topRows<3>() = C;
+  J.bottomRows<3>().setZero();
 }
 
 void LinearRobot::ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p,

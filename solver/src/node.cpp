@@ -25,7 +25,7 @@ double node_cost_derivatives(const NodeCosts& c, const CostNeeds& n, const Kinem
                              const VectorU* u, double scale, detail::PaddedAcc& acc) noexcept {
   double l = 0.0;
   if (n.position) l += detail::acc_ee_position(c, k, scale, acc);
-  if (n.velocity) l += detail::acc_ee_velocity(c, k, scale, acc);
+  if (n.velocity) l += detail::acc_ee_velocity(c, k, x.tail<kNv>(), scale, acc);
   if (c.state_weight != 0.0) l += detail::acc_state_reg(c, x, scale, acc);
   if (u != nullptr && c.control_weight != 0.0) l += detail::acc_control_reg(c, k, *u, scale, acc);
   if (c.limits_weight != 0.0) l += detail::acc_state_limits(c, x, scale, acc);
@@ -62,21 +62,26 @@ double terminal_calc(const RobotModel& robot, const NodeCosts& costs, const Vect
   return node_cost_values(costs, n, k, x, nullptr);
 }
 
-double running_linearise(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
-                         const VectorU& u, VectorX& xnext, RunningLinearisation& lin) noexcept {
+void running_linearise_dynamics(const RobotModel& robot, double dt, const VectorX& x, const VectorU& u,
+                                VectorX& xnext, RunningLinearisation& lin) noexcept {
   const VectorQ q = x.head<kNq>();
   const VectorQ v = x.tail<kNv>();
   VectorQ a;
   MatrixQ da_dq, da_dv;
   robot.forward_dynamics_derivatives(q, v, u, a, da_dq, da_dv, lin.B);
   euler_step(x, a, dt, xnext);
+  lin.At.topRows<kNq>() = da_dq.transpose();
+  lin.At.row(kNq).setZero();
+  lin.At.middleRows<kNv>(kVOff) = da_dv.transpose();
+  lin.At.row(kNp - 1).setZero();
+  lin.Bt8.topRows<kNu>() = lin.B.transpose();
+  lin.Bt8.row(kNu).setZero();
+}
 
-  lin.A.leftCols<kNq>() = da_dq;
-  lin.A.col(kNq).setZero();
-  lin.A.middleCols<kNv>(kVOff) = da_dv;
-  lin.A.col(kNp - 1).setZero();
-  lin.At = lin.A.transpose();
-
+double running_linearise_costs(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
+                               const VectorU& u, RunningLinearisation& lin) noexcept {
+  const VectorQ q = x.head<kNq>();
+  const VectorQ v = x.tail<kNv>();
   lin.Lx.setZero();
   lin.Lxx.setZero();
   lin.Lu.setZero();
@@ -87,6 +92,22 @@ double running_linearise(const RobotModel& robot, const NodeCosts& costs, double
   detail::kinematics_derivatives(robot, n, q, v, k);
   detail::PaddedAcc acc{lin.Lx, lin.Lxx, &lin.Lu, &lin.Lxu, &lin.Luu};
   return node_cost_derivatives(costs, n, k, x, &u, dt, acc);
+}
+
+double running_cost(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
+                    const VectorU& u) noexcept {
+  const VectorQ q = x.head<kNq>();
+  const VectorQ v = x.tail<kNv>();
+  const CostNeeds n = detail::cost_needs(costs, true);
+  Kinematics k;
+  detail::kinematics_values(robot, n, q, v, k);
+  return dt * node_cost_values(costs, n, k, x, &u);
+}
+
+double running_linearise(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
+                         const VectorU& u, VectorX& xnext, RunningLinearisation& lin) noexcept {
+  running_linearise_dynamics(robot, dt, x, u, xnext, lin);
+  return running_linearise_costs(robot, costs, dt, x, u, lin);
 }
 
 double terminal_linearise(const RobotModel& robot, const NodeCosts& costs, const VectorX& x,
@@ -114,7 +135,7 @@ void unpad_rows(const MatrixPU& p, MatrixXU& m) noexcept {
 
 void to_dense(const RunningLinearisation& lin, double dt, DenseLinearisation& out) noexcept {
   MatrixUX A;
-  for (int j = 0; j < kNx; ++j) A.col(j) = lin.A.col(detail::pidx(j));
+  for (int j = 0; j < kNx; ++j) A.col(j) = lin.At.row(detail::pidx(j)).transpose();
   out.Fx.setIdentity();
   out.Fx.topRightCorner<kNq, kNv>().diagonal().array() += dt;
   out.Fx.topRows<kNq>() += dt * dt * A;

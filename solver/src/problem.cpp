@@ -6,6 +6,7 @@ namespace iiwa_solver {
 
 const char* to_string(Status s) noexcept {
   switch (s) {
+    case Status::Ok: return "Ok";
     case Status::Converged: return "Converged";
     case Status::MaxIterations: return "MaxIterations";
     case Status::Timeout: return "Timeout";

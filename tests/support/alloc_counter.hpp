@@ -17,4 +17,14 @@ std::size_t allocations_during(F&& f) {
   return allocation_count() - before;
 }
 
+// Counts from construction to stop(), for tests that interleave set-up and measured calls.
+class AllocationScope {
+ public:
+  AllocationScope() noexcept : start_(allocation_count()) {}
+  long stop() const noexcept { return static_cast<long>(allocation_count() - start_); }
+
+ private:
+  std::size_t start_;
+};
+
 }  // namespace testing_support

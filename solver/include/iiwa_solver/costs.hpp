@@ -10,6 +10,13 @@
 // Gradients are analytic, Hessians Gauss-Newton: for a = w/2 r^T A r,  l_z = w R_z^T A r,
 // l_zz = w R_z^T A R_z with R_z = dr/dz, z = (x, u), and for the barrier A = diag(r <= lb or r >= ub).
 // The ee_velocity residual Jacobian is [d(Jv)/dq, J]; control_reg with gravity_q has R = [-dg/dq, 0, I].
+//
+// Crocoddyl compatibility (ee_velocity_pinocchio_dq, default on): Crocoddyl's ResidualModelFrameVelocity
+// takes dr/dq from Pinocchio's getFrameVelocityDerivatives(LOCAL_WORLD_ALIGNED), whose linear rows are
+// d(J_lin v)/dq - [omega]x J_lin (omega = J_ang v, the frame's angular velocity in world axes): the term
+// from the motion of the frame origin is missing, so it is not the exact derivative. The reference
+// optima were computed with it; with the flag off the exact derivative is used (a slightly different,
+// exactly stationary optimum).
 // A running node contributes dt * sum of its terms, the terminal node the plain sum (no control term).
 #pragma once
 
@@ -29,6 +36,7 @@ struct NodeCosts {
   Vector3 ee_position_target = Vector3::Zero();
 
   double ee_velocity_weight = 0.0;
+  bool ee_velocity_pinocchio_dq = true;  // Crocoddyl/Pinocchio LWA q-derivative (see above)
 
   double state_weight = 0.0;
   VectorX state_ref = VectorX::Zero();

@@ -32,6 +32,7 @@
 //   x^_0 = x0 - (1 - alpha) f_0,  x^_{k+1} = f(x^_k, u^_k) - (1 - alpha) f_{k+1}   (gaps closed by alpha;
 //   a plain rollout when feasible or alpha = 1),   u^_k = u_k - alpha k_k - K_k (x^_k - x_k),
 //   with box-FDDP u^_k clamped to the bounds. Non-finite values (or >= 1e30) reject the trial.
+//   The alpha = 1 trial also linearises the dynamics (SolverOptions::reuse_rollout_derivatives).
 //
 // expectedImprovement / tryStep: dv = -[infeasible] sum_k f_k . V_xx,k (x_k - x^_k),
 //   d1 = dg + dv, d2 = dq - 2 dv,  dVexp = alpha (d1 + alpha d2 / 2),  dV = J - J^.
@@ -47,6 +48,14 @@
 //   passed (n + 1 backward passes were done), or max_iterations.
 //
 // Policy: u = u_k - k_k - K_k (x - x_k) around the returned trajectory.
+//
+// Deliberate differences from Crocoddyl 3.0.1 (same numbers on every reference problem):
+//  - when every line-search trial is non-finite the solve stops with NonFinite (Crocoddyl raises the
+//    regularisation and carries on); a non-finite warm start or derivative is NonFinite too;
+//  - gains come from an LDL^T inverse of Quu instead of Eigen's LLT solves (rounding-level change);
+//  - optional (SolverOptions): the dynamics derivatives of the alpha = 1 rollout are kept
+//    (reuse_rollout_derivatives, default on), and box-FDDP's QP warm start can be made sign-correct
+//    (box_qp_crocoddyl_warm_start = false; the default, true, is Crocoddyl's behaviour).
 // Real-time contract: solve(), the phase functions and the setters never allocate, throw, print or
 // lock. Invalid input returns InvalidInput and changes nothing; a non-finite evaluation returns
 // NonFinite and keeps the last accepted trajectory and the last complete policy (k, K are double
@@ -76,6 +85,19 @@ struct SolverOptions {
   int box_qp_max_iterations = 100;
   double box_qp_th_grad = 1e-5;
   double box_qp_th_acceptstep = 0.1;
+  // Crocoddyl 3.0.1 warm-starts the box-QP of node k with +k_k of the previous backward pass although the
+  // QP variable is du = -k, and stops the QP at |g|_inf <= 1e-5 (absolute). Near convergence the QP then
+  // returns its warm start: the step flips sign (or repeats the previous step) from one iteration to the
+  // next, and a tight stop_threshold is never met. true reproduces Crocoddyl (the reference results);
+  // false warm-starts with -k_prev. For MPC with torque limits use false and box_qp_th_grad = 1e-10:
+  // then box-FDDP with inactive bounds takes exactly the FDDP steps.
+  bool box_qp_crocoddyl_warm_start = true;
+  // Compute the dynamics derivatives (ABA derivatives) in the alpha = 1 trial rollout instead of plain
+  // ABA, and keep them with the trajectory: when the trial is accepted the next derivative phase only
+  // evaluates the cost terms, and shift_warm_start() keeps them too (all but the last node). Same
+  // numbers; costs one ABA-derivatives instead of one ABA per node in a cold single iteration and saves
+  // one ABA per node and iteration afterwards (MPC ticks, multi-iteration solves).
+  bool reuse_rollout_derivatives = true;
 };
 // nullptr when valid, else the offending field.
 const char* validate_options(const SolverOptions& o) noexcept;
@@ -136,6 +158,9 @@ class FddpSolver {
   void set_quasi_static_guess() noexcept;
   // MPC warm start: x_k <- x_{k+1}, u_k <- u_{k+1}, the last node repeated.
   void shift_warm_start() noexcept;
+  // Forget the dynamics derivatives kept from the last rollout (call it when the RobotModel's behaviour
+  // changed); the next derivative phase recomputes them.
+  void invalidate_linearisation() noexcept;
 
   // --- Results.
   int horizon() const noexcept;
@@ -148,6 +173,9 @@ class FddpSolver {
   MatrixUX feedback(int k) const noexcept;           // K_k (7x14)
   VectorX gap(int k) const noexcept;                 // f_k from the last derivative evaluation
   std::span<const IterationRecord> iteration_log() const noexcept;  // records of the last solve()
+  // The last line-search trial (forward_pass output), for tests and diagnostics.
+  std::span<const VectorX> trial_xs() const noexcept;
+  std::span<const VectorU> trial_us() const noexcept;
 
   // --- The phases (public for benchmarks and tests; solve() composes them).
   // Cost of the current trajectory (values only: dynamics and costs per node).

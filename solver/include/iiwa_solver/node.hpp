@@ -5,7 +5,7 @@
 //   v+ = v + dt a(q, v, u),   q+ = q + dt v+ = q + dt v + dt^2 a
 // so with Phi = [[I, dt I], [0, I]], E = [dt^2 I; dt I] and A = [da/dq, da/dv], B = da/du = M^-1:
 //   Fx = Phi + E A,   Fu = E B.
-// We store A (7x14) and B (7x7) only, never the dense 14x14 Fx / 14x7 Fu.
+// We store A^T (14x7, padded) and B (7x7) only, never the dense 14x14 Fx / 14x7 Fu.
 //
 // Costs: a running node stores dt * (Lx, Lu, Lxx, Lxu, Luu) of its terms (costs.hpp), the terminal
 // node the plain sum. Everything state-indexed is in the padded 16 layout of types.hpp.
@@ -16,9 +16,9 @@
 namespace iiwa_solver {
 
 struct RunningLinearisation {
-  MatrixUP A;    // da/dx, padded columns (cols 7 and 15 zero)
-  MatrixPU At;   // A^T, padded rows
+  MatrixPU At;   // A^T = (da/dx)^T, padded rows (rows 7 and 15 zero)
   MatrixU B;     // da/du = M^-1
+  Eigen::Matrix<double, 8, kNu> Bt8;  // B^T with a zero 8th row (vectorised 7x7 products)
   VectorP Lx;
   VectorU Lu;
   MatrixP Lxx;
@@ -36,6 +36,16 @@ double running_calc(const RobotModel& robot, const NodeCosts& costs, double dt, 
                     const VectorU& u, VectorX& xnext) noexcept;
 // Value of the terminal node, l_N(x).
 double terminal_calc(const RobotModel& robot, const NodeCosts& costs, const VectorX& x) noexcept;
+
+// The two halves of a running node's linearisation: the dynamics part (A, At, B, Bt8; writes
+// f(x, u)) and the cost part (Lx, Lu, Lxx, Lxu, Luu; returns dt * l).
+void running_linearise_dynamics(const RobotModel& robot, double dt, const VectorX& x, const VectorU& u,
+                                VectorX& xnext, RunningLinearisation& lin) noexcept;
+double running_linearise_costs(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
+                               const VectorU& u, RunningLinearisation& lin) noexcept;
+// Running cost value only, dt * l(x, u).
+double running_cost(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
+                    const VectorU& u) noexcept;
 
 // Value and linearisation of a running node at (x, u): returns dt * l, writes f(x, u) and the derivatives.
 double running_linearise(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,

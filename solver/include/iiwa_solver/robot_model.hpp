@@ -23,12 +23,13 @@ class RobotModel {
                                             MatrixQ& Minv) const noexcept = 0;
   // Position of the end-effector frame origin in the world.
   virtual void ee_position(const VectorQ& q, Vector3& p) const noexcept = 0;
-  // Position and the linear rows of the LOCAL_WORLD_ALIGNED frame Jacobian (dp/dq).
-  virtual void ee_position_jacobian(const VectorQ& q, Vector3& p, Matrix3Q& J) const noexcept = 0;
+  // Position and the LOCAL_WORLD_ALIGNED frame Jacobian: rows 0-2 = dp/dq (linear velocity of the
+  // origin in world axes), rows 3-5 = angular velocity in world axes.
+  virtual void ee_jacobian(const VectorQ& q, Vector3& p, Matrix6Q& J) const noexcept = 0;
   // Position and linear velocity of the frame origin in world axes (value only).
   virtual void ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p,
                                   Vector3& vel) const noexcept = 0;
-  // Linear velocity and its partial derivatives.
+  // Linear velocity J_lin(q) v and its exact partial derivatives.
   virtual void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, Vector3& vel,
                                               Matrix3Q& dvel_dq, Matrix3Q& dvel_dv) const noexcept = 0;
   // Generalised gravity g(q) = rnea(q, 0, 0) and dg/dq.

@@ -29,6 +29,7 @@ using VectorX = Eigen::Matrix<double, kNx, 1>;
 using MatrixQ = Eigen::Matrix<double, kNq, kNq>;
 using MatrixU = Eigen::Matrix<double, kNu, kNu>;
 using Matrix3Q = Eigen::Matrix<double, 3, kNq>;
+using Matrix6Q = Eigen::Matrix<double, 6, kNq>;
 using MatrixX = Eigen::Matrix<double, kNx, kNx>;
 using MatrixXU = Eigen::Matrix<double, kNx, kNu>;
 using MatrixUX = Eigen::Matrix<double, kNu, kNx>;
@@ -41,6 +42,7 @@ using MatrixUP = Eigen::Matrix<double, kNu, kNp>;
 
 // Every way solve() / init() / a setter can end. Nothing in the solver throws.
 enum class Status : std::uint8_t {
+  Ok,                   // init() / a setter succeeded
   Converged,            // the stopping test passed after a step from a feasible trajectory
   MaxIterations,        // iteration limit reached (the trajectory is the last accepted one)
   Timeout,              // the wall-clock budget of SolverOptions::time_limit_s ran out

@@ -1,0 +1,254 @@
+// Private small kernels of the backward pass (AVX2 with a plain Eigen fallback): 7x7 LDL^T (positive-
+// definiteness test, solve, inverse), the (16x7)(7xn) products, the value-function assembly with the
+// symmetrisation R + R^T by 4x4-block transposes, and a vectorised finiteness test.
+#pragma once
+
+#include <cmath>
+#include <type_traits>
+
+#include "iiwa_solver/types.hpp"
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
+namespace iiwa_solver::detail {
+
+// LDL^T factorisation of a symmetric 7x7 matrix (lower triangle read): H = L D L^T, L unit lower.
+// Returns false unless every pivot is positive and finite (H not positive definite).
+struct Ldlt7 {
+  double L[kNu][kNu];  // strictly lower part used
+  double d_inv[kNu];
+};
+inline bool ldlt7(const MatrixU& H, Ldlt7& f) noexcept {
+  double LD[kNu][kNu];  // L(i,j) * D(j)
+#pragma GCC unroll 7
+  for (int j = 0; j < kNu; ++j) {
+    double d = H(j, j);
+#pragma GCC unroll 7
+    for (int k = 0; k < j; ++k) d -= f.L[j][k] * LD[j][k];
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    const double di = 1.0 / d;
+    f.d_inv[j] = di;
+#pragma GCC unroll 7
+    for (int i = j + 1; i < kNu; ++i) {
+      double s = H(i, j);
+#pragma GCC unroll 7
+      for (int k = 0; k < j; ++k) s -= f.L[i][k] * LD[j][k];
+      LD[i][j] = s;
+      f.L[i][j] = s * di;
+    }
+  }
+  return true;
+}
+// Hinv = L^-T D^-1 L^-1 (symmetric).
+inline void ldlt7_inverse(const Ldlt7& f, MatrixU& Hinv) noexcept {
+  double M[kNu][kNu];  // L^-1, unit lower (only the lower triangle is used)
+#pragma GCC unroll 7
+  for (int j = 0; j < kNu; ++j) {
+    M[j][j] = 1.0;
+#pragma GCC unroll 7
+    for (int i = j + 1; i < kNu; ++i) {
+      double t = -f.L[i][j];
+#pragma GCC unroll 7
+      for (int k = j + 1; k < i; ++k) t -= f.L[i][k] * M[k][j];
+      M[i][j] = t;
+    }
+  }
+  double DM[kNu][kNu];  // D^-1 L^-1
+#pragma GCC unroll 7
+  for (int k = 0; k < kNu; ++k)
+#pragma GCC unroll 7
+    for (int j = 0; j <= k; ++j) DM[k][j] = f.d_inv[k] * M[k][j];
+#pragma GCC unroll 7
+  for (int j = 0; j < kNu; ++j) {
+#pragma GCC unroll 7
+    for (int i = j; i < kNu; ++i) {
+      double t = 0.0;
+#pragma GCC unroll 7
+      for (int k = i; k < kNu; ++k) t += M[k][i] * DM[k][j];
+      Hinv(i, j) = t;
+      Hinv(j, i) = t;
+    }
+  }
+}
+
+// x = H^-1 b
+inline void ldlt7_solve(const Ldlt7& f, const VectorU& b, VectorU& x) noexcept {
+#pragma GCC unroll 7
+  for (int i = 0; i < kNu; ++i) {
+    double s = b(i);
+#pragma GCC unroll 7
+    for (int k = 0; k < i; ++k) s -= f.L[i][k] * x(k);
+    x(i) = s;
+  }
+#pragma GCC unroll 7
+  for (int i = 0; i < kNu; ++i) x(i) *= f.d_inv[i];
+#pragma GCC unroll 7
+  for (int i = kNu - 1; i >= 0; --i) {
+    double s = x(i);
+#pragma GCC unroll 7
+    for (int k = i + 1; k < kNu; ++k) s -= f.L[k][i] * x(k);
+    x(i) = s;
+  }
+}
+// The broadcast operand of gemm16: element (k, j) = p[k * SK + j * sj] (any layout, e.g. a transposed
+// view without a copy). SK is a compile-time stride so that the addresses fold into the loads.
+template <int SK>
+struct Operand {
+  const double* p;
+  int sj;
+};
+// Column-major 7 x n (leading dimension ld), and the transpose of a column-major 16x7 matrix.
+inline Operand<1> col_major(const double* p, int ld) noexcept { return {p, ld}; }
+inline Operand<kNp> transposed16(const MatrixPU& M) noexcept { return {M.data(), 1}; }
+
+// C (16 x n) [+]= A (16 x 7) * B (7 x n), column-major C and A. Two output columns per pass share the A
+// loads (8 accumulators).
+template <int n, bool Accumulate, int SK>
+inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
+#if defined(__AVX2__)
+  const double* a = A.data();
+  auto column_pair = [&](int j, auto two_tag) {
+    constexpr bool two = decltype(two_tag)::value;
+    double* c0 = C + j * kNp;
+    double* c1 = c0 + kNp;
+    const double* b0 = B.p + j * B.sj;
+    const double* b1 = b0 + B.sj;
+    __m256d x0, x1, x2, x3, y0, y1, y2, y3;
+    if constexpr (Accumulate) {
+      x0 = _mm256_loadu_pd(c0), x1 = _mm256_loadu_pd(c0 + 4), x2 = _mm256_loadu_pd(c0 + 8), x3 = _mm256_loadu_pd(c0 + 12);
+      if constexpr (two) {
+        y0 = _mm256_loadu_pd(c1), y1 = _mm256_loadu_pd(c1 + 4), y2 = _mm256_loadu_pd(c1 + 8), y3 = _mm256_loadu_pd(c1 + 12);
+      }
+    } else {
+      x0 = x1 = x2 = x3 = _mm256_setzero_pd();
+      if constexpr (two) y0 = y1 = y2 = y3 = _mm256_setzero_pd();
+    }
+#pragma GCC unroll 7
+    for (int k = 0; k < kNu; ++k) {
+      const double* ak = a + k * kNp;
+      const __m256d a0 = _mm256_loadu_pd(ak), a1 = _mm256_loadu_pd(ak + 4), a2 = _mm256_loadu_pd(ak + 8),
+                    a3 = _mm256_loadu_pd(ak + 12);
+      const __m256d s0 = _mm256_broadcast_sd(b0 + k * SK);
+      x0 = _mm256_fmadd_pd(a0, s0, x0), x1 = _mm256_fmadd_pd(a1, s0, x1);
+      x2 = _mm256_fmadd_pd(a2, s0, x2), x3 = _mm256_fmadd_pd(a3, s0, x3);
+      if constexpr (two) {
+        const __m256d s1 = _mm256_broadcast_sd(b1 + k * SK);
+        y0 = _mm256_fmadd_pd(a0, s1, y0), y1 = _mm256_fmadd_pd(a1, s1, y1);
+        y2 = _mm256_fmadd_pd(a2, s1, y2), y3 = _mm256_fmadd_pd(a3, s1, y3);
+      }
+    }
+    _mm256_storeu_pd(c0, x0), _mm256_storeu_pd(c0 + 4, x1), _mm256_storeu_pd(c0 + 8, x2), _mm256_storeu_pd(c0 + 12, x3);
+    if constexpr (two) {
+      _mm256_storeu_pd(c1, y0), _mm256_storeu_pd(c1 + 4, y1), _mm256_storeu_pd(c1 + 8, y2), _mm256_storeu_pd(c1 + 12, y3);
+    }
+  };
+#pragma GCC unroll 8
+  for (int j = 0; j + 1 < n; j += 2) column_pair(j, std::true_type{});
+  if constexpr (n % 2 == 1) column_pair(n - 1, std::false_type{});
+#else
+  Eigen::Map<Eigen::Matrix<double, kNp, n>> Cm(C);
+  Eigen::Matrix<double, kNu, n> Bm;
+  for (int k = 0; k < kNu; ++k)
+    for (int jj = 0; jj < n; ++jj) Bm(k, jj) = B.p[k * SK + jj * B.sj];
+  if constexpr (Accumulate) {
+    Cm.noalias() += A.lazyProduct(Bm);
+  } else {
+    Cm.noalias() = A.lazyProduct(Bm);
+  }
+#endif
+}
+
+// true when every entry is finite and below `huge` in magnitude (Crocoddyl's raiseIfNaN on a whole
+// vector/matrix); vectorised.
+template <int n>
+inline bool all_bounded(const double* x, double huge) noexcept {
+#if defined(__AVX2__)
+  static_assert(n % 4 == 0);
+  const __m256d h = _mm256_set1_pd(huge);
+  const __m256d signmask = _mm256_set1_pd(-0.0);
+  __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+#pragma GCC unroll 4
+  for (int i = 0; i < n; i += 4) {
+    const __m256d a = _mm256_andnot_pd(signmask, _mm256_loadu_pd(x + i));
+    ok = _mm256_and_pd(ok, _mm256_cmp_pd(a, h, _CMP_LT_OQ));  // false for NaN
+  }
+  return _mm256_movemask_pd(ok) == 0xF;
+#else
+  for (int i = 0; i < n; ++i)
+    if (!(std::abs(x[i]) < huge)) return false;
+  return true;
+#endif
+}
+
+// V = Lxx + Phi^T P Phi + R + R^T + mu I (real diagonal entries only), in one pass over 4x4 blocks;
+// returns the sum of V's entries (for the finiteness test). Phi = [[I, dt I], [0, I]] on the 8-blocks:
+//   qq: P_qq   qv: dt P_qq + P_qv   vq: dt P_qq + P_vq   vv: dt^2 P_qq + dt (P_qv + P_vq) + P_vv
+inline double assemble_value_function(const MatrixP& Lxx, const MatrixP& P, const MatrixP& R, double dt,
+                                      double mu, MatrixP& V) noexcept {
+#if defined(__AVX2__)
+  const double* r = R.data();
+  const double* p = P.data();
+  const double* l = Lxx.data();
+  double* v = V.data();
+  const __m256d vdt = _mm256_set1_pd(dt), vdt2 = _mm256_set1_pd(dt * dt);
+  __m256d sum = _mm256_setzero_pd();
+#pragma GCC unroll 4
+  for (int bj = 0; bj < kNp; bj += 4) {
+#pragma GCC unroll 4
+    for (int bi = 0; bi < kNp; bi += 4) {
+      const double* src = r + bi * kNp + bj;  // block (bj, bi) of R, transposed below
+      const __m256d c0 = _mm256_loadu_pd(src), c1 = _mm256_loadu_pd(src + kNp), c2 = _mm256_loadu_pd(src + 2 * kNp),
+                    c3 = _mm256_loadu_pd(src + 3 * kNp);
+      const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
+      const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
+      const __m256d tr[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
+                             _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
+      const bool rv = bi >= 8, cv = bj >= 8;
+#pragma GCC unroll 4
+      for (int c = 0; c < 4; ++c) {
+        const int col = bj + c;
+        const int off = col * kNp + bi;
+        __m256d x = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(l + off), _mm256_loadu_pd(r + off)), tr[c]);
+        x = _mm256_add_pd(x, _mm256_loadu_pd(p + off));
+        if (!rv && cv) {
+          x = _mm256_fmadd_pd(vdt, _mm256_loadu_pd(p + off - 8 * kNp), x);  // dt P_qq
+        } else if (rv && !cv) {
+          x = _mm256_fmadd_pd(vdt, _mm256_loadu_pd(p + off - 8), x);  // dt P_qq
+        } else if (rv && cv) {
+          const __m256d qq = _mm256_loadu_pd(p + off - 8 * kNp - 8);
+          const __m256d qv = _mm256_loadu_pd(p + off - 8);           // P(r-8, c)
+          const __m256d vq = _mm256_loadu_pd(p + off - 8 * kNp);     // P(r, c-8)
+          x = _mm256_fmadd_pd(vdt, _mm256_add_pd(qv, vq), x);
+          x = _mm256_fmadd_pd(vdt2, qq, x);
+        }
+        _mm256_storeu_pd(v + off, x);
+        sum = _mm256_add_pd(sum, x);
+      }
+    }
+  }
+#pragma GCC unroll 7
+  for (int i = 0; i < kNq; ++i) {
+    v[i * kNp + i] += mu;
+    v[(i + kVOff) * kNp + i + kVOff] += mu;
+  }
+  alignas(32) double s4[4];
+  _mm256_store_pd(s4, sum);
+  return s4[0] + s4[1] + s4[2] + s4[3] + 14.0 * mu;
+#else
+  V.topLeftCorner<8, 8>() = Lxx.topLeftCorner<8, 8>() + P.topLeftCorner<8, 8>();
+  V.topRightCorner<8, 8>() = Lxx.topRightCorner<8, 8>() + dt * P.topLeftCorner<8, 8>() + P.topRightCorner<8, 8>();
+  V.bottomLeftCorner<8, 8>() = Lxx.bottomLeftCorner<8, 8>() + dt * P.topLeftCorner<8, 8>() + P.bottomLeftCorner<8, 8>();
+  V.bottomRightCorner<8, 8>() = Lxx.bottomRightCorner<8, 8>() + dt * dt * P.topLeftCorner<8, 8>() +
+                                dt * (P.topRightCorner<8, 8>() + P.bottomLeftCorner<8, 8>()) +
+                                P.bottomRightCorner<8, 8>();
+  V += R;
+  V += R.transpose();
+  V.diagonal().head<kNq>().array() += mu;
+  V.diagonal().segment<kNv>(kVOff).array() += mu;
+  return V.sum();
+#endif
+}
+
+}  // namespace iiwa_solver::detail

@@ -1,0 +1,164 @@
+// An LQ problem on the LinearRobot mock, and a dense reference solution of it that is built only from
+// node values (finite differences of an exactly quadratic / affine problem are exact with step 1).
+#pragma once
+
+#include <Eigen/Dense>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "iiwa_solver/fddp.hpp"
+#include "iiwa_solver/linear_robot.hpp"
+#include "iiwa_solver/node.hpp"
+
+namespace lqtest {
+
+using namespace iiwa_solver;
+
+inline LinearRobot make_robot(unsigned seed = 3) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  LinearRobot r;
+  MatrixQ S;
+  for (int i = 0; i < kNq; ++i)
+    for (int j = 0; j < kNq; ++j) S(i, j) = d(rng);
+  r.B = 0.3 * S * S.transpose() + 0.5 * MatrixQ::Identity();  // SPD, like M^-1
+  for (int i = 0; i < kNq; ++i)
+    for (int j = 0; j < kNq; ++j) {
+      r.Aq(i, j) = 0.3 * d(rng);
+      r.Av(i, j) = 0.1 * d(rng);
+      r.G(i, j) = 2.0 * d(rng);
+    }
+  r.Aq.diagonal().array() -= 2.0;
+  r.Av.diagonal().array() -= 0.5;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < kNq; ++j) r.C(i, j) = 0.3 * d(rng);
+  r.p0 = Vector3(0.1, -0.2, 0.9);
+  for (int i = 0; i < kNq; ++i) {
+    r.g0(i) = 5.0 * d(rng);
+    r.a0(i) = 0.2 * d(rng);
+  }
+  return r;
+}
+
+// Quadratic costs on every node (no active barrier): the problem is exactly LQ.
+inline std::unique_ptr<OcpProblem> make_problem(int N, bool gravity_q = true) {
+  auto p = std::make_unique<OcpProblem>();
+  p->N = N;
+  p->dt = 0.05;
+  p->x0 << 0.1, -0.3, 0.2, 0.5, -0.1, 0.4, 0.0, 0.2, 0.0, -0.1, 0.0, 0.3, 0.0, 0.1;
+  NodeCosts run;
+  run.ee_position_weight = 1.0;
+  run.ee_position_target = Vector3(0.3, 0.1, 0.5);
+  run.ee_velocity_weight = 0.1;
+  run.state_weight = 1.0;
+  run.state_ref.setZero();
+  run.state_activation.head<kNq>().setConstant(0.05);
+  run.state_activation.tail<kNv>().setConstant(0.2);
+  run.control_weight = 0.01;
+  run.control_ref = gravity_q ? ControlReference::GravityQ : ControlReference::Constant;
+  run.control_ref_value = VectorU::Constant(0.5);
+  run.limits_weight = 10.0;  // bounds far away: inactive
+  run.limits_lower = VectorX::Constant(-100.0);
+  run.limits_upper = VectorX::Constant(100.0);
+  NodeCosts term = run;
+  term.ee_position_weight = 100.0;
+  term.ee_velocity_weight = 1.0;
+  term.control_weight = 0.0;
+  p->set_costs(run, term);
+  return p;
+}
+
+struct DenseSolution {
+  std::vector<VectorX> xs;
+  std::vector<VectorU> us;
+};
+
+// Equality-constrained QP in z = (x_0, u_0, ..., x_{N-1}, u_{N-1}, x_N), solved with a dense KKT system.
+inline DenseSolution solve_dense(const RobotModel& robot, const OcpProblem& pr) {
+  const int N = pr.N;
+  const int nz = N * (kNx + kNu) + kNx;
+  const int nc = (N + 1) * kNx;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nz, nz);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(nz);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nc, nz);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(nc);
+  A.block(0, 0, kNx, kNx).setIdentity();
+  b.head(kNx) = pr.x0;
+  constexpr int nr = kNx + kNu;
+  for (int k = 0; k <= N; ++k) {
+    const bool term = k == N;
+    const int n = term ? kNx : nr;
+    const NodeCosts& c = pr.node(k);
+    auto value = [&](const Eigen::VectorXd& z, VectorX* xnext) {
+      const VectorX x = z.head(kNx);
+      if (term) return terminal_calc(robot, c, x);
+      const VectorU u = z.tail(kNu);
+      VectorX xn;
+      const double l = running_calc(robot, c, pr.dt, x, u, xn);
+      if (xnext) *xnext = xn;
+      return l;
+    };
+    const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(n);
+    const double f0 = value(z0, nullptr);
+    Eigen::VectorXd fp(n), fm(n);
+    for (int i = 0; i < n; ++i) {
+      Eigen::VectorXd e = z0;
+      e(i) = 1.0;
+      fp(i) = value(e, nullptr);
+      fm(i) = value(-e, nullptr);
+    }
+    Eigen::MatrixXd Hk(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        Eigen::VectorXd e = z0;
+        e(i) += 1.0;
+        e(j) += 1.0;
+        Hk(i, j) = value(e, nullptr) - fp(i) - fp(j) + f0;
+      }
+    const int off = k * nr;
+    H.block(off, off, n, n) += 0.5 * (Hk + Hk.transpose());
+    g.segment(off, n) += 0.5 * (fp - fm);
+    if (!term) {
+      VectorX c0;
+      value(z0, &c0);
+      // x_{k+1} - F z_k = c0
+      const int row = (k + 1) * kNx;
+      A.block(row, off + nr, kNx, kNx).setIdentity();
+      for (int i = 0; i < nr; ++i) {
+        Eigen::VectorXd e = z0;
+        e(i) = 1.0;
+        VectorX xi;
+        value(e, &xi);
+        A.block(row, off + i, kNx, 1) = -(xi - c0);
+      }
+      b.segment(row, kNx) = c0;
+    }
+  }
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nz + nc, nz + nc);
+  K.topLeftCorner(nz, nz) = H;
+  K.topRightCorner(nz, nc) = A.transpose();
+  K.bottomLeftCorner(nc, nz) = A;
+  Eigen::VectorXd rhs(nz + nc);
+  rhs << -g, b;
+  const Eigen::VectorXd sol = K.fullPivLu().solve(rhs);
+  DenseSolution out;
+  for (int k = 0; k <= N; ++k) {
+    out.xs.push_back(sol.segment(k * nr, kNx));
+    if (k < N) out.us.push_back(sol.segment(k * nr + kNx, kNu));
+  }
+  return out;
+}
+
+// Total cost of a trajectory (values path).
+inline double trajectory_cost(const RobotModel& robot, const OcpProblem& pr, std::span<const VectorX> xs,
+                              std::span<const VectorU> us) {
+  double J = 0.0;
+  for (int k = 0; k < pr.N; ++k) {
+    VectorX xn;
+    J += running_calc(robot, pr.node(k), pr.dt, xs[static_cast<std::size_t>(k)], us[static_cast<std::size_t>(k)], xn);
+  }
+  return J + terminal_calc(robot, pr.node(pr.N), xs[static_cast<std::size_t>(pr.N)]);
+}
+
+}  // namespace lqtest

@@ -1,0 +1,306 @@
+// FDDP on the iiwa 14: zero allocations (cold solve, MPC ticks, box-FDDP, weight updates), monotone cost
+// on a feasible start, gaps closing from an infeasible warm start, box-FDDP bounds and optimality,
+// inactive bounds = unconstrained, the pick-and-place weight schedule.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../support/alloc_counter.hpp"
+#include "iiwa_solver/iiwa_robot.hpp"
+#include "iiwa_solver/node.hpp"
+#include "iiwa_solver/pick_place.hpp"
+#include "iiwa_solver/reach.hpp"
+
+using namespace iiwa_solver;
+
+namespace {
+
+const RobotModel& robot() { return iiwa14_robot(); }
+
+struct Guess {
+  std::vector<VectorX> xs;
+  std::vector<VectorU> us;
+};
+Guess quasi_static(const OcpProblem& p) {
+  VectorU g;
+  robot().gravity(p.x0.head<kNq>(), g);
+  return {std::vector<VectorX>(static_cast<std::size_t>(p.N + 1), p.x0), std::vector<VectorU>(static_cast<std::size_t>(p.N), g)};
+}
+void rollout(const OcpProblem& p, Guess& g) {
+  g.xs[0] = p.x0;
+  for (int k = 0; k < p.N; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    running_calc(robot(), p.node(k), p.dt, g.xs[i], g.us[i], g.xs[i + 1]);
+  }
+}
+double rollout_cost(const OcpProblem& p, const std::vector<VectorU>& us) {
+  VectorX x = p.x0;
+  double J = 0.0;
+  for (int k = 0; k < p.N; ++k) {
+    VectorX xn;
+    J += running_calc(robot(), p.node(k), p.dt, x, us[static_cast<std::size_t>(k)], xn);
+    x = xn;
+  }
+  return J + terminal_calc(robot(), p.node(p.N), x);
+}
+
+}  // namespace
+
+TEST(IiwaSolver, NoAllocationsInSolvesTicksAndUpdates) {
+  for (bool box : {false, true}) {
+    ReachOptions o;
+    o.gravity_q_and_velocity = true;
+    auto p = make_reach_problem(o);
+    if (box) {
+      p->has_torque_limits = true;
+      p->u_lower << -2, -40, -1.5, -1, -0.4, -0.2, -0.1;
+      p->u_upper << 2, 40, 1.5, 1, 0.4, 0.2, 0.1;
+    }
+    FddpSolver s(robot());
+    ASSERT_EQ(s.init(*p), Status::Ok);
+    const Guess g = quasi_static(*p);
+    PickPlaceParams pp;
+    pp.target_a = Vector3(0.45, 0.15, 1.0);
+    pp.target_b = Vector3(0.45, -0.15, 1.0);
+    testing_support::AllocationScope scope;
+    const Status cold = s.solve(g.xs, g.us, false);
+    int non_finite = 0;
+    for (int tick = 0; tick < 30; ++tick) {
+      VectorX x1;
+      running_calc(robot(), s.problem().node(0), s.problem().dt, s.problem().x0, s.us()[0], x1);
+      s.set_x0(x1);
+      s.shift_warm_start();
+      apply_pick_place(s, pp, 0.03 * tick);
+      non_finite += s.solve(1) == Status::NonFinite ? 1 : 0;
+    }
+    const long n = scope.stop();
+    EXPECT_EQ(n, 0) << "box " << box;
+    EXPECT_EQ(non_finite, 0);
+    EXPECT_TRUE(cold == Status::Converged || cold == Status::MaxIterations) << to_string(cold);
+  }
+}
+
+TEST(IiwaSolver, CostDecreasesMonotonicallyFromAFeasibleStart) {
+  for (bool gravq : {false, true}) {
+    ReachOptions o;
+    o.gravity_q_and_velocity = gravq;
+    auto p = make_reach_problem(o);
+    FddpSolver s(robot());
+    ASSERT_EQ(s.init(*p), Status::Ok);
+    Guess g = quasi_static(*p);
+    rollout(*p, g);
+    ASSERT_EQ(s.solve(g.xs, g.us, true), Status::Converged);
+    const auto log = s.iteration_log();
+    ASSERT_GE(log.size(), 4u);
+    int decreases = 0;
+    for (const IterationRecord& r : log) {
+      EXPECT_LE(r.cost, r.cost_before);
+      EXPECT_EQ(r.gap_norm, 0.0);
+      decreases += r.cost < r.cost_before ? 1 : 0;
+    }
+    EXPECT_GE(decreases, 3);
+    EXPECT_LT(s.info().cost, log.front().cost_before * 0.5);
+  }
+}
+
+TEST(IiwaSolver, GapsCloseFromAnInfeasibleWarmStart) {
+  auto p = make_reach_problem({});
+  FddpSolver s(robot());
+  ASSERT_EQ(s.init(*p), Status::Ok);
+  Guess g = quasi_static(*p);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  for (std::size_t k = 1; k < g.xs.size(); ++k)
+    for (int i = 0; i < kNx; ++i) g.xs[k](i) += 0.3 * d(rng);
+  for (auto& u : g.us)
+    for (int i = 0; i < kNu; ++i) u(i) += 3.0 * d(rng);
+  SolverOptions opt;
+  opt.max_iterations = 200;
+  ASSERT_EQ(s.init(*p, opt), Status::Ok);
+  ASSERT_EQ(s.solve(g.xs, g.us, false), Status::Converged);
+  const auto log = s.iteration_log();
+  ASSERT_GE(log.size(), 2u);
+  EXPECT_GT(log.front().gap_norm, 0.1);
+  for (std::size_t i = 1; i < log.size(); ++i) EXPECT_LE(log[i].gap_norm, log[i - 1].gap_norm + 1e-12);
+  EXPECT_EQ(log.back().gap_norm, 0.0);
+  EXPECT_TRUE(s.info().is_feasible);
+  // the trajectory is a rollout of its controls from x0
+  Guess r{std::vector<VectorX>(s.xs().begin(), s.xs().end()), std::vector<VectorU>(s.us().begin(), s.us().end())};
+  const std::vector<VectorX> xs = r.xs;
+  rollout(*p, r);
+  for (std::size_t k = 0; k < xs.size(); ++k) EXPECT_LT((xs[k] - r.xs[k]).norm(), 1e-12);
+  EXPECT_NEAR(s.info().cost, 0.040277907051555456, 1e-6 * 0.0403);  // the reference optimum
+}
+
+// Worst violation of the projected-gradient (KKT) conditions of the single-shooting cost at us.
+static double kkt_violation(const OcpProblem& p, const std::vector<VectorU>& us) {
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int k = 0; k < p.N; ++k) {
+    for (int i = 0; i < kNu; ++i) {
+      auto up = us, dn = us;
+      up[static_cast<std::size_t>(k)](i) += h;
+      dn[static_cast<std::size_t>(k)](i) -= h;
+      const double g = (rollout_cost(p, up) - rollout_cost(p, dn)) / (2 * h);
+      const double u = us[static_cast<std::size_t>(k)](i);
+      if (u == p.u_lower(i)) {
+        worst = std::max(worst, -g);
+      } else if (u == p.u_upper(i)) {
+        worst = std::max(worst, g);
+      } else {
+        worst = std::max(worst, std::abs(g));
+      }
+    }
+  }
+  return worst;
+}
+
+TEST(IiwaSolver, BoxFddpRespectsTheBoundsAndIsOptimal) {
+  auto p = make_reach_problem({});
+  FddpSolver free_s(robot());
+  ASSERT_EQ(free_s.init(*p), Status::Ok);
+  Guess g = quasi_static(*p);
+  ASSERT_EQ(free_s.solve(g.xs, g.us, false), Status::Converged);
+  VectorU lo = VectorU::Constant(1e9), hi = VectorU::Constant(-1e9);
+  for (const VectorU& u : free_s.us()) {
+    lo = lo.cwiseMin(u);
+    hi = hi.cwiseMax(u);
+  }
+  p->has_torque_limits = true;
+  p->u_lower = lo + 0.25 * (hi - lo);
+  p->u_upper = hi - 0.25 * (hi - lo);
+  p->u_lower(1) = -60.0;  // keep the gravity-loaded shoulder feasible
+  p->u_upper(1) = 0.0;
+  // The unconstrained solution violates these bounds.
+  EXPECT_GT(kkt_violation(*p, std::vector<VectorU>(free_s.us().begin(), free_s.us().end())), 1e-3);
+  for (bool crocoddyl_warm_start : {true, false}) {
+    SCOPED_TRACE(crocoddyl_warm_start);
+    FddpSolver s(robot());
+    SolverOptions opt;
+    opt.max_iterations = 500;
+    opt.box_qp_crocoddyl_warm_start = crocoddyl_warm_start;
+    if (!crocoddyl_warm_start) opt.box_qp_th_grad = 1e-10;
+    ASSERT_EQ(s.init(*p, opt), Status::Ok);
+    EXPECT_EQ(s.solve(g.xs, g.us, false), Status::Converged);
+    int at_bound = 0;
+    for (const VectorU& u : s.us()) {
+      EXPECT_TRUE((u.array() >= p->u_lower.array()).all());
+      EXPECT_TRUE((u.array() <= p->u_upper.array()).all());
+      at_bound += static_cast<int>(((u.array() == p->u_lower.array()) || (u.array() == p->u_upper.array())).count());
+    }
+    EXPECT_GT(at_bound, 10);
+    EXPECT_GT(s.info().cost, free_s.info().cost);
+    // Projected-gradient optimality, with the solver's resolved problem (gravity_q0 reference).
+    // The box-QP stops at |g| <= 1e-5; Crocoddyl's warm start leaves a few 1e-5-level violations.
+    const double kkt = kkt_violation(s.problem(), std::vector<VectorU>(s.us().begin(), s.us().end()));
+    EXPECT_LT(kkt, crocoddyl_warm_start ? 1e-4 : 1e-5);
+  }
+}
+
+TEST(IiwaSolver, BoxFddpWithInactiveBoundsEqualsFddp) {
+  // With the sign-correct box-QP warm start and a tight QP tolerance. (Crocoddyl's +k warm start and
+  // 1e-5 QP tolerance make the step flip sign once |Qu| < 1e-5: nearly the same cost, but the 1e-9
+  // stopping test is never met; see fddp.hpp and the second half of this test.)
+  auto p = make_reach_problem({});
+  FddpSolver a(robot()), b(robot());
+  ASSERT_EQ(a.init(*p), Status::Ok);
+  SolverOptions opt;
+  opt.box_qp_crocoddyl_warm_start = false;
+  opt.box_qp_th_grad = 1e-10;
+  const Iiwa14Limits& lim = iiwa14_limits();
+  p->has_torque_limits = true;
+  for (int i = 0; i < kNu; ++i) {
+    p->u_lower(i) = -lim.effort[static_cast<std::size_t>(i)];
+    p->u_upper(i) = lim.effort[static_cast<std::size_t>(i)];
+  }
+  ASSERT_EQ(b.init(*p, opt), Status::Ok);
+  const Guess g = quasi_static(*p);
+  ASSERT_EQ(a.solve(g.xs, g.us, false), Status::Converged);
+  ASSERT_EQ(b.solve(g.xs, g.us, false), Status::Converged);
+  EXPECT_EQ(a.info().iterations, b.info().iterations);
+  EXPECT_NEAR(a.info().cost, b.info().cost, 1e-12);
+  for (int k = 0; k < p->N; ++k) EXPECT_LT((a.us()[static_cast<std::size_t>(k)] - b.us()[static_cast<std::size_t>(k)]).norm(), 1e-9);
+
+  // Crocoddyl's box-QP settings: the documented flip-flop (MaxIterations), near the same cost.
+  FddpSolver c(robot());
+  ASSERT_EQ(c.init(*p), Status::Ok);
+  EXPECT_EQ(c.solve(g.xs, g.us, false), Status::MaxIterations);
+  EXPECT_NEAR(c.info().cost, a.info().cost, 1e-4 * a.info().cost);
+}
+
+TEST(IiwaSolver, ReusingRolloutDerivativesChangesNothing) {
+  // The kept dynamics derivatives are those the derivative phase would compute: every iterate, cost and
+  // policy agrees with and without the reuse, in cold solves and in shifted MPC ticks. (Not bitwise: the
+  // alpha = 1 rollout takes the next state from the ABA-derivatives pass instead of ABA, a 1e-16
+  // difference; a stale linearisation would show up many orders of magnitude above the tolerances.)
+  ReachOptions o;
+  o.gravity_q_and_velocity = true;
+  auto p = make_reach_problem(o);
+  SolverOptions on, off;
+  off.reuse_rollout_derivatives = false;
+  FddpSolver a(robot()), b(robot());
+  ASSERT_EQ(a.init(*p, on), Status::Ok);
+  ASSERT_EQ(b.init(*p, off), Status::Ok);
+  const Guess g = quasi_static(*p);
+  EXPECT_EQ(a.solve(g.xs, g.us, false), Status::Converged);
+  EXPECT_EQ(b.solve(g.xs, g.us, false), Status::Converged);
+  EXPECT_EQ(a.info().iterations, b.info().iterations);
+  EXPECT_NEAR(a.info().cost, b.info().cost, 1e-13 * b.info().cost);
+  PickPlaceParams pp;
+  pp.target_a = Vector3(0.45, 0.15, 1.0);
+  pp.target_b = Vector3(0.40, -0.20, 0.9);
+  for (int tick = 0; tick < 40; ++tick) {
+    for (FddpSolver* s : {&a, &b}) {
+      VectorX x1;
+      running_calc(robot(), s->problem().node(0), s->problem().dt, s->problem().x0, s->us()[0], x1);
+      ASSERT_EQ(s->set_x0(x1), Status::Ok);
+      if (tick % 3 != 2) s->shift_warm_start();  // mix shifted and unshifted ticks
+      ASSERT_EQ(apply_pick_place(*s, pp, 0.03 * tick), Status::Ok);
+      s->solve(tick % 5 == 4 ? 3 : 1);
+    }
+    ASSERT_EQ(a.info().status, b.info().status) << tick;
+    ASSERT_NEAR(a.info().cost, b.info().cost, 1e-12 * b.info().cost) << tick;
+    for (int k = 0; k < p->N; ++k) {
+      ASSERT_LT((a.us()[static_cast<std::size_t>(k)] - b.us()[static_cast<std::size_t>(k)]).norm(), 1e-9) << tick << " " << k;
+      ASSERT_LT((a.feedback(k) - b.feedback(k)).norm(), 1e-7 * b.feedback(k).norm()) << tick << " " << k;
+    }
+  }
+}
+
+TEST(PickPlace, WeightScheduleFollowsTheHalfCycles) {
+  PickPlaceParams pp;
+  pp.target_a = Vector3(1, 0, 0);
+  pp.target_b = Vector3(0, 1, 0);
+  const double dt = 0.03;
+  // early in a's half cycle: tiny weight, target a
+  PickPlaceWeights w = pick_place_weights(pp, 0.1, dt);
+  EXPECT_EQ(w.target, pp.target_a);
+  EXPECT_NEAR(w.position_weight, (std::exp(40 * (0.13 - 0.85)) - std::exp(40 * (0.1 - 0.85))) / 40, 1e-15);
+  // late in b's half cycle
+  w = pick_place_weights(pp, 1.9, dt);
+  EXPECT_EQ(w.target, pp.target_b);
+  EXPECT_NEAR(w.position_weight, (std::exp(40 * (0.93 - 0.85)) - std::exp(40 * (0.9 - 0.85))) / 40, 1e-12);
+  EXPECT_NEAR(w.velocity_weight, 0.02 * w.position_weight, 1e-15);
+  // an interval across the a -> b switch mixes both targets, dominated by a (high end-of-cycle weight)
+  w = pick_place_weights(pp, 0.99, dt);
+  EXPECT_GT(w.target.x(), 0.9);
+  EXPECT_GT(w.target.y(), 0.0);
+  EXPECT_NEAR(w.target.x() + w.target.y(), 1.0, 1e-12);
+  // periodic
+  const PickPlaceWeights w2 = pick_place_weights(pp, 0.99 + 2.0, dt);
+  EXPECT_NEAR(w2.position_weight, w.position_weight, 1e-9);
+
+  auto p = make_reach_problem({});
+  FddpSolver s(robot());
+  ASSERT_EQ(s.init(*p), Status::Ok);
+  ASSERT_EQ(apply_pick_place(s, pp, 0.5), Status::Ok);
+  for (int k = 0; k <= p->N; ++k) {
+    const PickPlaceWeights e = pick_place_weights(pp, 0.5 + k * p->dt, p->dt);
+    EXPECT_EQ(s.problem().node(k).ee_position_weight, e.position_weight);
+    EXPECT_EQ(s.problem().node(k).ee_position_target, e.target);
+    EXPECT_EQ(s.problem().node(k).ee_velocity_weight, e.velocity_weight);
+  }
+  const Status st = s.solve();
+  EXPECT_TRUE(st == Status::Converged || st == Status::MaxIterations) << to_string(st);
+}
