@@ -115,11 +115,7 @@ std::string emit_rnea_derivatives(const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
   const int n = t.size();
   CodeWriter w;
-  w.line(banner(ctx, "Analytic derivatives of inverse dynamics (world coordinates)."));
-  w.line("#include \"model_detail.hpp\"");
-  w.line();
-  w.open("namespace " + ctx.ns);
-  w.line();
+  passes::begin_algorithm_file(w, ctx, "Analytic derivatives of inverse dynamics (world coordinates).");
   w.open("void rnea_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& a, MatrixQ& dtau_dq,\n"
          "                      MatrixQ& dtau_dv) noexcept");
   prologue(w);
@@ -146,8 +142,7 @@ std::string emit_rnea_derivatives(const EmitContext& ctx) {
   for (int i = 0; i < n; ++i) w.line("g[" + idx(i) + "] = rbd::dot(k.s[" + idx(i) + "], F[" + idx(i) + "]);");
   entries(w, t, "dg_dq", "", true);
   w.close();
-  w.line();
-  w.close("}  // namespace " + ctx.ns);
+  passes::end_algorithm_file(w, ctx);
   return w.str();
 }
 
@@ -159,11 +154,7 @@ std::string emit_aba_derivatives(const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
   const int n = t.size();
   CodeWriter w;
-  w.line(banner(ctx, "Forward dynamics with its analytic derivatives in one call (what an FDDP node needs)."));
-  w.line("#include \"model_detail.hpp\"");
-  w.line();
-  w.open("namespace " + ctx.ns);
-  w.line();
+  passes::begin_algorithm_file(w, ctx, "Forward dynamics with its analytic derivatives in one call (what an FDDP node needs).");
   w.open("void aba_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq,\n"
          "                     MatrixQ& dddq_dv, MatrixQ& Minv) noexcept");
   prologue(w);
@@ -207,8 +198,7 @@ std::string emit_aba_derivatives(const EmitContext& ctx) {
   w.line("dddq_dq.noalias() = -Minv * dtau_dq;");
   w.line("dddq_dv.noalias() = -Minv * dtau_dv;");
   w.close();
-  w.line();
-  w.close("}  // namespace " + ctx.ns);
+  passes::end_algorithm_file(w, ctx);
   return w.str();
 }
 

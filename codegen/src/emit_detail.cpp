@@ -82,17 +82,13 @@ void emit_poses(CodeWriter& w, const KinematicTree& t) {
       w.line("rbd::Mat3 A;");
       for (const auto& l : split_lines(Aexpr)) w.line(l);
       w.line(Ri + ".noalias() = " + Rp + " * A;");
-      std::vector<std::pair<double, std::string>> terms;
-      bool any = false;
       std::string sum = pp;
       for (int r = 0; r < 3; ++r) {
         if (tr[r] == "0.0") continue;
-        any = true;
         const bool constant = b.type == JointType::Revolute;
         sum += constant ? (b.p[r] < 0 ? " - " + lit(-b.p[r]) : " + " + lit(b.p[r])) + " * " + Rp + ".col(" + idx(r) + ")"
                         : " + (" + tr[r] + ") * " + Rp + ".col(" + idx(r) + ")";
       }
-      (void)any;
       w.line(pi + " = " + sum + ";");
     }
     w.close();

@@ -30,9 +30,9 @@ void emit_rnea_body(CodeWriter& w, const KinematicTree& t, bool with_v, bool wit
   } else {
     w.line("rbd::Motion vel[kNumBodies], acc[kNumBodies];");
     w.line("rbd::Force f[kNumBodies];");
+    if (with_v) passes::velocities(w, t);
     for (int i = 0; i < n; ++i) {
       const std::string I = idx(i);
-      if (with_v) w.line("vel[" + I + "] = " + (t.bodies[static_cast<size_t>(i)].parent >= 0 ? parent_or(t, i, "vel", "") + " + " : std::string()) + "k.s[" + I + "] * v[" + I + "];");
       std::string acc = parent_or(t, i, "acc", "a0");
       if (with_a) acc += " + k.s[" + I + "] * a[" + I + "]";
       if (with_v) acc += " + rbd::cross(vel[" + I + "], k.s[" + I + "]) * v[" + I + "]";
@@ -52,11 +52,7 @@ void emit_rnea_body(CodeWriter& w, const KinematicTree& t, bool with_v, bool wit
 std::string emit_rnea(const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
   CodeWriter w;
-  w.line(banner(ctx, "Recursive Newton-Euler inverse dynamics (world coordinates)."));
-  w.line("#include \"model_detail.hpp\"");
-  w.line();
-  w.open("namespace " + ctx.ns);
-  w.line();
+  passes::begin_algorithm_file(w, ctx, "Recursive Newton-Euler inverse dynamics (world coordinates).");
   w.open("void rnea(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorQ& tau) noexcept");
   emit_rnea_body(w, t, true, true);
   for (int i = 0; i < t.size(); ++i) {
@@ -75,8 +71,7 @@ std::string emit_rnea(const EmitContext& ctx) {
   emit_rnea_body(w, t, false, false);
   for (int i = 0; i < t.size(); ++i) w.line("g[" + idx(i) + "] = rbd::dot(k.s[" + idx(i) + "], f[" + idx(i) + "]);");
   w.close();
-  w.line();
-  w.close("}  // namespace " + ctx.ns);
+  passes::end_algorithm_file(w, ctx);
   return w.str();
 }
 
@@ -107,35 +102,25 @@ static void emit_crba_body(CodeWriter& w, const KinematicTree& t, const std::str
 
 std::string emit_crba(const EmitContext& ctx) {
   CodeWriter w;
-  w.line(banner(ctx, "Composite-rigid-body algorithm: joint-space inertia matrix (world coordinates)."));
-  w.line("#include \"model_detail.hpp\"");
-  w.line();
-  w.open("namespace " + ctx.ns);
-  w.line();
+  passes::begin_algorithm_file(w, ctx, "Composite-rigid-body algorithm: joint-space inertia matrix (world coordinates).");
   w.open("void crba(const VectorQ& q, MatrixQ& M) noexcept");
   prologue(w, true, true);
   emit_crba_body(w, ctx.tree, "M");
   w.close();
-  w.line();
-  w.close("}  // namespace " + ctx.ns);
+  passes::end_algorithm_file(w, ctx);
   return w.str();
 }
 
 std::string emit_minv(const EmitContext& ctx) {
   CodeWriter w;
-  w.line(banner(ctx, "Inverse of the joint-space inertia matrix (CRBA + tree-sparse LTDL)."));
-  w.line("#include \"model_detail.hpp\"");
-  w.line();
-  w.open("namespace " + ctx.ns);
-  w.line();
+  passes::begin_algorithm_file(w, ctx, "Inverse of the joint-space inertia matrix (CRBA + tree-sparse LTDL).");
   w.open("void minv(const VectorQ& q, MatrixQ& Minv) noexcept");
   prologue(w, true, true);
   w.line("MatrixQ M;");
   emit_crba_body(w, ctx.tree, "M");
   w.line("detail::invert_inertia(M, Minv);");
   w.close();
-  w.line();
-  w.close("}  // namespace " + ctx.ns);
+  passes::end_algorithm_file(w, ctx);
   return w.str();
 }
 
@@ -145,11 +130,7 @@ std::string emit_aba(const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
   const int n = t.size();
   CodeWriter w;
-  w.line(banner(ctx, "Articulated-body algorithm: forward dynamics (world coordinates)."));
-  w.line("#include \"model_detail.hpp\"");
-  w.line();
-  w.open("namespace " + ctx.ns);
-  w.line();
+  passes::begin_algorithm_file(w, ctx, "Articulated-body algorithm: forward dynamics (world coordinates).");
   w.open("void aba(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq) noexcept");
   prologue(w, true, true);
   w.line("// pass 1: velocities, velocity-product accelerations c, rigid-body inertias and bias forces");
@@ -157,10 +138,9 @@ std::string emit_aba(const EmitContext& ctx) {
   w.line("rbd::Vec6 S[kNumBodies], c[kNumBodies], pA[kNumBodies], U[kNumBodies];");
   w.line("rbd::SymMat6 IA[kNumBodies];");
   w.line("double D[kNumBodies], u[kNumBodies];");
+  passes::velocities(w, t);
   for (int i = 0; i < n; ++i) {
     const std::string I = idx(i);
-    const int p = t.bodies[static_cast<size_t>(i)].parent;
-    w.line("vel[" + I + "] = " + (p >= 0 ? "vel[" + idx(p) + "] + " : std::string()) + "k.s[" + I + "] * v[" + I + "];");
     w.line("S[" + I + "] = rbd::to_vector(k.s[" + I + "]);");
     w.line("c[" + I + "] = rbd::to_vector(rbd::cross(vel[" + I + "], k.s[" + I + "]) * v[" + I + "]);");
     w.line("IA[" + I + "] = rbd::to_sym(Y[" + I + "]);");
@@ -194,8 +174,7 @@ std::string emit_aba(const EmitContext& ctx) {
     w.line("acc[" + I + "] += S[" + I + "] * ddq[" + I + "];");
   }
   w.close();
-  w.line();
-  w.close("}  // namespace " + ctx.ns);
+  passes::end_algorithm_file(w, ctx);
   return w.str();
 }
 

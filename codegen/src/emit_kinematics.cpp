@@ -47,11 +47,7 @@ std::string emit_kinematics(const EmitContext& ctx) {
   const int n = t.size();
   const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
   CodeWriter w;
-  w.line(banner(ctx, "Forward kinematics: placements, end-effector Jacobian and velocity derivatives."));
-  w.line("#include \"model_detail.hpp\"");
-  w.line();
-  w.open("namespace " + ctx.ns);
-  w.line();
+  passes::begin_algorithm_file(w, ctx, "Forward kinematics: placements, end-effector Jacobian and velocity derivatives.");
   w.open("void ee_placement(const VectorQ& q, Placement& oMee) noexcept");
   w.line("detail::Kinematics k;");
   w.line("detail::poses(q, k);");
@@ -99,12 +95,10 @@ std::string emit_kinematics(const EmitContext& ctx) {
     w.line("d_dv.setZero();");
   } else {
     w.line("rbd::Motion vel[kNumBodies];");
-    for (int i = 0; i < n; ++i) {
-      if (!t.supports(i, ee.body)) continue;
-      const int p = t.bodies[static_cast<size_t>(i)].parent;
-      w.line("vel[" + idx(i) + "] = " + (p >= 0 ? "vel[" + idx(p) + "] + " : std::string()) + "k.s[" + idx(i) + "] * v[" +
-             idx(i) + "];");
-    }
+    std::vector<int> chain;  // the bodies supporting the frame
+    for (int i = 0; i < n; ++i)
+      if (t.supports(i, ee.body)) chain.push_back(i);
+    passes::velocities(w, t, chain);
     const std::string B = idx(ee.body);
     w.line("const rbd::Motion& vb = vel[" + B + "];");
     w.line("ee_linear_velocity = vb.v + rbd::cross3(vb.w, pe);");
@@ -125,8 +119,7 @@ std::string emit_kinematics(const EmitContext& ctx) {
     }
   }
   w.close();
-  w.line();
-  w.close("}  // namespace " + ctx.ns);
+  passes::end_algorithm_file(w, ctx);
   return w.str();
 }
 

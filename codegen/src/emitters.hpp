@@ -37,8 +37,11 @@ std::vector<GeneratedFile> emit_all(const EmitContext& ctx);
 
 // Shared passes, written into the algorithm files (emit_passes.cpp).
 namespace passes {
-// vel[i] = vel[parent] + s[i] v[i]   (and sd[i] = vel[i] x s[i] if with_sd)
-void velocities(CodeWriter& w, const KinematicTree& t, bool with_sd);
+// The banner, #include "model_detail.hpp" and the opening of the namespace of an algorithm file.
+void begin_algorithm_file(CodeWriter& w, const EmitContext& ctx, const std::string& what);
+void end_algorithm_file(CodeWriter& w, const EmitContext& ctx);
+// vel[i] = vel[parent] + s[i] v[i] for the bodies in `only` (all if empty).
+void velocities(CodeWriter& w, const KinematicTree& t, const std::vector<int>& only = {});
 // Composite sums over subtrees, leaves first: for each name in `arrays`, x[parent] += x[i].
 void composite_sums(CodeWriter& w, const KinematicTree& t, const std::vector<std::string>& arrays);
 // Y[i] = world inertia of body i.

@@ -59,8 +59,7 @@ Eigen::Matrix3d align_z_to(const Eigen::Vector3d& a) {
 
 class TreeBuilder {
  public:
-  TreeBuilder(const std::string& file, const RobotConfig& cfg, KinematicTree& tree)
-      : file_(file), cfg_(cfg), tree_(tree) {}
+  TreeBuilder(const std::string& file, KinematicTree& tree) : file_(file), tree_(tree) {}
 
   [[noreturn]] void fail(const std::string& what) const { throw Error(file_ + ": " + what); }
 
@@ -234,7 +233,6 @@ class TreeBuilder {
 
  private:
   std::string file_;
-  const RobotConfig& cfg_;
   KinematicTree& tree_;
   urdf::ModelInterfaceSharedPtr model_;
   std::set<std::string> visited_;
@@ -245,7 +243,7 @@ class TreeBuilder {
 KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config) {
   KinematicTree tree;
   tree.gravity = config.gravity;
-  TreeBuilder builder(urdf_path, config, tree);
+  TreeBuilder builder(urdf_path, tree);
   builder.run();
 
   const size_t n = tree.bodies.size();
