@@ -17,6 +17,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # for benchmarks on the machine that runs them.
 set(IIWA_ISA "x86-64-v3" CACHE STRING "Target ISA level passed to -march (x86-64-v2, x86-64-v3, x86-64-v4, native)")
 add_compile_options(-Wall -Wextra -Werror -march=${IIWA_ISA})
+if(IIWA_ISA STREQUAL "native" OR IIWA_ISA STREQUAL "x86-64-v4")
+  # GCC 12 reports false -W(maybe-)uninitialized inside Eigen's AVX-512 packet code (avx512fintrin.h,
+  # extractf64x4 of a half-initialised register) and false -Warray-bounds on its masked loads of
+  # 7-vectors; keep -Werror for everything else.
+  add_compile_options(-Wno-maybe-uninitialized -Wno-uninitialized -Wno-array-bounds)
+endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
