@@ -16,12 +16,12 @@ namespace rbd {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
-// Spatial motion (twist / acceleration): angular part w, linear part v of the point at the origin.
 // a x b in plain scalar code (Eigen's vectorised cross reads a fourth lane and costs more here).
 RBD_INLINE Vec3 cross3(const Vec3& a, const Vec3& b) noexcept {
   return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
 }
 
+// Spatial motion (twist / acceleration): angular part w, linear part v of the point at the origin.
 struct Motion {
   Vec3 w;
   Vec3 v;
@@ -93,8 +93,8 @@ RBD_INLINE Force operator*(const Inertia& Y, const Motion& x) noexcept {
 // The inertia of a body given in its own frame (m, h, I about the body origin), expressed at
 // the world origin for a body frame at rotation R, position p:
 //   h' = R h + m p,
-//   I' = R I R^T - (p h'^T + h' p^T) + 2 (h'.p) 1 ... written with hR = R h:
-//   I' = R I R^T - (p hR^T + hR p^T) + 2 (hR.p) 1 - m (p p^T - |p|^2 1).
+//   I' = R I R^T - (p hR^T + hR p^T) + 2 (hR.p) 1 - m (p p^T - |p|^2 1),   hR = R h
+// (parallel-axis theorem through the centre of mass, with a^ b^ = b a^T - (a.b) 1).
 RBD_INLINE Inertia to_world(double m, const Vec3& h, const Mat3& I, const Mat3& R, const Vec3& p) noexcept {
   // Plain scalar code: Eigen's expression machinery costs ~2x the instructions at this size.
   const double* r = R.data();  // column-major: r[3 * col + row]
