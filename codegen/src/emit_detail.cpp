@@ -60,12 +60,13 @@ void emit_poses(CodeWriter& w, const KinematicTree& t) {
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) A[r][c] = lit(RT(r, c));
     }
-    // Translation of the body origin in the parent frame.
+    // Translation of the body origin in the parent frame: p_T, plus q R_T e_z for a prismatic joint.
     std::string tr[3];
     for (int r = 0; r < 3; ++r) {
-      tr[r] = b.type == JointType::Prismatic ? linear_combination({{b.p[r], "1.0"}, {RT(r, 2), qi}}) : lit(b.p[r]);
-      if (b.type == JointType::Prismatic && b.p[r] != 0.0) {
-        tr[r] = RT(r, 2) == 0.0 ? lit(b.p[r]) : lit(b.p[r]) + " + " + linear_combination({{RT(r, 2), qi}});
+      tr[r] = lit(b.p[r]);
+      if (b.type == JointType::Prismatic && RT(r, 2) != 0.0) {
+        const std::string moving = linear_combination({{RT(r, 2), qi}});
+        tr[r] = b.p[r] == 0.0 ? moving : tr[r] + " + " + moving;
       }
     }
     // entry by entry (no comma initialiser: in these long inlined passes GCC stops inlining it)
