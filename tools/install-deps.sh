@@ -11,6 +11,9 @@ packages=(
   nlohmann-json3-dev libcli11-dev                # reference files / reports, command lines
   libgtest-dev libbenchmark-dev                  # tests, benchmarks
   python3-matplotlib                             # plots (tools/, run with /usr/bin/python3)
+  libnanopb-dev nanopb protobuf-compiler python3-protobuf   # FRI messages (nanopb generator runs on /usr/bin/python3)
+  libc6-dev                                      # static libc for the fully static iiwa-mpc
+  rt-tests stress-ng iproute2                    # cyclictest, load generator, network namespaces (RT/UDP tests)
 )
 
 missing=()
