@@ -1,4 +1,8 @@
-# Controllers behind one interface (control/controller.hpp): TSID baseline (and the MPCs, issue 4).
-add_library(iiwa_control STATIC src/tsid.cpp)
+# Controllers behind one interface (control/controller.hpp): closed-/open-loop MPC and the TSID baseline;
+# iiwa_task reads the task configuration files (YAML; not for the real-time path).
+add_library(iiwa_control STATIC src/tsid.cpp src/mpc.cpp)
 target_include_directories(iiwa_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(iiwa_control PUBLIC iiwa14::dynamics)
+target_link_libraries(iiwa_control PUBLIC iiwa14::dynamics iiwa_solver)
+
+add_library(iiwa_task STATIC src/task_config.cpp)
+target_link_libraries(iiwa_task PUBLIC iiwa_control iiwa_sim PRIVATE yaml-cpp)

@@ -245,6 +245,40 @@ void FddpSolver::shift_warm_start() noexcept {
   valid[static_cast<std::size_t>(N - 1)] = false;
 }
 
+Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcept {
+  if (!initialised_) return Status::NotInitialised;
+  if (!(phi >= 0.0 && phi <= 1.0)) return Status::InvalidInput;
+  FddpWorkspace& w = *ws_;
+  const int N = w.problem.N;
+  auto& xs = w.xs[w.cur];
+  auto& us = w.us[w.cur];
+  auto& xn = w.xnext[w.cur];
+  auto& slot = w.slot[w.cur];
+  auto& valid = w.dyn_valid[w.cur];
+  const double c = 1.0 - phi;
+  // In place, front to back: node k reads node k + 1 before node k + 1 is updated.
+  for (int k = 0; k < N; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    xs[i] = c * xs[i] + phi * xs[i + 1];
+    if (k + 1 >= N) break;
+    us[i] = c * us[i] + phi * us[i + 1];
+    const bool interpolate = keep_linearisation && valid[i] && valid[i + 1];
+    if (interpolate) {
+      RunningLinearisation& a = w.pool[static_cast<std::size_t>(slot[i])];
+      const RunningLinearisation& b = w.pool[static_cast<std::size_t>(slot[i + 1])];
+      a.At = c * a.At + phi * b.At;
+      a.B = c * a.B + phi * b.B;
+      a.Bt8 = c * a.Bt8 + phi * b.Bt8;
+      xn[i] = c * xn[i] + phi * xn[i + 1];
+    }
+    valid[i] = interpolate;
+  }
+  valid[static_cast<std::size_t>(N - 1)] = false;
+  if (!keep_linearisation) valid.fill(false);
+  w.is_feasible = false;
+  return Status::Ok;
+}
+
 // ================================================================================================
 // The solve loop (Crocoddyl's SolverFDDP::solve)
 // ================================================================================================

@@ -158,6 +158,16 @@ class FddpSolver {
   void set_quasi_static_guess() noexcept;
   // MPC warm start: x_k <- x_{k+1}, u_k <- u_{k+1}, the last node repeated.
   void shift_warm_start() noexcept;
+  // MPC warm start by a fraction phi in [0, 1] of a node (the node grid moves with the control tick):
+  //   x_k <- x_k + phi (x_{k+1} - x_k)  (k < N),   u_k <- u_k + phi (u_{k+1} - u_k)  (k < N - 1),
+  // x_N and u_{N-1} held. With keep_linearisation the dynamics linearisation (A, B) and f(x_k, u_k) of
+  // nodes 0..N-2 are interpolated the same way: a first-order approximation at the interpolated point
+  // (the gaps it implies are the interpolated gaps), replaced by the exact values as soon as a rollout
+  // (alpha = 1 with reuse_rollout_derivatives) or compute_derivatives() re-linearises the node; node
+  // N - 1, and any node whose neighbour had no valid linearisation, is re-linearised exactly. Without
+  // keep_linearisation every node is re-linearised exactly at the next derivative phase.
+  // phi = 1 with keep_linearisation differs from shift_warm_start() only in re-linearising node N - 1.
+  Status shift_warm_start(double phi, bool keep_linearisation) noexcept;
   // Forget the dynamics derivatives kept from the last rollout (call it when the RobotModel's behaviour
   // changed); the next derivative phase recomputes them.
   void invalidate_linearisation() noexcept;

@@ -1,0 +1,63 @@
+# The paper's cyclic pick-and-place task (Kleff et al., ICRA 2021, Sec. V, eq. 12-16) on the iiwa 14.
+# Every key of the sections task, initial_state, ocp, mpc and open_loop is required; tsid, sim and
+# push are optional. Units: m, rad, s, N, Nm. Loaded by control/task_config.cpp (strict: unknown keys
+# and out-of-range values are errors naming the key).
+duration_s: 10.0
+
+task:
+  # The paper gives neither the targets nor the scale of w(t). Two reachable targets 0.30 m apart,
+  # in front of the start pose (end effector at (0.380, -0.020, 1.090) m for the q below).
+  target_a: [0.50, -0.15, 0.95]
+  target_b: [0.50, 0.15, 0.95]
+  cycle_period: 2.0      # Tc: a at the end of [0, 1) s, b at the end of [1, 2) s, ...
+  alpha: 40.0            # h(s) = exp(alpha (s - beta)), s = time since the half cycle started
+  beta: 0.85             # s
+  epsilon: 0.02          # end-effector velocity weight = epsilon w(t)
+  # End-effector position weight of a node = weight_scale * (integral of h over its delta). With 200
+  # (the reviewers' reference problems) the posture regularisation leaves the arm 6-7 mm short at every
+  # arrival; 1000 brings the closed loop within ~1 mm (measured: tools/experiments).
+  weight_scale: 1000.0
+
+initial_state:
+  q: [0.1, 0.7, 0.0, 0.7, -0.5, 1.5, 0.0]
+  v: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+ocp:
+  horizon: 30            # N
+  node_dt: 0.03          # delta (s)
+  state_weight: 1.0
+  q_weight: 1.0e-2       # Q (positions), regularisation toward initial_state.q
+  v_weight: 1.0e-1       # Q (velocities), toward zero
+  control_weight: 1.0e-2 # R, on u - g(q)
+  limits_weight: 50.0    # B, quadratic barrier on the URDF position and velocity limits
+
+mpc:
+  iterations: 1          # FDDP iterations per tick
+  time_budget_us: 0      # per-tick solve budget (anytime stop), 0 = none
+  gravity_at: predicted  # predicted: tau_cmd = u0 - g(q1*) (eq. 18); measured: - g(q^)
+  warm_start: interpolate  # interpolate (linearisation shifted with the node grid) | exact (recomputed)
+  hold_damping: 5.0      # Nm s/rad, the fallback torque -D v
+
+open_loop:               # joint PD of the open-loop MPC (eq. 17): + Kp (q1* - q^) + Kd (v1* - v^)
+  kp: [200.0, 200.0, 100.0, 100.0, 50.0, 30.0, 20.0]
+  kd: [20.0, 20.0, 10.0, 10.0, 5.0, 3.0, 2.0]
+
+tsid:                    # baseline (Appendix eq. 19)
+  kp_task: 100.0
+  kd_task: 20.0
+  w_task: 1.0
+  kp_post: 10.0
+  kd_post: 6.0
+  w_post: 1.0e-2
+  w_tau: 1.0e-4
+
+sim:
+  control_dt: 0.001      # 1 kHz
+  substeps: 10           # 10 kHz RK4
+  integrator: rk4
+  position_noise: 0.0
+  encoder_resolution: 0.0
+  velocity_cutoff_hz: 0.0
+  velocity_noise: 0.0
+  command_delay_ticks: 0
+  seed: 1
