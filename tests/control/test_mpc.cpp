@@ -1,0 +1,215 @@
+// The MPC controllers and the fractional warm-start shift: what a tick computes, allocation-free
+// ticks, the damped-hold fallback on bad input and the recovery after it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iiwa_solver/iiwa_robot.hpp>
+
+#include "../support/alloc_counter.hpp"
+#include "control/mpc.hpp"
+#include "control/task_config.hpp"
+
+namespace {
+
+using control::JointState;
+using control::MpcController;
+using control::MpcParams;
+using control::VectorQ;
+using iiwa_solver::VectorX;
+
+MpcParams params(MpcParams::Mode mode) {
+  MpcParams p = control::load_task_config(IIWA_DEFAULT_TASK).mpc;
+  p.mode = mode;
+  return p;
+}
+
+JointState start() { return control::load_task_config(IIWA_DEFAULT_TASK).initial; }
+
+TEST(Mpc, ClosedLoopTorqueIsFirstControlMinusPredictedGravity) {
+  MpcController c(params(MpcParams::Mode::ClosedLoop));
+  const JointState x0 = start();
+  ASSERT_TRUE(c.init(x0));
+  JointState x = x0;
+  x.v(1) = 0.05;  // a measured state away from the prediction
+  VectorQ tau;
+  ASSERT_EQ(c.tick(1e-3, x, tau), control::TickStatus::Ok);
+  const auto& s = c.solver();
+  // x0 of the OCP is the measured state; u0 is the policy at it.
+  VectorX xm;
+  xm << x.q, x.v;
+  EXPECT_EQ(s.problem().x0, xm);
+  const VectorX x_next = (1.0 - 1.0 / 30.0) * s.xs()[0] + (1.0 / 30.0) * s.xs()[1];
+  VectorQ g;
+  iiwa14::gravity(x_next.head<7>(), g);
+  EXPECT_LT((tau - (c.last_tick().u0 - g)).norm(), 1e-12);
+  EXPECT_LT((c.last_tick().tau - c.last_tick().u0).norm(), 1e-12);
+}
+
+TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
+  MpcParams p = params(MpcParams::Mode::OpenLoop);
+  MpcController c(p);
+  const JointState x0 = start();
+  ASSERT_TRUE(c.init(x0));
+  VectorQ tau;
+  ASSERT_EQ(c.tick(0.0, x0, tau), control::TickStatus::Ok);
+  // The next tick's OCP starts at the previous solution's prediction x1*, not the measurement.
+  const VectorX x1 = (1.0 - 1.0 / 30.0) * c.solver().xs()[0] + (1.0 / 30.0) * c.solver().xs()[1];
+  JointState x = x0;
+  x.q(0) += 0.01;
+  ASSERT_EQ(c.tick(1e-3, x, tau), control::TickStatus::Ok);
+  EXPECT_LT((c.last_tick().x1_pred - x1).norm(), 1e-9);
+  EXPECT_LT((c.solver().problem().x0 - x1).norm(), 1e-9);
+  const VectorQ pd = p.kp.cwiseProduct(x1.head<7>() - x.q) + p.kd.cwiseProduct(x1.tail<7>() - x.v);
+  EXPECT_LT((c.last_tick().tau - (c.last_tick().u0 + pd)).norm(), 1e-9);
+  EXPECT_LT(pd(0), -1.0);  // pushes joint 1 back toward the plan
+}
+
+TEST(Mpc, GravityAtTheMeasuredConfigurationOption) {
+  MpcParams p = params(MpcParams::Mode::ClosedLoop);
+  p.gravity_at = MpcParams::GravityAt::Measured;
+  MpcController c(p);
+  const JointState x0 = start();
+  ASSERT_TRUE(c.init(x0));
+  VectorQ tau, g;
+  ASSERT_EQ(c.tick(0.0, x0, tau), control::TickStatus::Ok);
+  iiwa14::gravity(x0.q, g);
+  EXPECT_LT((tau - (c.last_tick().u0 - g)).norm(), 1e-12);
+}
+
+TEST(Mpc, TicksDoNotAllocate) {
+  for (auto mode : {MpcParams::Mode::ClosedLoop, MpcParams::Mode::OpenLoop}) {
+    MpcController c(params(mode));
+    const JointState x0 = start();
+    ASSERT_TRUE(c.init(x0));
+    VectorQ tau;
+    JointState x = x0;
+    const auto n = testing_support::allocations_during([&] {
+      for (int k = 0; k < 50; ++k) {
+        x.q(0) = x0.q(0) + 1e-4 * k;
+        c.tick(1e-3 * k, x, tau);
+      }
+      JointState bad = x0;
+      bad.v(2) = std::nan("");
+      c.tick(0.051, bad, tau);
+      c.tick(0.052, x0, tau);
+    });
+    EXPECT_EQ(n, 0u) << c.name();
+  }
+}
+
+TEST(Mpc, NonFiniteMeasurementGivesDampedHoldThenRecovers) {
+  MpcParams p = params(MpcParams::Mode::ClosedLoop);
+  MpcController c(p);
+  const JointState x0 = start();
+  ASSERT_TRUE(c.init(x0));
+  VectorQ tau;
+  JointState bad = x0;
+  bad.q(3) = std::numeric_limits<double>::infinity();
+  bad.v.setConstant(0.2);
+  EXPECT_EQ(c.tick(0.0, bad, tau), control::TickStatus::Fallback);
+  EXPECT_LT((tau - (-p.hold_damping * bad.v)).norm(), 1e-12);
+  bad.v(0) = std::nan("");
+  EXPECT_EQ(c.tick(1e-3, bad, tau), control::TickStatus::Fallback);
+  EXPECT_TRUE(tau.isZero());  // no usable velocity: zero torque (the robot's gravity compensation holds)
+  // A good measurement: a fresh solve from the quasi-static guess, finite torque again.
+  EXPECT_EQ(c.tick(2e-3, x0, tau), control::TickStatus::Ok);
+  EXPECT_TRUE(tau.allFinite());
+  EXPECT_EQ(c.tick(3e-3, x0, tau), control::TickStatus::Ok);
+  EXPECT_LT(tau.norm(), 50.0);
+}
+
+TEST(Mpc, NonFiniteTimeIsRejected) {
+  MpcController c(params(MpcParams::Mode::ClosedLoop));
+  ASSERT_TRUE(c.init(start()));
+  VectorQ tau;
+  EXPECT_EQ(c.tick(std::nan(""), start(), tau), control::TickStatus::Fallback);
+  EXPECT_TRUE(tau.allFinite());
+}
+
+TEST(Mpc, InvalidParametersAreNamed) {
+  MpcParams p = params(MpcParams::Mode::ClosedLoop);
+  p.horizon = 0;
+  EXPECT_STREQ(control::validate(p), "horizon");
+  EXPECT_THROW(MpcController{p}, std::invalid_argument);
+  p = params(MpcParams::Mode::ClosedLoop);
+  p.control_dt = 0.1;
+  EXPECT_STREQ(control::validate(p), "control_dt");
+  p = params(MpcParams::Mode::ClosedLoop);
+  p.kd(2) = -1.0;
+  EXPECT_STREQ(control::validate(p), "kd");
+  p = params(MpcParams::Mode::ClosedLoop);
+  p.task.alpha = std::nan("");
+  EXPECT_STREQ(control::validate(p), "alpha");
+}
+
+// --- The fractional shift of the solver's warm start ---------------------------------------------
+
+struct ShiftFixture : ::testing::Test {
+  std::unique_ptr<iiwa_solver::FddpSolver> solver;
+  void SetUp() override {
+    MpcParams p = params(MpcParams::Mode::ClosedLoop);
+    MpcController c(p);
+    solver = std::make_unique<iiwa_solver::FddpSolver>(iiwa_solver::iiwa14_robot());
+    // A moving trajectory: the pick-and-place OCP at t = 0.7 s, solved from a state with velocity.
+    iiwa_solver::OcpProblem ocp;
+    ocp.N = p.horizon;
+    ocp.dt = p.node_dt;
+    ocp.x0 << start().q, VectorQ::Constant(0.1);
+    ocp.set_costs(control::mpc_running_costs(p), control::mpc_running_costs(p));
+    ocp.terminal().control_weight = 0.0;
+    ASSERT_EQ(solver->init(ocp), iiwa_solver::Status::Ok);
+    ASSERT_EQ(iiwa_solver::apply_pick_place(*solver, p.task, 0.7), iiwa_solver::Status::Ok);
+    solver->solve(3);
+  }
+};
+
+TEST_F(ShiftFixture, InterpolatesStatesAndControlsAndHoldsTheEnd) {
+  const int N = solver->horizon();
+  std::vector<VectorX> xs(solver->xs().begin(), solver->xs().end());
+  std::vector<iiwa_solver::VectorU> us(solver->us().begin(), solver->us().end());
+  const double phi = 0.3;
+  ASSERT_EQ(solver->shift_warm_start(phi, true), iiwa_solver::Status::Ok);
+  for (int k = 0; k < N; ++k)
+    EXPECT_LT((solver->xs()[k] - ((1 - phi) * xs[k] + phi * xs[k + 1])).norm(), 1e-14) << k;
+  EXPECT_EQ(solver->xs()[N], xs[N]);
+  for (int k = 0; k + 1 < N; ++k)
+    EXPECT_LT((solver->us()[k] - ((1 - phi) * us[k] + phi * us[k + 1])).norm(), 1e-12) << k;
+  EXPECT_EQ(solver->us()[N - 1], us[N - 1]);
+  EXPECT_EQ(solver->shift_warm_start(-0.1, true), iiwa_solver::Status::InvalidInput);
+  EXPECT_EQ(solver->shift_warm_start(std::nan(""), true), iiwa_solver::Status::InvalidInput);
+}
+
+TEST_F(ShiftFixture, ZeroShiftKeepsTheTrajectory) {
+  std::vector<VectorX> xs(solver->xs().begin(), solver->xs().end());
+  ASSERT_EQ(solver->shift_warm_start(0.0, true), iiwa_solver::Status::Ok);
+  for (int k = 0; k <= solver->horizon(); ++k) EXPECT_EQ(solver->xs()[k], xs[k]);
+}
+
+// The interpolated linearisation is a first-order approximation: one iteration from it lands close to
+// the iteration from the exact linearisation (same shifted trajectory, same x0).
+TEST_F(ShiftFixture, InterpolatedLinearisationStepsLikeTheExactOne) {
+  iiwa_solver::FddpSolver exact(iiwa_solver::iiwa14_robot());
+  ASSERT_EQ(exact.init(solver->problem()), iiwa_solver::Status::Ok);
+  const double phi = 1.0 / 30.0;
+  std::vector<VectorX> xs(solver->xs().begin(), solver->xs().end());
+  std::vector<iiwa_solver::VectorU> us(solver->us().begin(), solver->us().end());
+  ASSERT_EQ(solver->shift_warm_start(phi, true), iiwa_solver::Status::Ok);
+  std::vector<VectorX> xs_shift(solver->xs().begin(), solver->xs().end());
+  std::vector<iiwa_solver::VectorU> us_shift(solver->us().begin(), solver->us().end());
+  VectorX x0 = xs_shift[0];
+  x0(7) += 0.02;  // the measurement moved
+  solver->set_x0(x0);
+  ASSERT_EQ(exact.set_x0(x0), iiwa_solver::Status::Ok);
+  solver->solve(1);
+  exact.solve(xs_shift, us_shift, false, 1);
+  double du = 0.0, u_scale = 0.0;
+  for (int k = 0; k < solver->horizon(); ++k) {
+    du = std::max(du, (solver->us()[k] - exact.us()[k]).norm());
+    u_scale = std::max(u_scale, (exact.us()[k] - us_shift[k]).norm());
+  }
+  EXPECT_GT(u_scale, 0.0);
+  EXPECT_LT(du, 0.05 * u_scale + 1e-3) << "step difference " << du << " vs step size " << u_scale;
+  EXPECT_NEAR(solver->info().cost, exact.info().cost, 1e-3 * exact.info().cost);
+}
+
+}  // namespace

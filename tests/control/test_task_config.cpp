@@ -1,0 +1,136 @@
+// Task configuration files: the shipped file loads with the paper's parameters; every kind of bad
+// input is rejected with a message naming the key (and nothing is returned).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "control/task_config.hpp"
+
+namespace {
+
+std::string default_text() {
+  std::ifstream f(IIWA_DEFAULT_TASK);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// Replaces the first line starting (after indentation) with `key:` by `replacement` (same indent).
+std::string with_line(const std::string& text, const std::string& key, const std::string& replacement) {
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line;
+  bool done = false;
+  while (std::getline(in, line)) {
+    const auto b = line.find_first_not_of(' ');
+    if (!done && b != std::string::npos && line.compare(b, key.size() + 1, key + ":") == 0) {
+      if (!replacement.empty()) out << line.substr(0, b) << replacement << "\n";
+      done = true;
+      continue;
+    }
+    out << line << "\n";
+  }
+  EXPECT_TRUE(done) << "no line '" << key << ":' in the default config";
+  return out.str();
+}
+
+// Parsing must fail with a message containing every fragment.
+void expect_error(const std::string& text, std::initializer_list<const char*> fragments) {
+  try {
+    control::parse_task_config(text, "test.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const control::ConfigError& e) {
+    const std::string msg = e.what();
+    for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << msg;
+  }
+}
+
+TEST(TaskConfig, DefaultFileHasThePapersParameters) {
+  const control::TaskConfig c = control::load_task_config(IIWA_DEFAULT_TASK);
+  EXPECT_EQ(c.mpc.horizon, 30);
+  EXPECT_DOUBLE_EQ(c.mpc.node_dt, 0.03);
+  EXPECT_DOUBLE_EQ(c.mpc.task.cycle_period, 2.0);
+  EXPECT_DOUBLE_EQ(c.mpc.task.alpha, 40.0);
+  EXPECT_DOUBLE_EQ(c.mpc.task.beta, 0.85);
+  EXPECT_DOUBLE_EQ(c.mpc.task.epsilon, 0.02);
+  EXPECT_DOUBLE_EQ(c.mpc.q_weight, 1e-2);
+  EXPECT_DOUBLE_EQ(c.mpc.v_weight, 1e-1);
+  EXPECT_DOUBLE_EQ(c.mpc.control_weight, 1e-2);
+  EXPECT_DOUBLE_EQ(c.mpc.limits_weight, 50.0);
+  EXPECT_EQ(c.mpc.max_iterations, 1);
+  EXPECT_NEAR((c.mpc.task.target_a - c.mpc.task.target_b).norm(), 0.3, 1e-12);
+  EXPECT_EQ(c.mpc.q_ref, c.initial.q);
+  EXPECT_DOUBLE_EQ(c.sim.control_dt, 1e-3);
+  EXPECT_FALSE(c.has_push);
+}
+
+TEST(TaskConfig, OverridesReplaceExistingKeysOnly) {
+  const control::TaskConfig c = control::parse_task_config(
+      default_text(), "t", {"ocp.control_weight=1e-4", "ocp.horizon=12", "task.target_a=[0.5, 0.0, 0.9]"});
+  EXPECT_DOUBLE_EQ(c.mpc.control_weight, 1e-4);
+  EXPECT_EQ(c.mpc.horizon, 12);
+  EXPECT_DOUBLE_EQ(c.mpc.task.target_a.y(), 0.0);
+  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"ocp.horizn=12"}), control::ConfigError);
+  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"nosection.x=1"}), control::ConfigError);
+  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"ocp.horizon"}), control::ConfigError);
+}
+
+TEST(TaskConfig, MissingKeysAreNamed) {
+  expect_error(with_line(default_text(), "horizon", ""), {"test.yaml", "'ocp.horizon'", "missing"});
+  expect_error(with_line(default_text(), "target_b", ""), {"'task.target_b'", "missing"});
+  expect_error(with_line(default_text(), "kd", ""), {"'open_loop.kd'", "missing"});
+}
+
+TEST(TaskConfig, WrongTypesAreNamed) {
+  expect_error(with_line(default_text(), "horizon", "horizon: thirty"), {"'ocp.horizon'", "integer"});
+  expect_error(with_line(default_text(), "horizon", "horizon: 2.5"), {"'ocp.horizon'", "integer"});
+  expect_error(with_line(default_text(), "alpha", "alpha: [1, 2]"), {"'task.alpha'", "number"});
+  expect_error(with_line(default_text(), "target_a", "target_a: [0.5, 0.1]"), {"'task.target_a'", "3 numbers"});
+  expect_error(with_line(default_text(), "target_a", "target_a: [0.5, x, 0.9]"), {"'task.target_a[1]'"});
+  expect_error(with_line(default_text(), "integrator", "integrator: leapfrog"), {"'sim.integrator'", "rk4"});
+  try {
+    control::parse_task_config(default_text(), "test.yaml", {"task=3"});
+    ADD_FAILURE() << "accepted a scalar task section";
+  } catch (const control::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("'task': must be a mapping"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TaskConfig, NonFiniteAndOutOfRangeValuesAreNamed) {
+  expect_error(with_line(default_text(), "beta", "beta: .nan"), {"'task.beta'", "finite"});
+  expect_error(with_line(default_text(), "control_weight", "control_weight: .inf"), {"'ocp.control_weight'"});
+  expect_error(with_line(default_text(), "control_weight", "control_weight: -1e-2"), {"'ocp.control_weight'", "[0"});
+  expect_error(with_line(default_text(), "limits_weight", "limits_weight: -50"), {"'ocp.limits_weight'"});
+  expect_error(with_line(default_text(), "horizon", "horizon: -3"), {"'ocp.horizon'", "-3"});
+  expect_error(with_line(default_text(), "horizon", "horizon: 500"), {"'ocp.horizon'", "128"});
+  expect_error(with_line(default_text(), "node_dt", "node_dt: 0"), {"'ocp.node_dt'"});
+  expect_error(with_line(default_text(), "kp", "kp: [1, 1, 1, -1, 1, 1, 1]"), {"'open_loop.kp[3]'"});
+  expect_error(with_line(default_text(), "q", "q: [0.1, 3.0, 0.0, 0.7, -0.5, 1.5, 0.0]"), {"'initial_state.q[1]'", "limits"});
+  expect_error(with_line(default_text(), "control_dt", "control_dt: 0.05"), {"'sim.control_dt'", "node_dt"});
+}
+
+TEST(TaskConfig, TargetsOutOfReachAreRejected) {
+  expect_error(with_line(default_text(), "target_a", "target_a: [2.0, 0.0, 1.0]"), {"'task.target_a'", "out of reach"});
+  expect_error(with_line(default_text(), "target_b", "target_b: [0.5, 0.0, -0.2]"), {"'task.target_b'", "below"});
+  EXPECT_TRUE(control::target_reachability(Eigen::Vector3d(0.5, 0.15, 0.95)).empty());
+}
+
+TEST(TaskConfig, UnknownKeysAndBrokenFilesAreRejected) {
+  expect_error(default_text() + "extra_key: 1\n", {"'extra_key'", "unknown"});
+  expect_error(with_line(default_text(), "alpha", "alpha: 40\n  alhpa: 3"), {"'task.alhpa'", "unknown"});
+  expect_error("", {"empty"});
+  expect_error("task: [unclosed", {"YAML"});
+  expect_error("- a\n- b\n", {"mapping"});
+  EXPECT_THROW(control::load_task_config("/nonexistent/task.yaml"), control::ConfigError);
+}
+
+TEST(TaskConfig, OptionalPushSection) {
+  const control::TaskConfig c = control::parse_task_config(
+      default_text() + "push:\n  start: 2.5\n  duration: 0.1\n  force: [40, 0, 0]\n", "t");
+  ASSERT_TRUE(c.has_push);
+  EXPECT_DOUBLE_EQ(c.push.force.x(), 40.0);
+  expect_error(default_text() + "push:\n  start: 2.5\n  force: [40, 0, 0]\n", {"'push.duration'", "missing"});
+}
+
+}  // namespace
