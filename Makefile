@@ -25,7 +25,7 @@ bench: deps build
 	@$(BUILD)/bin/iiwa-bench $(BENCH_ARGS)
 
 demo: deps build
-	@tools/demo.sh $(BUILD)
+	@tools/demo/run.sh $(BUILD)
 
 clean:
 	rm -rf $(BUILD)
