@@ -240,6 +240,8 @@ TaskConfig parse_task_config(const std::string& text, const std::string& source,
     m.warm_start = mpc.choice("warm_start", {"interpolate", "exact"}, "interpolate") == "interpolate"
                        ? MpcParams::WarmStart::Interpolate
                        : MpcParams::WarmStart::Exact;
+    m.relinearise_nodes = static_cast<int>(mpc.integer_or("relinearise_nodes", -1, iiwa_solver::kMaxHorizon, -1));
+    if (m.relinearise_nodes > m.horizon) mpc.fail("mpc.relinearise_nodes", "must be -1 (all) or at most ocp.horizon");
     m.hold_damping = mpc.number_or("hold_damping", 0.0, 1e4, 5.0);
     mpc.finish();
 

@@ -36,6 +36,10 @@ mpc:
   time_budget_us: 0      # per-tick solve budget (anytime stop), 0 = none
   gravity_at: predicted  # predicted: tau_cmd = u0 - g(q1*) (eq. 18); measured: - g(q^)
   warm_start: interpolate  # interpolate (linearisation shifted with the node grid) | exact (recomputed)
+  # Nodes the accepted rollout re-linearises exactly per tick (round robin), -1 = all; the others keep
+  # their interpolated A, B (inexact Newton; f(x,u), gaps and costs stay exact). 2 gives the same
+  # closed-loop cost as -1 to 4 digits for ~20 % less compute (tools/experiments, tick benchmark).
+  relinearise_nodes: 2
   hold_damping: 5.0      # Nm s/rad, the fallback torque -D v
 
 open_loop:               # joint PD of the open-loop MPC (eq. 17): + Kp (q1* - q^) + Kd (v1* - v^)

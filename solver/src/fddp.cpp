@@ -85,6 +85,7 @@ struct FddpWorkspace {
   double stop = 0.0, steplength = 0.0, gap_norm = 0.0;
   bool is_feasible = false, was_feasible = false;
   bool box = false;
+  int relin_start = 0;  // first node of the rollout's re-linearisation window
 
   std::array<IterationRecord, kMaxLoggedIterations> log;
   int log_size = 0;
@@ -105,6 +106,7 @@ const char* validate_options(const SolverOptions& o) noexcept {
   if (!finite(o.th_stepinc) || o.th_stepinc < kAlphas[kNumAlphas - 1] || o.th_stepinc >= 1.0)
     return "th_stepinc";
   if (!finite(o.th_grad) || o.th_grad < 0.0) return "th_grad";
+  if (o.rollout_relinearise_nodes < -1) return "rollout_relinearise_nodes";
   if (o.box_qp_max_iterations < 1) return "box_qp_max_iterations";
   if (!finite(o.box_qp_th_grad) || o.box_qp_th_grad < 0.0) return "box_qp_th_grad";
   if (!finite(o.box_qp_th_acceptstep) || o.box_qp_th_acceptstep <= 0.0 || o.box_qp_th_acceptstep >= 1.0)
@@ -642,6 +644,13 @@ bool FddpSolver::forward_pass(double alpha, double* cost_try) noexcept {
   const bool linearise = w.options.reuse_rollout_derivatives && alpha == 1.0;
   const double gap_scale = alpha - 1.0;
   auto& valid = w.dyn_valid[trial];
+  const auto& valid_cur = w.dyn_valid[w.cur];
+  // Re-linearisation window (all nodes, or relin nodes from relin_start, cyclic).
+  const int relin = w.options.rollout_relinearise_nodes;
+  const bool partial = linearise && relin >= 0 && relin < N;
+  const int win_begin = partial ? w.relin_start % N : 0;
+  auto in_window = [&](int t) noexcept { return !partial || ((t - win_begin + N) % N) < relin; };
+  if (partial) w.relin_start = (win_begin + relin) % N;
 
   double cost = 0.0;
   VectorX xnext = w.problem.x0;
@@ -658,13 +667,23 @@ bool FddpSolver::forward_pass(double alpha, double* cost_try) noexcept {
     u = us[i] - alpha * pol.k[i];
     u.noalias() -= pol.Kt[i].transpose().lazyProduct(dx);
     if (w.box) u = u.cwiseMax(w.problem.u_lower).cwiseMin(w.problem.u_upper);
-    if (linearise) {
+    bool lin_valid = false;
+    if (linearise && (in_window(t) || !valid_cur[i])) {
       running_linearise_dynamics(robot_, dt, x, u, xn[i], w.pool[static_cast<std::size_t>(w.slot[trial][i])]);
       cost += running_cost(robot_, w.problem.nodes[i], dt, x, u);
+      lin_valid = true;
     } else {
       cost += running_calc(robot_, w.problem.nodes[i], dt, x, u, xn[i]);
+      if (linearise) {  // keep the current node's A, B for the trial point (inexact, see SolverOptions)
+        const RunningLinearisation& from = w.pool[static_cast<std::size_t>(w.slot[w.cur][i])];
+        RunningLinearisation& to = w.pool[static_cast<std::size_t>(w.slot[trial][i])];
+        to.At = from.At;
+        to.B = from.B;
+        to.Bt8 = from.Bt8;
+        lin_valid = true;
+      }
     }
-    valid[i] = linearise;
+    valid[i] = lin_valid;
     if (!(cost < kHuge) || !bounded(xn[i])) {
       for (int j = t; j < N; ++j) valid[static_cast<std::size_t>(j)] = false;
       return false;

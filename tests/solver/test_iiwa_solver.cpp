@@ -304,3 +304,52 @@ TEST(PickPlace, WeightScheduleFollowsTheHalfCycles) {
   const Status st = s.solve();
   EXPECT_TRUE(st == Status::Converged || st == Status::MaxIterations) << to_string(st);
 }
+
+TEST(IiwaSolver, PartialRelinearisationConvergesToTheSameOptimum) {
+  // Inexact Newton: nodes outside the rollout's re-linearisation window keep an older A, B. The gradient
+  // is then approximate while the trajectory moves, but every node is refreshed within N / k rollouts,
+  // so at convergence the linearisation is exact again and the optimum is the same one.
+  ReachOptions o;
+  o.gravity_q_and_velocity = true;
+  auto p = make_reach_problem(o);
+  // With the exact velocity derivative (Crocoddyl's inexact one has no exactly stationary point, so two
+  // algorithms would stop at slightly different places).
+  for (int k = 0; k <= p->N; ++k) p->nodes[static_cast<std::size_t>(k)].ee_velocity_pinocchio_dq = false;
+  SolverOptions exact, partial;
+  exact.stop_threshold = partial.stop_threshold = 1e-11;
+  exact.max_iterations = partial.max_iterations = 500;
+  partial.rollout_relinearise_nodes = 3;
+  FddpSolver a(robot()), b(robot());
+  ASSERT_EQ(a.init(*p, exact), Status::Ok);
+  ASSERT_EQ(b.init(*p, partial), Status::Ok);
+  const Guess g = quasi_static(*p);
+  EXPECT_EQ(a.solve(g.xs, g.us, false), Status::Converged);
+  EXPECT_EQ(b.solve(g.xs, g.us, false), Status::Converged);
+  EXPECT_NEAR(a.info().cost, b.info().cost, 1e-9 * a.info().cost);
+  for (int k = 0; k < p->N; ++k)
+    EXPECT_LT((a.us()[static_cast<std::size_t>(k)] - b.us()[static_cast<std::size_t>(k)]).norm(), 1e-4) << k;
+  SolverOptions bad;
+  bad.rollout_relinearise_nodes = -2;
+  EXPECT_STREQ(validate_options(bad), "rollout_relinearise_nodes");
+}
+
+TEST(IiwaSolver, FractionalShiftKeepsTicksAllocationFree) {
+  auto p = make_reach_problem({});
+  SolverOptions opt;
+  opt.rollout_relinearise_nodes = 2;
+  FddpSolver s(robot());
+  ASSERT_EQ(s.init(*p, opt), Status::Ok);
+  s.solve(20);
+  PickPlaceParams pp;
+  pp.target_a = Vector3(0.45, 0.15, 1.0);
+  pp.target_b = Vector3(0.40, -0.20, 0.9);
+  const auto n = testing_support::allocations_during([&] {
+    for (int tick = 0; tick < 60; ++tick) {
+      ASSERT_EQ(s.shift_warm_start(1.0 / 30.0, tick % 7 != 3), Status::Ok);
+      ASSERT_EQ(apply_pick_place(s, pp, 1e-3 * tick), Status::Ok);
+      s.solve(1);
+      ASSERT_TRUE(s.us()[0].allFinite());
+    }
+  });
+  EXPECT_EQ(n, 0u);
+}

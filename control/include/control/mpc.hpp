@@ -47,6 +47,9 @@ struct MpcParams {
   double time_budget_s = 0; // wall-clock budget per solve (0: none)
   GravityAt gravity_at = GravityAt::Predicted;
   WarmStart warm_start = WarmStart::Interpolate;
+  // Nodes whose dynamics the accepted rollout re-linearises exactly per tick (-1: all); the others keep
+  // their (interpolated) linearisation. See SolverOptions::rollout_relinearise_nodes.
+  int relinearise_nodes = -1;
 
   // Costs (running nodes x delta; the terminal node has the same state terms, unscaled).
   VectorQ q_ref = VectorQ::Zero();  // posture of the state regularisation (the start posture)

@@ -98,6 +98,13 @@ struct SolverOptions {
   // numbers; costs one ABA-derivatives instead of one ABA per node in a cold single iteration and saves
   // one ABA per node and iteration afterwards (MPC ticks, multi-iteration solves).
   bool reuse_rollout_derivatives = true;
+  // With reuse_rollout_derivatives: how many nodes the alpha = 1 rollout re-linearises exactly, -1 = all.
+  // k >= 0: a window of k nodes that moves by k every rollout (round robin) is re-linearised; every other
+  // node keeps the dynamics linearisation it had (A, B: an inexact-Newton step, as real-time iteration
+  // schemes do), while f(x, u), the gaps and the cost are always exact. For MPC, where consecutive
+  // trajectories differ by a fraction of a node, this trades a slightly older Jacobian for ~1 us per
+  // node and tick. The first derivative phase after init() / a new warm start is always exact.
+  int rollout_relinearise_nodes = -1;
 };
 // nullptr when valid, else the offending field.
 const char* validate_options(const SolverOptions& o) noexcept;
