@@ -1,0 +1,149 @@
+// ClientSession: validation, peer lock, sequence/loss tracking and command building for the
+// FRI client; the rules are in fri/client_session.hpp.
+#include "fri/client_session.hpp"
+
+#include <cmath>
+
+namespace fri {
+
+namespace {
+bool finite(const JointArray& a) noexcept {
+  for (double v : a)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+}  // namespace
+
+RxStatus ClientSession::on_datagram(std::span<const std::uint8_t> bytes, const Peer& from, std::int64_t now_ns) noexcept {
+  ++counters_.received;
+  if (locked_ && !(from == robot_)) {
+    ++counters_.foreign;
+    return RxStatus::Foreign;
+  }
+  poll_timeout(now_ns);  // a long silence before this datagram is a loss, even if nobody polled
+
+  last_decode_ = decode_monitoring(bytes, scratch_);
+  if (last_decode_ != DecodeStatus::Ok) {
+    ++counters_.malformed;
+    ++counters_.malformed_by_reason[static_cast<std::size_t>(last_decode_)];
+    return RxStatus::Invalid;
+  }
+
+  if (have_sequence_) {
+    const auto d = static_cast<std::int32_t>(scratch_.sequence - latest_.sequence);
+    if (d == 0) {
+      ++counters_.duplicate;
+      return RxStatus::Duplicate;
+    }
+    if (d < 0 && d > -config_.resync_gap) {
+      ++counters_.out_of_order;
+      return RxStatus::OutOfOrder;
+    }
+    if (d < 0) {
+      ++counters_.resyncs;
+    } else {
+      counters_.lost += static_cast<std::uint32_t>(d - 1);
+      const double gap_ns = static_cast<double>(now_ns - last_arrival_ns_);
+      if (connected_ && gap_ns > 1e6 * latest_.send_period_ms * config_.late_factor) ++counters_.late;
+    }
+  }
+
+  if (!locked_) {
+    robot_ = from;
+    locked_ = true;
+  }
+  latest_ = scratch_;
+  have_sequence_ = true;
+  connected_ = true;
+  answered_ = false;
+  last_arrival_ns_ = now_ns;
+  ++counters_.accepted;
+  return RxStatus::Accepted;
+}
+
+bool ClientSession::poll_timeout(std::int64_t now_ns) noexcept {
+  if (connected_ && now_ns - last_arrival_ns_ > config_.connection_timeout_ns) {
+    connected_ = false;
+    answered_ = true;  // the old message must not be answered any more
+    ++counters_.connection_losses;
+  }
+  return have_sequence_ && !connected_;
+}
+
+BuildStatus ClientSession::build_command(const JointArray& q_cmd, const JointArray& tau_cmd,
+                                         std::span<std::uint8_t> out, std::size_t& len) noexcept {
+  len = 0;
+  if (!connected_) return BuildStatus::NoMessage;
+  if (answered_) return BuildStatus::AlreadyAnswered;
+  if (!may_command()) return BuildStatus::NotCommanding;
+  if (!finite(q_cmd) || !finite(tau_cmd)) return BuildStatus::NonFinite;
+  CommandData cmd;
+  cmd.has_joint_position = true;
+  cmd.joint_position = q_cmd;
+  cmd.has_torque = true;
+  cmd.joint_torque = tau_cmd;
+  const BuildStatus s = answer(cmd, out, len);
+  if (s == BuildStatus::Ok) ++counters_.commands_built;
+  return s;
+}
+
+BuildStatus ClientSession::build_reply(std::span<std::uint8_t> out, std::size_t& len) noexcept {
+  len = 0;
+  if (!connected_) return BuildStatus::NoMessage;
+  if (answered_) return BuildStatus::AlreadyAnswered;
+  CommandData cmd;
+  if (latest_.session_state == SessionState::CommandingWait || latest_.session_state == SessionState::CommandingActive) {
+    cmd.has_joint_position = true;
+    cmd.joint_position = latest_.has_ipo_joint_position ? latest_.ipo_joint_position : latest_.measured_joint_position;
+  }
+  const BuildStatus s = answer(cmd, out, len);
+  if (s == BuildStatus::Ok) ++counters_.replies_built;
+  return s;
+}
+
+BuildStatus ClientSession::answer(const CommandData& cmd_in, std::span<std::uint8_t> out, std::size_t& len) noexcept {
+  CommandData cmd = cmd_in;
+  cmd.sequence = own_sequence_ + 1;
+  cmd.reflected_sequence = latest_.sequence;
+  switch (encode_command(cmd, out, len)) {
+    case EncodeStatus::Ok: break;
+    case EncodeStatus::NonFinite: return BuildStatus::NonFinite;
+    default: return BuildStatus::BufferTooSmall;
+  }
+  ++own_sequence_;
+  answered_ = true;
+  return BuildStatus::Ok;
+}
+
+void ClientSession::reset() noexcept {
+  latest_ = MonitoringData{};
+  robot_ = Peer{};
+  locked_ = connected_ = have_sequence_ = false;
+  answered_ = true;
+  last_arrival_ns_ = 0;
+}
+
+const char* to_string(RxStatus s) noexcept {
+  switch (s) {
+    case RxStatus::Accepted: return "Accepted";
+    case RxStatus::Foreign: return "Foreign";
+    case RxStatus::Invalid: return "Invalid";
+    case RxStatus::Duplicate: return "Duplicate";
+    case RxStatus::OutOfOrder: return "OutOfOrder";
+  }
+  return "?";
+}
+
+const char* to_string(BuildStatus s) noexcept {
+  switch (s) {
+    case BuildStatus::Ok: return "Ok";
+    case BuildStatus::NoMessage: return "NoMessage";
+    case BuildStatus::AlreadyAnswered: return "AlreadyAnswered";
+    case BuildStatus::NotCommanding: return "NotCommanding";
+    case BuildStatus::NonFinite: return "NonFinite";
+    case BuildStatus::BufferTooSmall: return "BufferTooSmall";
+  }
+  return "?";
+}
+
+}  // namespace fri
