@@ -32,5 +32,3 @@ target_include_directories(iiwa_fri PUBLIC include PRIVATE ${FRI_GEN_DIR})
 target_link_libraries(iiwa_fri PRIVATE nanopb::protobuf-nanopb-static)
 set_source_files_properties(${FRI_GEN_DIR}/fri_messages.pb.c PROPERTIES GENERATED TRUE)
 
-# For tests that inspect the wire format with protoc --decode.
-set(FRI_PROTO_FILE ${FRI_PROTO_DIR}/fri_messages.proto CACHE INTERNAL "")

@@ -25,6 +25,7 @@ static_assert(_FRIConnectionQuality_MAX == kMaxQuality);
 static_assert(ClientCommandMode_TORQUE == static_cast<int>(ClientCommandMode::Torque));
 static_assert(_ClientCommandMode_MAX == kMaxClientCommandMode);
 static_assert(FRIMonitoringMessage_header_tag == tag::kMonHeader);
+static_assert(FRIHeaderOnly_header_tag == tag::kMonHeader && FRICommandMessage_header_tag == tag::kCmdHeader);
 static_assert(FRIMonitoringMessage_monitorData_tag == tag::kMonMonitorData);
 static_assert(FRIMonitoringMessage_connectionInfo_tag == tag::kMonConnectionInfo);
 static_assert(FRIMonitoringMessage_ipoData_tag == tag::kMonIpoData);
@@ -89,6 +90,17 @@ EncodeStatus write(const pb_msgdesc_t* fields, const Msg& msg, std::span<std::ui
   return EncodeStatus::Ok;
 }
 
+// The header alone (all other fields skipped): MissingField / WrongIdentifier are reported
+// before the full decode, so e.g. a command sent to the client is named as such.
+DecodeStatus check_header(std::span<const std::uint8_t> in, std::uint32_t id) noexcept {
+  ::FRIHeaderOnly h;
+  pb_istream_t s = pb_istream_from_buffer(in.data(), in.size());
+  if (!pb_decode(&s, FRIHeaderOnly_fields, &h)) return DecodeStatus::Malformed;
+  if (!header_complete(h.has_header, h.header)) return DecodeStatus::MissingField;
+  if (h.header.messageIdentifier != id) return DecodeStatus::WrongIdentifier;
+  return DecodeStatus::Ok;
+}
+
 template <class Msg>
 bool read(const pb_msgdesc_t* fields, std::span<const std::uint8_t> in, Msg& msg) noexcept {
   pb_istream_t s = pb_istream_from_buffer(in.data(), in.size());
@@ -145,11 +157,9 @@ EncodeStatus encode_monitoring(const MonitoringData& in, std::span<std::uint8_t>
 DecodeStatus decode_monitoring(std::span<const std::uint8_t> in, MonitoringData& out) noexcept {
   if (in.empty()) return DecodeStatus::Empty;
   if (in.size() > kMaxMonitoringMessageSize) return DecodeStatus::Oversized;
+  if (const DecodeStatus h = check_header(in, kLbrMonitoringMessageId); h != DecodeStatus::Ok) return h;
   ::FRIMonitoringMessage m;
   if (!read(FRIMonitoringMessage_fields, in, m)) return DecodeStatus::Malformed;
-
-  if (!header_complete(m.has_header, m.header)) return DecodeStatus::MissingField;
-  if (m.header.messageIdentifier != kLbrMonitoringMessageId) return DecodeStatus::WrongIdentifier;
   const auto& ci = m.connectionInfo;
   const auto& md = m.monitorData;
   if (!m.has_connectionInfo || !ci.has_sessionState || !ci.has_quality || !ci.has_sendPeriod ||
@@ -211,11 +221,9 @@ EncodeStatus encode_command(const CommandData& in, std::span<std::uint8_t> out, 
 DecodeStatus decode_command(std::span<const std::uint8_t> in, CommandData& out) noexcept {
   if (in.empty()) return DecodeStatus::Empty;
   if (in.size() > kMaxCommandMessageSize) return DecodeStatus::Oversized;
+  if (const DecodeStatus h = check_header(in, kLbrCommandMessageId); h != DecodeStatus::Ok) return h;
   ::FRICommandMessage m;
   if (!read(FRICommandMessage_fields, in, m)) return DecodeStatus::Malformed;
-
-  if (!header_complete(m.has_header, m.header)) return DecodeStatus::MissingField;
-  if (m.header.messageIdentifier != kLbrCommandMessageId) return DecodeStatus::WrongIdentifier;
   const auto& cd = m.commandData;
   const bool has_q = m.has_commandData && cd.has_jointPosition;
   const bool has_tau = m.has_commandData && cd.has_jointTorque;

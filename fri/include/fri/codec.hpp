@@ -5,10 +5,12 @@
 // Decode rules, checked in this order (the first failure is returned, `out` is then unspecified):
 //   Empty            zero bytes
 //   Oversized        more than kMaxMonitoringMessageSize / kMaxCommandMessageSize bytes
-//   Malformed        nanopb fails: truncated, bad wire type, bad varint, more than 7 values in
-//                    a JointValues, string/array overflow, ...
+//   Malformed        nanopb fails to parse the datagram (skipping all but the header)
 //   MissingField     header or one of its three counters absent
 //   WrongIdentifier  messageIdentifier is not kLbrMonitoringMessageId / kLbrCommandMessageId
+//   Malformed        nanopb fails on the whole message: truncated, bad wire type, bad varint,
+//                    more than 7 values in a JointValues, string/array overflow, a negative
+//                    enum value (our enums are unsigned in nanopb), ...
 //   MissingField     monitoring: connectionInfo (sessionState, quality, sendPeriod),
 //                    monitorData.measuredJointPosition or monitorData.measuredTorque absent;
 //                    command: jointTorque without jointPosition (the robot checks the position
