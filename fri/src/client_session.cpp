@@ -44,7 +44,8 @@ RxStatus ClientSession::on_datagram(std::span<const std::uint8_t> bytes, const P
     } else {
       counters_.lost += static_cast<std::uint32_t>(d - 1);
       const double gap_ns = static_cast<double>(now_ns - last_arrival_ns_);
-      if (connected_ && gap_ns > 1e6 * latest_.send_period_ms * config_.late_factor) ++counters_.late;
+      const double period_ns = 1e6 * (latest_.send_period_ms ? latest_.send_period_ms : 1);
+      if (connected_ && gap_ns > period_ns * config_.late_factor) ++counters_.late;
     }
   }
 

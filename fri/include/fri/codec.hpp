@@ -1,6 +1,6 @@
 // Encoding and decoding of the FRI datagrams (our nanopb code generated from
 // fri/proto/fri_messages.proto). noexcept, no heap, no exceptions; the nanopb structs live on
-// the stack of the call (about 3 KB for a monitoring message).
+// the stack of the call (1.7 KB for a monitoring message, 1.1 KB for a command).
 //
 // Decode rules, checked in this order (the first failure is returned, `out` is then unspecified):
 //   Empty            zero bytes
