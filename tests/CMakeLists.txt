@@ -71,3 +71,8 @@ if(TARGET iiwa_closed_loop)
   target_compile_definitions(test_closed_loop PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
   gtest_discover_tests(test_closed_loop)
 endif()
+
+# --- the FRI library ------------------------------------------------------------------------
+if(TARGET iiwa_fri)
+  add_subdirectory(fri)
+endif()
