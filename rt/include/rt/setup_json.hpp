@@ -1,0 +1,23 @@
+// nlohmann-json conversion of the set-up report, kept out of setup.hpp so the real-time headers
+// do not pull in nlohmann/json.hpp. Include this only where the report is written out.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "rt/setup.hpp"
+
+namespace rt {
+
+inline void to_json(nlohmann::json& j, const RtStep& s) {
+  j = nlohmann::json{{"name", s.name},
+                     {"requested", s.requested},
+                     {"achieved", s.achieved},
+                     {"skipped", s.skipped},
+                     {"detail", s.detail}};
+}
+
+inline void to_json(nlohmann::json& j, const RtSetupReport& r) {
+  j = nlohmann::json{{"mode", mode_name(r.mode)}, {"ok", r.ok}, {"error", r.error}, {"steps", r.steps}};
+}
+
+}  // namespace rt

@@ -1,0 +1,223 @@
+// iiwa-rt-probe: runs the rt/ periodic loop exactly as the controller will (full real-time
+// set-up, absolute deadlines, skip policy, per-cycle measurement, optional CSV log through the
+// SPSC ring), with a synthetic busy-wait "compute" load instead of the MPC, and writes a JSON
+// report plus, optionally, the wake-up latency histogram in cyclictest's -h format. It is the
+// default loop of compare_cyclictest.sh; the controller binary emits the same JSON keys.
+//
+// Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 output error.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "rt/clock.hpp"
+#include "rt/cycle_stats.hpp"
+#include "rt/cyclictest_format.hpp"
+#include "rt/log_writer.hpp"
+#include "rt/periodic.hpp"
+#include "rt/rusage.hpp"
+#include "rt/setup.hpp"
+#include "rt/setup_json.hpp"
+#include "rt/spsc_ring.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+struct Options {
+  std::int64_t period_us = 1000;
+  std::int64_t cycles = 10000;
+  int priority = 80;
+  int cpu = -1;
+  std::int64_t busy_us = 0;
+  std::string rt_mode = "warn";
+  bool no_mlock = false;
+  bool no_dma_latency = false;
+  std::size_t prefault_stack_kib = 256;
+  std::size_t prefault_heap_mib = 8;
+  std::size_t hist_bins = 10000;
+  std::int64_t outlier_threshold_us = 0;
+  std::int64_t samples = -1;
+  std::string json_path = "-";
+  std::string histogram_path;
+  std::string csv_path;
+  int log_cpu = -1;
+};
+
+// The synthetic compute load: spin on the clock (keeps the CPU busy like a solver would).
+void busy_wait_ns(std::int64_t ns) noexcept {
+  const std::int64_t end = rt::monotonic_ns() + ns;
+  while (rt::monotonic_ns() < end) {
+  }
+}
+
+json summary_json(const rt::LatencySummary& s) {
+  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"p999", s.p999_us}, {"p9999", s.p9999_us}, {"max", s.max_us},
+          {"min", s.min_us}, {"avg", s.avg_us}, {"count", s.count}, {"exact", s.exact}};
+}
+
+json rusage_json(const rt::RusageCounters& c) {
+  return {{"page_faults", {{"minor", c.minor_faults}, {"major", c.major_faults}}},
+          {"context_switches", {{"voluntary", c.voluntary_switches}, {"involuntary", c.involuntary_switches}}}};
+}
+
+void format_csv(const rt::CycleSample& s, std::string& line) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%llu,%lld,%lld,%lld,%lld,%lld,%llu", static_cast<unsigned long long>(s.cycle),
+                static_cast<long long>(s.wakeup_ns), static_cast<long long>(s.compute_ns),
+                static_cast<long long>(s.compute_cpu_ns), static_cast<long long>(s.io_ns),
+                static_cast<long long>(s.slack_ns), static_cast<unsigned long long>(s.missed));
+  line += buf;
+}
+
+bool write_text(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    return static_cast<bool>(std::cout);
+  }
+  std::ofstream out(path);
+  out << text;
+  out.close();
+  return static_cast<bool>(out);
+}
+
+int run(const Options& o) {
+  rt::RtConfig cfg;
+  rt::parse_mode(o.rt_mode, cfg.mode);
+  cfg.priority = o.priority;
+  cfg.cpu = o.cpu;
+  cfg.lock_memory = !o.no_mlock;
+  cfg.dma_latency = !o.no_dma_latency;
+  cfg.prefault_stack_bytes = o.prefault_stack_kib * 1024;
+  cfg.prefault_heap_bytes = o.prefault_heap_mib << 20;
+
+  // Everything the loop touches is allocated before the set-up (mlockall then locks it).
+  rt::CycleStatsConfig sc;
+  sc.sample_capacity = static_cast<std::size_t>(o.samples >= 0 ? o.samples : std::min<std::int64_t>(o.cycles, 200000));
+  sc.histogram_bins = o.hist_bins;
+  if (o.outlier_threshold_us > 0) sc.outlier_threshold_ns = o.outlier_threshold_us * rt::kNsPerUs;
+  rt::CycleStats stats(sc);
+  rt::SpscRing<rt::CycleSample> ring(1 << 14);
+  rt::LogWriterOptions lo;
+  lo.cpu = o.log_cpu;
+  rt::LogWriter<rt::CycleSample> log(ring, o.csv_path, "cycle,wakeup_ns,compute_ns,compute_cpu_ns,io_ns,slack_ns,missed",
+                                     format_csv, lo);
+  std::string error;
+  if (!o.csv_path.empty() && !log.start(error)) {
+    std::cerr << "iiwa-rt-probe: " << error << "\n";
+    return 4;
+  }
+
+  const rt::RtSetupReport report = rt::setup_realtime(cfg);
+  if (report.must_abort()) {
+    std::cerr << "iiwa-rt-probe: real-time set-up failed (mode enforce): " << report.error << "\n";
+    log.stop();
+    return 3;
+  }
+  for (const std::string& l : rt::failure_lines(report)) std::cerr << l << "\n";
+
+  // ---- the loop: no printing, locking or allocation from here to the end of the loop ----
+  const bool logging = !o.csv_path.empty();
+  const std::int64_t busy_ns = o.busy_us * rt::kNsPerUs;
+  rt::PeriodicTimer<> timer(o.period_us * rt::kNsPerUs);
+  rt::CycleMeter meter;
+  rt::RusageDelta usage;
+  usage.begin();
+  timer.start();
+  for (std::int64_t i = 0; i < o.cycles; ++i) {
+    const rt::WakeResult w = timer.wait_next();
+    meter.begin(w);
+    meter.compute_begin();
+    if (busy_ns > 0) busy_wait_ns(busy_ns);
+    meter.compute_end();
+    rt::CycleSample s = meter.end();
+    s.cycle = stats.cycles();
+    stats.record(s);
+    if (logging) ring.push(s);
+  }
+  usage.end();
+  // ---- end of the loop ----
+  log.stop();
+
+  json j;
+  j["tool"] = "iiwa-rt-probe";
+  j["period_us"] = o.period_us;
+  j["priority"] = o.priority;
+  j["cpu"] = o.cpu;
+  j["busy_us"] = o.busy_us;
+  j["cycles"] = stats.cycles();
+  j["deadline_misses"] = stats.missed_periods();
+  j["overruns"] = stats.overruns();
+  j["wakeup_us"] = summary_json(stats.summary(rt::Metric::Wakeup));
+  j["compute_us"] = summary_json(stats.summary(rt::Metric::Compute));
+  j["compute_cpu_us"] = summary_json(stats.summary(rt::Metric::ComputeCpu));
+  j["io_us"] = summary_json(stats.summary(rt::Metric::Io));
+  j["slack_us"] = summary_json(stats.summary(rt::Metric::Slack));
+  const rt::LatencyHistogram& h = stats.histogram(rt::Metric::Wakeup);
+  j["histogram"] = {{"bins", h.bin_count()},
+                    {"overflows", h.overflows()},
+                    {"outlier_cycles", std::vector<std::uint64_t>(h.outliers().begin(), h.outliers().end())},
+                    {"outliers_not_listed", h.outliers_dropped()},
+                    {"file", o.histogram_path.empty() ? json(nullptr) : json(o.histogram_path)}};
+  const json thread_usage = rusage_json(usage.thread());
+  j["page_faults"] = thread_usage["page_faults"];
+  j["context_switches"] = thread_usage["context_switches"];
+  j["process"] = rusage_json(usage.process());
+  if (logging) j["log"] = {{"file", o.csv_path}, {"written", log.written()}, {"dropped", ring.drops()}};
+  j["rt"] = report;
+
+  if (!o.histogram_path.empty() &&
+      !rt::write_cyclictest_file(o.histogram_path, rt::to_cyclictest(h), error)) {
+    std::cerr << "iiwa-rt-probe: " << error << "\n";
+    return 4;
+  }
+  if (!write_text(o.json_path, j.dump(2) + "\n")) {
+    std::cerr << "iiwa-rt-probe: cannot write " << o.json_path << "\n";
+    return 4;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  const int last_cpu = rt::cpu_count() - 1;
+  CLI::App app{"iiwa-rt-probe: the rt/ periodic loop with a synthetic load; JSON jitter report"};
+  app.add_option("--period-us", o.period_us, "loop period in us")->check(CLI::Range(std::int64_t{50}, std::int64_t{1000000}));
+  app.add_option("--cycles", o.cycles, "number of cycles")->check(CLI::Range(std::int64_t{1}, std::int64_t{100000000}));
+  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
+  app.add_option("--cpu", o.cpu, "CPU to pin the loop to, -1 = no affinity")->check(CLI::Range(-1, last_cpu));
+  app.add_option("--busy-us", o.busy_us, "synthetic compute load per cycle (busy wait), us")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1000000}));
+  app.add_option("--rt-mode", o.rt_mode, "real-time set-up: enforce | warn | off")
+      ->check(CLI::IsMember({"enforce", "warn", "off"}));
+  app.add_flag("--no-mlock", o.no_mlock, "skip mlockall and the malloc settings");
+  app.add_flag("--no-dma-latency", o.no_dma_latency, "do not hold /dev/cpu_dma_latency at 0");
+  app.add_option("--prefault-stack-kib", o.prefault_stack_kib, "stack to prefault, KiB")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{4096}));
+  app.add_option("--prefault-heap-mib", o.prefault_heap_mib, "heap to prefault, MiB")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{4096}));
+  app.add_option("--hist-bins", o.hist_bins, "histogram bins (1 us each)")->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+  app.add_option("--outlier-threshold-us", o.outlier_threshold_us, "also list cycles with latency >= this (0 = overflows only)")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1000000}));
+  app.add_option("--samples", o.samples, "per-cycle samples kept for exact percentiles (default min(cycles, 200000))")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{10000000}));
+  app.add_option("--json", o.json_path, "JSON report file ('-' = stdout)");
+  app.add_option("--histogram", o.histogram_path, "write the wake-up latency histogram here (cyclictest -h format)");
+  app.add_option("--csv", o.csv_path, "per-cycle CSV log (written by the non-real-time log thread)");
+  app.add_option("--log-cpu", o.log_cpu, "CPU for the log thread, -1 = any")->check(CLI::Range(-1, last_cpu));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  if (o.busy_us >= o.period_us)
+    std::cerr << "iiwa-rt-probe: note: --busy-us " << o.busy_us << " >= --period-us " << o.period_us
+              << ": every cycle will overrun\n";
+  return run(o);
+}
