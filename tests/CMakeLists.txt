@@ -60,3 +60,8 @@ if(TARGET iiwa_control)
   target_link_libraries(test_control PRIVATE iiwa_control iiwa_sim test_support GTest::gtest_main)
   gtest_discover_tests(test_control)
 endif()
+
+# --- the real-time library and the jitter probe -------------------------------------------
+if(TARGET iiwa_rt)
+  add_subdirectory(rt)
+endif()
