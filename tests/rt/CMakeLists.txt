@@ -14,6 +14,7 @@ target_link_libraries(test_rt PRIVATE iiwa_rt test_support nlohmann_json::nlohma
 target_compile_definitions(test_rt PRIVATE
   RT_PROBE_EXE="$<TARGET_FILE:iiwa-rt-probe>"
   RT_HIST_EXE="$<TARGET_FILE:iiwa-rt-hist>"
-  RT_FIXTURE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+  RT_FIXTURE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  RT_COMPARE_SCRIPT="${CMAKE_SOURCE_DIR}/tools/jitter/compare_cyclictest.sh")
 add_dependencies(test_rt iiwa-rt-probe iiwa-rt-hist)
 gtest_discover_tests(test_rt TEST_PREFIX "rt." DISCOVERY_TIMEOUT 60)

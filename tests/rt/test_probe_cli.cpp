@@ -65,3 +65,28 @@ TEST(ProbeCli, HistToolRejectsAFileThatIsNotAHistogram) {
 }
 
 }  // namespace
+
+namespace {
+
+// compare_cyclictest.sh says which tool is missing: run it with a PATH holding only the basic
+// commands it needs (no cyclictest, no stress-ng).
+TEST(CompareScript, ReportsMissingCyclictestAndStressNg) {
+  const auto dir = testing_support::fresh_dir("nopath");
+  for (const char* tool : {"nproc", "dirname", "basename", "id", "uname", "grep", "cat"}) {
+    const auto r = run_command(std::string("ln -s \"$(command -v ") + tool + ")\" " + (dir / tool).string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const auto r = run_command("PATH=" + dir.string() + " /bin/bash " RT_COMPARE_SCRIPT " --cycles 10");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("cyclictest not found"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stress-ng not found"), std::string::npos) << r.output;
+}
+
+TEST(CompareScript, RejectsBadOptions) {
+  for (const char* args : {"--prio 100", "--cpu 999", "--cycles x", "--bogus"}) {
+    const auto r = run_command(std::string("/bin/bash " RT_COMPARE_SCRIPT " ") + args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+  }
+}
+
+}  // namespace

@@ -1,0 +1,193 @@
+#!/usr/bin/env bash
+# compare_cyclictest.sh: measures wake-up latency of cyclictest and of our loop (default:
+# iiwa-rt-probe) on the same machine, same SCHED_FIFO priority, same CPU, 1 ms period, first with
+# the other core idle, then with `stress-ng --cpu 1` pinned to the other core; reduces both
+# cyclictest-format histograms with the same parser (iiwa-rt-hist) and prints a markdown table
+# of p50 / p99 / p99.9 / max and the ratio ours / cyclictest. Everything (histograms, JSON,
+# table.md) goes to the results folder.
+#
+# The loop command is a template (option --loop-cmd or env IIWA_LOOP_CMD) with placeholders
+# {cycles} {prio} {cpu} {bins} {json} {hist}; it must write the JSON report (keys as
+# iiwa-rt-probe: cycles, deadline_misses, wakeup_us{p50,p99,p999,max,...}, page_faults, ...) to
+# {json} and, preferably, the histogram in cyclictest -h format to {hist} (without it the table
+# uses the JSON's wakeup_us). E.g. later:
+#   IIWA_LOOP_CMD='build/bin/iiwa-mpc --transport sim --cycles {cycles} --priority {prio} --cpu {cpu}
+#                  --json {json} --histogram {hist}' tools/jitter/compare_cyclictest.sh
+set -euo pipefail
+
+usage() {
+  cat <<USAGE
+usage: $0 [options]
+  --cycles N      cycles per run (default 20000; 1 ms period, so N/1000 seconds per run)
+  --prio P        SCHED_FIFO priority for both (default 80)
+  --cpu C         CPU both measuring threads are pinned to (default: the last CPU)
+  --load-cpu L    CPU for the stress-ng load (default: another CPU than C)
+  --bins B        histogram bins, 1 us each (default 10000)
+  --out DIR       results folder (default results/jitter)
+  --build DIR     build folder with bin/iiwa-rt-probe and bin/iiwa-rt-hist (default build, env IIWA_BUILD_DIR)
+  --loop-cmd CMD  our loop command template (default: iiwa-rt-probe; env IIWA_LOOP_CMD)
+  --loop-name S   its name in the table (default: first word of the command)
+  --no-stress     only the idle runs
+USAGE
+}
+
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+cycles=20000
+prio=80
+ncpu=$(nproc --all)
+cpu=$((ncpu - 1))
+load_cpu=""
+bins=10000
+out="results/jitter"
+build="${IIWA_BUILD_DIR:-$root/build}"
+loop_cmd="${IIWA_LOOP_CMD:-}"
+loop_name=""
+stress=1
+
+die() { echo "compare_cyclictest: $*" >&2; exit 2; }
+is_uint() { [[ "$1" =~ ^[0-9]+$ ]]; }
+
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --cycles) cycles="${2:-}"; shift 2 ;;
+    --prio) prio="${2:-}"; shift 2 ;;
+    --cpu) cpu="${2:-}"; shift 2 ;;
+    --load-cpu) load_cpu="${2:-}"; shift 2 ;;
+    --bins) bins="${2:-}"; shift 2 ;;
+    --out) out="${2:-}"; shift 2 ;;
+    --build) build="${2:-}"; shift 2 ;;
+    --loop-cmd) loop_cmd="${2:-}"; shift 2 ;;
+    --loop-name) loop_name="${2:-}"; shift 2 ;;
+    --no-stress) stress=0; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) usage >&2; die "unknown option '$1'" ;;
+  esac
+done
+
+is_uint "$cycles" && (( cycles >= 1 )) || die "--cycles must be a positive integer (got '$cycles')"
+is_uint "$prio" && (( prio >= 1 && prio <= 99 )) || die "--prio must be 1..99 (got '$prio')"
+is_uint "$cpu" && (( cpu < ncpu )) || die "--cpu must be 0..$((ncpu - 1)) (got '$cpu')"
+is_uint "$bins" && (( bins >= 1 )) || die "--bins must be a positive integer (got '$bins')"
+if [[ -z "$load_cpu" ]]; then
+  load_cpu=0
+  [[ "$cpu" == 0 ]] && load_cpu=1
+fi
+is_uint "$load_cpu" && (( load_cpu < ncpu )) || die "--load-cpu must be 0..$((ncpu - 1)) (got '$load_cpu')"
+
+# ---- required tools ----
+missing=0
+if ! command -v cyclictest >/dev/null; then
+  echo "compare_cyclictest: cyclictest not found (Debian package rt-tests: apt-get install rt-tests)" >&2; missing=1
+fi
+if (( stress )) && ! command -v stress-ng >/dev/null; then
+  echo "compare_cyclictest: stress-ng not found (apt-get install stress-ng, or run with --no-stress)" >&2; missing=1
+fi
+python=/usr/bin/python3
+[[ -x "$python" ]] || { echo "compare_cyclictest: $python not found" >&2; missing=1; }
+hist_tool="$build/bin/iiwa-rt-hist"
+[[ -x "$hist_tool" ]] || { echo "compare_cyclictest: $hist_tool not built (cmake --build $build --target iiwa-rt-hist iiwa-rt-probe)" >&2; missing=1; }
+if [[ -z "$loop_cmd" ]]; then
+  probe="$build/bin/iiwa-rt-probe"
+  [[ -x "$probe" ]] || { echo "compare_cyclictest: $probe not built" >&2; missing=1; }
+  loop_cmd="$probe --rt-mode enforce --period-us 1000 --cycles {cycles} --priority {prio} --cpu {cpu} --hist-bins {bins} --json {json} --histogram {hist}"
+fi
+(( missing == 0 )) || exit 3
+[[ -n "$loop_name" ]] || loop_name="$(basename "${loop_cmd%% *}")"
+(( ncpu >= 2 )) || echo "compare_cyclictest: note: only one CPU, the load shares the measuring CPU" >&2
+[[ "$(id -u)" == 0 ]] || echo "compare_cyclictest: note: not root; SCHED_FIFO/mlockall may fail" >&2
+
+mkdir -p "$out"
+stress_pid=""
+stop_stress() {
+  if [[ -n "$stress_pid" ]]; then
+    kill "$stress_pid" 2>/dev/null || true
+    wait "$stress_pid" 2>/dev/null || true
+    stress_pid=""
+  fi
+}
+trap stop_stress EXIT INT TERM
+
+run_pair() {  # $1 = scenario name
+  local s="$1"
+  local ct_hist="$out/cyclictest_$s.hist" our_hist="$out/ours_$s.hist" our_json="$out/ours_$s.json"
+  rm -f "$ct_hist" "$our_hist" "$our_json"
+  echo "[$s] cyclictest -m -p $prio -i 1000 -l $cycles -h $bins -q -a $cpu" >&2
+  cyclictest -m -p "$prio" -i 1000 -l "$cycles" -h "$bins" -q -a "$cpu" >"$ct_hist" 2>"$out/cyclictest_$s.stderr" ||
+    die "cyclictest failed (see $out/cyclictest_$s.stderr)"
+  "$hist_tool" "$ct_hist" >"$out/cyclictest_$s.summary.json"
+  local cmd="$loop_cmd"
+  cmd="${cmd//\{cycles\}/$cycles}"; cmd="${cmd//\{prio\}/$prio}"; cmd="${cmd//\{cpu\}/$cpu}"
+  cmd="${cmd//\{bins\}/$bins}"; cmd="${cmd//\{json\}/$our_json}"; cmd="${cmd//\{hist\}/$our_hist}"
+  echo "[$s] $cmd" >&2
+  bash -c "$cmd" 2>"$out/ours_$s.stderr" || die "loop command failed (exit $?; see $out/ours_$s.stderr)"
+  [[ -s "$our_json" ]] || die "loop command wrote no JSON to $our_json"
+  if [[ -s "$our_hist" ]]; then
+    "$hist_tool" "$our_hist" >"$out/ours_$s.summary.json"
+  else
+    echo '{}' >"$out/ours_$s.summary.json"
+  fi
+}
+
+scenarios=(idle)
+run_pair idle
+if (( stress )); then
+  echo "[stress] stress-ng --cpu 1 --taskset $load_cpu" >&2
+  stress-ng --cpu 1 --taskset "$load_cpu" --quiet >"$out/stress-ng.log" 2>&1 &
+  stress_pid=$!
+  sleep 1
+  kill -0 "$stress_pid" 2>/dev/null || die "stress-ng did not start (see $out/stress-ng.log)"
+  run_pair stress
+  stop_stress
+  scenarios+=(stress)
+fi
+
+{
+  echo "machine: $(uname -srm), $(nproc --all) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
+  echo "kernel preempt: $(uname -v | grep -o 'PREEMPT[_A-Z]*' | head -1 || true)"
+  echo "cycles=$cycles prio=$prio cpu=$cpu load_cpu=$load_cpu bins=$bins"
+  echo "loop: $loop_cmd"
+} >"$out/meta.txt"
+
+"$python" - "$out" "$loop_name" "${scenarios[@]}" <<'PY'
+import json, sys, os
+out, name, scenarios = sys.argv[1], sys.argv[2], sys.argv[3:]
+def load(p):
+    with open(p) as f:
+        return json.load(f)
+rows, summary = [], {}
+metrics = [("p50", "p50"), ("p99", "p99"), ("p99.9", "p999"), ("max", "max")]
+lines = [f"| load | metric | cyclictest (us) | {name} (us) | {name} / cyclictest |", "|---|---|---:|---:|---:|"]
+notes = []
+for s in scenarios:
+    ct = load(os.path.join(out, f"cyclictest_{s}.summary.json"))
+    ours_hist = load(os.path.join(out, f"ours_{s}.summary.json"))
+    ours_json = load(os.path.join(out, f"ours_{s}.json"))
+    ours = ours_hist if ours_hist else ours_json.get("wakeup_us", {})
+    src = "histogram" if ours_hist else "json wakeup_us"
+    summary[s] = {"cyclictest": ct, "ours": ours, "ours_source": src,
+                  "deadline_misses": ours_json.get("deadline_misses"),
+                  "page_faults": ours_json.get("page_faults"),
+                  "context_switches": ours_json.get("context_switches")}
+    for label, key in metrics:
+        a, b = ct.get(key), ours.get(key)
+        ratio = f"{b / a:.2f}" if isinstance(a, (int, float)) and isinstance(b, (int, float)) and a > 0 else "n/a"
+        fmt = lambda v: f"{v:g}" if isinstance(v, (int, float)) else "n/a"
+        lines.append(f"| {s} | {label} | {fmt(a)} | {fmt(b)} | {ratio} |")
+    pf = ours_json.get("page_faults", {})
+    cs = ours_json.get("context_switches", {})
+    notes.append(f"- {s}: cyclictest {ct.get('count')} samples, {ct.get('overflows')} overflows, min {ct.get('min')} avg {ct.get('avg')} us; "
+                 f"{name} {ours_json.get('cycles')} cycles, {ours.get('overflows', 'n/a')} overflows, min {ours.get('min')} avg {ours.get('avg')} us, "
+                 f"deadline misses {ours_json.get('deadline_misses')}, page faults minor/major {pf.get('minor')}/{pf.get('major')}, "
+                 f"ctx switches vol/invol {cs.get('voluntary')}/{cs.get('involuntary')} (loop thread); our numbers from {src}")
+with open(os.path.join(out, "meta.txt")) as f:
+    meta = f.read().strip().splitlines()
+text = "\n".join(["Wake-up latency, 1 ms period (both reduced by iiwa-rt-hist from cyclictest -h histograms, nearest-rank, 1 us bins)", ""]
+                 + lines + [""] + notes + [""] + ["- " + m for m in meta]) + "\n"
+with open(os.path.join(out, "table.md"), "w") as f:
+    f.write(text)
+with open(os.path.join(out, "summary.json"), "w") as f:
+    json.dump(summary, f, indent=2)
+print(text, end="")
+PY
+echo "results in $out/" >&2
