@@ -76,3 +76,8 @@ endif()
 if(TARGET iiwa_fri)
   add_subdirectory(fri)
 endif()
+
+# --- the real-time library and the jitter probe -------------------------------------------
+if(TARGET iiwa_rt)
+  add_subdirectory(rt)
+endif()
