@@ -53,14 +53,17 @@ constexpr std::size_t kStackMargin = 64 * 1024;  // kept free below the prefault
 
 // ---- the steps -------------------------------------------------------------------------
 
-Outcome do_mlockall() {
-  if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return {true, "MCL_CURRENT|MCL_FUTURE"};
-  const int err = errno;
-  std::string d = errno_text(err);
+// "; RLIMIT_MEMLOCK N bytes" when the limit is finite (it caps what MCL_FUTURE lets grow later).
+std::string memlock_limit_text() {
   rlimit lim{};
   if (::getrlimit(RLIMIT_MEMLOCK, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY)
-    d += "; RLIMIT_MEMLOCK " + std::to_string(lim.rlim_cur) + " bytes";
-  return {false, d};
+    return "; RLIMIT_MEMLOCK " + std::to_string(lim.rlim_cur) + " bytes";
+  return "";
+}
+
+Outcome do_mlockall() {
+  if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return {true, "MCL_CURRENT|MCL_FUTURE" + memlock_limit_text()};
+  return {false, errno_text(errno) + memlock_limit_text()};
 }
 
 Outcome do_malloc_no_trim() {
@@ -87,7 +90,7 @@ Outcome do_prefault_stack(std::size_t bytes) {
 
 Outcome do_prefault_heap(std::size_t bytes, bool no_trim) {
   auto* p = static_cast<volatile unsigned char*>(std::malloc(bytes));
-  if (p == nullptr) return {false, "malloc(" + std::to_string(bytes) + ") failed"};
+  if (p == nullptr) return {false, "malloc(" + std::to_string(bytes) + ") failed" + memlock_limit_text()};
   const std::size_t page = page_size();
   for (std::size_t i = 0; i < bytes; i += page) p[i] = 0;
   std::free(const_cast<unsigned char*>(p));

@@ -132,8 +132,8 @@ TEST(RtSetup, WarnRecordsTheFailedStepAndRunsTheOthers) {
   }
   EXPECT_TRUE(find_step(r, "dma_latency")->skipped);  // not requested
   EXPECT_TRUE(find_step(r, "prefault_stack")->achieved);
-  EXPECT_TRUE(find_step(r, "prefault_heap")->achieved);
-  if (::geteuid() == 0) {
+  if (::geteuid() == 0) {  // unprivileged, RLIMIT_MEMLOCK may refuse the locked heap growth
+    EXPECT_TRUE(find_step(r, "prefault_heap")->achieved);
     EXPECT_TRUE(find_step(r, "sched_fifo")->achieved);
     EXPECT_EQ(policy, SCHED_FIFO);
     EXPECT_TRUE(find_step(r, "mlockall")->achieved);

@@ -16,6 +16,7 @@
 // wait_next() is noexcept, allocation-free and returns a status instead of throwing.
 #pragma once
 
+#include <cerrno>
 #include <cstdint>
 
 #include "rt/clock.hpp"
@@ -54,7 +55,7 @@ class PeriodicTimer {
     WakeResult r;
     r.deadline_ns = next_deadline_ns_;
     if (period_ns_ <= 0) {
-      r.sleep_error = 22;  // EINVAL
+      r.sleep_error = EINVAL;
       r.wake_ns = clock_.now_ns();
       r.next_deadline_ns = r.deadline_ns;
       return r;
