@@ -140,8 +140,14 @@ TEST(RtSetup, WarnRecordsTheFailedStepAndRunsTheOthers) {
   }
   const auto lines = rt::failure_lines(r);
   ASSERT_FALSE(lines.empty());
-  EXPECT_NE(lines[0].find("cpu_affinity"), std::string::npos);
-  for (const auto& l : lines) EXPECT_EQ(l.rfind("rt: warning: ", 0), 0u);
+  int affinity_lines = 0, failed_steps = 0;
+  for (const auto& l : lines) {
+    EXPECT_EQ(l.rfind("rt: warning: ", 0), 0u);
+    affinity_lines += l.find("cpu_affinity failed") != std::string::npos;
+  }
+  for (const rt::RtStep& s : r.steps) failed_steps += s.failed();
+  EXPECT_EQ(affinity_lines, 1);
+  EXPECT_EQ(static_cast<int>(lines.size()), failed_steps);  // one line per failed step
   EXPECT_EQ(rt::report_lines(r).size(), r.steps.size());
 }
 
