@@ -52,7 +52,7 @@ void write_csv(const std::string& path, const closed_loop::RunResult& r) {
   f << "t";
   for (const char* n : {"q", "v", "tau_cmd", "tau"})
     for (int j = 1; j <= 7; ++j) f << ',' << n << j;
-  f << ",ee_x,ee_y,ee_z,target_x,target_y,target_z,position_weight,x1_error,solve_us,running_cost,iterations,fallback\n";
+  f << ",ee_x,ee_y,ee_z,target_x,target_y,target_z,position_weight,x1_error,solve_us,running_cost,iterations,forward_passes,backward_passes,fallback\n";
   char buf[64];
   auto num = [&](double v) {
     std::snprintf(buf, sizeof buf, "%.9g", v);
@@ -69,7 +69,7 @@ void write_csv(const std::string& path, const closed_loop::RunResult& r) {
     num(t.x1_error);
     num(t.solve_us);
     num(t.running_cost);
-    f << ',' << t.iterations << ',' << t.fallback << '\n';
+    f << ',' << t.iterations << ',' << t.forward_passes << ',' << t.backward_passes << ',' << t.fallback << '\n';
   }
 }
 

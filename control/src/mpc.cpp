@@ -62,7 +62,7 @@ const char* validate(const MpcParams& p) noexcept {
   if (!finite_positive(p.control_dt) || p.control_dt > p.node_dt) return "control_dt";
   if (p.max_iterations < 1) return "max_iterations";
   if (!finite_nonneg(p.time_budget_s)) return "time_budget_s";
-  if (p.relinearise_nodes < -1 || p.relinearise_nodes > p.horizon) return "relinearise_nodes";
+  if (p.relinearise_nodes < -1) return "relinearise_nodes";
   if (!p.q_ref.allFinite()) return "q_ref";
   if (!finite_nonneg(p.state_weight)) return "state_weight";
   if (!finite_nonneg(p.q_weight)) return "q_weight";
@@ -107,7 +107,10 @@ bool MpcController::init(const JointState& x0) {
   if (s == Status::NonFinite || s == Status::InvalidInput || s == Status::NotInitialised) return false;
   o.max_iterations = p_.max_iterations;
   o.time_limit_s = p_.time_budget_s;
-  o.rollout_relinearise_nodes = p_.warm_start == MpcParams::WarmStart::Exact ? -1 : p_.relinearise_nodes;
+  o.rollout_relinearise_nodes = p_.warm_start == MpcParams::WarmStart::Exact || p_.relinearise_nodes >= p_.horizon
+                                    ? -1
+                                    : p_.relinearise_nodes;
+  o.accept_full_step = p_.full_step;
   if (solver_->set_options(o) != Status::Ok) return false;
   info_ = MpcTickInfo{};
   info_.x1_pred = x;
@@ -162,6 +165,8 @@ TickStatus MpcController::tick(double t, const JointState& measured, VectorQ& ta
   st = s.solve(p_.max_iterations);
   info_.solver_status = st;
   info_.iterations = s.info().iterations;
+  info_.forward_passes = s.info().forward_passes;
+  info_.backward_passes = s.info().backward_passes;
   info_.cost = s.info().cost;
   if (st == Status::NonFinite || st == Status::InvalidInput || st == Status::NotInitialised) {
     return hold(measured, tau_cmd);

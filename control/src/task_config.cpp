@@ -241,7 +241,11 @@ TaskConfig parse_task_config(const std::string& text, const std::string& source,
                        ? MpcParams::WarmStart::Interpolate
                        : MpcParams::WarmStart::Exact;
     m.relinearise_nodes = static_cast<int>(mpc.integer_or("relinearise_nodes", -1, iiwa_solver::kMaxHorizon, -1));
-    if (m.relinearise_nodes > m.horizon) mpc.fail("mpc.relinearise_nodes", "must be -1 (all) or at most ocp.horizon");
+    m.full_step = mpc.choice("line_search", {"full_step", "armijo"}, "full_step") == "full_step";
+    if (m.full_step && m.relinearise_nodes >= 0 && m.relinearise_nodes < m.horizon)
+      mpc.fail("mpc.relinearise_nodes",
+               "partial re-linearisation (" + std::to_string(m.relinearise_nodes) +
+                   " nodes) needs mpc.line_search: armijo; with full steps it diverges (use -1)");
     m.hold_damping = mpc.number_or("hold_damping", 0.0, 1e4, 5.0);
     mpc.finish();
 

@@ -36,10 +36,16 @@ mpc:
   time_budget_us: 0      # per-tick solve budget (anytime stop), 0 = none
   gravity_at: predicted  # predicted: tau_cmd = u0 - g(q1*) (eq. 18); measured: - g(q^)
   warm_start: interpolate  # interpolate (linearisation shifted with the node grid) | exact (recomputed)
-  # Nodes the accepted rollout re-linearises exactly per tick (round robin), -1 = all; the others keep
-  # their interpolated A, B (inexact Newton; f(x,u), gaps and costs stay exact). 2 gives the same
-  # closed-loop cost as -1 to 4 digits for ~20 % less compute (tools/experiments, tick benchmark).
-  relinearise_nodes: 2
+  # Nodes the accepted rollout re-linearises exactly per tick (round robin; node 0 always), -1 = all;
+  # the others keep their interpolated A, B (inexact Newton; f(x,u), gaps and costs stay exact).
+  # Only allowed with line_search: armijo: with full steps the closed loop diverged whenever fewer than
+  # ~2/3 of the nodes were refreshed per tick (measured: 10 of 30 diverged after 60 ms, 20 of 30 held).
+  relinearise_nodes: -1
+  # full_step: accept the full FDDP step every tick (real-time iteration; exactly one backward and one
+  # forward pass per tick); armijo: Crocoddyl's line search, which rejects most steps that close the x0
+  # gap (the cost rises while the gap closes) and then replays the warm start's policy: 5 % of the ticks
+  # ran all 10 trials (p99.9 426 us instead of 197 us) for the same closed-loop cost.
+  line_search: full_step
   hold_damping: 5.0      # Nm s/rad, the fallback torque -D v
 
 open_loop:               # joint PD of the open-loop MPC (eq. 17): + Kp (q1* - q^) + Kd (v1* - v^)

@@ -384,8 +384,9 @@ Status FddpSolver::run(int max_iterations) noexcept {
       dV = w.cost - w.cost_try;
       expected_improvement(d1, d2);
       dVexp = alpha * (d1 + 0.5 * alpha * d2);
-      const bool accept = dVexp >= 0.0 ? (std::abs(d1) < o.th_grad || dV > o.th_acceptstep * dVexp)
-                                       : (dV > o.th_acceptnegstep * dVexp);
+      const bool accept = (o.accept_full_step && alpha == 1.0) ||
+                          (dVexp >= 0.0 ? (std::abs(d1) < o.th_grad || dV > o.th_acceptstep * dVexp)
+                                        : (dV > o.th_acceptnegstep * dVexp));
       if (accept) {
         accept_trial();
         recalc = true;
@@ -649,7 +650,8 @@ bool FddpSolver::forward_pass(double alpha, double* cost_try) noexcept {
   const int relin = w.options.rollout_relinearise_nodes;
   const bool partial = linearise && relin >= 0 && relin < N;
   const int win_begin = partial ? w.relin_start % N : 0;
-  auto in_window = [&](int t) noexcept { return !partial || ((t - win_begin + N) % N) < relin; };
+  // Node 0 is always re-linearised: its feedback gain acts on the measurement in MPC.
+  auto in_window = [&](int t) noexcept { return !partial || t == 0 || ((t - win_begin + N) % N) < relin; };
   if (partial) w.relin_start = (win_begin + relin) % N;
 
   double cost = 0.0;

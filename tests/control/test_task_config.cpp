@@ -125,6 +125,16 @@ TEST(TaskConfig, UnknownKeysAndBrokenFilesAreRejected) {
   EXPECT_THROW(control::load_task_config("/nonexistent/task.yaml"), control::ConfigError);
 }
 
+TEST(TaskConfig, PartialRelinearisationNeedsTheLineSearch) {
+  expect_error(with_line(default_text(), "relinearise_nodes", "relinearise_nodes: 4"),
+               {"'mpc.relinearise_nodes'", "armijo"});
+  const auto c = control::parse_task_config(default_text(), "t",
+                                            {"mpc.relinearise_nodes=4", "mpc.line_search=armijo"});
+  EXPECT_EQ(c.mpc.relinearise_nodes, 4);
+  EXPECT_FALSE(c.mpc.full_step);
+  EXPECT_TRUE(control::parse_task_config(default_text(), "t").mpc.full_step);
+}
+
 TEST(TaskConfig, OptionalPushSection) {
   const control::TaskConfig c = control::parse_task_config(
       default_text() + "push:\n  start: 2.5\n  duration: 0.1\n  force: [40, 0, 0]\n", "t");

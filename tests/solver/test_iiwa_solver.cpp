@@ -353,3 +353,26 @@ TEST(IiwaSolver, FractionalShiftKeepsTicksAllocationFree) {
   });
   EXPECT_EQ(n, 0u);
 }
+
+TEST(IiwaSolver, AcceptFullStepTakesExactlyOneTrialPerIteration) {
+  // Real-time iteration: one backward and one forward pass per iteration, and still the optimum.
+  auto p = make_reach_problem({});
+  SolverOptions opt;
+  opt.accept_full_step = true;
+  FddpSolver s(robot()), ref(robot());
+  ASSERT_EQ(s.init(*p, opt), Status::Ok);
+  ASSERT_EQ(ref.init(*p), Status::Ok);
+  EXPECT_EQ(s.solve(), Status::Converged);
+  EXPECT_EQ(ref.solve(), Status::Converged);
+  EXPECT_EQ(s.info().forward_passes, s.info().backward_passes);
+  EXPECT_EQ(s.info().steplength, 1.0);
+  EXPECT_NEAR(s.info().cost, ref.info().cost, 1e-8 * ref.info().cost);
+  // An MPC tick with a moved x0: still one trial.
+  VectorX x0 = p->x0;
+  x0(8) += 0.05;
+  ASSERT_EQ(s.set_x0(x0), Status::Ok);
+  s.shift_warm_start(0.1, true);
+  s.solve(1);
+  EXPECT_EQ(s.info().forward_passes, 1);
+  EXPECT_LT((s.xs()[0] - x0).norm(), 1e-12);  // the full step closes the x0 gap
+}

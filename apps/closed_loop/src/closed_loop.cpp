@@ -141,6 +141,8 @@ RunResult run(const control::TaskConfig& task, const RunOptions& options) {
       rec.solve_us = us;
       rec.running_cost = lc;
       rec.iterations = mpc ? mpc->last_tick().iterations : 0;
+      rec.forward_passes = mpc ? mpc->last_tick().forward_passes : 0;
+      rec.backward_passes = mpc ? mpc->last_tick().backward_passes : 0;
       rec.fallback = st == control::TickStatus::Fallback ? 1 : 0;
       r.log.push_back(rec);
     }

@@ -50,6 +50,9 @@ struct MpcParams {
   // Nodes whose dynamics the accepted rollout re-linearises exactly per tick (-1: all); the others keep
   // their (interpolated) linearisation. See SolverOptions::rollout_relinearise_nodes.
   int relinearise_nodes = -1;
+  // Accept the full FDDP step every tick (real-time iteration, SolverOptions::accept_full_step) or run
+  // Crocoddyl's line search.
+  bool full_step = true;
 
   // Costs (running nodes x delta; the terminal node has the same state terms, unscaled).
   VectorQ q_ref = VectorQ::Zero();  // posture of the state regularisation (the start posture)
@@ -78,6 +81,8 @@ iiwa_solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept;
 struct MpcTickInfo {
   iiwa_solver::Status solver_status = iiwa_solver::Status::NotInitialised;
   int iterations = 0;
+  int forward_passes = 0;   // line-search trials (1 when the full step was accepted)
+  int backward_passes = 0;  // > iterations when the regularisation had to be raised
   double solve_s = 0.0;          // wall time of warm start + weights + solve + policy
   double cost = 0.0;             // OCP cost of the solution
   iiwa_solver::VectorX x1_pred = iiwa_solver::VectorX::Zero();  // x1*: the previous solution's prediction for this tick

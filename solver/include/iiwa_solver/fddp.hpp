@@ -105,6 +105,13 @@ struct SolverOptions {
   // trajectories differ by a fraction of a node, this trades a slightly older Jacobian for ~1 us per
   // node and tick. The first derivative phase after init() / a new warm start is always exact.
   int rollout_relinearise_nodes = -1;
+  // Real-time iteration: accept the alpha = 1 trial whenever it is finite (the line search only runs
+  // when it is not). In MPC the warm start is already near the optimum, but the measured x0 opens a
+  // gap f_0, and closing it usually raises the cost (an infeasible trajectory can be cheaper than any
+  // feasible one): the Armijo test then rejects every step while the gap keeps growing tick after tick
+  // (measured: ~5 % of the ticks ran all 10 trials, 4x the compute, and applied a stale policy). With
+  // this flag every tick costs exactly one backward and one forward pass (a deterministic WCET).
+  bool accept_full_step = false;
 };
 // nullptr when valid, else the offending field.
 const char* validate_options(const SolverOptions& o) noexcept;

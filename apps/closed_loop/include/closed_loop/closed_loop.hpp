@@ -36,6 +36,8 @@ struct TickRecord {
   double solve_us;
   double running_cost;  // this tick's l_run * dt
   int iterations;
+  int forward_passes;
+  int backward_passes;
   int fallback;
 };
 
