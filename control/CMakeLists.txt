@@ -5,4 +5,11 @@ target_include_directories(iiwa_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(iiwa_control PUBLIC iiwa14::dynamics iiwa_solver)
 
 add_library(iiwa_task STATIC src/task_config.cpp)
-target_link_libraries(iiwa_task PUBLIC iiwa_control iiwa_sim PRIVATE yaml-cpp)
+# The static archive, so that the fully static iiwa-mpc can link it (Debian's yaml-cpp target is the .so).
+find_library(IIWA_YAML_CPP_STATIC NAMES libyaml-cpp.a)
+if(IIWA_YAML_CPP_STATIC)
+  target_link_libraries(iiwa_task PUBLIC iiwa_control iiwa_sim PRIVATE ${IIWA_YAML_CPP_STATIC})
+  target_include_directories(iiwa_task PRIVATE $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
+else()
+  target_link_libraries(iiwa_task PUBLIC iiwa_control iiwa_sim PRIVATE yaml-cpp)
+endif()

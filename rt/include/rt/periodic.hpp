@@ -72,6 +72,13 @@ class PeriodicTimer {
     return r;
   }
 
+  // Moves the schedule by delta_ns (phase lock to an external clock, e.g. the robot's send times):
+  // the next deadline and every later one shift; still absolute deadlines, no drift.
+  void shift(std::int64_t delta_ns) noexcept {
+    start_ns_ += delta_ns;
+    next_deadline_ns_ += delta_ns;
+  }
+
   std::int64_t period_ns() const noexcept { return period_ns_; }
   std::int64_t start_ns() const noexcept { return start_ns_; }
   std::int64_t next_deadline_ns() const noexcept { return next_deadline_ns_; }

@@ -1,0 +1,334 @@
+// iiwa-robot-sim: the robot side of an FRI connection as a separate process, in the KUKA
+// controller's role. The simulated iiwa (sim/: true dynamics at 10 kHz RK4, gravity compensation
+// inside the robot, effort saturation) runs in its own SCHED_FIFO loop; every send period it
+//   1. reads the client's answers (non-blocking) into the session (fri::RobotSession validates the
+//      sender, the reflected sequence counter, the commanded joint position and finiteness);
+//   2. picks the torque: the latest valid torque command in COMMANDING_ACTIVE, otherwise the damped
+//      hold -D v (plus its own gravity compensation) — never an old torque after a timeout;
+//   3. sends the monitoring message (measured joint position and torque, commanded torque, IPO joint
+//      position, session state, quality, time stamp) to the client address it was given;
+//   4. integrates the arm over the period with that torque.
+// The session walks IDLE -> MONITORING_WAIT -> MONITORING_READY -> COMMANDING_WAIT -> COMMANDING_ACTIVE
+// and drops to MONITORING_WAIT (safe hold) when commands stop for --timeout-cycles or the quality
+// degrades; with --rearm (default) it requests commanding again once the link is good, so a client
+// that restarts takes over again. It keeps sending monitoring messages until a client answers.
+//
+// Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 socket/output error.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <control/task_config.hpp>
+#include <csignal>
+#include <cstring>
+#include <fri/robot_session.hpp>
+#include <fri/udp.hpp>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <rt/clock.hpp>
+#include <rt/cycle_stats.hpp>
+#include <rt/periodic.hpp>
+#include <rt/rusage.hpp>
+#include <rt/setup.hpp>
+#include <rt/setup_json.hpp>
+#include <sim/robot_sim.hpp>
+
+#include "../common/alloc_count.hpp"
+#include "default_task.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+struct Options {
+  std::string client;  // HOST:PORT
+  int bind_port = 0;
+  std::string config;
+  std::vector<std::string> sets;
+  int rate_hz = 1000;
+  long long cycles = -1;
+  double duration_s = -1;  // < 0: until interrupted
+  int priority = 80;
+  int cpu = -1;
+  std::string rt_mode = "warn";
+  int timeout_cycles = 5;
+  bool rearm = true;
+  double hold_damping = 5.0;
+  std::vector<double> push;  // start, duration, fx, fy, fz
+  double position_noise = 0.0;
+  double encoder_resolution = 0.0;
+  long long seed = 1;
+  std::string report_path;
+};
+
+const char* state_name(fri::SessionState s) {
+  switch (s) {
+    case fri::SessionState::Idle: return "IDLE";
+    case fri::SessionState::MonitoringWait: return "MONITORING_WAIT";
+    case fri::SessionState::MonitoringReady: return "MONITORING_READY";
+    case fri::SessionState::CommandingWait: return "COMMANDING_WAIT";
+    case fri::SessionState::CommandingActive: return "COMMANDING_ACTIVE";
+  }
+  return "?";
+}
+const char* quality_name(fri::Quality q) {
+  switch (q) {
+    case fri::Quality::Poor: return "POOR";
+    case fri::Quality::Fair: return "FAIR";
+    case fri::Quality::Good: return "GOOD";
+    case fri::Quality::Excellent: return "EXCELLENT";
+  }
+  return "?";
+}
+
+json summary_json(const rt::LatencySummary& s) {
+  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"p999", s.p999_us}, {"max", s.max_us}, {"count", s.count}};
+}
+
+int run(const Options& o) {
+  // ---- start-up
+  fri::Peer client;
+  {
+    const auto colon = o.client.rfind(':');
+    long port = -1;
+    if (colon != std::string::npos) {
+      try {
+        port = std::stol(o.client.substr(colon + 1));
+      } catch (...) {
+        port = -1;
+      }
+    }
+    if (colon == std::string::npos || port < 1 || port > 65535 ||
+        !fri::Peer::parse(o.client.substr(0, colon).c_str(), static_cast<std::uint16_t>(port), client)) {
+      std::cerr << "iiwa-robot-sim: --client '" << o.client << "': expected IPV4:PORT, e.g. 127.0.0.1:30200\n";
+      return 2;
+    }
+  }
+  std::vector<std::string> sets = o.sets;
+  sets.push_back("sim.control_dt=" + std::to_string(1.0 / o.rate_hz));
+  control::TaskConfig task;
+  try {
+    task = o.config.empty() ? control::parse_task_config(iiwa_mpc::kDefaultTask, "built-in pick_place.yaml", sets)
+                            : control::load_task_config(o.config, sets);
+  } catch (const std::exception& e) {
+    std::cerr << "iiwa-robot-sim: " << e.what() << "\n";
+    return 2;
+  }
+  task.sim.hold_damping = o.hold_damping;
+  if (o.position_noise > 0) task.sim.position_noise = o.position_noise;
+  if (o.encoder_resolution > 0) task.sim.encoder_resolution = o.encoder_resolution;
+  task.sim.seed = static_cast<std::uint64_t>(o.seed);
+  if (!o.push.empty()) {
+    if (o.push.size() != 5 || o.push[0] < 0 || o.push[1] < 0) {
+      std::cerr << "iiwa-robot-sim: --push expects START,DURATION,FX,FY,FZ (s, s, N) with START, DURATION >= 0\n";
+      return 2;
+    }
+    task.has_push = true;
+    task.push = {o.push[0], o.push[1], Eigen::Vector3d(o.push[2], o.push[3], o.push[4])};
+  }
+  std::unique_ptr<sim::RobotSim> robot;
+  try {
+    robot = std::make_unique<sim::RobotSim>(task.sim);
+  } catch (const std::exception& e) {
+    std::cerr << "iiwa-robot-sim: " << e.what() << "\n";
+    return 2;
+  }
+  if (task.has_push) robot->set_push(task.push);
+  robot->reset(task.initial.q, task.initial.v);
+
+  fri::UdpSocket sock;
+  if (!sock.open("0.0.0.0", static_cast<std::uint16_t>(o.bind_port))) {
+    std::cerr << "iiwa-robot-sim: cannot bind UDP port " << o.bind_port << ": " << std::strerror(sock.last_error()) << "\n";
+    return 4;
+  }
+  fri::RobotConfig rc;
+  rc.send_period_ms = static_cast<std::uint32_t>(1000 / o.rate_hz);
+  rc.late_reply_ns = 800'000'000LL / o.rate_hz;
+  rc.timeout_cycles = static_cast<std::uint32_t>(o.timeout_cycles);
+  fri::RobotSession session(client, rc);
+
+  const long long max_cycles = o.cycles > 0 ? o.cycles : (o.duration_s > 0 ? std::llround(o.duration_s * o.rate_hz) : -1);
+  rt::CycleStatsConfig scfg;
+  scfg.sample_capacity = static_cast<std::size_t>(max_cycles > 0 ? std::min<long long>(max_cycles, 2'000'000) : 0);
+  rt::CycleStats stats(scfg);
+
+  rt::RtConfig rtc;
+  rt::parse_mode(o.rt_mode, rtc.mode);
+  rtc.priority = o.priority;
+  rtc.cpu = o.cpu;
+  const rt::RtSetupReport rt_report = rt::setup_realtime(rtc);
+  if (rt_report.must_abort()) {
+    std::cerr << "iiwa-robot-sim: real-time set-up failed (--rt enforce): " << rt_report.error << "\n";
+    return 3;
+  }
+  for (const std::string& l : rt::failure_lines(rt_report)) std::cerr << "iiwa-robot-sim: " << l << "\n";
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::cerr << "iiwa-robot-sim: sending monitoring messages to " << client.to_string().data() << " every "
+            << 1000.0 / o.rate_hz << " ms\n";
+
+  // ---- the loop
+  std::array<std::uint8_t, fri::kMaxDatagramSize + 64> rx{};
+  std::array<std::uint8_t, fri::kMaxMonitoringMessageSize> tx{};
+  fri::MonitoringData msg{};
+  const std::int64_t period_ns = 1'000'000'000LL / o.rate_hz;
+  rt::PeriodicTimer<> timer(period_ns);
+  rt::CycleMeter meter;
+  rt::RusageDelta usage;
+  long long send_errors = 0, truncated = 0, sim_faults = 0, active_cycles = 0, hold_cycles = 0;
+  const std::uint64_t allocs0 = app::operator_new_calls();
+  iiwa14::VectorQ tau = iiwa14::VectorQ::Zero();
+  const std::int64_t reply_margin_ns = 20'000;
+  auto drain = [&]() noexcept {
+    const std::int64_t now = rt::monotonic_ns();
+    for (int guard = 0; guard < 64; ++guard) {
+      std::size_t len = 0;
+      fri::Peer from;
+      const fri::SocketStatus s = sock.recv_from(rx, len, from);
+      if (s == fri::SocketStatus::WouldBlock || s == fri::SocketStatus::Error) break;
+      if (s == fri::SocketStatus::Truncated) {
+        ++truncated;
+        continue;
+      }
+      session.on_command(std::span<const std::uint8_t>(rx.data(), len), from, now);
+    }
+  };
+  session.start();
+  usage.begin();
+  timer.start();
+  long long cycle = 0;
+  for (; (max_cycles < 0 || cycle < max_cycles) && !g_stop.load(std::memory_order_relaxed); ++cycle) {
+    const rt::WakeResult w = timer.wait_next();
+    meter.begin(w);
+    drain();  // answers that came after the reply deadline of the last cycle (they count as late)
+    if (o.rearm && session.state() == fri::SessionState::MonitoringReady) session.request_commanding(true);
+
+    meter.compute_begin();
+    const sim::Measurement& m = robot->measurement();
+    if (const fri::JointArray* cmd = session.torque_command()) {
+      for (int j = 0; j < 7; ++j) tau(j) = (*cmd)[static_cast<std::size_t>(j)];
+      ++active_cycles;
+    } else {
+      control::damped_hold(m.v, o.hold_damping, tau);  // safe hold: never an old torque
+      ++hold_cycles;
+    }
+    for (std::size_t j = 0; j < 7; ++j) {
+      msg.measured_joint_position[j] = m.q(static_cast<int>(j));
+      msg.measured_torque[j] = m.tau_motor(static_cast<int>(j));
+      msg.commanded_torque[j] = tau(static_cast<int>(j));
+      msg.ipo_joint_position[j] = m.q(static_cast<int>(j));
+    }
+    msg.has_commanded_torque = true;
+    msg.has_ipo_joint_position = true;
+    msg.has_timestamp = true;
+    const double t = m.t;
+    msg.timestamp_sec = static_cast<std::uint32_t>(t);
+    msg.timestamp_nanosec = static_cast<std::uint32_t>((t - std::floor(t)) * 1e9);
+    meter.compute_end();
+    std::size_t len = 0;
+    if (session.build_monitoring(msg, rt::monotonic_ns(), tx, len) == fri::EncodeStatus::Ok) {
+      if (sock.send_to(std::span<const std::uint8_t>(tx.data(), len), client) != fri::SocketStatus::Ok) ++send_errors;
+    }
+    meter.compute_begin();
+    if (robot->step(tau) == sim::SimStatus::NonFinite) ++sim_faults;
+    meter.compute_end();
+    stats.record(meter.end());
+    // The answer to this cycle's message is due within late_reply_ns of sending it: read the socket
+    // at that point of the cycle (absolute deadline), so a timely answer is seen as timely.
+    rt::sleep_until_monotonic_ns(w.deadline_ns + rc.late_reply_ns - reply_margin_ns);
+    drain();
+  }
+  usage.end();
+  const std::uint64_t allocs = app::operator_new_calls() - allocs0;
+
+  // ---- report
+  const fri::RobotCounters& c = session.counters();
+  iiwa14::Placement ee;
+  iiwa14::ee_placement(robot->q(), ee);
+  json j;
+  j["tool"] = "iiwa-robot-sim";
+  j["client"] = std::string(client.to_string().data());
+  j["rate_hz"] = o.rate_hz;
+  j["cycles"] = stats.cycles();
+  j["deadline_misses"] = stats.missed_periods();
+  j["commands_received"] = c.commands_received;
+  j["timeouts"] = c.timeouts;
+  j["safe_hold_entered"] = c.safe_hold_entered;
+  j["active_cycles"] = active_cycles;
+  j["hold_cycles"] = hold_cycles;
+  j["rejected"] = {{"malformed", c.malformed + static_cast<std::uint64_t>(truncated)},
+                   {"foreign", c.foreign},
+                   {"duplicate", c.duplicate},
+                   {"sequence", c.rejected_sequence},
+                   {"position", c.rejected_position}};
+  j["bad_cycles"] = c.bad_cycles;
+  j["quality_drops"] = c.quality_drops;
+  j["final_state"] = state_name(session.state());
+  j["final_quality"] = quality_name(session.quality());
+  j["send_errors"] = send_errors;
+  j["sim_faults"] = sim_faults;
+  j["wakeup_us"] = summary_json(stats.summary(rt::Metric::Wakeup));
+  j["page_faults"] = {{"minor", usage.thread().minor_faults}, {"major", usage.thread().major_faults}};
+  j["allocations"] = allocs;
+  j["ee_position"] = {ee.translation.x(), ee.translation.y(), ee.translation.z()};
+  j["rt"] = rt_report;
+  if (!o.report_path.empty()) {
+    std::ofstream f(o.report_path);
+    f << j.dump(2) << "\n";
+    if (!f) {
+      std::cerr << "iiwa-robot-sim: cannot write " << o.report_path << "\n";
+      return 4;
+    }
+  }
+  std::cerr << "iiwa-robot-sim: " << stats.cycles() << " cycles, " << c.commands_received << " commands, "
+            << c.timeouts << " timeouts, safe hold entered " << c.safe_hold_entered << " times, final state "
+            << state_name(session.state()) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  const int last_cpu = rt::cpu_count() - 1;
+  CLI::App app{
+      "iiwa-robot-sim: the simulated iiwa 14 behind FRI, in the KUKA controller's role (sends monitoring\n"
+      "messages, applies torque commands, falls back to a damped hold). Example:\n"
+      "  iiwa-robot-sim --client 127.0.0.1:30200 --duration 10 --report robot.json"};
+  app.add_option("--client", o.client, "the FRI client's IPv4:PORT (where monitoring messages go)")->required();
+  app.add_option("--bind-port", o.bind_port, "local UDP port to send from / receive on (0 = any)")
+      ->check(CLI::Range(0, 65535))->capture_default_str();
+  app.add_option("--config", o.config, "task YAML for the initial state and the sim section (default: built-in)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", o.sets, "override a config key (repeatable)");
+  app.add_option("--rate", o.rate_hz, "send rate in Hz (1 ms send period at 1000)")
+      ->check(CLI::IsMember({100, 200, 250, 500, 1000}))->capture_default_str();
+  auto* cyc = app.add_option("--cycles", o.cycles, "cycles to run")->check(CLI::Range(1LL, 1000000000LL));
+  app.add_option("--duration", o.duration_s, "seconds to run (default: until SIGINT/SIGTERM)")
+      ->check(CLI::Range(1e-3, 1e7))->excludes(cyc);
+  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
+  app.add_option("--cpu", o.cpu, "CPU to pin to, -1 = none")->check(CLI::Range(-1, last_cpu))->capture_default_str();
+  app.add_option("--rt", o.rt_mode, "real-time set-up: enforce, warn, off")
+      ->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();
+  app.add_option("--timeout-cycles", o.timeout_cycles, "cycles without a torque command before the safe hold")
+      ->check(CLI::Range(1, 10000))->capture_default_str();
+  app.add_flag("!--no-rearm", o.rearm, "do not request commanding again after a drop");
+  app.add_option("--hold-damping", o.hold_damping, "damped hold -D v, D in Nm s/rad")
+      ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
+  app.add_option("--push", o.push, "end-effector push START,DURATION,FX,FY,FZ (s, s, N)")->delimiter(',')->expected(5);
+  app.add_option("--position-noise", o.position_noise, "measured joint position noise (rad, std dev)")
+      ->check(CLI::Range(0.0, 0.1));
+  app.add_option("--encoder-resolution", o.encoder_resolution, "joint position quantisation step (rad)")
+      ->check(CLI::Range(0.0, 0.1));
+  app.add_option("--seed", o.seed, "noise seed")->check(CLI::Range(0LL, 1LL << 62))->capture_default_str();
+  app.add_option("--report", o.report_path, "JSON report file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  return run(o);
+}
