@@ -5,7 +5,7 @@ BUILD ?= build$(if $(filter native,$(ISA)),-native,)
 JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build test bench demo clean
+.PHONY: all deps configure build test bench demo experiments clean
 
 all: build
 
@@ -26,6 +26,10 @@ bench: deps build
 
 demo: deps build
 	@tools/demo/run.sh $(BUILD)
+
+# The paper's figures in simulation (tools/experiments/README.md): CSV, PNG and summary.md in results/experiments/.
+experiments: deps build
+	@tools/experiments/run_all.sh $(BUILD)/bin results/experiments
 
 clean:
 	rm -rf $(BUILD)

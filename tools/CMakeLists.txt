@@ -1,7 +1,10 @@
-# Command-line tools: the reference checker (and, later, experiments and reports).
+# Command-line tools: the reference checker, jitter tools, the paper's experiments.
 add_executable(iiwa-dyncheck dyncheck/iiwa_dyncheck.cpp)
 target_link_libraries(iiwa-dyncheck PRIVATE iiwa14::dynamics nlohmann_json::nlohmann_json CLI11::CLI11)
 
 if(TARGET iiwa_rt)
   add_subdirectory(jitter)   # iiwa-rt-probe, iiwa-rt-hist, compare_cyclictest.sh
+endif()
+if(TARGET iiwa_closed_loop)
+  add_subdirectory(experiments)  # iiwa-tsid-vs-ocp and the paper's experiments (make experiments)
 endif()

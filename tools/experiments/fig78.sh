@@ -1,0 +1,3 @@
+#!/bin/sh
+# fig78.sh [BIN_DIR [RESULTS_DIR]]: see tools/experiments/README.md.
+exec "$(dirname "$0")/_run.sh" fig78 "$@"

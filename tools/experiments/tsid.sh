@@ -1,0 +1,3 @@
+#!/bin/sh
+# tsid.sh [BIN_DIR [RESULTS_DIR]]: see tools/experiments/README.md.
+exec "$(dirname "$0")/_run.sh" tsid "$@"

@@ -1,0 +1,421 @@
+// iiwa-tsid-vs-ocp: the Appendix of Kleff et al. (ICRA 2021): a one-node (N = 1) OCP and the TSID
+// controller of eq. 19 give (almost) the same torque when the TSID gains are derived from the OCP.
+//
+// The N = 1 OCP at time t and state x0 = (q, v) (control/mpc.cpp's problem with horizon 1):
+//   min_u  delta * l_run(x0, u) + l_term(x1),   x1 = f(x0, u):  a = M^-1 (u - b),  v1 = v + delta a,
+//                                                                q1 = q + delta v + delta^2 a
+//   delta * l_run(x0, u) = R delta / 2 |u - g(q)|^2 + (terms of x0 only: constant in u)
+//   l_term(x1) = w_p/2 |p(q1) - p*|^2 + eps w_p/2 |J(q1) v1|^2
+//              + s/2 (Q_q |q1 - q_ref|^2 + Q_v |v1|^2) + barrier(x1)
+// (w_p, p*: the pick-and-place weight and target of the terminal node, i.e. of [t + delta, t + 2 delta];
+// s = ocp.state_weight). With u = M a + b (exact: the affine bijection the TSID uses), expand to second
+// order in delta around x0, writing e = p - p*, pdot = J v, h = Jdot v = d(Jv)/dq v:
+//   p(q1)      = p + delta pdot + delta^2 (J a + h/2) + O(delta^3)     (the curvature term is h/2)
+//   J(q1) v1   = pdot + delta (J a + h) + O(delta^2)
+// Both residuals are affine in y = J a with scalar coefficients (delta^2, delta), so the task part is
+// exactly one square:  w_task/2 |J a + c h - a_task|^2 + const, with
+//   w_task = w_p (delta^4 + eps delta^2),   a_task = Kp (p* - p) - Kd pdot,
+//   Kp = 1 / (delta^2 + eps),   Kd = (delta + eps/delta) / (delta^2 + eps) = 1 / delta,
+//   c  = (delta^2/2 + eps) / (delta^2 + eps)   (TSID uses c = 1: the 'Jdot v' mismatch, 1 - c).
+// The posture part is exact (q1, v1 are affine in a):
+//   w_post = s (Q_q delta^4 + Q_v delta^2),   a_post = Kp_post (q_ref - q) - Kd_post v,
+//   Kp_post = Q_q / (Q_q delta^2 + Q_v),      Kd_post = 1 / delta,
+// and the control regularisation is TSID's torque term with w_tau = R delta (also exact).
+// What remains: the O(delta^3) terms of p(q1) (delta^3 v^T H a, delta^4 a^T H a / 2, J(q1) - J in the
+// velocity residual), the c h mismatch, and the barrier if x1 leaves the limits.
+//
+// The tool (1) samples states from an iiwa-sim CSV log, solves the N = 1 OCP at each to convergence
+// with FddpSolver (from the quasi-static guess) and computes the matched TSID torque (TsidController
+// with TsidParams built for that sample's w_p), also with the Jdot term scaled to c (by shifting the
+// TSID target: Kp (p*' - p) = Kp (p* - p) + (1 - c) h); (2) optionally runs the matched TSID in closed
+// loop with time-varying gains (new TsidParams every tick), scored like iiwa-sim, and writes a CSV
+// with iiwa-sim's columns.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <closed_loop/closed_loop.hpp>
+#include <cmath>
+#include <control/mpc.hpp>
+#include <control/task_config.hpp>
+#include <control/tsid.hpp>
+#include <cstdio>
+#include <fstream>
+#include <initializer_list>
+#include <iiwa_solver/fddp.hpp>
+#include <iiwa_solver/iiwa_robot.hpp>
+#include <iiwa_solver/node.hpp>
+#include <iiwa_solver/pick_place.hpp>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sim/robot_sim.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#ifndef IIWA_DEFAULT_TASK
+#define IIWA_DEFAULT_TASK "robot/tasks/pick_place.yaml"
+#endif
+
+namespace {
+
+using iiwa14::VectorQ;
+using iiwa_solver::VectorX;
+
+// The TSID gains matched to the N = 1 OCP (see the header comment).
+struct Mapping {
+  double delta, eps, kp, kd, c, kp_post, kd_post, w_post, w_tau;
+  double task_scale;  // w_task = task_scale * w_p
+};
+
+Mapping make_mapping(const control::MpcParams& p) {
+  Mapping m{};
+  const double d = p.node_dt, d2 = d * d, eps = p.task.epsilon;
+  const double qq = p.state_weight * p.q_weight, qv = p.state_weight * p.v_weight;
+  m.delta = d;
+  m.eps = eps;
+  m.kp = 1.0 / (d2 + eps);
+  m.kd = (d + eps / d) / (d2 + eps);  // = 1 / delta
+  m.c = (0.5 * d2 + eps) / (d2 + eps);
+  m.task_scale = d2 * d2 + eps * d2;
+  m.w_post = qq * d2 * d2 + qv * d2;
+  m.kp_post = qq * d2 / m.w_post;
+  m.kd_post = (qq * d2 * d + qv * d) / m.w_post;  // = 1 / delta
+  m.w_tau = p.control_weight * d;
+  return m;
+}
+
+control::TsidParams tsid_params(const Mapping& m, double w_p, const VectorQ& q_ref, double hold_damping) {
+  control::TsidParams t;
+  t.kp_task = m.kp;
+  t.kd_task = m.kd;
+  t.w_task = m.task_scale * w_p;
+  t.kp_post = m.kp_post;
+  t.kd_post = m.kd_post;
+  t.w_post = m.w_post;
+  t.w_tau = m.w_tau;
+  t.q_ref = q_ref;
+  t.hold_damping = hold_damping;
+  return t;
+}
+
+// TSID target callback: a fixed point per call site (set before tick()).
+Eigen::Vector3d fixed_target(double, const void* user) { return *static_cast<const Eigen::Vector3d*>(user); }
+
+// Terminal-node weights of the N = 1 OCP at time t: the weights of [t + delta, t + 2 delta].
+iiwa_solver::PickPlaceWeights terminal_weights(const control::MpcParams& p, double t) {
+  return iiwa_solver::pick_place_weights(p.task, t + p.node_dt, p.node_dt);
+}
+
+// Full TSID torque at (q, v) for target p* (optionally with the Jdot term scaled to c).
+VectorQ tsid_torque(const Mapping& m, const control::MpcParams& p, double t, const VectorQ& q, const VectorQ& v,
+                    bool scale_jdot) {
+  const iiwa_solver::PickPlaceWeights w = terminal_weights(p, t);
+  Eigen::Vector3d target = w.target;
+  if (scale_jdot) {
+    Eigen::Vector3d pdot;
+    iiwa14::Matrix3Q dq, dv;
+    iiwa14::ee_velocity_derivatives(q, v, pdot, dq, dv);
+    target += (1.0 - m.c) * (dq * v) / m.kp;
+  }
+  control::TsidController ctrl(tsid_params(m, w.position_weight, p.q_ref, p.hold_damping), &fixed_target, &target);
+  VectorQ tau_cmd;
+  ctrl.tick(t, control::JointState{q, v}, tau_cmd);
+  return ctrl.last_torque();
+}
+
+struct StateRow {
+  double t;
+  VectorQ q, v;
+};
+
+// Reads t, q1..q7, v1..v7 from an iiwa-sim CSV (columns found by name).
+std::vector<StateRow> read_states(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(f, line);
+  std::vector<std::string> cols;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cols.push_back(c);
+  }
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(cols.begin(), cols.end(), name);
+    if (it == cols.end()) throw std::runtime_error(path + ": no column '" + name + "'");
+    return static_cast<std::size_t>(it - cols.begin());
+  };
+  const std::size_t it = col("t");
+  std::size_t iq[7], iv[7];
+  for (int j = 0; j < 7; ++j) {
+    iq[j] = col("q" + std::to_string(j + 1));
+    iv[j] = col("v" + std::to_string(j + 1));
+  }
+  std::vector<StateRow> rows;
+  std::vector<double> vals;
+  while (std::getline(f, line)) {
+    vals.clear();
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) vals.push_back(std::stod(c));
+    if (vals.size() < cols.size()) continue;
+    StateRow r;
+    r.t = vals[it];
+    for (int j = 0; j < 7; ++j) {
+      r.q(j) = vals[iq[j]];
+      r.v(j) = vals[iv[j]];
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+double quantile(std::vector<double> s, double q) {
+  if (s.empty()) return std::nan("");
+  std::sort(s.begin(), s.end());
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(s.size())) - 1.0);
+  return s[std::min(i, s.size() - 1)];
+}
+
+nlohmann::json stats(const std::vector<double>& s) {
+  if (s.empty()) return {{"n", 0}};
+  return {{"n", s.size()}, {"median", quantile(s, 0.5)}, {"p90", quantile(s, 0.9)}, {"max", quantile(s, 1.0)}};
+}
+
+// (1) Torque comparison along sampled states.
+nlohmann::json compare(const control::TaskConfig& task, const Mapping& m, const std::vector<StateRow>& rows, int stride,
+                       double rel_floor_nm, const std::string& csv_out) {
+  using namespace iiwa_solver;
+  control::MpcParams p = task.mpc;
+  p.horizon = 1;
+  const RobotModel& model = iiwa14_robot();
+  const Iiwa14Limits& lim = iiwa14_limits();
+
+  OcpProblem ocp;
+  ocp.N = 1;
+  ocp.dt = p.node_dt;
+  ocp.x0 << rows.front().q, rows.front().v;
+  NodeCosts run = control::mpc_running_costs(p), term = run;
+  term.control_weight = 0.0;
+  ocp.set_costs(run, term);
+  SolverOptions opt;
+  opt.max_iterations = 200;
+  opt.stop_threshold = 1e-12;
+  FddpSolver solver(model);
+  if (solver.init(ocp, opt) != Status::Ok) throw std::runtime_error("N = 1 OCP: solver init failed");
+
+  std::ofstream f;
+  if (!csv_out.empty()) {
+    f.open(csv_out);
+    if (!f) throw std::runtime_error("cannot write " + csv_out);
+    f << "t,position_weight,w_task,converged,iterations,du_norm,jdotv_norm,diff_abs,diff_rel,diffc_abs,diffc_rel,"
+         "jdot_part_abs,barrier_active,step_q";
+    for (const char* n : {"tau_ocp", "tau_tsid", "tau_tsidc"})
+      for (int j = 1; j <= 7; ++j) f << ',' << n << j;
+    f << '\n';
+  }
+  std::vector<double> rel, rel_c, abs_d, abs_c, jd_part, du, rel_nb, abs_nb;
+  int not_converged = 0, barrier = 0, n = 0;
+  char buf[64];
+  for (std::size_t i = 0; i < rows.size(); i += static_cast<std::size_t>(std::max(stride, 1))) {
+    const StateRow& r = rows[i];
+    VectorX x0;
+    x0 << r.q, r.v;
+    solver.set_x0(x0);
+    solver.set_quasi_static_guess();
+    apply_pick_place(solver, p.task, r.t);
+    const Status st = solver.solve(opt.max_iterations);
+    if (st != Status::Converged) ++not_converged;
+    // The policy at x0 (the trajectory starts at x0 once feasible).
+    const VectorQ tau_ocp = solver.us()[0];
+    const VectorX x1 = solver.xs()[1];
+    bool active = false;
+    for (int j = 0; j < 7; ++j) {
+      const auto jj = static_cast<std::size_t>(j);
+      if (x1(j) <= lim.q_lower[jj] || x1(j) >= lim.q_upper[jj] || std::abs(x1(7 + j)) >= lim.v_max[jj]) active = true;
+    }
+    barrier += active ? 1 : 0;
+
+    const VectorQ tau_t = tsid_torque(m, p, r.t, r.q, r.v, false);
+    const VectorQ tau_c = tsid_torque(m, p, r.t, r.q, r.v, true);
+    VectorQ g;
+    iiwa14::gravity(r.q, g);
+    Eigen::Vector3d pdot;
+    iiwa14::Matrix3Q dq, dv;
+    iiwa14::ee_velocity_derivatives(r.q, r.v, pdot, dq, dv);
+    const double dnorm = (tau_ocp - g).norm();
+    const double da = (tau_ocp - tau_t).norm(), dc = (tau_ocp - tau_c).norm();
+    const double jpart = (tau_t - tau_c).norm();  // what the 1 - c Jdot mismatch alone changes
+    const double rl = da / std::max(dnorm, rel_floor_nm), rc = dc / std::max(dnorm, rel_floor_nm);
+    abs_d.push_back(da);
+    abs_c.push_back(dc);
+    jd_part.push_back(jpart);
+    du.push_back(dnorm);
+    if (!active) abs_nb.push_back(da);
+    if (dnorm >= rel_floor_nm && !active) rel_nb.push_back(da / dnorm);
+    if (dnorm >= rel_floor_nm) {
+      rel.push_back(da / dnorm);
+      rel_c.push_back(dc / dnorm);
+    }
+    ++n;
+    if (f.is_open()) {
+      const iiwa_solver::PickPlaceWeights w = terminal_weights(p, r.t);
+      std::snprintf(buf, sizeof buf, "%.4f", r.t);
+      f << buf;
+      auto num = [&](double v) {
+        std::snprintf(buf, sizeof buf, "%.9g", v);
+        f << ',' << buf;
+      };
+      num(w.position_weight);
+      num(m.task_scale * w.position_weight);
+      f << ',' << (st == Status::Converged ? 1 : 0) << ',' << solver.info().iterations;
+      num(dnorm);
+      num((dq * r.v).norm());
+      num(da);
+      num(rl);
+      num(dc);
+      num(rc);
+      num(jpart);
+      f << ',' << (active ? 1 : 0);
+      num((x1.head<7>() - r.q).norm());
+      for (const VectorQ* v : {&tau_ocp, &tau_t, &tau_c})
+        for (int j = 0; j < 7; ++j) num((*v)(j));
+      f << '\n';
+    }
+  }
+  nlohmann::json j;
+  j["samples"] = n;
+  j["not_converged"] = not_converged;
+  j["barrier_active_samples"] = barrier;
+  j["relative_floor_nm"] = rel_floor_nm;
+  j["relative_diff"] = stats(rel);
+  j["relative_diff_jdot_scaled"] = stats(rel_c);
+  j["abs_diff_nm"] = stats(abs_d);
+  j["relative_diff_barrier_inactive"] = stats(rel_nb);
+  j["abs_diff_barrier_inactive_nm"] = stats(abs_nb);
+  j["abs_diff_jdot_scaled_nm"] = stats(abs_c);
+  j["jdot_part_nm"] = stats(jd_part);
+  j["ocp_torque_minus_gravity_nm"] = stats(du);
+  return j;
+}
+
+// (2) Matched TSID in closed loop with time-varying gains, scored like closed_loop::run.
+nlohmann::json tsid_loop(const control::TaskConfig& task, const Mapping& m, double duration, const std::string& csv_out) {
+  using namespace iiwa_solver;
+  const control::MpcParams& p = task.mpc;
+  const RobotModel& model = iiwa14_robot();
+  sim::RobotSim robot(task.sim);
+  if (task.has_push) robot.set_push(task.push);
+  robot.reset(task.initial.q, task.initial.v);
+  NodeCosts costs = control::mpc_running_costs(p);
+  const double dt = task.sim.control_dt, half = 0.5 * p.task.cycle_period;
+  const long ticks = std::lround(duration / dt);
+  std::ofstream f(csv_out);
+  if (!f) throw std::runtime_error("cannot write " + csv_out);
+  f << "t";
+  for (const char* n : {"q", "v", "tau_cmd", "tau"})
+    for (int j = 1; j <= 7; ++j) f << ',' << n << j;
+  f << ",ee_x,ee_y,ee_z,target_x,target_y,target_z,position_weight,x1_error,solve_us,running_cost,iterations,fallback\n";
+  char buf[64];
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    f << ',' << buf;
+  };
+  double total = 0.0;
+  long next_arrival = 1, fallbacks = 0;
+  nlohmann::json arrivals = nlohmann::json::array();
+  for (long i = 0; i < ticks; ++i) {
+    const double t = static_cast<double>(i) * dt;
+    const sim::Measurement& ms = robot.measurement();
+    const iiwa_solver::PickPlaceWeights wt = terminal_weights(p, t);
+    Eigen::Vector3d target = wt.target;
+    control::TsidController ctrl(tsid_params(m, wt.position_weight, p.q_ref, p.hold_damping), &fixed_target, &target);
+    VectorQ tau_cmd;
+    if (ctrl.tick(t, control::JointState{ms.q, ms.v}, tau_cmd) != control::TickStatus::Ok) ++fallbacks;
+    VectorQ g;
+    iiwa14::gravity(ms.q, g);
+    const VectorQ u = tau_cmd + g;
+    const iiwa_solver::PickPlaceWeights w = pick_place_weights(p.task, t, p.node_dt);
+    costs.ee_position_weight = w.position_weight;
+    costs.ee_position_target = w.target;
+    costs.ee_velocity_weight = w.velocity_weight;
+    VectorX xm;
+    xm << ms.q, ms.v;
+    const double lc = running_cost(model, costs, dt, xm, u);
+    total += lc;
+    iiwa14::Placement ee;
+    iiwa14::ee_placement(robot.q(), ee);
+    const long h = static_cast<long>(std::floor(t / half));
+    const Eigen::Vector3d& tgt = (h % 2 == 0) ? p.task.target_a : p.task.target_b;
+    std::snprintf(buf, sizeof buf, "%.4f", t);
+    f << buf;
+    for (const VectorQ* v : std::initializer_list<const VectorQ*>{&robot.q(), &robot.v(), &tau_cmd, &u})
+      for (int j = 0; j < 7; ++j) num((*v)(j));
+    for (int k = 0; k < 3; ++k) num(ee.translation(k));
+    for (int k = 0; k < 3; ++k) num(tgt(k));
+    num(w.position_weight);
+    num(0.0);
+    num(0.0);
+    num(lc);
+    f << ",0,0\n";
+    if (robot.step(tau_cmd) == sim::SimStatus::NonFinite) throw std::runtime_error("TSID loop diverged");
+    const double t_next = static_cast<double>(i + 1) * dt;
+    if (t_next + 0.5 * dt >= static_cast<double>(next_arrival) * half) {
+      iiwa14::Placement e;
+      iiwa14::ee_placement(robot.q(), e);
+      const bool a = (next_arrival - 1) % 2 == 0;
+      const Eigen::Vector3d& pt = a ? p.task.target_a : p.task.target_b;
+      arrivals.push_back({{"t", t_next}, {"target", a ? "a" : "b"}, {"ee_error_mm", 1e3 * (e.translation - pt).norm()}});
+      ++next_arrival;
+    }
+  }
+  return {{"running_cost", total}, {"arrivals", arrivals}, {"fallback_ticks", fallbacks}, {"duration_s", duration}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"N = 1 OCP vs the matched TSID controller (Kleff et al., Appendix)"};
+  std::string config = IIWA_DEFAULT_TASK, states, samples_csv, json_path, loop_csv;
+  std::vector<std::string> sets;
+  int stride = 20;
+  double rel_floor = 1.0, duration = -1;
+  app.add_option("--config", config, "task YAML file")->capture_default_str();
+  app.add_option("--set", sets, "override a config key (repeatable)");
+  app.add_option("--states", states, "iiwa-sim CSV whose states are sampled")->required();
+  app.add_option("--stride", stride, "sample every STRIDE-th row")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--rel-floor", rel_floor, "relative differences only where |tau_ocp - g| >= this (Nm)")
+      ->capture_default_str();
+  app.add_option("--samples-csv", samples_csv, "per-sample CSV output");
+  app.add_option("--tsid-loop-csv", loop_csv, "also run the matched TSID in closed loop (time-varying gains), CSV here");
+  app.add_option("--duration", duration, "closed-loop duration (default: the config's duration_s)");
+  app.add_option("--json", json_path, "JSON summary output (default: stdout)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const control::TaskConfig task = control::load_task_config(config, sets);
+    const Mapping m = make_mapping(task.mpc);
+    nlohmann::json j;
+    j["config"] = task.source;
+    j["mapping"] = {{"delta", m.delta},        {"epsilon", m.eps},        {"kp_task", m.kp},
+                    {"kd_task", m.kd},         {"w_task_over_w_p", m.task_scale},
+                    {"jdot_coefficient_c", m.c}, {"kp_post", m.kp_post},  {"kd_post", m.kd_post},
+                    {"w_post", m.w_post},      {"w_tau", m.w_tau}};
+    const std::vector<StateRow> rows = read_states(states);
+    if (rows.empty()) throw std::runtime_error(states + ": no rows");
+    j["states"] = states;
+    j["stride"] = stride;
+    j["compare"] = compare(task, m, rows, stride, rel_floor, samples_csv);
+    if (!loop_csv.empty()) j["tsid_loop"] = tsid_loop(task, m, duration > 0 ? duration : task.duration_s, loop_csv);
+    if (json_path.empty()) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::ofstream f(json_path);
+      if (!f) throw std::runtime_error("cannot write " + json_path);
+      f << j.dump(2) << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "iiwa-tsid-vs-ocp: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
