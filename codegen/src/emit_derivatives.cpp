@@ -113,7 +113,6 @@ void prologue(CodeWriter& w) {
 
 std::string emit_rnea_derivatives(const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
-  const int n = t.size();
   CodeWriter w;
   passes::begin_algorithm_file(w, ctx, "Analytic derivatives of inverse dynamics (world coordinates).");
   w.open("void rnea_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& a, MatrixQ& dtau_dq,\n"
@@ -125,22 +124,10 @@ std::string emit_rnea_derivatives(const EmitContext& ctx) {
   entries(w, t, "dtau_dq", "dtau_dv", false);
   w.close();
   w.line();
-  w.line("// At v = 0, a = 0: vel = sd = h = V = 0, acc_i = a0, so dg_i/dq_j = m_i . alpha_j or s_i . (s_j x* F_j + Yc_j alpha_j).");
+  w.line("// Gravity and its Jacobian from first moments (formulas in the generator's emit_passes.cpp).");
   w.open("void gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) noexcept");
-  prologue(w);
-  w.line("const rbd::Motion a0 = detail::base_acceleration();");
-  w.line("rbd::Force F[kNumBodies];");
-  w.line("rbd::Inertia Yc[kNumBodies];");
-  w.line("rbd::Motion alpha[kNumBodies];");
-  for (int i = 0; i < n; ++i) {
-    const std::string I = idx(i);
-    w.line("Yc[" + I + "] = Y[" + I + "];");
-    w.line("alpha[" + I + "] = -rbd::cross(k.s[" + I + "], a0);");
-  }
-  passes::composite_sums(w, t, {"Yc"});
-  for (int i = 0; i < n; ++i) w.line("F[" + idx(i) + "] = Yc[" + idx(i) + "] * a0;");
-  for (int i = 0; i < n; ++i) w.line("g[" + idx(i) + "] = rbd::dot(k.s[" + idx(i) + "], F[" + idx(i) + "]);");
-  entries(w, t, "dg_dq", "", true);
+  passes::gravity_moments(w, t, true);
+  passes::gravity_jacobian(w, t, "dg_dq");
   w.close();
   passes::end_algorithm_file(w, ctx);
   return w.str();

@@ -67,9 +67,9 @@ std::string emit_rnea(const EmitContext& ctx) {
   for (int i = 0; i < t.size(); ++i) w.line("out[" + idx(i) + "] = rbd::dot(k.s[" + idx(i) + "], f[" + idx(i) + "]);");
   w.close();
   w.line();
+  w.line("// Gravity alone needs only masses and first moments (passes::gravity_moments), not RNEA's inertias.");
   w.open("void gravity(const VectorQ& q, VectorQ& g) noexcept");
-  emit_rnea_body(w, t, false, false);
-  for (int i = 0; i < t.size(); ++i) w.line("g[" + idx(i) + "] = rbd::dot(k.s[" + idx(i) + "], f[" + idx(i) + "]);");
+  passes::gravity_moments(w, t, false);
   w.close();
   passes::end_algorithm_file(w, ctx);
   return w.str();

@@ -46,6 +46,12 @@ void velocities(CodeWriter& w, const KinematicTree& t, const std::vector<int>& o
 void composite_sums(CodeWriter& w, const KinematicTree& t, const std::vector<std::string>& arrays);
 // Y[i] = world inertia of body i.
 void world_inertias(CodeWriter& w);
+// Gravity from first moments (no inertia tensors): poses, then a[i] (joint axis, world), the subtree
+// first moments r[i] = sum_{k in subtree(i)} m_k (c_k - o_i), and the generalized gravity g (gravity
+// torques as RNEA(q, 0, 0) gives them). With `derivatives`, also the per-joint terms dg_dq needs.
+void gravity_moments(CodeWriter& w, const KinematicTree& t, bool derivatives);
+// dg_dq(i, j) from the terms of gravity_moments(w, t, true) (formulas in emit_passes.cpp).
+void gravity_jacobian(CodeWriter& w, const KinematicTree& t, const std::string& out);
 }  // namespace passes
 
 }  // namespace codegen

@@ -21,6 +21,8 @@ RBD_INLINE Vec3 cross3(const Vec3& a, const Vec3& b) noexcept {
   return Vec3(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
 }
 
+RBD_INLINE double dot3(const Vec3& a, const Vec3& b) noexcept { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
 // Spatial motion (twist / acceleration): angular part w, linear part v of the point at the origin.
 struct Motion {
   Vec3 w;
