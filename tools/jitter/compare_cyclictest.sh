@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # compare_cyclictest.sh: measures wake-up latency of cyclictest and of our loop (default:
-# iiwa-rt-probe) on the same machine, same SCHED_FIFO priority, same CPU, 1 ms period, first with
+# the controller itself, iiwa-mpc --transport sim: MPC ticks in the real loop) on the same machine, same SCHED_FIFO priority, same CPU, 1 ms period, first with
 # the other core idle, then with `stress-ng --cpu 1` pinned to the other core; reduces both
 # cyclictest-format histograms with the same parser (iiwa-rt-hist) and prints a markdown table
 # of p50 / p99 / p99.9 / max and the ratio ours / cyclictest. Everything (histograms, JSON,
@@ -25,7 +25,9 @@ usage: $0 [options]
   --bins B        histogram bins, 1 us each (default 10000)
   --out DIR       results folder (default results/jitter)
   --build DIR     build folder with bin/iiwa-rt-probe and bin/iiwa-rt-hist (default build, env IIWA_BUILD_DIR)
-  --loop-cmd CMD  our loop command template (default: iiwa-rt-probe; env IIWA_LOOP_CMD)
+  --loop L        mpc (default: iiwa-mpc --transport sim, the controller's loop with its MPC ticks)
+                  or probe (iiwa-rt-probe: the same rt/ loop with no compute)
+  --loop-cmd CMD  our loop command template (overrides --loop; env IIWA_LOOP_CMD)
   --loop-name S   its name in the table (default: first word of the command)
   --no-stress     only the idle runs
 USAGE
@@ -43,6 +45,7 @@ out="results/jitter"
 build="${IIWA_BUILD_DIR:-$root/build}"
 loop_cmd="${IIWA_LOOP_CMD:-}"
 loop_name=""
+loop_kind=mpc
 stress=1
 
 die() { echo "compare_cyclictest: $*" >&2; exit 2; }
@@ -58,6 +61,8 @@ while [[ $# -gt 0 ]]; do
     --out) out="${2:-}"; shift 2 ;;
     --build) build="${2:-}"; shift 2 ;;
     --loop-cmd) loop_cmd="${2:-}"; shift 2 ;;
+    --loop) loop_kind="${2:-}"; shift 2
+            [[ "$loop_kind" == mpc || "$loop_kind" == probe ]] || { echo "compare_cyclictest: --loop must be mpc or probe" >&2; exit 2; } ;;
     --loop-name) loop_name="${2:-}"; shift 2 ;;
     --no-stress) stress=0; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -87,6 +92,11 @@ python=/usr/bin/python3
 [[ -x "$python" ]] || { echo "compare_cyclictest: $python not found" >&2; missing=1; }
 hist_tool="$build/bin/iiwa-rt-hist"
 [[ -x "$hist_tool" ]] || { echo "compare_cyclictest: $hist_tool not built (cmake --build $build --target iiwa-rt-hist iiwa-rt-probe)" >&2; missing=1; }
+if [[ -z "$loop_cmd" && "$loop_kind" == mpc ]]; then
+  mpc="$build/bin/iiwa-mpc"
+  [[ -x "$mpc" ]] || { echo "compare_cyclictest: $mpc not built" >&2; missing=1; }
+  loop_cmd="$mpc --transport sim --rt enforce --cycles {cycles} --priority {prio} --cpu {cpu} --warmup-cycles 1000 --report {json} --histogram {hist}"
+fi
 if [[ -z "$loop_cmd" ]]; then
   probe="$build/bin/iiwa-rt-probe"
   [[ -x "$probe" ]] || { echo "compare_cyclictest: $probe not built" >&2; missing=1; }
