@@ -71,6 +71,14 @@ if(TARGET iiwa_closed_loop)
   target_compile_definitions(test_closed_loop PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
   gtest_discover_tests(test_closed_loop)
 endif()
+if(TARGET iiwa-sim)
+  add_executable(test_iiwa_sim_cli control/test_iiwa_sim_cli.cpp)
+  target_link_libraries(test_iiwa_sim_cli PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  add_dependencies(test_iiwa_sim_cli iiwa-sim)
+  target_compile_definitions(test_iiwa_sim_cli PRIVATE IIWA_SIM_EXE="$<TARGET_FILE:iiwa-sim>"
+    IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
+  gtest_discover_tests(test_iiwa_sim_cli)
+endif()
 
 # --- the FRI library ------------------------------------------------------------------------
 if(TARGET iiwa_fri)
@@ -80,4 +88,9 @@ endif()
 # --- the real-time library and the jitter probe -------------------------------------------
 if(TARGET iiwa_rt)
   add_subdirectory(rt)
+endif()
+
+# --- the real-time programs as processes (iiwa-mpc, iiwa-robot-sim) ---------------------------
+if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim)
+  add_subdirectory(apps)
 endif()

@@ -100,7 +100,12 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "write the JSON summary to this file");
   app.add_option("--csv", csv_path, "write the per-tick log (CSV) to this file");
   app.add_flag("--quiet", quiet, "do not print the summary");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints the message (or the help)
+    return rc == 0 ? 0 : 2;
+  }
 
   if (horizon > 0) sets.push_back("ocp.horizon=" + std::to_string(horizon));
   if (iterations > 0) sets.push_back("mpc.iterations=" + std::to_string(iterations));

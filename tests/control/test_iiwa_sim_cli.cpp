@@ -1,0 +1,105 @@
+// iiwa-sim as the reviewers run it: the JSON summary's keys and values, and bad input (options,
+// config files) rejected with a message naming the problem, exit 2, nothing written.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "../support/run_command.hpp"
+
+namespace {
+
+using testing_support::run_command;
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+TEST(IiwaSimCli, ClosedLoopSummaryHasTheReviewedKeys) {
+  const auto dir = testing_support::fresh_dir("iiwa-sim-json");
+  const auto json = dir / "cl.json";
+  const auto r = run_command(std::string(IIWA_SIM_EXE) + " --controller cl --duration 2.1 --quiet --json " + json.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json(json);
+  for (const char* k : {"controller", "duration_s", "ticks", "horizon", "running_cost", "arrivals", "tracking_error_mean",
+                        "velocity_saturation", "solve_us", "status"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["controller"], "cl");
+  EXPECT_EQ(j["ticks"], 2100);
+  EXPECT_EQ(j["horizon"], 30);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["arrivals"].size(), 2u);
+  EXPECT_EQ(j["arrivals"][1]["target"], "b");
+  EXPECT_LT(j["arrivals"][1]["ee_error_mm"].get<double>(), 5.0);
+  for (const char* k : {"median", "p99", "p999", "max"}) EXPECT_GT(j["solve_us"][k].get<double>(), 0.0) << k;
+  EXPECT_GT(j["running_cost"].get<double>(), 0.0);
+}
+
+TEST(IiwaSimCli, OptionsAndOverridesReachTheRun) {
+  const auto dir = testing_support::fresh_dir("iiwa-sim-opts");
+  const auto json = dir / "ol.json";
+  const auto r = run_command(std::string(IIWA_SIM_EXE) + " --controller ol --duration 0.5 --horizon 12 --iterations 2 " +
+                             "--seed 7 --set ocp.control_weight=1e-3 --quiet --json " + json.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json(json);
+  EXPECT_EQ(j["controller"], "ol");
+  EXPECT_EQ(j["horizon"], 12);
+  EXPECT_EQ(j["iterations"], 2);
+  EXPECT_GT(j["tracking_error_mean"].get<double>(), 0.0);
+}
+
+struct BadCase {
+  std::string args;
+  std::string expected;  // fragment of the message
+};
+
+TEST(IiwaSimCli, BadInputExits2NamingTheProblemAndWritesNothing) {
+  const auto dir = testing_support::fresh_dir("iiwa-sim-bad");
+  std::ifstream in(IIWA_DEFAULT_TASK);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const auto missing = dir / "missing.yaml";
+  {
+    std::string t = text;
+    t.erase(t.find("  horizon: 30"), std::string("  horizon: 30").size());
+    testing_support::write_text(missing, t);
+  }
+  const auto nan = dir / "nan.yaml";
+  {
+    std::string t = text;
+    t.replace(t.find("alpha: 40.0"), std::string("alpha: 40.0").size(), "alpha: .nan");
+    testing_support::write_text(nan, t);
+  }
+  const auto far = dir / "far.yaml";
+  {
+    std::string t = text;
+    t.replace(t.find("target_b: [0.50, 0.15, 0.95]"), std::string("target_b: [0.50, 0.15, 0.95]").size(),
+              "target_b: [1.50, 0.15, 0.95]");
+    testing_support::write_text(far, t);
+  }
+  const std::vector<BadCase> cases = {
+      {"--controller pid", "--controller"},
+      {"--duration -1", "--duration"},
+      {"--horizon 0", "--horizon"},
+      {"--horizon 500", "--horizon"},
+      {"--iterations 0", "--iterations"},
+      {"--config /nonexistent.yaml", "cannot read"},
+      {"--config " + missing.string(), "'ocp.horizon': missing"},
+      {"--config " + nan.string(), "'task.alpha': must be finite"},
+      {"--config " + far.string(), "'task.target_b': out of reach"},
+      {"--set ocp.horizn=3", "no key 'ocp.horizn'"},
+      {"--set ocp.control_weight=-1", "'ocp.control_weight'"},
+  };
+  for (const auto& c : cases) {
+    const auto json = dir / "out.json";
+    const auto r = run_command(std::string(IIWA_SIM_EXE) + " " + c.args + " --quiet --json " + json.string());
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(json)) << c.args;
+  }
+}
+
+}  // namespace
