@@ -91,6 +91,6 @@ if(TARGET iiwa_rt)
 endif()
 
 # --- the real-time programs as processes (iiwa-mpc, iiwa-robot-sim) ---------------------------
-if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim)
+if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
 endif()
