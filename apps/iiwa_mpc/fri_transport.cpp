@@ -70,8 +70,12 @@ FriTransport::Rx FriTransport::receive(std::int64_t deadline_ns, RxSample& sampl
       now = rt::monotonic_ns();
       fresh = drain(now);
     }
-    // Caught arriving: the next deadline goes to (this arrival + one period + guard).
-    if (fresh) phase_correction_ns_ = (now - deadline_ns) + cfg_.guard_ns - cfg_.poll_step_ns / 2;
+    // Caught arriving: move the next deadline toward (this arrival + one period + guard), by at most
+    // max_jump per cycle, so that one late robot send does not push every later answer late.
+    if (fresh) {
+      const std::int64_t want = (now - deadline_ns) + cfg_.guard_ns - cfg_.poll_step_ns / 2;
+      phase_correction_ns_ = want < cfg_.max_jump_ns ? want : cfg_.max_jump_ns;
+    }
   }
   if (!fresh) {
     ++no_message_;

@@ -7,8 +7,9 @@
 // CLOCK_MONOTONIC deadlines, so the transport phase-locks those deadlines to the robot:
 //   - at a wake-up the socket is drained without blocking; if no new message is there yet, it polls
 //     again every poll_step (clock_nanosleep, absolute) for at most rx_window;
-//   - a message found while polling arrived within poll_step: the next deadline is moved to
-//     arrival + guard (one period later), i.e. just after the robot's next send;
+//   - a message found while polling arrived within poll_step: the next deadline is moved toward
+//     arrival + guard (one period later), i.e. just after the robot's next send, by at most max_jump
+//     per cycle (a single late send must not shift every later answer);
 //   - a message already waiting at the wake-up arrived earlier by an unknown amount: the phase
 //     creeps earlier by `creep` per cycle until a message is caught arriving again.
 // phase_correction_ns() returns the shift to apply to the timer (0: none).
@@ -31,6 +32,7 @@ struct FriTransportConfig {
   std::int64_t poll_step_ns = 20'000;
   std::int64_t guard_ns = 30'000;       // wake this long after the expected arrival
   std::int64_t creep_ns = 10'000;
+  std::int64_t max_jump_ns = 100'000;   // largest forward phase correction per cycle
   std::int64_t connection_timeout_ns = 50'000'000;
 };
 

@@ -71,7 +71,7 @@ struct Options {
 struct LogRecord {
   std::uint64_t cycle;
   double t;
-  std::int64_t wakeup_ns, compute_ns, io_ns, slack_ns;
+  std::int64_t wakeup_ns, compute_ns, io_ns, slack_ns, phase_shift_ns;
   std::uint32_t missed;
   std::uint8_t fresh, commanded, fallback, state;
   double q[7], tau_cmd[7];
@@ -79,10 +79,10 @@ struct LogRecord {
 
 void format_record(const LogRecord& r, std::string& line) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "%llu,%.6f,%lld,%lld,%lld,%lld,%u,%u,%u,%u,%u", static_cast<unsigned long long>(r.cycle),
-                r.t, static_cast<long long>(r.wakeup_ns), static_cast<long long>(r.compute_ns),
-                static_cast<long long>(r.io_ns), static_cast<long long>(r.slack_ns), r.missed, r.fresh, r.commanded,
-                r.fallback, r.state);
+  std::snprintf(buf, sizeof buf, "%llu,%.6f,%lld,%lld,%lld,%lld,%lld,%u,%u,%u,%u,%u",
+                static_cast<unsigned long long>(r.cycle), r.t, static_cast<long long>(r.wakeup_ns),
+                static_cast<long long>(r.compute_ns), static_cast<long long>(r.io_ns), static_cast<long long>(r.slack_ns),
+                static_cast<long long>(r.phase_shift_ns), r.missed, r.fresh, r.commanded, r.fallback, r.state);
   line += buf;
   for (const double* a : {r.q, r.tau_cmd})
     for (int j = 0; j < 7; ++j) {
@@ -115,13 +115,20 @@ int run(const Options& o) {
   const double period_s = 1.0 / o.rate_hz;
   // Deadline policy: the solver's budget defaults to 60 % of the period.
   sets.push_back("mpc.time_budget_us=" + std::to_string(o.time_budget_us >= 0 ? o.time_budget_us : 0.6e6 * period_s));
-  sets.push_back("sim.control_dt=" + std::to_string(period_s));
   control::TaskConfig task;
   try {
     task = o.config.empty() ? control::parse_task_config(iiwa_mpc::kDefaultTask, "built-in pick_place.yaml", sets)
                             : control::load_task_config(o.config, sets);
   } catch (const std::exception& e) {
     std::cerr << "iiwa-mpc: " << e.what() << "\n";
+    return 2;
+  }
+  // The loop's period is the control period (the sim section, optional, may say otherwise).
+  task.sim.control_dt = period_s;
+  task.mpc.control_dt = period_s;
+  if (const char* bad = control::validate(task.mpc)) {
+    std::cerr << "iiwa-mpc: --rate " << o.rate_hz << " Hz does not fit the task (MPC parameter '" << bad
+              << "'; the period must not exceed ocp.node_dt)\n";
     return 2;
   }
   std::unique_ptr<control::Controller> ctrl;
@@ -162,7 +169,7 @@ int run(const Options& o) {
   rt::LogWriterOptions lo;
   lo.cpu = o.log_cpu;
   rt::LogWriter<LogRecord> log(ring, o.log_path,
-                               "cycle,t,wakeup_ns,compute_ns,io_ns,slack_ns,missed,fresh,commanded,fallback,session_state,"
+                               "cycle,t,wakeup_ns,compute_ns,io_ns,slack_ns,phase_shift_ns,missed,fresh,commanded,fallback,session_state,"
                                "q1,q2,q3,q4,q5,q6,q7,tau1,tau2,tau3,tau4,tau5,tau6,tau7",
                                format_record, lo);
   const bool logging = !o.log_path.empty();
@@ -299,6 +306,7 @@ int run(const Options& o) {
       r.compute_ns = s.compute_ns;
       r.io_ns = s.io_ns;
       r.slack_ns = s.slack_ns;
+      r.phase_shift_ns = use_fri ? fri_t.phase_correction_ns() : 0;
       r.missed = static_cast<std::uint32_t>(s.missed);
       r.fresh = fresh;
       r.commanded = commanded;
@@ -437,7 +445,7 @@ int main(int argc, char** argv) {
   app.add_option("--cpu", o.cpu, "CPU to pin the loop thread to, -1 = no affinity")
       ->check(CLI::Range(-1, last_cpu))->capture_default_str();
   auto* cyc = app.add_option("--cycles", o.cycles, "number of loop cycles")->check(CLI::Range(1LL, 1000000000LL));
-  app.add_option("--duration", o.duration_s, "run length in s (ignored with --cycles)")
+  app.add_option("--duration", o.duration_s, "run length in s (or give --cycles)")
       ->check(CLI::Range(1e-3, 1e7))->capture_default_str()->excludes(cyc);
   app.add_option("--rt", o.rt_mode, "real-time set-up: enforce (refuse to start if a step fails), warn, off")
       ->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();

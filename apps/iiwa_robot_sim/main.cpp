@@ -54,6 +54,7 @@ struct Options {
   int cpu = -1;
   std::string rt_mode = "warn";
   int timeout_cycles = 5;
+  int quality_window = 100;
   bool rearm = true;
   double hold_damping = 5.0;
   std::vector<double> push;  // start, duration, fx, fy, fz
@@ -107,7 +108,6 @@ int run(const Options& o) {
     }
   }
   std::vector<std::string> sets = o.sets;
-  sets.push_back("sim.control_dt=" + std::to_string(1.0 / o.rate_hz));
   control::TaskConfig task;
   try {
     task = o.config.empty() ? control::parse_task_config(iiwa_mpc::kDefaultTask, "built-in pick_place.yaml", sets)
@@ -116,6 +116,7 @@ int run(const Options& o) {
     std::cerr << "iiwa-robot-sim: " << e.what() << "\n";
     return 2;
   }
+  task.sim.control_dt = 1.0 / o.rate_hz;  // the send period (the optional sim section may say otherwise)
   task.sim.hold_damping = o.hold_damping;
   if (o.position_noise > 0) task.sim.position_noise = o.position_noise;
   if (o.encoder_resolution > 0) task.sim.encoder_resolution = o.encoder_resolution;
@@ -147,6 +148,7 @@ int run(const Options& o) {
   rc.send_period_ms = static_cast<std::uint32_t>(1000 / o.rate_hz);
   rc.late_reply_ns = 800'000'000LL / o.rate_hz;
   rc.timeout_cycles = static_cast<std::uint32_t>(o.timeout_cycles);
+  rc.quality_window = static_cast<std::uint32_t>(o.quality_window);
   fri::RobotSession session(client, rc);
 
   const long long max_cycles = o.cycles > 0 ? o.cycles : (o.duration_s > 0 ? std::llround(o.duration_s * o.rate_hz) : -1);
@@ -181,8 +183,10 @@ int run(const Options& o) {
   const std::uint64_t allocs0 = app::operator_new_calls();
   iiwa14::VectorQ tau = iiwa14::VectorQ::Zero();
   const std::int64_t reply_margin_ns = 20'000;
-  auto drain = [&]() noexcept {
-    const std::int64_t now = rt::monotonic_ns();
+  // `by_ns`: datagrams already queued when the socket is read at/after the reply deadline arrived
+  // before it; they are judged at min(now, by_ns), not at the (possibly late) wake-up of this read.
+  auto drain = [&](std::int64_t by_ns) noexcept {
+    const std::int64_t now = std::min(rt::monotonic_ns(), by_ns);
     for (int guard = 0; guard < 64; ++guard) {
       std::size_t len = 0;
       fri::Peer from;
@@ -202,7 +206,7 @@ int run(const Options& o) {
   for (; (max_cycles < 0 || cycle < max_cycles) && !g_stop.load(std::memory_order_relaxed); ++cycle) {
     const rt::WakeResult w = timer.wait_next();
     meter.begin(w);
-    drain();  // answers that came after the reply deadline of the last cycle (they count as late)
+    drain(INT64_MAX);  // answers that came after the reply deadline of the last cycle (they count as late)
     if (o.rearm && session.state() == fri::SessionState::MonitoringReady) session.request_commanding(true);
 
     meter.compute_begin();
@@ -228,7 +232,8 @@ int run(const Options& o) {
     msg.timestamp_nanosec = static_cast<std::uint32_t>((t - std::floor(t)) * 1e9);
     meter.compute_end();
     std::size_t len = 0;
-    if (session.build_monitoring(msg, rt::monotonic_ns(), tx, len) == fri::EncodeStatus::Ok) {
+    const std::int64_t send_ns = rt::monotonic_ns();
+    if (session.build_monitoring(msg, send_ns, tx, len) == fri::EncodeStatus::Ok) {
       if (sock.send_to(std::span<const std::uint8_t>(tx.data(), len), client) != fri::SocketStatus::Ok) ++send_errors;
     }
     meter.compute_begin();
@@ -237,8 +242,9 @@ int run(const Options& o) {
     stats.record(meter.end());
     // The answer to this cycle's message is due within late_reply_ns of sending it: read the socket
     // at that point of the cycle (absolute deadline), so a timely answer is seen as timely.
-    rt::sleep_until_monotonic_ns(w.deadline_ns + rc.late_reply_ns - reply_margin_ns);
-    drain();
+    const std::int64_t reply_check_ns = send_ns + rc.late_reply_ns - reply_margin_ns;
+    rt::sleep_until_monotonic_ns(reply_check_ns);
+    drain(reply_check_ns);
   }
   usage.end();
   const std::uint64_t allocs = app::operator_new_calls() - allocs0;
@@ -253,7 +259,8 @@ int run(const Options& o) {
   j["rate_hz"] = o.rate_hz;
   j["cycles"] = stats.cycles();
   j["deadline_misses"] = stats.missed_periods();
-  j["commands_received"] = c.commands_received;
+  j["commands_received"] = c.commands_received;  // every valid answer (with or without torque)
+  j["torque_commands_applied"] = active_cycles;
   j["timeouts"] = c.timeouts;
   j["safe_hold_entered"] = c.safe_hold_entered;
   j["active_cycles"] = active_cycles;
@@ -314,6 +321,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();
   app.add_option("--timeout-cycles", o.timeout_cycles, "cycles without a torque command before the safe hold")
       ->check(CLI::Range(1, 10000))->capture_default_str();
+  app.add_option("--quality-window", o.quality_window,
+                 "cycles over which the connection quality is judged (bad = no timely valid answer)")
+      ->check(CLI::Range(1, static_cast<int>(fri::kMaxQualityWindow)))->capture_default_str();
   app.add_flag("!--no-rearm", o.rearm, "do not request commanding again after a drop");
   app.add_option("--hold-damping", o.hold_damping, "damped hold -D v, D in Nm s/rad")
       ->check(CLI::Range(0.0, 1000.0))->capture_default_str();

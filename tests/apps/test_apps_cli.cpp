@@ -1,0 +1,256 @@
+// iiwa-mpc and iiwa-robot-sim as programs, without a session: the static binary, --help, option
+// and config errors (exit 2, a message naming the option/key, quickly, nothing started), and the
+// enforce-mode real-time set-up failure that only the running process can detect (exit 3).
+#include <elf.h>
+#include <linux/capability.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+
+#include <cctype>
+#include <fstream>
+
+#include "common.hpp"
+
+namespace apps_test {
+namespace {
+
+// ------------------------------------------------------------------------------------------------
+// The deployable binary is fully static: no program interpreter (PT_INTERP) and no dynamic section
+// (so no DT_NEEDED), read from the ELF itself; `file` agrees when it is installed.
+struct ElfLinkage {
+  bool ok = false, has_interp = false, has_dynamic = false;
+  std::string error;
+};
+ElfLinkage read_elf(const std::string& path) {
+  ElfLinkage r;
+  std::ifstream f(path, std::ios::binary);
+  Elf64_Ehdr eh{};
+  if (!f.read(reinterpret_cast<char*>(&eh), sizeof eh)) return r.error = "cannot read the ELF header", r;
+  if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64)
+    return r.error = "not a 64-bit ELF file", r;
+  for (int i = 0; i < eh.e_phnum; ++i) {
+    Elf64_Phdr ph{};
+    f.seekg(static_cast<std::streamoff>(eh.e_phoff + static_cast<std::uint64_t>(i) * eh.e_phentsize));
+    if (!f.read(reinterpret_cast<char*>(&ph), sizeof ph)) return r.error = "truncated program headers", r;
+    if (ph.p_type == PT_INTERP) r.has_interp = true;
+    if (ph.p_type == PT_DYNAMIC) r.has_dynamic = true;
+  }
+  r.ok = true;
+  return r;
+}
+
+TEST(AppsCli, MpcIsStaticallyLinked) {
+  for (const std::string& exe : {kMpc, kRobot}) {
+    const ElfLinkage e = read_elf(exe);
+    ASSERT_TRUE(e.ok) << exe << ": " << e.error;
+    EXPECT_FALSE(e.has_interp) << exe << " has a PT_INTERP (dynamic loader)";
+    EXPECT_FALSE(e.has_dynamic) << exe << " has a dynamic section (DT_NEEDED libraries)";
+  }
+  const fs::path d = test_dir();
+  const auto f = run_program({"file", "-L", kMpc}, d, "file", 20s);
+  if (f.exit.exited && f.exit.exit_code == 0) {
+    EXPECT_NE(f.out.find("statically linked"), std::string::npos) << f.out;
+  } else {
+    std::printf("`file` not available (%s): checked the ELF headers only\n", f.exit.describe().c_str());
+  }
+}
+
+// `opt` appears as a whole option name (not as the prefix of a longer one).
+bool lists_option(const std::string& text, const std::string& opt) {
+  for (auto p = text.find(opt); p != std::string::npos; p = text.find(opt, p + 1)) {
+    const char next = p + opt.size() < text.size() ? text[p + opt.size()] : ' ';
+    if (!(std::isalnum(static_cast<unsigned char>(next)) || next == '-' || next == '_')) return true;
+  }
+  return false;
+}
+
+TEST(AppsCli, HelpListsEveryOption) {
+  const fs::path d = test_dir();
+  const auto r = run_program({kMpc, "--help"}, d, "help", 20s);
+  ASSERT_TRUE(r.exit.exited) << r.exit.describe();
+  EXPECT_EQ(r.exit.exit_code, 0);
+  const std::string text = r.out + r.err;
+  for (const char* opt : {"--transport", "--port", "--bind", "--controller", "--config", "--set", "--rate", "--horizon",
+                          "--iterations", "--time-budget-us", "--priority", "--cpu", "--cycles", "--duration", "--rt",
+                          "--no-dma-latency", "--report", "--log", "--histogram", "--connect-timeout", "--lost-timeout",
+                          "--warmup-cycles", "--velocity-cutoff-hz", "--log-cpu"})
+    EXPECT_TRUE(lists_option(text, opt)) << "--help does not list " << opt << "\n" << text;
+  EXPECT_NE(text.find("{fri,sim}"), std::string::npos);
+  EXPECT_NE(text.find("{enforce,warn,off}"), std::string::npos);
+
+  const auto rr = run_program({kRobot, "--help"}, d, "robot-help", 20s);
+  ASSERT_TRUE(rr.exit.exited) << rr.exit.describe();
+  EXPECT_EQ(rr.exit.exit_code, 0);
+  for (const char* opt : {"--client", "--bind-port", "--duration", "--cycles", "--rt", "--timeout-cycles", "--push",
+                          "--report", "--priority", "--cpu", "--rate"})
+    EXPECT_TRUE(lists_option(rr.out + rr.err, opt)) << "robot --help lacks " << opt;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Bad options: exit 2 with a message naming the option, quickly (no start-up work), and nothing
+// started: no report written, the port not bound.
+struct BadCase {
+  std::string exe;
+  std::vector<std::string> args;
+  std::string names;  // the message must contain this
+};
+
+void expect_rejected(const BadCase& c, const fs::path& d, int i) {
+  const fs::path report = d / ("report-" + std::to_string(i) + ".json");
+  std::vector<std::string> argv{c.exe};
+  argv.insert(argv.end(), c.args.begin(), c.args.end());
+  argv.insert(argv.end(), {"--report", report.string()});
+  std::string line;
+  for (const auto& a : argv) line += a + " ";
+  const auto r = run_program(argv, d, "bad-" + std::to_string(i), 20s);
+  ASSERT_TRUE(r.exit.exited) << line << ": " << r.exit.describe();
+  EXPECT_EQ(r.exit.exit_code, 2) << line << "\n" << r.err;
+  EXPECT_NE((r.err + r.out).find(c.names), std::string::npos) << line << ": the message does not name '" << c.names
+                                                               << "':\n" << r.err << r.out;
+  EXPECT_LT(r.exit.elapsed.count(), 2.0) << line << " took " << r.exit.elapsed.count() << " s";
+  EXPECT_FALSE(fs::exists(report)) << line << " wrote a report";
+}
+
+TEST(AppsCli, OutOfRangeOptionsExit2NamingTheOption) {
+  const fs::path d = test_dir();
+  const std::string port = std::to_string(test_port(kPortOptions));
+  const std::vector<BadCase> cases{
+      {kMpc, {"--port", "0"}, "--port"},
+      {kMpc, {"--port", "65536"}, "--port"},
+      {kMpc, {"--rate", "50"}, "--rate"},
+      {kMpc, {"--priority", "100"}, "--priority"},
+      {kMpc, {"--priority", "0"}, "--priority"},
+      {kMpc, {"--horizon", "0"}, "--horizon"},
+      {kMpc, {"--iterations", "0"}, "--iterations"},
+      {kMpc, {"--transport", "can"}, "--transport"},
+      {kMpc, {"--rt", "maybe"}, "--rt"},
+      {kMpc, {"--controller", "pid"}, "--controller"},
+      {kMpc, {"--rt", "enforce", "--cpu", "999"}, "--cpu"},
+      {kMpc, {"--lost-timeout", "0"}, "--lost-timeout"},
+      {kMpc, {"--cycles", "0"}, "--cycles"},
+      {kMpc, {"--cycles", "10", "--duration", "1"}, "--duration"},
+      {kMpc, {"--port", port, "--bogus-option"}, "--bogus-option"},
+      {kMpc, {"--config", "/nonexistent/task.yaml"}, "--config"},
+      {kMpc, {"--transport", "sim", "--cycles", "5", "--set", "ocp.no_such_key=1"}, "ocp.no_such_key"},
+      {kRobot, {"--client", "nonsense"}, "--client"},
+      {kRobot, {"--client", "127.0.0.1:99999"}, "--client"},
+      {kRobot, {"--client", "127.0.0.1:0"}, "--client"},
+      {kRobot, {"--client", "localhost:" + port}, "--client"},  // dotted quad only, no name lookup
+      {kRobot, {"--duration", "1"}, "--client"},                // required
+      {kRobot, {"--client", "127.0.0.1:" + port, "--rate", "333"}, "--rate"},
+      {kRobot, {"--client", "127.0.0.1:" + port, "--timeout-cycles", "0"}, "--timeout-cycles"},
+      {kRobot, {"--client", "127.0.0.1:" + port, "--push", "1,2,3"}, "--push"},
+      {kRobot, {"--client", "127.0.0.1:" + port, "--push", "-1,0.1,0,0,10"}, "--push"},
+      {kRobot, {"--client", "127.0.0.1:" + port, "--priority", "100"}, "--priority"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) expect_rejected(cases[i], d, static_cast<int>(i));
+}
+
+// A task file with a required key missing: exit 2 naming the key (both programs read the file).
+TEST(AppsCli, ConfigWithMissingKeyExit2NamingTheKey) {
+  const fs::path d = test_dir();
+  std::ifstream in(IIWA_TASK_FILE);
+  ASSERT_TRUE(in) << IIWA_TASK_FILE;
+  std::ofstream out(d / "task.yaml");
+  std::string line;
+  int removed = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("  node_dt:", 0) == 0) {
+      ++removed;
+      continue;
+    }
+    out << line << "\n";
+  }
+  out.close();
+  ASSERT_EQ(removed, 1) << "the task file has no ocp.node_dt line to remove";
+  const std::string cfg = (d / "task.yaml").string();
+  expect_rejected({kMpc, {"--transport", "sim", "--cycles", "10", "--config", cfg}, "ocp.node_dt"}, d, 0);
+  expect_rejected({kMpc, {"--transport", "fri", "--port", std::to_string(test_port(kPortConfig)), "--config", cfg},
+                   "ocp.node_dt"},
+                  d, 1);
+  // The unmodified file is accepted (the failure above is the missing key, nothing else).
+  const auto ok = run_program({kMpc, "--transport", "sim", "--cycles", "10", "--rt", "off", "--config", IIWA_TASK_FILE},
+                              d, "good", 30s);
+  EXPECT_TRUE(ok.exit.exited && ok.exit.exit_code == 0) << ok.exit.describe() << "\n" << ok.err;
+}
+
+// The header of robot/tasks/pick_place.yaml says the sim section is optional, but both programs
+// always add the override sim.control_dt=<period> and the override requires the section:
+//   "override 'sim.control_dt=0.001000': no section 'sim'", exit 2.
+// (apps/iiwa_mpc/main.cpp:118, apps/iiwa_robot_sim/main.cpp:110). Enable when fixed.
+TEST(AppsCli, ConfigWithoutOptionalSimSectionIsAccepted) {
+  const fs::path d = test_dir();
+  std::ifstream in(IIWA_TASK_FILE);
+  std::ofstream out(d / "task.yaml");
+  std::string line;
+  bool in_sim = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("sim:", 0) == 0) in_sim = true;
+    else if (!line.empty() && line[0] != ' ' && line[0] != '#') in_sim = false;
+    if (!in_sim) out << line << "\n";
+  }
+  out.close();
+  const auto r = run_program({kMpc, "--transport", "sim", "--cycles", "10", "--rt", "off", "--config",
+                              (d / "task.yaml").string()},
+                             d, "nosim", 30s);
+  EXPECT_TRUE(r.exit.exited && r.exit.exit_code == 0) << r.exit.describe() << "\n" << r.err;
+}
+
+// ------------------------------------------------------------------------------------------------
+// --rt enforce: a set-up step that fails at run time (not detectable by the option parser) stops
+// the program with exit 3 and a message naming the step, before the loop (no report). The child
+// loses SCHED_FIFO: RLIMIT_RTPRIO 0 and, for root, CAP_SYS_NICE dropped from its bounding set (an
+// exec'ed root process gets the bounding set as its capabilities).
+bool drop_realtime_permission() {
+  const rlimit zero{0, 0};
+  if (::setrlimit(RLIMIT_RTPRIO, &zero) != 0) return false;
+  if (::geteuid() == 0) {
+    if (::prctl(PR_CAPBSET_DROP, CAP_SYS_NICE, 0, 0, 0) != 0) return false;
+    ::prctl(PR_CAP_AMBIENT, PR_CAP_AMBIENT_CLEAR_ALL, 0, 0, 0);
+  }
+  return true;
+}
+
+TEST(AppsCli, EnforceSetupFailureExit3NamingTheStep) {
+  const fs::path d = test_dir();
+  // Positive control: enforce works here as it is (root), so the failure below is ours.
+  if (::geteuid() == 0) {
+    const auto ok = run_program({kMpc, "--transport", "sim", "--cycles", "50", "--rt", "enforce", "--report",
+                                 (d / "ok.json").string()},
+                                d, "enforce-ok", 30s);
+    EXPECT_TRUE(ok.exit.exited && ok.exit.exit_code == 0) << "enforce fails even as root: " << ok.exit.describe() << "\n"
+                                                          << ok.err;
+  }
+  for (const std::string& exe : {kMpc, kRobot}) {
+    const fs::path report = d / "report.json";
+    std::vector<std::string> argv{exe, "--rt", "enforce", "--report", report.string()};
+    if (exe == kMpc)
+      argv.insert(argv.end(), {"--transport", "fri", "--port", std::to_string(test_port(kPortEnforce)), "--duration", "1",
+                               "--connect-timeout", "1"});
+    else
+      argv.insert(argv.end(), {"--client", "127.0.0.1:" + std::to_string(test_port(kPortEnforce)), "--duration", "1"});
+    const auto r = run_program(argv, d, "enforce-fail", 30s, drop_realtime_permission);
+    ASSERT_TRUE(r.exit.exited) << r.exit.describe();
+    if (r.exit.exit_code == 126) GTEST_SKIP() << "cannot drop the real-time permission in the child (prctl/setrlimit)";
+    EXPECT_EQ(r.exit.exit_code, 3) << exe << "\n" << r.err;
+    EXPECT_NE(r.err.find("real-time set-up failed"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("sched_fifo"), std::string::npos) << "the message does not name the step:\n" << r.err;
+    EXPECT_FALSE(fs::exists(report)) << exe << " wrote a report after a failed enforce set-up";
+    EXPECT_LT(r.exit.elapsed.count(), 5.0);
+    std::printf("[enforce failure] %s", r.err.c_str());
+  }
+  // The same in warn mode: the failure is printed, and the program runs.
+  const auto w = run_program({kMpc, "--transport", "sim", "--cycles", "50", "--rt", "warn", "--report",
+                              (d / "warn.json").string()},
+                             d, "warn", 30s, drop_realtime_permission);
+  ASSERT_TRUE(w.exit.exited) << w.exit.describe();
+  EXPECT_EQ(w.exit.exit_code, 0) << w.err;
+  EXPECT_NE(w.err.find("sched_fifo"), std::string::npos) << w.err;
+  const json j = load_report(d / "warn.json");
+  if (j.is_object()) {
+    EXPECT_FALSE(j.at("rt").at("ok").get<bool>());
+  }
+}
+
+}  // namespace
+}  // namespace apps_test
