@@ -38,8 +38,9 @@ mpc:
   warm_start: interpolate  # interpolate (linearisation shifted with the node grid) | exact (recomputed)
   # Nodes the accepted rollout re-linearises exactly per tick (round robin; node 0 always), -1 = all;
   # the others keep their interpolated A, B (inexact Newton; f(x,u), gaps and costs stay exact).
-  # Only allowed with line_search: armijo: with full steps the closed loop diverged whenever fewer than
-  # ~2/3 of the nodes were refreshed per tick (measured: 10 of 30 diverged after 60 ms, 20 of 30 held).
+  # Only allowed with line_search: armijo: with full steps and the fractional shift the closed loop
+  # diverged with 10 of 30 nodes refreshed per tick (after 60 ms; 15 and 20 of 30 held, and 10 of 30
+  # held with whole-node shifts): too little margin for a default, so every node is re-linearised.
   relinearise_nodes: -1
   # full_step: accept the full FDDP step every tick (real-time iteration; exactly one backward and one
   # forward pass per tick); armijo: Crocoddyl's line search, which rejects most steps that close the x0
