@@ -18,7 +18,8 @@ set -euo pipefail
 usage() {
   cat <<USAGE
 usage: $0 [options]
-  --cycles N      cycles per run (default 20000; 1 ms period, so N/1000 seconds per run)
+  --cycles N      cycles per tool and load (default 20000; 1 ms period, so N/1000 seconds)
+  --rounds R      alternate the two tools R times with N/R cycles each (default 4)
   --prio P        SCHED_FIFO priority for both (default 80)
   --cpu C         CPU both measuring threads are pinned to (default: the last CPU)
   --load-cpu L    CPU for the stress-ng load (default: another CPU than C)
@@ -36,6 +37,7 @@ USAGE
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 cycles=20000
+rounds=4
 prio=80
 ncpu=$(nproc --all)
 cpu=$((ncpu - 1))
@@ -61,6 +63,8 @@ while [[ $# -gt 0 ]]; do
     --out) out="${2:-}"; shift 2 ;;
     --build) build="${2:-}"; shift 2 ;;
     --loop-cmd) loop_cmd="${2:-}"; shift 2 ;;
+    --rounds) rounds="${2:-}"; shift 2
+              [[ "$rounds" =~ ^[1-9][0-9]*$ ]] || { echo "compare_cyclictest: --rounds must be a positive integer" >&2; exit 2; } ;;
     --loop) loop_kind="${2:-}"; shift 2
             [[ "$loop_kind" == mpc || "$loop_kind" == probe ]] || { echo "compare_cyclictest: --loop must be mpc or probe" >&2; exit 2; } ;;
     --loop-name) loop_name="${2:-}"; shift 2 ;;
@@ -103,6 +107,8 @@ if [[ -z "$loop_cmd" ]]; then
   loop_cmd="$probe --rt-mode enforce --period-us 1000 --cycles {cycles} --priority {prio} --cpu {cpu} --hist-bins {bins} --json {json} --histogram {hist}"
 fi
 (( missing == 0 )) || exit 3
+(( cycles >= rounds )) || { echo "compare_cyclictest: --cycles must be >= --rounds" >&2; exit 2; }
+round_cycles=$(( cycles / rounds ))
 [[ -n "$loop_name" ]] || loop_name="$(basename "${loop_cmd%% *}")"
 (( ncpu >= 2 )) || echo "compare_cyclictest: note: only one CPU, the load shares the measuring CPU" >&2
 [[ "$(id -u)" == 0 ]] || echo "compare_cyclictest: note: not root; SCHED_FIFO/mlockall may fail" >&2
@@ -118,25 +124,62 @@ stop_stress() {
 }
 trap stop_stress EXIT INT TERM
 
-run_pair() {  # $1 = scenario name
-  local s="$1"
-  local ct_hist="$out/cyclictest_$s.hist" our_hist="$out/ours_$s.hist" our_json="$out/ours_$s.json"
+run_round() {  # $1 = scenario, $2 = round index: one cyclictest run then one run of our loop
+  local s="$1" r="$2"
+  local ct_hist="$out/cyclictest_${s}_r$r.hist" our_hist="$out/ours_${s}_r$r.hist" our_json="$out/ours_${s}_r$r.json"
   rm -f "$ct_hist" "$our_hist" "$our_json"
-  echo "[$s] cyclictest -m -p $prio -i 1000 -l $cycles -h $bins -q -a $cpu" >&2
-  cyclictest -m -p "$prio" -i 1000 -l "$cycles" -h "$bins" -q -a "$cpu" >"$ct_hist" 2>"$out/cyclictest_$s.stderr" ||
+  echo "[$s, round $r/$rounds] cyclictest -m -p $prio -i 1000 -l $round_cycles -h $bins -q -a $cpu" >&2
+  cyclictest -m -p "$prio" -i 1000 -l "$round_cycles" -h "$bins" -q -a "$cpu" >"$ct_hist" 2>"$out/cyclictest_$s.stderr" ||
     die "cyclictest failed (see $out/cyclictest_$s.stderr)"
-  "$hist_tool" "$ct_hist" >"$out/cyclictest_$s.summary.json"
   local cmd="$loop_cmd"
-  cmd="${cmd//\{cycles\}/$cycles}"; cmd="${cmd//\{prio\}/$prio}"; cmd="${cmd//\{cpu\}/$cpu}"
+  cmd="${cmd//\{cycles\}/$round_cycles}"; cmd="${cmd//\{prio\}/$prio}"; cmd="${cmd//\{cpu\}/$cpu}"
   cmd="${cmd//\{bins\}/$bins}"; cmd="${cmd//\{json\}/$our_json}"; cmd="${cmd//\{hist\}/$our_hist}"
-  echo "[$s] $cmd" >&2
+  echo "[$s, round $r/$rounds] $cmd" >&2
   bash -c "$cmd" 2>"$out/ours_$s.stderr" || die "loop command failed (exit $?; see $out/ours_$s.stderr)"
   [[ -s "$our_json" ]] || die "loop command wrote no JSON to $our_json"
-  if [[ -s "$our_hist" ]]; then
-    "$hist_tool" "$our_hist" >"$out/ours_$s.summary.json"
+}
+
+# Both tools alternate in `rounds` rounds of cycles/rounds each, so that both see the same slow drift of
+# this machine's noise (a VM's stalls come and go over tens of seconds); the rounds' histograms are
+# summed by the same parser (iiwa-rt-hist), and our JSON reports are summed (cycles, misses, faults).
+run_pair() {  # $1 = scenario name
+  local s="$1"
+  local ct=() ours=() jsons=()
+  for ((r = 1; r <= rounds; r++)); do
+    run_round "$s" "$r"
+    ct+=("$out/cyclictest_${s}_r$r.hist")
+    [[ -s "$out/ours_${s}_r$r.hist" ]] && ours+=("$out/ours_${s}_r$r.hist")
+    jsons+=("$out/ours_${s}_r$r.json")
+  done
+  "$hist_tool" "${ct[@]}" >"$out/cyclictest_$s.summary.json"
+  if (( ${#ours[@]} == rounds )); then
+    "$hist_tool" "${ours[@]}" >"$out/ours_$s.summary.json"
   else
     echo '{}' >"$out/ours_$s.summary.json"
   fi
+  "$python" - "$out/ours_$s.json" "${jsons[@]}" <<'PY'
+import json, sys
+out, files = sys.argv[1], sys.argv[2:]
+docs = [json.load(open(f)) for f in files]
+merged = dict(docs[0])
+def add(path):
+    vals = []
+    for d in docs:
+        v = d
+        for k in path:
+            v = v.get(k, {}) if isinstance(v, dict) else {}
+        vals.append(v if isinstance(v, (int, float)) else 0)
+    node = merged
+    for k in path[:-1]:
+        node[k] = dict(node.get(k, {}))
+        node = node[k]
+    node[path[-1]] = sum(vals)
+for p in (["cycles"], ["deadline_misses"], ["overruns"], ["page_faults", "minor"], ["page_faults", "major"],
+          ["context_switches", "voluntary"], ["context_switches", "involuntary"], ["allocations"]):
+    add(p)
+merged["rounds"] = len(docs)
+json.dump(merged, open(out, "w"), indent=2)
+PY
 }
 
 scenarios=(idle)
@@ -155,7 +198,7 @@ fi
 {
   echo "machine: $(uname -srm), $(nproc --all) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
   echo "kernel preempt: $(uname -v | grep -o 'PREEMPT[_A-Z]*' | head -1 || true)"
-  echo "cycles=$cycles prio=$prio cpu=$cpu load_cpu=$load_cpu bins=$bins"
+  echo "cycles=$cycles (in $rounds alternating rounds) prio=$prio cpu=$cpu load_cpu=$load_cpu bins=$bins"
   echo "loop: $loop_cmd"
 } >"$out/meta.txt"
 
