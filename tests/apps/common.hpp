@@ -304,7 +304,11 @@ inline void expect_good_session(const json& c, const json& r, const fs::path& cs
     EXPECT_EQ(u64(r, "timeouts"), 1u);
     EXPECT_EQ(u64(r, "safe_hold_entered"), 1u);
     EXPECT_EQ(c.at("session").at("final_state"), "COMMANDING_ACTIVE");
-    expect_tracking(c);
+    // Only arrivals after a whole half cycle of commanding say something about the controller: a
+    // stall at the start delays COMMANDING_ACTIVE (the robot's quality window must fill first).
+    const auto clean = clean_arrivals(c, L);
+    ASSERT_FALSE(clean.empty()) << "no arrival after a whole half cycle of commanding";
+    expect_tracking(c, 2, &clean);
   } else {
     // Every safe hold of the robot is one the client saw (a message leaving COMMANDING_ACTIVE),
     // plus the final one after the client's end if it was still commanding then.

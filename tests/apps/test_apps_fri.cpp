@@ -20,7 +20,7 @@ namespace {
 
 // Client duration of the two-process runs; the robot runs longer (kRobotExtra s after the client's
 // loop ends) so it sees the client's commands stop.
-constexpr double kClientDuration = 3.5;
+constexpr double kClientDuration = 4.5;  // arrivals at 1..4 s: room for a late start on this VM
 constexpr double kRobotExtra = 2.5;  // client start-up (init solve) + the timeout seen + margin
 
 struct PairResult {
