@@ -26,6 +26,7 @@
 #include <rt/cyclictest_format.hpp>
 #include <rt/log_writer.hpp>
 #include <rt/periodic.hpp>
+#include <rt/report_json.hpp>
 #include <rt/rusage.hpp>
 #include <rt/setup.hpp>
 #include <rt/setup_json.hpp>
@@ -91,21 +92,6 @@ void format_record(const LogRecord& r, std::string& line) {
     }
 }
 
-json summary_json(const rt::LatencySummary& s) {
-  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"p999", s.p999_us}, {"p9999", s.p9999_us}, {"max", s.max_us},
-          {"min", s.min_us}, {"avg", s.avg_us}, {"count", s.count}, {"exact", s.exact}};
-}
-
-const char* state_name(fri::SessionState s) {
-  switch (s) {
-    case fri::SessionState::Idle: return "IDLE";
-    case fri::SessionState::MonitoringWait: return "MONITORING_WAIT";
-    case fri::SessionState::MonitoringReady: return "MONITORING_READY";
-    case fri::SessionState::CommandingWait: return "COMMANDING_WAIT";
-    case fri::SessionState::CommandingActive: return "COMMANDING_ACTIVE";
-  }
-  return "?";
-}
 
 int run(const Options& o) {
   // ---------------------------------------------------------------- start-up (may allocate)
@@ -204,7 +190,7 @@ int run(const Options& o) {
     for (int j = 0; j < 7; ++j) x0.q(j) = fri_t.session().latest().measured_joint_position[static_cast<std::size_t>(j)];
     x0.v.setZero();
     std::cerr << "iiwa-mpc: robot at " << fri_t.session().robot().to_string().data() << ", session "
-              << state_name(fri_t.session().session_state()) << "\n";
+              << fri::to_string(fri_t.session().session_state()) << "\n";
   }
   if (!ctrl->init(x0)) {
     std::cerr << "iiwa-mpc: the controller cannot start from the robot's state\n";
@@ -343,11 +329,11 @@ int run(const Options& o) {
   j["commanded_cycles"] = commanded_cycles;
   j["deadline_misses"] = stats.missed_periods();
   j["overruns"] = stats.overruns();
-  j["wakeup_us"] = summary_json(stats.summary(rt::Metric::Wakeup));
-  j["compute_us"] = summary_json(stats.summary(rt::Metric::Compute));
-  j["compute_cpu_us"] = summary_json(stats.summary(rt::Metric::ComputeCpu));
-  j["io_us"] = summary_json(stats.summary(rt::Metric::Io));
-  j["slack_us"] = summary_json(stats.summary(rt::Metric::Slack));
+  j["wakeup_us"] = json(stats.summary(rt::Metric::Wakeup));
+  j["compute_us"] = json(stats.summary(rt::Metric::Compute));
+  j["compute_cpu_us"] = json(stats.summary(rt::Metric::ComputeCpu));
+  j["io_us"] = json(stats.summary(rt::Metric::Io));
+  j["slack_us"] = json(stats.summary(rt::Metric::Slack));
   if (use_fri) {
     const fri::ClientCounters& c = fri_t.session().counters();
     j["messages"] = {{"sent", fri_t.sent()},
@@ -365,7 +351,7 @@ int run(const Options& o) {
                      {"commands", c.commands_built},
                      {"replies_without_torque", c.replies_built}};
     j["session"] = {{"robot", std::string(fri_t.session().robot().to_string().data())},
-                    {"final_state", state_name(fri_t.session().session_state())},
+                    {"final_state", fri::to_string(fri_t.session().session_state())},
                     {"connection_losses", c.connection_losses},
                     {"commanding_interrupted", connection_lost_events}};
   } else {

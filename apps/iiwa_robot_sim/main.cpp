@@ -27,6 +27,7 @@
 #include <rt/clock.hpp>
 #include <rt/cycle_stats.hpp>
 #include <rt/periodic.hpp>
+#include <rt/report_json.hpp>
 #include <rt/rusage.hpp>
 #include <rt/setup.hpp>
 #include <rt/setup_json.hpp>
@@ -64,29 +65,6 @@ struct Options {
   std::string report_path;
 };
 
-const char* state_name(fri::SessionState s) {
-  switch (s) {
-    case fri::SessionState::Idle: return "IDLE";
-    case fri::SessionState::MonitoringWait: return "MONITORING_WAIT";
-    case fri::SessionState::MonitoringReady: return "MONITORING_READY";
-    case fri::SessionState::CommandingWait: return "COMMANDING_WAIT";
-    case fri::SessionState::CommandingActive: return "COMMANDING_ACTIVE";
-  }
-  return "?";
-}
-const char* quality_name(fri::Quality q) {
-  switch (q) {
-    case fri::Quality::Poor: return "POOR";
-    case fri::Quality::Fair: return "FAIR";
-    case fri::Quality::Good: return "GOOD";
-    case fri::Quality::Excellent: return "EXCELLENT";
-  }
-  return "?";
-}
-
-json summary_json(const rt::LatencySummary& s) {
-  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"p999", s.p999_us}, {"max", s.max_us}, {"count", s.count}};
-}
 
 int run(const Options& o) {
   // ---- start-up
@@ -272,11 +250,11 @@ int run(const Options& o) {
                    {"position", c.rejected_position}};
   j["bad_cycles"] = c.bad_cycles;
   j["quality_drops"] = c.quality_drops;
-  j["final_state"] = state_name(session.state());
-  j["final_quality"] = quality_name(session.quality());
+  j["final_state"] = fri::to_string(session.state());
+  j["final_quality"] = fri::to_string(session.quality());
   j["send_errors"] = send_errors;
   j["sim_faults"] = sim_faults;
-  j["wakeup_us"] = summary_json(stats.summary(rt::Metric::Wakeup));
+  j["wakeup_us"] = json(stats.summary(rt::Metric::Wakeup));
   j["page_faults"] = {{"minor", usage.thread().minor_faults}, {"major", usage.thread().major_faults}};
   j["allocations"] = allocs;
   j["ee_position"] = {ee.translation.x(), ee.translation.y(), ee.translation.z()};
@@ -291,7 +269,7 @@ int run(const Options& o) {
   }
   std::cerr << "iiwa-robot-sim: " << stats.cycles() << " cycles, " << c.commands_received << " commands, "
             << c.timeouts << " timeouts, safe hold entered " << c.safe_hold_entered << " times, final state "
-            << state_name(session.state()) << "\n";
+            << fri::to_string(session.state()) << "\n";
   return 0;
 }
 

@@ -19,7 +19,6 @@ bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 
 iiwa_solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept {
   using namespace iiwa_solver;
-  const Iiwa14Limits& lim = iiwa14_limits();
   NodeCosts run;
   run.state_weight = p.state_weight;
   run.state_ref.head<kNq>() = p.q_ref;
@@ -29,13 +28,7 @@ iiwa_solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept {
   run.control_weight = p.control_weight;
   run.control_ref = ControlReference::GravityQ;
   run.limits_weight = p.limits_weight;
-  for (int i = 0; i < kNq; ++i) {
-    const auto j = static_cast<std::size_t>(i);
-    run.limits_lower(i) = lim.q_lower[j];
-    run.limits_upper(i) = lim.q_upper[j];
-    run.limits_lower(kNq + i) = -lim.v_max[j];
-    run.limits_upper(kNq + i) = lim.v_max[j];
-  }
+  iiwa14_state_limits(run.limits_lower, run.limits_upper);
   run.ee_velocity_pinocchio_dq = false;  // the exact derivative (Crocoddyl's is not, see costs.hpp)
   return run;
 }

@@ -10,7 +10,6 @@ std::unique_ptr<OcpProblem> make_reach_problem(const ReachOptions& options) {
   p->dt = 0.03;
   p->x0.setZero();
   p->x0.head<kNq>() << 0.1, 0.7, 0.0, 0.7, -0.5, 1.5, 0.0;
-  const Iiwa14Limits& lim = iiwa14_limits();
 
   NodeCosts run;
   run.ee_position_weight = 1.0;
@@ -22,13 +21,7 @@ std::unique_ptr<OcpProblem> make_reach_problem(const ReachOptions& options) {
   run.control_weight = 0.01;
   run.control_ref = options.gravity_q_and_velocity ? ControlReference::GravityQ : ControlReference::GravityQ0;
   run.limits_weight = 50.0;
-  for (int i = 0; i < kNq; ++i) {
-    const auto j = static_cast<std::size_t>(i);
-    run.limits_lower(i) = lim.q_lower[j];
-    run.limits_upper(i) = lim.q_upper[j];
-    run.limits_lower(kNq + i) = -lim.v_max[j];
-    run.limits_upper(kNq + i) = lim.v_max[j];
-  }
+  iiwa14_state_limits(run.limits_lower, run.limits_upper);
   NodeCosts term = run;
   term.ee_position_weight = 100.0;
   term.control_weight = 0.0;

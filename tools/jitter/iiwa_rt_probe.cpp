@@ -18,6 +18,7 @@
 #include "rt/cyclictest_format.hpp"
 #include "rt/log_writer.hpp"
 #include "rt/periodic.hpp"
+#include "rt/report_json.hpp"
 #include "rt/rusage.hpp"
 #include "rt/setup.hpp"
 #include "rt/setup_json.hpp"
@@ -52,16 +53,6 @@ void busy_wait_ns(std::int64_t ns) noexcept {
   const std::int64_t end = rt::monotonic_ns() + ns;
   while (rt::monotonic_ns() < end) {
   }
-}
-
-json summary_json(const rt::LatencySummary& s) {
-  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"p999", s.p999_us}, {"p9999", s.p9999_us}, {"max", s.max_us},
-          {"min", s.min_us}, {"avg", s.avg_us}, {"count", s.count}, {"exact", s.exact}};
-}
-
-json rusage_json(const rt::RusageCounters& c) {
-  return {{"page_faults", {{"minor", c.minor_faults}, {"major", c.major_faults}}},
-          {"context_switches", {{"voluntary", c.voluntary_switches}, {"involuntary", c.involuntary_switches}}}};
 }
 
 void format_csv(const rt::CycleSample& s, std::string& line) {
@@ -151,21 +142,21 @@ int run(const Options& o) {
   j["cycles"] = stats.cycles();
   j["deadline_misses"] = stats.missed_periods();
   j["overruns"] = stats.overruns();
-  j["wakeup_us"] = summary_json(stats.summary(rt::Metric::Wakeup));
-  j["compute_us"] = summary_json(stats.summary(rt::Metric::Compute));
-  j["compute_cpu_us"] = summary_json(stats.summary(rt::Metric::ComputeCpu));
-  j["io_us"] = summary_json(stats.summary(rt::Metric::Io));
-  j["slack_us"] = summary_json(stats.summary(rt::Metric::Slack));
+  j["wakeup_us"] = json(stats.summary(rt::Metric::Wakeup));
+  j["compute_us"] = json(stats.summary(rt::Metric::Compute));
+  j["compute_cpu_us"] = json(stats.summary(rt::Metric::ComputeCpu));
+  j["io_us"] = json(stats.summary(rt::Metric::Io));
+  j["slack_us"] = json(stats.summary(rt::Metric::Slack));
   const rt::LatencyHistogram& h = stats.histogram(rt::Metric::Wakeup);
   j["histogram"] = {{"bins", h.bin_count()},
                     {"overflows", h.overflows()},
                     {"outlier_cycles", std::vector<std::uint64_t>(h.outliers().begin(), h.outliers().end())},
                     {"outliers_not_listed", h.outliers_dropped()},
                     {"file", o.histogram_path.empty() ? json(nullptr) : json(o.histogram_path)}};
-  const json thread_usage = rusage_json(usage.thread());
+  const json thread_usage = rt::rusage_json(usage.thread());
   j["page_faults"] = thread_usage["page_faults"];
   j["context_switches"] = thread_usage["context_switches"];
-  j["process"] = rusage_json(usage.process());
+  j["process"] = rt::rusage_json(usage.process());
   if (logging) j["log"] = {{"file", o.csv_path}, {"written", log.written()}, {"dropped", ring.drops()}};
   j["rt"] = report;
 

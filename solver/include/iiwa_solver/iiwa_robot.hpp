@@ -17,4 +17,7 @@ struct Iiwa14Limits {
 };
 const Iiwa14Limits& iiwa14_limits() noexcept;
 
+// The state-limit box of the reference problems: lower = (q_lower, -v_max), upper = (q_upper, v_max).
+void iiwa14_state_limits(VectorX& lower, VectorX& upper) noexcept;
+
 }  // namespace iiwa_solver
