@@ -5,7 +5,7 @@ BUILD ?= build$(if $(filter native,$(ISA)),-native,)
 JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build test bench demo experiments clean
+.PHONY: all deps configure build test bench bench-summary demo experiments clean
 
 all: build
 
@@ -23,6 +23,14 @@ test: deps build
 
 bench: deps build
 	@$(BUILD)/bin/iiwa-bench $(BENCH_ARGS)
+
+# The generated dynamics beside Pinocchio 3.7 (medians of 5, pinned to the last CPU), and the MPC tick.
+bench-summary: deps build
+	@json=$$(mktemp) && cpu=$$(( $$(nproc) - 1 )) && \
+	  taskset -c $$cpu $(BUILD)/bin/iiwa-bench --benchmark_filter='^(ee_|rnea|gravity|nle|crba|minv|aba)' \
+	    --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=json >$$json 2>/dev/null && \
+	  /usr/bin/python3 tools/bench_summary.py $$json; rm -f $$json
+	@taskset -c $$(( $$(nproc) - 1 )) $(BUILD)/bin/iiwa-bench --benchmark_filter=mpc_controller 2>/dev/null | grep mpc_controller
 
 demo: deps build
 	@tools/demo/run.sh $(BUILD)
