@@ -34,7 +34,7 @@
 #include <sim/robot_sim.hpp>
 
 #include "../common/alloc_count.hpp"
-#include "default_task.hpp"
+#include "../common/load_task.hpp"
 #include "fri_transport.hpp"
 
 namespace {
@@ -102,13 +102,7 @@ int run(const Options& o) {
   // Deadline policy: the solver's budget defaults to 60 % of the period.
   sets.push_back("mpc.time_budget_us=" + std::to_string(o.time_budget_us >= 0 ? o.time_budget_us : 0.6e6 * period_s));
   control::TaskConfig task;
-  try {
-    task = o.config.empty() ? control::parse_task_config(iiwa_mpc::kDefaultTask, "built-in pick_place.yaml", sets)
-                            : control::load_task_config(o.config, sets);
-  } catch (const std::exception& e) {
-    std::cerr << "iiwa-mpc: " << e.what() << "\n";
-    return 2;
-  }
+  if (!app::load_task(o.config, sets, "iiwa-mpc", task)) return 2;
   // The loop's period is the control period (the sim section, optional, may say otherwise).
   task.sim.control_dt = period_s;
   task.mpc.control_dt = period_s;
@@ -172,12 +166,8 @@ int run(const Options& o) {
   rc.priority = o.priority;
   rc.cpu = o.cpu;
   rc.dma_latency = o.dma_latency;
-  const rt::RtSetupReport rt_report = rt::setup_realtime(rc);
-  if (rt_report.must_abort()) {
-    std::cerr << "iiwa-mpc: real-time set-up failed (--rt enforce): " << rt_report.error << "\n";
-    return 3;
-  }
-  for (const std::string& l : rt::failure_lines(rt_report)) std::cerr << "iiwa-mpc: " << l << "\n";
+  const rt::RtSetupReport rt_report = rt::setup_realtime_reporting(rc, "iiwa-mpc");
+  if (rt_report.must_abort()) return 3;
 
   // First state: the robot's first message (FRI) or the configured start (sim).
   control::JointState x0 = task.initial;
@@ -324,16 +314,9 @@ int run(const Options& o) {
   j["horizon"] = o.controller == "tsid" ? 0 : task.mpc.horizon;
   j["iterations"] = o.controller == "tsid" ? 0 : task.mpc.max_iterations;
   j["time_budget_us"] = task.mpc.time_budget_s * 1e6;
-  j["cycles"] = stats.cycles();
+  rt::add_cycle_stats(j, stats);
   j["fresh_cycles"] = fresh_cycles;
   j["commanded_cycles"] = commanded_cycles;
-  j["deadline_misses"] = stats.missed_periods();
-  j["overruns"] = stats.overruns();
-  j["wakeup_us"] = json(stats.summary(rt::Metric::Wakeup));
-  j["compute_us"] = json(stats.summary(rt::Metric::Compute));
-  j["compute_cpu_us"] = json(stats.summary(rt::Metric::ComputeCpu));
-  j["io_us"] = json(stats.summary(rt::Metric::Io));
-  j["slack_us"] = json(stats.summary(rt::Metric::Slack));
   if (use_fri) {
     const fri::ClientCounters& c = fri_t.session().counters();
     j["messages"] = {{"sent", fri_t.sent()},

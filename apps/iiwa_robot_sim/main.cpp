@@ -34,7 +34,7 @@
 #include <sim/robot_sim.hpp>
 
 #include "../common/alloc_count.hpp"
-#include "default_task.hpp"
+#include "../common/load_task.hpp"
 
 namespace {
 
@@ -87,13 +87,7 @@ int run(const Options& o) {
   }
   std::vector<std::string> sets = o.sets;
   control::TaskConfig task;
-  try {
-    task = o.config.empty() ? control::parse_task_config(iiwa_mpc::kDefaultTask, "built-in pick_place.yaml", sets)
-                            : control::load_task_config(o.config, sets);
-  } catch (const std::exception& e) {
-    std::cerr << "iiwa-robot-sim: " << e.what() << "\n";
-    return 2;
-  }
+  if (!app::load_task(o.config, sets, "iiwa-robot-sim", task)) return 2;
   task.sim.control_dt = 1.0 / o.rate_hz;  // the send period (the optional sim section may say otherwise)
   task.sim.hold_damping = o.hold_damping;
   if (o.position_noise > 0) task.sim.position_noise = o.position_noise;
@@ -138,12 +132,8 @@ int run(const Options& o) {
   rt::parse_mode(o.rt_mode, rtc.mode);
   rtc.priority = o.priority;
   rtc.cpu = o.cpu;
-  const rt::RtSetupReport rt_report = rt::setup_realtime(rtc);
-  if (rt_report.must_abort()) {
-    std::cerr << "iiwa-robot-sim: real-time set-up failed (--rt enforce): " << rt_report.error << "\n";
-    return 3;
-  }
-  for (const std::string& l : rt::failure_lines(rt_report)) std::cerr << "iiwa-robot-sim: " << l << "\n";
+  const rt::RtSetupReport rt_report = rt::setup_realtime_reporting(rtc, "iiwa-robot-sim");
+  if (rt_report.must_abort()) return 3;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::cerr << "iiwa-robot-sim: sending monitoring messages to " << client.to_string().data() << " every "
@@ -235,8 +225,7 @@ int run(const Options& o) {
   j["tool"] = "iiwa-robot-sim";
   j["client"] = std::string(client.to_string().data());
   j["rate_hz"] = o.rate_hz;
-  j["cycles"] = stats.cycles();
-  j["deadline_misses"] = stats.missed_periods();
+  rt::add_cycle_stats(j, stats);
   j["commands_received"] = c.commands_received;  // every valid answer (with or without torque)
   j["torque_commands_applied"] = active_cycles;
   j["timeouts"] = c.timeouts;
@@ -254,7 +243,6 @@ int run(const Options& o) {
   j["final_quality"] = fri::to_string(session.quality());
   j["send_errors"] = send_errors;
   j["sim_faults"] = sim_faults;
-  j["wakeup_us"] = json(stats.summary(rt::Metric::Wakeup));
   j["page_faults"] = {{"minor", usage.thread().minor_faults}, {"major", usage.thread().major_faults}};
   j["allocations"] = allocs;
   j["ee_position"] = {ee.translation.x(), ee.translation.y(), ee.translation.z()};

@@ -33,18 +33,7 @@ class Section {
     return n;
   }
 
-  double number(const std::string& k, double lo, double hi) {
-    const YAML::Node n = get(k);
-    double v = 0.0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(key(k), "must be a number");
-    if (!std::isfinite(v)) fail(key(k), "must be finite, got " + n.Scalar());
-    if (v < lo || v > hi) {
-      std::ostringstream s;
-      s << "must be in [" << lo << ", " << hi << "], got " << v;
-      fail(key(k), s.str());
-    }
-    return v;
-  }
+  double number(const std::string& k, double lo, double hi) { return checked_number(get(k), key(k), lo, hi); }
   double number_or(const std::string& k, double lo, double hi, double def) {
     return has(k) ? number(k, lo, hi) : (used_.insert(k), def);
   }
@@ -80,23 +69,25 @@ class Section {
     if (!n.IsSequence() || n.size() != static_cast<std::size_t>(Size))
       fail(key(k), "must be a list of " + std::to_string(Size) + " numbers");
     Eigen::Matrix<double, Size, 1> v;
-    for (int i = 0; i < Size; ++i) {
-      double x = 0.0;
-      const YAML::Node e = n[static_cast<std::size_t>(i)];
-      if (!e.IsScalar() || !YAML::convert<double>::decode(e, x))
-        fail(key(k) + "[" + std::to_string(i) + "]", "must be a number");
-      if (!std::isfinite(x)) fail(key(k) + "[" + std::to_string(i) + "]", "must be finite, got " + e.Scalar());
-      if (x < lo || x > hi) {
-        std::ostringstream s;
-        s << "must be in [" << lo << ", " << hi << "], got " << x;
-        fail(key(k) + "[" + std::to_string(i) + "]", s.str());
-      }
-      v(i) = x;
-    }
+    for (int i = 0; i < Size; ++i)
+      v(i) = checked_number(n[static_cast<std::size_t>(i)], key(k) + "[" + std::to_string(i) + "]", lo, hi);
     return v;
   }
 
   Section child(const std::string& k) { return Section(get(k), key(k), source_); }
+
+  // A finite number in [lo, hi] at `full_key` (a scalar or a list element).
+  double checked_number(const YAML::Node& n, const std::string& full_key, double lo, double hi) const {
+    double v = 0.0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(full_key, "must be a number");
+    if (!std::isfinite(v)) fail(full_key, "must be finite, got " + n.Scalar());
+    if (v < lo || v > hi) {
+      std::ostringstream s;
+      s << "must be in [" << lo << ", " << hi << "], got " << v;
+      fail(full_key, s.str());
+    }
+    return v;
+  }
 
   // Unknown keys are errors.
   void finish() const {

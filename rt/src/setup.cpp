@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -291,6 +292,16 @@ std::vector<std::string> failure_lines(const RtSetupReport& r) {
   for (const RtStep& s : r.steps)
     if (s.failed()) lines.push_back("rt: warning: " + s.name + " failed: " + s.detail);
   return lines;
+}
+
+RtSetupReport setup_realtime_reporting(const RtConfig& config, const char* program) {
+  RtSetupReport report = setup_realtime(config);
+  if (report.must_abort()) {
+    std::fprintf(stderr, "%s: real-time set-up failed (mode enforce): %s\n", program, report.error.c_str());
+  } else {
+    for (const std::string& l : failure_lines(report)) std::fprintf(stderr, "%s: %s\n", program, l.c_str());
+  }
+  return report;
 }
 
 }  // namespace rt

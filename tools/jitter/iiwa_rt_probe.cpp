@@ -102,13 +102,11 @@ int run(const Options& o) {
     return 4;
   }
 
-  const rt::RtSetupReport report = rt::setup_realtime(cfg);
+  const rt::RtSetupReport report = rt::setup_realtime_reporting(cfg, "iiwa-rt-probe");
   if (report.must_abort()) {
-    std::cerr << "iiwa-rt-probe: real-time set-up failed (mode enforce): " << report.error << "\n";
     log.stop();
     return 3;
   }
-  for (const std::string& l : rt::failure_lines(report)) std::cerr << l << "\n";
 
   // ---- the loop: no printing, locking or allocation from here to the end of the loop ----
   const bool logging = !o.csv_path.empty();
@@ -139,14 +137,7 @@ int run(const Options& o) {
   j["priority"] = o.priority;
   j["cpu"] = o.cpu;
   j["busy_us"] = o.busy_us;
-  j["cycles"] = stats.cycles();
-  j["deadline_misses"] = stats.missed_periods();
-  j["overruns"] = stats.overruns();
-  j["wakeup_us"] = json(stats.summary(rt::Metric::Wakeup));
-  j["compute_us"] = json(stats.summary(rt::Metric::Compute));
-  j["compute_cpu_us"] = json(stats.summary(rt::Metric::ComputeCpu));
-  j["io_us"] = json(stats.summary(rt::Metric::Io));
-  j["slack_us"] = json(stats.summary(rt::Metric::Slack));
+  rt::add_cycle_stats(j, stats);
   const rt::LatencyHistogram& h = stats.histogram(rt::Metric::Wakeup);
   j["histogram"] = {{"bins", h.bin_count()},
                     {"overflows", h.overflows()},

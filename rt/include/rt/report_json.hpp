@@ -17,6 +17,19 @@ inline void to_json(nlohmann::json& j, const LatencySummary& s) {
                      {"exact", s.exact}};
 }
 
+// The loop's cycle statistics, as every report carries them: cycles, deadline_misses, overruns and
+// wakeup_us / compute_us / compute_cpu_us / io_us / slack_us (summaries as above).
+inline void add_cycle_stats(nlohmann::json& j, const CycleStats& stats) {
+  j["cycles"] = stats.cycles();
+  j["deadline_misses"] = stats.missed_periods();
+  j["overruns"] = stats.overruns();
+  j["wakeup_us"] = stats.summary(Metric::Wakeup);
+  j["compute_us"] = stats.summary(Metric::Compute);
+  j["compute_cpu_us"] = stats.summary(Metric::ComputeCpu);
+  j["io_us"] = stats.summary(Metric::Io);
+  j["slack_us"] = stats.summary(Metric::Slack);
+}
+
 // {page_faults: {minor, major}, context_switches: {voluntary, involuntary}}.
 inline nlohmann::json rusage_json(const RusageCounters& c) {
   return {{"page_faults", {{"minor", c.minor_faults}, {"major", c.major_faults}}},

@@ -82,6 +82,11 @@ std::vector<std::string> report_lines(const RtSetupReport& report);
 // One line per FAILED step, "rt: warning: <step> failed: <detail>" (what Warn mode prints).
 std::vector<std::string> failure_lines(const RtSetupReport& report);
 
+// setup_realtime() as a program's start-up runs it: the Warn-mode lines, or the Enforce failure
+// ("<program>: real-time set-up failed (mode enforce): <error>"), go to stderr prefixed with the
+// program's name. The caller stops when the returned report must_abort().
+RtSetupReport setup_realtime_reporting(const RtConfig& config, const char* program);
+
 // Number of CPUs configured on the machine (the bound for RtConfig::cpu).
 int cpu_count() noexcept;
 
