@@ -197,9 +197,7 @@ int run(const Options& o) {
   const auto heap0 = mallinfo2().uordblks;
   auto heap_steady0 = heap0;
   bool steady = false;
-  const iiwa_solver::PickPlaceParams& pp = task.mpc.task;
-  const double half = 0.5 * pp.cycle_period;
-  long next_arrival = 1;
+  closed_loop::ArrivalTracker arrival_tracker(task.mpc.task, period_s);
   long long commanded_cycles = 0, fallback_ticks = 0, fresh_cycles = 0;
   std::string status = "ok";
   std::int64_t last_rx_ns = rt::monotonic_ns();
@@ -262,13 +260,9 @@ int run(const Options& o) {
       }
       if (commanded) ++commanded_cycles;
       // Arrival at the end of each half cycle: end-effector error from the measured joints.
-      if (sample.t + 0.5 * period_s >= static_cast<double>(next_arrival) * half) {
-        iiwa14::Placement ee;
-        iiwa14::ee_placement(use_fri ? sample.x.q : robot->q(), ee);
-        const char which = ((next_arrival - 1) % 2 == 0) ? 'a' : 'b';
-        last_ee_error_mm = 1e3 * (ee.translation - (which == 'a' ? pp.target_a : pp.target_b)).norm();
-        if (arrivals.size() < arrivals.capacity()) arrivals.push_back({sample.t, which, last_ee_error_mm});
-        ++next_arrival;
+      if (closed_loop::Arrival a; arrival_tracker.update(sample.t, use_fri ? sample.x.q : robot->q(), a)) {
+        last_ee_error_mm = a.ee_error_mm;
+        if (arrivals.size() < arrivals.capacity()) arrivals.push_back(a);
       }
     }
     rt::CycleSample s = meter.end();

@@ -25,6 +25,17 @@ Eigen::Vector3d tsid_target(double t, const void* user) {
 
 }  // namespace
 
+bool ArrivalTracker::update(double t, const iiwa14::VectorQ& q, Arrival& out) noexcept {
+  if (t + 0.5 * dt_ < static_cast<double>(next_) * half_) return false;
+  iiwa14::Placement ee;
+  iiwa14::ee_placement(q, ee);
+  const char which = ((next_ - 1) % 2 == 0) ? 'a' : 'b';
+  const Eigen::Vector3d& p = which == 'a' ? task_.target_a : task_.target_b;
+  out = {t, which, 1e3 * (ee.translation - p).norm()};
+  ++next_;
+  return true;
+}
+
 Percentiles percentiles(std::vector<double> s) {
   Percentiles p;
   if (s.empty()) return p;
@@ -74,8 +85,7 @@ RunResult run(const control::TaskConfig& task, const RunOptions& options) {
   const iiwa_solver::RobotModel& model = iiwa_solver::iiwa14_robot();
   iiwa_solver::NodeCosts costs = control::mpc_running_costs(task.mpc);
   const iiwa_solver::PickPlaceParams& pp = task.mpc.task;
-  const double half = 0.5 * pp.cycle_period;
-  long next_arrival = 1;  // arrival h at t = h * half
+  ArrivalTracker arrivals(pp, dt);
 
   std::vector<double> solve_us;
   solve_us.reserve(static_cast<std::size_t>(ticks));
@@ -154,16 +164,8 @@ RunResult run(const control::TaskConfig& task, const RunOptions& options) {
       r.ticks = i + 1;
       break;
     }
-    // Arrival at the end of half cycle h (the state after this tick's step is the one at that time).
-    const double t_next = static_cast<double>(i + 1) * dt;
-    if (t_next + 0.5 * dt >= static_cast<double>(next_arrival) * half) {
-      iiwa14::Placement e;
-      iiwa14::ee_placement(robot.q(), e);
-      const char which = ((next_arrival - 1) % 2 == 0) ? 'a' : 'b';
-      const Eigen::Vector3d& p = which == 'a' ? pp.target_a : pp.target_b;
-      r.arrivals.push_back({t_next, which, 1e3 * (e.translation - p).norm()});
-      ++next_arrival;
-    }
+    // Arrivals: the state after this tick's step is the one at t + dt.
+    if (Arrival a; arrivals.update(static_cast<double>(i + 1) * dt, robot.q(), a)) r.arrivals.push_back(a);
   }
   const double n = static_cast<double>(std::max(r.ticks, 1L));
   r.tracking_error_mean = x1_err_sum / n;

@@ -47,6 +47,22 @@ struct Arrival {
   double ee_error_mm;
 };
 
+// The arrivals of the pick-and-place task: at the end of half cycle h (t = h Tc/2) the end effector
+// should be at target a (h odd: the 1st, 3rd, ... half cycle) or b. update() is called with the time
+// of the state q; when that time reaches the next half-cycle end (within half a control period) it
+// fills `out` with the end-effector error and returns true. noexcept, no allocation (real-time loops).
+class ArrivalTracker {
+ public:
+  ArrivalTracker(const iiwa_solver::PickPlaceParams& task, double control_dt) noexcept
+      : task_(task), half_(0.5 * task.cycle_period), dt_(control_dt) {}
+  bool update(double t, const iiwa14::VectorQ& q, Arrival& out) noexcept;
+
+ private:
+  iiwa_solver::PickPlaceParams task_;
+  double half_, dt_;
+  long next_ = 1;  // the next arrival is at next_ * half_
+};
+
 struct Percentiles {
   double median = 0, p99 = 0, p999 = 0, max = 0;
 };
