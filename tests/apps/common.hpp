@@ -314,9 +314,10 @@ inline void expect_good_session(const json& c, const json& r, const fs::path& cs
     // plus the final one after the client's end if it was still commanding then.
     const int final_hold = L.last_state == 4 ? 1 : 0;
     EXPECT_EQ(u64(r, "safe_hold_entered"), static_cast<std::uint64_t>(L.leaves_active + final_hold));
-    if (final_hold == 1) {
-      EXPECT_GE(u64(r, "timeouts"), 1u) << "the client ended while commanding: the robot must have timed out";
-    }
+    // Every drop, the final one included, is the robot's own doing: a timeout or a quality drop (when
+    // the client stops after a stall already filled the quality window, the quality can fall first).
+    EXPECT_EQ(u64(r, "timeouts") + u64(r, "quality_drops"), static_cast<std::uint64_t>(L.leaves_active + final_hold))
+        << "each safe hold must come from a timeout or a quality drop";
     const auto clean = clean_arrivals(c, L);
     std::printf("[interrupted session] robot quality_drops %d timeouts %d safe_hold %d, client saw %d drops; %zu of %zu "
                 "arrivals after a whole commanding half cycle\n",
