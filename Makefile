@@ -5,7 +5,7 @@ BUILD ?= build$(if $(filter native,$(ISA)),-native,)
 JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build test test-quick hil bench bench-summary demo experiments clean
+.PHONY: all deps configure build test test-quick test-asan test-tsan fuzz soak hil bench bench-summary demo experiments clean
 
 all: build
 
@@ -24,6 +24,34 @@ test: deps build
 # The edit-compile loop: everything but the VM tests (CTest label hil).
 test-quick: deps build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE hil
+
+# The test suite under ASan + UBSan (build-asan/) and under TSan (build-tsan/: the threaded and
+# multi-process parts: the log thread and the SPSC ring, the loop, the two programs over UDP). The
+# VM tests (label hil) boot the static deployable binaries and are not part of these. gcc's sanitizers;
+# -O2 keeps the suite's run time reasonable.
+SAN_FLAGS = -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG"
+test-asan: deps
+	@cmake -S . -B build-asan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=address $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
+	@cmake --build build-asan -j $(JOBS)
+	@cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 	  ctest --output-on-failure -j $(JOBS) -LE hil
+test-tsan: deps
+	@cmake -S . -B build-tsan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=thread $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
+	@cmake --build build-tsan -j $(JOBS)
+	@cd build-tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 	  ctest --output-on-failure -j $(JOBS) -R '^(rt|loop|apps)\.'
+
+# libFuzzer with ASan + UBSan (clang, build-fuzz/): every target in tests/fuzz for FUZZ_RUNS executions
+# from its seed corpus; new interesting inputs go to build-fuzz/corpus/ (tools/fuzz/run.sh).
+FUZZ_RUNS ?= 1000000
+fuzz: deps
+	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DIIWA_ISA=$(ISA) -DIIWA_FUZZ=ON $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
+	@cmake --build build-fuzz -j $(JOBS) --target $$(ls tests/fuzz/fuzz_*.cpp | sed 's|.*/\(fuzz_[a-z_]*\)\.cpp|\1|' | tr '\n' ' ')
+	@tools/fuzz/run.sh build-fuzz $(FUZZ_RUNS)
+
+# 10^6 cycles of the controller loop (in-process arm, cycles back to back): allocations, page faults,
+# resident memory and the compute tail after warm-up (tools/soak.sh; results/soak/).
+SOAK_CYCLES ?= 1000000
+soak: deps build
+	@tools/soak.sh $(BUILD) $(SOAK_CYCLES) results/soak
 
 # The PREEMPT_RT target in a VM (tools/hil/run.sh): Debian's RT kernel under qemu runs the test plan
 # on the static binaries; results/hil/summary.json.

@@ -42,10 +42,14 @@ if(TARGET iiwa_loop_fri)
   add_executable(iiwa-mpc iiwa_mpc/main.cpp)
   target_link_libraries(iiwa-mpc PRIVATE iiwa_app_task iiwa_task_metrics iiwa_loop_fri iiwa_loop_sim iiwa_heap_count
                                          CLI11::CLI11 nlohmann_json::nlohmann_json)
-  target_link_options(iiwa-mpc PRIVATE -static)
+  if(IIWA_STATIC_APPS)
+    target_link_options(iiwa-mpc PRIVATE -static)
+  endif()
 
   add_executable(iiwa-robot-sim iiwa_robot_sim/main.cpp)
   target_link_libraries(iiwa-robot-sim PRIVATE iiwa_app_task iiwa_loop iiwa_fri iiwa_heap_count
                                                CLI11::CLI11 nlohmann_json::nlohmann_json)
-  target_link_options(iiwa-robot-sim PRIVATE -static)
+  if(IIWA_STATIC_APPS)
+    target_link_options(iiwa-robot-sim PRIVATE -static)
+  endif()
 endif()

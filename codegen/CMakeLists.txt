@@ -1,8 +1,11 @@
 # The generator: URDF (urdfdom) -> fixed-size C++ dynamics. See src/main.cpp for the stages.
+# Its front end (robot.yaml + URDF -> KinematicTree) is a library of its own: the fuzz targets use it.
+add_library(robot_codegen_frontend STATIC src/robot_config.cpp src/kinematic_tree.cpp)
+target_include_directories(robot_codegen_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(robot_codegen_frontend PUBLIC ${urdfdom_LIBRARIES} tinyxml2 yaml-cpp Eigen3::Eigen)
+
 add_executable(robot-codegen
   src/main.cpp
-  src/robot_config.cpp
-  src/kinematic_tree.cpp
   src/code_writer.cpp
   src/emit_header.cpp
   src/emit_detail.cpp
@@ -10,8 +13,7 @@ add_executable(robot-codegen
   src/emit_kinematics.cpp
   src/emit_dynamics.cpp
   src/emit_derivatives.cpp)
-target_include_directories(robot-codegen PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(robot-codegen PRIVATE ${urdfdom_LIBRARIES} tinyxml2 yaml-cpp Eigen3::Eigen CLI11::CLI11)
+target_link_libraries(robot-codegen PRIVATE robot_codegen_frontend CLI11::CLI11)
 
 # The spatial-algebra header the generated code includes.
 add_library(rbd_runtime INTERFACE)

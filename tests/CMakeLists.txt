@@ -108,3 +108,6 @@ endif()
 if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
   add_subdirectory(hil)
 endif()
+
+# --- fuzz targets: corpus replay in make test, libFuzzer runs in make fuzz --------------------
+add_subdirectory(fuzz)

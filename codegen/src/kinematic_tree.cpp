@@ -194,7 +194,11 @@ class TreeBuilder {
     if (!in) fail("cannot open the URDF file");
     std::stringstream ss;
     ss << in.rdbuf();
-    const std::string xml = ss.str();
+    run_xml(ss.str());
+  }
+
+  // The URDF text itself (file_ names it in messages).
+  void run_xml(const std::string& xml) {
     {
       tinyxml2::XMLDocument doc;
       if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) {
@@ -240,12 +244,9 @@ class TreeBuilder {
 
 }  // namespace
 
-KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config) {
-  KinematicTree tree;
-  tree.gravity = config.gravity;
-  TreeBuilder builder(urdf_path, tree);
-  builder.run();
-
+namespace {
+// What build_tree and build_tree_from_xml share after the URDF was read: armature and EE frame.
+KinematicTree finish_tree(KinematicTree tree, const std::string& urdf_name, const RobotConfig& config) {
   const size_t n = tree.bodies.size();
   if (config.armature.size() != 1 && config.armature.size() != n) {
     throw Error(config.path + ": key 'armature' has " + std::to_string(config.armature.size()) +
@@ -259,10 +260,28 @@ KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config
   if (tree.ee_frame < 0) {
     std::string names;
     for (const auto& f : tree.frames) names += (names.empty() ? "" : ", ") + f.name;
-    throw Error(config.path + ": key 'ee_frame': frame '" + config.ee_frame + "' is not a link of " + urdf_path +
+    throw Error(config.path + ": key 'ee_frame': frame '" + config.ee_frame + "' is not a link of " + urdf_name +
                 " (links: " + names + ")");
   }
   return tree;
+}
+
+}  // namespace
+
+KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config) {
+  KinematicTree tree;
+  tree.gravity = config.gravity;
+  TreeBuilder builder(urdf_path, tree);
+  builder.run();
+  return finish_tree(std::move(tree), urdf_path, config);
+}
+
+KinematicTree build_tree_from_xml(const std::string& xml, const std::string& name, const RobotConfig& config) {
+  KinematicTree tree;
+  tree.gravity = config.gravity;
+  TreeBuilder builder(name, tree);
+  builder.run_xml(xml);
+  return finish_tree(std::move(tree), name, config);
 }
 
 }  // namespace codegen

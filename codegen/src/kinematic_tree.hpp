@@ -62,5 +62,7 @@ struct RobotConfig;
 // Parses the URDF file with urdfdom and builds the tree. Throws codegen::Error with a
 // message naming the file, the element and the problem.
 KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config);
+// The same from the URDF text; `name` stands for the file in messages (tests, fuzzing).
+KinematicTree build_tree_from_xml(const std::string& xml, const std::string& name, const RobotConfig& config);
 
 }  // namespace codegen

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <regex>
+#include <sstream>
 
 #include "error.hpp"
 
@@ -36,11 +38,17 @@ std::string required_string(const YAML::Node& root, const std::string& path, con
 }  // namespace
 
 RobotConfig load_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) fail(path, "cannot open the robot config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_config(text.str(), path);
+}
+
+RobotConfig parse_config(const std::string& text, const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    fail(path, "cannot open the robot config file");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     fail(path, std::string("malformed YAML: ") + e.what());
   }

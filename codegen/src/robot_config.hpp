@@ -19,6 +19,8 @@ struct RobotConfig {
 
 // Reads and validates the YAML file. Throws codegen::Error naming the key.
 RobotConfig load_config(const std::string& path);
+// The same from the YAML text; `path` names it in messages and anchors a relative urdf.
+RobotConfig parse_config(const std::string& text, const std::string& path);
 
 // The URDF path resolved against the config file's folder.
 std::string resolved_urdf_path(const RobotConfig& config);

@@ -153,7 +153,22 @@ struct StepPlan {
   bool requested;
   std::string request_text;
   std::function<Outcome()> run;
+  const char* unavailable = nullptr;  // why this build cannot do the step (skipped, not failed)
 };
+
+// ASan and TSan reserve terabytes of shadow memory: mlockall would try to lock (and so fault in) all
+// of it. A sanitizer build therefore skips the memory-locking steps, saying so in the report.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr const char* kNoLockInThisBuild = "skipped: sanitizer build (its shadow memory cannot be locked)";
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr const char* kNoLockInThisBuild = "skipped: sanitizer build (its shadow memory cannot be locked)";
+#else
+constexpr const char* kNoLockInThisBuild = nullptr;
+#endif
+#else
+constexpr const char* kNoLockInThisBuild = nullptr;
+#endif
 
 RtStep make_step(const StepPlan& plan) {
   RtStep s;
@@ -197,13 +212,14 @@ std::vector<ConfigIssue> validate(const RtConfig& c) {
 RtSetupReport setup_realtime(const RtConfig& c) {
   bool no_trim_done = false;
   const std::vector<StepPlan> plans = {
-      {kStepMlockall, c.lock_memory, "MCL_CURRENT|MCL_FUTURE", [] { return do_mlockall(); }},
+      {kStepMlockall, c.lock_memory, "MCL_CURRENT|MCL_FUTURE", [] { return do_mlockall(); }, kNoLockInThisBuild},
       {kStepMallocNoTrim, c.lock_memory, "M_TRIM_THRESHOLD=-1 M_MMAP_MAX=0",
        [&] {
          Outcome o = do_malloc_no_trim();
          no_trim_done = o.achieved;
          return o;
-       }},
+       },
+       kNoLockInThisBuild},
       {kStepPrefaultStack, c.prefault_stack_bytes > 0, std::to_string(c.prefault_stack_bytes) + " bytes",
        [&] { return do_prefault_stack(c.prefault_stack_bytes); }},
       {kStepPrefaultHeap, c.prefault_heap_bytes > 0, std::to_string(c.prefault_heap_bytes) + " bytes",
@@ -239,6 +255,9 @@ RtSetupReport setup_realtime(const RtConfig& c) {
     } else if (!plan.requested) {
       s.skipped = true;
       s.detail = "not requested";
+    } else if (plan.unavailable != nullptr) {
+      s.skipped = true;
+      s.detail = plan.unavailable;
     } else if (issue != nullptr) {
       fail(s, issue->message);
     } else if (refuse_all) {

@@ -7,6 +7,7 @@ foreach(t cli fri)
   add_executable(test_apps_${t} test_apps_${t}.cpp)
   target_link_libraries(test_apps_${t} PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(test_apps_${t} PRIVATE
+    IIWA_STATIC_APPS=$<BOOL:${IIWA_STATIC_APPS}>
     IIWA_MPC_EXE="$<TARGET_FILE:iiwa-mpc>"
     IIWA_ROBOT_SIM_EXE="$<TARGET_FILE:iiwa-robot-sim>"
     IIWA_TASK_FILE="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")

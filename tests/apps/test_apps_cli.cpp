@@ -40,6 +40,10 @@ ElfLinkage read_elf(const std::string& path) {
 }
 
 TEST(AppsCli, MpcIsStaticallyLinked) {
+#if !IIWA_STATIC_APPS
+  GTEST_SKIP() << "sanitizer build (IIWA_SANITIZE): the sanitizer runtimes cannot be linked statically, so the "
+                  "programs link dynamically here; the deployable build checks the static link";
+#endif
   for (const std::string& exe : {kMpc, kRobot}) {
     const ElfLinkage e = read_elf(exe);
     ASSERT_TRUE(e.ok) << exe << ": " << e.error;
