@@ -26,24 +26,30 @@ MpcParams params(MpcParams::Mode mode) {
 
 JointState start() { return control::load_task_config(IIWA_DEFAULT_TASK).initial; }
 
-TEST(Mpc, ClosedLoopTorqueIsFirstControlMinusPredictedGravity) {
-  MpcController c(params(MpcParams::Mode::ClosedLoop), iiwa_solver::iiwa14_robot());
+// The closed loop commands the plan's first control from the measured state: driving the arm's own
+// dynamics (aba, Euler over one node, as the OCP discretises) from the measurement with the whole
+// torque lands on the plan's next node; and the robot, adding its own g(q), applies that torque to
+// within the change of gravity over one control period.
+TEST(Mpc, ClosedLoopCommandsThePlansFirstControlFromTheMeasurement) {
+  const MpcParams p = params(MpcParams::Mode::ClosedLoop);
+  MpcController c(p, iiwa_solver::iiwa14_robot());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   JointState x = x0;
   x.v(1) = 0.05;  // a measured state away from the prediction
-  VectorQ tau;
-  ASSERT_EQ(c.tick(1e-3, x, tau), control::TickStatus::Ok);
-  const auto& s = c.solver();
-  // x0 of the OCP is the measured state; u0 is the policy at it.
-  VectorX xm;
-  xm << x.q, x.v;
-  EXPECT_EQ(s.problem().x0, xm);
-  const VectorX x_next = (1.0 - 1.0 / 30.0) * s.xs()[0] + (1.0 / 30.0) * s.xs()[1];
-  VectorQ g;
-  iiwa14::gravity(x_next.head<7>(), g);
-  EXPECT_LT((tau - (c.last_tick().u0 - g)).norm(), 1e-12);
-  EXPECT_LT((c.last_tick().tau - c.last_tick().u0).norm(), 1e-12);
+  control::Command cmd;
+  ASSERT_EQ(c.feedback(1e-3, x, cmd), control::TickStatus::Ok);
+  c.prepare();
+  VectorQ a;
+  iiwa14::aba(x.q, x.v, cmd.tau, a);
+  const VectorQ v1 = x.v + p.node_dt * a;
+  const VectorQ q1 = x.q + p.node_dt * v1;
+  EXPECT_LT((q1 - c.solver().xs()[1].head<7>()).norm(), 1e-9);
+  EXPECT_LT((v1 - c.solver().xs()[1].tail<7>()).norm(), 1e-9);
+  VectorQ g_measured;
+  iiwa14::gravity(x.q, g_measured);
+  EXPECT_LT(((cmd.tau - cmd.gravity) + g_measured - cmd.tau).norm(), 0.05);  // N m: gravity over 1 ms
+  EXPECT_GT(((cmd.tau - cmd.gravity) + g_measured - cmd.tau).norm(), 0.0);   // evaluated at the prediction
 }
 
 TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
@@ -84,17 +90,22 @@ TEST(Mpc, TicksDoNotAllocate) {
     ASSERT_TRUE(c.init(x0));
     VectorQ tau;
     JointState x = x0;
+    int ok = 0;
+    control::TickStatus bad_status = control::TickStatus::Ok, after = control::TickStatus::Fallback;
     const auto n = testing_support::allocations_during([&] {
       for (int k = 0; k < 50; ++k) {
         x.q(0) = x0.q(0) + 1e-4 * k;
-        c.tick(1e-3 * k, x, tau);
+        ok += c.tick(1e-3 * k, x, tau) == control::TickStatus::Ok;
       }
       JointState bad = x0;
       bad.v(2) = std::nan("");
-      c.tick(0.051, bad, tau);
-      c.tick(0.052, x0, tau);
+      bad_status = c.tick(0.051, bad, tau);
+      after = c.tick(0.052, x0, tau);
     });
     EXPECT_EQ(n, 0u) << c.name();
+    EXPECT_EQ(ok, 50) << c.name();  // the ticks measured are real MPC ticks, not fallbacks
+    EXPECT_EQ(bad_status, control::TickStatus::Fallback);
+    EXPECT_EQ(after, control::TickStatus::Ok);
   }
 }
 

@@ -32,10 +32,10 @@ TEST(RealLoop, TwoHundredCyclesAtOneKilohertzRecordSaneValuesWithoutAllocating) 
   std::uint64_t sum_missed = 0;
 
   testing_support::AllocationScope allocs;
-  usage.begin();
   const std::int64_t t_start = rt::monotonic_ns();
   timer.start();
   for (int i = 0; i < 200; ++i) {
+    if (i == 100) usage.begin();  // the second half: a warm loop touches no new page
     const rt::WakeResult w = timer.wait_next();
     meter.begin(w);
     meter.compute_begin();
@@ -81,7 +81,11 @@ TEST(RealLoop, TwoHundredCyclesAtOneKilohertzRecordSaneValuesWithoutAllocating) 
   EXPECT_LE(w.min_us, w.p50_us);
   EXPECT_LE(w.p50_us, w.p99_us);
   EXPECT_LE(w.p99_us, w.max_us);
-  EXPECT_GE(usage.thread().minor_faults, 0);
+  // The loop's memory (stack, stats, ring) was touched in the first half: no page fault after it.
+  EXPECT_EQ(usage.thread().minor_faults, 0);
+  EXPECT_EQ(usage.thread().major_faults, 0);
+  // Each sleep is a voluntary switch of this thread, counted in the process's total too.
+  EXPECT_GE(usage.thread().voluntary_switches, 90);
   EXPECT_GE(usage.process().voluntary_switches, usage.thread().voluntary_switches);
 }
 

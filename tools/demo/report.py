@@ -10,8 +10,6 @@ import json
 import os
 import sys
 
-# iiwa 14 URDF velocity limits (rad/s), joint order A1..A7 (the generated kVelocityLimit).
-V_MAX = [1.48353, 1.48353, 1.74533, 1.309, 2.26893, 2.35619, 2.35619]
 
 
 def load_log(path):
@@ -24,10 +22,12 @@ def load_log(path):
 def summary_text(s, wall_ms):
     lines = []
     ticks = s["ticks"]
-    cycles = s["duration_s"] / 2.0
+    cycles = s["duration_s"] / s["cycle_period_s"]
+    rate_hz = 1.0 / s["control_period_s"]
+    rate = f"{rate_hz / 1e3:g} kHz" if rate_hz >= 1e3 else f"{rate_hz:g} Hz"
     lines.append(f"controller        {s['controller']} (N = {s['horizon']}, delta = {s['node_dt'] * 1e3:.0f} ms, "
                  f"{s['iterations']} FDDP iteration(s) per tick)")
-    lines.append(f"simulated         {s['duration_s']:.1f} s = {ticks} ticks at 1 kHz, {cycles:.1f} pick-and-place cycles"
+    lines.append(f"simulated         {s['duration_s']:.1f} s = {ticks} ticks at {rate}, {cycles:.1f} pick-and-place cycles"
                  + (f", computed in {wall_ms / 1e3:.1f} s wall" if wall_ms else ""))
     t = s["solve_us"]
     lines.append(f"tick compute (us) median {t['median']:.1f}   p99 {t['p99']:.1f}   p99.9 {t['p999']:.1f}   max {t['max']:.1f}")
@@ -45,7 +45,7 @@ def summary_text(s, wall_ms):
     return "\n".join(lines)
 
 
-def plots(out, log):
+def plots(out, log, v_max):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -71,8 +71,8 @@ def plots(out, log):
     plt.close(fig)
 
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(9, 7))
-    for j in range(7):
-        axes[0].plot(t, [v / V_MAX[j] for v in log[f"v{j + 1}"]], label=f"A{j + 1}")
+    for j in range(len(v_max)):
+        axes[0].plot(t, [v / v_max[j] for v in log[f"v{j + 1}"]], label=f"A{j + 1}")
         axes[1].plot(t, log[f"tau{j + 1}"], label=f"A{j + 1}")
     axes[0].axhline(1, color="k", lw=0.5)
     axes[0].axhline(-1, color="k", lw=0.5)
@@ -106,7 +106,7 @@ def main():
         s = json.load(f)
     print(summary_text(s, a.wall_ms))
     log = load_log(os.path.join(a.results, "log.csv"))
-    files = plots(a.results, log)
+    files = plots(a.results, log, s["velocity_limits"])
     print("files             " + "  ".join([os.path.join(a.results, "summary.json"), os.path.join(a.results, "log.csv")] + files))
 
 
