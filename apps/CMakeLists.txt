@@ -40,7 +40,8 @@ target_link_libraries(iiwa-sim PRIVATE iiwa_closed_loop CLI11::CLI11 nlohmann_js
 # them to the RT machine). iiwa-mpc links the controller, the loop and its transports, no scoring.
 if(TARGET iiwa_loop_fri)
   add_executable(iiwa-mpc iiwa_mpc/main.cpp)
-  target_link_libraries(iiwa-mpc PRIVATE iiwa_app_task iiwa_task_metrics iiwa_loop_fri iiwa_loop_sim iiwa_heap_count
+  target_link_libraries(iiwa-mpc PRIVATE iiwa_app_task iiwa_task_metrics iiwa_loop_fri iiwa_loop_sim iiwa_loop_can
+                                         iiwa_can_socket iiwa_heap_count
                                          CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_link_options(iiwa-mpc PRIVATE -static)
 
@@ -49,3 +50,15 @@ if(TARGET iiwa_loop_fri)
                                                CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_link_options(iiwa-robot-sim PRIVATE -static)
 endif()
+
+# --- the arm behind the drive bus: seven drive firmware instances around the simulated arm (no
+# gravity compensation: the bus carries the whole torque), and the arm with its brakes as a library
+# for the in-process bus tests.
+add_library(iiwa_drive_plant STATIC iiwa_drive_sim/drive_plant.cpp)
+target_include_directories(iiwa_drive_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/iiwa_drive_sim)
+target_link_libraries(iiwa_drive_plant PUBLIC iiwa_sim iiwa_firmware)
+
+add_executable(iiwa-drive-sim iiwa_drive_sim/main.cpp)
+target_link_libraries(iiwa-drive-sim PRIVATE iiwa_drive_plant iiwa_firmware iiwa_can_socket iiwa_app_task iiwa_loop
+                                             iiwa_heap_count CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_options(iiwa-drive-sim PRIVATE -static)

@@ -89,6 +89,11 @@ if(TARGET iiwa-sim)
   gtest_discover_tests(test_iiwa_sim_cli)
 endif()
 
+# --- the drive bus: protocol, budget, firmware, master (host side, no SocketCAN) -------------
+if(TARGET iiwa_firmware AND TARGET iiwa_loop_can AND TARGET iiwa_drive_plant)
+  add_subdirectory(can)
+endif()
+
 # --- the FRI library ------------------------------------------------------------------------
 if(TARGET iiwa_fri)
   add_subdirectory(fri)

@@ -3,7 +3,11 @@
 // transport (loop/transport.hpp):
 //   --transport fri : the FRI client role, as on the real robot: binds UDP --port, waits for the
 //                     robot's monitoring messages and answers each one to its sender;
-//   --transport sim : the simulated arm in-process (bring-up without a robot).
+//   --transport sim : the simulated arm in-process (bring-up without a robot);
+//   --transport can : the CANopen master of seven CiA 402 drives on a SocketCAN CAN FD bus (--can-if, e.g.
+//                     vcan0 with iiwa-drive-sim behind it): NMT, SDO configuration, enable, then SYNC /
+//                     feedback / command every cycle with the whole torque (no gravity added by the
+//                     drives); --can-log writes the bus in candump -L format from a non-real-time thread.
 // Start-up (allocates): options, task config, controller, guard, transport, log thread, the real-time
 // set-up (rt/setup.hpp), the wait for the robot and the controller's initial solve. Then the loop
 // (loop/control_loop.hpp): every cycle is measurement -> guard -> controller -> guard -> command ->
@@ -22,6 +26,8 @@
 #include <fstream>
 #include <iiwa_solver/iiwa_robot.hpp>
 #include <iostream>
+#include <can/socketcan.hpp>
+#include <loop/can_transport.hpp>
 #include <loop/control_loop.hpp>
 #include <loop/fri_transport.hpp>
 #include <loop/sim_transport.hpp>
@@ -65,6 +71,12 @@ struct Options {
   long long warmup_cycles = 1000;
   double velocity_cutoff_hz = 200.0;
   int log_cpu = -1;
+  // --transport can
+  std::string can_if = "vcan0", can_log_path;
+  int can_heartbeat_ms = 20;
+  double can_heartbeat_timeout_ms = 0.0;  // 0: the producer time + 10 periods
+  int can_watchdog_cycles = 3, can_feedback_timeout = 2;
+  double can_rx_window = 0.8, can_quick_stop_damping = 10.0;
 };
 
 constexpr const char* kLogHeader =
@@ -115,7 +127,43 @@ struct Setup {
   std::unique_ptr<sim::RobotSim> robot;  // --transport sim only
   std::unique_ptr<loop::Transport> transport;
   std::unique_ptr<control::CommandGuard> guard;
+  // --transport can: the socket and the bus log (ring + writer thread)
+  std::unique_ptr<canbus::SocketCanPort> can_port;
+  std::unique_ptr<rt::SpscRing<canbus::LoggedFrame>> can_ring;
+  std::unique_ptr<rt::LogWriter<canbus::LoggedFrame>> can_log;
 };
+
+// The bus master from the task (limits, period) and the options; its candump log.
+void make_can_transport(const Options& o, Setup& s) {
+  const control::TaskConfig& task = s.pt.task;
+  loop::CanTransportConfig cc;
+  cc.interface = o.can_if;
+  cc.period_s = task.control_period_s;
+  cc.rx_window = o.can_rx_window;
+  cc.heartbeat_ms = o.can_heartbeat_ms;
+  cc.heartbeat_timeout_ms = o.can_heartbeat_timeout_ms > 0 ? o.can_heartbeat_timeout_ms
+                                                           : o.can_heartbeat_ms + 10e3 * task.control_period_s;
+  cc.watchdog_cycles = o.can_watchdog_cycles;
+  cc.feedback_timeout_cycles = o.can_feedback_timeout;
+  cc.quick_stop_damping = o.can_quick_stop_damping;
+  cc.torque_rate_limit = task.guard.torque_rate_limit;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kNq); ++j) {
+    cc.rated_torque_nm[j] = iiwa14::kEffortLimit[j];
+    cc.max_torque_nm[j] = std::min(iiwa14::kEffortLimit[j], task.guard.torque_limit(static_cast<int>(j)));
+  }
+  if (!o.can_log_path.empty()) {
+    s.can_ring = std::make_unique<rt::SpscRing<canbus::LoggedFrame>>(1 << 16);
+    cc.log = s.can_ring.get();
+    const std::string ifname = o.can_if;
+    s.can_log = std::make_unique<rt::LogWriter<canbus::LoggedFrame>>(
+        *s.can_ring, o.can_log_path, "", [ifname](const canbus::LoggedFrame& r, std::string& line) {
+          char buf[canbus::kCandumpLineMax];
+          line.append(buf, canbus::format_candump(r.frame, ifname.c_str(), buf, sizeof buf));
+        });
+  }
+  s.can_port = std::make_unique<canbus::SocketCanPort>();
+  s.transport = std::make_unique<loop::CanTransport>(cc, *s.can_port);
+}
 
 int build(const Options& o, Setup& s) {
   if (!load(o, s.pt)) return 2;
@@ -130,6 +178,8 @@ int build(const Options& o, Setup& s) {
       fc.velocity_cutoff_hz = o.velocity_cutoff_hz;
       fc.phase.rx_window_ns = std::llround(0.5e9 * task.control_period_s);
       s.transport = std::make_unique<loop::FriTransport>(fc);
+    } else if (o.transport == "can") {
+      make_can_transport(o, s);
     } else {
       s.robot = std::make_unique<sim::RobotSim>(s.pt.sim.config);
       if (s.pt.sim.has_push) s.robot->set_push(s.pt.sim.push);
@@ -150,6 +200,17 @@ int connect(const Options& o, Setup& s, loop::Measurement& first) {
   std::string error;
   if (o.transport == "fri")
     std::cerr << "iiwa-mpc: waiting for the robot's monitoring messages on UDP port " << o.port << "\n";
+  if (o.transport == "can") {
+    if (!s.can_port->open(o.can_if.c_str(), nullptr, 0, true)) {
+      std::cerr << "iiwa-mpc: " << s.can_port->error() << "\n";
+      return 4;
+    }
+    if (s.can_log && !s.can_log->start(error)) {
+      std::cerr << "iiwa-mpc: " << error << "\n";
+      return 4;
+    }
+    std::cerr << "iiwa-mpc: bus master on " << o.can_if << ", waiting for the heartbeats of 7 drives\n";
+  }
   if (!s.transport->start(o.connect_timeout_s, first, error)) {
     std::cerr << "iiwa-mpc: " << error << "\n";
     return 4;
@@ -247,7 +308,7 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
   });
   out.cycle = cycle.counters();
   if (out.status == loop::RunStatus::Ok && out.cycle.hold_cycles > 0) out.status = loop::RunStatus::Fallback;
-  if (out.status == loop::RunStatus::Ok && o.transport == "fri" && out.cycle.commanded == 0)
+  if (out.status == loop::RunStatus::Ok && o.transport != "sim" && out.cycle.commanded == 0)
     out.status = loop::RunStatus::NeverCommanded;
   return out;
 }
@@ -269,6 +330,11 @@ int report(const Options& o, const Setup& s, const Outcome& out, const rt::Cycle
   if (j.contains("session")) j["session"]["commanding_interrupted"] = out.cycle.commanding_interrupted;
   j["guard"] = guard_section(*s.guard);
   if (log != nullptr) j["log"] = {{"file", o.log_path}, {"written", log->written()}, {"dropped", ring.drops()}};
+  if (s.can_log) {
+    s.can_log->stop();
+    j["can"]["log"] = {{"file", o.can_log_path}, {"format", "candump -L"}, {"written", s.can_log->written()},
+                       {"dropped", s.can_ring->drops()}};
+  }
   std::string error;
   if (!o.histogram_path.empty() &&
       !rt::write_cyclictest_file(o.histogram_path, rt::to_cyclictest(stats.histogram(rt::Metric::Wakeup)), error)) {
@@ -331,10 +397,30 @@ int main(int argc, char** argv) {
   Options o;
   const int last_cpu = rt::cpu_count() - 1;
   CLI::App app{
-      "iiwa-mpc: 1 kHz full-dynamics MPC for the KUKA LBR iiwa 14 (FRI client or in-process simulation).\n"
-      "Example: iiwa-mpc --transport fri --port 30200 --duration 10 --rt warn --report report.json"};
-  app.add_option("--transport", o.transport, "fri: FRI client over UDP (the robot sends, we answer); sim: in-process simulated arm")
-      ->check(CLI::IsMember({"fri", "sim"}))->capture_default_str();
+      "iiwa-mpc: 1 kHz full-dynamics MPC for the KUKA LBR iiwa 14 (FRI client, CAN FD drive bus or in-process\n"
+      "simulation). Examples:\n"
+      "  iiwa-mpc --transport fri --port 30200 --duration 10 --rt warn --report report.json\n"
+      "  iiwa-mpc --transport can --can-if vcan0 --duration 10 --rt enforce --report r.json --can-log bus.log"};
+  app.add_option("--transport", o.transport,
+                 "fri: FRI client over UDP (the robot sends, we answer); can: master of the CiA 402 drive bus; "
+                 "sim: in-process simulated arm")
+      ->check(CLI::IsMember({"fri", "can", "sim"}))->capture_default_str();
+  app.add_option("--can-if", o.can_if, "CAN: SocketCAN interface (CAN FD, MTU 72)")->capture_default_str();
+  app.add_option("--can-log", o.can_log_path, "CAN: log every frame in candump -L format (a non-real-time thread)");
+  app.add_option("--can-heartbeat-ms", o.can_heartbeat_ms, "CAN: the drives' heartbeat producer time (0x1017)")
+      ->check(CLI::Range(1, 10000))->capture_default_str();
+  app.add_option("--can-heartbeat-timeout-ms", o.can_heartbeat_timeout_ms,
+                 "CAN: the master's heartbeat consumer time (default: the producer time + 10 periods)")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--can-watchdog-cycles", o.can_watchdog_cycles, "CAN: periods without a command before a drive faults (0x2000)")
+      ->check(CLI::Range(1, 100))->capture_default_str();
+  app.add_option("--can-feedback-timeout", o.can_feedback_timeout,
+                 "CAN: consecutive SYNCs without a drive's feedback before it is lost (every drive quick-stops)")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--can-rx-window", o.can_rx_window, "CAN: feedback is waited for until the deadline + this fraction of the period")
+      ->check(CLI::Range(0.05, 0.95))->capture_default_str();
+  app.add_option("--can-quick-stop-damping", o.can_quick_stop_damping, "CAN: the drives' damped stop D, N m s/rad (0x2001)")
+      ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
   app.add_option("--port", o.port, "UDP port to bind (FRI client port of the robot's configuration)")
       ->check(CLI::Range(1, 65535))->capture_default_str();
   app.add_option("--bind", o.bind, "local IPv4 address to bind")->capture_default_str();

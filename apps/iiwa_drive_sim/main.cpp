@@ -1,0 +1,403 @@
+// iiwa-drive-sim: the arm behind the drive bus, as a separate process. Seven drive firmware instances
+// (firmware/: node IDs 1-7, one per joint, each with its own SocketCAN socket on --can-if, as seven MCUs
+// with seven CAN controllers) around the simulated iiwa's true dynamics (drive_plant.hpp: no gravity
+// compensation on this bus, the joints' holding brakes). Every period (--rate) of its SCHED_FIFO loop:
+//   1. between the periods: every frame as it arrives (ppoll on the seven sockets), handled by its
+//      drive at once (SYNC -> the feedback TPDO; the command PDO -> torque target; SDO; NMT);
+//   2. at the period: each drive's control tick (velocity, watchdog, stop, torque, heartbeat), the
+//      injected faults that are due, one integration step of the arm with the motors' torques.
+// Faults (--fault, repeatable): silent:N@T (drive N stops transmitting at T s), emcy:N@T (drive N raises
+// an over-temperature fault, EMCY 0x4310, at T s), startup-fault:N (drive N is in a fault that a reset
+// cannot clear). The report (--report) has per drive its state, watchdog trips, commands received and
+// every other counter, and the time of its first stop. --print-budget prints the bus-load table.
+//
+// Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 CAN or output error.
+#include <poll.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <can/bus_budget.hpp>
+#include <can/socketcan.hpp>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <firmware/drive.hpp>
+#include <firmware/linux_hal.hpp>
+#include <fstream>
+#include <iostream>
+#include <loop/report.hpp>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <rt/clock.hpp>
+#include <rt/cycle_stats.hpp>
+#include <rt/periodic.hpp>
+#include <rt/report_json.hpp>
+#include <rt/setup.hpp>
+
+#include "drive_plant.hpp"
+#include "heap_count.hpp"
+#include "sim_task.hpp"
+
+namespace {
+
+using nlohmann::json;
+using drive_sim::kJoints;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+struct Options {
+  std::string can_if;
+  std::string config;
+  std::vector<std::string> sets;
+  double rate_hz = 1000.0;
+  double duration_s = -1;
+  int priority = 80;
+  int cpu = -1;
+  std::string rt_mode = "warn";
+  std::vector<double> push;
+  double position_noise = 0.0;
+  long long seed = 1;
+  std::vector<std::string> faults;
+  int heartbeat_ms = 100;
+  long long warmup_cycles = 1000;
+  std::string report_path;
+  bool print_budget = false;
+};
+
+enum class FaultKind { Silent, Emcy, StartupFault };
+struct Fault {
+  FaultKind kind = FaultKind::Silent;
+  int node = 0;
+  double t = 0.0;
+  bool done = false;
+  const char* name() const { return kind == FaultKind::Silent ? "silent" : kind == FaultKind::Emcy ? "emcy" : "startup-fault"; }
+};
+
+bool parse_fault(const std::string& text, Fault& f) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) return false;
+  const std::string kind = text.substr(0, colon), rest = text.substr(colon + 1);
+  if (kind == "silent") f.kind = FaultKind::Silent;
+  else if (kind == "emcy") f.kind = FaultKind::Emcy;
+  else if (kind == "startup-fault") f.kind = FaultKind::StartupFault;
+  else return false;
+  const auto at = rest.find('@');
+  try {
+    std::size_t used = 0;
+    f.node = std::stoi(rest.substr(0, at), &used);
+    if (used != (at == std::string::npos ? rest.size() : at)) return false;
+    if (at != std::string::npos) {
+      f.t = std::stod(rest.substr(at + 1), &used);
+      if (used != rest.size() - at - 1) return false;
+    }
+  } catch (...) {
+    return false;
+  }
+  const bool timed = f.kind != FaultKind::StartupFault;
+  return canbus::valid_node(f.node) && (timed ? at != std::string::npos && f.t >= 0 : at == std::string::npos);
+}
+
+void print_budget() {
+  using namespace canbus;
+  const double period = 1e-3;
+  std::printf("| frame | bytes | per 1 ms | bits nominal + data (worst-case stuffing) | us each | us per period |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (const CycleFrame& f : kCycleFrames) {
+    const FrameBits b = fd_frame_bits(f.len);
+    const double us = 1e6 * frame_time_s(b);
+    std::printf("| %s | %d | %d | %d + %d | %.2f | %.2f |\n", f.name, f.len, f.per_cycle, b.nominal, b.data, us,
+                us * f.per_cycle);
+  }
+  std::printf("| **total at %.0f / %.0f Mbit/s** | | | | | **%.1f (%.1f %% of the period, limit %.0f %%)** |\n",
+              kBusRates.nominal_bps / 1e6, kBusRates.data_bps / 1e6, 1e6 * cycle_bus_time_s(),
+              100 * cycle_bus_load(period), 100 * kMaxBusLoad);
+  for (double d : {2e6, 5e6})
+    std::printf("| same frames at 1 / %.0f Mbit/s | | | | | %.1f (%.1f %%) |\n", d / 1e6, 1e6 * cycle_bus_time_s({1e6, d}),
+                100 * cycle_bus_load(period, {1e6, d}));
+  std::printf("| classic CAN 1 Mbit/s (8-byte frames: SYNC, 14 feedback, 4 command, heartbeat, EMCY) | | | | | %.1f (%.1f %%) |\n",
+              1e6 * classic_cycle_bus_time_s(), 100 * classic_cycle_bus_time_s() / period);
+}
+
+// The seven drives on their sockets, the arm, what happened to each drive.
+struct Bench {
+  std::unique_ptr<drive_sim::DrivePlant> plant;
+  std::array<canbus::SocketCanPort, kJoints> ports;
+  fw::LinuxClock clock;
+  std::vector<std::unique_ptr<fw::Drive>> drives;
+  std::vector<Fault> faults;
+  std::array<canbus::State402, kJoints> last_state{};
+  std::array<double, kJoints> first_stop_t{};  // first entry into QUICK_STOP_ACTIVE / FAULT_REACTION_ACTIVE
+  std::array<const char*, kJoints> first_stop_state{};
+  std::array<int, kJoints> state_changes{};
+  double t0 = 0.0;
+  long long sim_faults = 0;
+};
+
+int make_bench(const Options& o, Bench& b) {
+  app::ProgramTask pt;
+  if (!app::load_task(o.config, o.sets, "iiwa-drive-sim", pt)) return 2;
+  pt.sim.config.control_dt = 1.0 / o.rate_hz;
+  pt.sim.config.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.position_noise > 0) pt.sim.config.position_noise = o.position_noise;
+  for (const std::string& s : o.faults) {
+    Fault f;
+    if (!parse_fault(s, f)) {
+      std::cerr << "iiwa-drive-sim: --fault '" << s << "': expected silent:NODE@T, emcy:NODE@T or startup-fault:NODE "
+                << "(NODE 1..7, T >= 0 s)\n";
+      return 2;
+    }
+    b.faults.push_back(f);
+  }
+  try {
+    b.plant = std::make_unique<drive_sim::DrivePlant>(pt.sim.config, pt.task.initial.q);
+  } catch (const std::exception& e) {
+    std::cerr << "iiwa-drive-sim: " << e.what() << "\n";
+    return 2;
+  }
+  if (!o.push.empty()) {
+    if (o.push.size() != 5 || o.push[0] < 0 || o.push[1] < 0) {
+      std::cerr << "iiwa-drive-sim: --push expects START,DURATION,FX,FY,FZ (s, s, N) with START, DURATION >= 0\n";
+      return 2;
+    }
+    b.plant->arm().set_push({o.push[0], o.push[1], Eigen::Vector3d(o.push[2], o.push[3], o.push[4])});
+  }
+  for (int j = 0; j < kJoints; ++j) {
+    const int node = j + 1;
+    canbus::Filter f[fw::kDriveFilterCount];
+    fw::drive_filters(node, f);
+    if (!b.ports[static_cast<std::size_t>(j)].open(o.can_if.c_str(), f, fw::kDriveFilterCount, false)) {
+      std::cerr << "iiwa-drive-sim: drive " << node << ": " << b.ports[static_cast<std::size_t>(j)].error() << "\n";
+      return 4;
+    }
+    fw::DriveConfig dc;
+    dc.node = static_cast<std::uint8_t>(node);
+    dc.rated_torque_nm = iiwa14::kEffortLimit[static_cast<std::size_t>(j)];
+    dc.cycle_period_us = static_cast<std::uint32_t>(std::lround(1e6 / o.rate_hz));
+    dc.heartbeat_ms = static_cast<std::uint16_t>(o.heartbeat_ms);
+    b.drives.push_back(std::make_unique<fw::Drive>(
+        dc, fw::Hal{b.ports[static_cast<std::size_t>(j)], b.clock, b.plant->motors()[static_cast<std::size_t>(j)]}));
+  }
+  return 0;
+}
+
+void start_drives(Bench& b) {
+  b.t0 = 1e-9 * static_cast<double>(rt::monotonic_ns());
+  for (int j = 0; j < kJoints; ++j) {
+    fw::Drive& d = *b.drives[static_cast<std::size_t>(j)];
+    d.start();
+    for (const Fault& f : b.faults)
+      if (f.kind == FaultKind::StartupFault && f.node == j + 1)
+        d.raise_fault(canbus::kEmcyDriveTemperature, canbus::kErrRegTemperature, true);
+    b.last_state[static_cast<std::size_t>(j)] = d.state();
+    b.first_stop_t[static_cast<std::size_t>(j)] = -1.0;
+  }
+}
+
+double now_s(const Bench& b) { return 1e-9 * static_cast<double>(rt::monotonic_ns()) - b.t0; }
+
+void note_states(Bench& b) noexcept {
+  for (int j = 0; j < kJoints; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    const canbus::State402 s = b.drives[i]->state();
+    if (s == b.last_state[i]) continue;
+    ++b.state_changes[i];
+    if ((s == canbus::State402::QuickStopActive || s == canbus::State402::FaultReactionActive) && b.first_stop_t[i] < 0) {
+      b.first_stop_t[i] = now_s(b);
+      b.first_stop_state[i] = canbus::to_string(s);
+    }
+    b.last_state[i] = s;
+  }
+}
+
+// Until the deadline: every frame as it arrives, handled by its drive.
+void serve_frames(Bench& b, std::int64_t until_ns) noexcept {
+  pollfd fds[kJoints];
+  for (int j = 0; j < kJoints; ++j) fds[j] = {b.ports[static_cast<std::size_t>(j)].fd(), POLLIN, 0};
+  for (;;) {
+    const std::int64_t left = until_ns - rt::monotonic_ns();
+    if (left <= 0) break;
+    timespec ts{left / 1'000'000'000, left % 1'000'000'000};
+    const int r = ::ppoll(fds, kJoints, &ts, nullptr);
+    if (r <= 0) {
+      if (r < 0 && errno != EINTR) break;
+      if (r == 0) break;
+      continue;
+    }
+    for (int j = 0; j < kJoints; ++j)
+      if ((fds[j].revents & POLLIN) != 0) b.drives[static_cast<std::size_t>(j)]->process_frames();
+    note_states(b);
+  }
+}
+
+void inject_due_faults(Bench& b, double t) noexcept {
+  for (Fault& f : b.faults) {
+    if (f.done || f.kind == FaultKind::StartupFault || t < f.t) continue;
+    fw::Drive& d = *b.drives[static_cast<std::size_t>(f.node - 1)];
+    if (f.kind == FaultKind::Silent) d.set_silent(true);
+    else d.raise_fault(canbus::kEmcyDriveTemperature, canbus::kErrRegTemperature, false);
+    f.done = true;
+    f.t = t;  // when it really happened
+  }
+}
+
+json drives_section(const Bench& b, double period_s) {
+  json a = json::array();
+  for (int j = 0; j < kJoints; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    const fw::Drive& d = *b.drives[i];
+    const fw::DriveCounters& c = d.counters();
+    const fw::WatchdogEvent& w = d.last_watchdog();
+    char code[8];
+    std::snprintf(code, sizeof code, "0x%04X", d.error_code());
+    a.push_back({{"joint", std::string(iiwa14::kJointNames[i])},
+                 {"node", j + 1},
+                 {"state", canbus::to_string(d.state())},
+                 {"nmt", canbus::to_string(d.nmt_state())},
+                 {"watchdog_trips", c.watchdog_trips},
+                 {"watchdog_since_command_cycles",
+                  c.watchdog_trips > 0 ? json(1e-6 * w.since_command_us / period_s) : json(nullptr)},
+                 {"commands_received", c.commands},
+                 {"syncs_received", c.syncs},
+                 {"feedback_sent", c.tpdo_sent},
+                 {"heartbeats_sent", c.heartbeats_sent},
+                 {"emcy_sent", c.emcy_sent},
+                 {"malformed", c.malformed},
+                 {"late_commands", c.late_commands},
+                 {"invalid_commands", c.invalid_commands},
+                 {"clamped_commands", c.clamped_commands},
+                 {"slew_limited", c.slew_limited},
+                 {"quick_stops", c.quick_stops},
+                 {"faults", c.faults},
+                 {"fault_resets", c.fault_resets},
+                 {"sdo_requests", c.sdo_requests},
+                 {"sdo_aborts", c.sdo_aborts},
+                 {"nmt_commands", c.nmt_commands},
+                 {"tx_errors", c.tx_errors},
+                 {"error_code", code},
+                 {"state_changes", b.state_changes[i]},
+                 {"first_stop", b.first_stop_t[i] < 0 ? json(nullptr)
+                                                       : json{{"t", b.first_stop_t[i]}, {"state", b.first_stop_state[i]}}}});
+  }
+  return a;
+}
+
+int report(const Options& o, const Bench& b, const rt::CycleStats& stats, const loop::LoopReport& lr) {
+  json j;
+  to_json(j, lr);
+  rt::add_cycle_stats(j, stats);
+  j["interface"] = o.can_if;
+  j["drives"] = drives_section(b, 1.0 / o.rate_hz);
+  json faults = json::array();
+  for (const Fault& f : b.faults)
+    faults.push_back({{"kind", f.name()}, {"node", f.node}, {"joint", std::string(iiwa14::kJointNames[static_cast<std::size_t>(f.node - 1)])},
+                      {"t", f.kind == FaultKind::StartupFault ? json(0.0) : (f.done ? json(f.t) : json(nullptr))}});
+  j["faults"] = faults;
+  j["sim_faults"] = b.sim_faults;
+  const sim::VectorQ& q = b.plant->arm().q();
+  j["final_q"] = std::vector<double>(q.data(), q.data() + kJoints);
+  if (!o.report_path.empty()) {
+    std::ofstream f(o.report_path);
+    f << j.dump(2) << "\n";
+    if (!f) {
+      std::cerr << "iiwa-drive-sim: cannot write " << o.report_path << "\n";
+      return 4;
+    }
+  }
+  std::cerr << "iiwa-drive-sim: " << stats.cycles() << " cycles; drive states:";
+  for (const auto& d : b.drives) std::cerr << " " << canbus::to_string(d->state());
+  std::cerr << "\n";
+  return 0;
+}
+
+int run(const Options& o) {
+  Bench b;
+  if (const int rc = make_bench(o, b); rc != 0) return rc;
+  const long long max_cycles = o.duration_s > 0 ? std::llround(o.duration_s * o.rate_hz) : -1;
+  rt::CycleStatsConfig scfg;
+  scfg.sample_capacity = static_cast<std::size_t>(max_cycles > 0 ? std::min<long long>(max_cycles, 2'000'000) : 0);
+  rt::CycleStats stats(scfg);
+  rt::RtConfig rtc;
+  rt::parse_mode(o.rt_mode, rtc.mode);
+  rtc.priority = o.priority;
+  rtc.cpu = o.cpu;
+  loop::LoopReport lr;
+  lr.tool = "iiwa-drive-sim";
+  lr.rate_hz = o.rate_hz;
+  lr.rt = rt::setup_realtime_reporting(rtc, "iiwa-drive-sim");
+  if (lr.rt.must_abort()) return 3;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  start_drives(b);
+  std::cerr << "iiwa-drive-sim: 7 drives (nodes 1-7) on " << o.can_if << ", " << o.rate_hz << " Hz\n";
+  rt::PeriodicTimer<> timer(std::llround(1e9 / o.rate_hz));
+  rt::CycleMeter meter;
+  loop::LoopMonitor monitor(o.warmup_cycles, &app::heap_allocations);
+  monitor.begin();
+  timer.start();
+  for (long long n = 0; (max_cycles < 0 || n < max_cycles) && !g_stop.load(std::memory_order_relaxed); ++n) {
+    monitor.at_cycle(n);
+    serve_frames(b, timer.next_deadline_ns());
+    const rt::WakeResult w = timer.wait_next();
+    meter.begin(w);
+    meter.compute_begin();
+    inject_due_faults(b, now_s(b));
+    for (auto& d : b.drives) d->poll();
+    note_states(b);
+    if (b.plant->step() == sim::SimStatus::NonFinite) ++b.sim_faults;
+    meter.compute_end();
+    stats.record(meter.end());
+  }
+  monitor.end();
+  lr.status = g_stop.load() ? loop::RunStatus::Interrupted : loop::RunStatus::Ok;
+  lr.monitor = &monitor;
+  return report(o, b, stats, lr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  const int last_cpu = rt::cpu_count() - 1;
+  CLI::App app{
+      "iiwa-drive-sim: the iiwa 14 behind a CAN FD bus of seven CiA 402 drives (node IDs 1-7), for\n"
+      "iiwa-mpc --transport can. Example:\n"
+      "  iiwa-drive-sim --can-if vcan0 --duration 10 --report drives.json"};
+  auto* budget = app.add_flag("--print-budget", o.print_budget, "print the bus-load budget table (markdown) and exit");
+  app.add_option("--can-if", o.can_if, "SocketCAN interface (CAN FD capable: MTU 72), e.g. vcan0");
+  app.add_option("--config", o.config, "task YAML for the initial state and the sim section (default: built-in)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", o.sets, "override a config key (repeatable)");
+  app.add_option("--rate", o.rate_hz, "the drives' control tick and the arm's integration step, Hz")
+      ->check(CLI::Range(100.0, 10000.0))->capture_default_str();
+  app.add_option("--duration", o.duration_s, "seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::Range(1e-3, 1e7));
+  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
+  app.add_option("--cpu", o.cpu, "CPU to pin to, -1 = none")->check(CLI::Range(-1, last_cpu))->capture_default_str();
+  app.add_option("--rt", o.rt_mode, "real-time set-up: enforce, warn, off")
+      ->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();
+  app.add_option("--push", o.push, "end-effector push START,DURATION,FX,FY,FZ (s, s, N)")->delimiter(',')->expected(5);
+  app.add_option("--noise", o.position_noise, "joint position noise before the encoders (rad, std dev)")
+      ->check(CLI::Range(0.0, 0.1));
+  app.add_option("--seed", o.seed, "noise seed")->check(CLI::Range(0LL, 1LL << 62))->capture_default_str();
+  app.add_option("--fault", o.faults, "inject a fault: silent:NODE@T, emcy:NODE@T, startup-fault:NODE (repeatable)");
+  app.add_option("--heartbeat-ms", o.heartbeat_ms, "the drives' default heartbeat producer time (the master sets its own)")
+      ->check(CLI::Range(0, 65535))->capture_default_str();
+  app.add_option("--warmup-cycles", o.warmup_cycles, "cycles before page faults and allocations are counted")
+      ->check(CLI::Range(0LL, 1000000000LL))->capture_default_str();
+  app.add_option("--report", o.report_path, "JSON report file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  if (budget->count() > 0) {
+    print_budget();
+    return 0;
+  }
+  if (o.can_if.empty()) {
+    std::cerr << "iiwa-drive-sim: --can-if is required (e.g. --can-if vcan0)\n";
+    return 2;
+  }
+  return run(o);
+}

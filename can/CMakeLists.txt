@@ -1,0 +1,10 @@
+# The drive bus (both sides): the wire layout (drive_protocol.hpp), the bus-load budget (bus_budget.hpp),
+# the frame and port types (frame.hpp), can-utils' log format (candump.hpp), all header-only and usable by
+# the firmware; and the Linux SocketCAN port (socketcan.cpp), built as the firmware is built (no
+# exceptions, no RTTI) because the firmware's Linux HAL uses it too.
+add_library(iiwa_can_protocol INTERFACE)
+target_include_directories(iiwa_can_protocol INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+add_library(iiwa_can_socket STATIC src/socketcan.cpp)
+target_link_libraries(iiwa_can_socket PUBLIC iiwa_can_protocol)
+target_compile_options(iiwa_can_socket PRIVATE -fno-exceptions -fno-rtti)

@@ -1,0 +1,88 @@
+// The bus-load budget of the drive bus: frame lengths in bits with worst-case bit stuffing (ISO
+// 11898-1:2015), the time each frame occupies the bus at the chosen bit rates, and the frames of one
+// control cycle (can/drive_protocol.hpp's layout). constexpr: tests/can/test_bus_budget.cpp checks the
+// cycle against the limit, so a layout change that overflows the bus fails the test (and the table in
+// the README comes from `iiwa-drive-sim --print-budget`).
+//
+// Classic CAN, 11-bit identifier, n data bytes: 44 + 8n fixed-form bits plus 3 bits of intermission,
+// stuffing over the 34 + 8n bits from SOF to the end of the CRC: worst case floor((34 + 8n - 1) / 4),
+//   bits = 8n + 47 + floor((34 + 8n - 1) / 4)        (n = 8: 135 bits)
+// CAN FD, 11-bit identifier (FBFF), n data bytes, bit rate switch at BRS and back at the CRC delimiter:
+//   nominal phase: SOF, ID 11, RRS, IDE, FDF, res, BRS = 17 bits, + 4 worst-case stuff bits in them,
+//                  ACK slot, ACK delimiter, EOF 7, intermission 3 = 12 bits            -> 33 bits
+//   data phase:    ESI, DLC 4, data 8n, the remaining dynamic stuff bits of the 22 + 8n bits from SOF to
+//                  the data field's end (worst case floor((22 + 8n - 1) / 4) - 4), stuff count 4,
+//                  CRC 17 (n <= 16) or 21 (n > 16) with its fixed stuff bits (6 or 7), CRC delimiter 1.
+// The CRC delimiter is counted at the data rate (the switch back happens at its sample point), a bit
+// that lies partly in both phases at the slower rate where it matters (BRS) is counted nominal.
+#pragma once
+
+#include <array>
+
+#include "can/drive_protocol.hpp"
+
+namespace canbus {
+
+struct BitRates {
+  double nominal_bps = 1e6;
+  double data_bps = 8e6;
+};
+// The drive bus: 1 Mbit/s arbitration, 8 Mbit/s data (CAN SIC transceivers, a bus inside one arm).
+inline constexpr BitRates kBusRates{1e6, 8e6};
+inline constexpr double kMaxBusLoad = 0.60;  // of the control period, worst-case stuffing
+
+struct FrameBits {
+  int nominal = 0;  // bits at the nominal (arbitration) rate
+  int data = 0;     // bits at the data rate (0 for classic)
+};
+
+constexpr FrameBits classic_frame_bits(int n) noexcept {
+  return {8 * n + 47 + (34 + 8 * n - 1) / 4, 0};
+}
+constexpr FrameBits fd_frame_bits(int n, bool brs = true) noexcept {
+  const int arbitration_stuff = (17 - 1) / 4;
+  const int stuff_total = (22 + 8 * n - 1) / 4;
+  const int crc = n <= 16 ? 17 + 6 : 21 + 7;
+  const int nominal = 17 + arbitration_stuff + 12;
+  const int data = 1 + 4 + 8 * n + (stuff_total - arbitration_stuff) + 4 + crc + 1;
+  return brs ? FrameBits{nominal, data} : FrameBits{nominal + data, 0};
+}
+constexpr double frame_time_s(FrameBits b, BitRates r = kBusRates) noexcept {
+  return b.nominal / r.nominal_bps + b.data / r.data_bps;
+}
+// The bus time of one frame as the drive bus sends it (FD with BRS when f.fd && BRS, else classic).
+constexpr double frame_time_s(const Frame& f, BitRates r = kBusRates) noexcept {
+  return frame_time_s(f.fd ? fd_frame_bits(f.len, (f.flags & kFlagBrs) != 0) : classic_frame_bits(f.len), r);
+}
+
+// The frames on the bus in one control period, worst case.
+struct CycleFrame {
+  const char* name;
+  int len;
+  int per_cycle;
+};
+inline constexpr std::array<CycleFrame, 5> kCycleFrames{{
+    {"SYNC 0x080", kSyncLen, 1},
+    {"TPDO1 feedback 0x181-0x187", kFeedbackLen, kNumDrives},
+    {"RPDO1 command 0x200", kCommandLen, 1},
+    {"heartbeat 0x701-0x707 (staggered: at most one per period)", kHeartbeatLen, 1},
+    {"EMCY 0x081-0x087 (reserve for one per period)", kEmcyLen, 1},
+}};
+
+constexpr double cycle_bus_time_s(BitRates r = kBusRates) noexcept {
+  double t = 0.0;
+  for (const CycleFrame& f : kCycleFrames) t += f.per_cycle * frame_time_s(fd_frame_bits(f.len), r);
+  return t;
+}
+constexpr double cycle_bus_load(double period_s, BitRates r = kBusRates) noexcept {
+  return cycle_bus_time_s(r) / period_s;
+}
+
+// The same traffic on classic CAN at 1 Mbit/s: 12-byte feedback and the 32-byte command need 2 and 4
+// classic frames (8 bytes each), so one period carries SYNC + 14 feedback + 4 command + heartbeat + EMCY.
+constexpr double classic_cycle_bus_time_s(double nominal_bps = 1e6) noexcept {
+  const double c8 = classic_frame_bits(8).nominal / nominal_bps;
+  return classic_frame_bits(1).nominal / nominal_bps * 2 + (2 * kNumDrives + 4) * c8 + c8;
+}
+
+}  // namespace canbus

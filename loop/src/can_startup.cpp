@@ -1,0 +1,250 @@
+// The bus master's start-up (can_transport.hpp): heartbeats, NMT, the SDO configuration with read-back,
+// fault reset, NMT start, the CiA 402 shutdown / switch on sequence. Before the loop: allocates, blocks.
+#include <can/bus_budget.hpp>
+#include <cmath>
+#include <cstdio>
+
+#include "loop/can_transport.hpp"
+
+namespace loop {
+
+using namespace canbus;
+
+namespace {
+std::string hex(std::uint32_t v, int digits) {
+  char b[16];
+  std::snprintf(b, sizeof b, "0x%0*X", digits, v);
+  return b;
+}
+std::string object_text(ObjectId o) { return hex(o.index, 4) + ":" + hex(o.sub, 2).substr(2); }
+}  // namespace
+
+std::string CanTransport::joint(int node) const {
+  return std::string("joint ") + cfg_.joint_names[static_cast<std::size_t>(node - 1)] + " (node " +
+         std::to_string(node) + ")";
+}
+
+void CanTransport::pump_until(std::int64_t until_ns) noexcept {
+  for (;;) {
+    drain(port_.now_ns());
+    if (port_.now_ns() >= until_ns) return;
+    port_.wait(until_ns);
+  }
+}
+
+bool CanTransport::wait_heartbeats(double timeout_s, std::string& error) {
+  const std::int64_t start = port_.now_ns();
+  const std::int64_t limit = timeout_s < 0 ? INT64_MAX : start + std::llround(timeout_s * 1e9);
+  for (;;) {
+    bool all = true;
+    for (const DriveView& d : drives_) all = all && d.have_heartbeat;
+    if (all) return true;
+    if (port_.now_ns() >= limit) break;
+    pump_until(std::min(limit, port_.now_ns() + 10'000'000));
+  }
+  error = "no heartbeat within " + std::to_string(timeout_s) + " s on " + cfg_.interface + " from";
+  for (int n = 1; n <= kNumDrives; ++n)
+    if (!view(n).have_heartbeat) error += " " + joint(n);
+  error += " (is iiwa-drive-sim running on " + cfg_.interface + "?)";
+  return false;
+}
+
+bool CanTransport::reset_and_boot(std::string& error) {
+  for (DriveView& d : drives_) d.have_heartbeat = false;
+  transmit(encode_nmt(NmtCommand::ResetCommunication, 0));
+  const std::int64_t limit = port_.now_ns() + std::llround(cfg_.boot_timeout_s * 1e9);
+  for (;;) {
+    bool all = true;
+    for (const DriveView& d : drives_) all = all && d.have_heartbeat && d.nmt == NmtState::BootUp;
+    if (all) return true;
+    if (port_.now_ns() >= limit) break;
+    pump_until(std::min(limit, port_.now_ns() + 5'000'000));
+    // a boot-up is followed by heartbeats in PRE_OPERATIONAL: remember the boot-up itself
+    for (DriveView& d : drives_)
+      if (d.have_heartbeat && d.nmt == NmtState::PreOperational) d.nmt = NmtState::BootUp;
+  }
+  error = "no boot-up message after NMT reset communication within " + std::to_string(cfg_.boot_timeout_s) + " s from";
+  for (int n = 1; n <= kNumDrives; ++n)
+    if (!(view(n).have_heartbeat && view(n).nmt == NmtState::BootUp)) error += " " + joint(n);
+  return false;
+}
+
+bool CanTransport::sdo(int node, bool write, ObjectId o, int size, std::uint32_t& value, std::string& error) {
+  Sdo req;
+  req.cs = write ? sdo_download_cs(size) : kSdoUploadRequest;
+  req.object = o;
+  req.value = write ? value : 0;
+  sdo_waiting_ = true;
+  sdo_done_ = false;
+  sdo_node_ = node;
+  const char* what = write ? "SDO write" : "SDO read";
+  const std::string where = joint(node) + ": " + what + " " + object_text(o);
+  if (!transmit(encode_sdo(kIdSdoRxBase + static_cast<std::uint32_t>(node), req))) {
+    sdo_waiting_ = false;
+    error = where + ": cannot send on " + cfg_.interface;
+    return false;
+  }
+  const std::int64_t limit = port_.now_ns() + std::llround(cfg_.sdo_timeout_s * 1e9);
+  while (!sdo_done_ && port_.now_ns() < limit) {
+    port_.wait(limit);
+    drain(port_.now_ns());
+  }
+  sdo_waiting_ = false;
+  if (!sdo_done_) {
+    error = where + ": no answer within " + std::to_string(std::lround(cfg_.sdo_timeout_s * 1000)) + " ms";
+    return false;
+  }
+  const Sdo& a = sdo_answer_;
+  if (a.cs == kSdoAbort) {
+    error = where + " aborted: " + hex(a.value, 8) + " " + sdo_abort_text(a.value);
+    return false;
+  }
+  if (!(a.object == o)) {
+    error = where + ": the answer is for " + object_text(a.object);
+    return false;
+  }
+  if (write ? a.cs != kSdoDownloadResponse : (a.cs >> 5) != 2 || (a.cs & 0x02) == 0) {
+    error = where + ": unexpected command specifier " + hex(a.cs, 2);
+    return false;
+  }
+  if (!write) {
+    const int n = (a.cs & 0x01) != 0 ? sdo_expedited_size(a.cs) : 4;
+    value = n >= 4 ? a.value : a.value & ((1u << (8 * n)) - 1u);
+  }
+  return true;
+}
+
+bool CanTransport::sdo_write(int node, ObjectId o, int size, std::uint32_t value, std::string& error) {
+  std::uint32_t v = value;
+  if (!sdo(node, true, o, size, v, error)) return false;
+  std::uint32_t back = 0;
+  if (!sdo(node, false, o, size, back, error)) return false;
+  const std::uint32_t mask = size >= 4 ? 0xFFFFFFFFu : (1u << (8 * size)) - 1u;
+  if ((back & mask) != (value & mask)) {
+    error = joint(node) + ": " + object_text(o) + " reads back " + std::to_string(back & mask) + " after writing " +
+            std::to_string(value & mask);
+    return false;
+  }
+  return true;
+}
+
+bool CanTransport::sdo_read(int node, ObjectId o, std::uint32_t& value, std::string& error) {
+  return sdo(node, false, o, 4, value, error);
+}
+
+bool CanTransport::configure(int node, std::string& error) {
+  const auto j = static_cast<std::size_t>(node - 1);
+  std::uint32_t rated = 0, counts = 0;
+  if (!sdo_read(node, kObjRatedTorque, rated, error)) return false;
+  const double expected = cfg_.rated_torque_nm[j];
+  if (std::fabs(rated * 1e-3 - expected) > 1e-3) {
+    error = joint(node) + ": rated torque 0x6076 is " + std::to_string(rated * 1e-3) + " N m, the model's effort limit " +
+            std::to_string(expected) + " N m (a wrong drive at this node?)";
+    return false;
+  }
+  if (!sdo_read(node, kObjEncoderIncrements, counts, error)) return false;
+  if (counts != kCountsPerRev) {
+    error = joint(node) + ": encoder increments 0x608F:01 = " + std::to_string(counts) + ", the bus layout needs " +
+            std::to_string(kCountsPerRev);
+    return false;
+  }
+  const double lsb = torque_lsb(expected);
+  const auto max_units = static_cast<std::uint32_t>(std::lround(std::fmin(cfg_.max_torque_nm[j], expected) / lsb));
+  const auto slope = static_cast<std::uint32_t>(std::fmin(std::llround(cfg_.torque_rate_limit / lsb), 0xFFFFFFFFLL));
+  return sdo_write(node, kObjModeOfOperation, 1, static_cast<std::uint8_t>(kModeCyclicSyncTorque), error) &&
+         sdo_write(node, kObjCyclePeriod, 4, static_cast<std::uint32_t>(period_ns_ / 1000), error) &&
+         sdo_write(node, kObjHeartbeatTime, 2, static_cast<std::uint32_t>(cfg_.heartbeat_ms), error) &&
+         sdo_write(node, kObjWatchdogCycles, 1, static_cast<std::uint32_t>(cfg_.watchdog_cycles), error) &&
+         sdo_write(node, kObjQuickStopDamping, 4, static_cast<std::uint32_t>(std::lround(cfg_.quick_stop_damping * 1e3)), error) &&
+         sdo_write(node, kObjQuickStopOption, 2, static_cast<std::uint16_t>(kQuickStopOptionStopThenDisable), error) &&
+         sdo_write(node, kObjMaxTorque, 2, std::min<std::uint32_t>(max_units, kTorqueFullScale), error) &&
+         sdo_write(node, kObjTorqueSlope, 4, std::max<std::uint32_t>(slope, 1), error);
+}
+
+bool CanTransport::clear_fault(int node, std::string& error) {
+  std::uint32_t sw = 0;
+  if (!sdo_read(node, kObjStatusword, sw, error)) return false;
+  DriveView& d = view(node);
+  d.state = decode_state(static_cast<std::uint16_t>(sw));
+  if (d.state != State402::Fault && d.state != State402::FaultReactionActive) return true;
+  std::uint32_t code = 0;
+  sdo_read(node, kObjErrorCode, code, error);
+  // Fault reset: the rising edge of controlword bit 7.
+  std::uint32_t zero = 0;
+  if (!sdo(node, true, kObjControlword, 2, zero, error)) return false;
+  std::uint32_t reset = kCwFaultReset;
+  if (!sdo(node, true, kObjControlword, 2, reset, error)) return false;
+  if (!sdo_read(node, kObjStatusword, sw, error)) return false;
+  d.state = decode_state(static_cast<std::uint16_t>(sw));
+  if (d.state == State402::Fault || d.state == State402::FaultReactionActive) {
+    error = joint(node) + " is in FAULT at start-up (error code 0x603F = " + hex(code, 4) +
+            (d.last_emcy_code != 0 ? ", last EMCY " + hex(d.last_emcy_code, 4) : std::string()) +
+            ") and a fault reset did not clear it";
+    return false;
+  }
+  startup_ += joint(node) + " was in FAULT (" + hex(code, 4) + "), reset; ";
+  return true;
+}
+
+bool CanTransport::switch_on(Measurement& first, std::string& error) {
+  // Cyclic from here: SYNC, feedback, shutdown / switch on, until every drive is SWITCHED_ON.
+  const int limit = std::max(cfg_.enable_timeout_cycles, 10) * 2;
+  std::int64_t next = port_.now_ns() + period_ns_;
+  for (int k = 0; k < limit; ++k) {
+    pump_until(next);
+    drain(port_.now_ns());
+    send_sync(port_.now_ns());
+    collect(next + std::llround(cfg_.rx_window * static_cast<double>(period_ns_)));
+    bool all = true, answered = true;
+    for (int n = 1; n <= kNumDrives; ++n) {
+      answered = answered && got_[static_cast<std::size_t>(n - 1)];
+      all = all && got_[static_cast<std::size_t>(n - 1)] && view(n).state == State402::SwitchedOn;
+    }
+    send_command(nullptr, false);
+    next += period_ns_;
+    if (all && answered) {
+      fill(first);
+      return true;
+    }
+  }
+  error = "the CiA 402 switch-on sequence did not reach SWITCHED_ON within " + std::to_string(limit) + " cycles:";
+  for (int n = 1; n <= kNumDrives; ++n)
+    if (view(n).state != State402::SwitchedOn || !got_[static_cast<std::size_t>(n - 1)])
+      error += " " + joint(n) + (got_[static_cast<std::size_t>(n - 1)] ? std::string(" refuses, in ") + to_string(view(n).state)
+                                                                       : std::string(" sends no feedback"));
+  return false;
+}
+
+bool CanTransport::start(double timeout_s, Measurement& first, std::string& error) {
+  if (!(cfg_.heartbeat_timeout_ms > cfg_.heartbeat_ms + 8.0 * cfg_.period_s * 1e3)) {
+    error = "the heartbeat timeout (" + std::to_string(cfg_.heartbeat_timeout_ms) +
+            " ms) must exceed the producer time plus 8 periods (the heartbeats wait for their SYNC slot)";
+    return false;
+  }
+  phase_ = Phase::Starting;
+  t0_ns_ = port_.now_ns();
+  if (!wait_heartbeats(timeout_s, error) || !reset_and_boot(error)) return false;
+  transmit(encode_nmt(NmtCommand::EnterPreOperational, 0));
+  for (int n = 1; n <= kNumDrives; ++n)
+    if (!configure(n, error) || !clear_fault(n, error)) return false;
+  transmit(encode_nmt(NmtCommand::Start, 0));
+  phase_ = Phase::Enabling;
+  const CanCounters before = c_;
+  const bool ok = switch_on(first, error);
+  // The start-up's SYNCs are not the loop's: the loop's counters begin with its first cycle.
+  c_.loop_bus_time_s = 0.0;
+  c_.cycles = 0;
+  c_.lost = before.lost;
+  for (DriveView& d : drives_) {
+    d.lost = 0;
+    d.missing_in_a_row = 0;
+    d.pending_counter = 0;
+    d.last_heartbeat_ns = port_.now_ns();  // the consumer starts now
+  }
+  startup_ += "heartbeats, NMT reset communication, boot-up, SDO configuration of 7 drives read back, NMT start, "
+              "SWITCHED_ON";
+  if (!ok) phase_ = Phase::Stopped;
+  return ok;
+}
+
+}  // namespace loop

@@ -1,0 +1,357 @@
+// The cyclic part of the bus master: SYNC, feedback, command, the fault reactions (can_transport.hpp).
+#include "loop/can_transport.hpp"
+
+#include <can/bus_budget.hpp>
+#include <cmath>
+#include <ctime>
+
+namespace loop {
+
+using namespace canbus;
+
+const char* to_string(CanStop s) noexcept {
+  switch (s) {
+    case CanStop::None: return "none";
+    case CanStop::Emcy: return "emcy";
+    case CanStop::DriveFault: return "drive_fault";
+    case CanStop::FeedbackTimeout: return "feedback_timeout";
+    case CanStop::HeartbeatTimeout: return "heartbeat_timeout";
+    case CanStop::DriveRebooted: return "drive_rebooted";
+    case CanStop::EnableRefused: return "enable_refused";
+    case CanStop::BusOff: return "bus_off";
+    case CanStop::SendError: return "send_error";
+  }
+  return "unknown";
+}
+
+namespace {
+std::int64_t realtime_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+}  // namespace
+
+CanTransport::CanTransport(const CanTransportConfig& c, Port& port)
+    : cfg_(c), port_(port), period_ns_(std::llround(c.period_s * 1e9)) {
+  for (int n = 1; n <= kNumDrives; ++n) view(n).lsb = torque_lsb(cfg_.rated_torque_nm[static_cast<std::size_t>(n - 1)]);
+}
+
+const char* CanTransport::state_name() const noexcept {
+  switch (phase_) {
+    case Phase::Idle: return "idle";
+    case Phase::Starting: return "starting";
+    case Phase::Enabling: return "enabling";
+    case Phase::Operational: return "operational";
+    case Phase::Stopped: return "stopped";
+  }
+  return "unknown";
+}
+
+bool CanTransport::may_command() const noexcept {
+  if (phase_ != Phase::Enabling && phase_ != Phase::Operational) return false;
+  for (const DriveView& d : drives_)
+    if (d.state != State402::SwitchedOn && d.state != State402::OperationEnabled) return false;
+  return true;
+}
+
+void CanTransport::log(const Frame& f) noexcept {
+  if (cfg_.log != nullptr) cfg_.log->push(LoggedFrame{f});
+}
+
+bool CanTransport::transmit(Frame f) noexcept {
+  f.t_ns = realtime_ns();
+  if (port_.send(f) != PortStatus::Ok) {
+    ++c_.send_errors;
+    return false;
+  }
+  ++c_.frames_sent;
+  if (phase_ == Phase::Enabling || phase_ == Phase::Operational || phase_ == Phase::Stopped)
+    c_.loop_bus_time_s += frame_time_s(f);
+  if (fdf_on_rx_ && f.fd) f.flags |= kFlagFdf;
+  log(f);
+  return true;
+}
+
+void CanTransport::dispatch(const Frame& f, std::int64_t now) noexcept {
+  log(f);
+  if (f.error) {
+    ++c_.error_frames;
+    if ((f.id & kErrCrtl) != 0 && (f.data[1] & (kErrCrtlRxPassive | kErrCrtlTxPassive)) != 0) ++c_.error_passive;
+    if ((f.id & kErrBusOff) != 0) {
+      ++c_.bus_off;
+      stop(CanStop::BusOff, 0, f.id, now);
+    }
+    return;
+  }
+  ++c_.frames_received;
+  if (f.fd && (f.flags & kFlagFdf) != 0) fdf_on_rx_ = true;
+  if (phase_ == Phase::Enabling || phase_ == Phase::Operational || phase_ == Phase::Stopped)
+    c_.loop_bus_time_s += frame_time_s(f);
+  if (f.eff || f.rtr) {
+    ++c_.unknown_id;
+    return;
+  }
+  const std::uint32_t id = f.id;
+  // Which function, which node (the predefined connection set: function code in bits 10..7).
+  std::uint32_t base = 0;
+  if (id > kIdTpdo1Base && id <= kIdTpdo1Base + 0x7F) base = kIdTpdo1Base;
+  else if (id > kIdEmcyBase && id <= kIdEmcyBase + 0x7F) base = kIdEmcyBase;
+  else if (id > kIdHeartbeatBase && id <= kIdHeartbeatBase + 0x7F) base = kIdHeartbeatBase;
+  else if (id > kIdSdoTxBase && id <= kIdSdoTxBase + 0x7F) base = kIdSdoTxBase;
+  if (base == 0) {
+    if (id == kIdSync || id == kIdNmt || id == kIdCommand) ++c_.foreign;  // another master's frames
+    else ++c_.unknown_id;
+    return;
+  }
+  const int node = static_cast<int>(id - base);
+  if (!valid_node(node)) {
+    ++c_.unknown_node;
+    return;
+  }
+  view(node).last_frame_ns = now;
+  if (base == kIdTpdo1Base) on_feedback(node, f, now);
+  else if (base == kIdEmcyBase) on_emcy(node, f, now);
+  else if (base == kIdHeartbeatBase) on_heartbeat(node, f, now);
+  else if (f.len != kSdoLen) ++c_.malformed;
+  else if (sdo_waiting_ && node == sdo_node_) {
+    sdo_answer_ = decode_sdo(f);
+    sdo_done_ = true;
+  } else {
+    ++c_.foreign;  // an SDO answer nobody asked for
+  }
+}
+
+void CanTransport::on_feedback(int node, const Frame& f, std::int64_t now) noexcept {
+  if (!f.fd || f.len != kFeedbackLen) {
+    ++c_.malformed;
+    return;
+  }
+  DriveView& d = view(node);
+  const FeedbackPdo p = decode_feedback(f);
+  const State402 s = decode_state(p.statusword);
+  if ((s == State402::Fault || s == State402::FaultReactionActive) && d.state != State402::Fault &&
+      d.state != State402::FaultReactionActive)
+    ++d.faults;
+  d.state = s;
+  d.flags = p.flags;
+  if (collecting_ && p.sync_counter == counter_) {
+    if (got_[static_cast<std::size_t>(node - 1)]) {
+      ++c_.malformed;  // a second answer to one SYNC
+      return;
+    }
+    got_[static_cast<std::size_t>(node - 1)] = true;
+    ++c_.feedback_received;
+    d.q = counts_to_rad(p.position);
+    d.v = raw_to_velocity(p.velocity);
+    d.tau = raw_to_torque(p.torque, d.lsb);
+    d.missing_in_a_row = 0;
+  } else if (d.pending_counter != 0 && p.sync_counter == d.pending_counter) {
+    ++c_.late;  // it did come, after its window: late, not lost
+    ++d.late;
+    --c_.lost;
+    --d.lost;
+    d.pending_counter = 0;
+  } else {
+    ++c_.late;  // an answer to an older SYNC than the last missing one
+    ++d.late;
+  }
+  (void)now;
+}
+
+void CanTransport::on_emcy(int node, const Frame& f, std::int64_t now) noexcept {
+  if (f.len != kEmcyLen) {
+    ++c_.malformed;
+    return;
+  }
+  const Emcy e = decode_emcy(f);
+  DriveView& d = view(node);
+  ++c_.emcy_received;
+  ++d.emcy;
+  d.last_emcy_code = e.code;
+  d.last_emcy_register = e.error_register;
+  d.last_emcy_t = t_of(now);
+  if (e.code != kEmcyNoError && (phase_ == Phase::Enabling || phase_ == Phase::Operational))
+    stop(CanStop::Emcy, node, e.code, now);
+}
+
+void CanTransport::on_heartbeat(int node, const Frame& f, std::int64_t now) noexcept {
+  if (f.len != kHeartbeatLen || !valid_nmt_state(f.data[0])) {
+    ++c_.malformed;
+    return;
+  }
+  DriveView& d = view(node);
+  ++c_.heartbeats_received;
+  d.nmt = static_cast<NmtState>(f.data[0]);
+  d.have_heartbeat = true;
+  d.last_heartbeat_ns = now;
+  if (d.nmt == NmtState::BootUp && (phase_ == Phase::Enabling || phase_ == Phase::Operational))
+    stop(CanStop::DriveRebooted, node, 0, now);
+}
+
+void CanTransport::drain(std::int64_t now) noexcept {
+  Frame f;
+  for (;;) {
+    const PortStatus s = port_.receive(f);
+    if (s != PortStatus::Ok) break;
+    dispatch(f, now);
+  }
+}
+
+bool CanTransport::send_sync(std::int64_t now) noexcept {
+  counter_ = next_sync_counter(counter_);
+  got_.fill(false);
+  sync_ns_ = now;
+  collecting_ = true;
+  ++c_.sync_sent;
+  return transmit(encode_sync(counter_));
+}
+
+void CanTransport::collect(std::int64_t until_ns) noexcept {
+  for (;;) {
+    drain(port_.now_ns());
+    bool all = true;
+    for (bool g : got_) all = all && g;
+    if (all) break;
+    if (port_.now_ns() >= until_ns) break;
+    port_.wait(until_ns);
+  }
+  collecting_ = false;
+}
+
+bool CanTransport::send_command(const VectorQ* tau, bool quick_stop) noexcept {
+  CommandPdo c;
+  c.sync_counter = counter_;
+  for (int n = 1; n <= kNumDrives; ++n) {
+    DriveView& d = view(n);
+    CommandSlot& s = c.slot[n - 1];
+    if (quick_stop) {
+      s.controlword = kCwQuickStop;
+      s.target_torque = 0;
+      continue;
+    }
+    switch (d.state) {
+      case State402::SwitchOnDisabled: s.controlword = kCwShutdown; break;
+      case State402::ReadyToSwitchOn: s.controlword = kCwSwitchOn; break;
+      case State402::SwitchedOn:
+      case State402::OperationEnabled: s.controlword = tau != nullptr ? kCwEnableOperation : kCwSwitchOn; break;
+      default: s.controlword = kCwShutdown; break;
+    }
+    if (tau != nullptr) {
+      const double t = (*tau)(n - 1);
+      s.target_torque = torque_to_raw(t, d.lsb);
+      if (s.target_torque != kInvalidTorque && s.target_torque > -32767 && s.target_torque < 32767)
+        d.max_quantisation_nm = std::fmax(d.max_quantisation_nm, std::fabs(t - s.target_torque * d.lsb));
+    }
+  }
+  ++c_.commands_sent;
+  return transmit(encode_command(c));
+}
+
+void CanTransport::stop(CanStop reason, int node, std::uint32_t detail, std::int64_t now) noexcept {
+  if (phase_ == Phase::Stopped) return;
+  stop_.reason = reason;
+  stop_.node = node;
+  stop_.cycle = c_.cycles;
+  stop_.t = t_of(now);
+  stop_.detail = detail;
+  if (valid_node(node)) stop_.since_last_frame_ms = 1e-6 * static_cast<double>(now - view(node).last_frame_ns);
+  phase_ = Phase::Stopped;
+  send_command(nullptr, true);  // every drive: quick stop, now
+}
+
+void CanTransport::check_health(std::int64_t now) noexcept {
+  const std::int64_t hb_timeout = std::llround(cfg_.heartbeat_timeout_ms * 1e6);
+  for (int n = 1; n <= kNumDrives && phase_ != Phase::Stopped; ++n) {
+    DriveView& d = view(n);
+    if (d.state == State402::Fault || d.state == State402::FaultReactionActive)
+      stop(CanStop::DriveFault, n, static_cast<std::uint32_t>(d.state), now);
+    else if (d.missing_in_a_row >= static_cast<std::uint64_t>(cfg_.feedback_timeout_cycles))
+      stop(CanStop::FeedbackTimeout, n, static_cast<std::uint32_t>(d.missing_in_a_row), now);
+    else if (now - d.last_heartbeat_ns > hb_timeout)
+      stop(CanStop::HeartbeatTimeout, n, static_cast<std::uint32_t>((now - d.last_heartbeat_ns) / 1'000'000), now);
+    else if (d.state == State402::QuickStopActive || d.state == State402::SwitchOnDisabled)
+      stop(CanStop::DriveFault, n, static_cast<std::uint32_t>(d.state), now);  // it left the enabled states
+    else if (d.enable_cycles > static_cast<std::uint64_t>(cfg_.enable_timeout_cycles))
+      stop(CanStop::EnableRefused, n, static_cast<std::uint32_t>(d.state), now);
+  }
+}
+
+RxStatus CanTransport::receive(std::int64_t deadline_ns, Measurement& m) noexcept {
+  if (phase_ == Phase::Idle || phase_ == Phase::Starting) return RxStatus::Lost;
+  const std::int64_t now = port_.now_ns();
+  drain(now);
+  ++c_.cycles;
+  if (!send_sync(now) && phase_ != Phase::Stopped) stop(CanStop::SendError, 0, 0, now);
+  const std::int64_t window = std::llround(cfg_.rx_window * static_cast<double>(period_ns_));
+  collect((deadline_ns > 0 ? deadline_ns : now) + window);
+  const std::int64_t after = port_.now_ns();
+  bool all = true;
+  for (int n = 1; n <= kNumDrives; ++n) {
+    if (got_[static_cast<std::size_t>(n - 1)]) continue;
+    all = false;
+    DriveView& d = view(n);
+    ++c_.lost;
+    ++d.lost;
+    ++d.missing_in_a_row;
+    d.pending_counter = counter_;
+  }
+  if (!all) ++c_.cycles_without_feedback;
+  if (phase_ != Phase::Stopped) check_health(after);
+  if (phase_ == Phase::Stopped) {
+    send_command(nullptr, true);
+    return RxStatus::Lost;
+  }
+  if (!all) ++c_.extrapolated;
+  fill(m);
+  return RxStatus::Fresh;
+}
+
+void CanTransport::fill(Measurement& m) const noexcept {
+  m.t = t_of(sync_ns_);
+  const double dt = 1e-9 * static_cast<double>(period_ns_);
+  for (int n = 1; n <= kNumDrives; ++n) {
+    const DriveView& d = drives_[static_cast<std::size_t>(n - 1)];
+    const bool have = got_[static_cast<std::size_t>(n - 1)];
+    // A missing answer (at most feedback_timeout_cycles - 1 in a row): the position extrapolated.
+    m.x.q(n - 1) = have ? d.q : d.q + d.v * dt * static_cast<double>(d.missing_in_a_row);
+    m.x.v(n - 1) = d.v;
+    m.tau_measured(n - 1) = d.tau;
+  }
+}
+
+bool CanTransport::send(const VectorQ& tau_wire) noexcept {
+  if (phase_ == Phase::Stopped) {
+    send_command(nullptr, true);
+    return false;
+  }
+  if (phase_ != Phase::Enabling && phase_ != Phase::Operational) return false;
+  bool all_enabled = true;
+  for (DriveView& d : drives_) {
+    const bool enabled = d.state == State402::OperationEnabled;
+    all_enabled = all_enabled && enabled;
+    d.enable_cycles = enabled ? 0 : d.enable_cycles + 1;
+  }
+  if (all_enabled) phase_ = Phase::Operational;
+  if (!send_command(&tau_wire, false)) {
+    stop(CanStop::SendError, 0, 0, port_.now_ns());
+    return false;
+  }
+  return true;
+}
+
+TransportCounters CanTransport::counters() const noexcept {
+  TransportCounters t;
+  t.received = c_.frames_received;
+  t.accepted = c_.cycles - c_.cycles_without_feedback;
+  t.sent = c_.frames_sent;
+  t.commands = c_.commands_sent;
+  t.lost = c_.lost;
+  t.late = c_.late;
+  t.malformed = c_.malformed + c_.unknown_id + c_.unknown_node;
+  t.send_errors = c_.send_errors;
+  t.cycles_without_measurement = c_.cycles_without_feedback;
+  return t;
+}
+
+}  // namespace loop

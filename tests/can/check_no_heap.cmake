@@ -1,0 +1,15 @@
+# The firmware library must not reference the heap or the C++ exception / RTTI runtime (nm -u).
+execute_process(COMMAND nm -u -C ${LIB} OUTPUT_VARIABLE syms RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "nm failed on ${LIB}")
+endif()
+set(bad "")
+foreach(pat "operator new" "operator delete" " malloc" " calloc" " realloc" " free$" "__cxa_throw"
+        "__cxa_allocate_exception" "__gxx_personality" "typeinfo" "__dynamic_cast" "std::__throw")
+  string(REGEX MATCHALL "[^\n]*${pat}[^\n]*" hits "${syms}")
+  list(APPEND bad ${hits})
+endforeach()
+if(bad)
+  message(FATAL_ERROR "the firmware references heap / exception / RTTI symbols:\n${bad}")
+endif()
+message(STATUS "firmware library: no heap, exception or RTTI references")

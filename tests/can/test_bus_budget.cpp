@@ -1,0 +1,46 @@
+// The bus-load budget (can/bus_budget.hpp) from the header's frame definitions: a layout change that
+// overflows the bus fails here.
+#include <gtest/gtest.h>
+
+#include <can/bus_budget.hpp>
+#include <cstdio>
+
+using namespace canbus;
+
+TEST(BusBudget, ClassicFrameLengthsMatchTheKnownWorstCase) {
+  // 8 data bytes, 11-bit id: 111 bits unstuffed + 24 stuff bits worst case = 135 (Davis et al. 2007).
+  EXPECT_EQ(classic_frame_bits(8).nominal, 135);
+  EXPECT_EQ(classic_frame_bits(0).nominal, 55);
+}
+
+TEST(BusBudget, FdFrameLengths) {
+  // 1 byte: 33 nominal; ESI+DLC 5, data 8, 3 more stuff bits, stuff count 4, CRC17 + 6 fixed stuff, delimiter.
+  EXPECT_EQ(fd_frame_bits(1).nominal, 33);
+  EXPECT_EQ(fd_frame_bits(1).data, 5 + 8 + 3 + 4 + 23 + 1);
+  EXPECT_EQ(fd_frame_bits(32).data, 5 + 256 + 65 + 4 + 28 + 1);  // CRC21 above 16 bytes
+  const FrameBits no_brs = fd_frame_bits(12, false);
+  EXPECT_EQ(no_brs.data, 0);
+  EXPECT_EQ(no_brs.nominal, fd_frame_bits(12).nominal + fd_frame_bits(12).data);
+  EXPECT_TRUE(valid_fd_length(kFeedbackLen));
+  EXPECT_TRUE(valid_fd_length(kCommandLen));
+}
+
+TEST(BusBudget, TheCycleFitsSixtyPercentOfOneMillisecond) {
+  const double load = cycle_bus_load(1e-3);
+  std::printf("1 kHz, 7 drives, %.0f/%.0f Mbit/s: %.1f us per period = %.1f %% (limit %.0f %%)\n",
+              kBusRates.nominal_bps / 1e6, kBusRates.data_bps / 1e6, 1e6 * cycle_bus_time_s(), 100 * load,
+              100 * kMaxBusLoad);
+  EXPECT_LE(load, kMaxBusLoad);
+  // Every frame type the cycle sends is in the budget, with its real length.
+  int per_cycle = 0;
+  for (const CycleFrame& f : kCycleFrames) per_cycle += f.per_cycle;
+  EXPECT_EQ(per_cycle, 1 + kNumDrives + 1 + 1 + 1);
+}
+
+TEST(BusBudget, ClassicCanAndSlowerDataRatesDoNotFit) {
+  const double classic = classic_cycle_bus_time_s() / 1e-3;
+  std::printf("classic CAN 1 Mbit/s: %.1f %%; CAN FD 1/5 Mbit/s: %.1f %%; 1/2 Mbit/s: %.1f %%\n", 100 * classic,
+              100 * cycle_bus_load(1e-3, {1e6, 5e6}), 100 * cycle_bus_load(1e-3, {1e6, 2e6}));
+  EXPECT_GT(classic, 1.0);                                   // more than the whole period
+  EXPECT_GT(cycle_bus_load(1e-3, {1e6, 5e6}), kMaxBusLoad);  // why the data phase runs at 8 Mbit/s
+}

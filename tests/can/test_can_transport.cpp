@@ -1,0 +1,343 @@
+// The bus master (loop::CanTransport) and seven drive firmware instances (firmware/) around the
+// simulated arm (iiwa-drive-sim's DrivePlant) on the in-process fake bus: start-up, the cyclic exchange,
+// counters on both sides, and every fault reaction (silent drive, EMCY, dead controller, start-up
+// faults, SDO aborts, bad frames, bus-off, non-finite commands).
+#include <gtest/gtest.h>
+
+#include <can/bus_budget.hpp>
+#include <cmath>
+#include <drive_plant.hpp>
+#include <firmware/drive.hpp>
+#include <loop/can_transport.hpp>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "fake_bus.hpp"
+
+using namespace canbus;
+using testbus::FakeBus;
+using testbus::FakePort;
+
+namespace {
+
+constexpr std::int64_t kPeriod = 1'000'000;
+
+struct Arm {
+  FakeBus bus;
+  FakePort master_port{bus};
+  std::vector<std::unique_ptr<FakePort>> ports;
+  testbus::FakeMicros<fw::Clock> clock{bus};
+  std::unique_ptr<drive_sim::DrivePlant> plant;
+  std::vector<std::unique_ptr<fw::Drive>> drives;
+  std::unique_ptr<loop::CanTransport> master;
+  loop::CanTransportConfig cfg;
+  sim::VectorQ q0;
+  std::int64_t next_tick = 0, next_cycle = 0;
+  int hold_back = -1;        // this drive (index) handles no frame before hold_until (a slow drive)
+  std::int64_t hold_until = 0;
+
+  explicit Arm(int num_drives = 7, double rated_scale_joint3 = 1.0) {
+    q0 << 0.1, 0.5, -0.2, -1.2, 0.1, 0.8, 0.0;
+    sim::SimConfig sc;
+    sc.control_dt = 1e-3;
+    plant = std::make_unique<drive_sim::DrivePlant>(sc, q0);
+    for (int j = 0; j < num_drives; ++j) {
+      ports.push_back(std::make_unique<FakePort>(bus));
+      fw::DriveConfig dc;
+      dc.node = static_cast<std::uint8_t>(j + 1);
+      dc.rated_torque_nm = iiwa14::kEffortLimit[static_cast<std::size_t>(j)] * (j == 2 ? rated_scale_joint3 : 1.0);
+      drives.push_back(std::make_unique<fw::Drive>(dc, fw::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
+    }
+    for (std::size_t j = 0; j < 7; ++j) {
+      cfg.rated_torque_nm[j] = iiwa14::kEffortLimit[j];
+      cfg.max_torque_nm[j] = iiwa14::kEffortLimit[j];
+    }
+    cfg.heartbeat_ms = 20;
+    cfg.heartbeat_timeout_ms = 35;
+    bus.env = [this](std::int64_t now) {
+      for (std::size_t j = 0; j < drives.size(); ++j)
+        if (static_cast<int>(j) != hold_back || now >= hold_until) drives[j]->process_frames();
+      while (now >= next_tick) {
+        for (auto& d : drives) d->poll();
+        plant->step();
+        next_tick += kPeriod;
+      }
+    };
+    next_tick = bus.now + kPeriod;
+    for (auto& d : drives) d->start();
+  }
+  void make_master() { master = std::make_unique<loop::CanTransport>(cfg, master_port); }
+  bool start(std::string& error, loop::Measurement& first) {
+    if (!master) make_master();
+    const bool ok = master->start(2.0, first, error);
+    next_cycle = bus.now + kPeriod;
+    return ok;
+  }
+  // Gravity plus a stiff joint PD to q0: the whole torque (no robot adds gravity on this bus).
+  control::VectorQ hold(const loop::Measurement& m) const {
+    sim::VectorQ g;
+    iiwa14::gravity(m.x.q, g);
+    return g + 400.0 * (q0 - m.x.q) - 40.0 * m.x.v;
+  }
+  // One control cycle; returns what receive() said.
+  loop::RxStatus cycle(const control::VectorQ* tau = nullptr) {
+    bus.advance(next_cycle - bus.now);
+    loop::Measurement m;
+    const loop::RxStatus s = master->receive(next_cycle, m);
+    if (s == loop::RxStatus::Fresh) master->send(tau != nullptr ? *tau : hold(m));
+    next_cycle += kPeriod;
+    return s;
+  }
+  int count_wire(std::uint32_t id) const {
+    int n = 0;
+    for (const Frame& f : bus.wire) n += f.id == id && !f.error;
+    return n;
+  }
+};
+
+void start_ok(Arm& a) {
+  std::string error;
+  loop::Measurement first;
+  ASSERT_TRUE(a.start(error, first)) << error;
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(first.x.q(j), a.q0(j), 1e-4);
+}
+
+}  // namespace
+
+TEST(CanBus, StartsEnablesHoldsAndBothSidesCountTheSame) {
+  Arm a;
+  start_ok(a);
+  EXPECT_TRUE(a.master->may_command());
+  for (int k = 0; k < 2000; ++k) ASSERT_EQ(a.cycle(), loop::RxStatus::Fresh) << "cycle " << k;
+  double worst = 0.0;
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_EQ(a.drives[static_cast<std::size_t>(j)]->state(), State402::OperationEnabled);
+    worst = std::max(worst, std::fabs(a.plant->arm().q()(j) - a.q0(j)));
+  }
+  EXPECT_LT(worst, 2e-3) << "the arm holds its pose with the whole torque over the bus";
+  const loop::CanCounters& c = a.master->can_counters();
+  EXPECT_EQ(c.lost, 0u);
+  EXPECT_EQ(c.late, 0u);
+  EXPECT_EQ(c.malformed + c.unknown_id + c.unknown_node + c.error_frames, 0u);
+  std::uint64_t tpdo = 0;
+  for (auto& d : a.drives) {
+    EXPECT_EQ(d->counters().commands, c.commands_sent) << "every command frame reached drive " << int(d->node());
+    EXPECT_EQ(d->counters().syncs, c.sync_sent);
+    EXPECT_EQ(d->counters().watchdog_trips, 0u);
+    EXPECT_EQ(d->counters().late_commands, 0u);
+    tpdo += d->counters().tpdo_sent;
+  }
+  EXPECT_EQ(c.feedback_received, tpdo);
+  EXPECT_GT(c.heartbeats_received, 7u * 2000 / 28);
+  nlohmann::json j;
+  a.master->report(j);
+  const double load = j["can"]["bus_load_percent"].get<double>();
+  EXPECT_GT(load, 40.0);
+  EXPECT_LT(load, 100.0 * cycle_bus_load(1e-3));  // the budget's heartbeat and EMCY reserve are not used
+  EXPECT_LT(j["can"]["quantisation"]["worst_percent_of_smallest_effort"].get<double>(), 1.0);
+  EXPECT_EQ(j["drives"][3]["state"], "OPERATION_ENABLED");
+}
+
+TEST(CanBus, ASilentDriveIsDetectedAndEveryOtherDriveQuickStops) {
+  Arm a;
+  start_ok(a);
+  for (int k = 0; k < 300; ++k) a.cycle();
+  a.drives[3]->set_silent(true);  // A4 stops answering
+  const std::uint64_t silent_at = a.master->can_counters().cycles;
+  int k = 0;
+  while (!a.master->stopped() && k++ < 100) a.cycle();
+  ASSERT_TRUE(a.master->stopped());
+  const loop::CanStopEvent& e = a.master->stop_event();
+  EXPECT_EQ(e.reason, loop::CanStop::FeedbackTimeout);
+  EXPECT_EQ(e.node, 4);
+  const double detect_cycles = static_cast<double>(e.cycle - silent_at);
+  EXPECT_LE(detect_cycles, a.cfg.feedback_timeout_cycles + 1);
+  EXPECT_LE(e.since_last_frame_ms, a.cfg.heartbeat_timeout_ms + 1.0);
+  for (int n = 0; n < 5; ++n) EXPECT_EQ(a.cycle(), loop::RxStatus::Lost);
+  for (int j = 0; j < 7; ++j) {
+    const auto& d = *a.drives[static_cast<std::size_t>(j)];
+    EXPECT_EQ(d.counters().quick_stops, 1u) << "drive " << j + 1;
+    EXPECT_TRUE(d.state() == State402::QuickStopActive || d.state() == State402::SwitchOnDisabled) << to_string(d.state());
+    EXPECT_EQ(d.counters().watchdog_trips, 0u) << "stopped by the master, before any watchdog";
+  }
+  nlohmann::json j;
+  a.master->report(j);
+  EXPECT_EQ(j["can"]["stop"]["joint"], "A4");
+  EXPECT_EQ(j["can"]["stop"]["reason"], "feedback_timeout");
+}
+
+TEST(CanBus, AnEmcyStopsEveryDriveAndNamesTheJoint) {
+  Arm a;
+  start_ok(a);
+  for (int k = 0; k < 200; ++k) a.cycle();
+  a.drives[1]->raise_fault(kEmcyDriveTemperature, kErrRegTemperature, false);
+  a.cycle();
+  a.cycle();
+  ASSERT_TRUE(a.master->stopped());
+  EXPECT_EQ(a.master->stop_event().node, 2);
+  EXPECT_TRUE(a.master->stop_event().reason == loop::CanStop::Emcy || a.master->stop_event().reason == loop::CanStop::DriveFault);
+  for (int n = 0; n < 3; ++n) a.cycle();
+  for (int j = 0; j < 7; ++j) {
+    if (j == 1) continue;
+    EXPECT_EQ(a.drives[static_cast<std::size_t>(j)]->counters().quick_stops, 1u);
+  }
+  EXPECT_EQ(a.master->drive(2).last_emcy_code, kEmcyDriveTemperature);
+}
+
+TEST(CanBus, WhenTheControllerDiesEveryWatchdogTripsWithinFiveCycles) {
+  Arm a;
+  start_ok(a);
+  for (int k = 0; k < 300; ++k) a.cycle();
+  const std::size_t wire_before = a.bus.wire.size();
+  a.bus.advance(20 * kPeriod);  // no SYNC, no command from here on
+  for (int j = 0; j < 7; ++j) {
+    const auto& d = *a.drives[static_cast<std::size_t>(j)];
+    EXPECT_EQ(d.counters().watchdog_trips, 1u);
+    EXPECT_LE(d.last_watchdog().since_command_us, 5'000u) << "drive " << j + 1;
+    EXPECT_TRUE(d.state() == State402::FaultReactionActive || d.state() == State402::Fault);
+  }
+  std::array<bool, 7> emcy{};
+  for (std::size_t i = wire_before; i < a.bus.wire.size(); ++i) {
+    const int n = node_of(a.bus.wire[i].id, kIdEmcyBase);
+    if (valid_node(n) && a.bus.wire[i].len == kEmcyLen) emcy[static_cast<std::size_t>(n - 1)] = true;
+  }
+  for (int j = 0; j < 7; ++j) EXPECT_TRUE(emcy[static_cast<std::size_t>(j)]) << "EMCY from node " << j + 1;
+}
+
+TEST(CanBus, ADriveInAPersistentFaultAtStartUpIsNamed) {
+  Arm a;
+  a.drives[4]->raise_fault(kEmcyDriveTemperature, kErrRegTemperature, true);
+  std::string error;
+  loop::Measurement first;
+  EXPECT_FALSE(a.start(error, first));
+  EXPECT_NE(error.find("joint A5 (node 5) is in FAULT at start-up"), std::string::npos) << error;
+  EXPECT_NE(error.find("0x4310"), std::string::npos) << error;
+}
+
+TEST(CanBus, ARecoverableFaultAtStartUpIsReset) {
+  Arm a;
+  a.drives[2]->raise_fault(kEmcyDriveTemperature, kErrRegTemperature, false);
+  start_ok(a);
+  EXPECT_EQ(a.drives[2]->counters().fault_resets, 1u);
+  for (int k = 0; k < 20; ++k) EXPECT_EQ(a.cycle(), loop::RxStatus::Fresh);
+}
+
+TEST(CanBus, AMissingDriveIsNamed) {
+  Arm a(6);
+  std::string error;
+  loop::Measurement first;
+  EXPECT_FALSE(a.start(error, first));
+  EXPECT_NE(error.find("joint A7 (node 7)"), std::string::npos) << error;
+}
+
+TEST(CanBus, AWrongDriveAtANodeIsRefused) {
+  Arm a(7, 0.5);
+  std::string error;
+  loop::Measurement first;
+  EXPECT_FALSE(a.start(error, first));
+  EXPECT_NE(error.find("joint A3 (node 3): rated torque 0x6076"), std::string::npos) << error;
+}
+
+TEST(CanBus, AnSdoAbortIsReportedWithItsCode) {
+  Arm a;
+  a.cfg.watchdog_cycles = 0;  // out of the drive's range
+  std::string error;
+  loop::Measurement first;
+  EXPECT_FALSE(a.start(error, first));
+  EXPECT_NE(error.find("joint A1 (node 1): SDO write 0x2000:00 aborted: 0x06090030 invalid value"), std::string::npos)
+      << error;
+}
+
+TEST(CanBus, MalformedUnknownAndForeignFramesAreCountedAndIgnored) {
+  Arm a;
+  FakePort cansend(a.bus);
+  start_ok(a);
+  for (int k = 0; k < 50; ++k) a.cycle();
+  Frame f = Frame::classic(0x123, 4);                 // unknown id
+  cansend.send(f);
+  Frame eff = Frame::classic(0x1234567, 2);           // 29-bit id
+  eff.eff = true;
+  cansend.send(eff);
+  cansend.send(encode_feedback(8, {}));               // node 8 does not exist
+  cansend.send(Frame::fd_brs(kIdTpdo1Base + 1, 2));   // feedback of the wrong length
+  cansend.send(Frame::classic(kIdEmcyBase + 2, 3));   // EMCY of the wrong length
+  Frame hb = encode_heartbeat(3, NmtState::Operational);
+  hb.data[0] = 0x42;                                  // no such NMT state
+  cansend.send(hb);
+  cansend.send(Frame::fd_brs(kIdCommand, 5));         // a short command: the drives count it
+  for (int k = 0; k < 50; ++k) ASSERT_EQ(a.cycle(), loop::RxStatus::Fresh);
+  const loop::CanCounters& c = a.master->can_counters();
+  EXPECT_EQ(c.unknown_id, 2u);
+  EXPECT_EQ(c.unknown_node, 1u);
+  EXPECT_EQ(c.malformed, 3u);
+  EXPECT_EQ(c.foreign, 1u);
+  EXPECT_EQ(c.lost, 0u);
+  EXPECT_FALSE(a.master->stopped());
+  for (auto& d : a.drives) {
+    EXPECT_EQ(d->counters().malformed, 1u);
+    EXPECT_EQ(d->state(), State402::OperationEnabled);
+  }
+}
+
+TEST(CanBus, BusOffStopsEveryDrive) {
+  Arm a;
+  FakePort controller_errors(a.bus);
+  start_ok(a);
+  for (int k = 0; k < 20; ++k) a.cycle();
+  Frame e = Frame::classic(kErrBusOff, 8);
+  e.error = true;
+  controller_errors.send(e);
+  a.cycle();
+  ASSERT_TRUE(a.master->stopped());
+  EXPECT_EQ(a.master->stop_event().reason, loop::CanStop::BusOff);
+  EXPECT_EQ(a.master->can_counters().error_frames, 1u);
+  EXPECT_EQ(a.master->can_counters().bus_off, 1u);
+}
+
+TEST(CanBus, ANonFiniteTorqueNeverReachesAMotor) {
+  Arm a;
+  start_ok(a);
+  for (int k = 0; k < 20; ++k) a.cycle();
+  loop::Measurement m;
+  a.bus.advance(a.next_cycle - a.bus.now);
+  ASSERT_EQ(a.master->receive(a.next_cycle, m), loop::RxStatus::Fresh);
+  control::VectorQ tau = a.hold(m);
+  tau(2) = NAN;
+  a.master->send(tau);
+  a.next_cycle += kPeriod;
+  a.bus.advance(100'000);
+  EXPECT_TRUE(std::isfinite(a.plant->motors()[2].torque()));
+  EXPECT_EQ(a.drives[2]->counters().invalid_commands, 1u);
+  for (int k = 0; k < 5; ++k) a.cycle();
+  EXPECT_EQ(a.drives[2]->state(), State402::OperationEnabled);
+}
+
+TEST(CanBus, OneMissingAnswerIsExtrapolatedAndCountedLost) {
+  Arm a;
+  start_ok(a);
+  for (int k = 0; k < 10; ++k) a.cycle();
+  a.drives[5]->set_silent(true);  // one TPDO never comes
+  a.cycle();
+  a.drives[5]->set_silent(false);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(a.cycle(), loop::RxStatus::Fresh);
+  const loop::CanCounters& c = a.master->can_counters();
+  EXPECT_EQ(c.lost, 1u);
+  EXPECT_EQ(c.extrapolated, 1u);
+  EXPECT_FALSE(a.master->stopped());  // below the feedback timeout: not a fault
+  EXPECT_EQ(a.master->drive(6).lost, 1u);
+}
+
+TEST(CanBus, FeedbackAfterItsWindowIsLateNotLost) {
+  Arm a;
+  start_ok(a);
+  for (int k = 0; k < 10; ++k) a.cycle();
+  a.hold_back = 2;  // A3 answers this SYNC 0.9 periods late (after the master's 0.8-period window)
+  a.hold_until = a.next_cycle + 900'000;
+  a.cycle();
+  a.cycle();
+  const loop::CanCounters& c = a.master->can_counters();
+  EXPECT_EQ(c.late, 1u);
+  EXPECT_EQ(c.lost, 0u);
+  EXPECT_EQ(a.master->drive(3).late, 1u);
+  EXPECT_FALSE(a.master->stopped());
+}
