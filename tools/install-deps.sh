@@ -14,6 +14,7 @@ packages=(
   libnanopb-dev nanopb protobuf-compiler python3-protobuf   # FRI messages (nanopb generator runs on /usr/bin/python3)
   libc6-dev                                      # static libc for the fully static iiwa-mpc
   rt-tests stress-ng iproute2                    # cyclictest, load generator, network namespaces (RT/UDP tests)
+  linux-libc-dev can-utils                       # SocketCAN headers (linux/can.h), cansend/candump (CAN HIL steps)
 )
 
 missing=()

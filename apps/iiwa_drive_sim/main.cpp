@@ -6,9 +6,9 @@
 //      drive at once (SYNC -> the feedback TPDO; the command PDO -> torque target; SDO; NMT);
 //   2. at the period: each drive's control tick (velocity, watchdog, stop, torque, heartbeat), the
 //      injected faults that are due, one integration step of the arm with the motors' torques.
-// Faults (--fault, repeatable): silent:N@T (drive N stops transmitting at T s), emcy:N@T (drive N raises
-// an over-temperature fault, EMCY 0x4310, at T s), startup-fault:N (drive N is in a fault that a reset
-// cannot clear). The report (--report) has per drive its state, watchdog trips, commands received and
+// Faults (--fault, repeatable; T in s after all seven drives first reached OPERATION_ENABLED, i.e. the
+// controller's loop runs): silent:N@T (drive N stops transmitting), emcy:N@T (drive N raises an
+// over-temperature fault, EMCY 0x4310), startup-fault:N (drive N is in a fault a reset cannot clear). The report (--report) has per drive its state, watchdog trips, commands received and
 // every other counter, and the time of its first stop. --print-budget prints the bus-load table.
 //
 // Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 CAN or output error.
@@ -69,7 +69,8 @@ enum class FaultKind { Silent, Emcy, StartupFault };
 struct Fault {
   FaultKind kind = FaultKind::Silent;
   int node = 0;
-  double t = 0.0;
+  double t = 0.0;       // after enabling (the option)
+  double at = -1.0;     // when it happened (s since the start)
   bool done = false;
   const char* name() const { return kind == FaultKind::Silent ? "silent" : kind == FaultKind::Emcy ? "emcy" : "startup-fault"; }
 };
@@ -131,6 +132,7 @@ struct Bench {
   std::array<const char*, kJoints> first_stop_state{};
   std::array<int, kJoints> state_changes{};
   double t0 = 0.0;
+  double enabled_t = -1.0;  // all seven drives OPERATION_ENABLED for the first time
   long long sim_faults = 0;
 };
 
@@ -208,6 +210,11 @@ void note_states(Bench& b) noexcept {
     }
     b.last_state[i] = s;
   }
+  if (b.enabled_t < 0) {
+    bool all = true;
+    for (const auto& d : b.drives) all = all && d->state() == canbus::State402::OperationEnabled;
+    if (all) b.enabled_t = now_s(b);
+  }
 }
 
 // Until the deadline: every frame as it arrives, handled by its drive.
@@ -232,12 +239,12 @@ void serve_frames(Bench& b, std::int64_t until_ns) noexcept {
 
 void inject_due_faults(Bench& b, double t) noexcept {
   for (Fault& f : b.faults) {
-    if (f.done || f.kind == FaultKind::StartupFault || t < f.t) continue;
+    if (f.done || f.kind == FaultKind::StartupFault || b.enabled_t < 0 || t - b.enabled_t < f.t) continue;
     fw::Drive& d = *b.drives[static_cast<std::size_t>(f.node - 1)];
     if (f.kind == FaultKind::Silent) d.set_silent(true);
     else d.raise_fault(canbus::kEmcyDriveTemperature, canbus::kErrRegTemperature, false);
     f.done = true;
-    f.t = t;  // when it really happened
+    f.at = t;
   }
 }
 
@@ -291,8 +298,10 @@ int report(const Options& o, const Bench& b, const rt::CycleStats& stats, const 
   json faults = json::array();
   for (const Fault& f : b.faults)
     faults.push_back({{"kind", f.name()}, {"node", f.node}, {"joint", std::string(iiwa14::kJointNames[static_cast<std::size_t>(f.node - 1)])},
-                      {"t", f.kind == FaultKind::StartupFault ? json(0.0) : (f.done ? json(f.t) : json(nullptr))}});
+                      {"after_enabled_s", f.t}, {"at", f.kind == FaultKind::StartupFault ? json(0.0) : (f.done ? json(f.at) : json(nullptr))}});
   j["faults"] = faults;
+  j["enabled_at"] = b.enabled_t < 0 ? json(nullptr) : json(b.enabled_t);
+  j["period_s"] = 1.0 / o.rate_hz;
   j["sim_faults"] = b.sim_faults;
   const sim::VectorQ& q = b.plant->arm().q();
   j["final_q"] = std::vector<double>(q.data(), q.data() + kJoints);

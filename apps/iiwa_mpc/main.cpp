@@ -307,6 +307,7 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
     if (ring != nullptr) ring->push(r);
   });
   out.cycle = cycle.counters();
+  if (o.transport == "can") static_cast<loop::CanTransport&>(*s.transport).finish();  // shutdown, brakes on
   if (out.status == loop::RunStatus::Ok && out.cycle.hold_cycles > 0) out.status = loop::RunStatus::Fallback;
   if (out.status == loop::RunStatus::Ok && o.transport != "sim" && out.cycle.commanded == 0)
     out.status = loop::RunStatus::NeverCommanded;

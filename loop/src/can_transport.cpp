@@ -44,6 +44,7 @@ const char* CanTransport::state_name() const noexcept {
     case Phase::Enabling: return "enabling";
     case Phase::Operational: return "operational";
     case Phase::Stopped: return "stopped";
+    case Phase::Finished: return "finished";
   }
   return "unknown";
 }
@@ -338,6 +339,26 @@ bool CanTransport::send(const VectorQ& tau_wire) noexcept {
     return false;
   }
   return true;
+}
+
+void CanTransport::finish() noexcept {
+  if (phase_ != Phase::Enabling && phase_ != Phase::Operational) return;
+  const std::int64_t window = std::llround(cfg_.rx_window * static_cast<double>(period_ns_));
+  std::int64_t next = port_.now_ns();
+  for (int k = 0; k < 2; ++k) {
+    pump_until(next);
+    send_sync(port_.now_ns());
+    collect(next + window);
+    CommandPdo c;
+    c.sync_counter = counter_;
+    for (CommandSlot& s : c.slot) s = {kCwShutdown, 0};
+    ++c_.commands_sent;
+    transmit(encode_command(c));
+    next += period_ns_;
+  }
+  pump_until(next);
+  transmit(encode_nmt(NmtCommand::EnterPreOperational, 0));
+  phase_ = Phase::Finished;
 }
 
 TransportCounters CanTransport::counters() const noexcept {

@@ -136,6 +136,14 @@ TEST(CanBus, StartsEnablesHoldsAndBothSidesCountTheSame) {
   EXPECT_LT(load, 100.0 * cycle_bus_load(1e-3));  // the budget's heartbeat and EMCY reserve are not used
   EXPECT_LT(j["can"]["quantisation"]["worst_percent_of_smallest_effort"].get<double>(), 1.0);
   EXPECT_EQ(j["drives"][3]["state"], "OPERATION_ENABLED");
+  // The end of a good run: shutdown, brakes on, no watchdog trips afterwards.
+  a.master->finish();
+  a.bus.advance(20 * kPeriod);
+  for (auto& d : a.drives) {
+    EXPECT_EQ(d->state(), State402::ReadyToSwitchOn);
+    EXPECT_EQ(d->counters().watchdog_trips, 0u);
+    EXPECT_EQ(d->nmt_state(), NmtState::PreOperational);
+  }
 }
 
 TEST(CanBus, ASilentDriveIsDetectedAndEveryOtherDriveQuickStops) {

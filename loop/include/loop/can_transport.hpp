@@ -109,7 +109,11 @@ class CanTransport final : public Transport {
   const CanStopEvent& stop_event() const noexcept { return stop_; }
   bool stopped() const noexcept { return phase_ == Phase::Stopped; }
 
-  enum class Phase : std::uint8_t { Idle = 0, Starting = 1, Enabling = 2, Operational = 3, Stopped = 4 };
+  // After the loop of a run that ended well: two periods of SYNC + shutdown (every drive leaves
+  // OPERATION_ENABLED without a fault, its brake closes), then NMT pre-operational. Blocks ~2 periods.
+  void finish() noexcept;
+
+  enum class Phase : std::uint8_t { Idle = 0, Starting = 1, Enabling = 2, Operational = 3, Stopped = 4, Finished = 5 };
 
  private:
   // can_startup.cpp

@@ -1,0 +1,82 @@
+# Helpers of the drive-bus steps (can.sh, watchdog_test.sh, drive_loss_test.sh), sourced after lib.sh:
+# a fresh CAN FD vcan, candump on it for the whole step, iiwa-drive-sim and iiwa-mpc --transport can as
+# two processes (both --rt enforce, on different CPUs where there are two), at the rate and horizon the
+# tcg_slowdown step chose (HIL_RATE, HIL_HORIZON; on a real RT host: 1000 Hz and the task's horizon).
+#   HIL_CAN_DEV (vcan0), HIL_CAN_WATCHDOG (3 periods), HIL_CAN_FEEDBACK_TIMEOUT (3 SYNCs),
+#   HIL_CAN_HEARTBEAT_MS (the producer time; default 8 periods, at least 20 ms)
+
+can_dev="${HIL_CAN_DEV:-vcan0}"
+rate="${HIL_RATE:-1000}"
+horizon="${HIL_HORIZON:-}"
+period_ms=$(awk -v r="$rate" 'BEGIN {printf "%.6g", 1000 / r}')
+watchdog="${HIL_CAN_WATCHDOG:-3}"
+feedback_timeout="${HIL_CAN_FEEDBACK_TIMEOUT:-3}"
+heartbeat_ms="${HIL_CAN_HEARTBEAT_MS:-$(awk -v p="$period_ms" 'BEGIN {h = 8 * p; print (h < 20 ? 20 : int(h + 0.5))}')}"
+mpc_cpu="$(last_cpu)"
+sim_cpu=0
+(( mpc_cpu > 0 )) || sim_cpu=-1
+can_pids=()
+
+can_cleanup() {
+  for p in "${can_pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  ip link del dev "$can_dev" 2>/dev/null || true
+}
+trap can_cleanup EXIT
+
+# A new CAN FD capable vcan (MTU 72).
+can_setup() {
+  ip link del dev "$can_dev" 2>/dev/null || true
+  ip link add dev "$can_dev" type vcan 2>"$HIL_OUT/ip.err" || fail "ip link add dev $can_dev type vcan: $(cat "$HIL_OUT/ip.err")"
+  ip link set "$can_dev" mtu 72 || fail "ip link set $can_dev mtu 72 failed"
+  ip link set "$can_dev" up || fail "ip link set $can_dev up failed"
+  [[ -x "$HIL_BIN/iiwa-drive-sim" ]] || fail "$HIL_BIN/iiwa-drive-sim missing (add it to STATIC_BINARIES in mkinitramfs.sh)"
+}
+
+# candump -L of the whole bus into $HIL_OUT/candump.log (background).
+can_dump_start() {
+  candump -L "$can_dev" >"$HIL_OUT/candump.log" 2>"$HIL_OUT/candump.err" &
+  can_pids+=($!)
+  dump_pid=$!
+  sleep 0.3
+}
+can_dump_stop() { kill "$dump_pid" 2>/dev/null || true; wait "$dump_pid" 2>/dev/null || true; }
+
+# can_drive_sim SECONDS [--fault ...]: the seven drives (background; pid in $sim_pid).
+can_drive_sim() {
+  local seconds="$1"
+  shift
+  "$HIL_BIN/iiwa-drive-sim" --can-if "$can_dev" --rate "$rate" --duration "$seconds" --rt enforce --priority 80 \
+    --cpu "$sim_cpu" --report "$HIL_OUT/drives.json" "$@" >"$HIL_OUT/drives.log" 2>&1 &
+  sim_pid=$!
+  can_pids+=("$sim_pid")
+  sleep 0.3
+  kill -0 "$sim_pid" 2>/dev/null || fail "iiwa-drive-sim did not start: $(tail -n 3 "$HIL_OUT/drives.log")"
+}
+
+# can_mpc SECONDS: the controller as bus master (background; pid in $mpc_pid).
+can_mpc() {
+  local seconds="$1"
+  local h=()
+  [[ -n "$horizon" ]] && h=(--horizon "$horizon")
+  "$HIL_BIN/iiwa-mpc" --transport can --can-if "$can_dev" --rate "$rate" "${h[@]}" --duration "$seconds" --rt enforce \
+    --priority 80 --cpu "$mpc_cpu" --connect-timeout 30 --can-watchdog-cycles "$watchdog" \
+    --can-feedback-timeout "$feedback_timeout" --can-heartbeat-ms "$heartbeat_ms" \
+    --report "$HIL_OUT/mpc.json" --log "$HIL_OUT/mpc.csv" --can-log "$HIL_OUT/bus.log" >"$HIL_OUT/mpc.log" 2>&1 &
+  mpc_pid=$!
+  can_pids+=("$mpc_pid")
+}
+
+# Waits until the controller's loop commands (command frames with enable operation, 0x000F for node 1,
+# on the bus) for at least N frames, or fails after SECONDS.
+can_wait_commanding() {  # can_wait_commanding N SECONDS
+  local n="$1" t="$2" i
+  for ((i = 0; i < t * 10; i++)); do
+    (( $(grep -c " 200##.\{9\}0F00" "$HIL_OUT/candump.log" 2>/dev/null || true) >= n )) && return 0
+    kill -0 "$mpc_pid" 2>/dev/null || fail "iiwa-mpc ended before commanding: $(tail -n 3 "$HIL_OUT/mpc.log")"
+    sleep 0.1
+  done
+  fail "no $n enabled command frames on $can_dev within $t s: $(tail -n 3 "$HIL_OUT/mpc.log")"
+}
+
+# Timestamps (s) of the candump lines whose frame matches the extended regex.
+can_times() { awk -v re="$1" '$3 ~ re {gsub(/[()]/, "", $1); print $1}' "$HIL_OUT/candump.log"; }
