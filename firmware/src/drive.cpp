@@ -285,15 +285,14 @@ void Drive::update_stop(std::uint32_t now) noexcept {
 }
 
 void Drive::update_output(std::uint32_t now) noexcept {
-  std::int32_t dt_us = elapsed_us(last_out_us_, now);
-  if (dt_us <= 0 || dt_us > static_cast<std::int32_t>(10 * cycle_us_ + 10'000)) dt_us = static_cast<std::int32_t>(cycle_us_);
+  std::int32_t dt_us = elapsed_us(last_out_us_, now);  // the slope allows what this time allows
+  if (dt_us < 0 || dt_us > static_cast<std::int32_t>(10 * cycle_us_ + 10'000)) dt_us = static_cast<std::int32_t>(cycle_us_);
   last_out_us_ = now;
   const State402 s = psm_.state();
   const double damping = damping_mnms_ * 1e-3;
   double desired = 0.0;
   if (s == State402::OperationEnabled) {
     desired = target_raw_ == kInvalidTorque ? hold_nm_ + safety::damped_hold(velocity_, damping) : target_raw_ * lsb_;
-    if (target_raw_ != kInvalidTorque) hold_nm_ = out_nm_;  // the last valid torque (a later invalid one holds it)
   } else if (s == State402::QuickStopActive || s == State402::FaultReactionActive) {
     desired = hold_nm_ + safety::damped_hold(velocity_, damping);
   }
@@ -309,6 +308,7 @@ void Drive::update_output(std::uint32_t now) noexcept {
   }
   const bool powered = psm_.power_enabled();
   out_nm_ = powered ? out : 0.0;
+  if (s == State402::OperationEnabled && target_raw_ != kInvalidTorque) hold_nm_ = out_nm_;  // an invalid one holds it
   hal_.motor.set_brake(!powered);
   hal_.motor.set_torque(out_nm_);
 }

@@ -44,28 +44,25 @@ bool CanTransport::wait_heartbeats(double timeout_s, std::string& error) {
   }
   error = "no heartbeat within " + std::to_string(timeout_s) + " s on " + cfg_.interface + " from";
   for (int n = 1; n <= kNumDrives; ++n)
-    if (!view(n).have_heartbeat) error += " " + joint(n);
+    if (!view(n).have_heartbeat) error.append(" ").append(joint(n));
   error += " (is iiwa-drive-sim running on " + cfg_.interface + "?)";
   return false;
 }
 
 bool CanTransport::reset_and_boot(std::string& error) {
-  for (DriveView& d : drives_) d.have_heartbeat = false;
+  for (DriveView& d : drives_) d.booted = false;
   transmit(encode_nmt(NmtCommand::ResetCommunication, 0));
   const std::int64_t limit = port_.now_ns() + std::llround(cfg_.boot_timeout_s * 1e9);
   for (;;) {
     bool all = true;
-    for (const DriveView& d : drives_) all = all && d.have_heartbeat && d.nmt == NmtState::BootUp;
+    for (const DriveView& d : drives_) all = all && d.booted;
     if (all) return true;
     if (port_.now_ns() >= limit) break;
     pump_until(std::min(limit, port_.now_ns() + 5'000'000));
-    // a boot-up is followed by heartbeats in PRE_OPERATIONAL: remember the boot-up itself
-    for (DriveView& d : drives_)
-      if (d.have_heartbeat && d.nmt == NmtState::PreOperational) d.nmt = NmtState::BootUp;
   }
   error = "no boot-up message after NMT reset communication within " + std::to_string(cfg_.boot_timeout_s) + " s from";
   for (int n = 1; n <= kNumDrives; ++n)
-    if (!(view(n).have_heartbeat && view(n).nmt == NmtState::BootUp)) error += " " + joint(n);
+    if (!view(n).booted) error.append(" ").append(joint(n));
   return false;
 }
 
@@ -150,7 +147,8 @@ bool CanTransport::configure(int node, std::string& error) {
   }
   const double lsb = torque_lsb(expected);
   const auto max_units = static_cast<std::uint32_t>(std::lround(std::fmin(cfg_.max_torque_nm[j], expected) / lsb));
-  const auto slope = static_cast<std::uint32_t>(std::fmin(std::llround(cfg_.torque_rate_limit / lsb), 0xFFFFFFFFLL));
+  // The drive's slope is a protection, twice the guard's rate limit (which shapes the command).
+  const auto slope = static_cast<std::uint32_t>(std::min<long long>(std::llround(2.0 * cfg_.torque_rate_limit / lsb), 0xFFFFFFFFLL));
   return sdo_write(node, kObjModeOfOperation, 1, static_cast<std::uint8_t>(kModeCyclicSyncTorque), error) &&
          sdo_write(node, kObjCyclePeriod, 4, static_cast<std::uint32_t>(period_ns_ / 1000), error) &&
          sdo_write(node, kObjHeartbeatTime, 2, static_cast<std::uint32_t>(cfg_.heartbeat_ms), error) &&
@@ -203,6 +201,7 @@ bool CanTransport::switch_on(Measurement& first, std::string& error) {
     send_command(nullptr, false);
     next += period_ns_;
     if (all && answered) {
+      t0_ns_ = sync_ns_;  // robot time 0: the first measurement
       fill(first);
       return true;
     }
@@ -210,8 +209,8 @@ bool CanTransport::switch_on(Measurement& first, std::string& error) {
   error = "the CiA 402 switch-on sequence did not reach SWITCHED_ON within " + std::to_string(limit) + " cycles:";
   for (int n = 1; n <= kNumDrives; ++n)
     if (view(n).state != State402::SwitchedOn || !got_[static_cast<std::size_t>(n - 1)])
-      error += " " + joint(n) + (got_[static_cast<std::size_t>(n - 1)] ? std::string(" refuses, in ") + to_string(view(n).state)
-                                                                       : std::string(" sends no feedback"));
+      error.append(" ").append(joint(n)).append(got_[static_cast<std::size_t>(n - 1)] ? " refuses, in " : " sends no feedback")
+          .append(got_[static_cast<std::size_t>(n - 1)] ? to_string(view(n).state) : "");
   return false;
 }
 

@@ -186,6 +186,7 @@ void CanTransport::on_heartbeat(int node, const Frame& f, std::int64_t now) noex
   d.nmt = static_cast<NmtState>(f.data[0]);
   d.have_heartbeat = true;
   d.last_heartbeat_ns = now;
+  if (d.nmt == NmtState::BootUp) d.booted = true;
   if (d.nmt == NmtState::BootUp && (phase_ == Phase::Enabling || phase_ == Phase::Operational))
     stop(CanStop::DriveRebooted, node, 0, now);
 }
@@ -257,8 +258,7 @@ void CanTransport::stop(CanStop reason, int node, std::uint32_t detail, std::int
   stop_.t = t_of(now);
   stop_.detail = detail;
   if (valid_node(node)) stop_.since_last_frame_ms = 1e-6 * static_cast<double>(now - view(node).last_frame_ns);
-  phase_ = Phase::Stopped;
-  send_command(nullptr, true);  // every drive: quick stop, now
+  phase_ = Phase::Stopped;  // receive() sends every drive the quick stop in this cycle and every later one
 }
 
 void CanTransport::check_health(std::int64_t now) noexcept {
@@ -322,10 +322,6 @@ void CanTransport::fill(Measurement& m) const noexcept {
 }
 
 bool CanTransport::send(const VectorQ& tau_wire) noexcept {
-  if (phase_ == Phase::Stopped) {
-    send_command(nullptr, true);
-    return false;
-  }
   if (phase_ != Phase::Enabling && phase_ != Phase::Operational) return false;
   bool all_enabled = true;
   for (DriveView& d : drives_) {

@@ -9,7 +9,13 @@
 #include <drive_plant.hpp>
 #include <firmware/drive.hpp>
 #include <loop/can_transport.hpp>
+#include <control/command_guard.hpp>
+#include <control/controller_factory.hpp>
+#include <iiwa_solver/iiwa_robot.hpp>
+#include <loop/control_loop.hpp>
 #include <memory>
+#include <sim_task.hpp>
+#include <task_metrics/arrivals.hpp>
 #include <nlohmann/json.hpp>
 
 #include "fake_bus.hpp"
@@ -36,8 +42,9 @@ struct Arm {
   int hold_back = -1;        // this drive (index) handles no frame before hold_until (a slow drive)
   std::int64_t hold_until = 0;
 
-  explicit Arm(int num_drives = 7, double rated_scale_joint3 = 1.0) {
+  explicit Arm(int num_drives = 7, double rated_scale_joint3 = 1.0, const sim::VectorQ* start = nullptr) {
     q0 << 0.1, 0.5, -0.2, -1.2, 0.1, 0.8, 0.0;
+    if (start != nullptr) q0 = *start;
     sim::SimConfig sc;
     sc.control_dt = 1e-3;
     plant = std::make_unique<drive_sim::DrivePlant>(sc, q0);
@@ -109,6 +116,7 @@ TEST(CanBus, StartsEnablesHoldsAndBothSidesCountTheSame) {
   start_ok(a);
   EXPECT_TRUE(a.master->may_command());
   for (int k = 0; k < 2000; ++k) ASSERT_EQ(a.cycle(), loop::RxStatus::Fresh) << "cycle " << k;
+  a.bus.advance(100'000);  // the last command reaches the drives
   double worst = 0.0;
   for (int j = 0; j < 7; ++j) {
     EXPECT_EQ(a.drives[static_cast<std::size_t>(j)]->state(), State402::OperationEnabled);
@@ -348,4 +356,71 @@ TEST(CanBus, FeedbackAfterItsWindowIsLateNotLost) {
   EXPECT_EQ(c.lost, 0u);
   EXPECT_EQ(a.master->drive(3).late, 1u);
   EXPECT_FALSE(a.master->stopped());
+}
+
+namespace {
+// The loop's clock on the fake bus: sleeping advances the bus (the drives, the arm).
+struct BusClock {
+  FakeBus* bus;
+  std::int64_t now_ns() const noexcept { return bus->now; }
+  std::int64_t cpu_ns() const noexcept { return bus->now; }
+  int sleep_until_ns(std::int64_t t) const noexcept {
+    if (t > bus->now) bus->advance(t - bus->now);
+    return 0;
+  }
+};
+}  // namespace
+
+// The product's loop (ControlCycle, command guard with the whole torque, closed-loop MPC) over the
+// bus: the arm tracks the pick-and-place task through seven drives.
+TEST(CanBus, TheMpcTracksThePickAndPlaceTaskOverTheBus) {
+  app::ProgramTask pt = app::load_program_task("", {});
+  ASSERT_TRUE(app::set_control_period(pt, 1e-3));
+  const control::TaskConfig& task = pt.task;
+  Arm a(7, 1.0, &task.initial.q);
+  for (std::size_t j = 0; j < 7; ++j) a.cfg.max_torque_nm[j] = std::min(iiwa14::kEffortLimit[j], task.guard.torque_limit(static_cast<int>(j)));
+  a.cfg.torque_rate_limit = task.guard.torque_rate_limit;
+  a.make_master();
+  const iiwa_solver::RobotModel& model = iiwa_solver::iiwa14_robot();
+  auto controller = control::make_controller(task, control::ControllerKind::ClosedLoopMpc, model);
+  control::GuardConfig gc = task.guard;
+  gc.robot_adds_gravity = a.master->robot_adds_gravity();
+  ASSERT_FALSE(gc.robot_adds_gravity);
+  control::CommandGuard guard(gc, iiwa_solver::iiwa14_limits(), model);
+  std::string error;
+  loop::Measurement first;
+  ASSERT_TRUE(a.master->start(2.0, first, error)) << error;
+  ASSERT_TRUE(controller->init(first.x));
+  BusClock clock{&a.bus};
+  loop::ControlCycle<BusClock> cycle(*a.master, *controller, guard, first, clock);
+  rt::PeriodicTimer<BusClock> timer(kPeriod, clock);
+  rt::CycleStatsConfig sc;
+  sc.sample_capacity = 4000;
+  rt::CycleStats stats(sc);
+  loop::LoopMonitor monitor(100, nullptr);
+  loop::LoopOptions lo;
+  lo.max_cycles = 3000;
+  task_metrics::ArrivalTracker tracker(task.mpc.task, task.control_period_s, model);
+  std::vector<task_metrics::Arrival> arrivals;
+  const loop::RunStatus st = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
+    task_metrics::Arrival x;
+    if (r.rx == loop::RxStatus::Fresh && tracker.update(r.t, cycle.measurement().x.q, x) && arrivals.size() < 64) arrivals.push_back(x);
+  });
+  EXPECT_EQ(st, loop::RunStatus::Ok);
+  EXPECT_EQ(cycle.counters().hold_cycles, 0u);
+  EXPECT_EQ(cycle.counters().commanded, 3000u);
+  EXPECT_FALSE(a.master->stopped());
+  EXPECT_EQ(a.master->can_counters().lost, 0u);
+  int judged = 0;
+  for (std::size_t i = 1; i < arrivals.size(); ++i) {  // the first one: from the start pose
+    std::printf("arrival %c at %.3f s: %.2f mm\n", arrivals[i].target, arrivals[i].t, arrivals[i].ee_error_mm);
+    EXPECT_LT(arrivals[i].ee_error_mm, 5.0);
+    ++judged;
+  }
+  EXPECT_GE(judged, 1);
+  nlohmann::json j;
+  a.master->report(j);
+  std::printf("bus load %.1f %%, worst quantisation %.4f N m (%.4f %% of 40 N m)\n", j["can"]["bus_load_percent"].get<double>(),
+              j["can"]["quantisation"]["worst_nm"].get<double>(),
+              j["can"]["quantisation"]["worst_percent_of_smallest_effort"].get<double>());
 }

@@ -68,7 +68,7 @@ struct CanCounters {
 struct DriveView {
   canbus::State402 state = canbus::State402::Unknown;
   canbus::NmtState nmt = canbus::NmtState::BootUp;
-  bool have_heartbeat = false;
+  bool have_heartbeat = false, booted = false;
   std::int64_t last_heartbeat_ns = 0, last_frame_ns = 0;
   std::uint64_t emcy = 0, faults = 0, lost = 0, late = 0, missing_in_a_row = 0;
   std::uint16_t last_emcy_code = 0;
