@@ -12,9 +12,13 @@ packages=(
   libgtest-dev libbenchmark-dev                  # tests, benchmarks
   python3-matplotlib                             # plots (tools/, run with /usr/bin/python3)
   libnanopb-dev nanopb protobuf-compiler python3-protobuf   # FRI messages (nanopb generator runs on /usr/bin/python3)
+  zlib1g-dev                                     # CRC-32 of the FRI 2.7 frame (static libz.a)
   libc6-dev                                      # static libc for the fully static iiwa-mpc
   rt-tests stress-ng iproute2                    # cyclictest, load generator, network namespaces (RT/UDP tests)
-  linux-libc-dev can-utils                       # SocketCAN headers (linux/can.h), cansend/candump (CAN HIL steps)
+  qemu-system-x86 busybox-static bash-static can-utils jq kmod xz-utils   # make hil: the VM, its initramfs, CAN
+                                                 # tools, step reports, module order (the RT kernel package
+                                                 # is downloaded, not installed: tools/hil/fetch-kernel.sh)
+  linux-libc-dev                                 # SocketCAN headers (linux/can.h, the drive bus)
 )
 
 missing=()

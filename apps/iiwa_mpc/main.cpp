@@ -15,8 +15,10 @@
 // CSV log thread. Deadline policy: no new solver iteration starts after the iteration cut-off (default
 // 60 % of the period); a missed period is counted and skipped. Then the report (JSON).
 //
-// Exit codes: 0 ok, 1 the run ended badly (connection lost, controller fallback, never commanded),
-// 2 bad options or config, 3 real-time set-up failed in enforce mode, 4 transport or output error.
+// Status (report and exit code, loop/report.hpp): 0 ok; 5 degraded (it ran, with session
+// interruptions, guard trips, controller fallbacks or deadline misses above --max-deadline-miss-ratio,
+// each counted in status_reasons); 1 failed (connection lost, never commanded, the controller cannot
+// start); 2 bad options or config; 3 real-time set-up failed in enforce mode; 4 transport or output error.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <control/command_guard.hpp>
@@ -51,6 +53,8 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 struct Options {
   std::string transport = "fri";
+  std::string fri_version = "1.15";
+  bool fri_detect_framing = false;
   std::string bind = "0.0.0.0";
   int port = 30200;
   std::string controller = "cl";
@@ -71,6 +75,8 @@ struct Options {
   long long warmup_cycles = 1000;
   double velocity_cutoff_hz = 200.0;
   int log_cpu = -1;
+  double max_deadline_miss_ratio = 1e-3;
+  std::string pace = "realtime";
   // --transport can
   std::string can_if = "vcan0", can_log_path;
   int can_heartbeat_ms = 20;
@@ -78,6 +84,10 @@ struct Options {
   int can_watchdog_cycles = 3, can_feedback_timeout = 2;
   double can_rx_window = 0.8, can_quick_stop_damping = 10.0;
 };
+
+// Cycle samples kept for exact percentiles (the last N cycles; longer runs report the histograms'
+// 1 us percentiles): memory stays bounded whatever the run length.
+constexpr long long kSampleCapacity = 20'000;
 
 constexpr const char* kLogHeader =
     "cycle,t,wakeup_ns,compute_ns,io_ns,slack_ns,latency_ns,phase_shift_ns,missed,fresh,commanded,fallback,hold,"
@@ -167,6 +177,10 @@ void make_can_transport(const Options& o, Setup& s) {
 
 int build(const Options& o, Setup& s) {
   if (!load(o, s.pt)) return 2;
+  if (o.pace == "none" && o.transport != "sim") {
+    std::cerr << "iiwa-mpc: --pace none runs cycles back to back: only with --transport sim (a robot sets the pace)\n";
+    return 2;
+  }
   const control::TaskConfig& task = s.pt.task;
   try {
     s.kind = control::controller_kind(o.controller);
@@ -175,6 +189,8 @@ int build(const Options& o, Setup& s) {
       loop::FriTransportConfig fc;
       fc.bind_host = o.bind;
       fc.port = static_cast<std::uint16_t>(o.port);
+      fri::parse_version(o.fri_version, fc.version);  // checked by the option parser
+      fc.detect_framing = o.fri_detect_framing;
       fc.velocity_cutoff_hz = o.velocity_cutoff_hz;
       fc.phase.rx_window_ns = std::llround(0.5e9 * task.control_period_s);
       s.transport = std::make_unique<loop::FriTransport>(fc);
@@ -217,8 +233,10 @@ int connect(const Options& o, Setup& s, loop::Measurement& first) {
   }
   if (o.transport == "fri") {
     const auto& fri = static_cast<const loop::FriTransport&>(*s.transport);
+    const fri::FramingDetection& det = fri.session().detection();
     std::cerr << "iiwa-mpc: robot at " << fri.session().robot().to_string().data() << ", session "
-              << s.transport->state_name() << "\n";
+              << s.transport->state_name() << ", FRI " << fri::to_string(fri.session().version())
+              << (det.done ? std::string(" (framing detected: ") + fri::to_string(det.found) + ")" : std::string()) << "\n";
   }
   if (!s.controller->init(first.x)) {
     std::cerr << "iiwa-mpc: the controller cannot start from the robot's state\n";
@@ -228,7 +246,8 @@ int connect(const Options& o, Setup& s, loop::Measurement& first) {
 }
 
 struct Outcome {
-  loop::RunStatus status = loop::RunStatus::Ok;
+  loop::StopReason stop = loop::StopReason::Completed;
+  loop::Verdict verdict;
   std::vector<task_metrics::Arrival> arrivals;
   double last_ee_error_mm = -1.0;
   loop::CycleCounters cycle;
@@ -279,15 +298,17 @@ json guard_section(const control::CommandGuard& g) {
 
 namespace {
 
-// The loop itself: from the first measurement to the last cycle.
+// The loop itself: from the first measurement to the last cycle. Clock: the real one, or rt::UnpacedClock
+// (--pace none: cycles back to back).
+template <class Clock>
 Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt::CycleStats& stats,
                  loop::LoopMonitor& monitor, rt::SpscRing<loop::CycleRecord>* ring) {
   const control::TaskConfig& task = s.pt.task;
   const std::int64_t period_ns = std::llround(1e9 * task.control_period_s);
   Outcome out;
   task_metrics::ArrivalTracker tracker(task.mpc.task, task.control_period_s, *s.model);
-  loop::ControlCycle<> cycle(*s.transport, *s.controller, *s.guard, first);
-  rt::PeriodicTimer<> timer(period_ns);
+  loop::ControlCycle<Clock> cycle(*s.transport, *s.controller, *s.guard, first);
+  rt::PeriodicTimer<Clock> timer(period_ns);
   loop::LoopOptions lo;
   lo.max_cycles = o.cycles > 0 ? o.cycles : std::llround(o.duration_s * o.rate_hz);
   lo.lost_timeout_ns = std::llround(o.lost_timeout_s * 1e9);
@@ -296,7 +317,7 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
                                                 (0.5 * task.mpc.task.cycle_period)) + 16);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  out.status = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
+  out.stop = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
     if (r.rx == loop::RxStatus::Fresh) {
       // Arrival at the end of each half cycle: end-effector error from the measured joints.
       if (task_metrics::Arrival a; tracker.update(r.t, cycle.measurement().x.q, a)) {
@@ -308,9 +329,15 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
   });
   out.cycle = cycle.counters();
   if (o.transport == "can") static_cast<loop::CanTransport&>(*s.transport).finish();  // shutdown, brakes on
-  if (out.status == loop::RunStatus::Ok && out.cycle.hold_cycles > 0) out.status = loop::RunStatus::Fallback;
-  if (out.status == loop::RunStatus::Ok && o.transport != "sim" && out.cycle.commanded == 0)
-    out.status = loop::RunStatus::NeverCommanded;
+  loop::HealthCounts h;
+  h.stop = out.stop;
+  h.cycles = stats.cycles();
+  h.deadline_misses = stats.missed_periods();
+  h.commanding_interrupted = out.cycle.commanding_interrupted;
+  h.guard_trips = s.guard->counters().trips;
+  h.fallback_ticks = out.cycle.fallback_ticks;
+  h.never_commanded = o.transport != "sim" && out.cycle.commanded == 0;
+  out.verdict = loop::judge(h, {o.max_deadline_miss_ratio});
   return out;
 }
 
@@ -347,12 +374,14 @@ int report(const Options& o, const Setup& s, const Outcome& out, const rt::Cycle
     return 4;
   }
   const auto& cs = j["compute_us"];
-  std::cerr << "iiwa-mpc: " << loop::to_string(out.status) << ": " << stats.cycles() << " cycles, "
+  std::cerr << "iiwa-mpc: " << loop::to_string(out.verdict.status) << " (" << loop::to_string(out.stop) << "): "
+            << stats.cycles() << " cycles, "
             << stats.missed_periods() << " deadline misses, compute p50/p99/p99.9/max " << cs["p50"].get<double>()
             << "/" << cs["p99"].get<double>() << "/" << cs["p999"].get<double>() << "/" << cs["max"].get<double>()
             << " us, page faults " << lr.monitor->usage().minor_faults << "+" << lr.monitor->usage().major_faults
             << ", allocations " << lr.monitor->allocations() << ", guard trips " << s.guard->counters().trips << "\n";
-  return loop::exit_code(out.status);
+  for (const std::string& why : out.verdict.reasons) std::cerr << "iiwa-mpc:   " << why << "\n";
+  return loop::exit_code(out.verdict.status);
 }
 
 int run(const Options& o) {
@@ -360,7 +389,7 @@ int run(const Options& o) {
   if (const int rc = build(o, s); rc != 0) return rc;
   const long long max_cycles = o.cycles > 0 ? o.cycles : std::llround(o.duration_s * o.rate_hz);
   rt::CycleStatsConfig sc;
-  sc.sample_capacity = static_cast<std::size_t>(std::min<long long>(max_cycles, 2'000'000));
+  sc.sample_capacity = static_cast<std::size_t>(std::min(max_cycles, kSampleCapacity));
   rt::CycleStats stats(sc);
   rt::SpscRing<loop::CycleRecord> ring(1 << 14);
   rt::LogWriterOptions lopt;
@@ -385,9 +414,11 @@ int run(const Options& o) {
   loop::Measurement first;
   if (const int rc2 = connect(o, s, first); rc2 != 0) return rc2;
   loop::LoopMonitor monitor(o.warmup_cycles, &app::heap_allocations);
-  Outcome out = run_loop(o, s, first, stats, monitor, logging ? &ring : nullptr);
+  Outcome out = o.pace == "none" ? run_loop<rt::UnpacedClock>(o, s, first, stats, monitor, logging ? &ring : nullptr)
+                                 : run_loop<rt::MonotonicClock>(o, s, first, stats, monitor, logging ? &ring : nullptr);
   log.stop();
-  lr.status = out.status;
+  lr.stop = out.stop;
+  lr.verdict = out.verdict;
   lr.monitor = &monitor;
   return report(o, s, out, stats, lr, logging ? &log : nullptr, ring);
 }
@@ -422,6 +453,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 0.95))->capture_default_str();
   app.add_option("--can-quick-stop-damping", o.can_quick_stop_damping, "CAN: the drives' damped stop D, N m s/rad (0x2001)")
       ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
+  app.add_option("--fri-version", o.fri_version, "FRI version of the robot's controller (message layout and framing)")
+      ->check(CLI::IsMember({"1.15", "2.5", "2.7"}))->capture_default_str();
+  app.add_flag("--fri-detect-framing", o.fri_detect_framing,
+               "let the robot's first datagram decide bare (1.x/2.5) or framed (2.7) messages, and report it");
   app.add_option("--port", o.port, "UDP port to bind (FRI client port of the robot's configuration)")
       ->check(CLI::Range(1, 65535))->capture_default_str();
   app.add_option("--bind", o.bind, "local IPv4 address to bind")->capture_default_str();
@@ -460,6 +495,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0LL, 1000000000LL))->capture_default_str();
   app.add_option("--velocity-cutoff-hz", o.velocity_cutoff_hz, "FRI: low-pass cutoff of the joint-velocity estimate (0 = raw difference)")
       ->check(CLI::Range(0.0, 1e5))->capture_default_str();
+  app.add_option("--max-deadline-miss-ratio", o.max_deadline_miss_ratio,
+                 "fraction of the periods an ok run may miss (above: status degraded)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--pace", o.pace,
+                 "realtime: one cycle per period; none: cycles back to back (--transport sim only: soak tests; "
+                 "wake-up and slack figures are then meaningless)")
+      ->check(CLI::IsMember({"realtime", "none"}))->capture_default_str();
   app.add_option("--log-cpu", o.log_cpu, "CPU of the log thread, -1 = any")->check(CLI::Range(-1, last_cpu));
   try {
     app.parse(argc, argv);

@@ -147,15 +147,20 @@ void CanTransport::on_feedback(int node, const Frame& f, std::int64_t now) noexc
     d.v = raw_to_velocity(p.velocity);
     d.tau = raw_to_torque(p.torque, d.lsb);
     d.missing_in_a_row = 0;
-  } else if (d.pending_counter != 0 && p.sync_counter == d.pending_counter) {
-    ++c_.late;  // it did come, after its window: late, not lost
-    ++d.late;
-    --c_.lost;
-    --d.lost;
-    d.pending_counter = 0;
   } else {
-    ++c_.late;  // an answer to an older SYNC than the last missing one
+    // After its window: late, not lost (the drive is alive). It answers the last missing SYNC: the
+    // newest state there is, one SYNC old (the next measurement extrapolates it by one period).
+    ++c_.late;
     ++d.late;
+    if (d.pending_counter != 0 && p.sync_counter == d.pending_counter) {
+      --c_.lost;
+      --d.lost;
+      d.pending_counter = 0;
+      d.q = counts_to_rad(p.position);
+      d.v = raw_to_velocity(p.velocity);
+      d.tau = raw_to_torque(p.torque, d.lsb);
+      d.missing_in_a_row = 1;
+    }
   }
   (void)now;
 }

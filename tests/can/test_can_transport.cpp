@@ -39,14 +39,18 @@ struct Arm {
   loop::CanTransportConfig cfg;
   sim::VectorQ q0;
   std::int64_t next_tick = 0, next_cycle = 0;
+  std::int64_t period = kPeriod;  // the drives' tick, the arm's step and the control period
   int hold_back = -1;        // this drive (index) handles no frame before hold_until (a slow drive)
   std::int64_t hold_until = 0;
 
-  explicit Arm(int num_drives = 7, double rated_scale_joint3 = 1.0, const sim::VectorQ* start = nullptr) {
+  explicit Arm(int num_drives = 7, double rated_scale_joint3 = 1.0, const sim::VectorQ* start = nullptr,
+               std::int64_t period_ns = kPeriod)
+      : period(period_ns) {
     q0 << 0.1, 0.5, -0.2, -1.2, 0.1, 0.8, 0.0;
     if (start != nullptr) q0 = *start;
     sim::SimConfig sc;
-    sc.control_dt = 1e-3;
+    sc.control_dt = 1e-9 * static_cast<double>(period);
+    cfg.period_s = sc.control_dt;
     plant = std::make_unique<drive_sim::DrivePlant>(sc, q0);
     for (int j = 0; j < num_drives; ++j) {
       ports.push_back(std::make_unique<FakePort>(bus));
@@ -67,17 +71,17 @@ struct Arm {
       while (now >= next_tick) {
         for (auto& d : drives) d->poll();
         plant->step();
-        next_tick += kPeriod;
+        next_tick += period;
       }
     };
-    next_tick = bus.now + kPeriod;
+    next_tick = bus.now + period;
     for (auto& d : drives) d->start();
   }
   void make_master() { master = std::make_unique<loop::CanTransport>(cfg, master_port); }
   bool start(std::string& error, loop::Measurement& first) {
     if (!master) make_master();
     const bool ok = master->start(2.0, first, error);
-    next_cycle = bus.now + kPeriod;
+    next_cycle = bus.now + period;
     return ok;
   }
   // Gravity plus a stiff joint PD to q0: the whole torque (no robot adds gravity on this bus).
@@ -92,7 +96,7 @@ struct Arm {
     loop::Measurement m;
     const loop::RxStatus s = master->receive(next_cycle, m);
     if (s == loop::RxStatus::Fresh) master->send(tau != nullptr ? *tau : hold(m));
-    next_cycle += kPeriod;
+    next_cycle += period;
     return s;
   }
   int count_wire(std::uint32_t id) const {
@@ -373,16 +377,17 @@ struct BusClock {
 
 // The product's loop (ControlCycle, command guard with the whole torque, closed-loop MPC) over the
 // bus: the arm tracks the pick-and-place task through seven drives.
-TEST(CanBus, TheMpcTracksThePickAndPlaceTaskOverTheBus) {
+void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, long long cycles) {
   app::ProgramTask pt = app::load_program_task("", {});
-  ASSERT_TRUE(app::set_control_period(pt, 1e-3));
+  ASSERT_TRUE(app::set_control_period(pt, 1e-9 * static_cast<double>(period_ns)));
   const control::TaskConfig& task = pt.task;
-  Arm a(7, 1.0, &task.initial.q);
+  Arm a(7, 1.0, &task.initial.q, period_ns);
+  a.cfg.heartbeat_timeout_ms = a.cfg.heartbeat_ms + 10e-6 * static_cast<double>(period_ns);
   for (std::size_t j = 0; j < 7; ++j) a.cfg.max_torque_nm[j] = std::min(iiwa14::kEffortLimit[j], task.guard.torque_limit(static_cast<int>(j)));
   a.cfg.torque_rate_limit = task.guard.torque_rate_limit;
   a.make_master();
   const iiwa_solver::RobotModel& model = iiwa_solver::iiwa14_robot();
-  auto controller = control::make_controller(task, control::ControllerKind::ClosedLoopMpc, model);
+  auto controller = control::make_controller(task, kind, model);
   control::GuardConfig gc = task.guard;
   gc.robot_adds_gravity = a.master->robot_adds_gravity();
   ASSERT_FALSE(gc.robot_adds_gravity);
@@ -393,22 +398,23 @@ TEST(CanBus, TheMpcTracksThePickAndPlaceTaskOverTheBus) {
   ASSERT_TRUE(controller->init(first.x));
   BusClock clock{&a.bus};
   loop::ControlCycle<BusClock> cycle(*a.master, *controller, guard, first, clock);
-  rt::PeriodicTimer<BusClock> timer(kPeriod, clock);
+  rt::PeriodicTimer<BusClock> timer(period_ns, clock);
   rt::CycleStatsConfig sc;
   sc.sample_capacity = 4000;
   rt::CycleStats stats(sc);
   loop::LoopMonitor monitor(100, nullptr);
   loop::LoopOptions lo;
-  lo.max_cycles = 3000;
+  lo.max_cycles = cycles;
   task_metrics::ArrivalTracker tracker(task.mpc.task, task.control_period_s, model);
   std::vector<task_metrics::Arrival> arrivals;
-  const loop::RunStatus st = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
+  const loop::StopReason st = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
     task_metrics::Arrival x;
     if (r.rx == loop::RxStatus::Fresh && tracker.update(r.t, cycle.measurement().x.q, x) && arrivals.size() < 64) arrivals.push_back(x);
   });
-  EXPECT_EQ(st, loop::RunStatus::Ok);
+  EXPECT_EQ(st, loop::StopReason::Completed);
   EXPECT_EQ(cycle.counters().hold_cycles, 0u);
-  EXPECT_EQ(cycle.counters().commanded, 3000u);
+  EXPECT_EQ(cycle.counters().commanded, static_cast<std::uint64_t>(cycles));
+  EXPECT_EQ(guard.counters().trips, 0u);
   EXPECT_FALSE(a.master->stopped());
   EXPECT_EQ(a.master->can_counters().lost, 0u);
   int judged = 0;
@@ -423,4 +429,13 @@ TEST(CanBus, TheMpcTracksThePickAndPlaceTaskOverTheBus) {
   std::printf("bus load %.1f %%, worst quantisation %.4f N m (%.4f %% of 40 N m)\n", j["can"]["bus_load_percent"].get<double>(),
               j["can"]["quantisation"]["worst_nm"].get<double>(),
               j["can"]["quantisation"]["worst_percent_of_smallest_effort"].get<double>());
+}
+
+TEST(CanBus, TheMpcTracksThePickAndPlaceTaskOverTheBus) {
+  track_over_the_bus(control::ControllerKind::ClosedLoopMpc, kPeriod, 3000);
+}
+
+// The HIL steps' set-up in an emulated guest: TSID at 100 Hz (the drives' tick and the arm's step too).
+TEST(CanBus, TheTsidTracksAt100HzOverTheBus) {
+  track_over_the_bus(control::ControllerKind::Tsid, 10 * kPeriod, 400);
 }

@@ -14,7 +14,8 @@
 //   receive(): the frames that came since the last cycle (late feedback, EMCY, heartbeats, error frames),
 //              the heartbeat consumer; SYNC with the next counter; the seven feedback TPDOs of that SYNC,
 //              waited for until deadline + rx_window; a drive whose feedback is missing is extrapolated
-//              for up to feedback_timeout_cycles - 1 SYNCs, then it is lost.
+//              for up to feedback_timeout_cycles - 1 SYNCs, then it is lost (feedback that comes after
+//              its window is late, not lost: it is the newest state, and the drive is alive).
 //   send():    the command frame for the same SYNC counter: enable operation and the target torque
 //              (fixed point) for each drive.
 // A drive in fault, an EMCY, a lost drive (feedback or heartbeat timeout), a drive that reboots or

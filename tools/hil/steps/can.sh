@@ -65,21 +65,25 @@ awk '{print $3}' "$HIL_OUT/candump.log" | sort >"$HIL_OUT/candump_frames.txt"
 missing="$(comm -23 "$HIL_OUT/ours.txt" "$HIL_OUT/candump_frames.txt" | wc -l)"
 log_lines="$(wc -l <"$HIL_OUT/bus.log")"
 format_ok=true
-grep -qvE '^\([0-9]{10}\.[0-9]{6}\) [a-z0-9]+ [0-9A-F]{3}(#|##[0-9A-F])[0-9A-F]*$' "$HIL_OUT/bus.log" && format_ok=false
+grep -qvE '^\([0-9]{10}\.[0-9]{6}\) [a-z0-9]+ ([0-9A-F]{3}|[0-9A-F]{8})(#|##[0-9A-F])[0-9A-F]*$' "$HIL_OUT/bus.log" && format_ok=false
 
 jq --argjson judged "$judged" --argjson mrc "$mrc" --argjson src "$src" --argjson bound "$bound_mm" \
    --argjson missing "$missing" --argjson lines "$log_lines" --argjson fmt "$format_ok" --arg seconds "$seconds" \
+   --arg chosen "$chosen_by" \
    --slurpfile d "$HIL_OUT/drives.json" '
   ($d[0]) as $drv | .can as $c |
   [.arrivals | to_entries[] | .value + {judged: (.key as $k | $judged | index($k) != null)}] as $arr |
   ([$arr[] | select(.judged) | .ee_error_mm] | max) as $worst |
   ([$drv.drives[] | .feedback_sent] | add) as $fb_sent |
   {summary: {can: {
-     rate_hz: .rate_hz, horizon: .horizon, duration_s: ($seconds | tonumber), status: .status,
+     rate_hz: .rate_hz, horizon: .horizon, controller: .controller, chosen_by: $chosen, duration_s: ($seconds | tonumber),
+     status: .status, status_reasons: .status_reasons,
      frames_sent: $c.frames_sent, frames_received: $c.frames_received, lost: $c.lost, late: $c.late,
      malformed: $c.malformed, unknown_id: $c.unknown_id, unknown_node: $c.unknown_node, foreign: $c.foreign,
      error_frames: $c.error_frames, bus_load_percent: $c.bus_load_percent, bus_load_budget_percent: $c.bus_load_budget_percent,
      quantisation: $c.quantisation, stop: $c.stop, sync_sent: $c.sync_sent, commands_sent: $c.commands_sent,
+     watchdog_cycles: $c.watchdog_cycles, feedback_timeout_cycles: $c.feedback_timeout_cycles,
+     heartbeat_ms: $c.heartbeat_ms, heartbeat_timeout_ms: $c.heartbeat_timeout_ms, allocations: .allocations,
      feedback_received: $c.feedback_received, feedback_sent_by_drives: $fb_sent,
      counters_consistent: ([$drv.drives[] | (.commands_received == $c.commands_sent and .syncs_received == $c.sync_sent)] | all)
                           and ($fb_sent == $c.feedback_received + $c.late + $c.lost),

@@ -1,16 +1,29 @@
 # Helpers of the drive-bus steps (can.sh, watchdog_test.sh, drive_loss_test.sh), sourced after lib.sh:
 # a fresh CAN FD vcan, candump on it for the whole step, iiwa-drive-sim and iiwa-mpc --transport can as
 # two processes (both --rt enforce, on different CPUs where there are two), at the rate and horizon the
-# tcg_slowdown step chose (HIL_RATE, HIL_HORIZON; on a real RT host: 1000 Hz and the task's horizon).
-#   HIL_CAN_DEV (vcan0), HIL_CAN_WATCHDOG (3 periods), HIL_CAN_FEEDBACK_TIMEOUT (3 SYNCs),
-#   HIL_CAN_HEARTBEAT_MS (the producer time; default 8 periods, at least 20 ms)
+# tcg_slowdown step chose for the MPC (HIL_RATE, HIL_HORIZON). When it found none (the emulator is too
+# slow for the MPC at any rate), the bus is tested at 100 Hz with the TSID controller, whose tick fits
+# there: the bus, the drives and their faults do not depend on the controller (the MPC over the bus is
+# tested in-process on the host, tests/can). HIL_CAN_CONTROLLER overrides (cl | ol | tsid).
+#   HIL_CAN_DEV (vcan0), HIL_CAN_WATCHDOG (the drives' watchdog, periods), HIL_CAN_FEEDBACK_TIMEOUT (SYNCs
+#   without a drive's feedback before the master declares it lost), HIL_CAN_HEARTBEAT_MS (the producer
+#   time; default 8 periods, at least 20 ms).
+# The watchdog and the feedback timeout default to 10 periods (100 ms at 100 Hz) in the steps that must
+# run cleanly for seconds (can, drive_loss_test): an emulated guest stalls for tens of milliseconds
+# (measured here: wake-ups 30-80 ms late under TCG on a loaded host), which a 3-period watchdog would
+# take for a dead controller. watchdog_test sets CAN_STEP_WATCHDOG=3, the product's default, because
+# its target is a quick stop within 5 cycles. On a real RT host every default can be 3.
 
 can_dev="${HIL_CAN_DEV:-vcan0}"
-rate="${HIL_RATE:-1000}"
-horizon="${HIL_HORIZON:-}"
+if [[ -n "${HIL_RATE:-}" && -n "${HIL_HORIZON:-}" ]]; then
+  rate="$HIL_RATE" horizon="$HIL_HORIZON" controller="${HIL_CAN_CONTROLLER:-cl}" chosen_by=tcg_slowdown
+else
+  rate=100 horizon="" controller="${HIL_CAN_CONTROLLER:-tsid}" chosen_by="fallback: tcg_slowdown chose no MPC rate"
+fi
+echo "drive bus at $rate Hz, controller $controller (${chosen_by})"
 period_ms=$(awk -v r="$rate" 'BEGIN {printf "%.6g", 1000 / r}')
-watchdog="${HIL_CAN_WATCHDOG:-3}"
-feedback_timeout="${HIL_CAN_FEEDBACK_TIMEOUT:-3}"
+watchdog="${HIL_CAN_WATCHDOG:-${CAN_STEP_WATCHDOG:-10}}"
+feedback_timeout="${HIL_CAN_FEEDBACK_TIMEOUT:-10}"
 heartbeat_ms="${HIL_CAN_HEARTBEAT_MS:-$(awk -v p="$period_ms" 'BEGIN {h = 8 * p; print (h < 20 ? 20 : int(h + 0.5))}')}"
 mpc_cpu="$(last_cpu)"
 sim_cpu=0
@@ -58,9 +71,10 @@ can_mpc() {
   local seconds="$1"
   local h=()
   [[ -n "$horizon" ]] && h=(--horizon "$horizon")
-  "$HIL_BIN/iiwa-mpc" --transport can --can-if "$can_dev" --rate "$rate" "${h[@]}" --duration "$seconds" --rt enforce \
-    --priority 80 --cpu "$mpc_cpu" --connect-timeout 30 --can-watchdog-cycles "$watchdog" \
-    --can-feedback-timeout "$feedback_timeout" --can-heartbeat-ms "$heartbeat_ms" \
+  "$HIL_BIN/iiwa-mpc" --transport can --can-if "$can_dev" --controller "$controller" --rate "$rate" "${h[@]}" \
+    --duration "$seconds" --rt enforce \
+    --priority 80 --cpu "$mpc_cpu" --connect-timeout 30 --warmup-cycles "$rate" --can-watchdog-cycles "$watchdog" \
+    --can-feedback-timeout "$feedback_timeout" --can-heartbeat-ms "$heartbeat_ms" --can-rx-window 0.9 \
     --report "$HIL_OUT/mpc.json" --log "$HIL_OUT/mpc.csv" --can-log "$HIL_OUT/bus.log" >"$HIL_OUT/mpc.log" 2>&1 &
   mpc_pid=$!
   can_pids+=("$mpc_pid")
