@@ -46,7 +46,7 @@ sed 's/^/drives: /' "$HIL_OUT/drives.log"
 # Arrivals judged: a whole half cycle of operational commanding (session_state 3) before them.
 jq -r '.arrivals | to_entries[] | "\(.key) \(.value.t)"' "$HIL_OUT/mpc.json" >"$HIL_OUT/arrival_times.txt"
 awk -F, -v h="$half_cycle" '
-  FNR == NR { idx[++n] = $1; split($0, a, " "); ta[n] = a[2]; next }
+  FNR == NR { split($0, a, " "); idx[++n] = a[1]; ta[n] = a[2]; next }
   FNR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "t") tc = i; if ($i == "session_state") sc = i }; next }
   { t[++m] = $tc; s[m] = $sc }
   END {
@@ -62,7 +62,9 @@ judged="$(jq -R -s 'split("\n") | map(select(length > 0) | tonumber)' "$HIL_OUT/
 # The controller's bus log against candump's: every line (frame) of ours is one of candump's.
 awk '{print $3}' "$HIL_OUT/bus.log" | sort >"$HIL_OUT/ours.txt"
 awk '{print $3}' "$HIL_OUT/candump.log" | sort >"$HIL_OUT/candump_frames.txt"
-missing="$(comm -23 "$HIL_OUT/ours.txt" "$HIL_OUT/candump_frames.txt" | wc -l)"
+# (busybox has no comm: a multiset difference in awk; each of our lines must match one of candump's)
+missing="$(awk 'FNR == NR { have[$0]++; next } { if (have[$0] > 0) have[$0]--; else n++ } END { print n + 0 }' \
+  "$HIL_OUT/candump_frames.txt" "$HIL_OUT/ours.txt")"
 log_lines="$(wc -l <"$HIL_OUT/bus.log")"
 format_ok=true
 grep -qvE '^\([0-9]{10}\.[0-9]{6}\) [a-z0-9]+ ([0-9A-F]{3}|[0-9A-F]{8})(#|##[0-9A-F])[0-9A-F]*$' "$HIL_OUT/bus.log" && format_ok=false
