@@ -378,7 +378,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--set", o.sets, "override a config key (repeatable)");
   app.add_option("--rate", o.rate_hz, "the drives' control tick and the arm's integration step, Hz")
-      ->check(CLI::Range(100.0, 10000.0))->capture_default_str();
+      ->check(CLI::Range(10.0, 10000.0))->capture_default_str();
   app.add_option("--duration", o.duration_s, "seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::Range(1e-3, 1e7));
   app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
   app.add_option("--cpu", o.cpu, "CPU to pin to, -1 = none")->check(CLI::Range(-1, last_cpu))->capture_default_str();

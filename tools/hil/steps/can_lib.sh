@@ -1,7 +1,9 @@
 # Helpers of the drive-bus steps (can.sh, watchdog_test.sh, drive_loss_test.sh), sourced after lib.sh:
 # a fresh CAN FD vcan, candump on it for the whole step, iiwa-drive-sim and iiwa-mpc --transport can as
 # two processes (both --rt enforce, on different CPUs where there are two), at the rate and horizon the
-# tcg_slowdown step chose for the MPC (HIL_RATE, HIL_HORIZON). When it found none (the emulator is too
+# tcg_slowdown step chose for the MPC (HIL_RATE, HIL_HORIZON). As the fri step, the controller's run is
+# judged without its deadline misses (--max-deadline-miss-ratio 1: guest timing is functional evidence;
+# the misses are reported). When tcg_slowdown found no rate (the emulator is too
 # slow for the MPC at any rate), the bus is tested at 100 Hz with the TSID controller, whose tick fits
 # there: the bus, the drives and their faults do not depend on the controller (the MPC over the bus is
 # tested in-process on the host, tests/can). HIL_CAN_CONTROLLER overrides (cl | ol | tsid).
@@ -73,7 +75,8 @@ can_mpc() {
   [[ -n "$horizon" ]] && h=(--horizon "$horizon")
   "$HIL_BIN/iiwa-mpc" --transport can --can-if "$can_dev" --controller "$controller" --rate "$rate" "${h[@]}" \
     --duration "$seconds" --rt enforce \
-    --priority 80 --cpu "$mpc_cpu" --connect-timeout 30 --warmup-cycles "$rate" --can-watchdog-cycles "$watchdog" \
+    --priority 80 --cpu "$mpc_cpu" --connect-timeout 30 --warmup-cycles "$rate" --max-deadline-miss-ratio 1 \
+    --can-watchdog-cycles "$watchdog" \
     --can-feedback-timeout "$feedback_timeout" --can-heartbeat-ms "$heartbeat_ms" --can-rx-window 0.9 \
     --report "$HIL_OUT/mpc.json" --log "$HIL_OUT/mpc.csv" --can-log "$HIL_OUT/bus.log" >"$HIL_OUT/mpc.log" 2>&1 &
   mpc_pid=$!
