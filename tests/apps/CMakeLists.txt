@@ -9,8 +9,9 @@ foreach(t cli fri)
   target_compile_definitions(test_apps_${t} PRIVATE
     IIWA_MPC_EXE="$<TARGET_FILE:iiwa-mpc>"
     IIWA_ROBOT_SIM_EXE="$<TARGET_FILE:iiwa-robot-sim>"
+    IIWA_DRIVE_SIM_EXE="$<TARGET_FILE:iiwa-drive-sim>"
     IIWA_TASK_FILE="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
-  add_dependencies(test_apps_${t} iiwa-mpc iiwa-robot-sim)
+  add_dependencies(test_apps_${t} iiwa-mpc iiwa-robot-sim iiwa-drive-sim)
 endforeach()
 target_link_libraries(test_apps_fri PRIVATE iiwa_fri)  # encode_monitoring for the injected messages
 

@@ -30,6 +30,7 @@ using namespace std::chrono_literals;
 
 inline const std::string kMpc = IIWA_MPC_EXE;
 inline const std::string kRobot = IIWA_ROBOT_SIM_EXE;
+inline const std::string kDriveSim = IIWA_DRIVE_SIM_EXE;
 
 // Every test has its own UDP port (30300 + index) so parallel ctest runs never share one.
 enum PortIndex : int {

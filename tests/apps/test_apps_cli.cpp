@@ -5,6 +5,7 @@
 #include <linux/capability.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <fstream>
@@ -73,9 +74,11 @@ TEST(AppsCli, HelpListsEveryOption) {
   for (const char* opt : {"--transport", "--port", "--bind", "--controller", "--config", "--set", "--rate", "--horizon",
                           "--iterations", "--iteration-cutoff-us", "--priority", "--cpu", "--cycles", "--duration", "--rt",
                           "--no-dma-latency", "--report", "--log", "--histogram", "--connect-timeout", "--lost-timeout",
-                          "--warmup-cycles", "--velocity-cutoff-hz", "--log-cpu"})
+                          "--warmup-cycles", "--velocity-cutoff-hz", "--log-cpu", "--can-if", "--can-log",
+                          "--can-heartbeat-ms", "--can-heartbeat-timeout-ms", "--can-watchdog-cycles",
+                          "--can-feedback-timeout", "--can-rx-window", "--can-quick-stop-damping"})
     EXPECT_TRUE(lists_option(text, opt)) << "--help does not list " << opt << "\n" << text;
-  EXPECT_NE(text.find("{fri,sim}"), std::string::npos);
+  EXPECT_NE(text.find("{fri,can,sim}"), std::string::npos);
   EXPECT_NE(text.find("{enforce,warn,off}"), std::string::npos);
 
   const auto rr = run_program({kRobot, "--help"}, d, "robot-help", 20s);
@@ -122,7 +125,7 @@ TEST(AppsCli, OutOfRangeOptionsExit2NamingTheOption) {
       {kMpc, {"--priority", "0"}, "--priority"},
       {kMpc, {"--horizon", "0"}, "--horizon"},
       {kMpc, {"--iterations", "0"}, "--iterations"},
-      {kMpc, {"--transport", "can"}, "--transport"},
+      {kMpc, {"--transport", "ethercat"}, "--transport"},
       {kMpc, {"--rt", "maybe"}, "--rt"},
       {kMpc, {"--controller", "pid"}, "--controller"},
       {kMpc, {"--rt", "enforce", "--cpu", "999"}, "--cpu"},
@@ -249,6 +252,31 @@ TEST(AppsCli, EnforceSetupFailureExit3NamingTheStep) {
   const json j = load_report(d / "warn.json");
   if (j.is_object()) {
     EXPECT_FALSE(j.at("rt").at("ok").get<bool>());
+  }
+}
+
+// The drive bus programs where the kernel has no SocketCAN (this host): a clear error naming the
+// socket and the interface, exit 4 (where SocketCAN exists, e.g. the HIL VM, they wait for the bus
+// instead: not run here); bad options exit 2 naming them; the budget table needs no bus.
+TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
+  const fs::path d = test_dir();
+  const auto budget = run_program({kDriveSim, "--print-budget"}, d, "budget", 20s);
+  EXPECT_EQ(budget.exit.exit_code, 0);
+  EXPECT_NE(budget.out.find("56.8 % of the period, limit 60 %"), std::string::npos) << budget.out;
+  const auto no_if = run_program({kDriveSim, "--duration", "1"}, d, "no_if", 20s);
+  EXPECT_EQ(no_if.exit.exit_code, 2);
+  EXPECT_NE(no_if.err.find("--can-if is required"), std::string::npos) << no_if.err;
+  const auto bad = run_program({kDriveSim, "--can-if", "vcan0", "--fault", "silent:9@1"}, d, "bad_fault", 20s);
+  EXPECT_EQ(bad.exit.exit_code, 2);
+  EXPECT_NE(bad.err.find("--fault 'silent:9@1'"), std::string::npos) << bad.err;
+  if (::access("/proc/net/can/version", F_OK) == 0) return;  // this kernel has SocketCAN
+  for (const std::string& prog : {kDriveSim, kMpc}) {
+    std::vector<std::string> argv{prog, "--can-if", "vcan0", "--duration", "1", "--rt", "off"};
+    if (prog == kMpc) argv.insert(argv.begin() + 1, {"--transport", "can"});
+    const auto r = run_program(argv, d, "nocan", 30s);
+    ASSERT_TRUE(r.exit.exited) << r.exit.describe();
+    EXPECT_EQ(r.exit.exit_code, 4) << prog << ": " << r.err;
+    EXPECT_NE(r.err.find("socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << r.err;
   }
 }
 

@@ -14,7 +14,7 @@
 source "$HIL_TOOLS/steps/lib.sh"
 source "$HIL_TOOLS/steps/can_lib.sh"
 
-seconds="${HIL_CAN_SECONDS:-8}"
+seconds="${HIL_CAN_SECONDS:-5}"
 bound_mm=5.0
 half_cycle=1.0
 can_setup

@@ -19,7 +19,7 @@ attempt() {
   can_dump_start
   can_drive_sim 120
   can_mpc 120
-  if ! wait_commanding_quietly 200 60; then
+  if ! wait_commanding_quietly 100 60; then
     kill -KILL "$mpc_pid" 2>/dev/null || true
     wait "$mpc_pid" 2>/dev/null || true
     kill -TERM "$sim_pid" 2>/dev/null || true
