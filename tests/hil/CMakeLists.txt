@@ -10,7 +10,7 @@
 set(HIL_TEST_DIR ${CMAKE_BINARY_DIR}/hil-test)
 add_test(NAME hil.plan
   COMMAND ${CMAKE_SOURCE_DIR}/tools/hil/run.sh --build ${CMAKE_BINARY_DIR} --out ${HIL_TEST_DIR}/plan)
-set_tests_properties(hil.plan PROPERTIES LABELS hil TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_SETUP hil_plan)
+set_tests_properties(hil.plan PROPERTIES LABELS hil TIMEOUT 1200 RUN_SERIAL TRUE FIXTURES_SETUP hil_plan)
 
 foreach(t summary faults)
   add_executable(test_hil_${t} test_hil_${t}.cpp)

@@ -87,8 +87,8 @@ jq --argjson judged "$judged" --argjson mrc "$mrc" --argjson src "$src" --argjso
      watchdog_cycles: $c.watchdog_cycles, feedback_timeout_cycles: $c.feedback_timeout_cycles,
      heartbeat_ms: $c.heartbeat_ms, heartbeat_timeout_ms: $c.heartbeat_timeout_ms, allocations: .allocations,
      feedback_received: $c.feedback_received, feedback_sent_by_drives: $fb_sent,
-     counters_consistent: ([$drv.drives[] | (.commands_received == $c.commands_sent and .syncs_received == $c.sync_sent)] | all)
-                          and ($fb_sent == $c.feedback_received + $c.late + $c.lost),
+     counters_consistent: (([$drv.drives[] | (.commands_received == $c.commands_sent and .syncs_received == $c.sync_sent)] | all)
+                           and ($fb_sent == $c.feedback_received + $c.late + $c.lost)),
      drives: [.drives[] as $m | ($drv.drives[] | select(.node == $m.node)) as $s |
               {joint: $m.joint, node: $m.node, state: $m.state, emcy: $m.emcy, faults: $m.faults,
                drive_state: $s.state, watchdog_trips: $s.watchdog_trips, commands_received: $s.commands_received,

@@ -10,12 +10,10 @@
 #   HIL_CAN_DEV (vcan0), HIL_CAN_WATCHDOG (the drives' watchdog, periods), HIL_CAN_FEEDBACK_TIMEOUT (SYNCs
 #   without a drive's feedback before the master declares it lost), HIL_CAN_HEARTBEAT_MS (the producer
 #   time; default 8 periods, at least 20 ms).
-# The watchdog and the feedback timeout default to 10 periods (100 ms at 100 Hz) in the steps that must
-# run cleanly for seconds (can, drive_loss_test): an emulated guest stalls for tens of milliseconds
-# (measured here: wake-ups 30-80 ms late under TCG on a loaded host), which a 3-period watchdog would
-# take for a dead controller. watchdog_test sets CAN_STEP_WATCHDOG=3, the product's default, because
-# its target is a quick stop within 5 cycles. On a real RT host every default can be 3.
-
+# The watchdog and the feedback timeout are the product's defaults (3 periods, 2 SYNCs): the guest runs
+# on instruction-counted virtual time (run.sh), so the host's load does not stall it. (On real time
+# under TCG a loaded host stalled the guest by 30-100 ms, which a 3-period watchdog rightly takes for a
+# dead controller.)
 can_dev="${HIL_CAN_DEV:-vcan0}"
 if [[ -n "${HIL_RATE:-}" && -n "${HIL_HORIZON:-}" ]]; then
   rate="$HIL_RATE" horizon="$HIL_HORIZON" controller="${HIL_CAN_CONTROLLER:-cl}" chosen_by=tcg_slowdown
@@ -24,8 +22,8 @@ else
 fi
 echo "drive bus at $rate Hz, controller $controller (${chosen_by})"
 period_ms=$(awk -v r="$rate" 'BEGIN {printf "%.6g", 1000 / r}')
-watchdog="${HIL_CAN_WATCHDOG:-${CAN_STEP_WATCHDOG:-10}}"
-feedback_timeout="${HIL_CAN_FEEDBACK_TIMEOUT:-10}"
+watchdog="${HIL_CAN_WATCHDOG:-3}"
+feedback_timeout="${HIL_CAN_FEEDBACK_TIMEOUT:-2}"
 heartbeat_ms="${HIL_CAN_HEARTBEAT_MS:-$(awk -v p="$period_ms" 'BEGIN {h = 8 * p; print (h < 20 ? 20 : int(h + 0.5))}')}"
 mpc_cpu="$(last_cpu)"
 sim_cpu=0

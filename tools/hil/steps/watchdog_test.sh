@@ -6,7 +6,6 @@
 # must send an EMCY. Measured twice: by each drive (time from its last accepted command to the trip, in
 # its 0x1006 periods) and on the bus (candump: the last command frame to each node's EMCY, in periods).
 source "$HIL_TOOLS/steps/lib.sh"
-CAN_STEP_WATCHDOG=3
 source "$HIL_TOOLS/steps/can_lib.sh"
 
 limit_cycles=5
