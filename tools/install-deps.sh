@@ -18,6 +18,7 @@ packages=(
   qemu-system-x86 busybox-static bash-static can-utils jq kmod xz-utils   # make hil: the VM, its initramfs, CAN
                                                  # tools, step reports, module order (the RT kernel package
                                                  # is downloaded, not installed: tools/hil/fetch-kernel.sh)
+  linux-libc-dev                                 # SocketCAN headers (linux/can.h, the drive bus)
 )
 
 missing=()

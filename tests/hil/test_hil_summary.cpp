@@ -33,7 +33,8 @@ class HilSummary : public ::testing::Test {
 
 TEST_F(HilSummary, StatusOkAndEveryStepPassed) {
   EXPECT_EQ(s.at("status"), "ok") << s.at("failed_steps").dump();
-  for (const char* step : {"kernel", "binaries", "rt_setup", "vcan_fd", "tcg_slowdown", "fri", "jitter"}) {
+  for (const char* step : {"kernel", "binaries", "rt_setup", "vcan_fd", "tcg_slowdown", "fri", "jitter", "can",
+                           "watchdog_test", "drive_loss_test"}) {
     ASSERT_TRUE(s.at("steps").contains(step)) << step;
     EXPECT_TRUE(s.at("steps").at(step).at("ok").get<bool>()) << step << ": " << s.at("steps").at(step).dump();
     EXPECT_TRUE(fs::exists(kOut / "guest" / "steps" / step / "status.json")) << step;
@@ -129,6 +130,52 @@ TEST_F(HilSummary, CyclictestAndLoopFigures) {
   }
   EXPECT_TRUE(fs::exists(kOut / "guest" / "steps" / "jitter" / "jitter" / "table.md"));
   EXPECT_NE(s.at("timing_note").get<std::string>().find("functional evidence"), std::string::npos);
+}
+
+// The drive bus in the VM: iiwa-mpc --transport can and iiwa-drive-sim as two processes over vcan.
+TEST_F(HilSummary, DriveBusCleanConsistentAndTracking) {
+  const json& c = s.at("can");
+  EXPECT_EQ(c.at("status"), "ok") << c.at("status_reasons").dump();
+  EXPECT_EQ(c.at("lost"), 0);
+  EXPECT_GT(c.at("frames_sent").get<long long>(), 0);
+  EXPECT_GT(c.at("frames_received").get<long long>(), 0);
+  EXPECT_TRUE(c.at("counters_consistent").get<bool>());
+  EXPECT_GE(c.at("unknown_id").get<long long>(), 2) << "the injected frames are counted";
+  EXPECT_GE(c.at("unknown_node").get<long long>(), 1);
+  EXPECT_GE(c.at("malformed").get<long long>(), 2);
+  EXPECT_LE(c.at("bus_load_percent").get<double>(), c.at("bus_load_budget_percent").get<double>());
+  EXPECT_LE(c.at("bus_load_budget_percent").get<double>(), 60.0);
+  EXPECT_LT(c.at("quantisation").at("worst_percent_of_smallest_effort").get<double>(), 1.0);
+  EXPECT_TRUE(c.at("stop").is_null()) << c.at("stop").dump();
+  EXPECT_EQ(c.at("bus_log").at("not_in_candump"), 0);
+  EXPECT_TRUE(c.at("bus_log").at("format_ok").get<bool>());
+  for (const json& d : c.at("drives")) {
+    EXPECT_EQ(d.at("watchdog_trips"), 0) << d.dump();
+    EXPECT_EQ(d.at("malformed"), 1) << d.dump();
+  }
+  int judged = 0;
+  for (const json& a : c.at("arrivals"))
+    if (a.at("judged").get<bool>()) {
+      ++judged;
+      EXPECT_LT(a.at("ee_error_mm").get<double>(), c.at("ee_error_bound_mm").get<double>()) << a.dump();
+    }
+  EXPECT_GE(judged, 2) << c.at("arrivals").dump();
+}
+
+TEST_F(HilSummary, ControllerDeathQuickStopsEveryDriveWithinFiveCycles) {
+  const json& w = s.at("watchdog_test");
+  EXPECT_TRUE(w.at("ok").get<bool>()) << w.dump();
+  EXPECT_LE(w.at("quick_stop_cycles_max").get<double>(), 5.0);
+  EXPECT_LE(w.at("emcy_after_cycles_max").get<double>(), 5.0);
+  EXPECT_EQ(w.at("drives").size(), 7u);
+}
+
+TEST_F(HilSummary, ASilentDriveIsDetectedWithinItsHeartbeatTimeout) {
+  const json& d = s.at("drive_loss_test");
+  EXPECT_TRUE(d.at("ok").get<bool>()) << d.dump();
+  EXPECT_EQ(d.at("joint"), "A4");
+  EXPECT_LE(d.at("detection_cycles").get<double>(), d.at("heartbeat_timeout_cycles").get<double>() + 1.0);
+  EXPECT_EQ(d.at("others").size(), 6u);
 }
 
 }  // namespace

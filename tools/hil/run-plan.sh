@@ -25,6 +25,9 @@ PLAN=(
   "tcg_slowdown 150"
   "fri 150"
   "jitter 240"
+  "can 150"
+  "watchdog_test 120"
+  "drive_loss_test 120"
 )
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"

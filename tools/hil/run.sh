@@ -23,7 +23,7 @@ here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 build="$root/build"
 out="$root/results/hil"
-timeout_s=300
+timeout_s=900
 kernel_override=""
 steps=""
 inject=""
@@ -55,7 +55,7 @@ for tool in qemu-system-x86_64 jq setpriv; do
   command -v "$tool" >/dev/null || die "$tool not found (tools/install-deps.sh installs qemu-system-x86, jq, util-linux)"
 done
 bin="$build/bin"
-for b in iiwa-mpc iiwa-robot-sim; do [[ -x "$bin/$b" ]] || die "$bin/$b not built (make build)"; done
+for b in iiwa-mpc iiwa-robot-sim iiwa-drive-sim; do [[ -x "$bin/$b" ]] || die "$bin/$b not built (make build)"; done
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 rm -rf "$out/guest" "$out/host" "$out/work" "$out/summary.json" "$out/console.log"
@@ -74,7 +74,7 @@ fi
 # ---- 2. what the guest compares against -----------------------------------------------------------
 # The steps' settings from this environment (HIL_FRI_SECONDS, HIL_JITTER_SECONDS, HIL_JITTER_STRESS,
 # HIL_LOOP_RATE + HIL_LOOP_HORIZON: see tools/hil/steps/*.sh) go to the guest as a file.
-env | grep -E '^HIL_(FRI_SECONDS|FRI_PORT|JITTER_SECONDS|JITTER_STRESS|LOOP_RATE|LOOP_HORIZON|VCAN_DEV)=[A-Za-z0-9_.]*$' \
+env | grep -E '^HIL_(FRI_SECONDS|FRI_PORT|JITTER_SECONDS|JITTER_STRESS|LOOP_RATE|LOOP_HORIZON|VCAN_DEV|CAN_SECONDS|CAN_CONTROLLER|CAN_WATCHDOG|CAN_FEEDBACK_TIMEOUT|CAN_HEARTBEAT_MS|CAN_DEV)=[A-Za-z0-9_.]*$' \
   >"$out/host/settings.env" || true
 if [[ -z "$steps" || ",$steps," == *,tcg_slowdown,* ]]; then
   echo "hil: the MPC tick on the host (the reference for the TCG slowdown)" >&2
@@ -208,7 +208,7 @@ if [[ -s "$out/guest/steps/binaries/result.json" ]]; then
   [[ -z "$mismatch" ]] || problems+=("binaries differ from the host's build: $mismatch")
 fi
 required=()
-[[ -z "$steps" ]] && required=(kernel preempt_rt binaries_identical rt_setup fri vcan_fd_roundtrip tcg_slowdown cyclictest loop)
+[[ -z "$steps" ]] && required=(kernel preempt_rt binaries_identical rt_setup fri vcan_fd_roundtrip tcg_slowdown cyclictest loop can watchdog_test drive_loss_test)
 missing="$(jq -r --args '[$ARGS.positional[] as $k | select(has($k) | not) | $k] | join(", ")' "${required[@]}" <<<"$summary" 2>/dev/null || true)"
 [[ -z "$missing" ]] || problems+=("summary.json lacks $missing")
 
