@@ -4,12 +4,13 @@
 #   make fuzz : a clang build (build-fuzz/, -DIIWA_FUZZ=ON) links the same sources with libFuzzer,
 #               ASan and UBSan into fuzz_<target> and runs each for 10^6 executions (tools/fuzz/run.sh)
 set(FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
-set(fuzz_targets fri_decoders fri_robot task_yaml problem_json codegen_frontend)
+set(fuzz_targets fri_decoders fri_robot task_yaml problem_json codegen_frontend can_drive)
 set(fuzz_libs_fri_decoders iiwa_fri)
 set(fuzz_libs_fri_robot iiwa_fri GTest::gtest)  # tests/fri/loop.hpp, fixtures.hpp
 set(fuzz_libs_task_yaml iiwa_app_task)
 set(fuzz_libs_problem_json iiwa_solver)
 set(fuzz_libs_codegen_frontend robot_codegen_frontend)
+set(fuzz_libs_can_drive iiwa_firmware)  # tests/can/fake_bus.hpp
 # Valid inputs the project already has, replayed as seeds too (no copies in the corpus).
 set(fuzz_extra_task_yaml ${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml)
 set(fuzz_extra_problem_json ${IIWA_SHARED_DIR}/reference/reach_public.json ${IIWA_SHARED_DIR}/reference/box_public.json)
