@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -55,7 +57,9 @@ TEST_F(HilSummary, SameStaticBinaries) {
   EXPECT_TRUE(s.at("binaries_identical").get<bool>());
   const json b = load(kOut / "guest" / "steps" / "binaries" / "result.json");
   ASSERT_TRUE(b.is_object());
-  ASSERT_EQ(b.at("binaries").size(), 2u);
+  std::vector<std::string> names;
+  for (const json& e : b.at("binaries")) names.push_back(e.at("name").get<std::string>());
+  EXPECT_EQ(names, (std::vector<std::string>{"iiwa-mpc", "iiwa-robot-sim", "iiwa-drive-sim"}));
   for (const json& e : b.at("binaries")) {
     EXPECT_EQ(e.at("sha256"), e.at("host_sha256")) << e.dump();
     EXPECT_TRUE(e.at("static").get<bool>()) << e.dump();
