@@ -204,7 +204,9 @@ class TreeBuilder {
       if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) {
         fail("malformed XML at line " + std::to_string(doc.ErrorLineNum()) + ": " + doc.ErrorStr());
       }
-      if (!doc.FirstChildElement("robot")) fail("malformed URDF: no <robot> root element");
+      const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+      if (!robot) fail("malformed URDF: no <robot> root element");
+      check_joint_graph(*robot);
     }
 
     CapturingHandler handler;
@@ -214,7 +216,6 @@ class TreeBuilder {
     if (!model_) {
       fail("invalid URDF: " + (handler.messages.empty() ? std::string("urdfdom rejected the file") : handler.messages));
     }
-    check_tree();
     tree_.robot_name = model_->getName();
     const urdf::LinkConstSharedPtr root = model_->getRoot();
     if (!root) fail("no root link");
@@ -223,14 +224,30 @@ class TreeBuilder {
     if (tree_.bodies.empty()) fail("the robot has no moving joint");
   }
 
-  // urdfdom accepts a link with two parent joints (a loop hanging from a valid root).
-  void check_tree() const {
-    std::map<std::string, std::string> parent_joint;
-    for (const auto& [name, j] : model_->joints_) {
-      const auto [it, fresh] = parent_joint.emplace(j->child_link_name, name);
+  // Checked on the XML, before urdfdom sees it: urdfdom accepts a link with two parent joints, and it
+  // links its tree with shared pointers, so a loop in the joint graph (a link that is the child of
+  // two joints or its own ancestor) would also leak the whole model.
+  void check_joint_graph(const tinyxml2::XMLElement& robot) const {
+    std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child link -> (joint, parent link)
+    for (const auto* j = robot.FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+      const auto* p = j->FirstChildElement("parent");
+      const auto* c = j->FirstChildElement("child");
+      if (!j->Attribute("name") || !p || !c || !p->Attribute("link") || !c->Attribute("link")) continue;  // urdfdom names it
+      const std::string name = j->Attribute("name"), child = c->Attribute("link");
+      const auto [it, fresh] = parent_of.emplace(child, std::pair{name, std::string(p->Attribute("link"))});
       if (!fresh) {
-        fail("link '" + j->child_link_name + "' is the child of two joints ('" + it->second + "' and '" + name +
+        fail("link '" + child + "' is the child of two joints ('" + it->second.first + "' and '" + name +
              "'): the kinematic structure has a loop, only trees are supported");
+      }
+    }
+    for (const auto& [link, joint_parent] : parent_of) {
+      std::string at = link;
+      for (std::size_t up = 0; parent_of.count(at) != 0; ++up) {
+        at = parent_of.at(at).second;
+        if (at == link || up > parent_of.size()) {
+          fail("joint '" + joint_parent.first + "': link '" + link +
+               "' is its own ancestor or hangs below a loop: only trees are supported");
+        }
       }
     }
   }

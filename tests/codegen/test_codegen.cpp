@@ -129,7 +129,13 @@ TEST_F(Codegen, SeveralRoots) {
 
 TEST_F(Codegen, NoRootBecauseOfALoop) {
   const std::string u = good_urdf(kInertial, "0 1 0", "revolute", joint("back", "revolute", "tip", "base") + "\n");
-  expect_rejected(generate(&u), {"r.urdf", "No root link"});
+  expect_rejected(generate(&u), {"r.urdf", "joint 'back'", "its own ancestor", "only trees"});
+}
+
+TEST_F(Codegen, JointWithItsLinkAsParentAndChild) {
+  // Found by the fuzzer: urdfdom links such a model into a shared-pointer cycle (a leak).
+  const std::string u = good_urdf(kInertial, "0 1 0", "revolute", "<link name=\"s\"/>" + joint("self", "revolute", "s", "s") + "\n");
+  expect_rejected(generate(&u), {"r.urdf", "joint 'self'", "link 's' is its own ancestor"});
 }
 
 TEST_F(Codegen, LoopBelowAValidRoot) {
