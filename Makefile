@@ -39,13 +39,14 @@ test-tsan: deps
 	@cmake --build build-tsan -j $(JOBS)
 	@cd build-tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 	  ctest --output-on-failure -j $(JOBS) -R '^(rt|loop|apps|fri|can)\.'
 
-# libFuzzer with ASan + UBSan (clang, build-fuzz/): every target in tests/fuzz for FUZZ_RUNS executions
+# libFuzzer with ASan + UBSan (clang, build-fuzz/): every target in tests/fuzz for FUZZ_RUNS executions or FUZZ_MAX_SECONDS,
 # from its seed corpus; new interesting inputs go to build-fuzz/corpus/ (tools/fuzz/run.sh).
 FUZZ_RUNS ?= 1000000
+FUZZ_MAX_SECONDS ?= 1200
 fuzz: deps
 	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DIIWA_ISA=$(ISA) -DIIWA_FUZZ=ON $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-fuzz -j $(JOBS) --target $$(ls tests/fuzz/fuzz_*.cpp | sed 's|.*/\(fuzz_[a-z_]*\)\.cpp|\1|' | tr '\n' ' ')
-	@tools/fuzz/run.sh build-fuzz $(FUZZ_RUNS)
+	@tools/fuzz/run.sh build-fuzz $(FUZZ_RUNS) $(FUZZ_MAX_SECONDS)
 
 # 10^6 cycles of the controller loop (in-process arm, cycles back to back): allocations, page faults,
 # resident memory and the compute tail after warm-up (tools/soak.sh; results/soak/).

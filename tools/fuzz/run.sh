@@ -4,14 +4,18 @@
 # own valid inputs; new interesting inputs go to BUILD/corpus/<target>/ (merge the ones worth keeping
 # into the seed corpus by hand). A crash, a sanitizer report or a violated invariant stops the target,
 # writes the input to BUILD/fuzz-artifacts/ and makes this script exit 1. Prints one line per target:
-# executions, seconds, exec/s, corpus size.
-#   tools/fuzz/run.sh BUILD [RUNS]
+# executions, seconds, exec/s, corpus size. A target also stops after MAX_SECONDS (default 1200; the
+# generator's front end runs urdfdom on every input, ~200 exec/s under ASan): the table then says
+# "time limit" and how many executions it reached.
+#   tools/fuzz/run.sh BUILD [RUNS [MAX_SECONDS]]
 set -uo pipefail
 build="${1:?usage: run.sh BUILD [RUNS]}"
 runs="${2:-1000000}"
+max_seconds="${3:-1200}"
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 shared="${IIWA_SHARED_DIR:-$root/../shared}"
 [[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz: RUNS must be a positive integer" >&2; exit 2; }
+[[ "$max_seconds" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz: MAX_SECONDS must be a positive integer" >&2; exit 2; }
 declare -A extra=(
   [task_yaml]="$root/robot/tasks/pick_place.yaml"
   [problem_json]="$shared/reference/reach_public.json $shared/reference/box_public.json"
@@ -30,7 +34,7 @@ for exe in "$build"/bin/fuzz_*; do
   log="$build/fuzz-logs/$t.log"
   start=$(date +%s.%N)
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "$exe" -runs="$runs" -max_len=4096 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+    "$exe" -runs="$runs" -max_total_time="$max_seconds" -max_len=4096 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
     -artifact_prefix="$build/fuzz-artifacts/$t-" "$work" "${seeds[@]}" >"$log" 2>&1
   rc=$?
   secs=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.0f", b - a }')
@@ -38,7 +42,8 @@ for exe in "$build"/bin/fuzz_*; do
   rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -n 1)
   size=$(ls "$work" | wc -l)
   result=ok
-  if (( rc != 0 )); then result="FAILED (exit $rc; $log)"; status=1; fi
+  if (( rc != 0 )); then result="FAILED (exit $rc; $log)"; status=1
+  elif (( ${execs:-0} < runs )); then result="ok (time limit ${max_seconds} s)"; fi
   printf '%-18s %12s %9s %10s %8s  %s\n' "$t" "${execs:-?}" "$secs" "${rate:-?}" "$size" "$result"
 done
 exit "$status"
