@@ -45,7 +45,7 @@ if(TARGET iiwa_loop_fri)
   target_link_options(iiwa-mpc PRIVATE -static)
 
   add_executable(iiwa-robot-sim iiwa_robot_sim/main.cpp)
-  target_link_libraries(iiwa-robot-sim PRIVATE iiwa_app_task iiwa_loop iiwa_fri iiwa_heap_count
+  target_link_libraries(iiwa-robot-sim PRIVATE iiwa_app_task iiwa_loop_sim iiwa_fri iiwa_heap_count
                                                CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_link_options(iiwa-robot-sim PRIVATE -static)
 endif()

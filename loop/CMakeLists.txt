@@ -2,7 +2,8 @@
 # control_loop.hpp) and the report every loop program writes (report.hpp). One library per transport:
 #   iiwa_loop_fri : the FRI client (fri/, UDP), phase-locked to the robot
 #   iiwa_loop_sim : the simulated arm in-process (sim/)
-add_library(iiwa_loop STATIC src/report.cpp src/transport.cpp)
+# fault_injection: the TEST HOOK decorators of iiwa-mpc --inject-fault (loop/fault_injection.hpp).
+add_library(iiwa_loop STATIC src/report.cpp src/transport.cpp src/fault_injection.cpp)
 target_include_directories(iiwa_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(iiwa_loop PUBLIC iiwa_control iiwa_rt nlohmann_json::nlohmann_json)
 

@@ -13,8 +13,12 @@
 //
 // Status (report and exit code, loop/report.hpp): 0 ok; 5 degraded (it ran, with session
 // interruptions, guard trips, controller fallbacks or deadline misses above --max-deadline-miss-ratio,
-// each counted in status_reasons); 1 failed (connection lost, never commanded, the controller cannot
-// start); 2 bad options or config; 3 real-time set-up failed in enforce mode; 4 transport or output error.
+// each counted in status_reasons); 1 failed (connection lost, never commanded, a robot safety stop, the
+// controller cannot start); 2 bad options or config; 3 real-time set-up failed in enforce mode; 4
+// transport or output error.
+// TEST HOOK: --inject-fault KIND@START[+DURATION][:VALUE[:JOINT]] (loop/fault_injection.hpp) wraps the
+// controller / the transport to inject a NaN command, a compute stall or a measurement spike (the fault
+// campaign, tools/faults). Never on a robot.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <control/command_guard.hpp>
@@ -25,6 +29,7 @@
 #include <iiwa_solver/iiwa_robot.hpp>
 #include <iostream>
 #include <loop/control_loop.hpp>
+#include <loop/fault_injection.hpp>
 #include <loop/fri_transport.hpp>
 #include <loop/sim_transport.hpp>
 #include <nlohmann/json.hpp>
@@ -71,6 +76,7 @@ struct Options {
   int log_cpu = -1;
   double max_deadline_miss_ratio = 1e-3;
   std::string pace = "realtime";
+  std::vector<std::string> inject_faults;  // TEST HOOK (loop/fault_injection.hpp)
 };
 
 // Cycle samples kept for exact percentiles (the last N cycles; longer runs report the histograms'
@@ -125,7 +131,34 @@ struct Setup {
   std::unique_ptr<sim::RobotSim> robot;  // --transport sim only
   std::unique_ptr<loop::Transport> transport;
   std::unique_ptr<control::CommandGuard> guard;
+  loop::FriTransport* fri = nullptr;  // the FRI transport (also when wrapped by the test hook)
+  const control::Controller* real_controller = nullptr;  // the controller itself (not the test hook)
+  const loop::FaultInjectingController* injected_controller = nullptr;  // TEST HOOK, when enabled
+  const loop::FaultInjectingTransport* injected_transport = nullptr;
+  std::vector<loop::FaultSpec> faults;
 };
+
+// TEST HOOK: wrap the controller and the transport with the fault injectors (--inject-fault).
+bool wrap_for_faults(const Options& o, Setup& s) {
+  for (const std::string& text : o.inject_faults) {
+    loop::FaultSpec f;
+    std::string why;
+    if (!loop::parse_fault_spec(text, f, why)) {
+      std::cerr << "iiwa-mpc: --inject-fault '" << text << "': " << why << "\n";
+      return false;
+    }
+    s.faults.push_back(f);
+  }
+  if (s.faults.empty()) return true;
+  auto c = std::make_unique<loop::FaultInjectingController>(std::move(s.controller), s.faults);
+  s.injected_controller = c.get();
+  s.controller = std::move(c);
+  auto t = std::make_unique<loop::FaultInjectingTransport>(std::move(s.transport), s.faults, s.pt.task.control_period_s);
+  s.injected_transport = t.get();
+  s.transport = std::move(t);
+  std::cerr << "iiwa-mpc: TEST HOOK: " << s.faults.size() << " injected fault(s) enabled (--inject-fault)\n";
+  return true;
+}
 
 int build(const Options& o, Setup& s) {
   if (!load(o, s.pt)) return 2;
@@ -145,7 +178,9 @@ int build(const Options& o, Setup& s) {
       fc.detect_framing = o.fri_detect_framing;
       fc.velocity_cutoff_hz = o.velocity_cutoff_hz;
       fc.phase.rx_window_ns = std::llround(0.5e9 * task.control_period_s);
-      s.transport = std::make_unique<loop::FriTransport>(fc);
+      auto fri = std::make_unique<loop::FriTransport>(fc);
+      s.fri = fri.get();
+      s.transport = std::move(fri);
     } else {
       s.robot = std::make_unique<sim::RobotSim>(s.pt.sim.config);
       if (s.pt.sim.has_push) s.robot->set_push(s.pt.sim.push);
@@ -158,7 +193,8 @@ int build(const Options& o, Setup& s) {
     std::cerr << "iiwa-mpc: " << e.what() << "\n";
     return 2;
   }
-  return 0;
+  s.real_controller = s.controller.get();
+  return wrap_for_faults(o, s) ? 0 : 2;
 }
 
 // The first measurement (FRI: the robot's first message) and the controller's initial solve from it.
@@ -170,8 +206,8 @@ int connect(const Options& o, Setup& s, loop::Measurement& first) {
     std::cerr << "iiwa-mpc: " << error << "\n";
     return 4;
   }
-  if (o.transport == "fri") {
-    const auto& fri = static_cast<const loop::FriTransport&>(*s.transport);
+  if (s.fri != nullptr) {
+    const loop::FriTransport& fri = *s.fri;
     const fri::FramingDetection& det = fri.session().detection();
     std::cerr << "iiwa-mpc: robot at " << fri.session().robot().to_string().data() << ", session "
               << s.transport->state_name() << ", FRI " << fri::to_string(fri.session().version())
@@ -205,13 +241,23 @@ json controller_section(const Setup& s, const Options& o, const Outcome& out) {
   j["fresh_cycles"] = out.cycle.fresh;
   j["commanded_cycles"] = out.cycle.commanded;
   j["fallback_ticks"] = out.cycle.fallback_ticks;
-  if (const auto* mpc = dynamic_cast<const control::MpcController*>(s.controller.get()))
+  if (const auto* mpc = dynamic_cast<const control::MpcController*>(s.real_controller))
     j["last_solver_status"] = iiwa_solver::to_string(mpc->last_tick().solver_status);
   j["arrivals"] = json::array();
   for (const auto& a : out.arrivals)
     j["arrivals"].push_back({{"t", a.t}, {"target", std::string(1, a.target)}, {"ee_error_mm", a.ee_error_mm}});
   j["ee_error_mm"] = out.last_ee_error_mm >= 0 ? json(out.last_ee_error_mm) : json(nullptr);
   j["ee_error_definition"] = "end-effector distance to its target at the last half-cycle end (arrival) of the run";
+  if (s.injected_controller != nullptr) {  // TEST HOOK
+    json faults = json::array();
+    for (const loop::FaultSpec& f : s.faults) faults.push_back(f.text);
+    const loop::InjectionCounters& c = s.injected_controller->counters();
+    j["test_hook"] = {{"inject_fault", faults},
+                      {"nan_ticks", c.nan_ticks},
+                      {"stall_ticks", c.stall_ticks},
+                      {"spikes", s.injected_transport->counters_injected().spikes},
+                      {"note", "faults injected on purpose (--inject-fault): a test run, not a controller result"}};
+  }
   return j;
 }
 
@@ -230,7 +276,8 @@ json guard_section(const control::CommandGuard& g) {
           {"clamped_cycles", c.clamped_cycles}, {"rate_limited_cycles", c.rate_limited_cycles},
           {"clamped_by_joint", c.clamped}, {"rate_limited_by_joint", c.rate_limited},
           {"first_trip", event(c.first_trip)}, {"last_trip", event(c.last_trip)},
-          {"torque_limit", std::vector<double>(g.torque_limit().data(), g.torque_limit().data() + kNq)}};
+          {"torque_limit", std::vector<double>(g.torque_limit().data(), g.torque_limit().data() + kNq)},
+          {"torque_rate_limit_per_cycle", g.config().torque_rate_limit * g.config().period_s}};
 }
 
 }  // namespace
@@ -275,6 +322,7 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
   h.guard_trips = s.guard->counters().trips;
   h.fallback_ticks = out.cycle.fallback_ticks;
   h.never_commanded = o.transport == "fri" && out.cycle.commanded == 0;
+  h.robot_safety_stops = s.transport->counters().safety_stops;
   out.verdict = loop::judge(h, {o.max_deadline_miss_ratio});
   return out;
 }
@@ -417,6 +465,11 @@ int main(int argc, char** argv) {
                  "wake-up and slack figures are then meaningless)")
       ->check(CLI::IsMember({"realtime", "none"}))->capture_default_str();
   app.add_option("--log-cpu", o.log_cpu, "CPU of the log thread, -1 = any")->check(CLI::Range(-1, last_cpu));
+  app.add_option("--inject-fault", o.inject_faults,
+                 "TEST HOOK, never on a robot: inject a fault inside the controller, KIND@START[+DURATION][:VALUE[:JOINT]] "
+                 "with KIND nan (NaN command), stall (VALUE ms of compute), spike (VALUE rad on joint JOINT's "
+                 "measurement), times in s of robot time; repeatable (loop/fault_injection.hpp)")
+      ->group("Test hooks (fault injection)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

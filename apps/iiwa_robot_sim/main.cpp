@@ -12,6 +12,15 @@
 // and drops to MONITORING_WAIT (safe hold) when commands stop for --timeout-cycles or the quality
 // degrades; with --rearm (default) it requests commanding again once the link is good, so a client
 // that restarts takes over again. It keeps sending monitoring messages until a client answers.
+// Safety (--safety enforce, the default; sim/safety_monitor.hpp): as KUKA's controller, the robot stops
+// the arm when a joint leaves its position or velocity limit or a commanded torque exceeds the joint's
+// limit: braking (a strong damped stop), then drives off with the brakes closed; the FRI session leaves
+// COMMANDING_ACTIVE at once, robot info reports SAFETY_STOP_LEVEL_1 (drives OFF once braked), and the
+// session is not commanded again in this run (a real stop must be acknowledged). The report names the
+// joint, the limit, the value and the time; --safety observe only counts the would-be stops.
+// Every torque command decoded from the client is checked against the joints' limits as sent
+// (unguarded_torques_received), and every safe hold is logged with its reason and the cycles / ms the
+// client had been silent (the robot's time to safe).
 //
 // Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 socket/output error.
 #include <CLI/CLI.hpp>
@@ -24,6 +33,7 @@
 #include <fstream>
 #include <iostream>
 #include <loop/report.hpp>
+#include <loop/sim_transport.hpp>
 #include <nlohmann/json.hpp>
 #include <rt/clock.hpp>
 #include <rt/cycle_stats.hpp>
@@ -67,6 +77,8 @@ struct Options {
   std::string fri_version = "1.15";
   std::string command_mode = "torque";
   std::vector<std::string> io;  // NAME:TYPE:DIRECTION[=VALUE]
+  std::string safety = "enforce";
+  double braking_damping = 50.0;
 };
 
 // The robot's own joint position controller in JOINT_POSITION mode (the KUKA controller servos to
@@ -144,6 +156,8 @@ int make_robot(const Options& o, std::unique_ptr<sim::RobotSim>& robot) {
   if (o.position_noise > 0) st.config.position_noise = o.position_noise;
   if (o.encoder_resolution > 0) st.config.encoder_resolution = o.encoder_resolution;
   st.config.seed = static_cast<std::uint64_t>(o.seed);
+  sim::parse_safety_mode(o.safety, st.config.safety.mode);  // checked by the option parser
+  st.config.safety.braking_damping = o.braking_damping;
   if (!o.push.empty()) {
     if (o.push.size() != 5 || o.push[0] < 0 || o.push[1] < 0) {
       std::cerr << "iiwa-robot-sim: --push expects START,DURATION,FX,FY,FZ (s, s, N) with START, DURATION >= 0\n";
@@ -163,6 +177,26 @@ int make_robot(const Options& o, std::unique_ptr<sim::RobotSim>& robot) {
   return 0;
 }
 
+// Every entry into the safe hold (bounded, filled in the loop without allocating): when, why, and how
+// long the client had been silent then (COMMANDING_ACTIVE cycles without a complete command; ms since
+// the last cycle that had one): the robot's time to safe after the controller stopped.
+struct SafeHold {
+  long long cycle;
+  double t;
+  const char* reason;  // timeout, quality_drop, safety_stop, stop
+  std::uint32_t silent_cycles;
+  double since_last_command_ms;
+};
+struct SafeHoldLog {
+  static constexpr std::size_t kCapacity = 256;
+  std::array<SafeHold, kCapacity> entries{};
+  std::size_t count = 0, dropped = 0;
+  void add(const SafeHold& h) noexcept {
+    if (count < kCapacity) entries[count++] = h;
+    else ++dropped;
+  }
+};
+
 // The robot's side of one FRI cycle and what it counts.
 struct RobotLoop {
   const Options& o;
@@ -179,6 +213,10 @@ struct RobotLoop {
   iiwa14::VectorQ tau = iiwa14::VectorQ::Zero();
   std::uint64_t truncated = 0;
   long long send_errors = 0, sim_faults = 0, active_cycles = 0, hold_cycles = 0;
+  std::uint64_t torque_commands = 0, unguarded = 0;  // decoded from the client; beyond a joint's limit
+  SafeHoldLog holds{};
+  std::int64_t last_complete_ns = 0;  // send time of the last cycle closed with a complete command
+  long long cycle_index = 0;
 
   // Datagrams already queued when the socket is read at/after the reply deadline arrived before it:
   // they are judged at min(now, by_ns), not at the (possibly late) wake-up of this read.
@@ -186,7 +224,48 @@ struct RobotLoop {
     const std::int64_t now = std::min(rt::monotonic_ns(), by_ns);
     sock.drain(rx, truncated, [&](std::span<const std::uint8_t> bytes, const fri::Peer& from) {
       session.on_command(bytes, from, now);
+      check_torque(session.last_decoded());
     });
+  }
+
+  // Every torque the client sent, as sent (gravity excluded): finite and within the joint's limit.
+  void check_torque(const fri::CommandData* c) noexcept {
+    if (c == nullptr || !c->has_torque) return;
+    ++torque_commands;
+    for (std::size_t j = 0; j < fri::kNumJoints; ++j)
+      if (!(std::fabs(c->joint_torque[j]) <= iiwa14::kEffortLimit[j])) {
+        ++unguarded;
+        return;
+      }
+  }
+
+  // The session left COMMANDING_ACTIVE (or not) at this cycle boundary: log the safe hold.
+  void note_transition(fri::SessionState before, const fri::RobotCounters& c0, std::int64_t now_ns) noexcept {
+    const fri::RobotCounters& c = session.counters();
+    if (session.state() == fri::SessionState::CommandingActive && session.silent_cycles() == 0) last_complete_ns = now_ns;
+    if (before != fri::SessionState::CommandingActive || session.state() == fri::SessionState::CommandingActive) return;
+    const char* why = c.safety_stops > c0.safety_stops   ? "safety_stop"
+                      : c.timeouts > c0.timeouts         ? "timeout"
+                      : c.quality_drops > c0.quality_drops ? "quality_drop"
+                                                           : "stop";
+    holds.add({cycle_index, robot.time(), why, session.silent_cycles(), 1e-6 * static_cast<double>(now_ns - last_complete_ns)});
+  }
+
+  // After the arm's step: a stop of the robot's safety controller ends the FRI session's commanding.
+  void apply_safety(std::int64_t now_ns) noexcept {
+    if (!robot.safety_stopped()) return;
+    if (!session.safety_stopped()) {
+      const fri::SessionState before = session.state();
+      const fri::RobotCounters c0 = session.counters();
+      session.safety_stop(fri::SafetyState::SafetyStopLevel1);
+      note_transition(before, c0, now_ns);
+    }
+    if (robot.safety().brakes_closed() && session.robot_info().drive_state[0] != fri::DriveState::Off) {
+      fri::RobotInfo info = session.robot_info();
+      info.drive_state_count = fri::kNumJoints;
+      info.drive_state.fill(fri::DriveState::Off);  // braked: drives off, brakes closed
+      session.set_robot_info(info);
+    }
   }
 
   // The torque: the latest valid torque command in COMMANDING_ACTIVE (TORQUE mode), the servo to the
@@ -227,11 +306,16 @@ struct RobotLoop {
     meter.compute_end();
     std::size_t len = 0;
     const std::int64_t send_ns = rt::monotonic_ns();
+    const fri::SessionState before = session.state();
+    const fri::RobotCounters c0 = session.counters();
     if (session.build_monitoring(msg, send_ns, tx, len) == fri::EncodeStatus::Ok &&
         sock.send_to(std::span<const std::uint8_t>(tx.data(), len), client) != fri::SocketStatus::Ok)
       ++send_errors;
+    note_transition(before, c0, send_ns);
     meter.compute_begin();
     if (robot.step(tau) == sim::SimStatus::NonFinite) ++sim_faults;
+    apply_safety(send_ns);
+    ++cycle_index;
     meter.compute_end();
     stats.record(meter.end());
     // The answer to this cycle's message is due within late_reply_ns of sending it: read the socket at
@@ -247,6 +331,16 @@ json malformed_by_reason(const fri::RobotCounters& c) {
   for (std::size_t r = 1; r < fri::kNumDecodeStatus; ++r)
     if (c.malformed_by_reason[r] > 0) j[fri::to_string(static_cast<fri::DecodeStatus>(r))] = c.malformed_by_reason[r];
   return j;
+}
+
+json safe_holds(const RobotLoop& l) {
+  json a = json::array();
+  for (std::size_t i = 0; i < l.holds.count; ++i) {
+    const SafeHold& h = l.holds.entries[i];
+    a.push_back({{"cycle", h.cycle}, {"t", h.t}, {"reason", h.reason}, {"silent_cycles", h.silent_cycles},
+                 {"since_last_command_ms", h.since_last_command_ms}});
+  }
+  return a;
 }
 
 json robot_section(const RobotLoop& l) {
@@ -273,6 +367,15 @@ json robot_section(const RobotLoop& l) {
           {"final_quality", fri::to_string(l.session.quality())},
           {"send_errors", l.send_errors},
           {"sim_faults", l.sim_faults},
+          {"torque_commands_received", l.torque_commands},
+          {"unguarded_torques_received", l.unguarded},
+          {"unguarded_definition", "torque commands decoded from the client with a joint torque (as sent, gravity "
+                                   "excluded) beyond that joint's URDF effort limit (non-finite ones do not decode: "
+                                   "malformed_by_reason.NonFinite)"},
+          {"safe_holds", safe_holds(l)},
+          {"safety_stops", c.safety_stops},
+          {"safety_state", fri::to_string(l.session.robot_info().safety_state)},
+          {"safety", loop::safety_report(l.robot.safety(), l.robot.config().control_dt)},
           {"ee_position", {ee.translation.x(), ee.translation.y(), ee.translation.z()}}};
 }
 
@@ -291,8 +394,16 @@ int report(const Options& o, const RobotLoop& l, const rt::CycleStats& stats, co
   }
   const fri::RobotCounters& c = l.session.counters();
   std::cerr << "iiwa-robot-sim: " << stats.cycles() << " cycles, " << c.commands_received << " commands, "
-            << c.timeouts << " timeouts, safe hold entered " << c.safe_hold_entered << " times, final state "
-            << fri::to_string(l.session.state()) << "\n";
+            << c.timeouts << " timeouts, safe hold entered " << c.safe_hold_entered << " times, safety stops "
+            << c.safety_stops << ", final state " << fri::to_string(l.session.state()) << "\n";
+  const sim::SafetyCounters& sc = l.robot.safety().counters();
+  const sim::SafetyEvent& e = sc.stops > 0 ? sc.stop : sc.first;
+  if (e.kind != sim::LimitKind::None)
+    std::cerr << "iiwa-robot-sim: " << (sc.stops > 0 ? "SAFETY STOP" : "limit violated (observe mode, not stopped)")
+              << " at t = " << e.t << " s: " << iiwa14::kJointNames[static_cast<std::size_t>(e.joint)] << " "
+              << sim::to_string(e.kind) << " " << e.value << " beyond its limit " << e.limit
+              << (sc.stops > 0 ? " (braked, session out of COMMANDING_ACTIVE, not commanded again)" : "") << "; "
+              << sc.episodes << " violation(s) in the run\n";
   return 0;
 }
 
@@ -387,6 +498,12 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-rearm", o.rearm, "do not request commanding again after a drop");
   app.add_option("--hold-damping", o.hold_damping, "damped hold -D v, D in Nm s/rad")
       ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
+  app.add_option("--safety", o.safety,
+                 "the robot's limits (URDF position, velocity, commanded torque): enforce (a violation is a safety stop: "
+                 "braking, session out of COMMANDING_ACTIVE), observe (counted and reported only), off")
+      ->check(CLI::IsMember({"enforce", "observe", "off"}))->capture_default_str();
+  app.add_option("--braking-damping", o.braking_damping, "the safety stop's braking torque -D v, D in Nm s/rad")
+      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   app.add_option("--push", o.push, "end-effector push START,DURATION,FX,FY,FZ (s, s, N)")->delimiter(',')->expected(5);
   app.add_option("--position-noise", o.position_noise, "measured joint position noise (rad, std dev)")
       ->check(CLI::Range(0.0, 0.1));

@@ -3,11 +3,16 @@
 //
 //   iiwa-sim --controller cl|ol|tsid [--config FILE] [--duration S] [--horizon N] [--iterations K]
 //            [--iteration-cutoff-us US] [--seed S] [--set key=value ...] [--json FILE] [--csv FILE]
+//            [--safety-stop]
+// The simulated robot observes its limits as KUKA's controller would enforce them: the summary's
+// `safety` section counts the would-be safety stops (first: time, joint, limit, value); --safety-stop
+// makes it stop the arm instead (the run then ends in status safety_stop).
 // Without --config it runs the built-in copy of robot/tasks/pick_place.yaml (as every program does).
 //
 // Exit codes: 0 ok, 1 the run ended in a fallback or an error, 2 bad command line or config.
 #include <CLI/CLI.hpp>
 #include <closed_loop/closed_loop.hpp>
+#include <loop/sim_transport.hpp>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -41,6 +46,7 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const control::TaskConfi
                    {"max", r.solve_us.max}};
   j["fallback_ticks"] = r.fallback_ticks;
   j["guard"] = {{"trips", r.guard_trips}, {"limited_cycles", r.guard_limited}};
+  j["safety"] = loop::safety_report(r.safety, r.safety_mode, r.safety_stopped, task.control_period_s);
   j["status"] = closed_loop::to_string(r.status);
   if (!r.error.empty()) j["error"] = r.error;
   return j;
@@ -54,6 +60,7 @@ struct Options {
   double iteration_cutoff_us = -1;
   std::vector<std::string> sets;
   bool quiet = false;
+  bool safety_stop = false;
 };
 
 // Runs the loop and writes its outputs; exit code 0 ok, 1 fallback or error, 2 bad config or I/O.
@@ -68,6 +75,7 @@ int run(Options o) {
   opt.controller = o.controller;
   opt.duration_s = o.duration > 0 ? o.duration : task.task.duration_s;
   opt.keep_log = !o.csv_path.empty();
+  opt.safety_stop = o.safety_stop;
   closed_loop::RunResult r;
   try {
     r = closed_loop::run(task, opt);
@@ -109,6 +117,10 @@ int main(int argc, char** argv) {
   app.add_option("--json", o.json_path, "write the JSON summary to this file");
   app.add_option("--csv", o.csv_path, "write the per-tick log (CSV) to this file");
   app.add_flag("--quiet", o.quiet, "do not print the summary");
+  app.add_flag("--safety-stop", o.safety_stop,
+               "the simulated robot enforces its limits as KUKA's controller does (a joint beyond its position or "
+               "velocity limit, a torque beyond its limit: the arm brakes and ignores every later command); default: "
+               "the would-be stops are only counted (summary section safety)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

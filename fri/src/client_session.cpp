@@ -28,6 +28,38 @@ DecodeStatus ClientSession::decode(std::span<const std::uint8_t> bytes) noexcept
   return s;
 }
 
+// The sequence rules of the header (in order, duplicate, out of order, lost, late, robot restart).
+// Accepted or not; on a restart the counters say so and the baseline moves.
+RxStatus ClientSession::check_sequence(std::int64_t now_ns, bool was_lost) noexcept {
+  if (!have_sequence_) return RxStatus::Accepted;
+  const auto d = static_cast<std::int32_t>(scratch_.sequence - latest_.sequence);
+  if (d == 0) {
+    ++counters_.duplicate;
+    return RxStatus::Duplicate;
+  }
+  if (d < 0) {
+    // (b) a candidate continued by this message while still behind the baseline: the robot restarted.
+    const auto from_candidate = static_cast<std::int32_t>(scratch_.sequence - candidate_seq_);
+    const bool confirmed = have_candidate_ && from_candidate > 0 && from_candidate <= config_.reorder_window;
+    if (!was_lost && !confirmed) {
+      have_candidate_ = d < -config_.reorder_window;
+      candidate_seq_ = scratch_.sequence;
+      ++counters_.out_of_order;
+      return RxStatus::OutOfOrder;
+    }
+    ++counters_.resyncs;  // (a) backwards after a silence, or (b) confirmed
+    await_activation_ = true;
+    have_candidate_ = false;
+    return RxStatus::Accepted;
+  }
+  have_candidate_ = false;
+  counters_.lost += static_cast<std::uint32_t>(d - 1);
+  const double gap_ns = static_cast<double>(now_ns - last_arrival_ns_);
+  const double period_ns = 1e6 * (latest_.send_period_ms ? latest_.send_period_ms : 1);
+  if (!was_lost && gap_ns > period_ns * config_.late_factor) ++counters_.late;
+  return RxStatus::Accepted;
+}
+
 RxStatus ClientSession::on_datagram(std::span<const std::uint8_t> bytes, const Peer& from, std::int64_t now_ns) noexcept {
   ++counters_.received;
   if (locked_ && !(from == robot_)) {
@@ -42,32 +74,14 @@ RxStatus ClientSession::on_datagram(std::span<const std::uint8_t> bytes, const P
     ++counters_.malformed_by_reason[static_cast<std::size_t>(last_decode_)];
     return RxStatus::Invalid;
   }
-
-  if (have_sequence_) {
-    const auto d = static_cast<std::int32_t>(scratch_.sequence - latest_.sequence);
-    if (d == 0) {
-      ++counters_.duplicate;
-      return RxStatus::Duplicate;
-    }
-    if (d < 0 && d > -config_.resync_gap) {
-      ++counters_.out_of_order;
-      return RxStatus::OutOfOrder;
-    }
-    if (d < 0) {
-      ++counters_.resyncs;
-    } else {
-      counters_.lost += static_cast<std::uint32_t>(d - 1);
-      const double gap_ns = static_cast<double>(now_ns - last_arrival_ns_);
-      const double period_ns = 1e6 * (latest_.send_period_ms ? latest_.send_period_ms : 1);
-      if (connected_ && gap_ns > period_ns * config_.late_factor) ++counters_.late;
-    }
-  }
+  if (const RxStatus s = check_sequence(now_ns, have_sequence_ && !connected_); s != RxStatus::Accepted) return s;
 
   if (!locked_) {
     robot_ = from;
     locked_ = true;
   }
   latest_ = scratch_;
+  if (latest_.session_state != SessionState::CommandingActive) await_activation_ = false;
   have_sequence_ = true;
   connected_ = true;
   answered_ = false;
@@ -183,6 +197,7 @@ void ClientSession::reset() noexcept {
   robot_ = Peer{};
   locked_ = connected_ = have_sequence_ = false;
   answered_ = true;
+  await_activation_ = have_candidate_ = false;
   last_arrival_ns_ = 0;
   pending_io_.count = 0;
   version_ = config_.version;

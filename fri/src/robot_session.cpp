@@ -54,6 +54,27 @@ void RobotSession::stop() noexcept {
 
 void RobotSession::request_commanding(bool on) noexcept { commanding_requested_ = on; }
 
+void RobotSession::safety_stop(SafetyState level) noexcept {
+  robot_info_.has_safety_state = true;
+  robot_info_.safety_state = level;
+  if (safety_stopped_) return;
+  safety_stopped_ = true;
+  ++counters_.safety_stops;
+  if (state_ == SessionState::CommandingActive) {
+    safe_hold_ = true;
+    ++counters_.safe_hold_entered;
+  }
+  if (state_ == SessionState::CommandingWait || state_ == SessionState::CommandingActive)
+    state_ = SessionState::MonitoringWait;
+  commanding_requested_ = false;
+  has_applied_ = false;
+}
+
+void RobotSession::clear_safety_stop() noexcept {
+  safety_stopped_ = false;
+  robot_info_.safety_state = SafetyState::NormalOperation;
+}
+
 bool RobotSession::set_input(const IoValue& value) noexcept {
   IoValue* v = io_.find(value.name_view());
   if (v == nullptr || v->direction != IoDirection::Input || value.type != v->type || !io_value_consistent(value) ||
@@ -99,7 +120,7 @@ void RobotSession::close_cycle() noexcept {
     case SessionState::MonitoringReady:
       if (quality_ < config_.ready_quality) {
         state_ = SessionState::MonitoringWait;
-      } else if (commanding_requested_ && config_.command_mode != ClientCommandMode::NoCommandMode) {
+      } else if (commanding_requested_ && !safety_stopped_ && config_.command_mode != ClientCommandMode::NoCommandMode) {
         state_ = SessionState::CommandingWait;
         wait_cycles_ = 0;
       }
@@ -191,11 +212,13 @@ void RobotSession::apply_io(const IoList& writes) noexcept {
 }
 
 CommandResult RobotSession::on_command(std::span<const std::uint8_t> bytes, const Peer& from, std::int64_t now_ns) noexcept {
+  decoded_ = false;
   if (!(from == client_)) {
     ++counters_.foreign;
     return CommandResult::Foreign;
   }
   const DecodeStatus st = decode_command(config_.version, bytes, scratch_);
+  decoded_ = st == DecodeStatus::Ok;
   if (st != DecodeStatus::Ok) {
     ++counters_.malformed;
     ++counters_.malformed_by_reason[static_cast<std::size_t>(st)];

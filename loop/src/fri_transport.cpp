@@ -54,22 +54,47 @@ bool FriTransport::start(double timeout_s, Measurement& first, std::string& erro
 bool FriTransport::drain(std::int64_t now_ns) noexcept {
   bool fresh = false;
   socket_.drain(rx_buf_, truncated_, [&](std::span<const std::uint8_t> bytes, const fri::Peer& from) {
-    if (session_.on_datagram(bytes, from, now_ns) == fri::RxStatus::Accepted) fresh = true;
+    if (session_.on_datagram(bytes, from, now_ns) == fri::RxStatus::Accepted) {
+      fresh = true;
+      arrival_ns_ = now_ns;
+    }
   });
   return fresh;
 }
 
+std::int64_t FriTransport::robot_time_ns(const fri::MonitoringData& d) noexcept {
+  const std::int64_t stamp = d.has_timestamp ? static_cast<std::int64_t>(d.timestamp_sec) * 1'000'000'000 +
+                                                   static_cast<std::int64_t>(d.timestamp_nanosec)
+                                             : arrival_ns_;
+  const bool restarted = session_.counters().resyncs != resyncs_seen_;
+  resyncs_seen_ = session_.counters().resyncs;
+  if (!have_time0_) {
+    time0_ns_ = stamp;
+    have_time0_ = true;
+  } else if (restarted || stamp <= last_stamp_ns_ ||
+             stamp - last_stamp_ns_ > (arrival_ns_ - last_arrival_ns_) + cfg_.max_time_jump_ns) {
+    const std::int64_t period_ns = 1'000'000LL * (d.send_period_ms > 0 ? d.send_period_ms : 1);
+    time0_ns_ = stamp - (last_t_ns_ + period_ns);
+    ++time_rebases_;
+  }
+  if (restarted) velocity_.reset();  // a new session: the arm is wherever the restarted robot has it
+  last_stamp_ns_ = stamp;
+  last_arrival_ns_ = arrival_ns_;
+  return last_t_ns_ = stamp - time0_ns_;
+}
+
+void FriTransport::track_safety_state(const fri::MonitoringData& d) noexcept {
+  safety_state_ = d.robot_info.has_safety_state ? d.robot_info.safety_state : fri::SafetyState::NormalOperation;
+  const bool stopped = safety_state_ != fri::SafetyState::NormalOperation;
+  if (stopped && !in_safety_stop_) ++safety_stops_;
+  in_safety_stop_ = stopped;
+}
+
 void FriTransport::fill(Measurement& m) noexcept {
   const fri::MonitoringData& d = session_.latest();
-  const std::int64_t t_robot_ns = d.has_timestamp ? static_cast<std::int64_t>(d.timestamp_sec) * 1'000'000'000 +
-                                                        static_cast<std::int64_t>(d.timestamp_nanosec)
-                                                  : rt::monotonic_ns();
-  if (!have_time0_) {
-    time0_ns_ = t_robot_ns;
-    have_time0_ = true;
-  }
-  m.t_ns = t_robot_ns - time0_ns_;
+  m.t_ns = robot_time_ns(d);
   m.t = 1e-9 * static_cast<double>(m.t_ns);
+  track_safety_state(d);
   for (int j = 0; j < iiwa_solver::kNq; ++j) {
     m.x.q(j) = d.measured_joint_position[static_cast<std::size_t>(j)];
     m.tau_measured(j) = d.measured_torque[static_cast<std::size_t>(j)];
@@ -127,6 +152,7 @@ TransportCounters FriTransport::counters() const noexcept {
   t.malformed = c.malformed + truncated_;
   t.send_errors = send_errors_;
   t.cycles_without_measurement = no_message_;
+  t.safety_stops = safety_stops_;
   return t;
 }
 
@@ -153,7 +179,10 @@ void FriTransport::report(nlohmann::json& j) const {
                   {"final_state", fri::to_string(session_.session_state())},
                   {"client_command_mode", fri::to_string(session_.command_mode())},
                   {"connection_losses", c.connection_losses},
-                  {"resyncs", c.resyncs}};
+                  {"resyncs", c.resyncs},
+                  {"time_rebases", time_rebases_},
+                  {"robot_safety_stops", safety_stops_},
+                  {"robot_safety_state", fri::to_string(safety_state_)}};
   j["messages"]["malformed_by_reason"] = nlohmann::json::object();
   for (std::size_t r = 1; r < fri::kNumDecodeStatus; ++r)
     if (c.malformed_by_reason[r] > 0)

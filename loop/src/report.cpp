@@ -66,6 +66,7 @@ Verdict judge(const HealthCounts& h, const HealthLimits& limits) {
   };
   if (h.stop == StopReason::ConnectionLost) add(RunStatus::Failed, 1, "connection lost (the run ended early)");
   if (h.never_commanded) add(RunStatus::Failed, 1, "run without a single accepted torque command");
+  add(RunStatus::Failed, h.robot_safety_stops, "robot safety stops (the robot stopped the arm: a limit was violated)");
   add(RunStatus::Degraded, h.commanding_interrupted, "commanding interruptions");
   add(RunStatus::Degraded, h.guard_trips, "guard trips");
   add(RunStatus::Degraded, h.fallback_ticks, "controller fallback ticks");

@@ -28,14 +28,55 @@ RxStatus SimTransport::receive(std::int64_t, Measurement& m) noexcept {
 
 bool SimTransport::send(const VectorQ& tau_wire) noexcept {
   ++counters_.sent;
-  ++counters_.commands;
   if (robot_.step(tau_wire) == sim::SimStatus::NonFinite) ++sim_faults_;
-  return true;
+  const bool accepted = !robot_.safety_stopped();  // a stopped robot (also by this command) ignored it and braked
+  counters_.commands += accepted;
+  return accepted;
 }
 
 void SimTransport::report(nlohmann::json& j) const {
   j["messages"] = {{"sent", 0}, {"received", 0}, {"lost", 0}, {"late", 0}, {"malformed", 0}, {"out_of_order", 0}};
   j["sim_faults"] = sim_faults_;
+  j["robot_safety"] = safety_report(robot_.safety(), robot_.config().control_dt);
+}
+
+namespace {
+nlohmann::json event_json(const sim::SafetyEvent& e) {
+  if (e.kind == sim::LimitKind::None) return nullptr;
+  const bool finite = std::isfinite(e.value);
+  return {{"tick", e.tick},
+          {"t", e.t},
+          {"joint", std::string(iiwa14::kJointNames[static_cast<std::size_t>(e.joint)])},
+          {"limit_kind", sim::to_string(e.kind)},
+          {"value", finite ? nlohmann::json(e.value) : nlohmann::json("non-finite")},
+          {"limit", e.limit},
+          {"ratio", finite && e.limit != 0.0 ? nlohmann::json(e.value / e.limit) : nlohmann::json(nullptr)}};
+}
+}  // namespace
+
+nlohmann::json safety_report(const sim::SafetyMonitor& s, double control_dt) {
+  return safety_report(s.counters(), s.config().mode, s.stopped(), control_dt);
+}
+
+nlohmann::json safety_report(const sim::SafetyCounters& c, sim::SafetyMode mode, bool stopped, double control_dt) {
+  nlohmann::json by = nlohmann::json::object();
+  for (int k = 1; k < sim::kNumLimitKinds; ++k)
+    by[sim::to_string(static_cast<sim::LimitKind>(k))] = c.by_kind[static_cast<std::size_t>(k)];
+  return {{"mode", sim::to_string(mode)},
+          {"stopped", stopped},
+          {"stops", c.stops},
+          {"violations", c.episodes},
+          {"violations_by_limit", by},
+          {"violation_ticks", c.violation_ticks},
+          {"stop", event_json(c.stop)},
+          {"first_violation", event_json(c.first)},
+          {"last_violation", event_json(c.last)},
+          {"brakes_closed_t", c.brakes_tick >= 0 ? nlohmann::json(static_cast<double>(c.brakes_tick) * control_dt)
+                                                 : nlohmann::json(nullptr)},
+          {"definition", "a violation: a joint beyond its URDF position limit, faster than its URDF velocity limit, or "
+                         "commanded a torque (gravity excluded) beyond its URDF effort limit or not finite; one per "
+                         "(joint, limit) entering violation. enforce: the first stops the arm (braking, then the "
+                         "brakes hold; commands refused); observe: counted only (would-be stops)"}};
 }
 
 }  // namespace loop

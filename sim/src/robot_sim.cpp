@@ -24,10 +24,14 @@ std::string RobotSim::validate(const SimConfig& c) {
   if (!(c.encoder_resolution >= 0.0) || !std::isfinite(c.encoder_resolution)) return "encoder_resolution must be >= 0";
   if (!(c.hold_damping >= 0.0) || !std::isfinite(c.hold_damping)) return "hold_damping must be >= 0";
   if (c.command_delay_ticks < 0 || c.command_delay_ticks > 1) return "command_delay_ticks must be 0 or 1";
+  if (!(c.safety.braking_damping > 0.0) || !std::isfinite(c.safety.braking_damping))
+    return "safety.braking_damping must be > 0";
+  if (!(c.safety.standstill_velocity > 0.0) || !std::isfinite(c.safety.standstill_velocity))
+    return "safety.standstill_velocity must be > 0";
   return {};
 }
 
-RobotSim::RobotSim(const SimConfig& c) : cfg_(c), rng_(c.seed) {
+RobotSim::RobotSim(const SimConfig& c) : cfg_(c), safety_(c.safety), rng_(c.seed) {
   const std::string why = validate(c);
   if (!why.empty()) throw std::invalid_argument("sim config: " + why);
   reset(VectorQ::Zero(), VectorQ::Zero());
@@ -41,6 +45,7 @@ SimStatus RobotSim::reset(const VectorQ& q, const VectorQ& v) noexcept {
   ticks_ = 0;
   pending_cmd_.setZero();
   meas_.tau_motor.setZero();
+  safety_.reset();
   measure();
   return SimStatus::Ok;
 }
@@ -74,16 +79,38 @@ void RobotSim::acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& t
 SimStatus RobotSim::step(const VectorQ& tau_cmd_in) noexcept {
   SimStatus status = SimStatus::Ok;
   VectorQ tau_cmd = tau_cmd_in;
+  safety_.check_command(tau_cmd, ticks_, t_);
   if (!tau_cmd.allFinite()) {
     safety::damped_hold(v_, cfg_.hold_damping, tau_cmd);
     status = SimStatus::InvalidState;
   }
   if (cfg_.command_delay_ticks == 1) std::swap(tau_cmd, pending_cmd_);
+  if (safety_.stopped()) {  // the stop: brake (gravity compensated), then the brakes hold the arm
+    VectorQ g;
+    iiwa14::gravity(q_, g);
+    safety_.braking_torque(v_, g, tau_cmd);
+    pending_cmd_.setZero();
+  }
 
   // The motor torque is held over the tick (zero-order hold), as the drives do between commands;
   // gravity compensation and saturation are evaluated at the start of the tick.
   VectorQ tau;
   motor_torque(tau_cmd, tau);
+  if (safety_.brakes_closed()) {
+    v_.setZero();  // drives off, brakes closed: the arm does not move (the joints' torque sensors see g)
+  } else {
+    integrate(tau);
+  }
+  t_ = static_cast<double>(++ticks_) * cfg_.control_dt;
+  meas_.tau_motor = tau;
+  if (!q_.allFinite() || !v_.allFinite()) return SimStatus::NonFinite;
+  safety_.check_state(q_, v_, ticks_, t_);
+  safety_.update_brakes(v_, ticks_);
+  measure();
+  return status;
+}
+
+void RobotSim::integrate(const VectorQ& tau) noexcept {
   const double h = cfg_.control_dt / cfg_.substeps;
   for (int k = 0; k < cfg_.substeps; ++k) {
     const double t = t_ + k * h;
@@ -105,11 +132,6 @@ SimStatus RobotSim::step(const VectorQ& tau_cmd_in) noexcept {
       q_ += h * v_;
     }
   }
-  t_ = static_cast<double>(++ticks_) * cfg_.control_dt;
-  meas_.tau_motor = tau;
-  if (!q_.allFinite() || !v_.allFinite()) return SimStatus::NonFinite;
-  measure();
-  return status;
 }
 
 void RobotSim::measure() noexcept {

@@ -1,5 +1,5 @@
 // ClientSession (controller side), for each version: peer lock, validation, sequence tracking
-// (lost, duplicate, out-of-order, late, resync), answers as KUKA's stock client gives them per
+// (lost, duplicate, out-of-order, late, robot restart with and without a silence), answers as KUKA's stock client gives them per
 // state and client command mode, commanding only in COMMANDING_ACTIVE and in the mode asked,
 // IO outputs, framing detection, connection loss, no heap.
 #include <gtest/gtest.h>
@@ -107,17 +107,95 @@ TEST_P(ClientFixture, SequenceTracking) {
   EXPECT_EQ(k.late, 1u);
 }
 
-TEST_P(ClientFixture, SequenceWrapsAndResyncs) {
+TEST_P(ClientFixture, SequenceWrapsAndAFarStaleMessageIsNeverUsed) {
   EXPECT_EQ(feed(0xFFFFFFFEu, 1 * kMs), RxStatus::Accepted);
   EXPECT_EQ(feed(0xFFFFFFFFu, 2 * kMs), RxStatus::Accepted);
   EXPECT_EQ(feed(0u, 3 * kMs), RxStatus::Accepted);  // wrap is in order
   EXPECT_EQ(feed(2u, 4 * kMs), RxStatus::Accepted);
   EXPECT_EQ(cs.counters().lost, 1u);
   EXPECT_EQ(feed(0xFFFFFFF0u, 5 * kMs), RxStatus::OutOfOrder);  // 18 back: old message
-  EXPECT_EQ(feed(2u - 5000u, 6 * kMs), RxStatus::Accepted);  // robot restarted
-  EXPECT_EQ(cs.counters().resyncs, 1u);
-  EXPECT_EQ(feed(2u - 4999u, 7 * kMs), RxStatus::Accepted);
+  // 5000 back: a restart candidate, dropped; the old stream goes on, so it was a stale message.
+  EXPECT_EQ(feed(2u - 5000u, 6 * kMs), RxStatus::OutOfOrder);
+  EXPECT_EQ(feed(3u, 7 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(cs.latest().sequence, 3u);
+  EXPECT_EQ(cs.counters().resyncs, 0u);
   EXPECT_EQ(cs.counters().lost, 1u);
+  EXPECT_EQ(cs.counters().out_of_order, 2u);
+  EXPECT_TRUE(cs.may_command());
+}
+
+// A robot restart without a silence (its counter starts again while messages keep coming): the
+// first message far behind is a candidate, the next one continuing it confirms the new session;
+// the new session is not commanded before it is seen entering COMMANDING_ACTIVE, even if its
+// messages claim that state. Then commanding resumes. Whatever the old counter was (>= 1000 back
+// as before, and only 150 back, which the old 1000-message rule missed).
+TEST_P(ClientFixture, CounterRestartWithoutSilenceIsANewSession) {
+  for (const std::uint32_t last : {5000u, 150u}) {
+    cs.reset();
+    std::int64_t t = 0;
+    auto next = [&] { return t += 2 * kMs; };
+    for (std::uint32_t s = last - 3; s <= last; ++s) ASSERT_EQ(feed(s, next()), RxStatus::Accepted);
+    ASSERT_TRUE(cs.may_command());
+    const auto before = cs.counters();
+    EXPECT_EQ(feed(1, next()), RxStatus::OutOfOrder) << last;  // candidate: not used yet
+    EXPECT_EQ(cs.latest().sequence, last);
+    EXPECT_TRUE(cs.may_command());
+    EXPECT_EQ(feed(2, next()), RxStatus::Accepted) << last;  // continues the candidate: confirmed
+    EXPECT_EQ(cs.latest().sequence, 2u);
+    EXPECT_EQ(cs.counters().resyncs, before.resyncs + 1);
+    EXPECT_EQ(cs.counters().lost, before.lost);  // nothing counted lost across the restart
+    EXPECT_TRUE(cs.awaiting_activation());
+    EXPECT_FALSE(cs.may_command()) << "a counter restart claiming COMMANDING_ACTIVE is not commanded";
+    const JointArray q = fri_test::sample_monitoring().measured_joint_position;
+    EXPECT_EQ(cs.build_command(q, JointArray{}, out, len), BuildStatus::NotCommanding);
+    EXPECT_EQ(cs.build_reply(out, len), BuildStatus::Ok);  // it is still answered
+    EXPECT_EQ(feed(3, next()), RxStatus::Accepted);
+    EXPECT_FALSE(cs.may_command());
+    EXPECT_EQ(feed(4, next(), SessionState::MonitoringWait), RxStatus::Accepted);  // the session starts over
+    EXPECT_FALSE(cs.awaiting_activation());
+    EXPECT_EQ(feed(5, next(), SessionState::CommandingWait), RxStatus::Accepted);
+    EXPECT_FALSE(cs.may_command());
+    EXPECT_EQ(feed(6, next()), RxStatus::Accepted);  // COMMANDING_ACTIVE entered
+    EXPECT_TRUE(cs.may_command());
+    EXPECT_EQ(cs.build_command(q, JointArray{}, out, len), BuildStatus::Ok);
+  }
+}
+
+// A robot restart with a silence (the robot process or controller restarted): after the connection
+// loss, the first valid message is the new baseline whatever its sequence, also only 40 behind the
+// last one (within the reordering window, which without the silence would be an old message).
+TEST_P(ClientFixture, RestartAfterConnectionLossIsANewBaselineWhateverItsSequence) {
+  std::int64_t t = 0;
+  for (std::uint32_t s = 41; s <= 50; ++s) ASSERT_EQ(feed(s, t += 2 * kMs), RxStatus::Accepted);
+  t += 60 * kMs;  // silence > connection_timeout (50 ms)
+  EXPECT_TRUE(cs.poll_timeout(t));
+  EXPECT_EQ(cs.counters().connection_losses, 1u);
+  EXPECT_EQ(feed(10, t += 1 * kMs, SessionState::MonitoringWait), RxStatus::Accepted);
+  EXPECT_EQ(cs.latest().sequence, 10u);
+  EXPECT_EQ(cs.counters().resyncs, 1u);
+  EXPECT_TRUE(cs.connected());
+  EXPECT_EQ(feed(11, t += 2 * kMs, SessionState::MonitoringWait), RxStatus::Accepted);
+  EXPECT_EQ(feed(9, t += 2 * kMs), RxStatus::OutOfOrder);  // reordering rules apply again
+  EXPECT_EQ(feed(12, t += 2 * kMs), RxStatus::Accepted);
+  EXPECT_TRUE(cs.may_command());  // seen outside COMMANDING_ACTIVE first: commanded again
+  EXPECT_EQ(cs.counters().lost, 0u);
+
+  // The same restart whose first message claims COMMANDING_ACTIVE: not commanded until it is seen
+  // entering that state.
+  t += 60 * kMs;
+  EXPECT_EQ(feed(3, t += 1 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(cs.counters().resyncs, 2u);
+  EXPECT_FALSE(cs.may_command());
+  // And a silence after which the counter simply continues is no restart.
+  EXPECT_EQ(feed(4, t += 2 * kMs, SessionState::MonitoringReady), RxStatus::Accepted);
+  EXPECT_EQ(feed(5, t += 2 * kMs), RxStatus::Accepted);
+  EXPECT_TRUE(cs.may_command());
+  t += 60 * kMs;
+  EXPECT_EQ(feed(70, t += 1 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(cs.counters().resyncs, 2u);
+  EXPECT_EQ(cs.counters().lost, 64u);  // 6 .. 69
+  EXPECT_TRUE(cs.may_command());
+  EXPECT_EQ(feed(70, t += 2 * kMs), RxStatus::Duplicate);
 }
 
 TEST_P(ClientFixture, LateArrivals) {

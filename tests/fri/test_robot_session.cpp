@@ -214,6 +214,53 @@ TEST(FriRobotSession, StopWhileCommandingIsASafeHold) {
   EXPECT_EQ(l.robot.torque_command(), nullptr);
 }
 
+// The robot's safety controller stops the arm: the session leaves COMMANDING_ACTIVE at once (safe
+// hold), robot info reports the safety state to the client (which then may not command), the robot
+// requests commanding again (as iiwa-robot-sim's rearm does) but the session does not enter
+// COMMANDING_WAIT until the stop is cleared; the last command decoded is what the client sent.
+TEST(FriRobotSession, SafetyStopEndsCommandingUntilCleared) {
+  Loop l;
+  l.robot.start();
+  ASSERT_GT(l.run_until(SessionState::CommandingActive), 0);
+  l.cycle();
+  ASSERT_NE(l.robot.last_decoded(), nullptr);
+  EXPECT_TRUE(l.robot.last_decoded()->has_torque);
+  EXPECT_EQ(l.robot.last_decoded()->joint_torque, l.tau);
+  l.robot.safety_stop(SafetyState::SafetyStopLevel1);
+  EXPECT_EQ(l.robot.state(), SessionState::MonitoringWait);
+  EXPECT_TRUE(l.robot.safe_hold());
+  EXPECT_TRUE(l.robot.safety_stopped());
+  EXPECT_EQ(l.robot.torque_command(), nullptr);
+  EXPECT_EQ(l.robot.counters().safety_stops, 1u);
+  EXPECT_EQ(l.robot.counters().safe_hold_entered, 1u);
+  EXPECT_EQ(l.robot.counters().timeouts + l.robot.counters().quality_drops, 0u);
+  l.cycle();
+  EXPECT_EQ(l.client.latest().robot_info.safety_state, SafetyState::SafetyStopLevel1);
+  // Out of COMMANDING_*: MONITORING_WAIT, or already MONITORING_READY again if the link is good (the
+  // cycle closed after the stop re-evaluates the quality before the next message is built).
+  EXPECT_TRUE(l.client.session_state() == SessionState::MonitoringWait ||
+              l.client.session_state() == SessionState::MonitoringReady)
+      << fri::to_string(l.client.session_state());
+  EXPECT_FALSE(l.client.may_command());
+  for (int i = 0; i < 300; ++i) {
+    l.robot.request_commanding(true);
+    l.cycle();
+    ASSERT_NE(l.robot.state(), SessionState::CommandingWait) << i;
+    ASSERT_NE(l.robot.state(), SessionState::CommandingActive) << i;
+  }
+  EXPECT_EQ(l.robot.state(), SessionState::MonitoringReady);  // the link is fine, the arm is stopped
+  l.robot.safety_stop(SafetyState::SafetyStopLevel1);         // a second call is the same stop
+  EXPECT_EQ(l.robot.counters().safety_stops, 1u);
+  l.robot.clear_safety_stop();
+  l.robot.request_commanding(true);
+  ASSERT_GT(l.run_until(SessionState::CommandingActive), 0);
+  EXPECT_EQ(l.client.latest().robot_info.safety_state, SafetyState::NormalOperation);
+  // Garbage from the client decodes to nothing: no last decoded command.
+  const std::vector<std::uint8_t> garbage{0xff, 0x01, 0x02};
+  l.robot.on_command(garbage, l.client_peer, l.now);
+  EXPECT_EQ(l.robot.last_decoded(), nullptr);
+}
+
 TEST(FriRobotSession, CommandValidation) {
   Loop l;
   l.robot.start();

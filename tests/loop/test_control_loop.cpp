@@ -293,6 +293,12 @@ TEST(Health, TheVerdictNamesEveryReasonAndFailsOnlyForALostRun) {
   h.never_commanded = true;
   EXPECT_EQ(loop::judge(h, {}).status, loop::RunStatus::Failed);
   h = {};
+  h.robot_safety_stops = 1;  // the robot stopped the arm: the run could not do its job
+  const loop::Verdict stop = loop::judge(h, {});
+  EXPECT_EQ(stop.status, loop::RunStatus::Failed);
+  ASSERT_EQ(stop.reasons.size(), 1u);
+  EXPECT_NE(stop.reasons[0].find("robot safety stop"), std::string::npos);
+  h = {};
   h.stop = loop::StopReason::Interrupted;  // a healthy run stopped by the user
   EXPECT_EQ(loop::judge(h, {}).status, loop::RunStatus::Ok);
 }

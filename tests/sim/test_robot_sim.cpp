@@ -1,5 +1,6 @@
 // The simulated iiwa: physics (energy conservation of the true dynamics), the robot-side
 // gravity compensation and saturation, the sensors, the delay, pushes, determinism, bad input.
+// (Its safety controller: test_safety_monitor.cpp.)
 #include <gtest/gtest.h>
 
 #include "../support/alloc_counter.hpp"
@@ -38,6 +39,7 @@ TEST(RobotSim, Rk4ConservesEnergyOfTheUnactuatedArm) {
   SimConfig c;
   c.gravity_compensation = false;  // nothing acts but gravity: a conservative system
   c.saturate = false;
+  c.safety.mode = sim::SafetyMode::Off;  // the plant alone, without the robot's safety controller
   RobotSim s(c);
   const VectorQ v0 = VectorQ::Constant(0.5);
   ASSERT_EQ(s.reset(kQ0, v0), sim::SimStatus::Ok);
@@ -52,6 +54,7 @@ TEST(RobotSim, SemiImplicitEulerKeepsEnergyBounded) {
   c.gravity_compensation = false;
   c.saturate = false;
   c.integrator = sim::Integrator::SemiImplicitEuler;
+  c.safety.mode = sim::SafetyMode::Off;
   RobotSim s(c);
   s.reset(kQ0, VectorQ::Zero());
   // First order: the energy error is O(h) and does not grow (symplectic); compare with the
@@ -77,6 +80,7 @@ TEST(RobotSim, GravityIsCompensatedInsideTheRobot) {
 
   SimConfig off;
   off.gravity_compensation = false;
+  off.safety.mode = sim::SafetyMode::Off;
   RobotSim falls(off);
   falls.reset(kQ0, VectorQ::Zero());
   for (int k = 0; k < 200; ++k) falls.step(VectorQ::Zero());
@@ -84,7 +88,9 @@ TEST(RobotSim, GravityIsCompensatedInsideTheRobot) {
 }
 
 TEST(RobotSim, MotorTorqueSaturatesAtEffortLimits) {
-  RobotSim s{SimConfig{}};
+  SimConfig c;
+  c.safety.mode = sim::SafetyMode::Off;  // the motors' own saturation (the safety stop is tested in test_safety_monitor)
+  RobotSim s{c};
   s.reset(kQ0, VectorQ::Zero());
   s.step(VectorQ::Constant(1e4));
   for (int i = 0; i < iiwa14::kNv; ++i) EXPECT_DOUBLE_EQ(s.measurement().tau_motor[i], iiwa14::kEffortLimit[static_cast<size_t>(i)]);

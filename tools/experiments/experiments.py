@@ -177,6 +177,27 @@ def ee_speed(c):
     return np.linalg.norm(np.gradient(ee(c), t, axis=0), axis=1)
 
 
+def safety_summary(j):
+    """Would KUKA's controller have stopped this run? iiwa-sim's `safety` section (the simulated robot observes
+    the limits it would enforce: position, velocity, commanded torque) reduced to the first violation."""
+    s = j.get("safety") or {}
+    first = s.get("first_violation")
+    return {"would_stop": bool(s.get("violations", 0)), "violations": s.get("violations", 0),
+            "by_limit": s.get("violations_by_limit", {}),
+            "first": None if not first else {k: first[k] for k in ("t", "joint", "limit_kind", "value", "limit", "ratio")}}
+
+
+def fmt_safety(x):
+    """'no' or 'yes: t = 0.52 s, A4 velocity 1.9 x limit (12 violations)'."""
+    if not x["would_stop"]:
+        return "no"
+    f = x["first"]
+    what = "%s %s" % (f["joint"], f["limit_kind"])
+    size = "%s x limit" % fmt(f["ratio"], 3) if f.get("ratio") is not None else "non-finite"
+    return "**yes**: t = %s s, %s %s (%d violation%s)" % (fmt(f["t"], 3), what, size, x["violations"],
+                                                          "" if x["violations"] == 1 else "s")
+
+
 def fmt(v, digits=4):
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return "-"
@@ -305,7 +326,7 @@ def fig78(ctx):
         rows.append({"N": n, "T_h_ms": 1e3 * n * delta, "cost": j["running_cost"], "saturation": j["velocity_saturation"],
                      "hits": j["velocity_limit_hits"], "max_ratio": j["max_velocity_ratio"],
                      "arrival_mean_mm": arrival_stats(j)["mean_mm"], "status": j["status"],
-                     "solve_us_median": j["solve_us"]["median"]})
+                     "solve_us_median": j["solve_us"]["median"], "safety": safety_summary(j)})
     # Joint velocities for three horizons.
     show = [n for n in (4, 12, 30) if n in HORIZONS]
     fig, axs = plt.subplots(len(show), 1, figsize=(9, 2.6 * len(show)), sharex=True)
@@ -347,6 +368,7 @@ def fig78(ctx):
         "png": [png1, png2], "commands": [printable(ctx, c) for _, c in jobs], "rows": rows,
         "saturation_peak_N": rows[peak]["N"], "monotone_violations_after_peak": violations,
         "cost_360": by_n.get(12, {}).get("cost"), "cost_900": by_n.get(30, {}).get("cost"),
+        "would_stop_N": [x["N"] for x in rows if x["safety"]["would_stop"]],
     }
     data["claim_saturation_decreases"] = violations == 0 and sat[-1] < sat[peak]
     data["claim_cost"] = data["cost_900"] is not None and data["cost_900"] < data["cost_360"]
@@ -653,13 +675,20 @@ def summary(ctx):
     if d:
         L += ["## Fig. 7-8: preview horizon T_h = N delta (closed loop, delta = 30 ms)", "",
               "Velocity saturation = mean over joints of the time average of |v_i|/v_max,i; hits = fraction of "
-              "(tick, joint) with |v_i| >= v_max,i (the simulated arm does not limit velocity; the OCP's barrier B does).", "",
-              "| N | T_h (ms) | running cost | saturation | hits | max \\|v\\|/v_max | arrival error mean (mm) | solve median (us) | status |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "(tick, joint) with |v_i| >= v_max,i (the OCP's barrier B limits velocity). *KUKA safety stop*: would the "
+              "real robot's controller have stopped the arm (a joint beyond its position or velocity limit, a commanded "
+              "torque beyond its limit)? The simulated robot observes those limits without stopping (iiwa-sim's "
+              "`safety` section; `--safety-stop` enforces them); the first violation and the number of them.", "",
+              "| N | T_h (ms) | running cost | saturation | hits | max \\|v\\|/v_max | arrival error mean (mm) | solve median (us) | status | KUKA safety stop |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
         for x in d["rows"]:
-            L.append("| %d | %.0f | %s | %s | %s | %s | %s | %s | %s |" % (
+            L.append("| %d | %.0f | %s | %s | %s | %s | %s | %s | %s | %s |" % (
                 x["N"], x["T_h_ms"], fmt(x["cost"]), fmt(x["saturation"]), fmt(x["hits"]), fmt(x["max_ratio"]),
-                fmt(x["arrival_mean_mm"]), fmt(x["solve_us_median"]), x["status"]))
+                fmt(x["arrival_mean_mm"]), fmt(x["solve_us_median"]), x["status"],
+                fmt_safety(x["safety"]) if "safety" in x else "-"))
+        if "would_stop_N" in d:
+            L += ["", "Horizons the real robot would have stopped (safety stop): %s." % (
+                ", ".join("N = %d" % n for n in d["would_stop_N"]) or "none")]
         L += ["", "| quantity | ours | paper |", "|---|---|---|",
               "| cost at 360 ms (N = 12) | %s | %s |" % (fmt(d["cost_360"]), fmt(PAPER["fig8_cost_360ms"])),
               "| cost at 900 ms (N = 30) | %s | %s |" % (fmt(d["cost_900"]), fmt(PAPER["fig8_cost_900ms"])),
@@ -739,8 +768,28 @@ def summary(ctx):
                 fmt(x["recovery_s"]) if x["recovered"] else "not recovered", fmt(x["arrival"]["mean_mm"]), x["status"]))
         L += ["", "Claim *the push is recovered*: %s." % fmt(d["claim_holds"]), ""]
         L += imgs(d) + cmds(d)
+    L += safety_section(ctx)
     with open(os.path.join(ctx.out, "summary.md"), "w") as f:
         f.write("\n".join(L) + "\n")
+
+
+def safety_section(ctx):
+    """Every iiwa-sim run of the results folder: would the real robot's safety controller have stopped it?"""
+    runs = os.path.join(ctx.out, "runs")
+    names = sorted(n[:-5] for n in os.listdir(runs) if n.endswith(".json")) if os.path.isdir(runs) else []
+    rows = []
+    for n in names:
+        with open(os.path.join(runs, n + ".json")) as f:
+            j = json.load(f)
+        if "safety" in j and "controller" in j:
+            rows.append("| %s | %s | %s |" % (n, j["controller"], fmt_safety(safety_summary(j))))
+    if not rows:
+        return []
+    return ["## Safety stops of the real robot (every run)", "",
+            "KUKA's controller stops the arm (braking, FRI session out of COMMANDING_ACTIVE) when a joint leaves its "
+            "position or velocity limit or a commanded torque exceeds the joint's limit (URDF limits). The simulated "
+            "robot of these runs counts those would-be stops without stopping (sim/safety_monitor.hpp).", "",
+            "| run | controller | would the robot have stopped? |", "|---|---|---|"] + rows + [""]
 
 
 EXPERIMENTS = {"fig5": fig5, "fig6": fig6, "fig78": fig78, "fig9": fig9, "tsid": tsid, "push": push}

@@ -116,6 +116,7 @@ const char* to_string(RunStatus s) noexcept {
   switch (s) {
     case RunStatus::Ok: return "ok";
     case RunStatus::Fallback: return "fallback";
+    case RunStatus::SafetyStop: return "safety_stop";
     case RunStatus::Error: return "error";
   }
   return "unknown";
@@ -138,7 +139,10 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
   if (!options.controller_instance) owned = control::make_controller(task, kind, model);
   control::Controller* ctrl = options.controller_instance ? options.controller_instance : owned.get();
   const auto* mpc = dynamic_cast<const control::MpcController*>(ctrl);
-  sim::RobotSim robot(pt.sim.config);
+  sim::SimConfig sc = pt.sim.config;
+  sc.safety.mode = options.safety_stop ? sim::SafetyMode::Enforce : sim::SafetyMode::Observe;
+  r.safety_mode = sc.safety.mode;
+  sim::RobotSim robot(sc);
   if (pt.sim.has_push) robot.set_push(pt.sim.push);
   loop::SimTransport transport(robot, task.initial, pt.sim.velocity_cutoff_hz);
   control::GuardConfig gc = task.guard;
@@ -173,6 +177,9 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
     if (Arrival a; arrivals.update(static_cast<double>(i + 1) * dt, robot.q(), a)) r.arrivals.push_back(a);
   }
   finish(cycle.counters(), guard.counters(), s, r);
+  r.safety = robot.safety().counters();
+  r.safety_stopped = robot.safety_stopped();
+  if (r.safety_stopped && r.status != RunStatus::Error) r.status = RunStatus::SafetyStop;
   return r;
 }
 

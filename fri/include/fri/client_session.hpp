@@ -16,15 +16,28 @@
 //  * Sequence tracking on the robot's sequenceCounter, d = seq - last accepted seq (mod 2^32,
 //    as a signed 32-bit difference):
 //      d == 1  in order;  d > 1  accepted, d - 1 counted as `lost`;
-//      d == 0  `duplicate`, dropped;  -resync_gap < d < 0  `out_of_order`, dropped (an old
-//      message is never used; the `lost` count is not corrected);  d <= -resync_gap  the robot
-//      restarted its counter: `resyncs`, accepted as the new baseline.
+//      d == 0  `duplicate`, dropped;  d < 0  `out_of_order`, dropped (an old message is never
+//      used; the `lost` count is not corrected), except for a robot restart (below).
+//  * Robot restart (a new FRI session: KUKA's controller starts its counter again). Recognised
+//      (a) after a connection loss: the first valid message from the robot is the new baseline
+//          whatever its sequence; if its sequence is not ahead of the last one (d <= 0 and not a
+//          repeat of the last message) the robot restarted: `resyncs`;
+//      (b) without a silence: a message more than reorder_window behind the baseline is a restart
+//          candidate (dropped, counted `out_of_order`); when the next message continues it (its
+//          sequence 1 .. reorder_window ahead of the candidate) while still behind the baseline,
+//          the restart is confirmed: `resyncs`, that message is the new baseline. A stale message
+//          far behind is followed by the old stream instead, so it is never used.
+//    A new session is never commanded on its first sight: commands resume only after it has been
+//    seen outside COMMANDING_ACTIVE and then entering it (a KUKA session starts in IDLE /
+//    MONITORING_WAIT; a counter that restarts while claiming COMMANDING_ACTIVE is not trusted).
+//    resyncs() changing tells the caller to restart what depends on continuity (robot time base,
+//    velocity estimate).
 //  * Late: an accepted message arriving more than send_period x late_factor after the previous
 //    accepted one is counted as `late` (it is still used).
 //  * Connection loss: no accepted message for connection_timeout_ns -> lost (poll_timeout or the
 //    next datagram notices it; counted once in `connection_losses`). While lost nothing may be
-//    commanded; the first accepted message afterwards re-establishes the connection, and only a
-//    COMMANDING_ACTIVE one allows commands again.
+//    commanded; the first accepted message afterwards re-establishes the connection (rule (a)
+//    above), and only a COMMANDING_ACTIVE one allows commands again.
 //  * Answers (each accepted message at most once: AlreadyAnswered; our own sequence counter +1
 //    per answer, reflecting the answered message's sequence), as KUKA's stock client answers:
 //      build_reply        MONITORING_*: 1.x echoes commandedJointPosition as jointPosition
@@ -65,7 +78,7 @@ struct ClientConfig {
   bool detect_framing = false;                       // let the first decodable datagram decide the framing
   double late_factor = 1.5;                          // late: gap > send period x this
   std::int64_t connection_timeout_ns = 50'000'000;   // no accepted message this long -> lost
-  std::int32_t resync_gap = 1000;                    // backwards jump this large = counter restart
+  std::int32_t reorder_window = 100;                 // further behind: a restart candidate (rule (b))
 };
 
 struct ClientCounters {
@@ -78,7 +91,7 @@ struct ClientCounters {
   std::uint64_t duplicate = 0;
   std::uint64_t out_of_order = 0;
   std::uint64_t late = 0;
-  std::uint64_t resyncs = 0;
+  std::uint64_t resyncs = 0;    // robot restarts recognised (new sessions)
   std::uint64_t connection_losses = 0;
   std::uint64_t replies_built = 0;            // answers without a command (build_reply)
   std::uint64_t commands_built = 0;           // torque commands
@@ -131,7 +144,11 @@ class ClientSession {
   // Stage an IO output for the next answer (replaces a staged value of the same name).
   IoStatus set_output(const IoValue& value) noexcept;
 
-  bool may_command() const noexcept { return connected_ && latest_.session_state == SessionState::CommandingActive; }
+  bool may_command() const noexcept {
+    return connected_ && !await_activation_ && latest_.session_state == SessionState::CommandingActive;
+  }
+  // A new session (robot restart) was recognised and has not yet been seen entering COMMANDING_ACTIVE.
+  bool awaiting_activation() const noexcept { return await_activation_; }
   // What the robot's FRI session expects to be commanded (ipoData.clientCommandMode).
   ClientCommandMode command_mode() const noexcept { return latest_.client_command_mode; }
   bool connected() const noexcept { return connected_; }
@@ -151,6 +168,7 @@ class ClientSession {
 
  private:
   DecodeStatus decode(std::span<const std::uint8_t> bytes) noexcept;
+  RxStatus check_sequence(std::int64_t now_ns, bool was_lost) noexcept;
   BuildStatus check_command(ClientCommandMode mode, std::size_t& len) const noexcept;
   BuildStatus answer(CommandData& cmd, std::span<std::uint8_t> out, std::size_t& len) noexcept;
   const JointArray& hold_position() const noexcept;
@@ -167,6 +185,9 @@ class ClientSession {
   bool connected_ = false;
   bool have_sequence_ = false;
   bool answered_ = true;
+  bool await_activation_ = false;    // a new session: no command before it is seen entering ACTIVE
+  bool have_candidate_ = false;      // a restart candidate (rule (b)) ...
+  std::uint32_t candidate_seq_ = 0;  // ... and its sequence
   std::int64_t last_arrival_ns_ = 0;
   std::uint32_t own_sequence_ = 0;
   DecodeStatus last_decode_ = DecodeStatus::Ok;

@@ -32,6 +32,9 @@
 //   COMMANDING_ACTIVE-- timeout_cycles consecutive cycles without a complete command -->
 //                       MONITORING_WAIT (timeout)
 //   any              -- stop() --> IDLE
+//   COMMANDING_*     -- safety_stop() --> MONITORING_WAIT (the robot's safety controller stopped the
+//                       arm: robot info reports the safety state, `safety_stops`; no COMMANDING_WAIT
+//                       until clear_safety_stop(), i.e. the stop is acknowledged)
 //   A drop or timeout out of COMMANDING_ACTIVE (or stop() while in it) enters safe hold: the robot
 //   falls back to its damped hold, never to an old torque. Any drop out of COMMANDING_* clears the
 //   commanding request: the robot program must request_commanding(true) again (auto_commanding
@@ -114,6 +117,7 @@ struct RobotCounters {
   std::uint64_t timeouts = 0;
   std::uint64_t quality_drops = 0;       // left COMMANDING_* because quality fell
   std::uint64_t safe_hold_entered = 0;
+  std::uint64_t safety_stops = 0;        // safety_stop() calls that stopped the arm
 };
 
 enum class CommandResult : std::uint8_t {
@@ -135,6 +139,13 @@ class RobotSession {
   void start() noexcept;                       // IDLE -> MONITORING_WAIT, empty quality window
   void stop() noexcept;                        // -> IDLE
   void request_commanding(bool on) noexcept;   // the robot program starts / ends the FRI motion
+  // The robot's safety controller stopped the arm (a joint left its limits, a torque beyond its
+  // limit): robot info's safety state becomes `level`, a commanding session ends at once (out of
+  // COMMANDING_ACTIVE into the safe hold), and commanding does not start again until
+  // clear_safety_stop() (KUKA: the stop acknowledged, the application started again).
+  void safety_stop(SafetyState level) noexcept;
+  void clear_safety_stop() noexcept;
+  bool safety_stopped() const noexcept { return safety_stopped_; }
   void set_robot_info(const RobotInfo& info) noexcept { robot_info_ = info; }
   bool set_input(const IoValue& value) noexcept;  // a configured INPUT of the same type; false otherwise
 
@@ -163,6 +174,11 @@ class RobotSession {
   const RobotInfo& robot_info() const noexcept { return robot_info_; }
   const IoList& io() const noexcept { return io_; }                          // current IO values
   const CommandData& last_command() const noexcept { return last_cmd_; }  // last accepted
+  // The command decoded by the last on_command call from the client, accepted or not (nullptr if it
+  // did not come from the client or did not decode): what the client sent, for the caller's checks.
+  const CommandData* last_decoded() const noexcept { return decoded_ ? &scratch_ : nullptr; }
+  // COMMANDING_ACTIVE cycles without a complete command so far (the last value after leaving it).
+  std::uint32_t silent_cycles() const noexcept { return silent_cycles_; }
   std::uint32_t sequence() const noexcept { return sequence_; }           // of the last message built
   const RobotCounters& counters() const noexcept { return counters_; }
 
@@ -185,6 +201,8 @@ class RobotSession {
   Quality quality_ = Quality::Poor;
   bool commanding_requested_ = false;
   bool safe_hold_ = false;
+  bool safety_stopped_ = false;
+  bool decoded_ = false;             // scratch_ holds the last command decoded from the client
 
   // the open cycle
   std::uint32_t sequence_ = 0;

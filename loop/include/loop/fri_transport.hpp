@@ -15,7 +15,13 @@
 // mode (JOINT_POSITION, WRENCH, CARTESIAN_POSE) it refuses to command: may_command() stays false, every
 // answer is the reply without command (in COMMANDING_ACTIVE: the robot's own ipo position, the arm
 // holds), the refused cycles are counted and the report names the mode and what to configure.
-// Robot time is kept in integer ns (the message's sec + nanosec) from the first message.
+// Robot time is kept in integer ns (the message's sec + nanosec) from the first message. It stays
+// continuous for the loop: a robot restart (fri::ClientSession's resyncs: a new session, whose clock
+// starts again), a time stamp that goes back, or one that jumps ahead of the local arrival clock by
+// more than max_time_jump_ns (a corrupted time stamp that still decodes) continues the loop's time one
+// send period after the last (counted as `time_rebases`); a restart also restarts the velocity
+// estimate (the arm's position jumps). A robot safety stop (robot info safety state other than
+// NORMAL_OPERATION) is counted (TransportCounters::safety_stops) and reported with the state.
 // Everything after start() is noexcept and allocation-free.
 #pragma once
 
@@ -38,6 +44,7 @@ struct FriTransportConfig {
   double velocity_cutoff_hz = 200.0;
   rt::PhaseLockConfig phase;  // rx_window: how long a cycle waits for the robot's message
   std::int64_t connection_timeout_ns = 50'000'000;
+  std::int64_t max_time_jump_ns = 100'000'000;  // robot time ahead of the arrival clock by more: a rebase
 };
 
 class FriTransport final : public Transport {
@@ -64,6 +71,8 @@ class FriTransport final : public Transport {
  private:
   bool drain(std::int64_t now_ns) noexcept;  // true if a new message was accepted
   void fill(Measurement& m) noexcept;
+  std::int64_t robot_time_ns(const fri::MonitoringData& d) noexcept;  // the loop's time base (above)
+  void track_safety_state(const fri::MonitoringData& d) noexcept;
 
   FriTransportConfig cfg_;
   fri::UdpSocket socket_;
@@ -74,6 +83,11 @@ class FriTransport final : public Transport {
   std::array<std::uint8_t, fri::kMaxCommandMessageSize> tx_buf_{};
   bool have_time0_ = false;
   std::int64_t time0_ns_ = 0;
+  std::int64_t last_stamp_ns_ = 0, last_t_ns_ = 0, last_arrival_ns_ = 0, arrival_ns_ = 0;
+  std::uint64_t resyncs_seen_ = 0, time_rebases_ = 0;
+  std::uint64_t safety_stops_ = 0;
+  bool in_safety_stop_ = false;
+  fri::SafetyState safety_state_ = fri::SafetyState::NormalOperation;
   std::uint64_t sent_ = 0, send_errors_ = 0, truncated_ = 0, no_message_ = 0;
   std::uint64_t mode_refused_ = 0;  // COMMANDING_ACTIVE cycles in a mode we do not command
   fri::ClientCommandMode refused_mode_ = fri::ClientCommandMode::Torque;

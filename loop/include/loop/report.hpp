@@ -26,8 +26,8 @@ const char* to_string(StopReason s) noexcept;
 //   ok        the loop ran as specified: no session interruption, deadline misses at most the
 //             allowed fraction, no guard trip, no controller fallback;
 //   degraded  it ran to its end (or was interrupted) but with any of those, each counted;
-//   failed    it could not do its job: the link was lost (the run ended early), or the robot never
-//             accepted a torque command.
+//   failed    it could not do its job: the link was lost (the run ended early), the robot never
+//             accepted a torque command, or the robot made a safety stop (a limit was violated).
 enum class RunStatus : std::uint8_t { Ok, Degraded, Failed };
 const char* to_string(RunStatus s) noexcept;
 // The process exit code of a run with status s: 0 ok, 5 degraded, 1 failed.
@@ -41,6 +41,7 @@ struct HealthCounts {
   std::uint64_t guard_trips = 0;
   std::uint64_t fallback_ticks = 0;
   bool never_commanded = false;              // a transport that must be commanded never was
+  std::uint64_t robot_safety_stops = 0;      // the robot stopped the arm (a limit violated): failed
 };
 struct HealthLimits {
   double max_deadline_miss_ratio = 1e-3;     // missed periods / all periods tolerated in an ok run

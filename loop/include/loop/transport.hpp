@@ -43,6 +43,7 @@ struct TransportCounters {
   std::uint64_t malformed = 0;
   std::uint64_t send_errors = 0;
   std::uint64_t cycles_without_measurement = 0;
+  std::uint64_t safety_stops = 0;  // the robot stopped the arm (a limit violated): it no longer accepts commands
 };
 
 class Transport {

@@ -7,8 +7,11 @@
 // positions, noise on the reported velocity, an optional one-tick I/O delay of the command. (A loop
 // that estimates the velocity from the positions, as an FRI client must, does so itself with
 // control::VelocityEstimator.) The robot's own reaction to a non-finite command is the damped hold
-// (safety/damped_hold.hpp). Time is the tick count times control_dt. Deterministic for a given seed.
-// No allocation after construction.
+// (safety/damped_hold.hpp). The robot's safety controller (sim/safety_monitor.hpp, SimConfig::safety)
+// checks every command and the state after every tick against the URDF limits; in Enforce mode a
+// violation stops the arm (braking, then the brakes hold: every later command is ignored) until
+// reset(); in Observe mode it only counts the would-be stops. Time is the tick count times control_dt.
+// Deterministic for a given seed. No allocation after construction.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,6 +20,8 @@
 #include <iiwa14/dynamics.hpp>
 #include <random>
 #include <string>
+
+#include "sim/safety_monitor.hpp"
 
 namespace sim {
 
@@ -36,6 +41,7 @@ struct SimConfig {
   int command_delay_ticks = 0;      // 0 or 1: the command acts this many ticks later
   double hold_damping = 5.0;        // Nm s/rad: the robot's damped hold -D v for a non-finite command
   std::uint64_t seed = 1;
+  SafetyConfig safety;              // limits enforced (default), observed or off
 };
 
 // A force on the end-effector origin (world frame) during [start, start + duration).
@@ -68,6 +74,7 @@ class RobotSim {
   // Applies tau_cmd (gravity NOT included: the robot adds it) for one control tick.
   // A non-finite command is replaced by a damped hold (-hold_damping v, plus the robot's own
   // gravity compensation) and reported as InvalidState; a diverging integration as NonFinite.
+  // A safety-stopped arm ignores tau_cmd (it brakes, then its brakes hold it).
   SimStatus step(const VectorQ& tau_cmd) noexcept;
 
   void set_push(const Push& p) noexcept { push_ = p; }
@@ -77,11 +84,15 @@ class RobotSim {
   const VectorQ& v() const noexcept { return v_; }
   double time() const noexcept { return t_; }
   const SimConfig& config() const noexcept { return cfg_; }
+  const SafetyMonitor& safety() const noexcept { return safety_; }
+  bool safety_stopped() const noexcept { return safety_.stopped(); }
+  long ticks() const noexcept { return ticks_; }
 
  private:
   void motor_torque(const VectorQ& tau_cmd, VectorQ& tau) const noexcept;
   void acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, double t, VectorQ& a) const noexcept;
   void measure() noexcept;
+  void integrate(const VectorQ& tau) noexcept;
 
   SimConfig cfg_;
   Push push_;
@@ -90,6 +101,7 @@ class RobotSim {
   long ticks_ = 0;
   VectorQ pending_cmd_;   // for the one-tick delay
   Measurement meas_;
+  SafetyMonitor safety_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };

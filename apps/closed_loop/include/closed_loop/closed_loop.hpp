@@ -14,9 +14,15 @@
 //                        median, p99, p99.9, max)
 //   guard_trips          cycles the command guard found a reason to hold (a fallback, a bad state)
 //   joint_limit_margin   the smallest distance of any joint to its position limit over the run (rad)
+//   safety               the simulated robot's safety controller (sim/safety_monitor.hpp): the would-be
+//                        safety stops of KUKA's controller (a joint beyond its position or velocity limit,
+//                        a commanded torque beyond its limit), counted with the first one's time, joint and
+//                        value; by default observed only (the run goes on), RunOptions::safety_stop
+//                        enforces them (the arm brakes and ignores every later command)
 #pragma once
 
 #include <control/controller.hpp>
+#include <sim/safety_monitor.hpp>
 #include <string>
 #include <task_metrics/arrivals.hpp>
 #include <vector>
@@ -30,6 +36,7 @@ struct RunOptions {
   control::Controller* controller_instance = nullptr;  // if set: run this one (named `controller` in results)
   double duration_s = 10.0;
   bool keep_log = true;           // fill RunResult::log (one record per tick)
+  bool safety_stop = false;       // the robot enforces its limits (stops the arm) instead of observing them
 };
 
 struct TickRecord {
@@ -50,8 +57,10 @@ struct TickRecord {
 
 using task_metrics::Arrival;
 
-enum class RunStatus { Ok, Fallback, Error };
-const char* to_string(RunStatus s) noexcept;  // "ok", "fallback" (the guard held in some cycles), "error"
+enum class RunStatus { Ok, Fallback, SafetyStop, Error };
+// "ok", "fallback" (the guard held in some cycles), "safety_stop" (RunOptions::safety_stop and the robot
+// stopped the arm), "error"
+const char* to_string(RunStatus s) noexcept;
 
 struct Percentiles {
   double median = 0, p99 = 0, p999 = 0, max = 0;
@@ -74,6 +83,9 @@ struct RunResult {
   long fallback_ticks = 0;     // the controller returned Fallback
   long guard_trips = 0;        // the guard found a reason to hold (fallbacks included)
   long guard_limited = 0;      // cycles the guard's box or rate limit changed the torque
+  sim::SafetyMode safety_mode = sim::SafetyMode::Observe;
+  sim::SafetyCounters safety;  // the robot's limit violations (would-be stops when observed)
+  bool safety_stopped = false;  // enforced and stopped
   RunStatus status = RunStatus::Ok;
   std::string error;          // why, when status is error
   std::vector<TickRecord> log;

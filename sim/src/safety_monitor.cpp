@@ -1,0 +1,117 @@
+// SafetyMonitor: the simulated robot's limit checks, episodes and the latched stop; the model is in
+// sim/safety_monitor.hpp.
+#include "sim/safety_monitor.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace sim {
+
+const char* to_string(SafetyMode m) noexcept {
+  switch (m) {
+    case SafetyMode::Off: return "off";
+    case SafetyMode::Observe: return "observe";
+    case SafetyMode::Enforce: return "enforce";
+  }
+  return "unknown";
+}
+
+bool parse_safety_mode(std::string_view text, SafetyMode& out) noexcept {
+  for (SafetyMode m : {SafetyMode::Off, SafetyMode::Observe, SafetyMode::Enforce})
+    if (text == to_string(m)) {
+      out = m;
+      return true;
+    }
+  return false;
+}
+
+const char* to_string(LimitKind k) noexcept {
+  switch (k) {
+    case LimitKind::None: return "none";
+    case LimitKind::Position: return "position";
+    case LimitKind::Velocity: return "velocity";
+    case LimitKind::Torque: return "torque";
+  }
+  return "unknown";
+}
+
+void SafetyMonitor::reset() noexcept {
+  counters_ = SafetyCounters{};
+  for (auto& k : active_) k.fill(false);
+  any_this_tick_ = false;
+  counted_tick_ = -1;
+  stopped_ = brakes_ = false;
+}
+
+void SafetyMonitor::observe(int joint, LimitKind kind, bool violated, double value, double limit, long tick,
+                            double t) noexcept {
+  bool& active = active_[static_cast<std::size_t>(kind)][static_cast<std::size_t>(joint)];
+  if (!violated) {
+    active = false;
+    return;
+  }
+  any_this_tick_ = true;
+  if (active) return;  // the episode goes on
+  active = true;
+  const SafetyEvent e{tick, t, joint, kind, value, limit};
+  if (counters_.episodes == 0) counters_.first = e;
+  counters_.last = e;
+  ++counters_.episodes;
+  ++counters_.by_kind[static_cast<std::size_t>(kind)];
+  if (cfg_.mode == SafetyMode::Enforce && !stopped_) {
+    stopped_ = true;
+    ++counters_.stops;
+    counters_.stop = e;
+    counters_.stop_tick = tick;
+  }
+}
+
+void SafetyMonitor::end_tick(long tick) noexcept {
+  if (any_this_tick_ && counted_tick_ != tick) {
+    ++counters_.violation_ticks;
+    counted_tick_ = tick;
+  }
+  any_this_tick_ = false;
+}
+
+void SafetyMonitor::check_command(const VectorQ& tau_cmd, long tick, double t) noexcept {
+  if (cfg_.mode == SafetyMode::Off || stopped_) return;  // a stopped arm ignores its commands
+  for (int i = 0; i < iiwa14::kNv; ++i) {
+    const double lim = iiwa14::kEffortLimit[static_cast<std::size_t>(i)];
+    const double v = tau_cmd(i);
+    const bool bad = !std::isfinite(v) || std::fabs(v) > lim;
+    observe(i, LimitKind::Torque, bad, std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN(),
+            v < 0 ? -lim : lim, tick, t);
+  }
+  end_tick(tick);
+}
+
+void SafetyMonitor::check_state(const VectorQ& q, const VectorQ& v, long tick, double t) noexcept {
+  if (cfg_.mode == SafetyMode::Off) return;
+  for (int i = 0; i < iiwa14::kNv; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    const double lo = iiwa14::kLowerPositionLimit[j], hi = iiwa14::kUpperPositionLimit[j];
+    observe(i, LimitKind::Position, !(q(i) >= lo && q(i) <= hi), q(i), q(i) < lo ? lo : hi, tick, t);
+    const double vmax = iiwa14::kVelocityLimit[j];
+    observe(i, LimitKind::Velocity, !(std::fabs(v(i)) <= vmax), v(i), v(i) < 0 ? -vmax : vmax, tick, t);
+  }
+  end_tick(tick);
+}
+
+void SafetyMonitor::braking_torque(const VectorQ& v, const VectorQ& g, VectorQ& tau_cmd) const noexcept {
+  for (int i = 0; i < iiwa14::kNv; ++i) {
+    const double lim = iiwa14::kEffortLimit[static_cast<std::size_t>(i)];
+    const double brake = std::isfinite(v(i)) ? -cfg_.braking_damping * v(i) : 0.0;
+    tau_cmd(i) = std::fmin(lim - g(i), std::fmax(-lim - g(i), brake));
+  }
+}
+
+void SafetyMonitor::update_brakes(const VectorQ& v, long tick) noexcept {
+  if (!stopped_ || brakes_) return;
+  if ((v.array().abs() < cfg_.standstill_velocity).all()) {
+    brakes_ = true;
+    counters_.brakes_tick = tick;
+  }
+}
+
+}  // namespace sim
