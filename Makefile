@@ -5,7 +5,7 @@ BUILD ?= build$(if $(filter native,$(ISA)),-native,)
 JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build test test-quick hil bench bench-summary demo experiments clean
+.PHONY: all deps configure build test test-quick hil bench bench-summary demo experiments faults clean
 
 all: build
 
@@ -47,6 +47,12 @@ demo: deps build
 # The paper's figures in simulation (tools/experiments/README.md): CSV, PNG and summary.md in results/experiments/.
 experiments: deps build
 	@tools/experiments/run_all.sh $(BUILD)/bin results/experiments
+
+# The fault campaign (tools/faults/run_faults.py): every fault class on the FRI link (iiwa-fault-proxy between
+# iiwa-robot-sim and iiwa-mpc) and inside the controller (its test hook), a few trials each; prints the table,
+# writes results/faults/summary.json, fails when a class misses its target. FAULTS_ARGS: e.g. --trials 3.
+faults: deps build
+	@/usr/bin/python3 tools/faults/run_faults.py --bin $(BUILD)/bin --out results/faults $(FAULTS_ARGS)
 
 clean:
 	rm -rf $(BUILD)

@@ -104,6 +104,11 @@ if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_D
   add_subdirectory(apps)
 endif()
 
+# --- the fault campaign, reduced (tools/faults, make faults; CTest label "faults") -----------------
+if(TARGET iiwa-fault-proxy AND TARGET iiwa-mpc AND TARGET iiwa-robot-sim)
+  add_subdirectory(faults)
+endif()
+
 # --- the PREEMPT_RT target in a VM (tools/hil/, make hil; CTest label "hil") --------------------
 if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
   add_subdirectory(hil)

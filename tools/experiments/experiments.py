@@ -193,7 +193,7 @@ def fmt_safety(x):
         return "no"
     f = x["first"]
     what = "%s %s" % (f["joint"], f["limit_kind"])
-    size = "%s x limit" % fmt(f["ratio"], 3) if f.get("ratio") is not None else "non-finite"
+    size = "%s x limit" % fmt(f["ratio"], 5) if f.get("ratio") is not None else "non-finite"
     return "**yes**: t = %s s, %s %s (%d violation%s)" % (fmt(f["t"], 3), what, size, x["violations"],
                                                           "" if x["violations"] == 1 else "s")
 

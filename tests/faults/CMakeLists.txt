@@ -1,0 +1,12 @@
+# The fault campaign, reduced (CTest label "faults"): tools/faults/run_faults.py with one trial of a few
+# classes that exercise each part of it (the proxy's loss, burst, corruption and renumbering, a robot
+# process restart, the controller's test hook), so that the proxy, the driver and the reactions they
+# check cannot rot. It fails when a class misses its target, as `make faults` does. Three processes
+# with SCHED_FIFO per trial: RUN_SERIAL. ~35 s: in the normal suite (ctest -LE faults skips it). Ports
+# 30700.. (the program tests use 30300..).
+add_test(NAME faults.reduced
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/faults/run_faults.py
+          --bin $<TARGET_FILE_DIR:iiwa-mpc> --out ${CMAKE_BINARY_DIR}/faults-test
+          --trials 1 --client-duration 4 --base-port 30700
+          --classes loss_1pct,burst_c2r_10,corrupt_2pct_fri2.7,robot_counter_restart,robot_restart,solver_nan,compute_stall_20ms)
+set_tests_properties(faults.reduced PROPERTIES LABELS faults TIMEOUT 240 RUN_SERIAL TRUE)
