@@ -104,7 +104,7 @@ if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_D
   add_subdirectory(apps)
 endif()
 
-# --- the fault campaign, reduced (tools/faults, make faults; CTest label "faults") -----------------
+# --- the fault campaign: the proxy's link faults (faults.Impairment*) and the reduced campaign (faults.reduced)
 if(TARGET iiwa-fault-proxy AND TARGET iiwa-mpc AND TARGET iiwa-robot-sim)
   add_subdirectory(faults)
 endif()

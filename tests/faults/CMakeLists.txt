@@ -10,3 +10,10 @@ add_test(NAME faults.reduced
           --trials 1 --client-duration 4 --base-port 30700
           --classes loss_1pct,burst_c2r_10,corrupt_2pct_fri2.7,robot_counter_restart,robot_restart,solver_nan,compute_stall_20ms)
 set_tests_properties(faults.reduced PROPERTIES LABELS faults TIMEOUT 240 RUN_SERIAL TRUE)
+
+# The proxy's link faults as a unit (tools/faults/impairment.hpp): the spec parser, windows, directions,
+# burst lengths, rates.
+include(GoogleTest)
+add_executable(test_fault_impairment test_impairment.cpp)
+target_link_libraries(test_fault_impairment PRIVATE iiwa_fault_impairment GTest::gtest_main)
+gtest_discover_tests(test_fault_impairment TEST_PREFIX "faults.")

@@ -164,23 +164,17 @@ EVIDENCE = {
 
 def counters(proxy, clients, robots):
     """The sums over one trial's reports that EVIDENCE speaks of."""
-    def cs(*path):
-        total = 0
-        for c in clients:
-            v = c
-            for k in path:
-                v = v.get(k, {}) if isinstance(v, dict) else {}
-            total += v if isinstance(v, (int, float)) else 0
-        return total
-
-    def rs(*path):
-        total = 0
-        for r in robots:
+    def total(reports, *path):
+        n = 0
+        for r in reports:
             v = r
             for k in path:
                 v = v.get(k, {}) if isinstance(v, dict) else {}
-            total += v if isinstance(v, (int, float)) else 0
-        return total
+            n += v if isinstance(v, (int, float)) else 0
+        return n
+
+    cs = lambda *path: total(clients, *path)
+    rs = lambda *path: total(robots, *path)
 
     def px(d, k):
         return (proxy.get(d) or {}).get(k, 0)
@@ -493,6 +487,10 @@ def row(cls, results):
     if not all(r["reached_active"] for r in results):
         failed.append("a trial never reached COMMANDING_ACTIVE")
     for r in results:
+        for e in (rb.get("safety_stop_event") for rb in r["robot"]):
+            if e and expect != "stop":  # the robot stopped the arm: named, whatever the class
+                failed.append("trial %d: robot safety stop, %s %s %s x its limit at t = %.3f s" % (
+                    r["trial"], e["joint"], e["limit_kind"], "%.4f" % e["ratio"] if e.get("ratio") else e["value"], e["t"]))
         if r["evidence_missing"]:
             failed.append("trial %d: expected %s" % (r["trial"], ", ".join(r["evidence_missing"])))
     if expect == "recover" and rec < n:
