@@ -9,7 +9,8 @@
 // makes it stop the arm instead (the run then ends in status safety_stop).
 // Without --config it runs the built-in copy of robot/tasks/pick_place.yaml (as every program does).
 //
-// Exit codes: 0 ok, 1 the run ended in a fallback or an error, 2 bad command line or config.
+// Exit codes: 0 ok, 1 the run ended in a fallback, a safety stop (--safety-stop) or an error, 2 bad command line
+// or config.
 #include <CLI/CLI.hpp>
 #include <closed_loop/closed_loop.hpp>
 #include <loop/sim_transport.hpp>

@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <fri/codec.hpp>
 #include <functional>
@@ -337,6 +338,49 @@ TEST(AppsRobot, TimeoutAfterClientCrashEntersSafeHold) {
   EXPECT_EQ(r.at("final_quality"), "POOR");  // nothing answers any more
   // After the crash the robot held (damped) for the rest of its run (~2.5 s of its 4 s).
   EXPECT_GT(u64(r, "hold_cycles"), 2000u);
+}
+
+// ------------------------------------------------------------------------------------------------
+// The robot's safety controller, end to end: a 400 N push on the end effector while commanding drives
+// a joint past its velocity limit; the robot stops the arm (braking, brakes closed), its FRI session
+// leaves COMMANDING_ACTIVE for good and reports the safety state; the client sees it, stops commanding
+// and calls the run failed (exit 1), naming the safety stop.
+TEST(AppsRobot, ASafetyStopEndsCommandingAndFailsTheRun) {
+  const fs::path d = test_dir();
+  const int port = test_port(kPortSafetyStop);
+  Process rb, c;
+  ASSERT_TRUE(c.start(client_args(port, 3.0, d / "client.json"), d / "client.out", d / "client.err"));
+  ASSERT_TRUE(rb.start(robot_args("127.0.0.1", port, 4.0, d / "robot.json", {"--safety", "enforce", "--push", "1.0,0.2,0,0,400"}),
+                       d / "robot.out", d / "robot.err"));
+  const ExitInfo ce = c.wait_for(40s);
+  const ExitInfo re = rb.wait_for(40s);
+  ASSERT_TRUE(re.exited && re.exit_code == 0) << re.describe() << "\n" << rb.err();
+  EXPECT_TRUE(ce.exited && ce.exit_code == 1) << ce.describe() << "\n" << c.err();
+  const json r = load_report(d / "robot.json");
+  const json cl = load_report(d / "client.json");
+  ASSERT_TRUE(r.is_object() && cl.is_object());
+  std::printf("[safety stop] robot %s\n[safety stop] client %s %s\n", r.at("safety").dump().substr(0, 700).c_str(),
+              cl.at("status").dump().c_str(), cl.at("status_reasons").dump().c_str());
+  const json& s = r.at("safety");
+  EXPECT_EQ(s.at("mode"), "enforce");
+  EXPECT_EQ(u64(r, "safety_stops"), 1u);
+  EXPECT_TRUE(s.at("stopped").get<bool>());
+  ASSERT_TRUE(s.at("stop").is_object());
+  EXPECT_GE(s.at("stop").at("t").get<double>(), 1.0);  // during the push, not before
+  EXPECT_GT(std::abs(s.at("stop").at("ratio").get<double>()), 1.0);
+  EXPECT_FALSE(s.at("brakes_closed_t").is_null()) << "the arm did not brake to standstill";
+  EXPECT_EQ(r.at("safety_state"), "SAFETY_STOP_LEVEL_1");
+  EXPECT_NE(r.at("final_state"), "COMMANDING_ACTIVE");
+  EXPECT_NE(r.at("final_state"), "COMMANDING_WAIT");
+  EXPECT_EQ(u64(r, "unguarded_torques_received"), 0u);
+  bool logged = false;
+  for (const json& h : r.at("safe_holds")) logged |= h.at("reason") == "safety_stop";
+  EXPECT_TRUE(logged) << r.at("safe_holds").dump();
+  // The client: failed, the stop named, the robot's state seen.
+  EXPECT_EQ(cl.at("status"), "failed");
+  EXPECT_NE(cl.at("status_reasons").dump().find("robot safety stop"), std::string::npos) << cl.at("status_reasons").dump();
+  EXPECT_EQ(u64(cl.at("session"), "robot_safety_stops"), 1u);
+  EXPECT_EQ(cl.at("session").at("robot_safety_state"), "SAFETY_STOP_LEVEL_1");
 }
 
 // ------------------------------------------------------------------------------------------------

@@ -50,6 +50,34 @@ TEST(IiwaSimCli, OptionsAndOverridesReachTheRun) {
   EXPECT_GT(j["tracking_error_mean"].get<double>(), 0.0);
 }
 
+// The simulated robot's safety controller in iiwa-sim: N = 2 (the horizon sweep's short end) drives a joint
+// past its velocity limit within the first second. Observed by default (counted, the run goes on), enforced
+// with --safety-stop (the arm is stopped: status safety_stop, exit 1, the stop named).
+TEST(IiwaSimCli, TheSimulatedRobotObservesOrEnforcesItsLimits) {
+  const auto dir = testing_support::fresh_dir("iiwa-sim-safety");
+  const std::string base = std::string(IIWA_SIM_EXE) + " --controller cl --horizon 2 --duration 1.5 --quiet --json ";
+  const auto r = run_command(base + (dir / "observe.json").string());
+  const auto j = read_json(dir / "observe.json");
+  EXPECT_NE(j["status"], "safety_stop") << r.output;
+  const auto& s = j["safety"];
+  EXPECT_EQ(s["mode"], "observe");
+  EXPECT_FALSE(s["stopped"].get<bool>());
+  EXPECT_EQ(s["stops"], 0);
+  ASSERT_GE(s["violations"].get<int>(), 1);
+  EXPECT_EQ(s["first_violation"]["limit_kind"], "velocity");
+  EXPECT_GT(s["first_violation"]["ratio"].get<double>(), 1.0);
+
+  const auto e = run_command(base + (dir / "enforce.json").string() + " --safety-stop");
+  EXPECT_EQ(e.exit_code, 1) << e.output;
+  const auto k = read_json(dir / "enforce.json");
+  EXPECT_EQ(k["status"], "safety_stop");
+  EXPECT_EQ(k["safety"]["mode"], "enforce");
+  EXPECT_TRUE(k["safety"]["stopped"].get<bool>());
+  EXPECT_EQ(k["safety"]["stops"], 1);
+  EXPECT_EQ(k["safety"]["stop"], s["first_violation"]);  // the same first violation, now the stop
+  EXPECT_FALSE(k["safety"]["brakes_closed_t"].is_null());  // braked to standstill within the run
+}
+
 struct BadCase {
   std::string args;
   std::string expected;  // fragment of the message

@@ -76,6 +76,16 @@ TEST(Impairment, ABurstDropsExactlyKPerBurst) {
   EXPECT_EQ(at, (std::vector<int>{1000, 1001, 1002, 1003, 1500, 1501, 1502, 1503, 2000, 2001, 2002, 2003}));
 }
 
+// A burst due while the session is not commanding waits for it (then drops its k), once per slot.
+TEST(Impairment, ABurstWaitsForACommandingSession) {
+  const std::vector<faults::FaultSpec> f{spec("burst,k=3,start=1")};
+  faults::Impairment a(faults::kR2C, 1);
+  std::vector<int> at;
+  for (int i = 0; i < 3000; ++i)
+    if (a.decide(f, 1e-3 * i, /*active=*/i >= 1200).drop) at.push_back(i);
+  EXPECT_EQ(at, (std::vector<int>{1200, 1201, 1202}));
+}
+
 TEST(Impairment, DelayJitterAndTheOtherDecisions) {
   const std::vector<faults::FaultSpec> f{spec("delay,ms=2,jitter=0.5"), spec("duplicate,p=1,dir=c2r"),
                                          spec("blackhole,start=5")};

@@ -159,7 +159,7 @@ bool Proxy::open(std::string& error) {
 // The datagram's faults (in this order): drop; truncate / corrupt a copy; duplicate; delay; reorder.
 void Proxy::impair(Direction& d, Packet& p, std::int64_t now) {
   ++d.n.received;
-  const faults::Verdict v = d.impair.decide(specs_, fault_time(now));
+  const faults::Verdict v = d.impair.decide(specs_, fault_time(now), obs_.robot_active());
   if (v.drop) {
     ++d.n.dropped;
     return;

@@ -84,7 +84,7 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& error) {
   return true;
 }
 
-Verdict Impairment::decide(const std::vector<FaultSpec>& faults, double t) noexcept {
+Verdict Impairment::decide(const std::vector<FaultSpec>& faults, double t, bool active) noexcept {
   Verdict v;
   if (burst_left_.size() != faults.size()) {
     burst_left_.assign(faults.size(), 0);
@@ -100,7 +100,7 @@ Verdict Impairment::decide(const std::vector<FaultSpec>& faults, double t) noexc
       case Kind::Burst: {
         const double since = t - f.start_s;
         const double slot = f.every_s > 0 ? f.start_s + f.every_s * std::floor(since / f.every_s) : f.start_s;
-        if (slot != burst_started_[i]) {  // a new burst begins
+        if (slot != burst_started_[i] && active) {  // a new burst begins (in a commanding session)
           burst_started_[i] = slot;
           burst_left_[i] = f.k;
         }

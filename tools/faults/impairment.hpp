@@ -1,7 +1,8 @@
 // The link faults of iiwa-fault-proxy: what one fault does to the datagrams of one direction in its time
 // window. A fault is given as KIND[,key=value...]:
 //   loss,p=P              drop each datagram with probability P
-//   burst,k=K[,every=S]   drop K consecutive datagrams at the window's start (again every S s)
+//   burst,k=K[,every=S]   drop K consecutive datagrams at the window's start (again every S s), each burst
+//                         starting at the first datagram in COMMANDING_ACTIVE at or after its time
 //   delay,ms=D[,jitter=J] hold each datagram D ms plus a uniform [0, J] ms (order kept: FIFO)
 //   reorder,p=P           with probability P a datagram is held back and sent after the next one
 //   duplicate,p=P         send a datagram twice
@@ -61,8 +62,10 @@ struct Verdict {
 class Impairment {
  public:
   Impairment(std::uint8_t dir, std::uint64_t seed) : dir_(dir), rng_(seed) {}
-  // t: s since the first COMMANDING_ACTIVE (< 0 before it: no fault acts).
-  Verdict decide(const std::vector<FaultSpec>& faults, double t) noexcept;
+  // t: s since the first COMMANDING_ACTIVE (< 0 before it: no fault acts); active: the robot's session is
+  // in COMMANDING_ACTIVE now (a burst due while it is not waits for it, so that it hits a commanding
+  // session whatever this machine's stalls did to the session before).
+  Verdict decide(const std::vector<FaultSpec>& faults, double t, bool active = true) noexcept;
   std::mt19937_64& rng() noexcept { return rng_; }
 
  private:

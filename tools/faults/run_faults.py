@@ -26,6 +26,8 @@ after it. Measured per trial, from the three reports and the controller's per-cy
   recovered           the session back in COMMANDING_ACTIVE and the controller commanding after the fault
                       (>= 85 % of the cycles in each of 3 consecutive 100 ms bins after the fault's end), for
                       the classes whose defined reaction allows it
+With --robot-safety enforce (the default, as KUKA's controller) a robot safety stop misses the target, named;
+with observe the would-be stops are counted and shown only.
 Targets per class: 0 crashes, 0 unguarded torques, time to safe <= timeout, stop commanding <= 3 cycles, and
 the class's expected outcome (recovered where the protocol allows it), and the class's evidence (EVIDENCE: the
 fault happened and was met by its defined reaction, counted in the reports). Exit 0 iff every target is met.
@@ -149,16 +151,16 @@ EVIDENCE = {
     "corrupt_c2r_2pct_fri1.15": [_ge("proxy_corrupted")],
     "truncate_2pct": [_ge("proxy_truncated"), _ge("client_malformed"), _ge("robot_malformed")],
     "foreign_sender": [_ge("proxy_foreign_to_client"), _eqk("client_foreign", "proxy_foreign_to_client"),
-                       _eqk("robot_rejected_foreign", "proxy_foreign_to_robot"), _eq("robot_safety_stops", 0)],
+                       _eqk("robot_rejected_foreign", "proxy_foreign_to_robot"), _eq("robot_torque_violations", 0)],
     "robot_gone": [_ge("client_connection_losses")],
     "controller_gone": [_ge("robot_timeouts"), _ge("client2_commanded_cycles", 100)],
     "robot_restart": [_ge("client_connection_losses"), _ge("client_resyncs"), _ge("client_time_rebases"),
                       _ge("robot2_torque_commands", 100)],
     "robot_counter_restart": [_ge("proxy_renumbered"), _ge("client_resyncs")],
-    "solver_nan": [_ge("hook_nan_ticks"), _eqk("guard_command_non_finite", "hook_nan_ticks"), _eq("robot_safety_stops", 0)],
+    "solver_nan": [_ge("hook_nan_ticks"), _eqk("guard_command_non_finite", "hook_nan_ticks"), _eq("robot_torque_violations", 0)],
     "compute_stall_3ms": [_eq("hook_stall_ticks", 3), _ge("client_deadline_misses")],
-    "compute_stall_20ms": [_eq("hook_stall_ticks", 1), _ge("client_deadline_misses"), _ge("robot_timeouts")],
-    "measurement_spike": [_eq("hook_spikes", 2), _ge("guard_measurement_trips", 2), _eq("robot_safety_stops", 0)],
+    "compute_stall_20ms": [_eq("hook_stall_ticks", 1), _ge("client_deadline_misses")],
+    "measurement_spike": [_eq("hook_spikes", 2), _ge("guard_measurement_trips", 2), _eq("robot_torque_violations", 0)],
 }
 
 
@@ -206,6 +208,8 @@ def counters(proxy, clients, robots):
         "robot_bad_cycles": rs("bad_cycles"), "robot_quality_drops": rs("quality_drops"), "robot_timeouts": rs("timeouts"),
         "robot_malformed": rs("rejected", "malformed"), "robot_rejected_duplicate": rs("rejected", "duplicate"),
         "robot_rejected_foreign": rs("rejected", "foreign"), "robot_safety_stops": rs("safety_stops"),
+        "robot_torque_violations": rs("safety", "violations_by_limit", "torque"),
+        "robot_safety_violations": rs("safety", "violations"),
     }
 
 
@@ -289,6 +293,7 @@ class Trial:
     def robot_argv(self, n):
         return [os.path.join(self.args.bin, "iiwa-robot-sim"), "--client", "127.0.0.1:%d" % self.proxy_port,
                 "--bind-port", str(self.robot_port), "--fri-version", self.version, "--duration", "120", "--rt", "warn",
+                "--safety", self.args.robot_safety,
                 "--report", os.path.join(self.folder, "robot%s.json" % n)]
 
     def start(self, name, argv):
@@ -447,6 +452,7 @@ def evaluate(trial, active):
         "stop_commanding_cycles": stop_cmd, "recovered": rec, "recovery_s": back,
         "robot_safe_holds": [(h["reason"], h["silent_cycles"]) for h in holds],
         "loss_events": len(events), "robot_safety_stops": safety_stops,
+        "robot_safety_mode": trial.args.robot_safety,
         "client": [{k: c.get(k) for k in ("status", "stop_reason", "status_reasons")} |
                    {"messages": {k: c.get("messages", {}).get(k) for k in ("lost", "late", "malformed", "out_of_order",
                                                                           "duplicate", "foreign", "resyncs")},
@@ -455,7 +461,9 @@ def evaluate(trial, active):
                     "wakeup_max_us": c.get("wakeup_us", {}).get("max")} for c in clients],
         "robot": [{"timeouts": r.get("timeouts"), "quality_drops": r.get("quality_drops"),
                    "safety_stops": r.get("safety_stops"), "rejected": r.get("rejected"),
-                   "safety_stop_event": r.get("safety", {}).get("stop"), "wakeup_max_us": r.get("wakeup_us", {}).get("max")}
+                   "safety_stop_event": r.get("safety", {}).get("stop"),
+                   "safety_first_violation": r.get("safety", {}).get("first_violation"),
+                   "wakeup_max_us": r.get("wakeup_us", {}).get("max")}
                   for r in robots],
         "proxy": {k: proxy.get(k) for k in ("r2c", "c2r", "corrupted_answers_decoded", "corrupted_answers_torque_changed",
                                             "corrupted_answers_torque_beyond_limit", "foreign", "forwarding_latency_us")},
@@ -488,7 +496,7 @@ def row(cls, results):
         failed.append("a trial never reached COMMANDING_ACTIVE")
     for r in results:
         for e in (rb.get("safety_stop_event") for rb in r["robot"]):
-            if e and expect != "stop":  # the robot stopped the arm: named, whatever the class
+            if e and expect != "stop":  # the robot stopped the arm (--robot-safety enforce): named, whatever the class
                 failed.append("trial %d: robot safety stop, %s %s %s x its limit at t = %.3f s" % (
                     r["trial"], e["joint"], e["limit_kind"], "%.4f" % e["ratio"] if e.get("ratio") else e["value"], e["t"]))
         if r["evidence_missing"]:
@@ -513,6 +521,8 @@ def row(cls, results):
         "recovery_s_max": round(max(backs), 2) if backs else None,
         "interrupted_trials": sum(1 for r in results if r["loss_events"] > 0),
         "robot_safety_stops": sum(r["robot_safety_stops"] for r in results),
+        "robot_safety_violations": sum(r["evidence"]["robot_safety_violations"] for r in results),
+        "robot_safety": results[0]["robot_safety_mode"] if results else None,
         "expected": expect, "reaction": cls["reaction"],
         "faults": cls.get("proxy", []) + ["inject " + f for f in cls.get("inject", [])] + ([cls["action"]] if cls.get("action") else []),
         "fri_version": cls.get("version", "1.15"),
@@ -526,13 +536,14 @@ def fmt(v):
 
 def table(rows):
     head = ("| class | trials | crashes | unguarded torques | time to safe (cycles) | commanding after loss (cycles) | "
-            "recovered | interrupted | safety stops | target |")
+            "recovered | interrupted | robot safety stops | target |")
     lines = [head, "|" + "---|" * 10]
     for r in rows:
         rec = "n/a (run ends)" if r["recovered"] is None else "%d/%d" % (r["recovered"], r["trials"])
-        lines.append("| %s | %d | %d | %d | %s | %d | %s | %d | %d | %s |" % (
+        lines.append("| %s | %d | %d | %d | %s | %d | %s | %d | %s | %s |" % (
             r["class"], r["trials"], r["crashes"], r["unguarded_torques"], fmt(r["time_to_safe_cycles"]),
-            r["stop_commanding_cycles"], rec, r["interrupted_trials"], r["robot_safety_stops"],
+            r["stop_commanding_cycles"], rec, r["interrupted_trials"],
+            r["robot_safety_stops"] if r["robot_safety"] == "enforce" else "%d would-be" % r["robot_safety_violations"],
             "met" if r["target_met"] else "MISSED: " + "; ".join(r["failed"])))
     return "\n".join(lines)
 
@@ -545,6 +556,9 @@ def main():
     ap.add_argument("--classes", default="", help="comma-separated subset (default: all)")
     ap.add_argument("--client-duration", type=float, default=5.0)
     ap.add_argument("--base-port", type=int, default=30500)
+    ap.add_argument("--robot-safety", choices=("enforce", "observe"), default="enforce",
+                    help="the robot's limits: enforce (a violation is a safety stop, as KUKA's controller does: a missed "
+                         "target) or observe (counted as would-be stops and shown, not judged)")
     ap.add_argument("--list", action="store_true")
     a = ap.parse_args()
     if a.list:

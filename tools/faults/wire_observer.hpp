@@ -36,6 +36,8 @@ class WireObserver {
 
   double since_start(std::int64_t ns) const { return 1e-9 * static_cast<double>(ns - t0_ns_); }
   bool seen_active() const { return first_active_ns_ >= 0; }
+  // The robot's latest message (as it sent it) was COMMANDING_ACTIVE.
+  bool robot_active() const { return robot_state_ == fri::SessionState::CommandingActive; }
   std::int64_t first_active_ns() const { return first_active_ns_; }
   nlohmann::json report() const;
 
