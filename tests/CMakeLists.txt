@@ -49,7 +49,7 @@ endif()
 
 # --- the simulated robot --------------------------------------------------------------------
 if(TARGET iiwa_sim)
-  add_executable(test_robot_sim sim/test_robot_sim.cpp)
+  add_executable(test_robot_sim sim/test_robot_sim.cpp sim/test_safety_monitor.cpp)
   target_link_libraries(test_robot_sim PRIVATE iiwa_sim test_support GTest::gtest_main)
   gtest_discover_tests(test_robot_sim)
 endif()
@@ -107,6 +107,11 @@ endif()
 # --- the real-time programs as processes (iiwa-mpc, iiwa-robot-sim) ---------------------------
 if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
+endif()
+
+# --- the fault campaign: the proxy's link faults (faults.Impairment*) and the reduced campaign (faults.reduced)
+if(TARGET iiwa-fault-proxy AND TARGET iiwa-mpc AND TARGET iiwa-robot-sim)
+  add_subdirectory(faults)
 endif()
 
 # --- the PREEMPT_RT target in a VM (tools/hil/, make hil; CTest label "hil") --------------------
