@@ -8,8 +8,10 @@
 // set-up (rt/setup.hpp), the wait for the robot and the controller's initial solve. Then the loop
 // (loop/control_loop.hpp): every cycle is measurement -> guard -> controller -> guard -> command ->
 // log record, with no allocation, lock, printing or blocking I/O; a SPSC ring hands the records to the
-// CSV log thread. Deadline policy: no new solver iteration starts after the iteration cut-off (default
-// 60 % of the period); a missed period is counted and skipped. Then the report (JSON).
+// CSV log thread. The command is sent right after the controller's feedback phase (u0 from the prepared
+// policy, a few us); the preparation for the next cycle runs after the send. Deadline policy: the tick's
+// compute is cut where it can be once the budget (--iteration-cutoff-us, default 60 % of the period) has
+// passed, counted as a budget cut; a missed period is counted and skipped. Then the report (JSON).
 //
 // Status (report and exit code, loop/report.hpp): 0 ok; 5 degraded (it ran, with session
 // interruptions, guard trips, controller fallbacks or deadline misses above --max-deadline-miss-ratio,
@@ -190,6 +192,9 @@ struct Outcome {
   std::vector<task_metrics::Arrival> arrivals;
   double last_ee_error_mm = -1.0;
   loop::CycleCounters cycle;
+  // Measurement in -> command out of every commanding cycle (1 us bins up to 10 ms).
+  rt::LatencyHistogram command_latency{10000, 0};
+  rt::LatencyHistogram command_ready{10000, 0};  // measurement in -> command handed to send()
 };
 
 json controller_section(const Setup& s, const Options& o, const Outcome& out) {
@@ -205,8 +210,19 @@ json controller_section(const Setup& s, const Options& o, const Outcome& out) {
   j["fresh_cycles"] = out.cycle.fresh;
   j["commanded_cycles"] = out.cycle.commanded;
   j["fallback_ticks"] = out.cycle.fallback_ticks;
-  if (const auto* mpc = dynamic_cast<const control::MpcController*>(s.controller.get()))
+  j["budget_cuts"] = out.cycle.budget_cuts;
+  j["command_latency_us"] = rt::summarize_histogram(out.command_latency);
+  j["command_latency_definition"] =
+      "measurement received -> command sent (guard + controller feedback + guard + send) per commanding cycle; "
+      "the controller's preparation runs after the send";
+  j["command_ready_us"] = rt::summarize_histogram(out.command_ready);
+  j["command_ready_definition"] = "measurement received -> command handed to send() (guard + feedback + guard)";
+  if (const auto* mpc = dynamic_cast<const control::MpcController*>(s.controller.get())) {
     j["last_solver_status"] = iiwa_solver::to_string(mpc->last_tick().solver_status);
+    const control::MpcStats& ms = mpc->stats();
+    j["mpc_stats"] = {{"ticks", ms.ticks}, {"fallback_ticks", ms.fallback_ticks}, {"budget_cuts", ms.budget_cuts},
+                      {"prepare_failures", ms.prepare_failures}, {"restarts", ms.restarts}};
+  }
   j["arrivals"] = json::array();
   for (const auto& a : out.arrivals)
     j["arrivals"].push_back({{"t", a.t}, {"target", std::string(1, a.target)}, {"ee_error_mm", a.ee_error_mm}});
@@ -264,6 +280,10 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
         if (out.arrivals.size() < out.arrivals.capacity()) out.arrivals.push_back(a);
       }
     }
+    if (r.commanded) {
+      out.command_latency.record(r.latency_ns, r.cycle);
+      out.command_ready.record(r.ready_ns, r.cycle);
+    }
     if (ring != nullptr) ring->push(r);
   });
   out.cycle = cycle.counters();
@@ -312,7 +332,10 @@ int report(const Options& o, const Setup& s, const Outcome& out, const rt::Cycle
             << stats.missed_periods() << " deadline misses, compute p50/p99/p99.9/max " << cs["p50"].get<double>()
             << "/" << cs["p99"].get<double>() << "/" << cs["p999"].get<double>() << "/" << cs["max"].get<double>()
             << " us, page faults " << lr.monitor->usage().minor_faults << "+" << lr.monitor->usage().major_faults
-            << ", allocations " << lr.monitor->allocations() << ", guard trips " << s.guard->counters().trips << "\n";
+            << ", allocations " << lr.monitor->allocations() << ", guard trips " << s.guard->counters().trips
+            << ", command latency p50/p99/max " << out.command_latency.percentile_us(0.5) << "/"
+            << out.command_latency.percentile_us(0.99) << "/" << out.command_latency.percentile_us(1.0)
+            << " us, budget cuts " << out.cycle.budget_cuts << "\n";
   for (const std::string& why : out.verdict.reasons) std::cerr << "iiwa-mpc:   " << why << "\n";
   return loop::exit_code(out.verdict.status);
 }
@@ -385,8 +408,8 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", o.iterations, "max FDDP iterations per tick (overrides mpc.iterations)")
       ->check(CLI::Range(1, 1000));
   app.add_option("--iteration-cutoff-us", o.iteration_cutoff_us,
-                 "no new FDDP iteration starts this long after the tick began, in us (default 60 % of the period; "
-                 "a running iteration is not cut)")
+                 "the tick's compute budget from the measurement on, in us (default 60 % of the period): past it "
+                 "the preparation is cut between nodes and the best available policy is used (budget_cuts)")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--priority", o.priority, "SCHED_FIFO priority of the loop thread")
       ->check(CLI::Range(1, 99))->capture_default_str();

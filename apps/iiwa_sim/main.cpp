@@ -39,6 +39,11 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const control::TaskConfi
   j["joint_limit_margin_rad"] = r.joint_limit_margin;
   j["solve_us"] = {{"median", r.solve_us.median}, {"p99", r.solve_us.p99}, {"p999", r.solve_us.p999},
                    {"max", r.solve_us.max}};
+  j["latency_us"] = {{"median", r.latency_us.median}, {"p99", r.latency_us.p99}, {"p999", r.latency_us.p999},
+                     {"max", r.latency_us.max}};
+  j["latency_definition"] =
+      "measurement in -> command handed to the transport (guard + controller feedback + guard) per commanding cycle";
+  j["budget_cuts"] = r.budget_cuts;
   j["fallback_ticks"] = r.fallback_ticks;
   j["guard"] = {{"trips", r.guard_trips}, {"limited_cycles", r.guard_limited}};
   j["status"] = closed_loop::to_string(r.status);
@@ -101,7 +106,8 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", o.iterations, "FDDP iterations per tick (overrides mpc.iterations)")
       ->check(CLI::Range(1, 1000));
   app.add_option("--iteration-cutoff-us", o.iteration_cutoff_us,
-                 "no new FDDP iteration starts this long after the tick began, in us (0 = none; a running one is not cut)")
+                 "the tick's compute budget from the measurement on, in us (0 = none): past it the preparation is "
+                 "cut between nodes and the best available policy is used (counted as budget_cuts)")
       ->check(CLI::Range(0.0, 1e7));
   app.add_option("--seed", o.seed, "seed of the simulated sensors' noise (overrides sim.seed)")
       ->check(CLI::Range(0LL, 1LL << 62));

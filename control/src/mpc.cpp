@@ -95,21 +95,27 @@ bool MpcController::init(const JointState& x0) {
   const auto ocp = make_problem(p_, x);
   iiwa_solver::SolverOptions o;
   o.max_iterations = 100;
+  solver_->clear_deadline();
   if (solver_->init(*ocp, o) != Status::Ok) return false;
   if (iiwa_solver::apply_pick_place(*solver_, p_.task, 0.0) != Status::Ok) return false;
   const Status s = solver_->solve(100);
   if (s == Status::NonFinite || s == Status::InvalidInput || s == Status::NotInitialised) return false;
   o.max_iterations = p_.max_iterations;
-  o.time_limit_s = p_.iteration_cutoff_s;
   o.rollout_relinearise_nodes = p_.warm_start == MpcParams::WarmStart::Exact || p_.relinearise_nodes >= p_.horizon
                                     ? -1
                                     : p_.relinearise_nodes;
   o.accept_full_step = p_.full_step;
   if (solver_->set_options(o) != Status::Ok) return false;
+  // The first feedback's policy: the direction at the converged solution.
+  if (solver_->prepare_direction() != Status::Ok) return false;
   info_ = MpcTickInfo{};
   info_.x1_pred = x;
-  t_prev_ = 0.0;
-  started_ = false;
+  stats_ = MpcStats{};
+  x_pred_ = x;
+  x_start_ = x;
+  x_meas_ = x;
+  measurement_ok_ = false;
+  policy_ok_ = true;
   need_reset_ = false;
   return true;
 }
@@ -119,70 +125,147 @@ TickStatus MpcController::fallback(iiwa_solver::Status why, Command& cmd) noexce
   cmd.tau.setZero();
   cmd.gravity.setZero();
   info_.tau.setZero();
-  need_reset_ = true;
+  ++stats_.fallback_ticks;
+  info_.feedback_s = std::chrono::duration<double>(Clock::now() - tick_start_).count();
   return TickStatus::Fallback;
 }
 
+// The feedback phase: the prepared policy at the measured (closed loop) or predicted (open loop) state.
 TickStatus MpcController::feedback(double t, const JointState& measured, Command& cmd) noexcept {
   using namespace iiwa_solver;
-  const Clock::time_point t0 = Clock::now();
-  if (!measured.q.allFinite() || !measured.v.allFinite() || !std::isfinite(t)) return fallback(Status::InvalidInput, cmd);
-  FddpSolver& s = *solver_;
-  VectorX x_meas;
-  x_meas << measured.q, measured.v;
-
-  // 1. Warm start shifted by the elapsed fraction of a node (or restarted after a fallback).
-  if (need_reset_) {
-    s.set_x0(x_meas);
-    s.set_quasi_static_guess();
-    need_reset_ = false;
-  } else if (started_) {
-    double phi = (t - t_prev_) / p_.node_dt;
-    phi = phi < 0.0 ? 0.0 : (phi > 1.0 ? 1.0 : phi);
-    s.shift_warm_start(phi, p_.warm_start == MpcParams::WarmStart::Interpolate);
-  }
-  info_.x1_pred = s.xs()[0];
-  started_ = true;
-  t_prev_ = t;
-
-  // 2. Weights at t + k delta;  3. the initial state.
-  Status st = apply_pick_place(s, p_.task, t);
-  if (st == Status::Ok)
-    st = s.set_x0(p_.mode == MpcParams::Mode::ClosedLoop ? x_meas : VectorX(info_.x1_pred));
-  if (st != Status::Ok) return fallback(st, cmd);
-
-  // 4. Solve from the shifted trajectory (infeasible: x0 moved).
-  st = s.solve(p_.max_iterations);
-  info_.solver_status = st;
-  info_.iterations = s.info().iterations;
-  info_.forward_passes = s.info().forward_passes;
-  info_.backward_passes = s.info().backward_passes;
-  info_.cost = s.info().cost;
-  if (st == Status::NonFinite || st == Status::InvalidInput || st == Status::NotInitialised) return fallback(st, cmd);
-
-  // 5. The policy at the first node. When no step was accepted the trajectory still starts at the
-  //    warm start, so the last feedback gain maps the measured state onto it.
-  const auto xs = s.xs();
-  VectorU u0 = s.us()[0];
-  const VectorX dx0 = s.problem().x0 - xs[0];
-  if (dx0.lpNorm<Eigen::Infinity>() > 0.0) u0 -= s.feedback(0) * dx0;
+  tick_start_ = Clock::now();
+  ++stats_.ticks;
+  info_.budget_cut = false;
+  info_.prepare_s = 0.0;
+  info_.x1_pred = x_pred_;
+  measurement_ok_ = measured.q.allFinite() && measured.v.allFinite() && std::isfinite(t);
+  if (!measurement_ok_) return fallback(Status::InvalidInput, cmd);
+  t_ = t;
+  x_meas_ << measured.q, measured.v;
+  if (need_reset_ || !policy_ok_) return fallback(info_.solver_status, cmd);
+  const FddpSolver& s = *solver_;
+  x_start_ = p_.mode == MpcParams::Mode::ClosedLoop ? x_meas_ : x_pred_;
+  VectorU u0;
+  s.first_control(x_start_, u0);
   info_.u0 = u0;
 
-  const double a = p_.control_dt / p_.node_dt;
-  const VectorX x_next = (1.0 - a) * xs[0] + a * xs[1];  // x*(t + dt)
-  const VectorQ qg = p_.gravity_at == MpcParams::GravityAt::Predicted ? VectorQ(x_next.head<kNq>()) : measured.q;
+  // q(t + dt) = q_s + dt v_1 (the integrator: q_1 = q_0 + delta v_1), v_1 ~ v_s + (v_1 - v_0) of the plan.
+  const auto xs = s.xs();
+  const VectorQ qg = p_.gravity_at == MpcParams::GravityAt::Predicted
+                         ? VectorQ(x_start_.head<kNq>() + p_.control_dt * (x_start_.tail<kNv>() + xs[1].tail<kNv>() -
+                                                                           xs[0].tail<kNv>()))
+                         : measured.q;
   robot_.gravity(qg, cmd.gravity);
-
   VectorQ tau = u0;
   if (p_.mode == MpcParams::Mode::OpenLoop) {
-    tau += p_.kp.cwiseProduct(info_.x1_pred.head<kNq>() - measured.q) +
-           p_.kd.cwiseProduct(info_.x1_pred.tail<kNv>() - measured.v);
+    tau += p_.kp.cwiseProduct(x_pred_.head<kNq>() - measured.q) + p_.kd.cwiseProduct(x_pred_.tail<kNv>() - measured.v);
   }
-  if (!tau.allFinite() || !cmd.gravity.allFinite()) return fallback(Status::NonFinite, cmd);
+  if (!tau.allFinite() || !cmd.gravity.allFinite()) {
+    need_reset_ = true;
+    return fallback(Status::NonFinite, cmd);
+  }
   info_.tau = tau;
   cmd.tau = tau;
-  info_.solve_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  info_.feedback_s = std::chrono::duration<double>(Clock::now() - tick_start_).count();
   return TickStatus::Ok;
+}
+
+// The preparation phase (mpc.hpp): the step from x_s, the warm start and weights for t + dt, further
+// iterations, the next policy; within the budget from the measurement on.
+void MpcController::prepare() noexcept {
+  const Clock::time_point t0 = Clock::now();
+  iiwa_solver::FddpSolver& s = *solver_;
+  if (p_.iteration_cutoff_s > 0.0)
+    s.set_deadline(tick_start_ + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(p_.iteration_cutoff_s)));
+  else
+    s.clear_deadline();
+  info_.iterations = 0;
+  info_.forward_passes = 0;
+  info_.backward_passes = 0;
+  const double t_next = t_ + p_.control_dt;
+  bool ok = true;
+  if (need_reset_) {
+    ok = measurement_ok_ && restart(t_next);  // no usable measurement: wait for one
+  } else {
+    // Without a usable measurement there is no step: the warm start only moves on.
+    if (measurement_ok_ && policy_ok_) ok = step();
+    ok = ok && warm_start_next(t_next);
+  }
+  if (ok) prepare_policy();
+  if (!ok && !(need_reset_ && !measurement_ok_)) {
+    ++stats_.prepare_failures;
+    need_reset_ = true;
+    policy_ok_ = false;
+  }
+  s.clear_deadline();
+  if (info_.budget_cut) ++stats_.budget_cuts;
+  info_.prepare_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  info_.solve_s = info_.feedback_s + info_.prepare_s;
+}
+
+// Accounts one solver call; false when it failed (not for a budget cut: Timeout).
+bool MpcController::accept(iiwa_solver::Status st) noexcept {
+  using iiwa_solver::Status;
+  const iiwa_solver::SolveInfo& i = solver_->info();
+  info_.forward_passes += i.forward_passes;
+  info_.backward_passes += i.backward_passes;
+  info_.budget_cut = info_.budget_cut || i.budget_cut;
+  const bool failed = st == Status::NonFinite || st == Status::InvalidInput || st == Status::NotInitialised ||
+                      st == Status::RegularisationLimit || st == Status::LineSearchFailed;
+  info_.solver_status = st;
+  return !failed;
+}
+
+// 1. x0 <- x_s and the prepared step from it.
+bool MpcController::step() noexcept {
+  iiwa_solver::FddpSolver& s = *solver_;
+  if (!accept(s.set_x0(x_start_))) return false;
+  const iiwa_solver::Status st = s.apply_direction();
+  if (!accept(st)) return false;
+  ++info_.iterations;
+  info_.cost = s.info().cost;
+  return true;
+}
+
+// 2-4. The warm start for t_next: shift by dt / delta, x0 <- x1*, the weights, further iterations.
+bool MpcController::warm_start_next(double t_next) noexcept {
+  iiwa_solver::FddpSolver& s = *solver_;
+  const double phi = p_.control_dt / p_.node_dt;
+  if (!accept(s.shift_warm_start(phi, p_.warm_start == MpcParams::WarmStart::Interpolate))) return false;
+  x_pred_ = s.xs()[0];
+  if (!accept(s.set_x0(x_pred_))) return false;
+  if (!accept(iiwa_solver::apply_pick_place(s, p_.task, t_next))) return false;
+  if (p_.max_iterations > 1 && !info_.budget_cut) {
+    if (!accept(s.solve(p_.max_iterations - 1))) return false;
+    info_.iterations += s.info().iterations;
+  }
+  return true;
+}
+
+// After a failure: the quasi-static guess at the measured state, the weights for t_next.
+bool MpcController::restart(double t_next) noexcept {
+  iiwa_solver::FddpSolver& s = *solver_;
+  const iiwa_solver::VectorX& x = x_meas_;
+  ++stats_.restarts;
+  need_reset_ = false;
+  x_pred_ = x;
+  if (!accept(s.set_x0(x))) return false;
+  s.set_quasi_static_guess();
+  return accept(iiwa_solver::apply_pick_place(s, p_.task, t_next));
+}
+
+// 5. Derivatives and backward pass: the next feedback's k_0, K_0 (a budget cut keeps the last gains).
+void MpcController::prepare_policy() noexcept {
+  iiwa_solver::FddpSolver& s = *solver_;
+  const iiwa_solver::Status st = s.prepare_direction();
+  if (!accept(st)) {
+    ++stats_.prepare_failures;
+    need_reset_ = true;
+    policy_ok_ = false;
+    return;
+  }
+  if (st == iiwa_solver::Status::Ok) policy_ok_ = true;
 }
 
 }  // namespace control

@@ -105,6 +105,7 @@ Status FddpSolver::solve(std::span<const VectorX> xs, std::span<const VectorU> u
   for (int k = 0; k < N; ++k) w.us[next][static_cast<std::size_t>(k)] = us[static_cast<std::size_t>(k)];
   w.dyn_valid[next].fill(false);
   w.cur = next;
+  w.direction_ready = false;
   w.is_feasible = is_feasible;
   w.was_feasible = false;
   w.full_step_accepted = true;
@@ -112,7 +113,7 @@ Status FddpSolver::solve(std::span<const VectorX> xs, std::span<const VectorU> u
   if (!compute_derivatives()) {
     w.cur = prev;
     w.is_feasible = prev_feasible;
-    return finish(Status::NonFinite, 0);
+    return finish(w.cut ? Status::Timeout : Status::NonFinite, 0);
   }
   return run(max_iterations);
 }
@@ -124,8 +125,50 @@ Status FddpSolver::solve(int max_iterations) noexcept {
   w.is_feasible = false;
   w.was_feasible = false;
   begin_solve();
-  if (!compute_derivatives()) return finish(Status::NonFinite, 0);
+  if (!compute_derivatives()) return finish(w.cut ? Status::Timeout : Status::NonFinite, 0);
   return run(max_iterations);
+}
+
+// ================================================================================================
+// Real-time iteration (fddp.hpp): the preparation, then, after set_x0(x^), the step
+// ================================================================================================
+
+// Derivatives and backward pass at the current trajectory, as the first half of an iteration of
+// solve() from it (infeasible, mu from reg_min).
+Status FddpSolver::prepare_direction() noexcept {
+  if (!initialised_) return Status::NotInitialised;
+  FddpWorkspace& w = *ws_;
+  w.is_feasible = false;
+  w.was_feasible = false;
+  w.direction_ready = false;
+  begin_solve();
+  w.preg = w.options.reg_min;
+  if (!compute_derivatives()) return finish(w.cut ? Status::Timeout : Status::NonFinite, 0);
+  return finish(compute_direction(false), 0);
+}
+
+// The second half: the line search of the prepared direction from the current x0 (with
+// accept_full_step the alpha = 1 rollout whenever it is finite), then the regularisation update. Without
+// a prepared direction: the rollout of the feedback policy alone (k = 0), accepted when finite.
+Status FddpSolver::apply_direction() noexcept {
+  if (!initialised_) return Status::NotInitialised;
+  FddpWorkspace& w = *ws_;
+  begin_solve();
+  if (!w.direction_ready) {
+    ++w.info.forward_passes;
+    w.steplength = 1.0;
+    if (!rollout(1.0, rollout_linearises())) return finish(Status::NonFinite, 0);
+    accept_trial();
+    return finish(Status::Ok, 1);
+  }
+  int non_finite = 0;
+  const Trial t = line_search(non_finite);
+  if (non_finite == kNumAlphas) return finish(Status::NonFinite, 0);
+  const bool regularisation_ok = update_regularisation();
+  w.stop = std::abs(t.d1 + 0.5 * t.d2);
+  if (w.cut && !t.accepted) return finish(Status::Timeout, 1);
+  if (!regularisation_ok) return finish(Status::LineSearchFailed, 1);
+  return finish(t.accepted ? Status::Ok : Status::MaxIterations, 1);
 }
 
 // Iterations, after compute_derivatives() at the starting trajectory succeeded.
@@ -144,6 +187,7 @@ Status FddpSolver::run(int max_iterations) noexcept {
     int non_finite = 0;
     const Trial t = line_search(non_finite);
     if (non_finite == kNumAlphas) return finish(Status::NonFinite, iter);
+    if (w.cut && !t.accepted) return finish(Status::Timeout, iter + 1);
     recalc = t.accepted;
     if (!update_regularisation()) return finish(Status::LineSearchFailed, iter);
     w.stop = std::abs(t.d1 + 0.5 * t.d2);
@@ -152,7 +196,7 @@ Status FddpSolver::run(int max_iterations) noexcept {
                                                        t.dVexp,     preg_used, w.stop,     t.accepted,   w.was_feasible};
     }
     if (w.was_feasible && w.stop < o.stop_threshold) return finish(Status::Converged, iter);
-    if (o.time_limit_s > 0.0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.time_limit_s)
+    if (w.cut || (o.time_limit_s > 0.0 && std::chrono::duration<double>(Clock::now() - t0).count() > o.time_limit_s))
       return finish(Status::Timeout, iter + 1);
   }
   return finish(Status::MaxIterations, max_iter);
@@ -170,6 +214,8 @@ void FddpSolver::begin_solve() noexcept {
   w.info.derivatives_us = 0.0;
   w.info.backward_us = 0.0;
   w.info.forward_us = 0.0;
+  w.info.budget_cut = false;
+  w.cut = false;
 }
 
 Status FddpSolver::finish(Status s, int iterations) noexcept {
@@ -186,18 +232,21 @@ Status FddpSolver::finish(Status s, int iterations) noexcept {
 }
 
 // computeDirection: derivatives (unless current), then the backward pass, raising the regularisation
-// until it succeeds.
+// until it succeeds (a pass cut by the deadline is not retried: Timeout).
 Status FddpSolver::compute_direction(bool recalc) noexcept {
   FddpWorkspace& w = *ws_;
+  w.direction_ready = false;
   while (true) {
-    if (recalc && !compute_derivatives()) return Status::NonFinite;
+    if (recalc && !compute_derivatives()) return w.cut ? Status::Timeout : Status::NonFinite;
     ++w.info.backward_passes;
     if (backward_pass()) break;
+    if (w.cut) return Status::Timeout;
     recalc = false;
     increase_regularisation();
     if (w.preg == w.options.reg_max) return Status::RegularisationLimit;
   }
   update_expected_improvement();
+  w.direction_ready = true;
   return Status::Ok;
 }
 
@@ -208,6 +257,7 @@ FddpSolver::Trial FddpSolver::line_search(int& non_finite) noexcept {
   const bool linearise = rollout_linearises();
   Trial last;
   for (double alpha : kAlphas) {
+    if (alpha != 1.0 && detail::past_deadline(w)) break;  // budget cut before the extra trials
     w.steplength = alpha;
     const Trial t = try_step(alpha, linearise && alpha == 1.0);
     if (!t.finite) {
@@ -262,6 +312,7 @@ void FddpSolver::accept_trial() noexcept {
   w.full_step_accepted = w.steplength == 1.0;
   w.cur = 1 - w.cur;
   w.cost = w.cost_try;
+  w.direction_ready = false;  // the step consumed the feedforward
 }
 
 // After the line search: mu down after a long step, up after a short one; false when it hit reg_max.
@@ -324,6 +375,7 @@ bool FddpSolver::compute_derivatives() noexcept {
   double check = 0.0;  // NaN/Inf anywhere in the derivatives propagates into this sum
   bool prev_exact = false;  // node k - 1 was linearised at its point in this pass
   for (int k = 0; k < N; ++k) {
+    if (detail::past_deadline(w)) return false;  // budget cut between nodes (w.cut tells it from NonFinite)
     const auto i = static_cast<std::size_t>(k);
     RunningLinearisation& L = w.pool[static_cast<std::size_t>(slot[i])];
     const bool copy = prev_exact && same_point(xs[i], us[i], xs[i - 1], us[i - 1]);
@@ -336,6 +388,7 @@ bool FddpSolver::compute_derivatives() noexcept {
         L.Bt8 = P.Bt8;
         xn[i] = xn[i - 1];
       } else {
+        detail::node_hook(w, k);
         running_linearise_dynamics(robot_, w.problem.dt, xs[i], us[i], xn[i], L);
         ++w.info.linearised_nodes;
       }
@@ -394,6 +447,7 @@ bool FddpSolver::backward_pass() noexcept {
   int next = 0;
   if (!terminal_value_function(V[next], p)) return false;
   for (int t = w.problem.N - 1; t >= 0; --t) {
+    if (detail::past_deadline(w)) return false;  // budget cut between nodes: the last complete policy stays
     ActionValue Q;
     compute_action_value(t, V[next], p, Q);
     if (!compute_gains(t, Q)) return false;
@@ -581,7 +635,11 @@ bool FddpSolver::rollout(double alpha, bool linearise) noexcept {
   for (int t = 0; t < N; ++t) {
     const auto i = static_cast<std::size_t>(t);
     trial_point(t, alpha, *xnext);
-    cost += trial_node(t, linearise && (in_window(t) || !w.dyn_valid[w.cur][i]), linearise);
+    // Past the deadline the remaining nodes keep their last linearisation (or get none: the next
+    // derivative phase linearises them).
+    const bool old_valid = w.dyn_valid[w.cur][i];
+    const bool exact = linearise && (in_window(t) || !old_valid) && !detail::past_deadline(w);
+    cost += trial_node(t, exact, linearise && old_valid);
     if (!(cost < kHuge) || !bounded(w.xnext[trial][i])) {
       for (int j = t; j < N; ++j) valid[static_cast<std::size_t>(j)] = false;
       return false;
@@ -617,7 +675,7 @@ void FddpSolver::trial_point(int t, double alpha, const VectorX& xnext) noexcept
   if (!w.is_feasible && alpha != 1.0) close_gap(t, alpha, x);
   const VectorP dx = padded(x - w.xs[w.cur][i]);
   VectorU& u = w.us[trial][i];
-  u = w.us[w.cur][i] - alpha * pol.k[i];
+  u = w.us[w.cur][i] - (w.direction_ready ? alpha : 0.0) * pol.k[i];  // k = 0 without a prepared direction
   u.noalias() -= pol.Kt[i].transpose().lazyProduct(dx);
   if (w.box) u = u.cwiseMax(w.problem.u_lower).cwiseMin(w.problem.u_upper);
 }
@@ -635,6 +693,7 @@ double FddpSolver::trial_node(int t, bool exact, bool keep) noexcept {
   RunningLinearisation& to = w.pool[static_cast<std::size_t>(w.slot[trial][i])];
   w.dyn_valid[trial][i] = exact || keep;
   if (exact) {
+    detail::node_hook(w, t);
     running_linearise_dynamics(robot_, dt, x, u, w.xnext[trial][i], to);
     ++w.info.linearised_nodes;
     return running_cost(robot_, c, dt, x, u);

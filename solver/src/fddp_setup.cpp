@@ -88,6 +88,7 @@ Status FddpSolver::init(const OcpProblem& problem, const SolverOptions& options)
   w.is_feasible = false;
   w.was_feasible = false;
   w.full_step_accepted = true;
+  w.direction_ready = false;
   initialised_ = true;
   set_quasi_static_guess();
   return Status::Ok;
@@ -143,6 +144,7 @@ void FddpSolver::set_quasi_static_guess() noexcept {
   for (int k = 0; k < N; ++k) w.us[w.cur][static_cast<std::size_t>(k)] = g;
   w.dyn_valid[w.cur].fill(false);
   w.is_feasible = false;
+  w.direction_ready = false;
 }
 
 void FddpSolver::invalidate_linearisation() noexcept {
@@ -170,6 +172,7 @@ void FddpSolver::shift_warm_start() noexcept {
   // node N-1 now pairs the old x_N with the old u_{N-1}: not linearised yet
   slot[static_cast<std::size_t>(N - 1)] = first;
   valid[static_cast<std::size_t>(N - 1)] = false;
+  w.direction_ready = false;
 }
 
 Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcept {
@@ -203,7 +206,32 @@ Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcep
   valid[static_cast<std::size_t>(N - 1)] = false;
   if (!keep_linearisation) valid.fill(false);
   w.is_feasible = false;
+  w.direction_ready = false;
   return Status::Ok;
+}
+
+bool FddpSolver::direction_ready() const noexcept { return ws_->direction_ready; }
+
+// u = u_0 - k_0 - K_0 (x - x_0), the same operations as the rollout's first node (trial_point with
+// alpha = 1), so the two agree bitwise.
+void FddpSolver::first_control(const VectorX& x, VectorU& u) const noexcept {
+  const FddpWorkspace& w = *ws_;
+  const PolicyBuffer& pol = w.policy[w.active];
+  const VectorP dx = detail::padded(x - w.xs[w.cur][0]);
+  u = w.us[w.cur][0] - (w.direction_ready ? 1.0 : 0.0) * pol.k[0];
+  u.noalias() -= pol.Kt[0].transpose().lazyProduct(dx);
+  if (w.box) u = u.cwiseMax(w.problem.u_lower).cwiseMin(w.problem.u_upper);
+}
+
+void FddpSolver::set_deadline(std::chrono::steady_clock::time_point t) noexcept {
+  ws_->has_deadline = true;
+  ws_->deadline = t;
+}
+void FddpSolver::clear_deadline() noexcept { ws_->has_deadline = false; }
+
+void FddpSolver::set_node_hook(NodeHook hook, void* user) noexcept {
+  ws_->node_hook = hook;
+  ws_->node_hook_user = user;
 }
 
 // ================================================================================================

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cmath>
 
 #include "iiwa_solver/box_qp.hpp"
@@ -86,9 +87,33 @@ struct FddpWorkspace {
   bool box = false;
   bool full_step_accepted = true;  // the last accepted step had alpha = 1 (rollout linearisation rule)
   int relin_start = 0;             // first node of the rollout's re-linearisation window
+  bool direction_ready = false;    // policy[active].k belongs to the current trajectory (RTI)
+
+  // Deadline (set_deadline) and whether it cut the current call; the test hook (set_node_hook).
+  bool has_deadline = false;
+  std::chrono::steady_clock::time_point deadline{};
+  bool cut = false;
+  FddpSolver::NodeHook node_hook = nullptr;
+  void* node_hook_user = nullptr;
 
   std::array<IterationRecord, kMaxLoggedIterations> log;
   int log_size = 0;
 };
+
+namespace detail {
+
+// True (and the call marked as cut) once the deadline has passed; one clock read when a deadline is set.
+inline bool past_deadline(FddpWorkspace& w) noexcept {
+  if (!w.has_deadline || std::chrono::steady_clock::now() < w.deadline) return false;
+  w.cut = true;
+  w.info.budget_cut = true;
+  return true;
+}
+
+inline void node_hook(const FddpWorkspace& w, int node) noexcept {
+  if (w.node_hook != nullptr) w.node_hook(node, w.node_hook_user);
+}
+
+}  // namespace detail
 
 }  // namespace iiwa_solver

@@ -24,6 +24,7 @@ struct Score {
   double vel_ratio_sum = 0.0, x1_err_sum = 0.0, margin = 1e300;
   long vel_hits = 0;
   std::vector<std::int64_t> compute_ns;
+  std::vector<std::int64_t> latency_ns;
 };
 
 // The OCP's running cost at t, at the measured state and the whole torque u the robot applied.
@@ -83,6 +84,7 @@ void score_cycle(const control::TaskConfig& task, const sim::RobotSim& robot, co
                  bool keep_log, iiwa_solver::NodeCosts& costs, RunResult& r, Score& s) {
   const double dt = task.control_period_s, t = static_cast<double>(i) * dt;
   s.compute_ns.push_back(c.sample.compute_ns);
+  if (c.commanded) s.latency_ns.push_back(c.ready_ns);
   iiwa14::VectorQ g, u;
   iiwa14::gravity(m.x.q, g);
   for (int j = 0; j < kNq; ++j) u(j) = c.tau_sent[j] + (robot_adds_gravity ? g(j) : 0.0);
@@ -104,6 +106,9 @@ void finish(const loop::CycleCounters& cc, const control::GuardCounters& gc, Sco
   r.joint_limit_margin = s.margin;
   const rt::LatencySummary t = rt::summarize_exact(std::move(s.compute_ns));
   r.solve_us = {t.p50_us, t.p99_us, t.p999_us, t.max_us};
+  const rt::LatencySummary l = rt::summarize_exact(std::move(s.latency_ns));
+  r.latency_us = {l.p50_us, l.p99_us, l.p999_us, l.max_us};
+  r.budget_cuts = static_cast<long>(cc.budget_cuts);
   r.fallback_ticks = static_cast<long>(cc.fallback_ticks);
   r.guard_trips = static_cast<long>(gc.trips);
   r.guard_limited = static_cast<long>(gc.clamped_cycles + gc.rate_limited_cycles);
@@ -156,6 +161,7 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
   iiwa_solver::NodeCosts costs = control::mpc_running_costs(task.mpc);
   Score s;
   s.compute_ns.reserve(static_cast<std::size_t>(r.ticks));
+  s.latency_ns.reserve(static_cast<std::size_t>(r.ticks));
   if (options.keep_log) r.log.reserve(static_cast<std::size_t>(r.ticks));
 
   for (long i = 0; i < r.ticks; ++i) {

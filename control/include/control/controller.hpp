@@ -46,6 +46,8 @@ class Controller {
   virtual TickStatus feedback(double t, const JointState& measured, Command& cmd) noexcept = 0;
   // The work for the next cycle, after the command was sent (default: nothing).
   virtual void prepare() noexcept {}
+  // The last cycle's work was cut by the controller's compute budget (the best available policy used).
+  virtual bool last_budget_cut() const noexcept { return false; }
 
   // feedback() + prepare(); tau_cmd = tau - gravity (what a robot that compensates gravity is sent).
   TickStatus tick(double t, const JointState& measured, VectorQ& tau_cmd) noexcept {

@@ -5,32 +5,47 @@
 // gravity torque u - g(q) (weight R), the joint position/velocity barrier (weight B), and the
 // time-varying end-effector position / velocity weights of eq. 12-16 (solver/pick_place.hpp).
 //
-// Every tick at time t (s since init):
-//  1. warm start: the node grid moves with the tick, so the previous solution is shifted by the fraction
-//     phi = (t - t_prev) / delta of a node (FddpSolver::shift_warm_start(phi, ...)): interpolated, not a
-//     whole node every delta / dt ticks. The dynamics linearisation is interpolated with it
-//     (WarmStart::Interpolate, refreshed by every accepted rollout) or recomputed (WarmStart::Exact).
-//     After the shift, x_0 of the warm start is the previous solution's prediction for time t: x1*.
-//  2. the cost weights are re-evaluated for node k at t + k delta;
-//  3. x0 <- the measured state x^ (closed loop, eq. 7-8) or x1* (open loop, eq. 5-6);
-//  4. max_iterations FDDP iterations (default 1); no new iteration starts once iteration_cutoff_s of
-//     the tick has passed (anytime: the best accepted trajectory is used; a running iteration is not cut);
-//  5. torque (gravity excluded: the robot adds g(q) itself, eq. 17-18):
-//       closed loop  tau_cmd = u*_0 - g(q_g)                         (eq. 18)
-//       open loop    tau_cmd = u*_0 + Kp (q1* - q^) + Kd (v1* - v^) - g(q_g)   (eq. 17)
-//     u*_0 is the solution's first control (for the closed loop the optimal control at x^); q_g is the
-//     solution's configuration one control period ahead, x*(t + dt) interpolated between x*_0 and x*_1
-//     (GravityAt::Predicted, as g(q1*) in eq. 18), or the measured q (GravityAt::Measured).
+// Every tick is a real-time iteration (fddp.hpp), split at the command (controller.hpp):
+//  feedback(t, x^)  measurement in -> command out, O(n m), no evaluation of the OCP:
+//       x_s = x^ (closed loop, eq. 7-8) or x1* (open loop, eq. 5-6: the prepared trajectory's x_0,
+//       the previous solution's prediction for this tick);
+//       u*_0 = u_0 - k_0 - K_0 (x_s - x_0) with the gains of the last preparation (FddpSolver::
+//       first_control; k_0, K_0 do not depend on x_s: with multiple shooting x_s only opens the gap f_0);
+//       torque (gravity excluded: the robot adds g(q) itself, eq. 17-18):
+//         closed loop  tau_cmd = u*_0 - g(q_g)                                   (eq. 18)
+//         open loop    tau_cmd = u*_0 + Kp (q1* - q^) + Kd (v1* - v^) - g(q_g)   (eq. 17)
+//       q_g is the configuration one control period ahead, q*(t + dt) = q_s + dt v*_1 with the plan's
+//       velocity change, v*_1 ~ v_s + v_1 - v_0 (the integrator's q_1 = q_0 + delta v_1; GravityAt::Predicted,
+//       as g(q1*) in eq. 18; in the open loop exactly x*(t + dt) of the plan), or the measured q
+//       (GravityAt::Measured).
+//  prepare()  after the command was sent, the rest of the iteration and the next one's first half:
+//    1. the step: x0 <- x_s, the rollout of the prepared direction from it (its first control is u*_0;
+//       FddpSolver::apply_direction; a line search unless full_step);
+//    2. warm start for the next tick t + dt: the solution shifted by dt / delta of a node (interpolated,
+//       FddpSolver::shift_warm_start(phi, ...)), its linearisation interpolated with it
+//       (WarmStart::Interpolate) or recomputed (WarmStart::Exact); x0 <- the shifted x_0 (x1*);
+//    3. the cost weights of node k at t + dt + k delta (pick_place.hpp);
+//    4. max_iterations - 1 further FDDP iterations (default none);
+//    5. derivatives and backward pass (FddpSolver::prepare_direction): k_0, K_0 for the next feedback.
+//  Budget (iteration_cutoff_s > 0): the tick's compute, from the measurement on, is cut where it can be
+//  once the budget has passed (between node derivatives, between backward nodes, before the line
+//  search's extra trials; fddp.hpp). The next feedback then uses the best available policy: the
+//  trajectory with the last complete feedback gains (no feedforward). Counted as a budget cut.
 // The command is (tau, g(q_g)) with tau = u*_0 (closed loop) or u*_0 + PD (open loop), so a robot that
 // compensates gravity itself is sent tau - g(q_g) and a bus that carries the whole torque is sent tau.
-// A non-finite measurement, a solver error or a non-finite torque gives TickStatus::Fallback (the
-// caller's guard applies the damped hold); the next good tick resumes from a fresh quasi-static warm
-// start. The robot is a parameter (any generated 7-DoF arm behind iiwa_solver::RobotModel).
-// feedback() allocates nothing; the solver's workspace is allocated once by the constructor.
+// Bad input: a non-finite measurement gives TickStatus::Fallback for that tick (the caller's guard
+// applies the damped hold; the solver is untouched and the preparation only moves the warm start on);
+// a failed preparation (non-finite values, regularisation limit) or a non-finite torque gives Fallback
+// at the next feedback, counted, and the preparation after it restarts cleanly from the quasi-static
+// guess at the measured state. The robot is a parameter (any generated 7-DoF arm behind
+// iiwa_solver::RobotModel). feedback() and prepare() allocate nothing; the solver's workspace is
+// allocated once by the constructor.
 #pragma once
 
 #include <iiwa_solver/fddp.hpp>
 #include <iiwa_solver/pick_place.hpp>
+#include <chrono>
+#include <cstdint>
 #include <memory>
 
 #include "control/controller.hpp"
@@ -47,7 +62,7 @@ struct MpcParams {
   double node_dt = 0.03;    // delta (s)
   double control_dt = 1e-3; // s, the tick period (for x*(t + dt))
   int max_iterations = 1;   // FDDP iterations per tick
-  double iteration_cutoff_s = 0; // no new iteration starts after this much wall time of the tick (0: none)
+  double iteration_cutoff_s = 0; // the tick's compute budget from the measurement on (0: none); see above
   GravityAt gravity_at = GravityAt::Predicted;
   WarmStart warm_start = WarmStart::Interpolate;
   // Nodes whose dynamics the accepted rollout re-linearises exactly per tick (-1: all); the others keep
@@ -80,17 +95,29 @@ const char* validate(const MpcParams& p) noexcept;
 // also what closed-loop runs use to score every controller on the same running cost.
 iiwa_solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept;
 
-// What one tick did (for logs and reports; filled by every tick()).
+// What one tick did (for logs and reports; feedback() and prepare() fill it).
 struct MpcTickInfo {
-  iiwa_solver::Status solver_status = iiwa_solver::Status::NotInitialised;
+  iiwa_solver::Status solver_status = iiwa_solver::Status::NotInitialised;  // the first failure, else the last
   int iterations = 0;
   int forward_passes = 0;   // line-search trials (1 when the full step was accepted)
   int backward_passes = 0;  // > iterations when the regularisation had to be raised
-  double solve_s = 0.0;          // wall time of warm start + weights + solve + policy
-  double cost = 0.0;             // OCP cost of the solution
+  bool budget_cut = false;  // the budget cut this tick's preparation
+  double feedback_s = 0.0;  // wall time of feedback()
+  double prepare_s = 0.0;   // wall time of prepare()
+  double solve_s = 0.0;     // feedback_s + prepare_s
+  double cost = 0.0;        // OCP cost of the trajectory after the step
   iiwa_solver::VectorX x1_pred = iiwa_solver::VectorX::Zero();  // x1*: the previous solution's prediction for this tick
   VectorQ u0 = VectorQ::Zero();  // u*_0 (gravity included)
   VectorQ tau = VectorQ::Zero(); // the whole torque the policy asks for (Command::tau)
+};
+
+// Counted over the controller's life (init() resets them).
+struct MpcStats {
+  std::uint64_t ticks = 0;             // feedback() calls
+  std::uint64_t fallback_ticks = 0;    // feedback() returned Fallback
+  std::uint64_t budget_cuts = 0;       // preparations cut by the budget
+  std::uint64_t prepare_failures = 0;  // preparations that failed (non-finite, regularisation limit)
+  std::uint64_t restarts = 0;          // restarts from the quasi-static guess after a failure
 };
 
 class MpcController final : public Controller {
@@ -105,21 +132,38 @@ class MpcController final : public Controller {
   // starts from a good warm start, as on the robot before the controller is switched on.
   bool init(const JointState& x0) override;
   TickStatus feedback(double t, const JointState& measured, Command& cmd) noexcept override;
+  void prepare() noexcept override;
+  bool last_budget_cut() const noexcept override { return info_.budget_cut; }
 
   const MpcTickInfo& last_tick() const noexcept { return info_; }
+  const MpcStats& stats() const noexcept { return stats_; }
+  // Test hook (fault injection): see FddpSolver::set_node_hook.
+  void set_node_hook(iiwa_solver::FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
   const iiwa_solver::FddpSolver& solver() const noexcept { return *solver_; }
   const MpcParams& params() const noexcept { return p_; }
 
  private:
   TickStatus fallback(iiwa_solver::Status why, Command& cmd) noexcept;
+  bool accept(iiwa_solver::Status s) noexcept;  // accounts one solver call; false on a failure
+  bool step() noexcept;
+  bool warm_start_next(double t_next) noexcept;
+  bool restart(double t_next) noexcept;
+  void prepare_policy() noexcept;
 
   MpcParams p_;
   const iiwa_solver::RobotModel& robot_;
   std::unique_ptr<iiwa_solver::FddpSolver> solver_;
   MpcTickInfo info_;
-  double t_prev_ = 0.0;
-  bool started_ = false;
-  bool need_reset_ = false;
+  MpcStats stats_;
+  // Between feedback() and prepare(): the tick's start, time and the state the step starts from.
+  std::chrono::steady_clock::time_point tick_start_{};
+  double t_ = 0.0;
+  iiwa_solver::VectorX x_meas_ = iiwa_solver::VectorX::Zero();
+  iiwa_solver::VectorX x_start_ = iiwa_solver::VectorX::Zero();
+  bool measurement_ok_ = false;
+  iiwa_solver::VectorX x_pred_ = iiwa_solver::VectorX::Zero();  // the prepared x_0: x1* of the next tick
+  bool policy_ok_ = false;   // a complete preparation since the last (re)start
+  bool need_reset_ = false;  // the last preparation failed: restart at the next good measurement
 };
 
 }  // namespace control

@@ -10,7 +10,8 @@
 //
 // Nothing is sent in a cycle without a fresh measurement (the robot's own timeout and safe reaction
 // cover a silent controller). The time from the measurement's arrival to the command on the wire is
-// recorded per cycle (latency_ns). Clock: rt/clock.hpp's concept (a fake one in tests).
+// recorded per cycle (latency_ns), and to the command handed to send() (ready_ns: what the controller
+// and the guard take; SimTransport's send() also steps the simulated arm). Clock: rt/clock.hpp's concept (a fake one in tests).
 // run() is noexcept and allocation-free.
 #pragma once
 
@@ -29,13 +30,15 @@ struct CycleRecord {
   std::uint64_t cycle = 0;
   double t = 0.0;                   // robot time of the measurement (the last one if not fresh)
   rt::CycleSample sample;           // wake-up, compute (feedback + prepare), I/O, slack, missed
-  std::int64_t latency_ns = 0;      // measurement in -> command out (0 when nothing was sent)
+  std::int64_t latency_ns = 0;      // measurement in -> command out, send() returned (0 when not ticked)
+  std::int64_t ready_ns = 0;        // measurement in -> command ready for send() (guard, feedback, guard)
   std::int64_t phase_shift_ns = 0;  // the transport's correction of the schedule after this cycle
   RxStatus rx = RxStatus::None;
   bool measurement_ok = false;      // the guard let the controller use the measurement
   bool commanded = false;           // a torque command went out
   bool hold = false;                // the guard sent the damped hold
   bool limited = false;             // the guard's box or rate limit changed the torque
+  bool budget_cut = false;          // the controller's compute budget cut its preparation
   control::TickStatus tick = control::TickStatus::Ok;  // the controller's (Fallback when not ticked)
   std::uint8_t state = 0;           // the transport's session state code
   double q[iiwa_solver::kNq] = {};
@@ -50,6 +53,7 @@ struct CycleCounters {
   std::uint64_t hold_cycles = 0;  // the guard sent the damped hold
   std::uint64_t lost_cycles = 0;  // receive() said Lost
   std::uint64_t commanding_interrupted = 0;  // a commanding session was lost or left
+  std::uint64_t budget_cuts = 0;  // the controller's budget cut its work (the best available policy used)
 };
 
 template <class Clock = rt::MonotonicClock>
@@ -88,11 +92,14 @@ class ControlCycle {
     if (usable) st = controller_.feedback(m_.t, m_.x, cmd_);
     const control::GuardOutput& out = guard_.filter(m_.x, st, cmd_);
     meter_.compute_end();
+    rec_.ready_ns = clock_.now_ns() - rx_ns;
     rec_.commanded = transport_.send(out.sent);
     rec_.latency_ns = clock_.now_ns() - rx_ns;
     meter_.compute_begin();
     controller_.prepare();
     meter_.compute_end();
+    rec_.budget_cut = controller_.last_budget_cut();
+    counters_.budget_cuts += rec_.budget_cut;
     rec_.measurement_ok = usable;
     rec_.tick = st;
     rec_.hold = out.hold;

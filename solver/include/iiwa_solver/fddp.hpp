@@ -59,7 +59,28 @@
 //   iteration whose test passed (n + 1 backward passes were done), or max_iterations.
 //
 // Policy: u = u_k - k_k - K_k (x - x_k) around the returned trajectory (feedforward(), feedback(); in
-// MPC u0 = u_0 - k_0 - K_0 (x^ - x_0), one 7x14 product).
+// MPC u0 = u_0 - k_0 - K_0 (x^ - x_0), one 7x14 product). Note the sign: Crocoddyl's k, K are ours
+// negated (u = u_k + k_k + K_k (x - x_k) in acados' and the notation).
+//
+// Real-time iteration (RTI; Diehl et al. 2005, acados' SQP_RTI), adapted to multiple-shooting FDDP. The
+// gains k_0, K_0 do not depend on x0: x0 only enters the gap f_0, which reaches V_0,x after node 0's
+// gains are computed. So one iteration splits into
+//   prepare_direction()  derivatives + backward pass at the current trajectory (before the measurement);
+//   first_control(x^)    u_0 = u_0 - k_0 - K_0 (x^ - x_0): the feedback phase, O(n m), no evaluation;
+//   apply_direction()    after set_x0(x^): the line search of the prepared direction (the alpha = 1
+//                        rollout from x^ starts with exactly first_control(x^)).
+// direction_ready() says whether the active policy's k belongs to the current trajectory (set by a
+// complete backward pass, cleared by an accepted step, a shift or a new warm start); when it does not,
+// first_control() and apply_direction() use the feedback gains alone (k = 0): the best available policy
+// after a budget cut.
+//
+// Deadline (set_deadline): once it has passed, the work is cut where it can be: before each node of the
+// derivative phase and of the backward pass (the policy of the last complete pass stays active), before
+// the line search's trials with alpha < 1, and in the alpha = 1 rollout the remaining nodes are not
+// linearised (they keep their last linearisation, or are linearised by the next derivative phase, which
+// the deadline cuts too). The call then returns Timeout and SolveInfo::budget_cut is set; the trajectory
+// is the last accepted one. The overrun is at most one node's work (derivatives, backward or
+// linearisation) plus, in a rollout, the values of the remaining nodes.
 //
 // Deliberate differences from Crocoddyl 3.0.1 (same numbers on every reference problem):
 //  - when every line-search trial is non-finite the solve stops with NonFinite (Crocoddyl raises the
@@ -76,6 +97,7 @@
 // buffered: a backward pass only becomes visible when it finishes).
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <span>
 
@@ -155,6 +177,7 @@ struct SolveInfo {
   double derivatives_us = 0.0;
   double backward_us = 0.0;
   double forward_us = 0.0;
+  bool budget_cut = false;   // the deadline (set_deadline) cut the last call short
 };
 
 struct IterationRecord {
@@ -210,6 +233,23 @@ class FddpSolver {
   // keep_linearisation every node is re-linearised exactly at the next derivative phase.
   // phi = 1 with keep_linearisation differs from shift_warm_start() only in re-linearising node N - 1.
   Status shift_warm_start(double phi, bool keep_linearisation) noexcept;
+  // --- Real-time iteration (see above). prepare_direction: Ok, Timeout (budget cut: no new policy),
+  // NonFinite, RegularisationLimit. apply_direction: Ok (a step was accepted), MaxIterations (none was,
+  // the regularisation was raised), Timeout (cut before the extra trials), NonFinite (every trial),
+  // LineSearchFailed (regularisation at its maximum).
+  Status prepare_direction() noexcept;
+  bool direction_ready() const noexcept;
+  void first_control(const VectorX& x, VectorU& u) const noexcept;  // the policy at node 0
+  Status apply_direction() noexcept;
+
+  // --- Deadline of the work in progress (steady_clock); cleared by clear_deadline().
+  void set_deadline(std::chrono::steady_clock::time_point t) noexcept;
+  void clear_deadline() noexcept;
+  // Test hook (fault injection: a slow node): called with the node index before a node's dynamics are
+  // linearised (derivative phase or rollout). nullptr removes it. Not for production use.
+  using NodeHook = void (*)(int node, void* user) noexcept;
+  void set_node_hook(NodeHook hook, void* user) noexcept;
+
   // Forget the dynamics derivatives kept from the last rollout (call it when the RobotModel's behaviour
   // changed); the next derivative phase recomputes them.
   void invalidate_linearisation() noexcept;

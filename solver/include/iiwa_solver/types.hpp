@@ -45,7 +45,7 @@ enum class Status : std::uint8_t {
   Ok,                   // init() / a setter succeeded
   Converged,            // the stopping test passed after a step from a feasible trajectory
   MaxIterations,        // iteration limit reached (the trajectory is the last accepted one)
-  Timeout,              // the wall-clock budget of SolverOptions::time_limit_s ran out
+  Timeout,              // the wall-clock budget ran out (time_limit_s between iterations, or the deadline cut the work)
   NonFinite,            // NaN/Inf in an evaluation (warm start, derivatives or every line-search trial)
   LineSearchFailed,     // steps kept being too short until the regularisation hit its maximum
   RegularisationLimit,  // the backward pass kept failing (Quu not positive definite) up to reg_max

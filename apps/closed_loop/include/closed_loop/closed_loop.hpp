@@ -12,6 +12,10 @@
 //                        limit is used); velocity_limit_hits: fraction of (tick, joint) with |v_i| >= v_max,i
 //   solve_us             wall time of each cycle's compute (guard + controller feedback + preparation;
 //                        median, p99, p99.9, max)
+//   latency_us           measurement in -> command handed to the transport, each commanding cycle (guard +
+//                        controller feedback + guard; the preparation runs after the send, and the simulated
+//                        arm's step, which SimTransport::send performs, is not counted)
+//   budget_cuts          cycles whose controller work the compute budget cut (the best available policy used)
 //   guard_trips          cycles the command guard found a reason to hold (a fallback, a bad state)
 //   joint_limit_margin   the smallest distance of any joint to its position limit over the run (rad)
 #pragma once
@@ -71,6 +75,8 @@ struct RunResult {
   double max_velocity_ratio = 0;
   double joint_limit_margin = 0;
   Percentiles solve_us;
+  Percentiles latency_us;
+  long budget_cuts = 0;
   long fallback_ticks = 0;     // the controller returned Fallback
   long guard_trips = 0;        // the guard found a reason to hold (fallbacks included)
   long guard_limited = 0;      // cycles the guard's box or rate limit changed the torque
