@@ -60,7 +60,7 @@ if(TARGET iiwa_control)
   target_link_libraries(test_control PRIVATE iiwa_control iiwa_sim test_support GTest::gtest_main)
   gtest_discover_tests(test_control)
 
-  add_executable(test_mpc control/test_mpc.cpp control/test_task_config.cpp)
+  add_executable(test_mpc control/test_mpc.cpp control/test_mpc_rti.cpp control/test_task_config.cpp)
   target_link_libraries(test_mpc PRIVATE iiwa_task test_support GTest::gtest_main)
   target_compile_definitions(test_mpc PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
   gtest_discover_tests(test_mpc)

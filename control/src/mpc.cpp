@@ -204,13 +204,18 @@ void MpcController::prepare() noexcept {
   info_.solve_s = info_.feedback_s + info_.prepare_s;
 }
 
-// Accounts one solver call; false when it failed (not for a budget cut: Timeout).
-bool MpcController::accept(iiwa_solver::Status st) noexcept {
-  using iiwa_solver::Status;
+// Accounts the solver phase that just ran (its SolveInfo); false when it failed.
+bool MpcController::account(iiwa_solver::Status st) noexcept {
   const iiwa_solver::SolveInfo& i = solver_->info();
   info_.forward_passes += i.forward_passes;
   info_.backward_passes += i.backward_passes;
   info_.budget_cut = info_.budget_cut || i.budget_cut;
+  return accept(st);
+}
+
+// false when a solver call failed (a budget cut, Timeout, is not a failure).
+bool MpcController::accept(iiwa_solver::Status st) noexcept {
+  using iiwa_solver::Status;
   const bool failed = st == Status::NonFinite || st == Status::InvalidInput || st == Status::NotInitialised ||
                       st == Status::RegularisationLimit || st == Status::LineSearchFailed;
   info_.solver_status = st;
@@ -221,8 +226,7 @@ bool MpcController::accept(iiwa_solver::Status st) noexcept {
 bool MpcController::step() noexcept {
   iiwa_solver::FddpSolver& s = *solver_;
   if (!accept(s.set_x0(x_start_))) return false;
-  const iiwa_solver::Status st = s.apply_direction();
-  if (!accept(st)) return false;
+  if (!account(s.apply_direction())) return false;
   ++info_.iterations;
   info_.cost = s.info().cost;
   return true;
@@ -237,7 +241,7 @@ bool MpcController::warm_start_next(double t_next) noexcept {
   if (!accept(s.set_x0(x_pred_))) return false;
   if (!accept(iiwa_solver::apply_pick_place(s, p_.task, t_next))) return false;
   if (p_.max_iterations > 1 && !info_.budget_cut) {
-    if (!accept(s.solve(p_.max_iterations - 1))) return false;
+    if (!account(s.solve(p_.max_iterations - 1))) return false;
     info_.iterations += s.info().iterations;
   }
   return true;
@@ -259,7 +263,7 @@ bool MpcController::restart(double t_next) noexcept {
 void MpcController::prepare_policy() noexcept {
   iiwa_solver::FddpSolver& s = *solver_;
   const iiwa_solver::Status st = s.prepare_direction();
-  if (!accept(st)) {
+  if (!account(st)) {
     ++stats_.prepare_failures;
     need_reset_ = true;
     policy_ok_ = false;

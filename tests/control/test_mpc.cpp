@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iiwa14/dynamics.hpp>
 #include <iiwa_solver/iiwa_robot.hpp>
+#include <iiwa_solver/node.hpp>
 
 #include "../support/alloc_counter.hpp"
 #include "control/mpc.hpp"
@@ -26,26 +27,37 @@ MpcParams params(MpcParams::Mode mode) {
 
 JointState start() { return control::load_task_config(IIWA_DEFAULT_TASK).initial; }
 
+// The closed-loop tick: the OCP's x0 becomes the measured state in the preparation after the command,
+// and the torque is the feedback's u0 minus the gravity at the predicted configuration.
 TEST(Mpc, ClosedLoopTorqueIsFirstControlMinusPredictedGravity) {
   MpcController c(params(MpcParams::Mode::ClosedLoop), iiwa_solver::iiwa14_robot());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   JointState x = x0;
   x.v(1) = 0.05;  // a measured state away from the prediction
-  VectorQ tau;
-  ASSERT_EQ(c.tick(1e-3, x, tau), control::TickStatus::Ok);
   const auto& s = c.solver();
-  // x0 of the OCP is the measured state; u0 is the policy at it.
-  VectorX xm;
-  xm << x.q, x.v;
-  EXPECT_EQ(s.problem().x0, xm);
-  const VectorX x_next = (1.0 - 1.0 / 30.0) * s.xs()[0] + (1.0 / 30.0) * s.xs()[1];
+  // The plan's velocity change over the first node, before the tick.
+  const VectorQ dv = s.xs()[1].tail<7>() - s.xs()[0].tail<7>();
+  control::Command cmd;
+  ASSERT_EQ(c.feedback(1e-3, x, cmd), control::TickStatus::Ok);
   VectorQ g;
-  iiwa14::gravity(x_next.head<7>(), g);
-  EXPECT_LT((tau - (c.last_tick().u0 - g)).norm(), 1e-12);
+  iiwa14::gravity(VectorQ(x.q + 1e-3 * (x.v + dv)), g);
+  EXPECT_LT((cmd.gravity - g).norm(), 1e-12);
+  EXPECT_LT((cmd.tau - c.last_tick().u0).norm(), 1e-12);
   EXPECT_LT((c.last_tick().tau - c.last_tick().u0).norm(), 1e-12);
+  c.prepare();
+  // The step started from the measured state: the new trajectory's first node is x^ shifted by
+  // dt / delta toward f(x^, u0), and that is the OCP's x0 (the prediction x1*) for the next tick.
+  VectorX xm, x1;
+  xm << x.q, x.v;
+  iiwa_solver::running_calc(iiwa_solver::iiwa14_robot(), s.problem().node(0), s.problem().dt, xm, c.last_tick().u0, x1);
+  EXPECT_LT((s.xs()[0] - ((1.0 - 1.0 / 30.0) * xm + (1.0 / 30.0) * x1)).norm(), 1e-12);
+  EXPECT_EQ(s.problem().x0, s.xs()[0]);
+  EXPECT_EQ(c.last_tick().solver_status, iiwa_solver::Status::Ok);
+  EXPECT_TRUE(s.direction_ready());
 }
 
+// The open-loop tick starts from the prepared prediction x1* (not the measurement) and adds the PD.
 TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
   MpcParams p = params(MpcParams::Mode::OpenLoop);
   MpcController c(p, iiwa_solver::iiwa14_robot());
@@ -53,16 +65,21 @@ TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
   ASSERT_TRUE(c.init(x0));
   VectorQ tau;
   ASSERT_EQ(c.tick(0.0, x0, tau), control::TickStatus::Ok);
-  // The next tick's OCP starts at the previous solution's prediction x1*, not the measurement.
-  const VectorX x1 = (1.0 - 1.0 / 30.0) * c.solver().xs()[0] + (1.0 / 30.0) * c.solver().xs()[1];
+  // The preparation left the prediction x1* as the OCP's x0 and the trajectory's first node.
+  const VectorX x1 = c.solver().xs()[0];
+  EXPECT_EQ(c.solver().problem().x0, x1);
+  const iiwa_solver::VectorU u_expected = c.solver().us()[0] - c.solver().feedforward(0);  // x_s = x_0
   JointState x = x0;
   x.q(0) += 0.01;
-  ASSERT_EQ(c.tick(1e-3, x, tau), control::TickStatus::Ok);
-  EXPECT_LT((c.last_tick().x1_pred - x1).norm(), 1e-9);
-  EXPECT_LT((c.solver().problem().x0 - x1).norm(), 1e-9);
+  control::Command cmd;
+  ASSERT_EQ(c.feedback(1e-3, x, cmd), control::TickStatus::Ok);
+  EXPECT_EQ(c.last_tick().x1_pred, x1);
+  EXPECT_LT((c.last_tick().u0 - u_expected).norm(), 1e-12);
   const VectorQ pd = p.kp.cwiseProduct(x1.head<7>() - x.q) + p.kd.cwiseProduct(x1.tail<7>() - x.v);
   EXPECT_LT((c.last_tick().tau - (c.last_tick().u0 + pd)).norm(), 1e-9);
   EXPECT_LT(pd(0), -1.0);  // pushes joint 1 back toward the plan
+  c.prepare();
+  EXPECT_EQ(c.last_tick().solver_status, iiwa_solver::Status::Ok);
 }
 
 TEST(Mpc, GravityAtTheMeasuredConfigurationOption) {

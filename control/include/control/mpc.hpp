@@ -144,7 +144,8 @@ class MpcController final : public Controller {
 
  private:
   TickStatus fallback(iiwa_solver::Status why, Command& cmd) noexcept;
-  bool accept(iiwa_solver::Status s) noexcept;  // accounts one solver call; false on a failure
+  bool accept(iiwa_solver::Status s) noexcept;   // false on a failure
+  bool account(iiwa_solver::Status s) noexcept;  // accept() after a solver phase, adding its work
   bool step() noexcept;
   bool warm_start_next(double t_next) noexcept;
   bool restart(double t_next) noexcept;
