@@ -1,10 +1,21 @@
 // The product's control tick: MpcController::tick (closed loop, the pick-and-place task of
 // robot/tasks/pick_place.yaml) on the simulated arm, one tick per benchmark iteration. The simulated
 // arm's step is not timed (manual time: only the tick). The arm keeps moving between the targets, so
-// this is the distribution a 1 kHz run sees (iiwa-sim reports the same from whole runs).
+// this is the distribution a 1 kHz run sees (iiwa-sim reports the same from whole runs). Counters:
+// the tick's p50/p99/p99.9/max, the feedback phase's (measurement in -> command out, fb_*_us) and the
+// budget cuts per tick.
+//
+// mpc_controller_tick_slow_node: the same with an injected slow node (the solver's test hook busy-waits
+// in one node's dynamics linearisation, on every 10th tick), with and without a compute budget: the
+// compute time distribution a stalled node gives, and what the budget cut makes of it. (A node that
+// stalls past the budget on every tick leaves the MPC without a complete preparation: it then commands
+// the last gains along a trajectory that is only rolled out, until that diverges and the fallback and
+// restart take over. The budget bounds the tick; it cannot make up for permanent overload.)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <chrono>
 #include <control/mpc.hpp>
 #include <control/task_config.hpp>
@@ -17,18 +28,46 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop) {
+struct SlowNode {
+  int node = -1;
+  double delay_us = 0.0;
+  int every = 1;  // stall every n-th linearisation of the node (about every n-th tick)
+  int count = 0;
+};
+
+void slow_node_hook(int node, void* user) noexcept {
+  auto* s = static_cast<SlowNode*>(user);
+  if (node != s->node || s->count++ % s->every != 0) return;
+  const auto end = Clock::now() + std::chrono::duration<double, std::micro>(s->delay_us);
+  while (Clock::now() < end) {
+  }
+}
+
+void add_summary(benchmark::State& state, const char* prefix, std::vector<std::int64_t> t) {
+  const rt::LatencySummary s = rt::summarize_exact(std::move(t));  // the project's one percentile definition
+  const std::string p(prefix);
+  state.counters[p + "p50_us"] = s.p50_us;
+  state.counters[p + "p99_us"] = s.p99_us;
+  state.counters[p + "p999_us"] = s.p999_us;
+  state.counters[p + "max_us"] = s.max_us;
+}
+
+void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, double budget_us = 0.0,
+                         SlowNode slow = {}) {
   control::TaskConfig task = control::load_task_config(IIWA_DEFAULT_TASK, {"ocp.horizon=" + std::to_string(N)});
   control::MpcParams p = task.mpc;
   p.mode = closed_loop ? control::MpcParams::Mode::ClosedLoop : control::MpcParams::Mode::OpenLoop;
+  p.iteration_cutoff_s = budget_us * 1e-6;
   control::MpcController c(p, iiwa_solver::iiwa14_robot());
+  if (slow.node >= 0) c.set_node_hook(slow_node_hook, &slow);
   sim::SimConfig sc;
   sc.control_dt = task.control_period_s;
   sim::RobotSim robot(sc);
   robot.reset(task.initial.q, task.initial.v);
   c.init(task.initial);
-  std::vector<std::int64_t> t;
+  std::vector<std::int64_t> t, fb;
   t.reserve(1 << 20);
+  fb.reserve(1 << 20);
   long i = 0;
   for (auto _ : state) {
     const sim::Measurement& m = robot.measurement();
@@ -37,23 +76,35 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop) {
     const control::TickStatus st = c.tick(static_cast<double>(i) * task.control_period_s, {m.q, m.v}, tau);
     const auto t1 = Clock::now();
     if (st != control::TickStatus::Ok) {  // a fallback tick is not an MPC tick
-      state.SkipWithError("the MPC fell back (no solve to time)");
+      const std::string why = std::string("the MPC fell back at tick ") + std::to_string(i) + " (" +
+                              iiwa_solver::to_string(c.last_tick().solver_status) + ", " +
+                              std::to_string(c.stats().budget_cuts) + " budget cuts, " +
+                              std::to_string(c.stats().prepare_failures) + " failed preparations before)";
+      state.SkipWithError(why.c_str());
       break;
     }
     state.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
-    if (t.size() < t.capacity()) t.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count());
+    if (t.size() < t.capacity()) {
+      t.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count());
+      fb.push_back(std::llround(c.last_tick().feedback_s * 1e9));
+    }
     robot.step(tau);
     ++i;
   }
-  const rt::LatencySummary s = rt::summarize_exact(std::move(t));  // the project's one percentile definition
-  state.counters["p50_us"] = s.p50_us;
-  state.counters["p99_us"] = s.p99_us;
-  state.counters["p999_us"] = s.p999_us;
-  state.counters["max_us"] = s.max_us;
+  add_summary(state, "", std::move(t));
+  add_summary(state, "fb_", std::move(fb));
+  state.counters["budget_cuts_per_tick"] =
+      static_cast<double>(c.stats().budget_cuts) / static_cast<double>(std::max<long>(i, 1));
 }
 
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30, 30, true)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, ol_n30, 30, false)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n100, 100, true)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
+// Node 10's linearisation stalls 250 us on every 10th tick (a normal tick: ~60-110 us at N = 30 here):
+// without a budget and with 200 us.
+BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_no_budget, 30, true, 0.0, SlowNode{10, 250.0, 10})
+    ->Name("mpc_controller_tick_slow_node/cl_n30_no_budget")->UseManualTime()->Iterations(5000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_budget200, 30, true, 200.0, SlowNode{10, 250.0, 10})
+    ->Name("mpc_controller_tick_slow_node/cl_n30_budget200")->UseManualTime()->Iterations(5000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

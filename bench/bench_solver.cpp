@@ -133,6 +133,108 @@ void mpc_tick(benchmark::State& state, int N) {
   state.counters["extra_rollouts_per_tick"] = static_cast<double>(extra) / static_cast<double>(ticks);
 }
 
+// The same closed loop as one real-time iteration per tick (fddp.hpp; what MpcController runs): the
+// feedback phase u0 = first_control(x^) (mpc_feedback_*: measurement in -> control out), then the
+// preparation: x0 <- x^, the step (apply_direction), the warm-start shift, derivatives and backward pass
+// for the next tick (prepare_direction). With the solver's default line search and the restarts of
+// BM_mpc_tick_* (untimed). mpc_tick_*: the benchmark time is the plant's step (one running_calc, as in
+// BM_mpc_tick_*) + feedback + preparation; the counters p50/p99/max_us are feedback + preparation alone
+// and feedback_p50_us the feedback. mpc_feedback_*: only the feedback phase is timed (Google
+// Benchmark's pause/resume around the rest adds its own overhead to the benchmark time, so p50_us,
+// p99_us and max_us, read directly around the call, are the figures). Benchmark names without
+// suffixes (no manual time), as tools/bench_summary.py looks them up.
+struct RtiLoop {
+  Setup s;
+  std::vector<VectorX> xs_conv;
+  std::vector<VectorU> us_conv;
+  VectorU u0;
+  VectorX x;  // the next measurement
+  int since_restart = 0;
+  explicit RtiLoop(int N) : s(make_setup(N)) {
+    s.solver->solve(s.xs0, s.us0, false);
+    xs_conv.assign(s.solver->xs().begin(), s.solver->xs().end());
+    us_conv.assign(s.solver->us().begin(), s.solver->us().end());
+    restart();
+    x = measure();
+  }
+  void restart() {
+    s.solver->set_x0(s.problem->x0);
+    s.solver->solve(xs_conv, us_conv, true, 0);
+    s.solver->prepare_direction();
+    u0 = s.solver->us()[0];
+  }
+  // The plant: the state after one node under the last command (untimed).
+  VectorX measure() const {
+    VectorX x1;
+    running_calc(iiwa14_robot(), s.solver->problem().node(0), s.problem->dt, s.solver->problem().x0, u0, x1);
+    return x1;
+  }
+  void feedback(const VectorX& x) { s.solver->first_control(x, u0); }
+  // Returns the step's line-search trials.
+  int prepare(const VectorX& x) {
+    s.solver->set_x0(x);
+    s.solver->apply_direction();
+    const int trials = s.solver->info().forward_passes;
+    s.solver->shift_warm_start();
+    s.solver->prepare_direction();
+    return trials;
+  }
+};
+
+void mpc_tick_rti(benchmark::State& state, int N) {
+  RtiLoop loop(N);
+  std::vector<double> t, fb;
+  t.reserve(1 << 20);
+  fb.reserve(1 << 20);
+  long ticks = 0, extra = 0;
+  for (auto _ : state) {
+    if (++loop.since_restart == 25) {
+      state.PauseTiming();
+      loop.since_restart = 0;
+      loop.restart();
+      state.ResumeTiming();
+    }
+    const VectorX x = loop.measure();
+    const auto t0 = Clock::now();
+    loop.feedback(x);
+    const auto t1 = Clock::now();
+    const int trials = loop.prepare(x);
+    const auto t2 = Clock::now();
+    ++ticks;
+    extra += trials - 1;
+    if (t.size() < t.capacity()) {
+      t.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
+      fb.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+  }
+  report_tail(state, t);
+  std::sort(fb.begin(), fb.end());
+  if (!fb.empty()) state.counters["feedback_p50_us"] = fb[fb.size() / 2];
+  state.counters["extra_rollouts_per_tick"] = static_cast<double>(extra) / static_cast<double>(ticks);
+}
+
+void mpc_feedback_rti(benchmark::State& state, int N) {
+  RtiLoop loop(N);
+  std::vector<double> t;
+  t.reserve(1 << 20);
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    loop.feedback(loop.x);
+    benchmark::DoNotOptimize(loop.u0.data());
+    const auto t1 = Clock::now();
+    state.PauseTiming();
+    if (t.size() < t.capacity()) t.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    loop.prepare(loop.x);
+    if (++loop.since_restart == 25) {
+      loop.since_restart = 0;
+      loop.restart();
+    }
+    loop.x = loop.measure();
+    state.ResumeTiming();
+  }
+  report_tail(state, t);
+}
+
 // MPC with the paper's pick-and-place weights (targets 0.3 m apart, Tc = 2 s, per-node weights and
 // targets updated every tick), so the robot keeps moving without restarts.
 void mpc_tick_pick_place(benchmark::State& state, int N) {
@@ -393,6 +495,11 @@ BENCHMARK(BM_fddp_iteration_warm_n100)->UseManualTime()->Unit(benchmark::kMicros
 BENCHMARK(BM_mpc_tick_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_mpc_tick_n100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_mpc_tick_pick_place_n30)->Unit(benchmark::kMicrosecond);
+// The names the reviewers read (issue 14 item 4; bench/anchors.json's crocoddyl_us.mpc_tick_*).
+BENCHMARK_CAPTURE(mpc_tick_rti, n30, 30)->Name("mpc_tick_n30")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_tick_rti, n100, 100)->Name("mpc_tick_n100")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_feedback_rti, n30, 30)->Name("mpc_feedback_n30")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_feedback_rti, n100, 100)->Name("mpc_feedback_n100")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_calc_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_derivatives_costs_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_forward_values_n30)->Unit(benchmark::kMicrosecond);
