@@ -134,6 +134,7 @@ TickStatus MpcController::fallback(iiwa_solver::Status why, Command& cmd) noexce
 TickStatus MpcController::feedback(double t, const JointState& measured, Command& cmd) noexcept {
   using namespace iiwa_solver;
   tick_start_ = Clock::now();
+  fed_back_ = true;
   ++stats_.ticks;
   info_.budget_cut = false;
   info_.prepare_s = 0.0;
@@ -175,6 +176,13 @@ TickStatus MpcController::feedback(double t, const JointState& measured, Command
 void MpcController::prepare() noexcept {
   const Clock::time_point t0 = Clock::now();
   iiwa_solver::FddpSolver& s = *solver_;
+  if (!fed_back_) {  // the caller's guard kept the measurement from feedback(): no step this cycle
+    tick_start_ = t0;
+    measurement_ok_ = false;
+    t_ += p_.control_dt;
+    info_.budget_cut = false;
+  }
+  fed_back_ = false;
   if (p_.iteration_cutoff_s > 0.0)
     s.set_deadline(tick_start_ + std::chrono::duration_cast<Clock::duration>(
                                      std::chrono::duration<double>(p_.iteration_cutoff_s)));

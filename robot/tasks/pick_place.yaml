@@ -35,8 +35,8 @@ ocp:
 
 mpc:
   iterations: 1          # FDDP iterations per tick
-  iteration_cutoff_us: 0 # no new FDDP iteration starts this long after the tick began (0 = none);
-                         # a running iteration is not cut
+  iteration_cutoff_us: 0 # the tick's compute budget from the measurement on (0 = none): past it the
+                         # preparation is cut between nodes and the best available policy is used
   gravity_at: predicted  # predicted: tau_cmd = u0 - g(q1*) (eq. 18); measured: - g(q^)
   warm_start: interpolate  # interpolate (linearisation shifted with the node grid) | exact (recomputed)
   # Nodes the accepted rollout re-linearises exactly per tick (round robin; node 0 always), -1 = all;

@@ -203,6 +203,28 @@ TEST(MpcRti, NonFiniteMeasurementIsOneFallbackTick) {
   EXPECT_EQ(c.stats().restarts, 0u);
 }
 
+// A cycle whose measurement the guard kept from the controller calls prepare() without feedback():
+// no step from a stale measurement, the warm start moves on by one period, the next tick is normal.
+TEST(MpcRti, PrepareWithoutFeedbackOnlyMovesTheWarmStartOn) {
+  MpcController c(params(MpcParams::Mode::ClosedLoop), iiwa_solver::iiwa14_robot());
+  const JointState x0 = start();
+  ASSERT_TRUE(c.init(x0));
+  control::Command cmd;
+  ASSERT_EQ(c.feedback(1e-3, perturbed(x0, 1), cmd), control::TickStatus::Ok);
+  c.prepare();
+  const VectorX x_before = c.solver().xs()[0];
+  c.prepare();  // no feedback this cycle
+  EXPECT_EQ(c.last_tick().iterations, 0);  // no step
+  EXPECT_EQ(c.last_tick().solver_status, Status::Ok);
+  EXPECT_TRUE(c.solver().direction_ready());
+  EXPECT_NE(c.solver().xs()[0], x_before);  // shifted by one period
+  ASSERT_EQ(c.feedback(3e-3, perturbed(x0, 3), cmd), control::TickStatus::Ok);
+  c.prepare();
+  EXPECT_EQ(c.last_tick().iterations, 1);
+  EXPECT_EQ(c.stats().fallback_ticks, 0u);
+  EXPECT_EQ(c.stats().prepare_failures, 0u);
+}
+
 // --- The compute budget ------------------------------------------------------------------------
 
 struct SlowNodes {

@@ -162,6 +162,7 @@ class MpcController final : public Controller {
   iiwa_solver::VectorX x_meas_ = iiwa_solver::VectorX::Zero();
   iiwa_solver::VectorX x_start_ = iiwa_solver::VectorX::Zero();
   bool measurement_ok_ = false;
+  bool fed_back_ = false;    // feedback() ran since the last prepare()
   iiwa_solver::VectorX x_pred_ = iiwa_solver::VectorX::Zero();  // the prepared x_0: x1* of the next tick
   bool policy_ok_ = false;   // a complete preparation since the last (re)start
   bool need_reset_ = false;  // the last preparation failed: restart at the next good measurement
