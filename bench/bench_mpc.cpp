@@ -44,8 +44,14 @@ void slow_node_hook(int node, void* user) noexcept {
 }
 
 void add_summary(benchmark::State& state, const char* prefix, std::vector<std::int64_t> t) {
-  const rt::LatencySummary s = rt::summarize_exact(std::move(t));  // the project's one percentile definition
   const std::string p(prefix);
+  if (!t.empty()) {  // p90 (nearest rank): where every 10th tick's stall shows
+    std::vector<std::int64_t> sorted = t;
+    std::sort(sorted.begin(), sorted.end());
+    const auto rank = static_cast<std::size_t>(std::ceil(0.9 * static_cast<double>(sorted.size())));
+    state.counters[p + "p90_us"] = 1e-3 * static_cast<double>(sorted[std::max<std::size_t>(rank, 1) - 1]);
+  }
+  const rt::LatencySummary s = rt::summarize_exact(std::move(t));  // the project's one percentile definition
   state.counters[p + "p50_us"] = s.p50_us;
   state.counters[p + "p99_us"] = s.p99_us;
   state.counters[p + "p999_us"] = s.p999_us;

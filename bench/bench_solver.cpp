@@ -498,8 +498,8 @@ BENCHMARK(BM_mpc_tick_pick_place_n30)->Unit(benchmark::kMicrosecond);
 // The names the reviewers read (issue 14 item 4; bench/anchors.json's crocoddyl_us.mpc_tick_*).
 BENCHMARK_CAPTURE(mpc_tick_rti, n30, 30)->Name("mpc_tick_n30")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_tick_rti, n100, 100)->Name("mpc_tick_n100")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(mpc_feedback_rti, n30, 30)->Name("mpc_feedback_n30")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(mpc_feedback_rti, n100, 100)->Name("mpc_feedback_n100")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_feedback_rti, n30, 30)->Name("mpc_feedback_n30")->Iterations(20000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_feedback_rti, n100, 100)->Name("mpc_feedback_n100")->Iterations(20000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_calc_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_derivatives_costs_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_forward_values_n30)->Unit(benchmark::kMicrosecond);
