@@ -142,7 +142,9 @@ void mpc_tick(benchmark::State& state, int N) {
 // and feedback_p50_us the feedback. mpc_feedback_*: only the feedback phase is timed (Google
 // Benchmark's pause/resume around the rest adds its own overhead to the benchmark time, so p50_us,
 // p99_us and max_us, read directly around the call, are the figures). Benchmark names without
-// suffixes (no manual time), as tools/bench_summary.py looks them up.
+// suffixes (no manual time, no fixed iteration count), as tools/bench_summary.py looks them up; so
+// mpc_feedback_* runs Google Benchmark's automatic count (~1e5 feedbacks, each with its untimed
+// preparation: ~15 s at N = 30 and ~1 min at N = 100 on a loaded machine).
 struct RtiLoop {
   Setup s;
   std::vector<VectorX> xs_conv;
@@ -498,8 +500,8 @@ BENCHMARK(BM_mpc_tick_pick_place_n30)->Unit(benchmark::kMicrosecond);
 // The names the reviewers read (issue 14 item 4; bench/anchors.json's crocoddyl_us.mpc_tick_*).
 BENCHMARK_CAPTURE(mpc_tick_rti, n30, 30)->Name("mpc_tick_n30")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_tick_rti, n100, 100)->Name("mpc_tick_n100")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(mpc_feedback_rti, n30, 30)->Name("mpc_feedback_n30")->Iterations(20000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(mpc_feedback_rti, n100, 100)->Name("mpc_feedback_n100")->Iterations(20000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_feedback_rti, n30, 30)->Name("mpc_feedback_n30")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_feedback_rti, n100, 100)->Name("mpc_feedback_n100")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_calc_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_derivatives_costs_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_forward_values_n30)->Unit(benchmark::kMicrosecond);
