@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iiwa14/dynamics.hpp>
 #include <iiwa_solver/iiwa_robot.hpp>
+#include <iiwa_solver/node.hpp>
 
 #include "../support/alloc_counter.hpp"
 #include "control/mpc.hpp"
@@ -26,10 +27,12 @@ MpcParams params(MpcParams::Mode mode) {
 
 JointState start() { return control::load_task_config(IIWA_DEFAULT_TASK).initial; }
 
-// The closed loop commands the plan's first control from the measured state: driving the arm's own
-// dynamics (aba, Euler over one node, as the OCP discretises) from the measurement with the whole
-// torque lands on the plan's next node; and the robot, adding its own g(q), applies that torque to
-// within the change of gravity over one control period.
+// The closed-loop tick: the command is the plan's first control at the measured state, and the
+// preparation after it steps from that state. Checked against the arm's own dynamics (iiwa14::aba,
+// verified against Pinocchio), not against the controller's formula: driving the arm from the
+// measurement with the whole torque over one node (Euler, as the OCP discretises) gives the next node
+// f(x^, u0), and the prepared trajectory's first node is x^ moved dt / delta toward it. The robot,
+// adding its own g(q), applies the commanded torque to within the change of gravity over 1 ms.
 TEST(Mpc, ClosedLoopCommandsThePlansFirstControlFromTheMeasurement) {
   const MpcParams p = params(MpcParams::Mode::ClosedLoop);
   MpcController c(p, iiwa_solver::iiwa14_robot());
@@ -37,21 +40,30 @@ TEST(Mpc, ClosedLoopCommandsThePlansFirstControlFromTheMeasurement) {
   ASSERT_TRUE(c.init(x0));
   JointState x = x0;
   x.v(1) = 0.05;  // a measured state away from the prediction
+  const auto& s = c.solver();
   control::Command cmd;
   ASSERT_EQ(c.feedback(1e-3, x, cmd), control::TickStatus::Ok);
+  EXPECT_LT((c.last_tick().tau - c.last_tick().u0).norm(), 1e-12);
+  VectorQ g_measured;
+  iiwa14::gravity(x.q, g_measured);
+  EXPECT_LT(((cmd.tau - cmd.gravity) + g_measured - cmd.tau).norm(), 0.05);  // N m: gravity over 1 ms
+  EXPECT_GT(((cmd.tau - cmd.gravity) + g_measured - cmd.tau).norm(), 0.0);   // evaluated at the prediction
   c.prepare();
   VectorQ a;
   iiwa14::aba(x.q, x.v, cmd.tau, a);
   const VectorQ v1 = x.v + p.node_dt * a;
   const VectorQ q1 = x.q + p.node_dt * v1;
-  EXPECT_LT((q1 - c.solver().xs()[1].head<7>()).norm(), 1e-9);
-  EXPECT_LT((v1 - c.solver().xs()[1].tail<7>()).norm(), 1e-9);
-  VectorQ g_measured;
-  iiwa14::gravity(x.q, g_measured);
-  EXPECT_LT(((cmd.tau - cmd.gravity) + g_measured - cmd.tau).norm(), 0.05);  // N m: gravity over 1 ms
-  EXPECT_GT(((cmd.tau - cmd.gravity) + g_measured - cmd.tau).norm(), 0.0);   // evaluated at the prediction
+  VectorX xm, x1;
+  xm << x.q, x.v;
+  x1 << q1, v1;
+  const double phi = p.control_dt / p.node_dt;
+  EXPECT_LT((s.xs()[0] - ((1.0 - phi) * xm + phi * x1)).norm(), 1e-9);
+  EXPECT_EQ(s.problem().x0, s.xs()[0]);
+  EXPECT_EQ(c.last_tick().solver_status, iiwa_solver::Status::Ok);
+  EXPECT_TRUE(s.direction_ready());
 }
 
+// The open-loop tick starts from the prepared prediction x1* (not the measurement) and adds the PD.
 TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
   MpcParams p = params(MpcParams::Mode::OpenLoop);
   MpcController c(p, iiwa_solver::iiwa14_robot());
@@ -59,16 +71,21 @@ TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
   ASSERT_TRUE(c.init(x0));
   VectorQ tau;
   ASSERT_EQ(c.tick(0.0, x0, tau), control::TickStatus::Ok);
-  // The next tick's OCP starts at the previous solution's prediction x1*, not the measurement.
-  const VectorX x1 = (1.0 - 1.0 / 30.0) * c.solver().xs()[0] + (1.0 / 30.0) * c.solver().xs()[1];
+  // The preparation left the prediction x1* as the OCP's x0 and the trajectory's first node.
+  const VectorX x1 = c.solver().xs()[0];
+  EXPECT_EQ(c.solver().problem().x0, x1);
+  const iiwa_solver::VectorU u_expected = c.solver().us()[0] - c.solver().feedforward(0);  // x_s = x_0
   JointState x = x0;
   x.q(0) += 0.01;
-  ASSERT_EQ(c.tick(1e-3, x, tau), control::TickStatus::Ok);
-  EXPECT_LT((c.last_tick().x1_pred - x1).norm(), 1e-9);
-  EXPECT_LT((c.solver().problem().x0 - x1).norm(), 1e-9);
+  control::Command cmd;
+  ASSERT_EQ(c.feedback(1e-3, x, cmd), control::TickStatus::Ok);
+  EXPECT_EQ(c.last_tick().x1_pred, x1);
+  EXPECT_LT((c.last_tick().u0 - u_expected).norm(), 1e-12);
   const VectorQ pd = p.kp.cwiseProduct(x1.head<7>() - x.q) + p.kd.cwiseProduct(x1.tail<7>() - x.v);
   EXPECT_LT((c.last_tick().tau - (c.last_tick().u0 + pd)).norm(), 1e-9);
   EXPECT_LT(pd(0), -1.0);  // pushes joint 1 back toward the plan
+  c.prepare();
+  EXPECT_EQ(c.last_tick().solver_status, iiwa_solver::Status::Ok);
 }
 
 TEST(Mpc, GravityAtTheMeasuredConfigurationOption) {
