@@ -79,8 +79,11 @@ void read_ocp(Section& top, MpcParams& m) {
   m.v_weight = ocp.number("v_weight", 0.0, 1e12);
   m.control_weight = ocp.number("control_weight", 0.0, 1e12);
   m.limits_weight = ocp.number("limits_weight", 0.0, 1e12);
+  const double v_fraction = ocp.number_or("velocity_barrier_fraction", 0.1, 1.0, 1.0);
   ocp.finish();
   iiwa_solver::iiwa14_limits().state_box(m.state_lower, m.state_upper);
+  m.state_lower.tail<kNq>() *= v_fraction;
+  m.state_upper.tail<kNq>() *= v_fraction;
 }
 
 // --- MPC

@@ -32,6 +32,9 @@ ocp:
   v_weight: 1.0e-1       # Q (velocities), toward zero
   control_weight: 1.0e-2 # R, on u - g(q)
   limits_weight: 50.0    # B, quadratic barrier on the URDF position and velocity limits
+  velocity_barrier_fraction: 0.9  # the barrier's velocity box, a fraction of the URDF limit (default 1):
+                         # KUKA's safety controller stops the arm at the limit, and after a commanding
+                         # interruption the MPC catching up with the task reached 1.004 x with the box at 1
 
 mpc:
   iterations: 1          # FDDP iterations per tick

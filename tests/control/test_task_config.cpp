@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include "control/task_config.hpp"
 
@@ -66,9 +67,26 @@ TEST(TaskConfig, DefaultFileHasThePapersParameters) {
   EXPECT_DOUBLE_EQ(c.guard.period_s, 1e-3);
   EXPECT_DOUBLE_EQ(c.guard.hold_damping, 5.0);
   EXPECT_DOUBLE_EQ(c.guard.torque_rate_limit, 2e4);
-  // The barrier box of the OCP is the URDF's (q limits, velocity limits).
+  // The barrier box of the OCP: the URDF's q limits, 0.9 x its velocity limits (the safety controller
+  // stops the arm at the limit itself).
   EXPECT_DOUBLE_EQ(c.mpc.state_upper(1), 2.0944);
+  EXPECT_DOUBLE_EQ(c.mpc.state_lower(7), -0.9 * 1.48353);
+  EXPECT_DOUBLE_EQ(c.mpc.state_upper(13), 0.9 * 2.35619);
+}
+
+TEST(TaskConfig, VelocityBarrierFractionDefaultsToTheLimitAndIsChecked) {
+  std::string text = default_text();
+  const auto at = text.find("  velocity_barrier_fraction:");
+  ASSERT_NE(at, std::string::npos);
+  text.erase(at, text.find('\n', at) - at + 1);
+  const control::TaskConfig c = control::parse_task_config(text, "t", {});
   EXPECT_DOUBLE_EQ(c.mpc.state_lower(7), -1.48353);
+  try {
+    control::parse_task_config(default_text(), "t", {"ocp.velocity_barrier_fraction=1.5"});
+    ADD_FAILURE() << "a fraction above 1 was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("velocity_barrier_fraction"), std::string::npos) << e.what();
+  }
 }
 
 TEST(TaskConfig, TheControlPeriodIsOneKey) {
