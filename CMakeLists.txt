@@ -42,6 +42,12 @@ elseif(IIWA_SANITIZE STREQUAL "thread")
 elseif(NOT IIWA_SANITIZE STREQUAL "")
   message(FATAL_ERROR "IIWA_SANITIZE must be address, thread or empty (got '${IIWA_SANITIZE}')")
 endif()
+# GCC's flow analysis sees the sanitizers' instrumentation and reports -Wmaybe-uninitialized
+# inside libstdc++ (std::regex's std::function moves, GCC 12): false positives, the normal build
+# keeps the warning as an error.
+if(NOT IIWA_SANITIZE STREQUAL "" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 set(IIWA_STATIC_APPS ON)
 if(NOT IIWA_SANITIZE STREQUAL "")
   set(IIWA_STATIC_APPS OFF)
