@@ -27,7 +27,7 @@ bench: deps build
 # The generated dynamics beside Pinocchio 3.7 (medians of 5, pinned to the last CPU), and the MPC tick.
 bench-summary: deps build
 	@json=$$(mktemp) && cpu=$$(( $$(nproc) - 1 )) && \
-	  taskset -c $$cpu $(BUILD)/bin/iiwa-bench --benchmark_filter='^(ee_|rnea|gravity|nle|crba|minv|aba)' \
+	  taskset -c $$cpu $(BUILD)/bin/iiwa-bench --benchmark_filter='^(ee_|rnea|gravity|nle|crba|minv|aba|node_pass)' \
 	    --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=json >$$json 2>/dev/null && \
 	  /usr/bin/python3 tools/bench_summary.py $$json; rm -f $$json
 	@taskset -c $$(( $$(nproc) - 1 )) $(BUILD)/bin/iiwa-bench --benchmark_filter=mpc_controller 2>/dev/null | grep mpc_controller

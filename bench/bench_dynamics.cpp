@@ -1,7 +1,10 @@
 // Benchmarks of the generated iiwa14 dynamics, one per routine, over a fixed set of random
 // states (the same seed every run). Reference (Pinocchio 3.7, this machine, median ns per call):
 // EE placement 243-316, frame Jacobian 404-563, CRBA 435-609, RNEA 810-830, ABA 1660-2070,
-// RNEA derivatives 2870, ABA derivatives 4040-4140, Minv 1220.
+// RNEA derivatives 2870, ABA derivatives 4040-4140, Minv 1220 (../shared/PERFORMANCE.md has the
+// latest side-by-side anchors). node_pass is the fused per-node routine of the OCP (node_derivatives:
+// what aba_derivatives, gravity_derivatives, ee_jacobian and ee_velocity_derivatives give, from one
+// kinematic pass); node_pass_separate computes the same with those four calls.
 #include <benchmark/benchmark.h>
 
 #include <iiwa14/dynamics.hpp>
@@ -134,6 +137,24 @@ void aba_derivatives(benchmark::State& st) {
   });
 }
 
+void node_pass(benchmark::State& st) {
+  NodeData d;
+  run(st, [&](const State& x) {
+    iiwa14::node_derivatives(x.q, x.v, x.tau, d);
+    benchmark::DoNotOptimize(d);
+  });
+}
+void node_pass_separate(benchmark::State& st) {
+  NodeData d;
+  run(st, [&](const State& x) {
+    iiwa14::aba_derivatives(x.q, x.v, x.tau, d.ddq, d.dddq_dq, d.dddq_dv, d.Minv);
+    iiwa14::gravity_derivatives(x.q, d.g, d.dg_dq);
+    iiwa14::ee_jacobian(x.q, d.ee, d.ee_jacobian);
+    iiwa14::ee_velocity_derivatives(x.q, x.v, d.ee_linear_velocity, d.ee_dvel_dq, d.ee_dvel_dv);
+    benchmark::DoNotOptimize(d);
+  });
+}
+
 }  // namespace
 
 BENCHMARK(ee_placement);
@@ -148,3 +169,5 @@ BENCHMARK(aba);
 BENCHMARK(rnea_derivatives);
 BENCHMARK(gravity_derivatives);
 BENCHMARK(aba_derivatives);
+BENCHMARK(node_pass);
+BENCHMARK(node_pass_separate);

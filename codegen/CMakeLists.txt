@@ -9,7 +9,10 @@ add_executable(robot-codegen
   src/emit_passes.cpp
   src/emit_kinematics.cpp
   src/emit_dynamics.cpp
-  src/emit_derivatives.cpp)
+  src/emit_derivatives.cpp
+  src/emit_lane_passes.cpp
+  src/emit_node.cpp
+  src/emit_local_frame.cpp)
 target_include_directories(robot-codegen PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(robot-codegen PRIVATE ${urdfdom_LIBRARIES} tinyxml2 yaml-cpp Eigen3::Eigen CLI11::CLI11)
 
@@ -19,8 +22,8 @@ target_include_directories(rbd_runtime INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/run
 target_link_libraries(rbd_runtime INTERFACE Eigen3::Eigen)
 
 set(ROBOT_CODEGEN_SOURCES
-  src/model_detail.hpp src/kinematics.cpp src/rnea.cpp src/crba.cpp src/minv.cpp src/aba.cpp
-  src/rnea_derivatives.cpp src/aba_derivatives.cpp)
+  src/model_detail.hpp src/lane_passes.hpp src/kinematics.cpp src/rnea.cpp src/crba.cpp src/minv.cpp src/aba.cpp
+  src/rnea_derivatives.cpp src/aba_derivatives.cpp src/node_derivatives.cpp)
 set(ROBOT_CODEGEN_SOURCES ${ROBOT_CODEGEN_SOURCES} PARENT_SCOPE)
 
 # robot_codegen(<target> CONFIG <robot.yaml> URDF <file.urdf> NAMESPACE <ns>)

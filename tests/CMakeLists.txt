@@ -20,6 +20,14 @@ target_link_libraries(test_testarm PRIVATE testarm::dynamics ${urdfdom_LIBRARIES
 target_compile_definitions(test_testarm PRIVATE TESTARM_URDF="${CMAKE_CURRENT_SOURCE_DIR}/robots/testarm/testarm.urdf")
 gtest_discover_tests(test_testarm)
 
+robot_codegen(tree9_dynamics
+  CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/robots/tree9/robot.yaml
+  URDF ${CMAKE_CURRENT_SOURCE_DIR}/robots/tree9/tree9.urdf
+  NAMESPACE tree9)
+add_executable(test_tree9 dynamics/test_tree9.cpp)
+target_link_libraries(test_tree9 PRIVATE tree9::dynamics GTest::gtest_main)
+gtest_discover_tests(test_tree9)
+
 # --- the generator and the checker as programs ---------------------------------------------
 add_executable(test_codegen codegen/test_codegen.cpp)
 target_link_libraries(test_codegen PRIVATE GTest::gtest_main)

@@ -7,6 +7,8 @@ import sys
 PINOCCHIO = {
     "ee_placement": (243, 316), "ee_jacobian": (404, 563), "crba": (435, 609), "rnea": (810, 830),
     "aba": (1660, 2070), "rnea_derivatives": (2870, 2870), "aba_derivatives": (4040, 4140), "minv": (1220, 1220),
+    # Pinocchio has no fused node routine: its ABA derivatives alone (a lower bound of what a node costs there).
+    "node_pass": (4040, 4140),
 }
 
 

@@ -188,6 +188,39 @@ void emit_inverse(CodeWriter& w, const KinematicTree& t) {
   w.line();
 }
 
+// M x = b with the same factorisation: M = L^T D L, so y = L^-T b (leaves to root), z = D^-1 y,
+// x = L^-1 z (root to leaves); only ancestor pairs are touched.
+void emit_solve(CodeWriter& w, const KinematicTree& t) {
+  const int n = t.size();
+  const auto parent = [&](int i) { return t.bodies[static_cast<size_t>(i)].parent; };
+  w.line("// x = M^-1 b by the same tree-sparse factorisation M = L^T D L (RBDA 6.5): x = L^-1 D^-1 L^-T b.");
+  w.open("RBD_INLINE void solve_inertia(const MatrixQ& M, const VectorQ& b, VectorQ& x) noexcept");
+  w.line("MatrixQ H = M;");
+  w.line("double Dinv[kNv];");
+  for (int k = n - 1; k >= 0; --k) {
+    const std::string K = idx(k);
+    w.line("Dinv[" + K + "] = 1.0 / H(" + K + ", " + K + ");");
+    for (int i = parent(k); i >= 0; i = parent(i)) {
+      const std::string I = idx(i);
+      w.open("");
+      w.line("const double a = H(" + K + ", " + I + ") * Dinv[" + K + "];");
+      for (int j = i; j >= 0; j = parent(j)) w.line("H(" + I + ", " + idx(j) + ") -= a * H(" + K + ", " + idx(j) + ");");
+      w.line("H(" + K + ", " + I + ") = a;");
+      w.close();
+    }
+  }
+  w.line("VectorQ y = b;");
+  for (int i = n - 1; i >= 0; --i)
+    for (int j = parent(i); j >= 0; j = parent(j)) w.line("y[" + idx(j) + "] -= H(" + idx(i) + ", " + idx(j) + ") * y[" + idx(i) + "];");
+  for (int i = 0; i < n; ++i) {
+    std::string e = "y[" + idx(i) + "] * Dinv[" + idx(i) + "]";
+    for (int j = parent(i); j >= 0; j = parent(j)) e += " - H(" + idx(i) + ", " + idx(j) + ") * x[" + idx(j) + "]";
+    w.line("x[" + idx(i) + "] = " + e + ";");
+  }
+  w.close();
+  w.line();
+}
+
 }  // namespace
 
 std::string emit_detail(const EmitContext& ctx) {
@@ -220,6 +253,7 @@ std::string emit_detail(const EmitContext& ctx) {
   emit_axes(w, t);
   emit_inertias(w, t);
   emit_inverse(w, t);
+  emit_solve(w, t);
   w.close("}  // namespace " + ctx.ns + "::detail");
   return w.str();
 }

@@ -67,6 +67,14 @@ std::string emit_rnea(const EmitContext& ctx) {
   for (int i = 0; i < t.size(); ++i) w.line("out[" + idx(i) + "] = rbd::dot(k.s[" + idx(i) + "], f[" + idx(i) + "]);");
   w.close();
   w.line();
+  w.open("void rnea_local(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorQ& tau) noexcept");
+  passes::local_frame_rnea(w, t, true, "tau");
+  w.close();
+  w.line();
+  w.open("void nle_local(const VectorQ& q, const VectorQ& v, VectorQ& out) noexcept");
+  passes::local_frame_rnea(w, t, false, "out");
+  w.close();
+  w.line();
   w.line("// Gravity alone needs only masses and first moments (passes::gravity_moments), not RNEA's inertias.");
   w.open("void gravity(const VectorQ& q, VectorQ& g) noexcept");
   passes::gravity_moments(w, t, false);
@@ -102,10 +110,16 @@ static void emit_crba_body(CodeWriter& w, const KinematicTree& t, const std::str
 
 std::string emit_crba(const EmitContext& ctx) {
   CodeWriter w;
-  passes::begin_algorithm_file(w, ctx, "Composite-rigid-body algorithm: joint-space inertia matrix (world coordinates).");
+  passes::begin_algorithm_file(w, ctx, "Composite-rigid-body algorithm: joint-space inertia matrix (world coordinates).", "lane_passes.hpp");
   w.open("void crba(const VectorQ& q, MatrixQ& M) noexcept");
   prologue(w, true, true);
   emit_crba_body(w, ctx.tree, "M");
+  w.close();
+  w.line();
+  w.open("void crba_lanes(const VectorQ& q, MatrixQ& M) noexcept");
+  w.line("detail::LanePass d;");
+  w.line("detail::composite_inertias(q, d);");
+  w.line("detail::mass_matrix(d, M);");
   w.close();
   passes::end_algorithm_file(w, ctx);
   return w.str();
@@ -131,6 +145,19 @@ std::string emit_aba(const EmitContext& ctx) {
   const int n = t.size();
   CodeWriter w;
   passes::begin_algorithm_file(w, ctx, "Articulated-body algorithm: forward dynamics (world coordinates).");
+  w.open("void aba_crba(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq) noexcept");
+  w.line("VectorQ nle;");
+  w.open("");
+  passes::local_frame_rnea(w, t, false, "nle");
+  w.close();
+  w.line("MatrixQ M;");
+  w.open("");
+  prologue(w, true, true);
+  emit_crba_body(w, t, "M");
+  w.close();
+  w.line("detail::solve_inertia(M, tau - nle, ddq);");
+  w.close();
+  w.line();
   w.open("void aba(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq) noexcept");
   prologue(w, true, true);
   w.line("// pass 1: velocities, velocity-product accelerations c, rigid-body inertias and bias forces");

@@ -139,6 +139,22 @@ std::string emit_header(const EmitContext& ctx) {
   w.line("void aba_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq,");
   w.line("                     MatrixQ& dddq_dv, MatrixQ& Minv) noexcept;");
   w.line();
+  w.line("// ---- one node of an optimal-control problem (node_derivatives.cpp) ----");
+  w.line("// What a shooting node needs, computed from one kinematic pass; each member equals (to rounding) the");
+  w.line("// output of the separate routine named beside it.");
+  w.open("struct NodeData");
+  w.line("VectorQ ddq;                       // aba_derivatives: ddq = M^-1 (tau - nle)");
+  w.line("MatrixQ dddq_dq, dddq_dv;          //   d ddq / dq, d ddq / dv");
+  w.line("MatrixQ Minv;                      //   M^-1 = d ddq / d tau");
+  w.line("VectorQ g;                         // gravity_derivatives: g(q) = rnea(q, 0, 0)");
+  w.line("MatrixQ dg_dq;                     //   d g / dq");
+  w.line("Placement ee;                      // ee_placement: the end-effector frame '" + t.frames[static_cast<size_t>(t.ee_frame)].name + "'");
+  w.line("Matrix6Q ee_jacobian;              // ee_jacobian: LOCAL_WORLD_ALIGNED, linear rows 0-2");
+  w.line("Eigen::Vector3d ee_linear_velocity;  // ee_velocity_derivatives: J_lin v");
+  w.line("Matrix3Q ee_dvel_dq, ee_dvel_dv;   //   its partials (ee_dvel_dv = J_lin)");
+  w.close("};");
+  w.line("void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, NodeData& out) noexcept;");
+  w.line();
   w.close("}  // namespace " + ctx.ns);
   return w.str();
 }

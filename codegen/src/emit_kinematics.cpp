@@ -42,9 +42,64 @@ void emit_frame(CodeWriter& w, const KinematicTree& t, int fi, const std::string
 
 }  // namespace
 
+namespace passes {
+
+void ee_frame(CodeWriter& w, const KinematicTree& t, const std::string& out) { emit_frame(w, t, t.ee_frame, out); }
+
+void ee_jacobian_columns(CodeWriter& w, const KinematicTree& t, const std::string& J) {
+  const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
+  for (int j = 0; j < t.size(); ++j) {
+    const std::string c = J + ".col(" + idx(j) + ")";
+    if (ee.body >= 0 && t.supports(j, ee.body)) {
+      w.line(c + ".head<3>() = k.s[" + idx(j) + "].v + rbd::cross3(k.s[" + idx(j) + "].w, pe);");
+      w.line(c + ".tail<3>() = k.s[" + idx(j) + "].w;");
+    } else {
+      w.line(c + ".setZero();");
+    }
+  }
+}
+
+std::vector<int> ee_chain(const KinematicTree& t) {
+  const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
+  std::vector<int> chain;
+  for (int i = 0; ee.body >= 0 && i < t.size(); ++i)
+    if (t.supports(i, ee.body)) chain.push_back(i);
+  return chain;
+}
+
+void ee_velocity_terms(CodeWriter& w, const KinematicTree& t, const std::string& vel, const std::string& d_dq,
+                       const std::string& d_dv) {
+  const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
+  if (ee.body < 0) {
+    w.line(vel + ".setZero();");
+    w.line(d_dq + ".setZero();");
+    w.line(d_dv + ".setZero();");
+    return;
+  }
+  const std::string B = idx(ee.body);
+  w.line("const rbd::Motion& vb = vel[" + B + "];");
+  w.line(vel + " = vb.v + rbd::cross3(vb.w, pe);");
+  for (int j = 0; j < t.size(); ++j) {
+    const std::string J = idx(j);
+    if (!t.supports(j, ee.body)) {
+      w.line(d_dq + ".col(" + J + ").setZero();");
+      w.line(d_dv + ".col(" + J + ").setZero();");
+      continue;
+    }
+    const int p = t.bodies[static_cast<size_t>(j)].parent;
+    w.open("");
+    w.line("const rbd::Vec3 jl = k.s[" + J + "].v + rbd::cross3(k.s[" + J + "].w, pe);");
+    w.line("const rbd::Motion dvb = rbd::cross(k.s[" + J + "], " + (p >= 0 ? "vb - vel[" + idx(p) + "]" : "vb") + ");");
+    w.line(d_dq + ".col(" + J + ") = dvb.v + rbd::cross3(dvb.w, pe) + rbd::cross3(vb.w, jl);");
+    w.line(d_dv + ".col(" + J + ") = jl;");
+    w.close();
+  }
+}
+
+}  // namespace passes
+
 std::string emit_kinematics(const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
-  const int n = t.size();
   const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
   CodeWriter w;
   passes::begin_algorithm_file(w, ctx, "Forward kinematics: placements, end-effector Jacobian and velocity derivatives.");
@@ -67,15 +122,7 @@ std::string emit_kinematics(const EmitContext& ctx) {
   w.line("detail::joint_axes(k);");
   emit_frame(w, t, t.ee_frame, "oMee");
   w.line("const rbd::Vec3& pe = oMee.translation;");
-  for (int j = 0; j < n; ++j) {
-    const std::string J = idx(j);
-    if (ee.body >= 0 && t.supports(j, ee.body)) {
-      w.line("J.col(" + J + ").head<3>() = k.s[" + J + "].v + rbd::cross3(k.s[" + J + "].w, pe);");
-      w.line("J.col(" + J + ").tail<3>() = k.s[" + J + "].w;");
-    } else {
-      w.line("J.col(" + J + ").setZero();");
-    }
-  }
+  passes::ee_jacobian_columns(w, t, "J");
   w.close();
   w.line();
   w.line("// v_ee = vel_b.v + vel_b.w x p_ee with vel_b the world twist of the frame's body b. For joint j supporting b:");
@@ -90,34 +137,11 @@ std::string emit_kinematics(const EmitContext& ctx) {
   w.line("const rbd::Vec3& pe = oMee.translation;");
   if (ee.body < 0) {
     w.line("(void)v;");
-    w.line("ee_linear_velocity.setZero();");
-    w.line("d_dq.setZero();");
-    w.line("d_dv.setZero();");
   } else {
     w.line("rbd::Motion vel[kNumBodies];");
-    std::vector<int> chain;  // the bodies supporting the frame
-    for (int i = 0; i < n; ++i)
-      if (t.supports(i, ee.body)) chain.push_back(i);
-    passes::velocities(w, t, chain);
-    const std::string B = idx(ee.body);
-    w.line("const rbd::Motion& vb = vel[" + B + "];");
-    w.line("ee_linear_velocity = vb.v + rbd::cross3(vb.w, pe);");
-    for (int j = 0; j < n; ++j) {
-      const std::string J = idx(j);
-      if (!t.supports(j, ee.body)) {
-        w.line("d_dq.col(" + J + ").setZero();");
-        w.line("d_dv.col(" + J + ").setZero();");
-        continue;
-      }
-      const int p = t.bodies[static_cast<size_t>(j)].parent;
-      w.open("");
-      w.line("const rbd::Vec3 jl = k.s[" + J + "].v + rbd::cross3(k.s[" + J + "].w, pe);");
-      w.line("const rbd::Motion dvb = rbd::cross(k.s[" + J + "], " + (p >= 0 ? "vb - vel[" + idx(p) + "]" : "vb") + ");");
-      w.line("d_dq.col(" + J + ") = dvb.v + rbd::cross3(dvb.w, pe) + rbd::cross3(vb.w, jl);");
-      w.line("d_dv.col(" + J + ") = jl;");
-      w.close();
-    }
+    passes::velocities(w, t, passes::ee_chain(t));
   }
+  passes::ee_velocity_terms(w, t, "ee_linear_velocity", "d_dq", "d_dv");
   w.close();
   passes::end_algorithm_file(w, ctx);
   return w.str();

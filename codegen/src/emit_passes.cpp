@@ -5,9 +5,9 @@
 
 namespace codegen::passes {
 
-void begin_algorithm_file(CodeWriter& w, const EmitContext& ctx, const std::string& what) {
+void begin_algorithm_file(CodeWriter& w, const EmitContext& ctx, const std::string& what, const std::string& include) {
   w.line(banner(ctx, what));
-  w.line("#include \"model_detail.hpp\"");
+  w.line("#include \"" + include + "\"");
   w.line();
   w.open("namespace " + ctx.ns);
   w.line();

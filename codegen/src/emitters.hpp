@@ -32,13 +32,16 @@ std::string emit_aba(const EmitContext& ctx);               // src/aba.cpp
 std::string emit_minv(const EmitContext& ctx);              // src/minv.cpp
 std::string emit_rnea_derivatives(const EmitContext& ctx);  // src/rnea_derivatives.cpp
 std::string emit_aba_derivatives(const EmitContext& ctx);   // src/aba_derivatives.cpp
+std::string emit_lane_passes(const EmitContext& ctx);       // src/lane_passes.hpp
+std::string emit_node(const EmitContext& ctx);              // src/node_derivatives.cpp
 
 std::vector<GeneratedFile> emit_all(const EmitContext& ctx);
 
 // Shared passes, written into the algorithm files (emit_passes.cpp).
 namespace passes {
-// The banner, #include "model_detail.hpp" and the opening of the namespace of an algorithm file.
-void begin_algorithm_file(CodeWriter& w, const EmitContext& ctx, const std::string& what);
+// The banner, #include of the internal header and the opening of the namespace of an algorithm file.
+void begin_algorithm_file(CodeWriter& w, const EmitContext& ctx, const std::string& what,
+                          const std::string& include = "model_detail.hpp");
 void end_algorithm_file(CodeWriter& w, const EmitContext& ctx);
 // vel[i] = vel[parent] + s[i] v[i] for the bodies in `only` (all if empty).
 void velocities(CodeWriter& w, const KinematicTree& t, const std::vector<int>& only = {});
@@ -52,6 +55,21 @@ void world_inertias(CodeWriter& w);
 void gravity_moments(CodeWriter& w, const KinematicTree& t, bool derivatives);
 // dg_dq(i, j) from the terms of gravity_moments(w, t, true) (formulas in emit_passes.cpp).
 void gravity_jacobian(CodeWriter& w, const KinematicTree& t, const std::string& out);
+// End-effector kinematics (emit_kinematics.cpp), inside a function with `k` (poses and joint axes):
+// the placement of the EE frame into `out`; with `pe` (its position) the Jacobian columns into J; with
+// the body twists `rbd::Motion vel[]` (at least of ee_chain()), the EE linear velocity and its partials.
+void ee_frame(CodeWriter& w, const KinematicTree& t, const std::string& out);
+void ee_jacobian_columns(CodeWriter& w, const KinematicTree& t, const std::string& J);
+std::vector<int> ee_chain(const KinematicTree& t);  // the bodies that support the EE frame
+void ee_velocity_terms(CodeWriter& w, const KinematicTree& t, const std::string& vel, const std::string& d_dq,
+                       const std::string& d_dv);
+// RNEA in body coordinates (emit_local_frame.cpp): inside a function with q, v (and a when with_a),
+// writes tau (or nle) into out.
+void local_frame_rnea(CodeWriter& w, const KinematicTree& t, bool with_a, const std::string& out);
+// Inside a function with q, v, tau and `detail::LanePass d`: ddq, its partials and M^-1 into the named
+// outputs (emit_lane_passes.cpp).
+void forward_dynamics_derivatives(CodeWriter& w, const std::string& ddq, const std::string& dq, const std::string& dv,
+                                  const std::string& Minv);
 }  // namespace passes
 
 }  // namespace codegen

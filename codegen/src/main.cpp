@@ -19,6 +19,7 @@ std::vector<GeneratedFile> emit_all(const EmitContext& ctx) {
   return {
       {"include/" + ctx.ns + "/dynamics.hpp", emit_header(ctx)},
       {"src/model_detail.hpp", emit_detail(ctx)},
+      {"src/lane_passes.hpp", emit_lane_passes(ctx)},
       {"src/kinematics.cpp", emit_kinematics(ctx)},
       {"src/rnea.cpp", emit_rnea(ctx)},
       {"src/crba.cpp", emit_crba(ctx)},
@@ -26,6 +27,7 @@ std::vector<GeneratedFile> emit_all(const EmitContext& ctx) {
       {"src/aba.cpp", emit_aba(ctx)},
       {"src/rnea_derivatives.cpp", emit_rnea_derivatives(ctx)},
       {"src/aba_derivatives.cpp", emit_aba_derivatives(ctx)},
+      {"src/node_derivatives.cpp", emit_node(ctx)},
   };
 }
 

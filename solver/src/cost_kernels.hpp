@@ -20,14 +20,7 @@ inline CostNeeds cost_needs(const NodeCosts& c, bool has_control) noexcept {
   return n;
 }
 
-struct Kinematics {
-  Vector3 p;
-  Matrix6Q J;  // LOCAL_WORLD_ALIGNED frame Jacobian (linear rows 0-2)
-  Vector3 vel;
-  Matrix3Q dvel_dq, dvel_dv;
-  VectorQ g;
-  MatrixQ dg_dq;
-};
+using Kinematics = NodeKinematics;  // robot_model.hpp
 
 inline void kinematics_values(const RobotModel& robot, const CostNeeds& n, const VectorQ& q, const VectorQ& v,
                               Kinematics& k) noexcept {

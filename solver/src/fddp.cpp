@@ -671,8 +671,9 @@ bool FddpSolver::forward_pass(double alpha, double* cost_try) noexcept {
     if (w.box) u = u.cwiseMax(w.problem.u_lower).cwiseMin(w.problem.u_upper);
     bool lin_valid = false;
     if (linearise && (in_window(t) || !valid_cur[i])) {
-      running_linearise_dynamics(robot_, dt, x, u, xn[i], w.pool[static_cast<std::size_t>(w.slot[trial][i])]);
-      cost += running_cost(robot_, w.problem.nodes[i], dt, x, u);
+      RunningLinearisation& lin = w.pool[static_cast<std::size_t>(w.slot[trial][i])];
+      running_linearise_dynamics(robot_, dt, x, u, xn[i], lin);
+      cost += running_cost(robot_, w.problem.nodes[i], dt, x, u, &lin);  // the kinematics of the same pass
       lin_valid = true;
     } else {
       cost += running_calc(robot_, w.problem.nodes[i], dt, x, u, xn[i]);

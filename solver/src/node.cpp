@@ -37,6 +37,11 @@ inline void euler_step(const VectorX& x, const VectorQ& a, double dt, VectorX& x
   xnext.head<kNq>() = x.head<kNq>() + dt * xnext.tail<kNv>();
 }
 
+// lin.kin, if it was computed at exactly this state (same numbers, so the same kinematics).
+const Kinematics* kinematics_at(const RunningLinearisation* lin, const VectorX& x) noexcept {
+  return lin != nullptr && (lin->kin_at.array() == x.array()).all() ? &lin->kin : nullptr;
+}
+
 }  // namespace
 
 double running_calc(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
@@ -66,16 +71,18 @@ void running_linearise_dynamics(const RobotModel& robot, double dt, const Vector
                                 VectorX& xnext, RunningLinearisation& lin) noexcept {
   const VectorQ q = x.head<kNq>();
   const VectorQ v = x.tail<kNv>();
-  VectorQ a;
-  MatrixQ da_dq, da_dv;
-  robot.forward_dynamics_derivatives(q, v, u, a, da_dq, da_dv, lin.B);
-  euler_step(x, a, dt, xnext);
-  lin.At.topRows<kNq>() = da_dq.transpose();
+  NodeDerivatives nd;
+  robot.node_derivatives(q, v, u, nd);
+  euler_step(x, nd.a, dt, xnext);
+  lin.B = nd.Minv;
+  lin.At.topRows<kNq>() = nd.da_dq.transpose();
   lin.At.row(kNq).setZero();
-  lin.At.middleRows<kNv>(kVOff) = da_dv.transpose();
+  lin.At.middleRows<kNv>(kVOff) = nd.da_dv.transpose();
   lin.At.row(kNp - 1).setZero();
   lin.Bt8.topRows<kNu>() = lin.B.transpose();
   lin.Bt8.row(kNu).setZero();
+  lin.kin = nd.kin;
+  lin.kin_at = x;
 }
 
 double running_linearise_costs(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
@@ -88,20 +95,26 @@ double running_linearise_costs(const RobotModel& robot, const NodeCosts& costs, 
   lin.Lxu.setZero();
   lin.Luu.setZero();
   const CostNeeds n = detail::cost_needs(costs, true);
-  Kinematics k;
-  detail::kinematics_derivatives(robot, n, q, v, k);
+  const Kinematics* k = kinematics_at(&lin, x);
+  Kinematics own;
+  if (k == nullptr) {
+    detail::kinematics_derivatives(robot, n, q, v, own);
+    k = &own;
+  }
   detail::PaddedAcc acc{lin.Lx, lin.Lxx, &lin.Lu, &lin.Lxu, &lin.Luu};
-  return node_cost_derivatives(costs, n, k, x, &u, dt, acc);
+  return node_cost_derivatives(costs, n, *k, x, &u, dt, acc);
 }
 
 double running_cost(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
-                    const VectorU& u) noexcept {
-  const VectorQ q = x.head<kNq>();
-  const VectorQ v = x.tail<kNv>();
+                    const VectorU& u, const RunningLinearisation* lin) noexcept {
   const CostNeeds n = detail::cost_needs(costs, true);
-  Kinematics k;
-  detail::kinematics_values(robot, n, q, v, k);
-  return dt * node_cost_values(costs, n, k, x, &u);
+  const Kinematics* k = kinematics_at(lin, x);
+  Kinematics own;
+  if (k == nullptr) {
+    detail::kinematics_values(robot, n, x.head<kNq>(), x.tail<kNv>(), own);
+    k = &own;
+  }
+  return dt * node_cost_values(costs, n, *k, x, &u);
 }
 
 double running_linearise(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,

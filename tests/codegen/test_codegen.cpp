@@ -62,8 +62,9 @@ TEST_F(Codegen, GoodUrdfGeneratesAllFiles) {
   const std::string u = good_urdf();
   const auto r = generate(&u);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* f : {"include/r/dynamics.hpp", "src/model_detail.hpp", "src/kinematics.cpp", "src/rnea.cpp", "src/crba.cpp",
-                        "src/minv.cpp", "src/aba.cpp", "src/rnea_derivatives.cpp", "src/aba_derivatives.cpp"}) {
+  for (const char* f : {"include/r/dynamics.hpp", "src/model_detail.hpp", "src/lane_passes.hpp", "src/kinematics.cpp",
+                        "src/rnea.cpp", "src/crba.cpp", "src/minv.cpp", "src/aba.cpp", "src/rnea_derivatives.cpp",
+                        "src/aba_derivatives.cpp", "src/node_derivatives.cpp"}) {
     EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
   }
 }
@@ -91,7 +92,7 @@ TEST_F(Codegen, OutputIsDeterministicAndMatchesTheBuild) {
     EXPECT_FALSE(std::regex_search(x, std::regex("[0-9]{2}:[0-9]{2}:[0-9]{2}|20[0-9]{2}-[0-9]{2}-[0-9]{2}"))) << rel << " has a timestamp";
     ++files;
   }
-  EXPECT_EQ(files, 9);
+  EXPECT_EQ(files, 11);
 }
 
 TEST_F(Codegen, SharedIiwaUrdfWithEdgeInertiaIsAccepted) {

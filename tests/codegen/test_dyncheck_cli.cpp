@@ -35,6 +35,8 @@ TEST_F(DyncheckCli, PublicReferencePasses) {
   const auto r = run_command(std::string(DYNCHECK_EXE) + " " + REFERENCE_FILE);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("daba_dq"), std::string::npos);
+  EXPECT_NE(r.output.find("node_derivatives.daba_dq"), std::string::npos);
+  EXPECT_NE(r.output.find("node_derivatives.ee_jacobian"), std::string::npos);
   EXPECT_NE(r.output.find("PASS"), std::string::npos);
 }
 

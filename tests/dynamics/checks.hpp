@@ -36,6 +36,16 @@ struct Api {
   std::function<void(const VQ&, const VQ&, const VQ&, MQ&, MQ&)> rnea_derivatives;
   std::function<void(const VQ&, VQ&, MQ&)> gravity_derivatives;
   std::function<void(const VQ&, const VQ&, const VQ&, VQ&, MQ&, MQ&, MQ&)> aba_derivatives;
+  // node_derivatives, its NodeData copied into a robot-independent struct.
+  struct Node {
+    VQ ddq, g;
+    MQ dddq_dq, dddq_dv, Minv, dg_dq;
+    R ee_rotation;
+    P ee_position, ee_linear_velocity;
+    M6Q ee_jacobian;
+    M3Q ee_dvel_dq, ee_dvel_dv;
+  };
+  std::function<void(const VQ&, const VQ&, const VQ&, Node&)> node_derivatives;
   std::array<double, N> lower, upper;
 };
 
@@ -179,6 +189,65 @@ void check_derivatives_against_finite_differences(const Api<N, NF>& api, unsigne
     // The velocity derivative's d/dv is the linear Jacobian, and v_ee = J_lin v.
     EXPECT_LT(rel_error(vv, J.template topRows<3>()), 1e-12);
     EXPECT_LT(rel_error(vel, J.template topRows<3>() * s.v), 1e-12);
+  }
+}
+
+// The fused node routine: every member equals the separate routine's output (to 1e-12, rounding of a
+// different summation order), and its own derivatives match finite differences of its own values.
+template <int N, int NF>
+void check_node_pass(const Api<N, NF>& api, unsigned seed) {
+  using A = Api<N, NF>;
+  using VQ = typename A::VQ;
+  using MQ = typename A::MQ;
+  const double tol = 1e-8;
+  for (const auto& s : samples(api, 8, seed)) {
+    typename A::Node nd;
+    api.node_derivatives(s.q, s.v, s.tau, nd);
+    VQ ddq, g;
+    MQ dq, dv, Minv, dg;
+    api.aba_derivatives(s.q, s.v, s.tau, ddq, dq, dv, Minv);
+    EXPECT_LT(rel_error(nd.ddq, ddq), 1e-12) << "ddq";
+    EXPECT_LT(rel_error(nd.dddq_dq, dq), 1e-12) << "d ddq / dq";
+    EXPECT_LT(rel_error(nd.dddq_dv, dv), 1e-12) << "d ddq / dv";
+    EXPECT_LT(rel_error(nd.Minv, Minv), 1e-12) << "Minv";
+    EXPECT_EQ((nd.Minv - nd.Minv.transpose()).cwiseAbs().maxCoeff(), 0.0) << "Minv symmetric";
+    api.gravity_derivatives(s.q, g, dg);
+    EXPECT_LT(rel_error(nd.g, g), 1e-12) << "g";
+    EXPECT_LT(rel_error(nd.dg_dq, dg), 1e-12) << "dg/dq";
+    typename A::R R;
+    typename A::P p, vel;
+    api.ee_placement(s.q, R, p);
+    EXPECT_LT(rel_error(nd.ee_position, p), 1e-12) << "ee position";
+    EXPECT_LT(rel_error(nd.ee_rotation, R), 1e-12) << "ee rotation";
+    typename A::M6Q J;
+    api.ee_jacobian(s.q, J);
+    EXPECT_LT(rel_error(nd.ee_jacobian, J), 1e-12) << "ee Jacobian";
+    typename A::M3Q vq, vv;
+    api.ee_velocity_derivatives(s.q, s.v, vel, vq, vv);
+    EXPECT_LT(rel_error(nd.ee_linear_velocity, vel), 1e-12) << "ee velocity";
+    EXPECT_LT(rel_error(nd.ee_dvel_dq, vq), 1e-12) << "d v_ee / dq";
+    EXPECT_LT(rel_error(nd.ee_dvel_dv, vv), 1e-12) << "d v_ee / dv";
+
+    // Finite differences of the node's own values.
+    const auto node_at = [&](const VQ& q, const VQ& v, const VQ& tau) {
+      typename A::Node o;
+      api.node_derivatives(q, v, tau, o);
+      return o;
+    };
+    const auto fq = [&](auto member) { return [&, member](const VQ& q) { return Eigen::VectorXd(member(node_at(q, s.v, s.tau))); }; };
+    const auto fv = [&](auto member) { return [&, member](const VQ& v) { return Eigen::VectorXd(member(node_at(s.q, v, s.tau))); }; };
+    const auto ddq_of = [](const typename A::Node& o) { return o.ddq; };
+    const auto g_of = [](const typename A::Node& o) { return o.g; };
+    const auto p_of = [](const typename A::Node& o) { return o.ee_position; };
+    const auto vel_of = [](const typename A::Node& o) { return o.ee_linear_velocity; };
+    EXPECT_LT(fd_error(nd.dddq_dq, central_difference<N>(fq(ddq_of), s.q)), tol) << "node d ddq / dq";
+    EXPECT_LT(fd_error(nd.dddq_dv, central_difference<N>(fv(ddq_of), s.v)), tol) << "node d ddq / dv";
+    const auto ftau = [&](const VQ& tau) { return Eigen::VectorXd(node_at(s.q, s.v, tau).ddq); };
+    EXPECT_LT(fd_error(nd.Minv, central_difference<N>(ftau, s.tau)), tol) << "node d ddq / dtau";
+    EXPECT_LT(fd_error(nd.dg_dq, central_difference<N>(fq(g_of), s.q)), tol) << "node dg/dq";
+    EXPECT_LT(fd_error(nd.ee_jacobian.template topRows<3>(), central_difference<N>(fq(p_of), s.q)), tol) << "node J linear";
+    EXPECT_LT(fd_error(nd.ee_dvel_dq, central_difference<N>(fq(vel_of), s.q)), tol) << "node d v_ee / dq";
+    EXPECT_LT(fd_error(nd.ee_dvel_dv, central_difference<N>(fv(vel_of), s.v)), tol) << "node d v_ee / dv";
   }
 }
 

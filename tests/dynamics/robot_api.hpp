@@ -26,6 +26,12 @@
     api.rnea_derivatives = &NS::rnea_derivatives;                                                             \
     api.gravity_derivatives = &NS::gravity_derivatives;                                                       \
     api.aba_derivatives = &NS::aba_derivatives;                                                               \
+    api.node_derivatives = [](const NS::VectorQ& q, const NS::VectorQ& v, const NS::VectorQ& tau, auto& out) {  \
+      NS::NodeData d;                                                                                         \
+      NS::node_derivatives(q, v, tau, d);                                                                     \
+      out = {d.ddq, d.g, d.dddq_dq, d.dddq_dv, d.Minv, d.dg_dq, d.ee.rotation, d.ee.translation,              \
+             d.ee_linear_velocity, d.ee_jacobian, d.ee_dvel_dq, d.ee_dvel_dv};                                \
+    };                                                                                                        \
     api.lower = NS::kLowerPositionLimit;                                                                      \
     api.upper = NS::kUpperPositionLimit;                                                                      \
     return api;                                                                                               \

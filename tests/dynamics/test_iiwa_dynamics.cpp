@@ -17,6 +17,8 @@ TEST(Iiwa14Dynamics, DerivativesMatchFiniteDifferences) { dyncheck::check_deriva
 
 TEST(Iiwa14Dynamics, RigidBodyIdentities) { dyncheck::check_identities(kApi, 2); }
 
+TEST(Iiwa14Dynamics, NodePassMatchesTheSeparateRoutinesAndFiniteDifferences) { dyncheck::check_node_pass(kApi, 3); }
+
 TEST(Iiwa14Dynamics, ModelConstantsFromUrdfAndConfig) {
   EXPECT_EQ(iiwa14::kNq, 7);
   EXPECT_EQ(iiwa14::kJointNames[0], "A1");
@@ -67,6 +69,7 @@ TEST(Iiwa14Dynamics, NoRoutineAllocates) {
   Eigen::Vector3d vel;
   VectorQ out;
   MatrixQ m1, m2, m3;
+  NodeData node;
   const std::size_t n = testing_support::allocations_during([&] {
     for (int k = 0; k < 10; ++k) {
       ee_placement(q, p);
@@ -82,6 +85,7 @@ TEST(Iiwa14Dynamics, NoRoutineAllocates) {
       rnea_derivatives(q, v, a, m1, m2);
       gravity_derivatives(q, out, m1);
       aba_derivatives(q, v, a, out, m1, m2, m3);
+      node_derivatives(q, v, a, node);
     }
   });
   EXPECT_EQ(n, 0u);

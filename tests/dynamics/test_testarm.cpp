@@ -196,6 +196,8 @@ TEST(TestArmGenerated, DerivativesMatchFiniteDifferences) { dyncheck::check_deri
 
 TEST(TestArmGenerated, RigidBodyIdentities) { dyncheck::check_identities(kApi, 12); }
 
+TEST(TestArmGenerated, NodePassMatchesTheSeparateRoutinesAndFiniteDifferences) { dyncheck::check_node_pass(kApi, 14); }
+
 TEST(TestArmGenerated, UnrelatedBranchesDoNotCouple) {
   // j3 (on the slide branch) and j4 (the side branch) share no body: M and the derivatives are 0 there.
   for (const auto& s : dyncheck::samples(kApi, 4, 13)) {
@@ -206,6 +208,12 @@ TEST(TestArmGenerated, UnrelatedBranchesDoNotCouple) {
     testarm::rnea_derivatives(s.q, s.v, s.a, dq, dv);
     EXPECT_EQ(dq(2, 3), 0.0);
     EXPECT_EQ(dv(3, 1), 0.0);
+    testarm::NodeData node;
+    testarm::node_derivatives(s.q, s.v, s.tau, node);
+    EXPECT_EQ(node.dg_dq(2, 3), 0.0);
+    EXPECT_EQ(node.dg_dq(3, 1), 0.0);
+    EXPECT_EQ(node.ee_jacobian.col(3).norm(), 0.0);  // the side branch does not move the tip
+    EXPECT_EQ(node.ee_dvel_dq.col(3).norm(), 0.0);
   }
 }
 

@@ -107,7 +107,10 @@ int main(int argc, char** argv) {
   std::map<std::string, Error> errors;
   const std::vector<std::string> order = {"ee_position", "ee_rotation", "ee_jacobian_local_world_aligned", "M", "Minv",
                                           "nle", "gravity", "rnea", "aba", "drnea_dq", "drnea_dv", "daba_dq", "daba_dv",
-                                          "aba_derivatives.ddq", "aba_derivatives.Minv", "gravity_derivatives.g"};
+                                          "aba_derivatives.ddq", "aba_derivatives.Minv", "gravity_derivatives.g",
+                                          "node_derivatives.ddq", "node_derivatives.daba_dq", "node_derivatives.daba_dv",
+                                          "node_derivatives.Minv", "node_derivatives.gravity", "node_derivatives.ee_position",
+                                          "node_derivatives.ee_rotation", "node_derivatives.ee_jacobian"};
   try {
     std::ifstream in(path);
     if (!in) throw BadFile{"cannot open the file"};
@@ -159,6 +162,16 @@ int main(int argc, char** argv) {
       errors["aba_derivatives.Minv"].add(Minv, mat("Minv", kNv, kNv));
       iiwa14::gravity_derivatives(q, out, d1);
       errors["gravity_derivatives.g"].add(out, vec("gravity"));
+      iiwa14::NodeData node;
+      iiwa14::node_derivatives(q, v, tau, node);
+      errors["node_derivatives.ddq"].add(node.ddq, vec("aba"));
+      errors["node_derivatives.daba_dq"].add(node.dddq_dq, mat("daba_dq", kNv, kNv));
+      errors["node_derivatives.daba_dv"].add(node.dddq_dv, mat("daba_dv", kNv, kNv));
+      errors["node_derivatives.Minv"].add(node.Minv, mat("Minv", kNv, kNv));
+      errors["node_derivatives.gravity"].add(node.g, vec("gravity"));
+      errors["node_derivatives.ee_position"].add(node.ee.translation, matrix(field(x, "ee_position", at), 3, 0, at + ".ee_position"));
+      errors["node_derivatives.ee_rotation"].add(node.ee.rotation, mat("ee_rotation", 3, 3));
+      errors["node_derivatives.ee_jacobian"].add(node.ee_jacobian, mat("ee_jacobian_local_world_aligned", 6, kNv));
     }
   } catch (const BadFile& e) {
     std::fprintf(stderr, "iiwa-dyncheck: %s: %s\n", path.c_str(), e.what.c_str());

@@ -11,6 +11,8 @@
 // node the plain sum. Everything state-indexed is in the padded 16 layout of types.hpp.
 #pragma once
 
+#include <limits>
+
 #include "iiwa_solver/costs.hpp"
 
 namespace iiwa_solver {
@@ -19,6 +21,11 @@ struct RunningLinearisation {
   MatrixPU At;   // A^T = (da/dx)^T, padded rows (rows 7 and 15 zero)
   MatrixU B;     // da/du = M^-1
   Eigen::Matrix<double, 8, kNu> Bt8;  // B^T with a zero 8th row (vectorised 7x7 products)
+  // The cost terms' robot quantities from the same robot pass as A and B (RobotModel::node_derivatives),
+  // valid for the state kin_at only: the cost functions below use them when called at exactly that state
+  // and compute their own otherwise (a node whose A, B were copied or interpolated, a new trajectory).
+  NodeKinematics kin;
+  VectorX kin_at = VectorX::Constant(std::numeric_limits<double>::quiet_NaN());
   VectorP Lx;
   VectorU Lu;
   MatrixP Lxx;
@@ -37,15 +44,16 @@ double running_calc(const RobotModel& robot, const NodeCosts& costs, double dt, 
 // Value of the terminal node, l_N(x).
 double terminal_calc(const RobotModel& robot, const NodeCosts& costs, const VectorX& x) noexcept;
 
-// The two halves of a running node's linearisation: the dynamics part (A, At, B, Bt8; writes
-// f(x, u)) and the cost part (Lx, Lu, Lxx, Lxu, Luu; returns dt * l).
+// The two halves of a running node's linearisation: the dynamics part (A, At, B, Bt8, and kin from the
+// same robot pass; writes f(x, u)) and the cost part (Lx, Lu, Lxx, Lxu, Luu; returns dt * l), which reads
+// kin when the dynamics part ran at the same x.
 void running_linearise_dynamics(const RobotModel& robot, double dt, const VectorX& x, const VectorU& u,
                                 VectorX& xnext, RunningLinearisation& lin) noexcept;
 double running_linearise_costs(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
                                const VectorU& u, RunningLinearisation& lin) noexcept;
-// Running cost value only, dt * l(x, u).
+// Running cost value only, dt * l(x, u); with `lin`, from its kinematics when they are for x.
 double running_cost(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
-                    const VectorU& u) noexcept;
+                    const VectorU& u, const RunningLinearisation* lin = nullptr) noexcept;
 
 // Value and linearisation of a running node at (x, u): returns dt * l, writes f(x, u) and the derivatives.
 double running_linearise(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,

@@ -10,6 +10,25 @@
 
 namespace iiwa_solver {
 
+// The end-effector and gravity terms the cost terms of a node read (each from the RobotModel call named
+// beside it; a values-only evaluation fills p, vel and g alone).
+struct NodeKinematics {
+  Vector3 p;                  // ee_jacobian / ee_position
+  Matrix6Q J;                 // ee_jacobian (LOCAL_WORLD_ALIGNED, linear rows 0-2)
+  Vector3 vel;                // ee_linear_velocity_derivatives / ee_linear_velocity
+  Matrix3Q dvel_dq, dvel_dv;  // ee_linear_velocity_derivatives
+  VectorQ g;                  // gravity_derivatives / gravity
+  MatrixQ dg_dq;              // gravity_derivatives
+};
+
+// Everything one shooting node needs from the robot at (q, v, tau): the dynamics with their partials and
+// the terms of the costs with theirs (RobotModel::node_derivatives).
+struct NodeDerivatives {
+  VectorQ a;                  // forward_dynamics_derivatives
+  MatrixQ da_dq, da_dv, Minv;
+  NodeKinematics kin;
+};
+
 class RobotModel {
  public:
   virtual ~RobotModel() = default;
@@ -35,6 +54,17 @@ class RobotModel {
   // Generalised gravity g(q) = rnea(q, 0, 0) and dg/dq.
   virtual void gravity(const VectorQ& q, VectorQ& g) const noexcept = 0;
   virtual void gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) const noexcept = 0;
+
+  // All of NodeDerivatives at once. This default composes the four calls above (each with its own
+  // kinematic pass); a model with a fused routine overrides it (Iiwa14Robot: the generated
+  // node_derivatives, one pass). Same results to rounding.
+  virtual void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
+                                NodeDerivatives& out) const noexcept {
+    forward_dynamics_derivatives(q, v, tau, out.a, out.da_dq, out.da_dv, out.Minv);
+    ee_jacobian(q, out.kin.p, out.kin.J);
+    ee_linear_velocity_derivatives(q, v, out.kin.vel, out.kin.dvel_dq, out.kin.dvel_dv);
+    gravity_derivatives(q, out.kin.g, out.kin.dg_dq);
+  }
 };
 
 }  // namespace iiwa_solver

@@ -1,0 +1,491 @@
+// Emits src/lane_passes.hpp: the passes of the dynamics derivatives (and of the fused node routine) in
+// body lanes (runtime/rbd/lanes.hpp): every per-body quantity is stored structure-of-arrays, four bodies
+// per SIMD pack, so that the work that is not a recursion along the tree runs on four bodies at once,
+// and the O(n^2) entries of M, d tau/dq, d tau/dv and dg/dq are computed a column (all rows) at a time.
+//
+// The formulas are those of emit_derivatives.cpp (Carpentier & Mansard, world coordinates); this file
+// only decides how they are laid out. A column j of a matrix of pairings has, per row r, one of a few
+// cases known at generation time (r in the subtree of j, r a strict ancestor of j, unrelated, or a
+// padding lane): the generator emits each case's lane-wise expression once per pack and blends them
+// with constant masks, so a chain needs no blend at all in most packs.
+#include <algorithm>
+#include <functional>
+
+#include "emitters.hpp"
+
+namespace codegen {
+namespace lanes_emit {
+
+int packs(const KinematicTree& t) { return (t.size() + 3) / 4; }
+
+// The expression of pack k of a column whose lanes have the given cases (-1: zero; -2: padding, don't care).
+std::string case_select(const std::vector<int>& lane_case, const std::vector<std::string>& exprs) {
+  std::vector<int> present;
+  for (int c : lane_case)
+    if (c != -2 && std::find(present.begin(), present.end(), c) == present.end()) present.push_back(c);
+  if (present.empty()) return "lanes::Pack{}";
+  const auto expr = [&](int c) { return c < 0 ? std::string("lanes::Pack{}") : exprs[static_cast<size_t>(c)]; };
+  // The last case present is the fall-through; every other one is selected by its mask.
+  std::string out = expr(present.back());
+  for (int k = static_cast<int>(present.size()) - 2; k >= 0; --k) {
+    std::string mask;
+    for (int l = 0; l < 4; ++l) mask += std::string(l ? ", " : "") + (lane_case[static_cast<size_t>(l)] == present[static_cast<size_t>(k)] ? "-1" : "0");
+    out = "lanes::select(lanes::Mask{" + mask + "}, " + expr(present[static_cast<size_t>(k)]) + ", " + out + ")";
+  }
+  return out;
+}
+
+// Per row r of column j: the index of the case, from a classifier (r, j) -> case (-1 zero).
+template <class F>
+std::vector<int> column_cases(const KinematicTree& t, int j, int pack, F classify) {
+  std::vector<int> c(4);
+  for (int l = 0; l < 4; ++l) {
+    const int r = 4 * pack + l;
+    c[static_cast<size_t>(l)] = r < t.size() ? classify(r, j) : -2;
+  }
+  return c;
+}
+
+// Lower (r in the subtree of j, j itself included) = 0, upper (r a strict ancestor of j) = 1, else zero.
+int tree_case(const KinematicTree& t, int r, int j) {
+  if (t.supports(j, r)) return 0;
+  if (t.supports(r, j)) return 1;
+  return -1;
+}
+
+std::string pack_of(const std::string& arr, int k) { return arr + "[" + idx(k) + "]"; }
+
+std::string lane_constants(const KinematicTree& t, int k, const std::function<double(const Body&)>& f) {
+  std::string s;
+  for (int l = 0; l < 4; ++l) {
+    const int i = 4 * k + l;
+    s += std::string(l ? ", " : "") + lit(i < t.size() ? f(t.bodies[static_cast<size_t>(i)]) : 0.0);
+  }
+  return "lanes::Pack{" + s + "}";
+}
+
+// A constant mask (padding lanes copy the last body's value, so that a uniform pack stays uniform).
+std::string mask_of(const KinematicTree& t, int k, const std::function<bool(const Body&)>& f) {
+  std::string s;
+  for (int l = 0; l < 4; ++l) {
+    const int i = std::min(4 * k + l, t.size() - 1);
+    s += std::string(l ? ", " : "") + (f(t.bodies[static_cast<size_t>(i)]) ? "-1" : "0");
+  }
+  return "lanes::Mask{" + s + "}";
+}
+
+std::string body_label(const KinematicTree& t, int i) {
+  const Body& b = t.bodies[static_cast<size_t>(i)];
+  return "// link '" + b.link_name + "' (body " + idx(i) + ")";
+}
+
+void emit_constants(CodeWriter& w, const KinematicTree& t) {
+  const int P = packs(t);
+  w.line("inline constexpr int kPacks = " + idx(P) + ";  // " + idx(t.size()) + " bodies; body i in lane i % 4 of pack i / 4");
+  w.line();
+  w.line("// Body inertias in the body frames (merged fixed links included), one lane per body, padding lanes");
+  w.line("// zero: mass, first moment m c, rotational inertia about the body origin (XX YY ZZ XY XZ YZ).");
+  w.open("inline constexpr lanes::Inertia kBodyInertia[kPacks] =");
+  for (int k = 0; k < P; ++k) {
+    std::vector<std::function<double(const Body&)>> comps = {
+        [](const Body& b) { return b.mass; },    [](const Body& b) { return b.h.x(); },
+        [](const Body& b) { return b.h.y(); },   [](const Body& b) { return b.h.z(); },
+        [](const Body& b) { return b.I(0, 0); }, [](const Body& b) { return b.I(1, 1); },
+        [](const Body& b) { return b.I(2, 2); }, [](const Body& b) { return b.I(0, 1); },
+        [](const Body& b) { return b.I(0, 2); }, [](const Body& b) { return b.I(1, 2); }};
+    std::string names;
+    for (int l = 0; l < 4 && 4 * k + l < t.size(); ++l) names += std::string(l ? ", " : "") + "'" + t.bodies[static_cast<size_t>(4 * k + l)].link_name + "'";
+    w.line("// " + names);
+    w.line("{{");
+    for (size_t c = 0; c < comps.size(); ++c) w.line("  " + lane_constants(t, k, comps[c]) + ",");
+    w.line("}},");
+  }
+  w.close("};");
+  w.line();
+}
+
+void emit_struct(CodeWriter& w) {
+  w.line("// Everything the passes below share, per body in lanes (world coordinates, Pluecker at the origin).");
+  w.open("struct LanePass");
+  w.line("Kinematics k;                          // world poses (the scalar passes: end effector, gravity)");
+  w.line("lanes::Rotation R[kPacks];             // body rotations");
+  w.line("lanes::Vec3 p[kPacks];                 // body origins");
+  w.line("lanes::Spatial s[kPacks];              // joint axes");
+  w.line("lanes::Inertia Y[kPacks], Yc[kPacks];  // body and composite (subtree) inertias");
+  w.line("lanes::Inertia Vc[kPacks];             // composite inertia rates (d/dt Y summed over the subtree)");
+  w.line("lanes::Spatial vel[kPacks], sd[kPacks], acc[kPacks];  // twists, vel x s, accelerations");
+  w.line("lanes::Spatial h[kPacks];              // composite momenta");
+  w.line("lanes::Spatial F[kPacks];              // body forces; after the joint accelerations: composite forces");
+  w.line("lanes::Spatial m[kPacks];              // Yc s: the columns of M in force form");
+  w.close("};");
+  w.line();
+}
+
+std::string parent_of(const KinematicTree& t, int i) { return idx(t.bodies[static_cast<size_t>(i)].parent); }
+bool is_root(const KinematicTree& t, int i) { return t.bodies[static_cast<size_t>(i)].parent < 0; }
+int parent(const KinematicTree& t, int i) { return t.bodies[static_cast<size_t>(i)].parent; }
+
+// Pack k holds a chain: the body of every lane after the first is the child of the previous lane's.
+bool chain_pack(const KinematicTree& t, int k) {
+  for (int i = 4 * k + 1; i < std::min(4 * k + 4, t.size()); ++i)
+    if (parent(t, i) != i - 1) return false;
+  return true;
+}
+
+std::string pack_bodies(const KinematicTree& t, int k) {
+  std::string s;
+  for (int i = 4 * k; i < std::min(4 * k + 4, t.size()); ++i) s += std::string(s.empty() ? "" : ", ") + "'" + t.bodies[static_cast<size_t>(i)].link_name + "'";
+  return s;
+}
+
+// Root to leaves, in place: arr holds y on entry and x_i = x_parent + y_i (x_root = base + y_root) on exit.
+// A chain pack is one prefix scan after its first body has received its parent's value.
+void emit_prefix(CodeWriter& w, const KinematicTree& t, const std::string& arr, const std::string& base) {
+  for (int k = 0; k < packs(t); ++k) {
+    const auto add_parent = [&](int i) {
+      if (is_root(t, i)) {
+        if (!base.empty()) w.line("lanes::add_value(" + arr + ", " + idx(i) + ", " + base + ");");
+      } else {
+        w.line("lanes::add_lane(" + arr + ", " + idx(i) + ", " + arr + ", " + parent_of(t, i) + ");");
+      }
+    };
+    if (chain_pack(t, k)) {
+      add_parent(4 * k);
+      w.line("lanes::prefix_sums(" + pack_of(arr, k) + ");  // " + pack_bodies(t, k) + ": a chain");
+    } else {
+      w.line("// " + pack_bodies(t, k) + ": body by body");
+      for (int i = 4 * k; i < std::min(4 * k + 4, t.size()); ++i) add_parent(i);
+    }
+  }
+}
+
+// Leaves to root, in place: x_i = sum of x over the subtree of i, for every array in arrs (padding lanes zero).
+void emit_suffix(CodeWriter& w, const KinematicTree& t, const std::vector<std::string>& arrs) {
+  const auto add = [&](int p, int i) {
+    std::string l;
+    for (const auto& a : arrs) l += std::string(l.empty() ? "" : " ") + "lanes::add_lane(" + a + ", " + idx(p) + ", " + a + ", " + idx(i) + ");";
+    w.line(l);
+  };
+  for (int k = packs(t) - 1; k >= 0; --k) {
+    const int first = 4 * k, end = std::min(4 * k + 4, t.size());
+    for (int c = t.size() - 1; c >= end; --c)
+      if (parent(t, c) >= first && parent(t, c) < end) add(parent(t, c), c);
+    if (chain_pack(t, k)) {
+      std::string l;
+      for (const auto& a : arrs) l += std::string(l.empty() ? "" : " ") + "lanes::suffix_sums(" + pack_of(a, k) + ");";
+      w.line(l + "  // " + pack_bodies(t, k) + ": a chain");
+    } else {
+      for (int i = end - 1; i >= first; --i)
+        if (parent(t, i) >= first) add(parent(t, i), i);
+    }
+  }
+}
+
+// poses, axes, inertias, velocities, accelerations (zero joint acceleration, or `a`), momenta, forces and
+// the composite inertias, inertia rates and momenta.
+// Poses (the scalar pass of model_detail.hpp) into the lanes, joint axes and world inertias.
+void emit_placements(CodeWriter& w, const KinematicTree& t) {
+  const int n = t.size(), P = packs(t);
+  w.line("// World poses into the lanes, joint axes s = (a, p x a) (revolute) or (0, a) (prismatic), world inertias Y.");
+  w.open("RBD_INLINE void placements(const VectorQ& q, LanePass& d) noexcept");
+  w.line("poses(q, d.k);");
+  for (int k = 0; k < P; ++k)
+    w.line("lanes::gather_poses(d.R[" + idx(k) + "], d.p[" + idx(k) + "], d.k.R, d.k.p, " + idx(4 * k) + ", " + idx(std::min(4, n - 4 * k)) + ");");
+  for (int k = 0; k < P; ++k) {
+    const std::string K = idx(k);
+    w.line("d.s[" + K + "] = lanes::joint_axes(d.R[" + K + "], d.p[" + K + "], " +
+           mask_of(t, k, [](const Body& b) { return b.type == JointType::Revolute; }) + ");");
+    w.line("lanes::to_world(kBodyInertia[" + K + "], d.R[" + K + "], d.p[" + K + "], d.Y[" + K + "]);");
+  }
+  w.close();
+  w.line();
+  w.line("// The composite inertias Yc (subtree sums of Y) alone: what the joint-space inertia matrix needs.");
+  w.open("RBD_INLINE void composite_inertias(const VectorQ& q, LanePass& d) noexcept");
+  w.line("placements(q, d);");
+  for (int k = 0; k < P; ++k) w.line("d.Yc[" + idx(k) + "] = d.Y[" + idx(k) + "];");
+  emit_suffix(w, t, {"d.Yc"});
+  w.close();
+  w.line();
+}
+
+void emit_forward(CodeWriter& w, const KinematicTree& t, bool with_a) {
+  const int P = packs(t);
+  w.line(std::string("// The forward pass") + (with_a ? " at the joint accelerations a" : " at zero joint acceleration") + ":");
+  w.line(std::string("// vel_i = vel_p + s_i v_i, sd_i = vel_i x s_i, acc_i = acc_p + ") + (with_a ? "s_i a_i + " : "") +
+         "sd_i v_i (acc_base = -g), h_i = Y_i vel_i,");
+  w.line(std::string("// F_i = Y_i acc_i + vel_i x* h_i, then Yc, Vc (inertia rates) and h") + (with_a ? ", F" : "") + " summed over the subtrees.");
+  w.open(std::string("RBD_INLINE void forward_pass(const VectorQ& q, const VectorQ& v, ") + (with_a ? "const VectorQ& a, " : "") +
+         "LanePass& d) noexcept");
+  w.line("placements(q, d);");
+  w.line("lanes::Pack vq[kPacks];");
+  w.line("lanes::load(vq, v.data(), kNv);");
+  if (with_a) {
+    w.line("lanes::Pack aq[kPacks];");
+    w.line("lanes::load(aq, a.data(), kNv);");
+  }
+  w.line("// velocities, root first");
+  for (int k = 0; k < P; ++k) w.line("d.vel[" + idx(k) + "] = d.s[" + idx(k) + "] * vq[" + idx(k) + "];");
+  emit_prefix(w, t, "d.vel", "");
+  for (int k = 0; k < P; ++k) w.line("d.sd[" + idx(k) + "] = lanes::cross_motion(d.vel[" + idx(k) + "], d.s[" + idx(k) + "]);");
+  w.line("// accelerations, root first");
+  for (int k = 0; k < P; ++k) {
+    const std::string K = idx(k);
+    w.line("d.acc[" + K + "] = d.sd[" + K + "] * vq[" + K + "]" + (with_a ? " + d.s[" + K + "] * aq[" + K + "]" : "") + ";");
+  }
+  emit_prefix(w, t, "d.acc", "kBaseAcceleration");
+  w.line("// momenta, forces, inertia rates: all bodies at once");
+  for (int k = 0; k < P; ++k) {
+    const std::string K = idx(k);
+    w.line("d.h[" + K + "] = d.Y[" + K + "] * d.vel[" + K + "];");
+    w.line("d.F[" + K + "] = d.Y[" + K + "] * d.acc[" + K + "] + lanes::cross_force(d.vel[" + K + "], d.h[" + K + "]);");
+    w.line("lanes::variation(d.Y[" + K + "], d.vel[" + K + "], d.Vc[" + K + "]);");
+    w.line("d.Yc[" + K + "] = d.Y[" + K + "];");
+  }
+  w.line(std::string("// composite sums over the subtrees, leaves first") + (with_a ? " (F too)" : ""));
+  if (with_a) {
+    emit_suffix(w, t, {"d.Yc", "d.Vc", "d.h", "d.F"});
+  } else {
+    emit_suffix(w, t, {"d.Yc", "d.Vc", "d.h"});
+  }
+  w.close();
+  w.line();
+}
+
+// Composite sums of F (the forces of the subtrees).
+void emit_force_sums(CodeWriter& w, const KinematicTree& t, const std::string& arr) { emit_suffix(w, t, {arr}); }
+
+// M (armature on the diagonal) and the bias torques nle = s . F (composite, at zero acceleration).
+void emit_mass_matrix(CodeWriter& w, const KinematicTree& t) {
+  const int n = t.size(), P = packs(t);
+  w.line("// M_rj = s_j . m_r for r in the subtree of j, s_r . m_j for r a strict ancestor (m = Yc s), zero");
+  w.line("// across branches; the armature on the diagonal (Yc from composite_inertias or forward_pass).");
+  w.open("RBD_INLINE void mass_matrix(LanePass& d, MatrixQ& M) noexcept");
+  for (int k = 0; k < P; ++k) w.line("d.m[" + idx(k) + "] = d.Yc[" + idx(k) + "] * d.s[" + idx(k) + "];");
+  for (int j = 0; j < n; ++j) {
+    const std::string J = idx(j);
+    w.open("");
+    w.line(body_label(t, j) + ": column " + J);
+    bool any_upper = false;
+    for (int r = 0; r < n; ++r) any_upper = any_upper || tree_case(t, r, j) == 1;
+    w.line("const lanes::Row<6> sj = lanes::row(d.s, " + J + ")" + (any_upper ? ", mj = lanes::row(d.m, " + J + ")" : "") + ";");
+    w.line("lanes::Pack col[kPacks];");
+    for (int k = 0; k < P; ++k) {
+      const auto c = column_cases(t, j, k, [&](int r, int jj) { return tree_case(t, r, jj); });
+      w.line("col[" + idx(k) + "] = " + case_select(c, {"lanes::pair(sj, d.m[" + idx(k) + "])", "lanes::pair(mj, d.s[" + idx(k) + "])"}) + ";");
+    }
+    w.line("lanes::store(&M(0, " + J + "), col, kNv);");
+    const double arm = t.bodies[static_cast<size_t>(j)].armature;
+    if (arm != 0.0) w.line("M(" + J + ", " + J + ") += " + lit(arm) + ";");
+    w.close();
+  }
+  w.close();
+  w.line();
+  w.line("// nle_j = s_j . Fc_j, Fc the subtree sums of the body forces of a forward_pass at zero joint acceleration.");
+  w.open("RBD_INLINE void bias_torques(const LanePass& d, VectorQ& nle) noexcept");
+  w.line("lanes::Spatial Fc[kPacks];");
+  for (int k = 0; k < P; ++k) w.line("Fc[" + idx(k) + "] = d.F[" + idx(k) + "];");
+  emit_force_sums(w, t, "Fc");
+  w.line("lanes::Pack b[kPacks];");
+  for (int k = 0; k < P; ++k) w.line("b[" + idx(k) + "] = lanes::dot(d.s[" + idx(k) + "], Fc[" + idx(k) + "]);");
+  w.line("lanes::store(nle.data(), b, kNv);");
+  w.close();
+  w.line();
+}
+
+void emit_joint_accelerations(CodeWriter& w, const KinematicTree& t) {
+  const int P = packs(t);
+  w.line("// The joint accelerations added to the zero-acceleration pass: da_i = da_p + s_i ddq_i,");
+  w.line("// acc_i += da_i, F_i += Y_i da_i; then F summed over the subtrees.");
+  w.open("RBD_INLINE void add_joint_accelerations(LanePass& d, const VectorQ& ddq) noexcept");
+  w.line("lanes::Pack ddqq[kPacks];");
+  w.line("lanes::load(ddqq, ddq.data(), kNv);");
+  w.line("lanes::Spatial da[kPacks];");
+  for (int k = 0; k < P; ++k) w.line("da[" + idx(k) + "] = d.s[" + idx(k) + "] * ddqq[" + idx(k) + "];");
+  emit_prefix(w, t, "da", "");
+  for (int k = 0; k < P; ++k) {
+    const std::string K = idx(k);
+    w.line("d.acc[" + K + "] += da[" + K + "];");
+    w.line("d.F[" + K + "] += d.Y[" + K + "] * da[" + K + "];");
+  }
+  emit_force_sums(w, t, "d.F");
+  w.close();
+  w.line();
+}
+
+// d tau/dq and d tau/dv as columns of packs, from the composite quantities (emit_derivatives.cpp).
+void emit_torque_partials(CodeWriter& w, const KinematicTree& t) {
+  const int n = t.size(), P = packs(t);
+  w.line("// d tau/dq and d tau/dv (columns of packs) from the composite quantities, F composite (emit_derivatives.cpp):");
+  w.line("//   r in the subtree of j:  dq_rj = sd_j . pv_r + alpha_j . m_r,   dv_rj = s_j . pv_r + 2 sd_j . m_r,");
+  w.line("//   r a strict ancestor:     dq_rj = s_r . wq_j,                    dv_rj = s_r . wv_j,");
+  w.line("// alpha_i = -(s_i x acc_p + sd_i x vel_p) = -(s_i x acc_i + sd_i x vel_i) (the terms of joint i cancel:");
+  w.line("// s x sd + sd x s = 0), pv = Vc s - s x* h, wq = s x* F + sd x* h + Vc sd + Yc alpha,");
+  w.line("// wv = s x* h + Vc s + 2 Yc sd, m = Yc s (set by mass_matrix when with_m is false).");
+  w.open("RBD_INLINE void torque_partials(LanePass& d, bool with_m, lanes::Pack (&dq)[kNv][kPacks], lanes::Pack (&dv)[kNv][kPacks]) noexcept");
+  w.line("lanes::Spatial alpha[kPacks], pv[kPacks], wq[kPacks], wv[kPacks];");
+  for (int k = 0; k < P; ++k) {
+    const std::string K = idx(k);
+    w.open("");
+    w.line("const lanes::Spatial& s = d.s[" + K + "];");
+    w.line("if (with_m) d.m[" + K + "] = d.Yc[" + K + "] * s;");
+    w.line("alpha[" + K + "] = -(lanes::cross_motion(s, d.acc[" + K + "]) + lanes::cross_motion(d.sd[" + K + "], d.vel[" + K + "]));");
+    w.line("const lanes::Spatial Vs = d.Vc[" + K + "] * s, sh = lanes::cross_force(s, d.h[" + K + "]);");
+    w.line("pv[" + K + "] = Vs - sh;");
+    w.line("wq[" + K + "] = lanes::cross_force(s, d.F[" + K + "]) + lanes::cross_force(d.sd[" + K + "], d.h[" + K + "]) + d.Vc[" + K +
+           "] * d.sd[" + K + "] + d.Yc[" + K + "] * alpha[" + K + "];");
+    w.line("wv[" + K + "] = sh + Vs + d.Yc[" + K + "] * d.sd[" + K + "] * 2.0;");
+    w.close();
+  }
+  for (int j = 0; j < n; ++j) {
+    const std::string J = idx(j);
+    w.open("");
+    w.line(body_label(t, j) + ": column " + J);
+    w.line("const lanes::Row<6> sj = lanes::row(d.s, " + J + "), sdj = lanes::row(d.sd, " + J + "), aj = lanes::row(alpha, " + J + ");");
+    bool any_upper = false;
+    for (int r = 0; r < n; ++r) any_upper = any_upper || tree_case(t, r, j) == 1;
+    if (any_upper) w.line("const lanes::Row<6> wqj = lanes::row(wq, " + J + "), wvj = lanes::row(wv, " + J + ");");
+    for (int k = 0; k < P; ++k) {
+      const std::string K = idx(k);
+      const auto c = column_cases(t, j, k, [&](int r, int jj) { return tree_case(t, r, jj); });
+      w.line("dq[" + J + "][" + K + "] = " + case_select(c, {"lanes::pair(sdj, pv[" + K + "]) + lanes::pair(aj, d.m[" + K + "])", "lanes::pair(wqj, d.s[" + K + "])"}) + ";");
+      w.line("dv[" + J + "][" + K + "] = " + case_select(c, {"lanes::pair(sj, pv[" + K + "]) + 2.0 * lanes::pair(sdj, d.m[" + K + "])", "lanes::pair(wvj, d.s[" + K + "])"}) + ";");
+    }
+    w.close();
+  }
+  w.close();
+  w.line();
+}
+
+// g and dg/dq from the composite first moments (the formulas of emit_passes.cpp's gravity_moments and
+// gravity_jacobian): r_i = Yc_i.h - Yc_i.m o_i (subtree first moment about the joint origin), a_i the
+// joint axis, M_i = Yc_i.m the subtree mass.
+void emit_gravity(CodeWriter& w, const KinematicTree& t) {
+  const int n = t.size(), P = packs(t);
+  const auto rev = [&](int i) { return t.bodies[static_cast<size_t>(i)].type == JointType::Revolute; };
+  bool any_prismatic = false;
+  for (int i = 0; i < n; ++i) any_prismatic = any_prismatic || !rev(i);
+  w.line("// Gravity torques g = rnea(q, 0, 0) and dg/dq from the composite first moments (a forward_pass first):");
+  w.line("// with r_i = Yc_i.h - Yc_i.m o_i, a_i the joint axis and M_i = Yc_i.m (emit_passes.cpp has the derivation)");
+  w.line("//   g_i = -a_i . (r_i x g) (revolute), -M_i a_i . g (prismatic);");
+  w.line("//   dg_ij, i in the subtree of j, j revolute: -(a_j . (a_i x (r_i x g)) + (a_i . r_i)(a_j . g) - (a_i . a_j)(r_i . g))");
+  w.line("//          (i prismatic: -M_i a_j . (a_i x g));  j prismatic: 0;");
+  w.line("//   dg_ij, i a strict ancestor of j, i revolute: -((a_i . r_j)(a_j . g) - (a_i . a_j)(r_j . g))");
+  w.line("//          (j prismatic: -M_j a_i . (a_j x g));  i prismatic: 0;  other branches: 0.");
+  w.open("RBD_INLINE void gravity_terms(const LanePass& d, VectorQ& g, MatrixQ& dg_dq) noexcept");
+  w.line("const lanes::Vec3 gv = {{lanes::Pack{} + " + lit(t.gravity.x()) + ", lanes::Pack{} + " + lit(t.gravity.y()) +
+         ", lanes::Pack{} + " + lit(t.gravity.z()) + "}};");
+  w.line("lanes::Vec3 a[kPacks], r[kPacks], axu[kPacks]" + std::string(any_prismatic ? ", axg[kPacks]" : "") + ";");
+  w.line("lanes::Block<1> ar[kPacks], rg[kPacks], ag[kPacks];");
+  w.line("lanes::Pack gp[kPacks];");
+  for (int k = 0; k < P; ++k) {
+    const std::string K = idx(k);
+    w.open("");
+    w.line("const lanes::Rotation& R = d.R[" + K + "];");
+    w.line("const lanes::Inertia& Y = d.Yc[" + K + "];");
+    w.line("a[" + K + "] = {{R.c[2], R.c[5], R.c[8]}};");
+    w.line("for (int c = 0; c < 3; ++c) r[" + K + "].c[c] = Y.c[lanes::kH + c] - Y.c[lanes::kM] * d.p[" + K + "].c[c];");
+    w.line("const lanes::Vec3 u = lanes::cross(r[" + K + "], gv);");
+    w.line("axu[" + K + "] = lanes::cross(a[" + K + "], u);");
+    w.line("ar[" + K + "].c[0] = lanes::dot(a[" + K + "], r[" + K + "]);");
+    w.line("rg[" + K + "].c[0] = lanes::dot(r[" + K + "], gv);");
+    w.line("ag[" + K + "].c[0] = lanes::dot(a[" + K + "], gv);");
+    if (any_prismatic) w.line("axg[" + K + "] = lanes::cross(a[" + K + "], gv);");
+    w.line("gp[" + K + "] = lanes::select(" + mask_of(t, k, [](const Body& b) { return b.type == JointType::Revolute; }) +
+           ", -lanes::dot(a[" + K + "], u), -Y.c[lanes::kM] * ag[" + K + "].c[0]);");
+    w.close();
+  }
+  w.line("lanes::store(g.data(), gp, kNv);");
+  for (int j = 0; j < n; ++j) {
+    const std::string J = idx(j);
+    w.open("");
+    w.line(body_label(t, j) + ": column " + J);
+    std::vector<std::vector<int>> cases;
+    bool used[3] = {false, false, false};
+    for (int k = 0; k < P; ++k) {
+      cases.push_back(column_cases(t, j, k, [&](int i, int jj) {
+        if (t.supports(jj, i)) return rev(jj) ? (rev(i) ? 0 : 1) : -1;
+        if (t.supports(i, jj)) return rev(i) ? 2 : -1;
+        return -1;
+      }));
+      for (int c : cases.back())
+        if (c >= 0) used[c] = true;
+    }
+    const bool need_aj = used[0] || used[1] || (used[2] && rev(j));
+    if (need_aj) w.line("const lanes::Row<3> aj = lanes::row(a, " + J + ");");
+    if (used[2] && rev(j)) w.line("const lanes::Row<3> rj = lanes::row(r, " + J + ");");
+    if (used[0] || (used[2] && rev(j))) w.line("const double agj = lanes::get(ag, " + J + ", 0);");
+    if (used[2] && rev(j)) w.line("const double rgj = lanes::get(rg, " + J + ", 0);");
+    if (used[2] && !rev(j)) w.line("const lanes::Row<3> axgj = lanes::row(axg, " + J + ");");
+    w.line("lanes::Pack col[kPacks];");
+    for (int k = 0; k < P; ++k) {
+      const std::string K = idx(k);
+      const std::string upper = rev(j) ? "-(lanes::pair(rj, a[" + K + "]) * agj - lanes::pair(aj, a[" + K + "]) * rgj)"
+                                       : "-lanes::get(d.Yc, " + J + ", lanes::kM) * lanes::pair(axgj, a[" + K + "])";
+      w.line("col[" + K + "] = " +
+             case_select(cases[static_cast<size_t>(k)],
+                         {"-(lanes::pair(aj, axu[" + K + "]) + ar[" + K + "].c[0] * agj - lanes::pair(aj, a[" + K + "]) * rg[" + K + "].c[0])",
+                          "-d.Yc[" + K + "].c[lanes::kM] * lanes::pair(aj, axg[" + K + "])", upper}) +
+             ";");
+    }
+    w.line("lanes::store(&dg_dq(0, " + J + "), col, kNv);");
+    w.close();
+  }
+  w.close();
+  w.line();
+}
+
+}  // namespace lanes_emit
+
+namespace passes {
+void forward_dynamics_derivatives(CodeWriter& w, const std::string& ddq, const std::string& dq, const std::string& dv,
+                                  const std::string& Minv) {
+  w.line("// zero-acceleration pass: M, nle; ddq = M^-1 (tau - nle); then d tau/dq, d tau/dv at (q, v, ddq)");
+  w.line("detail::forward_pass(q, v, d);");
+  w.line("MatrixQ M;");
+  w.line("VectorQ nle;");
+  w.line("detail::mass_matrix(d, M);");
+  w.line("detail::bias_torques(d, nle);");
+  w.line("detail::invert_inertia(M, " + Minv + ");");
+  w.line(ddq + ".noalias() = " + Minv + " * (tau - nle);");
+  w.line("detail::add_joint_accelerations(d, " + ddq + ");");
+  w.line("rbd::lanes::Pack dtau_dq[kNv][detail::kPacks], dtau_dv[kNv][detail::kPacks];");
+  w.line("detail::torque_partials(d, false, dtau_dq, dtau_dv);");
+  w.line("// d ddq/dq = -M^-1 d tau/dq, d ddq/dv = -M^-1 d tau/dv");
+  w.line("rbd::lanes::Pack Mi[kNv][detail::kPacks];");
+  w.line("for (int k = 0; k < kNv; ++k) rbd::lanes::load(Mi[k], &" + Minv + "(0, k), kNv);");
+  w.line("rbd::lanes::negated_products(Mi, dtau_dq, dtau_dv, " + dq + ".data(), " + dv + ".data());");
+}
+}  // namespace passes
+
+std::string emit_lane_passes(const EmitContext& ctx) {
+  using namespace lanes_emit;
+  const KinematicTree& t = ctx.tree;
+  CodeWriter w;
+  w.line(banner(ctx, "Passes of the dynamics derivatives in body lanes (structure of arrays, rbd/lanes.hpp), robot '" + t.robot_name + "'."));
+  w.line("#pragma once");
+  w.line();
+  w.line("#include \"model_detail.hpp\"");
+  w.line("#include \"rbd/lanes.hpp\"");
+  w.line();
+  w.open("namespace " + ctx.ns + "::detail");
+  w.line();
+  w.line("namespace lanes = rbd::lanes;");
+  w.line();
+  emit_constants(w, t);
+  w.line("// The base acceleration -g (RBDA 5.3), as the value of one lane.");
+  w.line("inline constexpr lanes::Row<6> kBaseAcceleration = {{0.0, 0.0, 0.0, " + lit(-t.gravity.x()) + ", " + lit(-t.gravity.y()) +
+         ", " + lit(-t.gravity.z()) + "}};");
+  w.line();
+  emit_struct(w);
+  emit_placements(w, t);
+  emit_forward(w, t, false);
+  emit_forward(w, t, true);
+  emit_mass_matrix(w, t);
+  emit_joint_accelerations(w, t);
+  emit_torque_partials(w, t);
+  emit_gravity(w, t);
+  w.close("}  // namespace " + ctx.ns + "::detail");
+  return w.str();
+}
+
+}  // namespace codegen

@@ -1,0 +1,36 @@
+// Emits src/node_derivatives.cpp: everything one shooting node of an optimal-control problem needs, from
+// one kinematic pass (poses, twists and composite inertias computed once): the forward dynamics and its
+// partials with M^-1 (as aba_derivatives), the gravity torques and their Jacobian (as gravity_derivatives,
+// here from the composite first moments), and the end-effector placement, Jacobian and linear velocity
+// with its partials (as ee_jacobian and ee_velocity_derivatives, on the same poses and twists).
+#include "emitters.hpp"
+
+namespace codegen {
+
+std::string emit_node(const EmitContext& ctx) {
+  const KinematicTree& t = ctx.tree;
+  CodeWriter w;
+  passes::begin_algorithm_file(w, ctx, "One shooting node from one kinematic pass: dynamics, gravity and end-effector terms with their derivatives.",
+                               "lane_passes.hpp");
+  w.open("void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, NodeData& out) noexcept");
+  w.line("detail::LanePass d;");
+  passes::forward_dynamics_derivatives(w, "out.ddq", "out.dddq_dq", "out.dddq_dv", "out.Minv");
+  w.line("detail::gravity_terms(d, out.g, out.dg_dq);");
+  w.line("// end effector: the kinematics of kinematics.cpp on the same poses and twists");
+  w.line("detail::Kinematics& k = d.k;");
+  w.line("detail::joint_axes(k);");
+  passes::ee_frame(w, t, "out.ee");
+  w.line("const rbd::Vec3& pe = out.ee.translation;");
+  passes::ee_jacobian_columns(w, t, "out.ee_jacobian");
+  const std::vector<int> chain = passes::ee_chain(t);
+  if (!chain.empty()) {
+    w.line("rbd::Motion vel[kNumBodies];");
+    for (int i : chain) w.line("vel[" + idx(i) + "] = rbd::lanes::motion(d.vel, " + idx(i) + ");");
+  }
+  passes::ee_velocity_terms(w, t, "out.ee_linear_velocity", "out.ee_dvel_dq", "out.ee_dvel_dv");
+  w.close();
+  passes::end_algorithm_file(w, ctx);
+  return w.str();
+}
+
+}  // namespace codegen
