@@ -64,7 +64,7 @@ endif()
 
 # --- controllers ----------------------------------------------------------------------------
 if(TARGET iiwa_control)
-  add_executable(test_control control/test_tsid.cpp)
+  add_executable(test_control control/test_tsid.cpp control/test_command_guard.cpp control/test_velocity_estimator.cpp)
   target_link_libraries(test_control PRIVATE iiwa_control iiwa_sim test_support GTest::gtest_main)
   gtest_discover_tests(test_control)
 
@@ -72,6 +72,15 @@ if(TARGET iiwa_control)
   target_link_libraries(test_mpc PRIVATE iiwa_task test_support GTest::gtest_main)
   target_compile_definitions(test_mpc PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
   gtest_discover_tests(test_mpc)
+endif()
+if(TARGET iiwa_app_task)
+  add_executable(test_sim_task control/test_sim_task.cpp)
+  target_link_libraries(test_sim_task PRIVATE iiwa_app_task GTest::gtest_main)
+  target_compile_definitions(test_sim_task PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
+  gtest_discover_tests(test_sim_task)
+endif()
+if(TARGET iiwa_loop)
+  add_subdirectory(loop)
 endif()
 if(TARGET iiwa_closed_loop)
   add_executable(test_closed_loop control/test_closed_loop.cpp)
@@ -88,6 +97,11 @@ if(TARGET iiwa-sim)
   gtest_discover_tests(test_iiwa_sim_cli)
 endif()
 
+# --- the drive bus: protocol, budget, firmware, master (host side, no SocketCAN) -------------
+if(TARGET iiwa_firmware AND TARGET iiwa_loop_can AND TARGET iiwa_drive_plant)
+  add_subdirectory(can)
+endif()
+
 # --- the FRI library ------------------------------------------------------------------------
 if(TARGET iiwa_fri)
   add_subdirectory(fri)
@@ -102,3 +116,11 @@ endif()
 if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
 endif()
+
+# --- the PREEMPT_RT target in a VM (tools/hil/, make hil; CTest label "hil") --------------------
+if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
+  add_subdirectory(hil)
+endif()
+
+# --- fuzz targets: corpus replay in make test, libFuzzer runs in make fuzz --------------------
+add_subdirectory(fuzz)

@@ -168,7 +168,7 @@ void local_frame_rnea(CodeWriter& w, const KinematicTree& t, bool with_a, const 
     w.line("// link '" + b.link_name + "' (body " + I + "), joint '" + b.joint_name + "'" +
            (b.parent < 0 ? "" : ", parent '" + t.bodies[static_cast<size_t>(b.parent)].link_name + "'"));
     w.open("");
-    if (rev) w.line("const double s = sq[" + I + "], c = cq[" + I + "];");
+    if (rev) w.line("[[maybe_unused]] const double s = sq[" + I + "], c = cq[" + I + "];");
     V3 vw, vv, aw, av;
     if (b.parent < 0) {
       vw = z;
@@ -224,7 +224,7 @@ void local_frame_rnea(CodeWriter& w, const KinematicTree& t, bool with_a, const 
     w.line(out + "[" + I + "] = " + (rev ? "FN[" : "FF[") + I + "][2]" + arm + ";  // link '" + b.link_name + "'");
     if (b.parent < 0) continue;
     w.open("");
-    if (rev) w.line("const double s = sq[" + I + "], c = cq[" + I + "];");
+    if (rev) w.line("[[maybe_unused]] const double s = sq[" + I + "], c = cq[" + I + "];");
     V3 np, fp;
     force_to_parent(w, b, i, names("FN", i), names("FF", i), np, fp);
     add_to(w, "FN", b.parent, np);

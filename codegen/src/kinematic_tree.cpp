@@ -194,13 +194,19 @@ class TreeBuilder {
     if (!in) fail("cannot open the URDF file");
     std::stringstream ss;
     ss << in.rdbuf();
-    const std::string xml = ss.str();
+    run_xml(ss.str());
+  }
+
+  // The URDF text itself (file_ names it in messages).
+  void run_xml(const std::string& xml) {
     {
       tinyxml2::XMLDocument doc;
       if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) {
         fail("malformed XML at line " + std::to_string(doc.ErrorLineNum()) + ": " + doc.ErrorStr());
       }
-      if (!doc.FirstChildElement("robot")) fail("malformed URDF: no <robot> root element");
+      const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+      if (!robot) fail("malformed URDF: no <robot> root element");
+      check_joint_graph(*robot);
     }
 
     CapturingHandler handler;
@@ -210,7 +216,6 @@ class TreeBuilder {
     if (!model_) {
       fail("invalid URDF: " + (handler.messages.empty() ? std::string("urdfdom rejected the file") : handler.messages));
     }
-    check_tree();
     tree_.robot_name = model_->getName();
     const urdf::LinkConstSharedPtr root = model_->getRoot();
     if (!root) fail("no root link");
@@ -219,14 +224,30 @@ class TreeBuilder {
     if (tree_.bodies.empty()) fail("the robot has no moving joint");
   }
 
-  // urdfdom accepts a link with two parent joints (a loop hanging from a valid root).
-  void check_tree() const {
-    std::map<std::string, std::string> parent_joint;
-    for (const auto& [name, j] : model_->joints_) {
-      const auto [it, fresh] = parent_joint.emplace(j->child_link_name, name);
+  // Checked on the XML, before urdfdom sees it: urdfdom accepts a link with two parent joints, and it
+  // links its tree with shared pointers, so a loop in the joint graph (a link that is the child of
+  // two joints or its own ancestor) would also leak the whole model.
+  void check_joint_graph(const tinyxml2::XMLElement& robot) const {
+    std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child link -> (joint, parent link)
+    for (const auto* j = robot.FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+      const auto* p = j->FirstChildElement("parent");
+      const auto* c = j->FirstChildElement("child");
+      if (!j->Attribute("name") || !p || !c || !p->Attribute("link") || !c->Attribute("link")) continue;  // urdfdom names it
+      const std::string name = j->Attribute("name"), child = c->Attribute("link");
+      const auto [it, fresh] = parent_of.emplace(child, std::pair{name, std::string(p->Attribute("link"))});
       if (!fresh) {
-        fail("link '" + j->child_link_name + "' is the child of two joints ('" + it->second + "' and '" + name +
+        fail("link '" + child + "' is the child of two joints ('" + it->second.first + "' and '" + name +
              "'): the kinematic structure has a loop, only trees are supported");
+      }
+    }
+    for (const auto& [link, joint_parent] : parent_of) {
+      std::string at = link;
+      for (std::size_t up = 0; parent_of.count(at) != 0; ++up) {
+        at = parent_of.at(at).second;
+        if (at == link || up > parent_of.size()) {
+          fail("joint '" + joint_parent.first + "': link '" + link +
+               "' is its own ancestor or hangs below a loop: only trees are supported");
+        }
       }
     }
   }
@@ -240,12 +261,9 @@ class TreeBuilder {
 
 }  // namespace
 
-KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config) {
-  KinematicTree tree;
-  tree.gravity = config.gravity;
-  TreeBuilder builder(urdf_path, tree);
-  builder.run();
-
+namespace {
+// What build_tree and build_tree_from_xml share after the URDF was read: armature and EE frame.
+KinematicTree finish_tree(KinematicTree tree, const std::string& urdf_name, const RobotConfig& config) {
   const size_t n = tree.bodies.size();
   if (config.armature.size() != 1 && config.armature.size() != n) {
     throw Error(config.path + ": key 'armature' has " + std::to_string(config.armature.size()) +
@@ -259,10 +277,28 @@ KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config
   if (tree.ee_frame < 0) {
     std::string names;
     for (const auto& f : tree.frames) names += (names.empty() ? "" : ", ") + f.name;
-    throw Error(config.path + ": key 'ee_frame': frame '" + config.ee_frame + "' is not a link of " + urdf_path +
+    throw Error(config.path + ": key 'ee_frame': frame '" + config.ee_frame + "' is not a link of " + urdf_name +
                 " (links: " + names + ")");
   }
   return tree;
+}
+
+}  // namespace
+
+KinematicTree build_tree(const std::string& urdf_path, const RobotConfig& config) {
+  KinematicTree tree;
+  tree.gravity = config.gravity;
+  TreeBuilder builder(urdf_path, tree);
+  builder.run();
+  return finish_tree(std::move(tree), urdf_path, config);
+}
+
+KinematicTree build_tree_from_xml(const std::string& xml, const std::string& name, const RobotConfig& config) {
+  KinematicTree tree;
+  tree.gravity = config.gravity;
+  TreeBuilder builder(name, tree);
+  builder.run_xml(xml);
+  return finish_tree(std::move(tree), name, config);
 }
 
 }  // namespace codegen

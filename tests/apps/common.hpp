@@ -30,6 +30,7 @@ using namespace std::chrono_literals;
 
 inline const std::string kMpc = IIWA_MPC_EXE;
 inline const std::string kRobot = IIWA_ROBOT_SIM_EXE;
+inline const std::string kDriveSim = IIWA_DRIVE_SIM_EXE;
 
 // Every test has its own UDP port (30300 + index) so parallel ctest runs never share one.
 enum PortIndex : int {
@@ -42,6 +43,11 @@ enum PortIndex : int {
   kPortOptions,
   kPortEnforce,
   kPortConfig,
+  kPortVersion115,
+  kPortVersion25,
+  kPortVersion27,
+  kPortPositionMode,
+  kPortWrongVersion,
 };
 inline int test_port(PortIndex i) { return 30300 + static_cast<int>(i); }
 
@@ -75,8 +81,14 @@ inline std::vector<std::string> client_args(int port, double duration_s, const f
                                             const std::vector<std::string>& extra = {}) {
   std::vector<std::string> a{kMpc,        "--transport",       "fri",  "--port",   std::to_string(port),
                              "--duration", std::to_string(duration_s), "--rt", "warn", "--report",
-                             report.string(), "--connect-timeout", "20"};
+                             report.string()};
   a.insert(a.end(), extra.begin(), extra.end());
+  if (std::find(extra.begin(), extra.end(), "--connect-timeout") == extra.end()) a.insert(a.end(), {"--connect-timeout", "20"});
+  // This VM (not an RT kernel) skips periods in scheduling stalls (0.1-1 % of the cycles measured):
+  // the default 0.1 % allowance would call every run here degraded for the VM's sake. The tests
+  // allow 5 % and judge interruptions of the session separately (expect_good_session).
+  if (std::find(extra.begin(), extra.end(), "--max-deadline-miss-ratio") == extra.end())
+    a.insert(a.end(), {"--max-deadline-miss-ratio", "0.05"});
   return a;
 }
 
@@ -245,7 +257,19 @@ inline void expect_good_session(const json& c, const json& r, const fs::path& cs
   const SessionLog L = read_session_log(csv);
   ASSERT_TRUE(L.ok) << "no client log " << csv;
   const json& m = c.at("messages");
-  EXPECT_EQ(c.at("status"), "ok");
+  // Honest status: a session interrupted while the client ran (the robot left commanding, or the
+  // client lost the link for a moment) makes the run degraded, and the reasons say so; otherwise ok.
+  // Every drop the client's log shows is in its count.
+  const long long interrupted = c.at("session").at("commanding_interrupted").get<long long>();
+  EXPECT_GE(interrupted, L.leaves_active);
+  if (interrupted > 0) {
+    EXPECT_EQ(c.at("status"), "degraded") << c.at("status_reasons").dump();
+    EXPECT_NE(c.at("status_reasons").dump().find("commanding interruptions"), std::string::npos)
+        << c.at("status_reasons").dump();
+  } else {
+    EXPECT_EQ(c.at("status"), "ok") << c.at("status_reasons").dump();
+  }
+  EXPECT_EQ(c.at("stop_reason"), "completed");
   EXPECT_GT(u64(c, "commanded_cycles"), 0u);
   EXPECT_EQ(u64(m, "lost"), 0u);
   EXPECT_EQ(u64(m, "out_of_order"), 0u);
@@ -255,14 +279,18 @@ inline void expect_good_session(const json& c, const json& r, const fs::path& cs
     EXPECT_EQ(u64(m, "malformed"), 0u);
     EXPECT_EQ(u64(m, "foreign"), 0u);
   }
-  // A connection loss means no robot message for 50 ms (the client's timeout): only a stall of the
-  // robot process does that on loopback. This VM has stalled processes for up to ~60 ms (cyclictest
-  // max in the same conditions), so a loss is accepted only with that evidence in the robot's report.
+  // A connection loss means no accepted robot message for 50 ms (the client's timeout): on loopback
+  // only a stall of one of the processes does that (the robot's: nothing sent; the client's: nothing
+  // read, the messages wait in its socket). This VM has stalled processes for up to ~100 ms
+  // (wake-up maxima measured under load), so a loss is accepted only with that evidence in a report.
   const auto losses = c.at("session").at("connection_losses").get<long long>();
   const double robot_wake_max_us = r.at("wakeup_us").at("max").get<double>();
+  const double client_wake_max_us = c.at("wakeup_us").at("max").get<double>();
   if (losses > 0) {
-    std::printf("[connection loss] %lld loss(es); robot wake-up max %.0f us\n", losses, robot_wake_max_us);
-    EXPECT_GE(robot_wake_max_us, 40000.0) << "a connection loss without a robot stall of >= 40 ms";
+    std::printf("[connection loss] %lld loss(es); wake-up max robot %.0f us, client %.0f us\n", losses, robot_wake_max_us,
+                client_wake_max_us);
+    EXPECT_GE(std::max(robot_wake_max_us, client_wake_max_us), 40000.0)
+        << "a connection loss without a stall of >= 40 ms in either process";
     EXPECT_LE(losses, 2);
   }
   EXPECT_EQ(c.at("fallback_ticks"), 0);

@@ -5,6 +5,7 @@
 #include <linux/capability.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <fstream>
@@ -40,6 +41,10 @@ ElfLinkage read_elf(const std::string& path) {
 }
 
 TEST(AppsCli, MpcIsStaticallyLinked) {
+#if !IIWA_STATIC_APPS
+  GTEST_SKIP() << "sanitizer build (IIWA_SANITIZE): the sanitizer runtimes cannot be linked statically, so the "
+                  "programs link dynamically here; the deployable build checks the static link";
+#endif
   for (const std::string& exe : {kMpc, kRobot}) {
     const ElfLinkage e = read_elf(exe);
     ASSERT_TRUE(e.ok) << exe << ": " << e.error;
@@ -71,11 +76,13 @@ TEST(AppsCli, HelpListsEveryOption) {
   EXPECT_EQ(r.exit.exit_code, 0);
   const std::string text = r.out + r.err;
   for (const char* opt : {"--transport", "--port", "--bind", "--controller", "--config", "--set", "--rate", "--horizon",
-                          "--iterations", "--time-budget-us", "--priority", "--cpu", "--cycles", "--duration", "--rt",
+                          "--iterations", "--iteration-cutoff-us", "--priority", "--cpu", "--cycles", "--duration", "--rt",
                           "--no-dma-latency", "--report", "--log", "--histogram", "--connect-timeout", "--lost-timeout",
-                          "--warmup-cycles", "--velocity-cutoff-hz", "--log-cpu"})
+                          "--warmup-cycles", "--velocity-cutoff-hz", "--log-cpu", "--can-if", "--can-log",
+                          "--can-heartbeat-ms", "--can-heartbeat-timeout-ms", "--can-watchdog-cycles",
+                          "--can-feedback-timeout", "--can-rx-window", "--can-quick-stop-damping"})
     EXPECT_TRUE(lists_option(text, opt)) << "--help does not list " << opt << "\n" << text;
-  EXPECT_NE(text.find("{fri,sim}"), std::string::npos);
+  EXPECT_NE(text.find("{fri,can,sim}"), std::string::npos);
   EXPECT_NE(text.find("{enforce,warn,off}"), std::string::npos);
 
   const auto rr = run_program({kRobot, "--help"}, d, "robot-help", 20s);
@@ -117,12 +124,12 @@ TEST(AppsCli, OutOfRangeOptionsExit2NamingTheOption) {
   const std::vector<BadCase> cases{
       {kMpc, {"--port", "0"}, "--port"},
       {kMpc, {"--port", "65536"}, "--port"},
-      {kMpc, {"--rate", "50"}, "--rate"},
+      {kMpc, {"--rate", "5"}, "--rate"},
       {kMpc, {"--priority", "100"}, "--priority"},
       {kMpc, {"--priority", "0"}, "--priority"},
       {kMpc, {"--horizon", "0"}, "--horizon"},
       {kMpc, {"--iterations", "0"}, "--iterations"},
-      {kMpc, {"--transport", "can"}, "--transport"},
+      {kMpc, {"--transport", "ethercat"}, "--transport"},
       {kMpc, {"--rt", "maybe"}, "--rt"},
       {kMpc, {"--controller", "pid"}, "--controller"},
       {kMpc, {"--rt", "enforce", "--cpu", "999"}, "--cpu"},
@@ -169,15 +176,15 @@ TEST(AppsCli, ConfigWithMissingKeyExit2NamingTheKey) {
                    "ocp.node_dt"},
                   d, 1);
   // The unmodified file is accepted (the failure above is the missing key, nothing else).
-  const auto ok = run_program({kMpc, "--transport", "sim", "--cycles", "10", "--rt", "off", "--config", IIWA_TASK_FILE},
+  const auto ok = run_program({kMpc, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "10", "--rt", "off", "--config", IIWA_TASK_FILE},
                               d, "good", 30s);
   EXPECT_TRUE(ok.exit.exited && ok.exit.exit_code == 0) << ok.exit.describe() << "\n" << ok.err;
 }
 
-// The header of robot/tasks/pick_place.yaml says the sim section is optional, but both programs
-// always add the override sim.control_dt=<period> and the override requires the section:
-//   "override 'sim.control_dt=0.001000': no section 'sim'", exit 2.
-// (apps/iiwa_mpc/main.cpp:118, apps/iiwa_robot_sim/main.cpp:110). Enable when fixed.
+// (The short --transport sim runs in this file check options, configs and the set-up, not timing:
+// --max-deadline-miss-ratio 1 keeps a skipped period on this VM from making the run degraded, exit 5.)
+
+// The header of robot/tasks/pick_place.yaml says the sim section is optional: a file without it runs.
 TEST(AppsCli, ConfigWithoutOptionalSimSectionIsAccepted) {
   const fs::path d = test_dir();
   std::ifstream in(IIWA_TASK_FILE);
@@ -190,7 +197,7 @@ TEST(AppsCli, ConfigWithoutOptionalSimSectionIsAccepted) {
     if (!in_sim) out << line << "\n";
   }
   out.close();
-  const auto r = run_program({kMpc, "--transport", "sim", "--cycles", "10", "--rt", "off", "--config",
+  const auto r = run_program({kMpc, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "10", "--rt", "off", "--config",
                               (d / "task.yaml").string()},
                              d, "nosim", 30s);
   EXPECT_TRUE(r.exit.exited && r.exit.exit_code == 0) << r.exit.describe() << "\n" << r.err;
@@ -215,7 +222,7 @@ TEST(AppsCli, EnforceSetupFailureExit3NamingTheStep) {
   const fs::path d = test_dir();
   // Positive control: enforce works here as it is (root), so the failure below is ours.
   if (::geteuid() == 0) {
-    const auto ok = run_program({kMpc, "--transport", "sim", "--cycles", "50", "--rt", "enforce", "--report",
+    const auto ok = run_program({kMpc, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "50", "--rt", "enforce", "--report",
                                  (d / "ok.json").string()},
                                 d, "enforce-ok", 30s);
     EXPECT_TRUE(ok.exit.exited && ok.exit.exit_code == 0) << "enforce fails even as root: " << ok.exit.describe() << "\n"
@@ -240,7 +247,7 @@ TEST(AppsCli, EnforceSetupFailureExit3NamingTheStep) {
     std::printf("[enforce failure] %s", r.err.c_str());
   }
   // The same in warn mode: the failure is printed, and the program runs.
-  const auto w = run_program({kMpc, "--transport", "sim", "--cycles", "50", "--rt", "warn", "--report",
+  const auto w = run_program({kMpc, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "50", "--rt", "warn", "--report",
                               (d / "warn.json").string()},
                              d, "warn", 30s, drop_realtime_permission);
   ASSERT_TRUE(w.exit.exited) << w.exit.describe();
@@ -249,6 +256,31 @@ TEST(AppsCli, EnforceSetupFailureExit3NamingTheStep) {
   const json j = load_report(d / "warn.json");
   if (j.is_object()) {
     EXPECT_FALSE(j.at("rt").at("ok").get<bool>());
+  }
+}
+
+// The drive bus programs where the kernel has no SocketCAN (this host): a clear error naming the
+// socket and the interface, exit 4 (where SocketCAN exists, e.g. the HIL VM, they wait for the bus
+// instead: not run here); bad options exit 2 naming them; the budget table needs no bus.
+TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
+  const fs::path d = test_dir();
+  const auto budget = run_program({kDriveSim, "--print-budget"}, d, "budget", 20s);
+  EXPECT_EQ(budget.exit.exit_code, 0);
+  EXPECT_NE(budget.out.find("56.8 % of the period, limit 60 %"), std::string::npos) << budget.out;
+  const auto no_if = run_program({kDriveSim, "--duration", "1"}, d, "no_if", 20s);
+  EXPECT_EQ(no_if.exit.exit_code, 2);
+  EXPECT_NE(no_if.err.find("--can-if is required"), std::string::npos) << no_if.err;
+  const auto bad = run_program({kDriveSim, "--can-if", "vcan0", "--fault", "silent:9@1"}, d, "bad_fault", 20s);
+  EXPECT_EQ(bad.exit.exit_code, 2);
+  EXPECT_NE(bad.err.find("--fault 'silent:9@1'"), std::string::npos) << bad.err;
+  if (::access("/proc/net/can/version", F_OK) == 0) return;  // this kernel has SocketCAN
+  for (const std::string& prog : {kDriveSim, kMpc}) {
+    std::vector<std::string> argv{prog, "--can-if", "vcan0", "--duration", "1", "--rt", "off"};
+    if (prog == kMpc) argv.insert(argv.begin() + 1, {"--transport", "can"});
+    const auto r = run_program(argv, d, "nocan", 30s);
+    ASSERT_TRUE(r.exit.exited) << r.exit.describe();
+    EXPECT_EQ(r.exit.exit_code, 4) << prog << ": " << r.err;
+    EXPECT_NE(r.err.find("socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << r.err;
   }
 }
 

@@ -1,0 +1,68 @@
+# Helpers every step script sources (bash; the guest has bash-static, busybox and jq).
+#
+# A step is one script tools/hil/steps/<name>.sh, run by run-plan.sh in its own folder with:
+#   HIL_BIN       folder with the static binaries (iiwa-mpc, iiwa-robot-sim)
+#   HIL_OUT       this step's output folder (its files come back to the host as they are)
+#   HIL_TOOLS     tools/hil (steps/, run-plan.sh); ../jitter is the jitter tools folder
+#   HIL_HOST_REF  folder with what the host measured for the guest (may be empty: a real RT host)
+#   HIL_PLAN_ENV  KEY=VALUE file shared by the steps (plan_set writes it; run-plan sources it)
+# It writes $HIL_OUT/result.json (any JSON object; its "summary" object is merged into the top level
+# of summary.json) and exits 0 (ok) or non-zero (failed: `fail REASON` records the reason).
+set -euo pipefail
+
+# Stops the step: the reason goes to $HIL_OUT/reason (status.json, summary.json) and stderr.
+fail() {
+  echo "$*" >"$HIL_OUT/reason"
+  echo "FAILED: $*" >&2
+  exit 1
+}
+
+# jq -e with a clear failure: json_get FILE FILTER.
+json_get() {
+  jq -er "$2" "$1" 2>/dev/null || fail "$(basename "$1"): no value for $2"
+}
+
+# Writes result.json from jq arguments: write_result --arg k v ... 'JQ-EXPRESSION'.
+write_result() {
+  jq -n "$@" >"$HIL_OUT/result.json" || fail "cannot write result.json"
+}
+
+# Shares a value with later steps (e.g. the loop rate the tcg_slowdown step chose).
+plan_set() {
+  echo "$1=$2" >>"$HIL_PLAN_ENV"
+}
+
+# Runs a command with a time limit (busybox or coreutils timeout), its output to a file.
+run_logged() {  # run_logged SECONDS LOGFILE CMD...
+  local t="$1" log="$2"
+  shift 2
+  timeout "$t" "$@" >"$log" 2>&1
+}
+
+# True if the ELF file has a PT_INTERP program header (a dynamically linked executable). Reads the
+# 64-bit ELF header with od: e_phoff at 32, e_phentsize at 54, e_phnum at 56; p_type is each entry's
+# first 4 bytes (PT_INTERP = 3).
+elf_has_interp() {
+  local f="$1" phoff phentsize phnum i type
+  phoff=$(od -A n -t u8 -j 32 -N 8 "$f" | tr -d ' ')
+  phentsize=$(od -A n -t u2 -j 54 -N 2 "$f" | tr -d ' ')
+  phnum=$(od -A n -t u2 -j 56 -N 2 "$f" | tr -d ' ')
+  for ((i = 0; i < phnum; i++)); do
+    type=$(od -A n -t u4 -j $((phoff + i * phentsize)) -N 4 "$f" | tr -d ' ')
+    [[ "$type" == 3 ]] && return 0
+  done
+  return 1
+}
+
+# The loop's rate and horizon for this step: what the tcg_slowdown step chose (HIL_RATE, HIL_HORIZON),
+# else the slowest robot rate and the shortest horizon it considers (40 Hz, N = 10), so the step still
+# runs and shows what happens; LOOP_CHOSEN_BY says which.
+loop_rate_horizon() {
+  LOOP_RATE="${HIL_RATE:-}" LOOP_HORIZON="${HIL_HORIZON:-}" LOOP_CHOSEN_BY=tcg_slowdown
+  if [[ -z "$LOOP_RATE" || -z "$LOOP_HORIZON" ]]; then
+    LOOP_RATE=40 LOOP_HORIZON=10 LOOP_CHOSEN_BY="fallback: tcg_slowdown chose nothing"
+    echo "no rate/horizon chosen by tcg_slowdown: running at $LOOP_RATE Hz, N=$LOOP_HORIZON"
+  fi
+}
+
+last_cpu() { echo $(( $(nproc --all) - 1 )); }
