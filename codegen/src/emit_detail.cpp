@@ -139,13 +139,11 @@ void emit_inertias(CodeWriter& w, const KinematicTree& t) {
   w.line();
 }
 
-// Featherstone's LTDL (RBDA 6.5) unrolled for this tree, then M^-1 = L^-1 D^-1 L^-T.
-void emit_inverse(CodeWriter& w, const KinematicTree& t) {
+// Featherstone's LTDL (RBDA 6.5) unrolled for this tree, in place: from M, H holds L (strictly below the
+// diagonal, ancestors only) and Dinv the inverse of D, with M = L^T D L.
+void emit_ltdl(CodeWriter& w, const KinematicTree& t) {
   const int n = t.size();
   const auto parent = [&](int i) { return t.bodies[static_cast<size_t>(i)].parent; };
-  w.line("// M^-1 from M: M = L^T D L with L unit lower-triangular and the tree's sparsity (RBDA 6.5),");
-  w.line("// N = L^-1 (same sparsity), M^-1 = N D^-1 N^T. Only ancestor pairs are touched.");
-  w.open("RBD_INLINE void invert_inertia(const MatrixQ& M, MatrixQ& Minv) noexcept");
   w.line("MatrixQ H = M;");
   w.line("double Dinv[kNv];");
   for (int k = n - 1; k >= 0; --k) {
@@ -160,6 +158,16 @@ void emit_inverse(CodeWriter& w, const KinematicTree& t) {
       w.close();
     }
   }
+}
+
+// The LTDL (emit_ltdl), then M^-1 = L^-1 D^-1 L^-T.
+void emit_inverse(CodeWriter& w, const KinematicTree& t) {
+  const int n = t.size();
+  const auto parent = [&](int i) { return t.bodies[static_cast<size_t>(i)].parent; };
+  w.line("// M^-1 from M: M = L^T D L with L unit lower-triangular and the tree's sparsity (RBDA 6.5),");
+  w.line("// N = L^-1 (same sparsity), M^-1 = N D^-1 N^T. Only ancestor pairs are touched.");
+  w.open("RBD_INLINE void invert_inertia(const MatrixQ& M, MatrixQ& Minv) noexcept");
+  emit_ltdl(w, t);
   // N = L^-1: N_ii = 1, N_ij = -L_ij - sum_{j < k < i on the path} N_ik L_kj.
   w.line("MatrixQ N;  // lower triangle, ancestors only");
   for (int i = 0; i < n; ++i) {
@@ -195,20 +203,7 @@ void emit_solve(CodeWriter& w, const KinematicTree& t) {
   const auto parent = [&](int i) { return t.bodies[static_cast<size_t>(i)].parent; };
   w.line("// x = M^-1 b by the same tree-sparse factorisation M = L^T D L (RBDA 6.5): x = L^-1 D^-1 L^-T b.");
   w.open("RBD_INLINE void solve_inertia(const MatrixQ& M, const VectorQ& b, VectorQ& x) noexcept");
-  w.line("MatrixQ H = M;");
-  w.line("double Dinv[kNv];");
-  for (int k = n - 1; k >= 0; --k) {
-    const std::string K = idx(k);
-    w.line("Dinv[" + K + "] = 1.0 / H(" + K + ", " + K + ");");
-    for (int i = parent(k); i >= 0; i = parent(i)) {
-      const std::string I = idx(i);
-      w.open("");
-      w.line("const double a = H(" + K + ", " + I + ") * Dinv[" + K + "];");
-      for (int j = i; j >= 0; j = parent(j)) w.line("H(" + I + ", " + idx(j) + ") -= a * H(" + K + ", " + idx(j) + ");");
-      w.line("H(" + K + ", " + I + ") = a;");
-      w.close();
-    }
-  }
+  emit_ltdl(w, t);
   w.line("VectorQ y = b;");
   for (int i = n - 1; i >= 0; --i)
     for (int j = parent(i); j >= 0; j = parent(j)) w.line("y[" + idx(j) + "] -= H(" + idx(i) + ", " + idx(j) + ") * y[" + idx(i) + "];");
