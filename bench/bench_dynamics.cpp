@@ -1,8 +1,6 @@
 // Benchmarks of the generated iiwa14 dynamics, one per routine, over a fixed set of random
-// states (the same seed every run). Reference (Pinocchio 3.7, this machine, median ns per call):
-// EE placement 243-316, frame Jacobian 404-563, CRBA 435-609, RNEA 810-830, ABA 1660-2070,
-// RNEA derivatives 2870, ABA derivatives 4040-4140, Minv 1220 (../shared/PERFORMANCE.md has the
-// latest side-by-side anchors). node_pass is the fused per-node routine of the OCP (node_derivatives:
+// states (the same seed every run). The Pinocchio 3.7 anchors measured side by side on this machine
+// kind are in bench/anchors.json (from ../shared/PERFORMANCE.md; make bench-summary). node_pass is the fused per-node routine of the OCP (node_derivatives:
 // what aba_derivatives, gravity_derivatives, ee_jacobian and ee_velocity_derivatives give, from one
 // kinematic pass); node_pass_separate computes the same with those four calls.
 #include <benchmark/benchmark.h>
