@@ -386,6 +386,8 @@ bool FddpSolver::compute_derivatives() noexcept {
         L.At = P.At;
         L.B = P.B;
         L.Bt8 = P.Bt8;
+        L.kin = P.kin;  // the cost terms' robot quantities of the same point
+        L.kin_at = P.kin_at;
         xn[i] = xn[i - 1];
       } else {
         detail::node_hook(w, k);
@@ -696,7 +698,7 @@ double FddpSolver::trial_node(int t, bool exact, bool keep) noexcept {
     detail::node_hook(w, t);
     running_linearise_dynamics(robot_, dt, x, u, w.xnext[trial][i], to);
     ++w.info.linearised_nodes;
-    return running_cost(robot_, c, dt, x, u);
+    return running_cost(robot_, c, dt, x, u, &to);  // the kinematics of the same robot pass
   }
   if (keep) {
     const RunningLinearisation& from = w.pool[static_cast<std::size_t>(w.slot[w.cur][i])];
