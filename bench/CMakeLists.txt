@@ -6,7 +6,7 @@ endif()
 add_executable(iiwa-bench ${bench_sources})
 target_link_libraries(iiwa-bench PRIVATE iiwa14::dynamics benchmark::benchmark_main)
 if(TARGET iiwa_solver)
-  target_link_libraries(iiwa-bench PRIVATE iiwa_solver)
+  target_link_libraries(iiwa-bench PRIVATE iiwa_solver iiwa_rt)  # rt: the one percentile definition
   target_compile_definitions(iiwa-bench PRIVATE
     IIWA_REACH_REFERENCE="${IIWA_SHARED_DIR}/reference/reach_public.json"
     IIWA_BOX_REFERENCE="${IIWA_SHARED_DIR}/reference/box_public.json")

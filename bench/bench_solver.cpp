@@ -22,6 +22,10 @@
 #include <string>
 #include <vector>
 
+#include <cmath>
+#include <cstdint>
+#include <rt/cycle_stats.hpp>
+
 #include "iiwa_solver/fddp.hpp"
 #include "iiwa_solver/iiwa_robot.hpp"
 #include "iiwa_solver/node.hpp"
@@ -55,12 +59,16 @@ Setup make_setup(int N) {
   return s;
 }
 
-void report_tail(benchmark::State& state, std::vector<double>& t) {
+// The tail counters of a timed benchmark (samples in us), with the project's one percentile
+// definition (rt::summarize_exact, nearest rank), as bench_mpc.cpp and the loop reports use.
+void report_tail(benchmark::State& state, const std::vector<double>& t) {
   if (t.empty()) return;
-  std::sort(t.begin(), t.end());
-  state.counters["p50_us"] = t[t.size() / 2];
-  state.counters["p99_us"] = t[std::min(t.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(t.size())))];
-  state.counters["max_us"] = t.back();
+  std::vector<std::int64_t> ns(t.size());
+  std::transform(t.begin(), t.end(), ns.begin(), [](double us) { return std::llround(us * 1e3); });
+  const rt::LatencySummary s = rt::summarize_exact(std::move(ns));
+  state.counters["p50_us"] = s.p50_us;
+  state.counters["p99_us"] = s.p99_us;
+  state.counters["max_us"] = s.max_us;
 }
 
 // One FDDP iteration from the quasi-static guess (what a 1-iteration cold solve costs).
