@@ -5,8 +5,11 @@
 namespace drive_sim {
 
 namespace {
-sim::SimConfig without_gravity_compensation(sim::SimConfig c) {
+// The bare arm behind the drives: no KUKA controller, so neither its gravity compensation nor its
+// safety controller (sim/safety_monitor.hpp); the drives' firmware clamps and stops on its own.
+sim::SimConfig bare_arm(sim::SimConfig c) {
   c.gravity_compensation = false;
+  c.safety.mode = sim::SafetyMode::Off;
   return c;
 }
 // The brake's stiffness and damping at a 1 ms step, scaled down for longer steps (a discrete PD on a
@@ -15,7 +18,7 @@ constexpr double kBrakeStiffness = 2000.0;  // N m / rad
 constexpr double kBrakeDamping = 20.0;      // N m s / rad
 }  // namespace
 
-DrivePlant::DrivePlant(sim::SimConfig c, const sim::VectorQ& q0) : arm_(without_gravity_compensation(c)) {
+DrivePlant::DrivePlant(sim::SimConfig c, const sim::VectorQ& q0) : arm_(bare_arm(c)) {
   arm_.reset(q0, sim::VectorQ::Zero());
   q_lock_ = q0;
   was_braked_.fill(true);

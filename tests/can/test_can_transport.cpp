@@ -414,7 +414,10 @@ void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, lo
   EXPECT_EQ(st, loop::StopReason::Completed);
   EXPECT_EQ(cycle.counters().hold_cycles, 0u);
   EXPECT_EQ(cycle.counters().commanded, static_cast<std::uint64_t>(cycles));
-  EXPECT_EQ(guard.counters().trips, 0u);
+  EXPECT_EQ(guard.counters().trips, 0u) << "first trip at cycle " << guard.counters().first_trip.cycle << ": "
+                                        << control::to_string(guard.counters().first_trip.reason) << ", joint "
+                                        << guard.counters().first_trip.joint << ", value "
+                                        << guard.counters().first_trip.value;
   EXPECT_FALSE(a.master->stopped());
   EXPECT_EQ(a.master->can_counters().lost, 0u);
   int judged = 0;
