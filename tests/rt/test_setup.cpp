@@ -14,6 +14,19 @@
 #include "rt/setup.hpp"
 #include "rt/setup_json.hpp"
 
+// The sanitizer builds skip the memory-locking steps (rt/src/setup.cpp says why).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizerBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitizerBuild = true;
+#else
+constexpr bool kSanitizerBuild = false;
+#endif
+#else
+constexpr bool kSanitizerBuild = false;
+#endif
+
 namespace {
 
 const rt::RtStep* find_step(const rt::RtSetupReport& r, std::string_view name) {
@@ -127,6 +140,12 @@ TEST(RtSetup, WarnRecordsTheFailedStepAndRunsTheOthers) {
   for (const char* name : {"mlockall", "malloc_no_trim", "prefault_stack", "prefault_heap", "sched_fifo"}) {
     const rt::RtStep* s = find_step(r, name);
     ASSERT_NE(s, nullptr) << name;
+    const bool lock_step = std::string(name) == "mlockall" || std::string(name) == "malloc_no_trim";
+    if (kSanitizerBuild && lock_step) {  // rt/setup.cpp: the sanitizers' shadow memory cannot be locked
+      EXPECT_TRUE(s->skipped) << name;
+      EXPECT_NE(s->detail.find("sanitizer build"), std::string::npos) << name << ": " << s->detail;
+      continue;
+    }
     EXPECT_FALSE(s->skipped) << name;  // attempted despite the failure
     EXPECT_FALSE(s->detail.empty()) << name;
   }
@@ -136,7 +155,9 @@ TEST(RtSetup, WarnRecordsTheFailedStepAndRunsTheOthers) {
     EXPECT_TRUE(find_step(r, "prefault_heap")->achieved);
     EXPECT_TRUE(find_step(r, "sched_fifo")->achieved);
     EXPECT_EQ(policy, SCHED_FIFO);
-    EXPECT_TRUE(find_step(r, "mlockall")->achieved);
+    if (!kSanitizerBuild) {
+      EXPECT_TRUE(find_step(r, "mlockall")->achieved);
+    }
   }
   const auto lines = rt::failure_lines(r);
   ASSERT_FALSE(lines.empty());
