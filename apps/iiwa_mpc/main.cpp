@@ -93,9 +93,6 @@ struct Options {
   std::vector<std::string> inject_faults;  // TEST HOOK (loop/fault_injection.hpp)
 };
 
-// Cycle samples kept for exact percentiles (the last N cycles; longer runs report the histograms'
-// 1 us percentiles): memory stays bounded whatever the run length.
-constexpr long long kSampleCapacity = 20'000;
 
 constexpr const char* kLogHeader =
     "cycle,t,wakeup_ns,compute_ns,io_ns,slack_ns,latency_ns,phase_shift_ns,missed,fresh,commanded,fallback,hold,"
@@ -463,7 +460,7 @@ int run(const Options& o) {
   if (const int rc = build(o, s); rc != 0) return rc;
   const long long max_cycles = o.cycles > 0 ? o.cycles : std::llround(o.duration_s * o.rate_hz);
   rt::CycleStatsConfig sc;
-  sc.sample_capacity = static_cast<std::size_t>(std::min(max_cycles, kSampleCapacity));
+  sc.sample_capacity = rt::recent_sample_capacity(max_cycles);
   rt::CycleStats stats(sc);
   rt::SpscRing<loop::CycleRecord> ring(1 << 14);
   rt::LogWriterOptions lopt;

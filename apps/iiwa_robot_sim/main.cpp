@@ -425,7 +425,7 @@ int run(const Options& o) {
   fri::RobotSession session(client, rc);
   const long long max_cycles = o.cycles > 0 ? o.cycles : (o.duration_s > 0 ? std::llround(o.duration_s * o.rate_hz) : -1);
   rt::CycleStatsConfig scfg;
-  scfg.sample_capacity = static_cast<std::size_t>(max_cycles > 0 ? std::min<long long>(max_cycles, 20'000) : 20'000);  // bounded: the last 20 000 cycles
+  scfg.sample_capacity = rt::recent_sample_capacity(max_cycles);
   rt::CycleStats stats(scfg);
   rt::RtConfig rtc;
   rt::parse_mode(o.rt_mode, rtc.mode);

@@ -76,6 +76,14 @@ class BasicCycleMeter {
 };
 using CycleMeter = BasicCycleMeter<>;
 
+// Samples a program keeps for exact percentiles: the last kRecentSamples cycles at most (longer runs
+// report the histograms' 1 us percentiles), so memory stays bounded whatever the run length.
+inline constexpr long long kRecentSamples = 20'000;
+// The sample capacity for a run of max_cycles (<= 0: no set length).
+constexpr std::size_t recent_sample_capacity(long long max_cycles) noexcept {
+  return static_cast<std::size_t>(max_cycles > 0 && max_cycles < kRecentSamples ? max_cycles : kRecentSamples);
+}
+
 struct CycleStatsConfig {
   std::size_t sample_capacity = 0;  // samples kept (the last N once full); 0 = histograms only
   std::size_t histogram_bins = 10000;
