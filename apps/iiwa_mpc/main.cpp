@@ -95,14 +95,14 @@ struct Options {
 
 
 constexpr const char* kLogHeader =
-    "cycle,t,wakeup_ns,compute_ns,io_ns,slack_ns,latency_ns,phase_shift_ns,missed,fresh,commanded,fallback,hold,"
+    "cycle,t,task_t,wakeup_ns,compute_ns,io_ns,slack_ns,latency_ns,phase_shift_ns,missed,fresh,commanded,fallback,hold,"
     "limited,session_state,q1,q2,q3,q4,q5,q6,q7,tau1,tau2,tau3,tau4,tau5,tau6,tau7";
 
 void format_record(const loop::CycleRecord& r, std::string& line) {
-  char buf[160];
+  char buf[256];
   const rt::CycleSample& s = r.sample;
-  std::snprintf(buf, sizeof buf, "%llu,%.6f,%lld,%lld,%lld,%lld,%lld,%lld,%llu,%d,%d,%d,%d,%d,%u",
-                static_cast<unsigned long long>(r.cycle), r.t, static_cast<long long>(s.wakeup_ns),
+  std::snprintf(buf, sizeof buf, "%llu,%.6f,%.6f,%lld,%lld,%lld,%lld,%lld,%lld,%llu,%d,%d,%d,%d,%d,%u",
+                static_cast<unsigned long long>(r.cycle), r.t, r.task_t, static_cast<long long>(s.wakeup_ns),
                 static_cast<long long>(s.compute_ns), static_cast<long long>(s.io_ns), static_cast<long long>(s.slack_ns),
                 static_cast<long long>(r.latency_ns), static_cast<long long>(r.phase_shift_ns),
                 static_cast<unsigned long long>(s.missed), r.rx == loop::RxStatus::Fresh, r.commanded,
@@ -308,6 +308,7 @@ json controller_section(const Setup& s, const Options& o, const Outcome& out) {
   j["commanded_cycles"] = out.cycle.commanded;
   j["fallback_ticks"] = out.cycle.fallback_ticks;
   j["budget_cuts"] = out.cycle.budget_cuts;
+  j["task_clock_held_cycles"] = out.cycle.task_clock_held;
   j["command_latency_us"] = rt::summarize_histogram(out.command_latency);
   j["command_latency_definition"] =
       "measurement received -> command sent (guard + controller feedback + guard + send) per commanding cycle; "
@@ -382,8 +383,8 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
   std::signal(SIGTERM, on_signal);
   out.stop = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
     if (r.rx == loop::RxStatus::Fresh) {
-      // Arrival at the end of each half cycle: end-effector error from the measured joints.
-      if (task_metrics::Arrival a; tracker.update(r.t, cycle.measurement().x.q, a)) {
+      // Arrival at the end of each half cycle of the task clock: end-effector error from the measured joints.
+      if (task_metrics::Arrival a; tracker.update(r.task_t, cycle.measurement().x.q, a)) {
         out.last_ee_error_mm = a.ee_error_mm;
         if (out.arrivals.size() < out.arrivals.capacity()) out.arrivals.push_back(a);
       }

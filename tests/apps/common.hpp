@@ -105,13 +105,10 @@ inline std::vector<std::string> robot_args(const std::string& host, int port, do
   auto has = [&](const char* opt) { return std::find(extra.begin(), extra.end(), opt) != extra.end(); };
   if (!has("--quality-window")) a.insert(a.end(), {"--quality-window", "400"});
   if (!has("--timeout-cycles")) a.insert(a.end(), {"--timeout-cycles", "20"});
-  // The robot enforces its limits by default (a safety stop ends commanding for the run, and the client's
-  // run is failed). After a commanding interruption, which this VM's stalls cause, the closed-loop MPC
-  // catching up with the task can reach a joint's velocity limit (A4/A5 at 1.0002-1.0045 x, measured by
-  // make faults: a controller defect, notes_faults_readme.md). These tests judge the link and the session:
-  // the robot observes its limits (counted in its report) unless a test sets --safety (the safety stop
-  // test does).
-  if (!has("--safety")) a.insert(a.end(), {"--safety", "observe"});
+  // The robot enforces its limits (its default, as KUKA's controller does): a safety stop ends commanding
+  // for the run and the client's run is failed. These tests run with it, although this VM's stalls
+  // interrupt commanding: the loop's task clock stands still while the robot takes no commands
+  // (loop/cycle.hpp), so the MPC does not catch up with the task after an interruption.
   return a;
 }
 

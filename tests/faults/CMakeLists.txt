@@ -3,14 +3,12 @@
 # process restart, the controller's test hook), so that the proxy, the driver and the reactions they
 # check cannot rot. It fails when a class misses its target, as `make faults` does. Three processes
 # with SCHED_FIFO per trial: RUN_SERIAL. ~35 s: in the normal suite (ctest -LE faults skips it). Ports
-# 30700.. (the program tests use 30300..). The robot observes its limits here (--robot-safety observe: the
-# would-be stops are shown, not judged): after the interruptions this VM's stalls cause, the closed-loop MPC
-# catching up with the task can reach a joint's velocity limit (a controller defect that `make faults`, which
-# enforces them, reports; notes_faults_readme.md); this test keeps the proxy and the driver from rotting.
+# 30700.. (the program tests use 30300..). The robot enforces its limits, as in `make faults`: a safety stop
+# misses the target.
 add_test(NAME faults.reduced
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/faults/run_faults.py
           --bin $<TARGET_FILE_DIR:iiwa-mpc> --out ${CMAKE_BINARY_DIR}/faults-test
-          --trials 1 --client-duration 4 --base-port 30700 --robot-safety observe
+          --trials 1 --client-duration 4 --base-port 30700
           --classes loss_1pct,burst_c2r_10,corrupt_2pct_fri2.7,robot_counter_restart,robot_restart,solver_nan,compute_stall_20ms)
 set_tests_properties(faults.reduced PROPERTIES LABELS faults TIMEOUT 240 RUN_SERIAL TRUE)
 

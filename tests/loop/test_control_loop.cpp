@@ -84,11 +84,13 @@ class FakeController final : public control::Controller {
   VectorQ extra = VectorQ::Constant(2.0);  // tau - g
   std::int64_t feedback_ns = 5'000, prepare_ns = 50'000;
   int feedbacks = 0, prepares = 0;
+  double last_t = NAN;  // the task time of the last feedback
 
   const char* name() const noexcept override { return "fake"; }
   bool init(const control::JointState&) override { return true; }
-  control::TickStatus feedback(double, const control::JointState& x, control::Command& cmd) noexcept override {
+  control::TickStatus feedback(double t, const control::JointState& x, control::Command& cmd) noexcept override {
     tr_.add("feedback");
+    last_t = t;
     t_.now += feedback_ns;
     ++feedbacks;
     iiwa14::gravity(x.q, cmd.gravity);
@@ -205,6 +207,38 @@ TEST(ControlCycle, CountsCommandingInterruptions) {
   cycle.run(r.wake(3'000'000));
   EXPECT_EQ(cycle.counters().commanding_interrupted, 1u);
   EXPECT_EQ(cycle.counters().commanded, 1u);
+}
+
+// The robot's time runs 1 ms per cycle; the session takes no commands in cycles 4-8. The task clock the
+// controller is ticked with stops at the last commanded measurement and runs again from the second
+// commanding measurement after the interruption (the first one ends an interval that began without).
+TEST(ControlCycle, TheTaskClockStandsStillWhileTheRobotTakesNoCommands) {
+  Rig r;
+  loop::ControlCycle<FakeClock> cycle(r.transport, r.controller, r.guard, r.first, FakeClock{&r.ft});
+  const std::vector<double> expected_ms = {0, 1, 2, 3, 3, 3, 3, 3, 3, 3, 4, 5};
+  for (int k = 0; k < 12; ++k) {
+    r.transport.commanding = k < 4 || k > 8;
+    const loop::CycleRecord& rec = cycle.run(r.wake(1'000'000 * (k + 1)));
+    EXPECT_DOUBLE_EQ(rec.t, 1e-3 * k);
+    EXPECT_NEAR(r.controller.last_t, 1e-3 * expected_ms[static_cast<std::size_t>(k)], 1e-12) << "cycle " << k;
+    EXPECT_EQ(rec.task_t, r.controller.last_t);
+  }
+  EXPECT_EQ(r.controller.feedbacks, 12);  // ticked throughout: the plan follows the held arm
+  EXPECT_EQ(cycle.counters().task_clock_held, 6u);
+  EXPECT_EQ(cycle.counters().commanding_interrupted, 1u);
+}
+
+// A run that starts before the robot commands: the task starts with commanding, not with the link.
+TEST(ControlCycle, TheTaskClockStartsWhenCommandingStarts) {
+  Rig r;
+  r.transport.commanding = false;
+  loop::ControlCycle<FakeClock> cycle(r.transport, r.controller, r.guard, r.first, FakeClock{&r.ft});
+  for (int k = 0; k < 5; ++k) cycle.run(r.wake(1'000'000 * (k + 1)));
+  EXPECT_EQ(cycle.task_time(), 0.0);
+  r.transport.commanding = true;
+  for (int k = 5; k < 8; ++k) cycle.run(r.wake(1'000'000 * (k + 1)));
+  EXPECT_NEAR(cycle.task_time(), 2e-3, 1e-12);  // intervals 5->6 and 6->7
+  EXPECT_EQ(cycle.counters().commanding_interrupted, 0u);
 }
 
 TEST(ControlLoop, RunsItsCyclesAndShiftsTheScheduleByThePhaseCorrection) {

@@ -13,6 +13,16 @@
 // recorded per cycle (latency_ns), and to the command handed to send() (ready_ns: what the controller
 // and the guard take; SimTransport's send() also steps the simulated arm). Clock: rt/clock.hpp's concept (a fake one in tests).
 // run() is noexcept and allocation-free.
+//
+// The task clock (the t the controller's time-varying task is evaluated at) runs with the robot's time
+// only while the robot takes commands: from one fresh measurement to the next when the session accepted
+// torques at both. It stands still while it does not (before commanding starts, a session interrupted by
+// a timeout or a quality drop, a robot restarting, a safety stop), so after an interruption the task
+// resumes at the phase where the arm was held instead of one the arm would have to catch up with
+// (measured before this: a 60 ms interruption made the closed-loop MPC drive A5 past its velocity limit
+// to catch up, and the robot made a safety stop). The controller keeps being ticked while it stands
+// still (closed loop: re-planned from the held arm), so its first command after the interruption comes
+// from a plan that starts there.
 #pragma once
 
 #include <control/command_guard.hpp>
@@ -29,6 +39,7 @@ namespace loop {
 struct CycleRecord {
   std::uint64_t cycle = 0;
   double t = 0.0;                   // robot time of the measurement (the last one if not fresh)
+  double task_t = 0.0;              // the task clock the controller was ticked with (see above)
   rt::CycleSample sample;           // wake-up, compute (feedback + prepare), I/O, slack, missed
   std::int64_t latency_ns = 0;      // measurement in -> command out, send() returned (0 when not ticked)
   std::int64_t ready_ns = 0;        // measurement in -> command ready for send() (guard, feedback, guard)
@@ -54,6 +65,7 @@ struct CycleCounters {
   std::uint64_t lost_cycles = 0;  // receive() said Lost
   std::uint64_t commanding_interrupted = 0;  // a commanding session was lost or left
   std::uint64_t budget_cuts = 0;  // the controller's budget cut its work (the best available policy used)
+  std::uint64_t task_clock_held = 0;  // fresh cycles at which the task clock stood still (not commanding)
 };
 
 template <class Clock = rt::MonotonicClock>
@@ -61,7 +73,15 @@ class ControlCycle {
  public:
   ControlCycle(Transport& transport, control::Controller& controller, control::CommandGuard& guard,
                const Measurement& first, Clock clock = Clock{}) noexcept
-      : transport_(transport), controller_(controller), guard_(guard), clock_(clock), meter_(clock), m_(first) {}
+      : transport_(transport),
+        controller_(controller),
+        guard_(guard),
+        clock_(clock),
+        meter_(clock),
+        m_(first),
+        was_commanding_(transport.may_command()),
+        task_t_(first.t),
+        last_fresh_t_(first.t) {}
 
   const CycleRecord& run(const rt::WakeResult& w) noexcept {
     meter_.begin(w);
@@ -71,6 +91,7 @@ class ControlCycle {
     const std::int64_t rx_ns = clock_.now_ns();
     if (rec_.rx == RxStatus::Fresh) {
       ++counters_.fresh;
+      advance_task_clock();
       command(rx_ns);
     } else if (rec_.rx == RxStatus::Lost) {
       ++counters_.lost_cycles;
@@ -83,13 +104,14 @@ class ControlCycle {
 
   const CycleCounters& counters() const noexcept { return counters_; }
   const Measurement& measurement() const noexcept { return m_; }  // the latest fresh one
+  double task_time() const noexcept { return task_t_; }
 
  private:
   void command(std::int64_t rx_ns) noexcept {
     control::TickStatus st = control::TickStatus::Fallback;
     meter_.compute_begin();
     const bool usable = guard_.check_measurement(m_.x);
-    if (usable) st = controller_.feedback(m_.t, m_.x, cmd_);
+    if (usable) st = controller_.feedback(task_t_, m_.x, cmd_);
     const control::GuardOutput& out = guard_.filter(m_.x, st, cmd_);
     meter_.compute_end();
     rec_.ready_ns = clock_.now_ns() - rx_ns;
@@ -110,8 +132,19 @@ class ControlCycle {
     for (int j = 0; j < iiwa_solver::kNq; ++j) rec_.tau_sent[j] = out.sent(j);
   }
 
+  // The task clock (see above): advanced over the interval since the last fresh measurement when the
+  // robot took commands at both ends of it.
+  void advance_task_clock() noexcept {
+    if (was_commanding_ && transport_.may_command())
+      task_t_ += m_.t - last_fresh_t_;
+    else
+      ++counters_.task_clock_held;
+    last_fresh_t_ = m_.t;
+  }
+
   void finish() noexcept {
     rec_.t = m_.t;
+    rec_.task_t = task_t_;
     rec_.state = transport_.state_code();
     rec_.phase_shift_ns = transport_.phase_correction_ns();
     for (int j = 0; j < iiwa_solver::kNq; ++j) rec_.q[j] = m_.x.q(j);
@@ -128,6 +161,8 @@ class ControlCycle {
   CycleRecord rec_;
   CycleCounters counters_;
   bool was_commanding_ = false;
+  double task_t_ = 0.0;        // the task clock
+  double last_fresh_t_ = 0.0;  // robot time of the last fresh measurement
 };
 
 }  // namespace loop
