@@ -6,6 +6,22 @@
 
 namespace iiwa_solver {
 
+namespace {
+
+// a <- c a + phi b for the robot quantities the cost terms read (the first-order values at the
+// interpolated point, as for A and B).
+void interpolate_kinematics(NodeKinematics& a, const NodeKinematics& b, double c, double phi) noexcept {
+  a.p = c * a.p + phi * b.p;
+  a.J = c * a.J + phi * b.J;
+  a.vel = c * a.vel + phi * b.vel;
+  a.dvel_dq = c * a.dvel_dq + phi * b.dvel_dq;
+  a.dvel_dv = c * a.dvel_dv + phi * b.dvel_dv;
+  a.g = c * a.g + phi * b.g;
+  a.dg_dq = c * a.dg_dq + phi * b.dg_dq;
+}
+
+}  // namespace
+
 using detail::kAlphas;
 using detail::kNumAlphas;
 
@@ -189,9 +205,10 @@ Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcep
   // In place, front to back: node k reads node k + 1 before node k + 1 is updated.
   for (int k = 0; k < N; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    xs[i] = c * xs[i] + phi * xs[i + 1];
-    if (k + 1 >= N) break;
-    us[i] = c * us[i] + phi * us[i + 1];
+    if (k + 1 >= N) {
+      xs[i] = c * xs[i] + phi * xs[i + 1];
+      break;
+    }
     const bool interpolate = keep_linearisation && valid[i] && valid[i + 1];
     if (interpolate) {
       RunningLinearisation& a = w.pool[static_cast<std::size_t>(slot[i])];
@@ -200,7 +217,15 @@ Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcep
       a.B = c * a.B + phi * b.B;
       a.Bt8 = c * a.Bt8 + phi * b.Bt8;
       xn[i] = c * xn[i] + phi * xn[i + 1];
+      // The cost terms' robot quantities too, when both are those of their nodes' points.
+      const bool kin = (a.kin_at.array() == xs[i].array()).all() && (b.kin_at.array() == xs[i + 1].array()).all();
+      if (kin) interpolate_kinematics(a.kin, b.kin, c, phi);
+      xs[i] = c * xs[i] + phi * xs[i + 1];
+      if (kin) a.kin_at = xs[i];
+    } else {
+      xs[i] = c * xs[i] + phi * xs[i + 1];
     }
+    us[i] = c * us[i] + phi * us[i + 1];
     valid[i] = interpolate;
   }
   valid[static_cast<std::size_t>(N - 1)] = false;

@@ -317,4 +317,66 @@ TEST(MpcRti, OneSlowNodeIsOneBudgetCut) {
   EXPECT_EQ(c.stats().fallback_ticks, 0u);
 }
 
+// The iiwa with the fused node routine, counting the calls of the separate kinematic routines (the
+// cost terms' fallback when a node's robot quantities are not those of its point).
+class CountingRobot final : public iiwa_solver::RobotModel {
+ public:
+  mutable int separate_calls = 0;
+  void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a) const noexcept override {
+    r_.forward_dynamics(q, v, tau, a);
+  }
+  void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a,
+                                    iiwa_solver::MatrixQ& da_dq, iiwa_solver::MatrixQ& da_dv,
+                                    iiwa_solver::MatrixQ& Minv) const noexcept override {
+    r_.forward_dynamics_derivatives(q, v, tau, a, da_dq, da_dv, Minv);
+  }
+  void ee_position(const VectorQ& q, iiwa_solver::Vector3& p) const noexcept override { r_.ee_position(q, p); }
+  void ee_jacobian(const VectorQ& q, iiwa_solver::Vector3& p, iiwa_solver::Matrix6Q& J) const noexcept override {
+    ++separate_calls;
+    r_.ee_jacobian(q, p, J);
+  }
+  void ee_linear_velocity(const VectorQ& q, const VectorQ& v, iiwa_solver::Vector3& p,
+                          iiwa_solver::Vector3& vel) const noexcept override {
+    r_.ee_linear_velocity(q, v, p, vel);
+  }
+  void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, iiwa_solver::Vector3& vel,
+                                      iiwa_solver::Matrix3Q& dq, iiwa_solver::Matrix3Q& dv) const noexcept override {
+    ++separate_calls;
+    r_.ee_linear_velocity_derivatives(q, v, vel, dq, dv);
+  }
+  void gravity(const VectorQ& q, VectorQ& g) const noexcept override { r_.gravity(q, g); }
+  void gravity_derivatives(const VectorQ& q, VectorQ& g, iiwa_solver::MatrixQ& dg) const noexcept override {
+    ++separate_calls;
+    r_.gravity_derivatives(q, g, dg);
+  }
+  void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
+                        iiwa_solver::NodeDerivatives& out) const noexcept override {
+    r_.node_derivatives(q, v, tau, out);
+  }
+
+ private:
+  const iiwa_solver::RobotModel& r_ = iiwa_solver::iiwa14_robot();
+};
+
+// With the interpolating warm start the cost terms of the shifted nodes read the interpolated robot
+// quantities (fddp.hpp, shift_warm_start): per tick only the terminal node evaluates the separate
+// routines (ee_jacobian, ee_linear_velocity_derivatives, gravity_derivatives: at most 3 calls), where
+// every node did before (3 N).
+TEST(MpcRti, TheShiftedNodesCostTermsNeedNoSeparateKinematicPass) {
+  const CountingRobot robot;
+  MpcController c(params(MpcParams::Mode::ClosedLoop), robot);
+  const JointState x0 = start();
+  ASSERT_TRUE(c.init(x0));
+  const int before = robot.separate_calls;
+  constexpr int kTicks = 20;
+  for (int k = 1; k <= kTicks; ++k) {
+    control::Command cmd;
+    ASSERT_EQ(c.feedback(1e-3 * k, perturbed(x0, k), cmd), control::TickStatus::Ok) << "tick " << k;
+    c.prepare();
+    ASSERT_EQ(c.last_tick().solver_status, Status::Ok) << "tick " << k;
+  }
+  EXPECT_LE(robot.separate_calls - before, 3 * kTicks);
+  EXPECT_GT(robot.separate_calls - before, 0);  // the terminal node's
+}
+
 }  // namespace

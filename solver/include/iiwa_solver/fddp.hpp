@@ -227,7 +227,9 @@ class FddpSolver {
   //   x_k <- x_k + phi (x_{k+1} - x_k)  (k < N),   u_k <- u_k + phi (u_{k+1} - u_k)  (k < N - 1),
   // x_N and u_{N-1} held. With keep_linearisation the dynamics linearisation (A, B) and f(x_k, u_k) of
   // nodes 0..N-2 are interpolated the same way: a first-order approximation at the interpolated point
-  // (the gaps it implies are the interpolated gaps), replaced by the exact values as soon as a rollout
+  // (the gaps it implies are the interpolated gaps), and so are the robot quantities the cost terms read
+  // (end-effector position, Jacobian, velocity partials, g and dg/dq) where both nodes' are those of their
+  // points (otherwise the cost linearisation computes them exactly); replaced by the exact values as soon as a rollout
   // (alpha = 1 with reuse_rollout_derivatives) or compute_derivatives() re-linearises the node; node
   // N - 1, and any node whose neighbour had no valid linearisation, is re-linearised exactly. Without
   // keep_linearisation every node is re-linearised exactly at the next derivative phase.
