@@ -111,17 +111,14 @@ inline Matrix3Q velocity_residual_dq(const NodeCosts& c, const Kinematics& k, co
 inline double acc_ee_velocity(const NodeCosts& c, const Kinematics& k, const VectorQ& v, double scale,
                               PaddedAcc& a) noexcept {
   const double s = scale * c.ee_velocity_weight;
-  const Vector3 sv = s * k.vel;
-  const Matrix3Q Dq = velocity_residual_dq(c, k, v);
-  a.Lx.head<kNq>().noalias() += Dq.transpose() * sv;
-  a.Lx.segment<kNv>(kVOff).noalias() += k.dvel_dv.transpose() * sv;
-  const Matrix3Q sDq = s * Dq;
-  const Matrix3Q sDv = s * k.dvel_dv;
-  a.Lxx.topLeftCorner<kNq, kNq>().noalias() += Dq.transpose() * sDq;
-  const MatrixQ qv = Dq.transpose() * sDv;
-  a.Lxx.block<kNq, kNv>(0, kVOff) += qv;
-  a.Lxx.block<kNv, kNq>(kVOff, 0) += qv.transpose();
-  a.Lxx.block<kNv, kNv>(kVOff, kVOff).noalias() += k.dvel_dv.transpose() * sDv;
+  // The residual's Jacobian D = [dvel/dq | dvel/dv] in the padded layout (columns 7 and 15 zero): one
+  // 16x3x16 product for the Gauss-Newton term instead of four 7x3x7 blocks.
+  Eigen::Matrix<double, kNp, 3> Dt = Eigen::Matrix<double, kNp, 3>::Zero();
+  Dt.topRows<kNq>() = velocity_residual_dq(c, k, v).transpose();
+  Dt.middleRows<kNv>(kVOff) = k.dvel_dv.transpose();
+  const Eigen::Matrix<double, 3, kNp> sD = s * Dt.transpose();
+  a.Lx.noalias() += Dt.lazyProduct(s * k.vel);
+  a.Lxx.noalias() += Dt.lazyProduct(sD);
   return 0.5 * s * k.vel.squaredNorm();
 }
 
