@@ -34,9 +34,14 @@ test-asan: deps
 	@cmake -S . -B build-asan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=address $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 	  ctest --output-on-failure -j $(JOBS) -LE hil
+# TSan covers the threads: the loop with its log thread and SPSC ring, the two-process tests (the programs
+# they run), FRI and CAN; only those targets are built (the dynamics and solver have no threads).
+TSAN_TARGETS = test_rt test_loop_cycle test_loop_fault_hooks test_fri_client_session test_fri_codec test_fri_exchange \
+  test_fri_framing test_fri_fuzz test_fri_golden test_fri_kuka_client test_fri_robot_session test_fri_udp \
+  test_can_protocol test_can_bus test_apps_cli test_apps_fri iiwa-mpc iiwa-robot-sim iiwa-drive-sim iiwa-fault-proxy
 test-tsan: deps
 	@cmake -S . -B build-tsan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=thread $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
-	@cmake --build build-tsan -j $(JOBS)
+	@cmake --build build-tsan -j $(JOBS) --target $(TSAN_TARGETS)
 	@cd build-tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 	  ctest --output-on-failure -j $(JOBS) -R '^(rt|loop|apps|fri|can)\.'
 
 # libFuzzer with ASan + UBSan (clang, build-fuzz/): every target in tests/fuzz for FUZZ_RUNS executions or FUZZ_MAX_SECONDS,
@@ -59,16 +64,25 @@ soak: deps build
 hil: deps build
 	@tools/hil/run.sh --build $(BUILD) --out results/hil
 
-bench: deps build
-	@$(BUILD)/bin/iiwa-bench $(BENCH_ARGS)
+# Benchmarks run on a -march=native build (build-native/), as the anchors (Pinocchio, Crocoddyl) were
+# measured; BENCH_ISA=x86-64-v3 measures the deployable ISA instead (build/).
+BENCH_ISA ?= native
+BENCH_BUILD = build$(if $(filter native,$(BENCH_ISA)),-native,)
+bench: deps
+	@$(MAKE) --no-print-directory build ISA=$(BENCH_ISA) BUILD=$(BENCH_BUILD)
+	@$(BENCH_BUILD)/bin/iiwa-bench $(BENCH_ARGS)
 
-# The generated dynamics beside Pinocchio 3.7 (medians of 5, pinned to the last CPU), and the MPC tick.
-bench-summary: deps build
-	@json=$$(mktemp) && cpu=$$(( $$(nproc) - 1 )) && \
-	  taskset -c $$cpu $(BUILD)/bin/iiwa-bench --benchmark_filter='^(ee_|rnea|gravity|nle|crba|minv|aba|node_pass)' \
-	    --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=json >$$json 2>/dev/null && \
-	  /usr/bin/python3 tools/bench_summary.py $$json; rm -f $$json
-	@taskset -c $$(( $$(nproc) - 1 )) $(BUILD)/bin/iiwa-bench --benchmark_filter=mpc_controller 2>/dev/null | grep mpc_controller
+# The generated dynamics beside Pinocchio 3.7 and the speed targets (ticks, feedback latency, cold solves)
+# beside Crocoddyl: medians of 3-5 repetitions, pinned to the last CPU (about 6 minutes).
+bench-summary: deps
+	@$(MAKE) --no-print-directory build ISA=$(BENCH_ISA) BUILD=$(BENCH_BUILD)
+	@d=$$(mktemp -d) && cpu=$$(( $$(nproc) - 1 )) && \
+	  taskset -c $$cpu $(BENCH_BUILD)/bin/iiwa-bench --benchmark_filter='^(ee_|rnea|gravity|nle|crba|minv|aba|node_pass)' \
+	    --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=json >$$d/unit.json 2>/dev/null && \
+	  taskset -c $$cpu $(BENCH_BUILD)/bin/iiwa-bench \
+	    --benchmark_filter='^(mpc_tick_n30|mpc_tick_n100|mpc_feedback_n30|mpc_feedback_n100|BM_cold_solve/.*)$$|^mpc_controller_tick/cl_n30/' \
+	    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true --benchmark_format=json >$$d/tick.json 2>/dev/null && \
+	  /usr/bin/python3 tools/bench_summary.py $$d/unit.json $$d/tick.json; rm -rf $$d
 
 demo: deps build
 	@tools/demo/run.sh $(BUILD)

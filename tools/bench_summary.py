@@ -1,36 +1,111 @@
 #!/usr/bin/python3
-"""Prints the dynamics benchmark medians beside the anchors' (Pinocchio 3.7 / Crocoddyl, measured side
-by side on this machine kind: bench/anchors.json, from ../shared/PERFORMANCE.md), ns per call.
+"""Prints the benchmark medians beside the anchors (Pinocchio 3.7 / Crocoddyl, measured side by side on
+this machine kind: bench/anchors.json, from ../shared/PERFORMANCE.md) and the speed targets of the
+project (issue 14), each with its verdict.
 
-Usage: /usr/bin/python3 tools/bench_summary.py GOOGLE_BENCHMARK_JSON [ANCHORS_JSON]"""
+Usage: /usr/bin/python3 tools/bench_summary.py GOOGLE_BENCHMARK_JSON [GOOGLE_BENCHMARK_JSON ...]
+                                             [--anchors ANCHORS_JSON]"""
 import json
 import os
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
+# (benchmark, what is compared, target, unit, anchor key in crocoddyl_us or None)
+TICK_TARGETS = [
+    ("mpc_feedback_n30", "p99_us", 10.0, "us", None),
+    ("mpc_feedback_n100", "p99_us", 10.0, "us", None),
+    ("mpc_tick_n30", "median", 56.0, "us", "mpc_tick_n30"),
+    ("mpc_tick_n100", "median", 230.0, "us", "mpc_tick_n100"),
+    ("mpc_controller_tick/cl_n30/iterations:10000/manual_time", "p99_us", 90.0, "us", "mpc_tick_controller_n30"),
+]
+UNIT_TARGETS = {"aba_derivatives": 1350.0, "node_pass": 1600.0}
+COLD_SOLVE_SPEEDUP = 5.0
 
-def main(path, anchors_path):
+
+def medians(paths):
+    rows, context = {}, None
+    for path in paths:
+        with open(path) as f:
+            data = json.load(f)
+        context = context or data.get("context", {})
+        for b in data["benchmarks"]:
+            if b.get("aggregate_name") != "median":
+                continue
+            scale = {"ns": 1.0, "us": 1e3, "ms": 1e6}[b["time_unit"]]
+            rows[b["run_name"]] = dict(b, real_ns=b["real_time"] * scale)
+    return rows, context
+
+
+def verdict(ok):
+    return "met" if ok else "MISSED"
+
+
+def unit_table(rows, pinocchio):
+    print(f"{'routine':26s} {'ours ns':>9s} {'Pinocchio ns':>13s} {'speed-up':>9s} {'target':>9s}")
+    for name, b in rows.items():
+        if "/" in name or name.startswith(("BM_", "mpc_")):
+            continue
+        t = b["real_ns"]
+        ref = pinocchio.get(name)
+        target = UNIT_TARGETS.get(name)
+        tail = f" {'<= %d' % target:>9s} {verdict(t <= target)}" if target else ""
+        if ref:
+            print(f"{name:26s} {t:9.0f} {ref:13d} {ref / t:8.1f}x{tail}")
+        else:
+            print(f"{name:26s} {t:9.0f} {'-':>13s} {'':9s}{tail}")
+
+
+def tick_table(rows, crocoddyl):
+    print(f"\n{'benchmark':28s} {'median us':>10s} {'p99 us':>8s} {'target':>16s} {'Crocoddyl us':>13s} {'ratio':>7s}")
+    for name, figure, target, _, anchor in TICK_TARGETS:
+        b = rows.get(name)
+        if b is None:
+            continue
+        median = b["real_ns"] * 1e-3
+        p99 = b.get("p99_us", float("nan"))
+        ours = median if figure == "median" else b[figure]
+        ref = crocoddyl.get(anchor) if anchor else None
+        ratio = f"{ref / median:6.1f}x" if ref else "-"  # the anchors are Crocoddyl's medians
+        short = name.split("/iterations")[0]
+        what = ("median" if figure == "median" else "p99") + f" <= {target:g}"
+        print(f"{short:28s} {median:10.2f} {p99:8.2f} {what:>16s} {ref if ref else '-':>13} {ratio:>7s} "
+              f"{verdict(ours <= target)}")
+
+
+def cold_table(rows):
+    cold = {n: b for n, b in rows.items() if n.startswith("BM_cold_solve/")}
+    if not cold:
+        return
+    print(f"\n{'cold solve':40s} {'ours us':>9s} {'Crocoddyl us':>13s} {'speed-up':>9s} {'target':>8s}")
+    for name, b in cold.items():
+        ref = b.get("crocoddyl_us")
+        ours = b.get("cpu_us", b["real_ns"] * 1e-3)
+        if ref:
+            print(f"{name[14:]:40s} {ours:9.1f} {ref:13.1f} {ref / ours:8.2f}x {'>= %gx' % COLD_SOLVE_SPEEDUP:>8s} "
+                  f"{verdict(ref / ours >= COLD_SOLVE_SPEEDUP)}")
+        else:
+            print(f"{name[14:]:40s} {ours:9.1f} {'-':>13s}")
+
+
+def main(argv):
+    anchors_path = os.path.join(HERE, "..", "bench", "anchors.json")
+    if "--anchors" in argv:
+        i = argv.index("--anchors")
+        anchors_path = argv[i + 1]
+        argv = argv[:i] + argv[i + 2:]
+    if not argv:
+        sys.exit(__doc__)
     with open(anchors_path) as f:
         anchors = json.load(f)
-    pinocchio = anchors["unit_ns"]
-    with open(path) as f:
-        data = json.load(f)
-    rows = {}
-    for b in data["benchmarks"]:
-        if b.get("aggregate_name") == "median":
-            rows[b["run_name"]] = b["real_time"] if b["time_unit"] == "ns" else b["real_time"] * 1e3
+    rows, context = medians(argv)
     print(f"anchors: {anchors['source']}")
-    print(f"{'routine':26s} {'ours ns':>9s} {'Pinocchio ns':>13s} {'speed-up':>9s}")
-    for name, t in rows.items():
-        ref = pinocchio.get(name)
-        if ref:
-            print(f"{name:26s} {t:9.0f} {ref:13d} {ref / t:8.1f}x")
-        else:
-            print(f"{name:26s} {t:9.0f} {'-':>13s}")
+    print(f"ours: {context.get('executable', '?')} on {context.get('host_name', '?')} "
+          f"({context.get('num_cpus', '?')} CPUs), medians of the repetitions")
+    unit_table(rows, anchors["unit_ns"])
+    tick_table(rows, anchors["crocoddyl_us"])
+    cold_table(rows)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) not in (2, 3):
-        sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2] if len(sys.argv) == 3 else os.path.join(HERE, "..", "bench", "anchors.json"))
+    main(sys.argv[1:])
