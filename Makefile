@@ -27,11 +27,10 @@ test-quick: deps build
 
 # The test suite under ASan + UBSan (build-asan/) and under TSan (build-tsan/: the threaded and
 # multi-process parts: the log thread and the SPSC ring, the loop, the two programs over UDP). The
-# VM tests (label hil) boot the static deployable binaries and are not part of these. gcc's sanitizers;
-# -O2 keeps the suite's run time reasonable.
-SAN_FLAGS = -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG"
+# VM tests (label hil) boot the static deployable binaries and are not part of these. gcc's sanitizers,
+# the Release flags (-O3) plus -g.
 test-asan: deps
-	@cmake -S . -B build-asan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=address $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
+	@cmake -S . -B build-asan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=address $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 	  ctest --output-on-failure -j $(JOBS) -LE hil
 # TSan covers the threads: the loop with its log thread and SPSC ring, the two-process tests (the programs
@@ -40,7 +39,7 @@ TSAN_TARGETS = test_rt test_loop_cycle test_loop_fault_hooks test_fri_client_ses
   test_fri_framing test_fri_fuzz test_fri_golden test_fri_kuka_client test_fri_robot_session test_fri_udp \
   test_can_protocol test_can_bus test_apps_cli test_apps_fri iiwa-mpc iiwa-robot-sim iiwa-drive-sim iiwa-fault-proxy
 test-tsan: deps
-	@cmake -S . -B build-tsan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=thread $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
+	@cmake -S . -B build-tsan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=thread $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-tsan -j $(JOBS) --target $(TSAN_TARGETS)
 	@cd build-tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 	  ctest --output-on-failure -j $(JOBS) -R '^(rt|loop|apps|fri|can)\.'
 
@@ -49,7 +48,7 @@ test-tsan: deps
 FUZZ_RUNS ?= 1000000
 FUZZ_MAX_SECONDS ?= 1200
 fuzz: deps
-	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DIIWA_ISA=$(ISA) -DIIWA_FUZZ=ON $(SAN_FLAGS) $(CMAKE_ARGS) >/dev/null
+	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DIIWA_ISA=$(ISA) -DIIWA_FUZZ=ON $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-fuzz -j $(JOBS) --target $$(ls tests/fuzz/fuzz_*.cpp | sed 's|.*/\(fuzz_[a-z_]*\)\.cpp|\1|' | tr '\n' ' ')
 	@tools/fuzz/run.sh build-fuzz $(FUZZ_RUNS) $(FUZZ_MAX_SECONDS)
 
