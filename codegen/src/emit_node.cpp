@@ -12,7 +12,7 @@ std::string emit_node(const EmitContext& ctx) {
   CodeWriter w;
   passes::begin_algorithm_file(w, ctx, "One shooting node from one kinematic pass: dynamics, gravity and end-effector terms with their derivatives.",
                                "lane_passes.hpp");
-  w.open("void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, NodeData& out) noexcept");
+  w.open("void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, const NodeOutputs& out) noexcept");
   w.line("detail::LanePass d;");
   passes::forward_dynamics_derivatives(w, "out.ddq", "out.dddq_dq", "out.dddq_dv", "out.Minv");
   w.line("detail::gravity_terms(d, out.g, out.dg_dq);");

@@ -43,21 +43,14 @@ class Iiwa14Robot final : public RobotModel {
   void gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) const noexcept override {
     iiwa14::gravity_derivatives(q, g, dg_dq);
   }
-  // One kinematic pass for the whole node (the generated node_derivatives).
-  void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, NodeDerivatives& out) const noexcept override {
-    iiwa14::NodeData d;
-    iiwa14::node_derivatives(q, v, tau, d);
-    out.a = d.ddq;
-    out.da_dq = d.dddq_dq;
-    out.da_dv = d.dddq_dv;
-    out.Minv = d.Minv;
-    out.kin.p = d.ee.translation;
-    out.kin.J = d.ee_jacobian;
-    out.kin.vel = d.ee_linear_velocity;
-    out.kin.dvel_dq = d.ee_dvel_dq;
-    out.kin.dvel_dv = d.ee_dvel_dv;
-    out.kin.g = d.g;
-    out.kin.dg_dq = d.dg_dq;
+  // One kinematic pass for the whole node (the generated node_derivatives), written in place.
+  void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, NodeDynamics& dyn,
+                        NodeKinematics& kin) const noexcept override {
+    iiwa14::Placement ee;
+    iiwa14::node_derivatives(q, v, tau,
+                             iiwa14::NodeOutputs{dyn.a, dyn.da_dq, dyn.da_dv, dyn.Minv, kin.g, kin.dg_dq, ee, kin.J,
+                                                 kin.vel, kin.dvel_dq, kin.dvel_dv});
+    kin.p = ee.translation;
   }
 };
 

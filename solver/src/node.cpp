@@ -71,8 +71,8 @@ void running_linearise_dynamics(const RobotModel& robot, double dt, const Vector
                                 VectorX& xnext, RunningLinearisation& lin) noexcept {
   const VectorQ q = x.head<kNq>();
   const VectorQ v = x.tail<kNv>();
-  NodeDerivatives nd;
-  robot.node_derivatives(q, v, u, nd);
+  NodeDynamics nd;
+  robot.node_derivatives(q, v, u, nd, lin.kin);
   euler_step(x, nd.a, dt, xnext);
   lin.B = nd.Minv;
   lin.At.topRows<kNq>() = nd.da_dq.transpose();
@@ -81,7 +81,6 @@ void running_linearise_dynamics(const RobotModel& robot, double dt, const Vector
   lin.At.row(kNp - 1).setZero();
   lin.Bt8.topRows<kNu>() = lin.B.transpose();
   lin.Bt8.row(kNu).setZero();
-  lin.kin = nd.kin;
   lin.kin_at = x;
 }
 

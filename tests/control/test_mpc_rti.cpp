@@ -349,9 +349,9 @@ class CountingRobot final : public iiwa_solver::RobotModel {
     ++separate_calls;
     r_.gravity_derivatives(q, g, dg);
   }
-  void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
-                        iiwa_solver::NodeDerivatives& out) const noexcept override {
-    r_.node_derivatives(q, v, tau, out);
+  void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, iiwa_solver::NodeDynamics& dyn,
+                        iiwa_solver::NodeKinematics& kin) const noexcept override {
+    r_.node_derivatives(q, v, tau, dyn, kin);
   }
 
  private:

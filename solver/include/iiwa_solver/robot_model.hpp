@@ -39,12 +39,11 @@ struct NodeKinematics {
   MatrixQ dg_dq;              // gravity_derivatives
 };
 
-// Everything one shooting node needs from the robot at (q, v, tau): the dynamics with their partials and
-// the terms of the costs with theirs (RobotModel::node_derivatives).
-struct NodeDerivatives {
+// The dynamics of one shooting node at (q, v, tau) with their partials (RobotModel::node_derivatives; the
+// terms of the costs with theirs go to a NodeKinematics beside it).
+struct NodeDynamics {
   VectorQ a;                  // forward_dynamics_derivatives
   MatrixQ da_dq, da_dv, Minv;
-  NodeKinematics kin;
 };
 
 class RobotModel {
@@ -73,15 +72,16 @@ class RobotModel {
   virtual void gravity(const VectorQ& q, VectorQ& g) const noexcept = 0;
   virtual void gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) const noexcept = 0;
 
-  // All of NodeDerivatives at once. This default composes the four calls above (each with its own
-  // kinematic pass); a model with a fused routine overrides it (Iiwa14Robot: the generated
-  // node_derivatives, one pass). Same results to rounding.
-  virtual void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
-                                NodeDerivatives& out) const noexcept {
-    forward_dynamics_derivatives(q, v, tau, out.a, out.da_dq, out.da_dv, out.Minv);
-    ee_jacobian(q, out.kin.p, out.kin.J);
-    ee_linear_velocity_derivatives(q, v, out.kin.vel, out.kin.dvel_dq, out.kin.dvel_dv);
-    gravity_derivatives(q, out.kin.g, out.kin.dg_dq);
+  // Everything one shooting node needs at once: the dynamics and the cost terms' robot quantities, written
+  // where the caller keeps them. This default composes the four calls above (each with its own kinematic
+  // pass); a model with a fused routine overrides it (Iiwa14Robot: the generated node_derivatives, one
+  // pass). Same results to rounding.
+  virtual void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, NodeDynamics& dyn,
+                                NodeKinematics& kin) const noexcept {
+    forward_dynamics_derivatives(q, v, tau, dyn.a, dyn.da_dq, dyn.da_dv, dyn.Minv);
+    ee_jacobian(q, kin.p, kin.J);
+    ee_linear_velocity_derivatives(q, v, kin.vel, kin.dvel_dq, kin.dvel_dv);
+    gravity_derivatives(q, kin.g, kin.dg_dq);
   }
 };
 
