@@ -68,13 +68,13 @@ hil: deps build
 BENCH_ISA ?= native
 BENCH_BUILD = build$(if $(filter native,$(BENCH_ISA)),-native,)
 bench: deps
-	@$(MAKE) --no-print-directory build ISA=$(BENCH_ISA) BUILD=$(BENCH_BUILD)
+	@cmake -S . -B $(BENCH_BUILD) -DIIWA_ISA=$(BENCH_ISA) $(CMAKE_ARGS) >/dev/null && cmake --build $(BENCH_BUILD) -j $(JOBS) --target iiwa-bench
 	@$(BENCH_BUILD)/bin/iiwa-bench $(BENCH_ARGS)
 
 # The generated dynamics beside Pinocchio 3.7 and the speed targets (ticks, feedback latency, cold solves)
 # beside Crocoddyl: medians of 3-5 repetitions, pinned to the last CPU (about 6 minutes).
 bench-summary: deps
-	@$(MAKE) --no-print-directory build ISA=$(BENCH_ISA) BUILD=$(BENCH_BUILD)
+	@cmake -S . -B $(BENCH_BUILD) -DIIWA_ISA=$(BENCH_ISA) $(CMAKE_ARGS) >/dev/null && cmake --build $(BENCH_BUILD) -j $(JOBS) --target iiwa-bench
 	@d=$$(mktemp -d) && cpu=$$(( $$(nproc) - 1 )) && \
 	  taskset -c $$cpu $(BENCH_BUILD)/bin/iiwa-bench --benchmark_filter='^(ee_|rnea|gravity|nle|crba|minv|aba|node_pass)' \
 	    --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=json >$$d/unit.json 2>/dev/null && \

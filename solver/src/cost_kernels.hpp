@@ -141,11 +141,15 @@ inline double acc_control_reg(const NodeCosts& c, const Kinematics& k, const Vec
   *a.Lu += s * r;
   a.Luu->diagonal().array() += s;
   if (c.control_ref == ControlReference::GravityQ) {
-    // R = [-dg/dq, 0 | I]:  Lq = -s dg^T r,  Lqq = s dg^T dg,  Lqu = -s dg^T
-    a.Lx.head<kNq>().noalias() -= k.dg_dq.transpose() * (s * r);
+    // R = [-dg/dq, 0 | I]:  Lq = -s dg^T r,  Lqq = s dg^T dg,  Lqu = -s dg^T; dg^T with a zero 8th row so
+    // that the 8x7 products vectorise (the padding row stays zero).
+    Eigen::Matrix<double, 8, kNq> dgt8;
+    dgt8.topRows<kNq>() = k.dg_dq.transpose();
+    dgt8.row(kNq).setZero();
     const MatrixQ sdg = s * k.dg_dq;
-    a.Lxx.topLeftCorner<kNq, kNq>().noalias() += k.dg_dq.transpose() * sdg;
-    a.Lxu->topRows<kNq>() -= sdg.transpose();
+    a.Lx.head<8>().noalias() -= dgt8.lazyProduct(s * r);
+    a.Lxx.topLeftCorner<8, kNq>().noalias() += dgt8.lazyProduct(sdg);
+    a.Lxu->topRows<8>() -= s * dgt8;
   }
   return 0.5 * s * r.squaredNorm();
 }
