@@ -38,10 +38,21 @@ test-asan: deps
 TSAN_TARGETS = test_rt test_loop_cycle test_loop_fault_hooks test_fri_client_session test_fri_codec test_fri_exchange \
   test_fri_framing test_fri_fuzz test_fri_golden test_fri_kuka_client test_fri_robot_session test_fri_udp \
   test_can_protocol test_can_bus test_apps_cli test_apps_fri iiwa-mpc iiwa-robot-sim iiwa-drive-sim iiwa-fault-proxy
+# Every process's TSan report goes to build-tsan/tsan-reports/ (the two-process tests' programs too), and
+# any report fails the target. Under TSan the MPC runs 5-15x slower (compute p99 627 us at N = 30), so the
+# tests that judge the 1 kHz loop's timing or tracking (two programs over UDP at 1 kHz, a real 1 kHz loop)
+# run but are judged on TSan reports only.
+TSAN_OPTS = halt_on_error=1:second_deadlock_stack=1:log_path=$(CURDIR)/build-tsan/tsan-reports/tsan
+TSAN_REALTIME_TESTS = ^(rt\.RealLoop\.|apps\.AppsLoopback\.|apps\.AppsNetns\.|apps\.AppsRealtime\.|apps\.AppsClient\.BadDatagrams|apps\.Versions/AppsFriVersion\.)
 test-tsan: deps
 	@cmake -S . -B build-tsan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=thread $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-tsan -j $(JOBS) --target $(TSAN_TARGETS)
-	@cd build-tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 	  ctest --output-on-failure -j $(JOBS) -R '^(rt|loop|apps|fri|can)\.'
+	@rm -rf build-tsan/tsan-reports && mkdir -p build-tsan/tsan-reports
+	@cd build-tsan && TSAN_OPTIONS=$(TSAN_OPTS) ctest --output-on-failure -j $(JOBS) -R '^(rt|loop|apps|fri|can)\.' -E '$(TSAN_REALTIME_TESTS)'
+	@cd build-tsan && TSAN_OPTIONS=$(TSAN_OPTS) ctest -j $(JOBS) -R '$(TSAN_REALTIME_TESTS)' >tsan-reports/realtime-tests.log 2>&1; \
+	  echo "real-time tests under TSan (judged on TSan reports only): $$(grep -E 'tests passed' tsan-reports/realtime-tests.log)"
+	@if ls build-tsan/tsan-reports/tsan.* >/dev/null 2>&1; then cat build-tsan/tsan-reports/tsan.*; \
+	  echo "ThreadSanitizer reports: build-tsan/tsan-reports/"; exit 1; else echo "no ThreadSanitizer report"; fi
 
 # libFuzzer with ASan + UBSan (clang, build-fuzz/): every target in tests/fuzz for FUZZ_RUNS executions or FUZZ_MAX_SECONDS,
 # from its seed corpus; new interesting inputs go to build-fuzz/corpus/ (tools/fuzz/run.sh).

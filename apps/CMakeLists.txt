@@ -65,4 +65,6 @@ target_link_libraries(iiwa_drive_plant PUBLIC iiwa_sim iiwa_firmware)
 add_executable(iiwa-drive-sim iiwa_drive_sim/main.cpp)
 target_link_libraries(iiwa-drive-sim PRIVATE iiwa_drive_plant iiwa_firmware iiwa_can_socket iiwa_app_task iiwa_loop
                                              iiwa_heap_count CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_link_options(iiwa-drive-sim PRIVATE -static)
+if(IIWA_STATIC_APPS)  # static like the controller (the HIL VM runs it); sanitizer builds link dynamically
+  target_link_options(iiwa-drive-sim PRIVATE -static)
+endif()

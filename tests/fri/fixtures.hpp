@@ -37,13 +37,18 @@ inline fri::MonitoringData sample_monitoring(std::uint32_t seq = 41, fri::Versio
   m.robot_info.operation_mode = fri::OperationMode::TestMode2;
   m.robot_info.has_control_mode = true;
   m.robot_info.control_mode = fri::ControlMode::JointImpedance;
+  // Literal positions: a computed a * i + b may be contracted to an FMA in one inlined copy and not in
+  // another (the sanitizer builds do), and the tests compare what was sent with a second copy bitwise.
+  constexpr fri::JointArray kMeasured = {-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3};
+  constexpr fri::JointArray kCommanded = {-0.31, -0.21, -0.11, -0.01, 0.09, 0.19, 0.29};
+  constexpr fri::JointArray kIpo = {-0.29, -0.19, -0.09, 0.01, 0.11, 0.21, 0.31};
+  m.measured_joint_position = kMeasured;
+  m.commanded_joint_position = kCommanded;
+  m.ipo_joint_position = kIpo;
   for (std::size_t i = 0; i < fri::kNumJoints; ++i) {
-    m.measured_joint_position[i] = 0.1 * static_cast<double>(i) - 0.3;
     m.measured_torque[i] = 1.5 * static_cast<double>(i);
-    m.commanded_joint_position[i] = 0.1 * static_cast<double>(i) - 0.31;
     m.commanded_torque[i] = -0.25 * static_cast<double>(i);
     m.external_torque[i] = 0.01 * static_cast<double>(i);
-    m.ipo_joint_position[i] = 0.1 * static_cast<double>(i) - 0.29;
   }
   m.has_commanded_joint_position = fri::has_commanded_joint_position(v);
   m.has_commanded_torque = m.has_external_torque = m.has_ipo_joint_position = true;
