@@ -7,4 +7,9 @@ target_include_directories(iiwa_can_protocol INTERFACE ${CMAKE_CURRENT_SOURCE_DI
 
 add_library(iiwa_can_socket STATIC src/socketcan.cpp)
 target_link_libraries(iiwa_can_socket PUBLIC iiwa_can_protocol)
-target_compile_options(iiwa_can_socket PRIVATE -fno-exceptions -fno-rtti)
+target_compile_options(iiwa_can_socket PRIVATE -fno-exceptions)
+# UBSan's vptr check (ASan builds) needs the typeinfo of every polymorphic class its callers use, so the
+# sanitizer builds keep RTTI here.
+if(NOT IIWA_SANITIZE STREQUAL "address")
+  target_compile_options(iiwa_can_socket PRIVATE -fno-rtti)
+endif()
