@@ -29,10 +29,23 @@ test-quick: deps build
 # multi-process parts: the log thread and the SPSC ring, the loop, the two programs over UDP). The
 # VM tests (label hil) boot the static deployable binaries and are not part of these. gcc's sanitizers,
 # the Release flags (-O3) plus -g.
+# As for TSan below: every process's ASan/UBSan/LSan report goes to build-asan/asan-reports/ and fails the
+# target; the tests that judge wall-clock timing (compute budgets, two programs at 1 kHz over UDP, the fault
+# campaign) run but are judged on reports only, because the instrumented MPC is ~3x slower.
+ASAN_REPORTS = $(CURDIR)/build-asan/asan-reports
+ASAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$(ASAN_REPORTS)/asan \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(ASAN_REPORTS)/ubsan
+ASAN_REALTIME_TESTS = ^(MpcRti\.SlowNodes|MpcRti\.OneSlowNode|apps\.AppsLoopback\.|apps\.AppsNetns\.|apps\.AppsRealtime\.|apps\.AppsRobot\.|apps\.AppsClient\.|apps\.Versions/AppsFriVersion\.|faults\.reduced)
 test-asan: deps
 	@cmake -S . -B build-asan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=address $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-asan -j $(JOBS)
-	@cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 	  ctest --output-on-failure -j $(JOBS) -LE hil
+	@rm -rf build-asan/asan-reports && mkdir -p build-asan/asan-reports
+	@cd build-asan && $(ASAN_ENV) ctest --output-on-failure -j $(JOBS) -LE hil -E '$(ASAN_REALTIME_TESTS)'
+	@cd build-asan && $(ASAN_ENV) ctest -j 1 -R '$(ASAN_REALTIME_TESTS)' >asan-reports/realtime-tests.log 2>&1; \
+	  echo "real-time tests under ASan (judged on sanitizer reports only): $$(grep -E 'tests passed' asan-reports/realtime-tests.log)"
+	@if ls build-asan/asan-reports/asan.* build-asan/asan-reports/ubsan.* >/dev/null 2>&1; then \
+	  cat build-asan/asan-reports/*san.*; echo "sanitizer reports: build-asan/asan-reports/"; exit 1; \
+	  else echo "no ASan/UBSan/LSan report"; fi
 # TSan covers the threads: the loop with its log thread and SPSC ring, the two-process tests (the programs
 # they run), FRI and CAN; only those targets are built (the dynamics and solver have no threads).
 TSAN_TARGETS = test_rt test_loop_cycle test_loop_fault_hooks test_fri_client_session test_fri_codec test_fri_exchange \
