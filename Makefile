@@ -31,7 +31,8 @@ test-quick: deps build
 # the Release flags (-O3) plus -g.
 # As for TSan below: every process's ASan/UBSan/LSan report goes to build-asan/asan-reports/ and fails the
 # target; the tests that judge wall-clock timing (compute budgets, two programs at 1 kHz over UDP, the fault
-# campaign) run but are judged on reports only, because the instrumented MPC is ~3x slower.
+# campaign) run but are judged on reports only: the instrumented MPC is an order of magnitude slower (its
+# fastest tick 1.2 ms), so at 1 kHz it falls back to the damped hold.
 ASAN_REPORTS = $(CURDIR)/build-asan/asan-reports
 ASAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$(ASAN_REPORTS)/asan \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(ASAN_REPORTS)/ubsan
