@@ -203,13 +203,10 @@ Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcep
   auto& valid = w.dyn_valid[w.cur];
   const double c = 1.0 - phi;
   // In place, front to back: node k reads node k + 1 before node k + 1 is updated.
-  for (int k = 0; k < N; ++k) {
+  for (int k = 0; k + 1 < N; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    if (k + 1 >= N) {
-      xs[i] = c * xs[i] + phi * xs[i + 1];
-      break;
-    }
     const bool interpolate = keep_linearisation && valid[i] && valid[i + 1];
+    RunningLinearisation* kin_of = nullptr;  // node k's robot quantities, interpolated with its point
     if (interpolate) {
       RunningLinearisation& a = w.pool[static_cast<std::size_t>(slot[i])];
       const RunningLinearisation& b = w.pool[static_cast<std::size_t>(slot[i + 1])];
@@ -218,17 +215,19 @@ Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcep
       a.Bt8 = c * a.Bt8 + phi * b.Bt8;
       xn[i] = c * xn[i] + phi * xn[i + 1];
       // The cost terms' robot quantities too, when both are those of their nodes' points.
-      const bool kin = (a.kin_at.array() == xs[i].array()).all() && (b.kin_at.array() == xs[i + 1].array()).all();
-      if (kin) interpolate_kinematics(a.kin, b.kin, c, phi);
-      xs[i] = c * xs[i] + phi * xs[i + 1];
-      if (kin) a.kin_at = xs[i];
-    } else {
-      xs[i] = c * xs[i] + phi * xs[i + 1];
+      if ((a.kin_at.array() == xs[i].array()).all() && (b.kin_at.array() == xs[i + 1].array()).all()) {
+        interpolate_kinematics(a.kin, b.kin, c, phi);
+        kin_of = &a;
+      }
     }
+    xs[i] = c * xs[i] + phi * xs[i + 1];
+    if (kin_of != nullptr) kin_of->kin_at = xs[i];
     us[i] = c * us[i] + phi * us[i + 1];
     valid[i] = interpolate;
   }
-  valid[static_cast<std::size_t>(N - 1)] = false;
+  const auto last = static_cast<std::size_t>(N - 1);  // x_{N-1} moves toward the held x_N, u_{N-1} is held
+  xs[last] = c * xs[last] + phi * xs[last + 1];
+  valid[last] = false;
   if (!keep_linearisation) valid.fill(false);
   w.is_feasible = false;
   w.direction_ready = false;

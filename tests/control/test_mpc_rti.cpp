@@ -32,19 +32,18 @@ MpcParams params(MpcParams::Mode mode) {
 
 JointState start() { return control::load_task_config(IIWA_DEFAULT_TASK).initial; }
 
-// The iiwa, except that the dynamics become NaN while `poisoned` is set (a fault inside the solver).
-class PoisonableRobot final : public iiwa_solver::RobotModel {
+// The iiwa behind a RobotModel the tests can override piecewise: every routine forwards to the generated
+// model; node_derivatives stays RobotModel's composition of the routines (a test overrides it to use the
+// fused pass).
+class WrappedIiwa : public iiwa_solver::RobotModel {
  public:
-  bool poisoned = false;
   void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a) const noexcept override {
     r_.forward_dynamics(q, v, tau, a);
-    if (poisoned) a(3) = std::nan("");
   }
   void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a,
                                     iiwa_solver::MatrixQ& da_dq, iiwa_solver::MatrixQ& da_dv,
                                     iiwa_solver::MatrixQ& Minv) const noexcept override {
     r_.forward_dynamics_derivatives(q, v, tau, a, da_dq, da_dv, Minv);
-    if (poisoned) a(3) = std::nan("");
   }
   void ee_position(const VectorQ& q, iiwa_solver::Vector3& p) const noexcept override { r_.ee_position(q, p); }
   void ee_jacobian(const VectorQ& q, iiwa_solver::Vector3& p, iiwa_solver::Matrix6Q& J) const noexcept override {
@@ -63,8 +62,24 @@ class PoisonableRobot final : public iiwa_solver::RobotModel {
     r_.gravity_derivatives(q, g, dg);
   }
 
- private:
+ protected:
   const iiwa_solver::RobotModel& r_ = iiwa_solver::iiwa14_robot();
+};
+
+// The iiwa, except that the dynamics become NaN while `poisoned` is set (a fault inside the solver).
+class PoisonableRobot final : public WrappedIiwa {
+ public:
+  bool poisoned = false;
+  void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a) const noexcept override {
+    WrappedIiwa::forward_dynamics(q, v, tau, a);
+    if (poisoned) a(3) = std::nan("");
+  }
+  void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a,
+                                    iiwa_solver::MatrixQ& da_dq, iiwa_solver::MatrixQ& da_dv,
+                                    iiwa_solver::MatrixQ& Minv) const noexcept override {
+    WrappedIiwa::forward_dynamics_derivatives(q, v, tau, a, da_dq, da_dv, Minv);
+    if (poisoned) a(3) = std::nan("");
+  }
 };
 
 // A moving closed loop: the arm follows the commanded policy crudely (the state is advanced by the
@@ -319,43 +334,26 @@ TEST(MpcRti, OneSlowNodeIsOneBudgetCut) {
 
 // The iiwa with the fused node routine, counting the calls of the separate kinematic routines (the
 // cost terms' fallback when a node's robot quantities are not those of its point).
-class CountingRobot final : public iiwa_solver::RobotModel {
+class CountingRobot final : public WrappedIiwa {
  public:
   mutable int separate_calls = 0;
-  void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a) const noexcept override {
-    r_.forward_dynamics(q, v, tau, a);
-  }
-  void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a,
-                                    iiwa_solver::MatrixQ& da_dq, iiwa_solver::MatrixQ& da_dv,
-                                    iiwa_solver::MatrixQ& Minv) const noexcept override {
-    r_.forward_dynamics_derivatives(q, v, tau, a, da_dq, da_dv, Minv);
-  }
-  void ee_position(const VectorQ& q, iiwa_solver::Vector3& p) const noexcept override { r_.ee_position(q, p); }
   void ee_jacobian(const VectorQ& q, iiwa_solver::Vector3& p, iiwa_solver::Matrix6Q& J) const noexcept override {
     ++separate_calls;
-    r_.ee_jacobian(q, p, J);
-  }
-  void ee_linear_velocity(const VectorQ& q, const VectorQ& v, iiwa_solver::Vector3& p,
-                          iiwa_solver::Vector3& vel) const noexcept override {
-    r_.ee_linear_velocity(q, v, p, vel);
+    WrappedIiwa::ee_jacobian(q, p, J);
   }
   void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, iiwa_solver::Vector3& vel,
                                       iiwa_solver::Matrix3Q& dq, iiwa_solver::Matrix3Q& dv) const noexcept override {
     ++separate_calls;
-    r_.ee_linear_velocity_derivatives(q, v, vel, dq, dv);
+    WrappedIiwa::ee_linear_velocity_derivatives(q, v, vel, dq, dv);
   }
-  void gravity(const VectorQ& q, VectorQ& g) const noexcept override { r_.gravity(q, g); }
   void gravity_derivatives(const VectorQ& q, VectorQ& g, iiwa_solver::MatrixQ& dg) const noexcept override {
     ++separate_calls;
-    r_.gravity_derivatives(q, g, dg);
+    WrappedIiwa::gravity_derivatives(q, g, dg);
   }
   void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, iiwa_solver::NodeDynamics& dyn,
                         iiwa_solver::NodeKinematics& kin) const noexcept override {
-    r_.node_derivatives(q, v, tau, dyn, kin);
+    r_.node_derivatives(q, v, tau, dyn, kin);  // the fused pass
   }
-
- private:
-  const iiwa_solver::RobotModel& r_ = iiwa_solver::iiwa14_robot();
 };
 
 // With the interpolating warm start the cost terms of the shifted nodes read the interpolated robot
