@@ -286,15 +286,25 @@ RBD_INLINE Pack pair(const Row<N>& a, const Block<N>& x) noexcept {
   return r;
 }
 
-// The first `rows` lanes of packs x[0..] to rows contiguous doubles (an Eigen column).
+// The first `rows` lanes of packs x[0..] to rows contiguous doubles (an Eigen column). Whole packs and
+// then single lanes, never one block copy of the packs' memory: a copy of an odd length reads across
+// the boundary of two pack stores just made, which the CPU cannot forward (a stall per column).
 RBD_INLINE void store(double* dst, const Pack* x, int rows) noexcept {
-  std::memcpy(dst, x, sizeof(double) * static_cast<std::size_t>(rows));
+  int k = 0;
+  for (; 4 * k + 4 <= rows; ++k) std::memcpy(dst + 4 * k, &x[k], sizeof(Pack));
+  for (int l = 0; 4 * k + l < rows; ++l) dst[4 * k + l] = x[k][l];
 }
-// `rows` contiguous doubles into packs, zero padding.
+// `rows` contiguous doubles into packs, zero padding (whole packs, then lanes: see store).
 template <int P>
 RBD_INLINE void load(Pack (&x)[P], const double* src, int rows) noexcept {
-  for (int k = 0; k < P; ++k) x[k] = Pack{};
-  std::memcpy(x, src, sizeof(double) * static_cast<std::size_t>(rows));
+  for (int k = 0; k < P; ++k) {
+    if (4 * k + 4 <= rows) {
+      std::memcpy(&x[k], src + 4 * k, sizeof(Pack));
+    } else {
+      x[k] = Pack{};
+      for (int l = 0; 4 * k + l < rows; ++l) x[k][l] = src[4 * k + l];
+    }
+  }
 }
 
 // outA = -A XA and outB = -A XB for N x N matrices held as columns of packs (A[k]: column k; X[j]:
