@@ -109,15 +109,25 @@ RBD_INLINE void set_pose(Rotation* R, Vec3* p, int i, const Mat3& Ri, const ::rb
   }
 }
 
-// x[i] += a[j]
+// The mask of lane l alone.
+RBD_INLINE Mask lane_mask(int l) noexcept {
+  return Mask{l == 0 ? -1 : 0, l == 1 ? -1 : 0, l == 2 ? -1 : 0, l == 3 ? -1 : 0};
+}
+// x[i] += a[j], and x[i] += value, as whole-pack operations (a broadcast added under the lane's mask): a
+// scalar read-modify-write of one lane in memory, followed by the next scan's load of the whole pack,
+// cannot be store-forwarded.
 template <int N>
 RBD_INLINE void add_lane(Block<N>* x, int i, const Block<N>* a, int j) noexcept {
-  for (int c = 0; c < N; ++c) set(x, i, c, get(x, i, c) + get(a, j, c));
+  const Mask m = lane_mask(i & 3);
+  for (int c = 0; c < N; ++c) {
+    const Pack b = Pack{} + a[j >> 2].c[c][j & 3];
+    x[i >> 2].c[c] += m ? b : Pack{};
+  }
 }
-// x[i] += value
 template <int N>
 RBD_INLINE void add_value(Block<N>* x, int i, const Row<N>& value) noexcept {
-  for (int c = 0; c < N; ++c) set(x, i, c, get(x, i, c) + value.c[c]);
+  const Mask m = lane_mask(i & 3);
+  for (int c = 0; c < N; ++c) x[i >> 2].c[c] += m ? Pack{} + value.c[c] : Pack{};
 }
 
 // ---- scans along a chain of four bodies inside one pack (body of lane l the parent of lane l + 1) ----
