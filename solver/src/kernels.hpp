@@ -107,7 +107,39 @@ inline Operand<kNp> transposed16(const MatrixPU& M) noexcept { return {M.data(),
 // loads (8 accumulators).
 template <int n, bool Accumulate, int SK>
 inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
-#if defined(__AVX2__)
+#if defined(__AVX512F__)
+  // A column of 16 is two 512-bit registers: A's seven columns (14 registers) stay loaded, four output
+  // columns per pass.
+  const double* a = A.data();
+  __m512d ak[kNu][2];
+#pragma GCC unroll 7
+  for (int k = 0; k < kNu; ++k) ak[k][0] = _mm512_loadu_pd(a + k * kNp), ak[k][1] = _mm512_loadu_pd(a + k * kNp + 8);
+  auto columns = [&](int j, auto count_tag) {
+    constexpr int m = decltype(count_tag)::value;
+    __m512d x[m][2];
+#pragma GCC unroll 4
+    for (int c = 0; c < m; ++c) {
+      if constexpr (Accumulate) {
+        x[c][0] = _mm512_loadu_pd(C + (j + c) * kNp), x[c][1] = _mm512_loadu_pd(C + (j + c) * kNp + 8);
+      } else {
+        x[c][0] = x[c][1] = _mm512_setzero_pd();
+      }
+    }
+#pragma GCC unroll 7
+    for (int k = 0; k < kNu; ++k) {
+#pragma GCC unroll 4
+      for (int c = 0; c < m; ++c) {
+        const __m512d s = _mm512_set1_pd(B.p[k * SK + (j + c) * B.sj]);
+        x[c][0] = _mm512_fmadd_pd(ak[k][0], s, x[c][0]), x[c][1] = _mm512_fmadd_pd(ak[k][1], s, x[c][1]);
+      }
+    }
+#pragma GCC unroll 4
+    for (int c = 0; c < m; ++c) _mm512_storeu_pd(C + (j + c) * kNp, x[c][0]), _mm512_storeu_pd(C + (j + c) * kNp + 8, x[c][1]);
+  };
+#pragma GCC unroll 4
+  for (int j = 0; j + 4 <= n; j += 4) columns(j, std::integral_constant<int, 4>{});
+  if constexpr (n % 4 != 0) columns(n - n % 4, std::integral_constant<int, n % 4>{});
+#elif defined(__AVX2__)
   const double* a = A.data();
   auto column_pair = [&](int j, auto two_tag) {
     constexpr bool two = decltype(two_tag)::value;
