@@ -1,6 +1,7 @@
-// Private small kernels of the backward pass (AVX2 with a plain Eigen fallback): 7x7 LDL^T (positive-
-// definiteness test, solve, inverse), the (16x7)(7xn) products, the value-function assembly with the
-// symmetrisation R + R^T by 4x4-block transposes, and a vectorised finiteness test.
+// Private small kernels of the backward pass (AVX2 with a plain Eigen fallback; the (16x7)(7xn) products
+// also in AVX-512): 7x7 LDL^T (positive-definiteness test, solve, inverse), the (16x7)(7xn) products, the
+// value-function assembly with the symmetrisation R + R^T by 4x4-block transposes, and a vectorised
+// finiteness test.
 #pragma once
 
 #include <cmath>
@@ -103,8 +104,9 @@ struct Operand {
 inline Operand<1> col_major(const double* p, int ld) noexcept { return {p, ld}; }
 inline Operand<kNp> transposed16(const MatrixPU& M) noexcept { return {M.data(), 1}; }
 
-// C (16 x n) [+]= A (16 x 7) * B (7 x n), column-major C and A. Two output columns per pass share the A
-// loads (8 accumulators).
+// C (16 x n) [+]= A (16 x 7) * B (7 x n), column-major C and A. AVX2: two output columns per pass share the
+// A loads (8 accumulators). AVX-512 (the -march=native benchmark build; measured 29 % faster in the backward
+// phase, README Speed): A held in 14 registers, four output columns per pass.
 template <int n, bool Accumulate, int SK>
 inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
 #if defined(__AVX512F__)
