@@ -95,17 +95,19 @@ hil: deps build
 # (README, Speed). BENCH_KEEP_CACHE=1 skips it.
 BENCH_ISA ?= native
 BENCH_BUILD = build$(if $(filter native,$(BENCH_ISA)),-native,)
+BENCH_BUILD_BENCH = cmake -S . -B $(BENCH_BUILD) -DIIWA_ISA=$(BENCH_ISA) $(CMAKE_ARGS) >/dev/null && \
+	  cmake --build $(BENCH_BUILD) -j $(JOBS) --target iiwa-bench
 BENCH_FRESH_PAGES = if [ -z "$(BENCH_KEEP_CACHE)" ] && [ -w /proc/sys/vm/drop_caches ]; then \
 	  sync && echo 1 > /proc/sys/vm/drop_caches && echo "bench: page cache dropped (fresh pages for the binary)"; fi
 bench: deps
-	@cmake -S . -B $(BENCH_BUILD) -DIIWA_ISA=$(BENCH_ISA) $(CMAKE_ARGS) >/dev/null && cmake --build $(BENCH_BUILD) -j $(JOBS) --target iiwa-bench
+	@$(BENCH_BUILD_BENCH)
 	@$(BENCH_FRESH_PAGES)
 	@$(BENCH_BUILD)/bin/iiwa-bench $(BENCH_ARGS)
 
 # The generated dynamics beside Pinocchio 3.7 and the speed targets (ticks, feedback latency, cold solves)
 # beside Crocoddyl: medians of 3-5 repetitions, pinned to the last CPU (about 6 minutes).
 bench-summary: deps
-	@cmake -S . -B $(BENCH_BUILD) -DIIWA_ISA=$(BENCH_ISA) $(CMAKE_ARGS) >/dev/null && cmake --build $(BENCH_BUILD) -j $(JOBS) --target iiwa-bench
+	@$(BENCH_BUILD_BENCH)
 	@$(BENCH_FRESH_PAGES)
 	@d=$$(mktemp -d) && cpu=$$(( $$(nproc) - 1 )) && \
 	  taskset -c $$cpu $(BENCH_BUILD)/bin/iiwa-bench --benchmark_filter='^(ee_|rnea|gravity|nle|crba|minv|aba|node_pass)' \
