@@ -450,7 +450,11 @@ def evaluate(trial, active):
                                 "proxy_torque_commands": proxy.get("client_torque_commands", 0)},
         "time_to_safe_cycles": tts, "time_to_safe_ms": tts_ms,
         "stop_commanding_cycles": stop_cmd, "recovered": rec, "recovery_s": back,
+        "fault_end_s": round(fault_end, 3),
+        "commanded_per_bin_after_fault": proxy.get("client_commands_per_bin", [])[
+            int(math.ceil(fault_end / proxy.get("bin_s", 0.1) - 1e-9)):],
         "robot_safe_holds": [(h["reason"], h["silent_cycles"]) for h in holds],
+        "robot_safe_hold_times_s": [round(h["t"], 3) for h in holds],
         "loss_events": len(events), "robot_safety_stops": safety_stops,
         "robot_safety_mode": trial.args.robot_safety,
         "client": [{k: c.get(k) for k in ("status", "stop_reason", "status_reasons")} |
@@ -458,7 +462,8 @@ def evaluate(trial, active):
                                                                           "duplicate", "foreign", "resyncs")},
                     "guard_trips": c.get("guard", {}).get("trips"), "deadline_misses": c.get("deadline_misses"),
                     "connection_losses": c.get("session", {}).get("connection_losses"),
-                    "wakeup_max_us": c.get("wakeup_us", {}).get("max")} for c in clients],
+                    "wakeup_max_us": c.get("wakeup_us", {}).get("max"),
+                    "wakeup_p99_us": c.get("wakeup_us", {}).get("p99")} for c in clients],
         "robot": [{"timeouts": r.get("timeouts"), "quality_drops": r.get("quality_drops"),
                    "safety_stops": r.get("safety_stops"), "rejected": r.get("rejected"),
                    "safety_stop_event": r.get("safety", {}).get("stop"),
@@ -469,6 +474,18 @@ def evaluate(trial, active):
                                             "corrupted_answers_torque_beyond_limit", "foreign", "forwarding_latency_us")},
         "notes": trial.notes,
     }
+
+
+def not_recovered_detail(r):
+    """What a trial that did not recover looked like: the controller's commanded cycles per 100 ms bin after the
+    fault's end (>= 85 in 3 consecutive bins is a recovery), the robot's safe holds (reason @ its time) and how late
+    the controller woke up (this VM's stalls: the baseline class shows them without any fault)."""
+    c = r["client"][0] if r["client"] else {}
+    return "trial %d: after the fault's end at %.2f s commanded per 100 ms %s; robot holds (its clock) %s; controller wake-up " \
+           "p99/max %s/%s us, deadline misses %s" % (
+               r["trial"], r["fault_end_s"], r["commanded_per_bin_after_fault"],
+               ", ".join("%s@%.3f s" % (h[0], t) for h, t in zip(r["robot_safe_holds"], r["robot_safe_hold_times_s"]))
+               or "none", c.get("wakeup_p99_us"), c.get("wakeup_max_us"), c.get("deadline_misses"))
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -503,6 +520,9 @@ def row(cls, results):
             failed.append("trial %d: expected %s" % (r["trial"], ", ".join(r["evidence_missing"])))
     if expect == "recover" and rec < n:
         failed.append("not recovered in %d of %d trials" % (n - rec, n))
+        for r in results:
+            if not r["recovered"]:
+                failed.append(not_recovered_detail(r))
     if expect == "end":
         ends = sum(1 for r in results if r["client"] and r["client"][0]["stop_reason"] == "connection_lost")
         if ends < n:
