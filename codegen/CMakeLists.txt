@@ -28,6 +28,21 @@ set(ROBOT_CODEGEN_SOURCES
   src/rnea_derivatives.cpp src/aba_derivatives.cpp src/node_derivatives.cpp)
 set(ROBOT_CODEGEN_SOURCES ${ROBOT_CODEGEN_SOURCES} PARENT_SCOPE)
 
+# The lane passes' pack width: 8 doubles where the target ISA (-march=${IIWA_ISA}) has AVX-512, else 4.
+# rbd/lanes.hpp decides by the same __AVX512F__, and the generated code static_asserts that they agree.
+include(CheckCXXSourceCompiles)
+string(MAKE_C_IDENTIFIER "IIWA_HAS_AVX512_${IIWA_ISA}" avx512_var)
+set(CMAKE_REQUIRED_FLAGS "-march=${IIWA_ISA}")
+check_cxx_source_compiles("#ifndef __AVX512F__\n#error no AVX-512\n#endif\nint main() { return 0; }" ${avx512_var})
+unset(CMAKE_REQUIRED_FLAGS)
+if(${avx512_var})
+  set(ROBOT_CODEGEN_LANE_WIDTH 8)
+else()
+  set(ROBOT_CODEGEN_LANE_WIDTH 4)
+endif()
+set(ROBOT_CODEGEN_LANE_WIDTH ${ROBOT_CODEGEN_LANE_WIDTH} PARENT_SCOPE)
+message(STATUS "robot-codegen: lane passes with packs of ${ROBOT_CODEGEN_LANE_WIDTH} doubles (-march=${IIWA_ISA})")
+
 # robot_codegen(<target> CONFIG <robot.yaml> URDF <file.urdf> NAMESPACE <ns>)
 # Generates the robot's code at build time (regenerated when the URDF, the config or the
 # generator change) and builds it into the static library <target>, alias <ns>::dynamics.
@@ -46,7 +61,7 @@ function(robot_codegen target)
   file(RELATIVE_PATH rel_config ${CMAKE_SOURCE_DIR} ${RC_CONFIG})
   add_custom_command(
     OUTPUT ${outputs}
-    COMMAND robot-codegen --config ${RC_CONFIG} --out ${out} --label ${rel_config}
+    COMMAND robot-codegen --config ${RC_CONFIG} --out ${out} --label ${rel_config} --lane-width ${ROBOT_CODEGEN_LANE_WIDTH}
     DEPENDS robot-codegen ${RC_CONFIG} ${RC_URDF}
     COMMENT "robot-codegen: generating ${RC_NAMESPACE} dynamics from ${rel_config}"
     VERBATIM)

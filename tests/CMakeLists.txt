@@ -36,6 +36,7 @@ target_compile_definitions(test_codegen PRIVATE
   ROBOT_CODEGEN_EXE="$<TARGET_FILE:robot-codegen>"
   IIWA_CONFIG="${CMAKE_SOURCE_DIR}/robot/iiwa14/robot.yaml"
   IIWA_GENERATED_DIR="${CMAKE_BINARY_DIR}/generated/iiwa14"
+  IIWA_LANE_WIDTH="${ROBOT_CODEGEN_LANE_WIDTH}"
   SHARED_IIWA_URDF="${IIWA_SHARED_DIR}/robot/iiwa14.urdf")
 gtest_discover_tests(test_codegen)
 

@@ -1,7 +1,7 @@
 // Emits src/lane_passes.hpp: the passes of the dynamics derivatives (and of the fused node routine) in
-// body lanes (runtime/rbd/lanes.hpp): every per-body quantity is stored structure-of-arrays, four bodies
-// per SIMD pack, so that the work that is not a recursion along the tree runs on four bodies at once,
-// and the O(n^2) entries of M, d tau/dq, d tau/dv and dg/dq are computed a column (all rows) at a time.
+// body lanes (runtime/rbd/lanes.hpp): every per-body quantity is stored structure-of-arrays, W bodies
+// per SIMD pack (--lane-width: 8 where the ISA has AVX-512, else 4), so that the work that is not a
+// recursion along the tree runs on W bodies at once, and the O(n^2) entries of M, d tau/dq, d tau/dv and dg/dq are computed a column (all rows) at a time.
 //
 // The formulas are those of emit_derivatives.cpp (Carpentier & Mansard, world coordinates); this file
 // only decides how they are laid out. A column j of a matrix of pairings has, per row r, one of a few
@@ -16,7 +16,17 @@
 namespace codegen {
 namespace lanes_emit {
 
-int packs(const KinematicTree& t) { return (t.size() + 3) / 4; }
+// The tree and the width of the packs (rbd::lanes::kWidth of the target ISA) the passes are written for.
+struct LaneTree {
+  const KinematicTree& tree;
+  int W;  // lanes per pack
+  const std::vector<Body>& bodies = tree.bodies;
+  const Eigen::Vector3d& gravity = tree.gravity;
+  int size() const { return tree.size(); }
+  bool supports(int a, int b) const { return tree.supports(a, b); }
+};
+
+int packs(const LaneTree& t) { return (t.size() + t.W - 1) / t.W; }
 
 // The expression of pack k of a column whose lanes have the given cases (-1: zero; -2: padding, don't care).
 std::string case_select(const std::vector<int>& lane_case, const std::vector<std::string>& exprs) {
@@ -29,7 +39,7 @@ std::string case_select(const std::vector<int>& lane_case, const std::vector<std
   std::string out = expr(present.back());
   for (int k = static_cast<int>(present.size()) - 2; k >= 0; --k) {
     std::string mask;
-    for (int l = 0; l < 4; ++l) mask += std::string(l ? ", " : "") + (lane_case[static_cast<size_t>(l)] == present[static_cast<size_t>(k)] ? "-1" : "0");
+    for (size_t l = 0; l < lane_case.size(); ++l) mask += std::string(l ? ", " : "") + (lane_case[l] == present[static_cast<size_t>(k)] ? "-1" : "0");
     out = "lanes::select(lanes::Mask{" + mask + "}, " + expr(present[static_cast<size_t>(k)]) + ", " + out + ")";
   }
   return out;
@@ -37,17 +47,17 @@ std::string case_select(const std::vector<int>& lane_case, const std::vector<std
 
 // Per row r of column j: the index of the case, from a classifier (r, j) -> case (-1 zero).
 template <class F>
-std::vector<int> column_cases(const KinematicTree& t, int j, int pack, F classify) {
-  std::vector<int> c(4);
-  for (int l = 0; l < 4; ++l) {
-    const int r = 4 * pack + l;
+std::vector<int> column_cases(const LaneTree& t, int j, int pack, F classify) {
+  std::vector<int> c(static_cast<size_t>(t.W));
+  for (int l = 0; l < t.W; ++l) {
+    const int r = t.W * pack + l;
     c[static_cast<size_t>(l)] = r < t.size() ? classify(r, j) : -2;
   }
   return c;
 }
 
 // Lower (r in the subtree of j, j itself included) = 0, upper (r a strict ancestor of j) = 1, else zero.
-int tree_case(const KinematicTree& t, int r, int j) {
+int tree_case(const LaneTree& t, int r, int j) {
   if (t.supports(j, r)) return 0;
   if (t.supports(r, j)) return 1;
   return -1;
@@ -55,33 +65,35 @@ int tree_case(const KinematicTree& t, int r, int j) {
 
 std::string pack_of(const std::string& arr, int k) { return arr + "[" + idx(k) + "]"; }
 
-std::string lane_constants(const KinematicTree& t, int k, const std::function<double(const Body&)>& f) {
+std::string lane_constants(const LaneTree& t, int k, const std::function<double(const Body&)>& f) {
   std::string s;
-  for (int l = 0; l < 4; ++l) {
-    const int i = 4 * k + l;
+  for (int l = 0; l < t.W; ++l) {
+    const int i = t.W * k + l;
     s += std::string(l ? ", " : "") + lit(i < t.size() ? f(t.bodies[static_cast<size_t>(i)]) : 0.0);
   }
   return "lanes::Pack{" + s + "}";
 }
 
 // A constant mask (padding lanes copy the last body's value, so that a uniform pack stays uniform).
-std::string mask_of(const KinematicTree& t, int k, const std::function<bool(const Body&)>& f) {
+std::string mask_of(const LaneTree& t, int k, const std::function<bool(const Body&)>& f) {
   std::string s;
-  for (int l = 0; l < 4; ++l) {
-    const int i = std::min(4 * k + l, t.size() - 1);
+  for (int l = 0; l < t.W; ++l) {
+    const int i = std::min(t.W * k + l, t.size() - 1);
     s += std::string(l ? ", " : "") + (f(t.bodies[static_cast<size_t>(i)]) ? "-1" : "0");
   }
   return "lanes::Mask{" + s + "}";
 }
 
-std::string body_label(const KinematicTree& t, int i) {
+std::string body_label(const LaneTree& t, int i) {
   const Body& b = t.bodies[static_cast<size_t>(i)];
   return "// link '" + b.link_name + "' (body " + idx(i) + ")";
 }
 
-void emit_constants(CodeWriter& w, const KinematicTree& t) {
+void emit_constants(CodeWriter& w, const LaneTree& t) {
   const int P = packs(t);
-  w.line("inline constexpr int kPacks = " + idx(P) + ";  // " + idx(t.size()) + " bodies; body i in lane i % 4 of pack i / 4");
+  w.line("static_assert(lanes::kWidth == " + idx(t.W) + ", \"these passes are written for packs of " + idx(t.W) +
+         " lanes (robot-codegen --lane-width): the build's ISA test and rbd/lanes.hpp disagree\");");
+  w.line("inline constexpr int kPacks = " + idx(P) + ";  // " + idx(t.size()) + " bodies; body i in lane i % " + idx(t.W) + " of pack i / " + idx(t.W));
   w.line();
   w.line("// Body inertias in the body frames (merged fixed links included), one lane per body, padding lanes");
   w.line("// zero: mass, first moment m c, rotational inertia about the body origin (XX YY ZZ XY XZ YZ).");
@@ -94,7 +106,7 @@ void emit_constants(CodeWriter& w, const KinematicTree& t) {
         [](const Body& b) { return b.I(2, 2); }, [](const Body& b) { return b.I(0, 1); },
         [](const Body& b) { return b.I(0, 2); }, [](const Body& b) { return b.I(1, 2); }};
     std::string names;
-    for (int l = 0; l < 4 && 4 * k + l < t.size(); ++l) names += std::string(l ? ", " : "") + "'" + t.bodies[static_cast<size_t>(4 * k + l)].link_name + "'";
+    for (int l = 0; l < t.W && t.W * k + l < t.size(); ++l) names += std::string(l ? ", " : "") + "'" + t.bodies[static_cast<size_t>(t.W * k + l)].link_name + "'";
     w.line("// " + names);
     w.line("{{");
     for (size_t c = 0; c < comps.size(); ++c) w.line("  " + lane_constants(t, k, comps[c]) + ",");
@@ -121,26 +133,26 @@ void emit_struct(CodeWriter& w) {
   w.line();
 }
 
-std::string parent_of(const KinematicTree& t, int i) { return idx(t.bodies[static_cast<size_t>(i)].parent); }
-bool is_root(const KinematicTree& t, int i) { return t.bodies[static_cast<size_t>(i)].parent < 0; }
-int parent(const KinematicTree& t, int i) { return t.bodies[static_cast<size_t>(i)].parent; }
+std::string parent_of(const LaneTree& t, int i) { return idx(t.bodies[static_cast<size_t>(i)].parent); }
+bool is_root(const LaneTree& t, int i) { return t.bodies[static_cast<size_t>(i)].parent < 0; }
+int parent(const LaneTree& t, int i) { return t.bodies[static_cast<size_t>(i)].parent; }
 
 // Pack k holds a chain: the body of every lane after the first is the child of the previous lane's.
-bool chain_pack(const KinematicTree& t, int k) {
-  for (int i = 4 * k + 1; i < std::min(4 * k + 4, t.size()); ++i)
+bool chain_pack(const LaneTree& t, int k) {
+  for (int i = t.W * k + 1; i < std::min(t.W * k + t.W, t.size()); ++i)
     if (parent(t, i) != i - 1) return false;
   return true;
 }
 
-std::string pack_bodies(const KinematicTree& t, int k) {
+std::string pack_bodies(const LaneTree& t, int k) {
   std::string s;
-  for (int i = 4 * k; i < std::min(4 * k + 4, t.size()); ++i) s += std::string(s.empty() ? "" : ", ") + "'" + t.bodies[static_cast<size_t>(i)].link_name + "'";
+  for (int i = t.W * k; i < std::min(t.W * k + t.W, t.size()); ++i) s += std::string(s.empty() ? "" : ", ") + "'" + t.bodies[static_cast<size_t>(i)].link_name + "'";
   return s;
 }
 
 // Root to leaves, in place: arr holds y on entry and x_i = x_parent + y_i (x_root = base + y_root) on exit.
 // A chain pack is one prefix scan after its first body has received its parent's value.
-void emit_prefix(CodeWriter& w, const KinematicTree& t, const std::string& arr, const std::string& base) {
+void emit_prefix(CodeWriter& w, const LaneTree& t, const std::string& arr, const std::string& base) {
   for (int k = 0; k < packs(t); ++k) {
     const auto add_parent = [&](int i) {
       if (is_root(t, i)) {
@@ -150,24 +162,24 @@ void emit_prefix(CodeWriter& w, const KinematicTree& t, const std::string& arr, 
       }
     };
     if (chain_pack(t, k)) {
-      add_parent(4 * k);
+      add_parent(t.W * k);
       w.line("lanes::prefix_sums(" + pack_of(arr, k) + ");  // " + pack_bodies(t, k) + ": a chain");
     } else {
       w.line("// " + pack_bodies(t, k) + ": body by body");
-      for (int i = 4 * k; i < std::min(4 * k + 4, t.size()); ++i) add_parent(i);
+      for (int i = t.W * k; i < std::min(t.W * k + t.W, t.size()); ++i) add_parent(i);
     }
   }
 }
 
 // Leaves to root, in place: x_i = sum of x over the subtree of i, for every array in arrs (padding lanes zero).
-void emit_suffix(CodeWriter& w, const KinematicTree& t, const std::vector<std::string>& arrs) {
+void emit_suffix(CodeWriter& w, const LaneTree& t, const std::vector<std::string>& arrs) {
   const auto add = [&](int p, int i) {
     std::string l;
     for (const auto& a : arrs) l += std::string(l.empty() ? "" : " ") + "lanes::add_lane(" + a + ", " + idx(p) + ", " + a + ", " + idx(i) + ");";
     w.line(l);
   };
   for (int k = packs(t) - 1; k >= 0; --k) {
-    const int first = 4 * k, end = std::min(4 * k + 4, t.size());
+    const int first = t.W * k, end = std::min(t.W * k + t.W, t.size());
     for (int c = t.size() - 1; c >= end; --c)
       if (parent(t, c) >= first && parent(t, c) < end) add(parent(t, c), c);
     if (chain_pack(t, k)) {
@@ -184,13 +196,13 @@ void emit_suffix(CodeWriter& w, const KinematicTree& t, const std::vector<std::s
 // poses, axes, inertias, velocities, accelerations (zero joint acceleration, or `a`), momenta, forces and
 // the composite inertias, inertia rates and momenta.
 // Poses (the scalar pass of model_detail.hpp) into the lanes, joint axes and world inertias.
-void emit_placements(CodeWriter& w, const KinematicTree& t) {
+void emit_placements(CodeWriter& w, const LaneTree& t) {
   const int n = t.size(), P = packs(t);
   w.line("// World poses into the lanes, joint axes s = (a, p x a) (revolute) or (0, a) (prismatic), world inertias Y.");
   w.open("RBD_INLINE void placements(const VectorQ& q, LanePass& d) noexcept");
   w.line("poses(q, d.k);");
   for (int k = 0; k < P; ++k)
-    w.line("lanes::gather_poses(d.R[" + idx(k) + "], d.p[" + idx(k) + "], d.k.R, d.k.p, " + idx(4 * k) + ", " + idx(std::min(4, n - 4 * k)) + ");");
+    w.line("lanes::gather_poses(d.R[" + idx(k) + "], d.p[" + idx(k) + "], d.k.R, d.k.p, " + idx(t.W * k) + ", " + idx(std::min(t.W, n - t.W * k)) + ");");
   for (int k = 0; k < P; ++k) {
     const std::string K = idx(k);
     w.line("d.s[" + K + "] = lanes::joint_axes(d.R[" + K + "], d.p[" + K + "], " +
@@ -208,7 +220,7 @@ void emit_placements(CodeWriter& w, const KinematicTree& t) {
   w.line();
 }
 
-void emit_forward(CodeWriter& w, const KinematicTree& t, bool with_a) {
+void emit_forward(CodeWriter& w, const LaneTree& t, bool with_a) {
   const int P = packs(t);
   w.line(std::string("// The forward pass") + (with_a ? " at the joint accelerations a" : " at zero joint acceleration") + ":");
   w.line(std::string("// vel_i = vel_p + s_i v_i, sd_i = vel_i x s_i, acc_i = acc_p + ") + (with_a ? "s_i a_i + " : "") +
@@ -252,10 +264,10 @@ void emit_forward(CodeWriter& w, const KinematicTree& t, bool with_a) {
 }
 
 // Composite sums of F (the forces of the subtrees).
-void emit_force_sums(CodeWriter& w, const KinematicTree& t, const std::string& arr) { emit_suffix(w, t, {arr}); }
+void emit_force_sums(CodeWriter& w, const LaneTree& t, const std::string& arr) { emit_suffix(w, t, {arr}); }
 
 // M (armature on the diagonal) and the bias torques nle = s . F (composite, at zero acceleration).
-void emit_mass_matrix(CodeWriter& w, const KinematicTree& t) {
+void emit_mass_matrix(CodeWriter& w, const LaneTree& t) {
   const int n = t.size(), P = packs(t);
   w.line("// M_rj = s_j . m_r for r in the subtree of j, s_r . m_j for r a strict ancestor (m = Yc s), zero");
   w.line("// across branches; the armature on the diagonal (Yc from composite_inertias or forward_pass).");
@@ -292,7 +304,7 @@ void emit_mass_matrix(CodeWriter& w, const KinematicTree& t) {
   w.line();
 }
 
-void emit_joint_accelerations(CodeWriter& w, const KinematicTree& t) {
+void emit_joint_accelerations(CodeWriter& w, const LaneTree& t) {
   const int P = packs(t);
   w.line("// The joint accelerations added to the zero-acceleration pass: da_i = da_p + s_i ddq_i,");
   w.line("// acc_i += da_i, F_i += Y_i da_i; then F summed over the subtrees.");
@@ -313,7 +325,7 @@ void emit_joint_accelerations(CodeWriter& w, const KinematicTree& t) {
 }
 
 // d tau/dq and d tau/dv as columns of packs, from the composite quantities (emit_derivatives.cpp).
-void emit_torque_partials(CodeWriter& w, const KinematicTree& t) {
+void emit_torque_partials(CodeWriter& w, const LaneTree& t) {
   const int n = t.size(), P = packs(t);
   w.line("// d tau/dq and d tau/dv (columns of packs) from the composite quantities, F composite (emit_derivatives.cpp):");
   w.line("//   r in the subtree of j:  dq_rj = sd_j . pv_r + alpha_j . m_r,   dv_rj = s_j . pv_r + 2 sd_j . m_r,");
@@ -359,7 +371,7 @@ void emit_torque_partials(CodeWriter& w, const KinematicTree& t) {
 // g and dg/dq from the composite first moments (the formulas of emit_passes.cpp's gravity_moments and
 // gravity_jacobian): r_i = Yc_i.h - Yc_i.m o_i (subtree first moment about the joint origin), a_i the
 // joint axis, M_i = Yc_i.m the subtree mass.
-void emit_gravity(CodeWriter& w, const KinematicTree& t) {
+void emit_gravity(CodeWriter& w, const LaneTree& t) {
   const int n = t.size(), P = packs(t);
   const auto rev = [&](int i) { return t.bodies[static_cast<size_t>(i)].type == JointType::Revolute; };
   bool any_prismatic = false;
@@ -459,9 +471,9 @@ void forward_dynamics_derivatives(CodeWriter& w, const std::string& ddq, const s
 
 std::string emit_lane_passes(const EmitContext& ctx) {
   using namespace lanes_emit;
-  const KinematicTree& t = ctx.tree;
+  const LaneTree t{ctx.tree, ctx.lane_width};
   CodeWriter w;
-  w.line(banner(ctx, "Passes of the dynamics derivatives in body lanes (structure of arrays, rbd/lanes.hpp), robot '" + t.robot_name + "'."));
+  w.line(banner(ctx, "Passes of the dynamics derivatives in body lanes (structure of arrays, rbd/lanes.hpp), robot '" + ctx.tree.robot_name + "'."));
   w.line("#pragma once");
   w.line();
   w.line("#include \"model_detail.hpp\"");

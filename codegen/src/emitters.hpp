@@ -14,6 +14,7 @@ struct EmitContext {
   const KinematicTree& tree;
   std::string ns;          // C++ namespace
   std::string provenance;  // "from <urdf> and <config>" for the file banners
+  int lane_width = 4;      // doubles per SIMD pack of the lane passes (rbd::lanes::kWidth of the target ISA)
 };
 
 struct GeneratedFile {

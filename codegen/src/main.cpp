@@ -1,6 +1,6 @@
 // robot-codegen: URDF + robot config -> fixed-size, allocation-free C++ dynamics.
 //
-//   robot-codegen --config robot/iiwa14/robot.yaml --out build/generated/iiwa14
+//   robot-codegen --config robot/iiwa14/robot.yaml --out build/generated/iiwa14 [--lane-width 8]
 //
 // Stages: parse the config and the URDF (urdfdom) into a KinematicTree, run every emitter in
 // memory, then write the files atomically. Exits 1 with "robot-codegen: error: FILE: ..." on
@@ -36,9 +36,14 @@ std::vector<GeneratedFile> emit_all(const EmitContext& ctx) {
 int main(int argc, char** argv) {
   CLI::App app{"robot-codegen: generate fixed-size C++ dynamics for a fixed-base robot from its URDF"};
   std::string config_path, out_dir, label;
+  int lane_width = 4;
   app.add_option("--config", config_path, "robot config (YAML: name, urdf, ee_frame, gravity, armature)")->required();
   app.add_option("--out", out_dir, "output folder (include/<name>/dynamics.hpp and src/*.cpp are written there)")->required();
   app.add_option("--label", label, "how the sources are named in the file banners (default: the paths as given)");
+  app.add_option("--lane-width", lane_width,
+                 "doubles per SIMD pack in the lane passes: 8 for an ISA with AVX-512, else 4 (rbd/lanes.hpp's kWidth; "
+                 "the generated code checks it)")
+      ->check(CLI::IsMember({4, 8}));
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -46,7 +51,7 @@ int main(int argc, char** argv) {
     const std::string urdf = codegen::resolved_urdf_path(config);
     const codegen::KinematicTree tree = codegen::build_tree(urdf, config);
     const codegen::EmitContext ctx{tree, config.name,
-                                   label.empty() ? "from " + urdf + " and " + config_path : "from " + label};
+                                   label.empty() ? "from " + urdf + " and " + config_path : "from " + label, lane_width};
     const std::vector<codegen::GeneratedFile> files = codegen::emit_all(ctx);
     for (const auto& f : files) {
       codegen::write_file_atomically((std::filesystem::path(out_dir) / f.path).string(), f.content);

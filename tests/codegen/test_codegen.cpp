@@ -69,12 +69,30 @@ TEST_F(Codegen, GoodUrdfGeneratesAllFiles) {
   }
 }
 
+// The pack width of the lane passes: 4 and 8 generate code for the matching rbd::lanes::kWidth (checked
+// there by a static_assert), anything else is refused by name.
+TEST_F(Codegen, LaneWidthOtherThanFourOrEightIsRefused) {
+  const std::string cfg = std::string(IIWA_CONFIG);
+  for (const char* w : {"4", "8"}) {
+    const auto r = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + cfg + " --lane-width " + w + " --out " + (dir_ / w).string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream in(dir_ / w / "src/lane_passes.hpp");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_NE(ss.str().find(std::string("static_assert(lanes::kWidth == ") + w + ","), std::string::npos) << w;
+  }
+  const auto bad = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + cfg + " --lane-width 5 --out " + (dir_ / "5").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--lane-width"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir_ / "5"));
+}
+
 TEST_F(Codegen, OutputIsDeterministicAndMatchesTheBuild) {
   const std::string cfg = std::string(IIWA_CONFIG);
-  const auto a = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + cfg + " --label robot/iiwa14/robot.yaml --out " + (dir_ / "a").string());
+  const auto a = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + cfg + " --label robot/iiwa14/robot.yaml --lane-width " IIWA_LANE_WIDTH " --out " + (dir_ / "a").string());
   ASSERT_EQ(a.exit_code, 0) << a.output;
   ::sleep(1);  // a timestamp would differ
-  const auto b = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + cfg + " --label robot/iiwa14/robot.yaml --out " + (dir_ / "b").string());
+  const auto b = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + cfg + " --label robot/iiwa14/robot.yaml --lane-width " IIWA_LANE_WIDTH " --out " + (dir_ / "b").string());
   ASSERT_EQ(b.exit_code, 0) << b.output;
   int files = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir_ / "a")) {

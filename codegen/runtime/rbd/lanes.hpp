@@ -1,25 +1,34 @@
 // Structure-of-arrays spatial algebra: one lane per body. The per-body work of a pass that is not a
 // recursion along the tree (world inertias, inertia-times-motion products, cross products) and the
-// O(n^2) entries of the derivative matrices then run on four bodies at once. A Pack is one 256-bit
-// register with AVX2 + FMA (the deployable x86-64-v3 build) and a pair of SSE2 registers on older
-// ISAs: GCC/Clang vector extensions, no intrinsics, so every ISA level compiles the same source.
+// O(n^2) entries of the derivative matrices then run on kWidth bodies at once. A Pack is kWidth
+// doubles: eight, one 512-bit register, where the ISA has AVX-512 (a 7-joint arm in one pack), else
+// four, one 256-bit register with AVX2 + FMA (the deployable x86-64-v3 build) or a pair of SSE2
+// registers on older ISAs. GCC/Clang vector extensions, no intrinsics, so every ISA level compiles the
+// same source. The generated passes are written for one width (robot-codegen --lane-width, chosen by
+// the build from the same ISA test) and check it with a static_assert.
 //
-// Layout: an array `Block<N> x[P]` (P = ceil(n / 4) packs) holds component c of body i in lane i % 4
-// of x[i / 4].c[c] ("array of structures of arrays"). Padding lanes hold finite values (zeros) and are
-// never read back. World coordinates, Pluecker conventions and formulas as in spatial.hpp.
+// Layout: an array `Block<N> x[P]` (P = ceil(n / kWidth) packs) holds component c of body i in lane
+// i % kWidth of x[i / kWidth].c[c] ("array of structures of arrays"). Padding lanes hold finite values
+// (zeros) and are never read back. World coordinates, Pluecker conventions and formulas as in spatial.hpp.
 #pragma once
 
 #include <cstddef>
 #include <cstring>
+#include <utility>
 
 #include "rbd/spatial.hpp"
 
 namespace rbd::lanes {
 
-typedef double Pack __attribute__((vector_size(32)));
-typedef long long Mask __attribute__((vector_size(32)));  // per lane: -1 selects, 0 rejects
+#ifdef __AVX512F__
+inline constexpr int kWidth = 8;
+#else
+inline constexpr int kWidth = 4;
+#endif
+typedef double Pack __attribute__((vector_size(8 * kWidth)));
+typedef long long Mask __attribute__((vector_size(8 * kWidth)));  // per lane: -1 selects, 0 rejects
 
-// N components of one quantity for four bodies.
+// N components of one quantity for kWidth bodies.
 template <int N>
 struct Block {
   Pack c[N];
@@ -41,11 +50,11 @@ struct Row {
 };
 template <int N>
 RBD_INLINE double get(const Block<N>* x, int body, int comp) noexcept {
-  return x[body >> 2].c[comp][body & 3];
+  return x[body / kWidth].c[comp][body % kWidth];
 }
 template <int N>
 RBD_INLINE void set(Block<N>* x, int body, int comp, double value) noexcept {
-  x[body >> 2].c[comp][body & 3] = value;
+  x[body / kWidth].c[comp][body % kWidth] = value;
 }
 // x[i] = a[j] + s * b[k]
 template <int N>
@@ -87,15 +96,21 @@ RBD_INLINE Row<N> row(const Block<N>* x, int i) noexcept {
 RBD_INLINE ::rbd::Motion motion(const Block<6>* x, int i) noexcept {
   return {::rbd::Vec3(get(x, i, 0), get(x, i, 1), get(x, i, 2)), ::rbd::Vec3(get(x, i, 3), get(x, i, 4), get(x, i, 5))};
 }
-// Poses of bodies first .. first + count - 1 (count <= 4; world rotations R[] and origins p[]) into one
-// pack, padding lanes zero: each component built from four numbers in registers (no lane-by-lane
+// A pack from kWidth numbers f(0) .. f(kWidth - 1), built in registers.
+template <class F, std::size_t... L>
+RBD_INLINE Pack pack_of(F f, std::index_sequence<L...>) noexcept {
+  return Pack{f(static_cast<int>(L))...};
+}
+template <class F>
+RBD_INLINE Pack pack_of(F f) noexcept {
+  return pack_of(f, std::make_index_sequence<kWidth>{});
+}
+
+// Poses of bodies first .. first + count - 1 (count <= kWidth; world rotations R[] and origins p[]) into
+// one pack, padding lanes zero: each component built from kWidth numbers in registers (no lane-by-lane
 // stores that a vector load would then wait for).
 RBD_INLINE void gather_poses(Rotation& Rl, Vec3& pl, const Mat3* R, const ::rbd::Vec3* p, int first, int count) noexcept {
-  const auto at = [count, first](int l) { return l < count ? first + l : -1; };
-  const int i0 = at(0), i1 = at(1), i2 = at(2), i3 = at(3);
-  const auto pack = [&](auto value) {
-    return Pack{value(i0), i1 < 0 ? 0.0 : value(i1), i2 < 0 ? 0.0 : value(i2), i3 < 0 ? 0.0 : value(i3)};
-  };
+  const auto pack = [&](auto value) { return pack_of([&](int l) { return l < count ? value(first + l) : 0.0; }); };
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) Rl.c[3 * r + c] = pack([&](int i) { return R[i](r, c); });
     pl.c[r] = pack([&](int i) { return p[i][r]; });
@@ -110,47 +125,65 @@ RBD_INLINE void set_pose(Rotation* R, Vec3* p, int i, const Mat3& Ri, const ::rb
 }
 
 // The mask of lane l alone.
-RBD_INLINE Mask lane_mask(int l) noexcept {
-  return Mask{l == 0 ? -1 : 0, l == 1 ? -1 : 0, l == 2 ? -1 : 0, l == 3 ? -1 : 0};
+template <std::size_t... L>
+RBD_INLINE Mask lane_mask(int l, std::index_sequence<L...>) noexcept {
+  return Mask{(static_cast<int>(L) == l ? -1LL : 0LL)...};
 }
+RBD_INLINE Mask lane_mask(int l) noexcept { return lane_mask(l, std::make_index_sequence<kWidth>{}); }
 // x[i] += a[j], and x[i] += value, as whole-pack operations (a broadcast added under the lane's mask): a
 // scalar read-modify-write of one lane in memory, followed by the next scan's load of the whole pack,
 // cannot be store-forwarded.
 template <int N>
 RBD_INLINE void add_lane(Block<N>* x, int i, const Block<N>* a, int j) noexcept {
-  const Mask m = lane_mask(i & 3);
+  const Mask m = lane_mask(i % kWidth);
   for (int c = 0; c < N; ++c) {
-    const Pack b = Pack{} + a[j >> 2].c[c][j & 3];
-    x[i >> 2].c[c] += m ? b : Pack{};
+    const Pack b = Pack{} + a[j / kWidth].c[c][j % kWidth];
+    x[i / kWidth].c[c] += m ? b : Pack{};
   }
 }
 template <int N>
 RBD_INLINE void add_value(Block<N>* x, int i, const Row<N>& value) noexcept {
-  const Mask m = lane_mask(i & 3);
-  for (int c = 0; c < N; ++c) x[i >> 2].c[c] += m ? Pack{} + value.c[c] : Pack{};
+  const Mask m = lane_mask(i % kWidth);
+  for (int c = 0; c < N; ++c) x[i / kWidth].c[c] += m ? Pack{} + value.c[c] : Pack{};
 }
 
-// ---- scans along a chain of four bodies inside one pack (body of lane l the parent of lane l + 1) ----
-// Prefix sums in place (root to leaves: velocities, accelerations): lane l gets lanes 0..l.
+// ---- scans along a chain of kWidth bodies inside one pack (body of lane l the parent of lane l + 1) ----
+// x moved up by S lanes (lane l gets x[l - S], zeros below S) and down by S lanes (lane l gets x[l + S],
+// zeros above kWidth - 1 - S): one shuffle each.
+template <int S, std::size_t... L>
+RBD_INLINE Pack shifted_up(Pack x, std::index_sequence<L...>) noexcept {
+  return __builtin_shufflevector(Pack{}, x, (static_cast<int>(L) < S ? 0 : kWidth + static_cast<int>(L) - S)...);
+}
+template <int S, std::size_t... L>
+RBD_INLINE Pack shifted_down(Pack x, std::index_sequence<L...>) noexcept {
+  return __builtin_shufflevector(x, Pack{}, (static_cast<int>(L) + S < kWidth ? static_cast<int>(L) + S : kWidth)...);
+}
+// Prefix sums in place (root to leaves: velocities, accelerations): lane l gets lanes 0..l (log2 kWidth
+// steps: + lanes 1 below, + lanes 2 below, ...).
 template <int N>
 RBD_INLINE void prefix_sums(Block<N>& x) noexcept {
-  const Pack z = {};
+  constexpr auto L = std::make_index_sequence<kWidth>{};
   for (int c = 0; c < N; ++c) {
-    const Pack a = x.c[c] + __builtin_shufflevector(z, x.c[c], 0, 4, 5, 6);  // + (0, x0, x1, x2)
-    x.c[c] = a + __builtin_shufflevector(z, a, 0, 1, 4, 5);                   // + (0, 0, a0, a1)
+    Pack a = x.c[c] + shifted_up<1>(x.c[c], L);
+    a += shifted_up<2>(a, L);
+    if constexpr (kWidth == 8) a += shifted_up<4>(a, L);
+    x.c[c] = a;
   }
 }
-// Suffix sums in place (leaves to root: composite sums over subtrees): lane l gets lanes l..3.
+// Suffix sums in place (leaves to root: composite sums over subtrees): lane l gets lanes l..kWidth - 1.
 template <int N>
 RBD_INLINE void suffix_sums(Block<N>& x) noexcept {
-  const Pack z = {};
+  constexpr auto L = std::make_index_sequence<kWidth>{};
   for (int c = 0; c < N; ++c) {
-    const Pack a = x.c[c] + __builtin_shufflevector(x.c[c], z, 1, 2, 3, 4);  // + (x1, x2, x3, 0)
-    x.c[c] = a + __builtin_shufflevector(a, z, 2, 3, 4, 5);                   // + (a2, a3, 0, 0)
+    Pack a = x.c[c] + shifted_down<1>(x.c[c], L);
+    a += shifted_down<2>(a, L);
+    if constexpr (kWidth == 8) a += shifted_down<4>(a, L);
+    x.c[c] = a;
   }
 }
+static_assert(kWidth == 4 || kWidth == 8, "the scans take log2(kWidth) steps for these widths");
 
-// ---- lane-wise algebra (four bodies per call) -----------------------------------------------------
+// ---- lane-wise algebra (kWidth bodies per call) ---------------------------------------------------
 // m ? a : b per lane.
 RBD_INLINE Pack select(Mask m, Pack a, Pack b) noexcept { return m ? a : b; }
 RBD_INLINE Vec3 cross(const Vec3& a, const Vec3& b) noexcept {
@@ -301,18 +334,18 @@ RBD_INLINE Pack pair(const Row<N>& a, const Block<N>& x) noexcept {
 // the boundary of two pack stores just made, which the CPU cannot forward (a stall per column).
 RBD_INLINE void store(double* dst, const Pack* x, int rows) noexcept {
   int k = 0;
-  for (; 4 * k + 4 <= rows; ++k) std::memcpy(dst + 4 * k, &x[k], sizeof(Pack));
-  for (int l = 0; 4 * k + l < rows; ++l) dst[4 * k + l] = x[k][l];
+  for (; kWidth * k + kWidth <= rows; ++k) std::memcpy(dst + kWidth * k, &x[k], sizeof(Pack));
+  for (int l = 0; kWidth * k + l < rows; ++l) dst[kWidth * k + l] = x[k][l];
 }
 // `rows` contiguous doubles into packs, zero padding (whole packs, then lanes: see store).
 template <int P>
 RBD_INLINE void load(Pack (&x)[P], const double* src, int rows) noexcept {
   for (int k = 0; k < P; ++k) {
-    if (4 * k + 4 <= rows) {
-      std::memcpy(&x[k], src + 4 * k, sizeof(Pack));
+    if (kWidth * k + kWidth <= rows) {
+      std::memcpy(&x[k], src + kWidth * k, sizeof(Pack));
     } else {
       x[k] = Pack{};
-      for (int l = 0; 4 * k + l < rows; ++l) x[k][l] = src[4 * k + l];
+      for (int l = 0; kWidth * k + l < rows; ++l) x[k][l] = src[kWidth * k + l];
     }
   }
 }
@@ -326,7 +359,7 @@ RBD_INLINE void negated_products(const Pack (&A)[N][P], const Pack (&XA)[N][P], 
     Pack col[P];
     for (int p = 0; p < P; ++p) col[p] = A[0][p] * x[0][0];
     for (int k = 1; k < N; ++k)
-      for (int p = 0; p < P; ++p) col[p] += A[k][p] * x[k >> 2][k & 3];
+      for (int p = 0; p < P; ++p) col[p] += A[k][p] * x[k / kWidth][k % kWidth];
     for (int p = 0; p < P; ++p) col[p] = -col[p];
     store(out, col, N);
   };
