@@ -74,14 +74,15 @@ std::string lane_constants(const LaneTree& t, int k, const std::function<double(
   return "lanes::Pack{" + s + "}";
 }
 
-// A constant mask (padding lanes copy the last body's value, so that a uniform pack stays uniform).
-std::string mask_of(const LaneTree& t, int k, const std::function<bool(const Body&)>& f) {
+// A constant mask from the body index (padding lanes copy the last body's value, so that a uniform pack
+// stays uniform).
+std::string mask_of_index(const LaneTree& t, int k, const std::function<bool(int)>& f) {
   std::string s;
-  for (int l = 0; l < t.W; ++l) {
-    const int i = std::min(t.W * k + l, t.size() - 1);
-    s += std::string(l ? ", " : "") + (f(t.bodies[static_cast<size_t>(i)]) ? "-1" : "0");
-  }
+  for (int l = 0; l < t.W; ++l) s += std::string(l ? ", " : "") + (f(std::min(t.W * k + l, t.size() - 1)) ? "-1" : "0");
   return "lanes::Mask{" + s + "}";
+}
+std::string mask_of(const LaneTree& t, int k, const std::function<bool(const Body&)>& f) {
+  return mask_of_index(t, k, [&](int i) { return f(t.bodies[static_cast<size_t>(i)]); });
 }
 
 std::string body_label(const LaneTree& t, int i) {
@@ -446,6 +447,63 @@ void emit_gravity(CodeWriter& w, const LaneTree& t) {
   w.line();
 }
 
+// Lane i of out = lane parent(i) of in (zero for a root): a chain pack is one lane shift, its first body
+// then takes its parent's value; other packs body by body.
+void emit_parent_values(CodeWriter& w, const LaneTree& t, const std::string& out, const std::string& in) {
+  w.line("lanes::Spatial " + out + "[kPacks] = {};");
+  for (int k = 0; k < packs(t); ++k) {
+    const int first = t.W * k;
+    if (chain_pack(t, k)) {
+      w.line(pack_of(out, k) + " = lanes::shifted_up_one(" + pack_of(in, k) + ");  // " + pack_bodies(t, k) + ": a chain");
+      if (!is_root(t, first)) w.line("lanes::add_lane(" + out + ", " + idx(first) + ", " + in + ", " + parent_of(t, first) + ");");
+    } else {
+      for (int i = first; i < std::min(first + t.W, t.size()); ++i)
+        if (!is_root(t, i)) w.line("lanes::set_copy(" + out + ", " + idx(i) + ", " + in + ", " + parent_of(t, i) + ");");
+    }
+  }
+}
+
+// The end-effector Jacobian and linear-velocity partials of the frame on body b, lane-wise (the formulas of
+// emit_kinematics.cpp's ee_jacobian_columns and ee_velocity_terms, on the twists of forward_pass).
+void emit_ee_terms(CodeWriter& w, const LaneTree& t, int b) {
+  const std::string B = idx(b);
+  w.line("// The end effector at pe on body " + B + " (twist vel_b): for joint j supporting body " + B + ", with jl_j = s_j.v + s_j.w x pe,");
+  w.line("//   J_j = (jl_j, s_j.w),  d v_ee / dv_j = jl_j,  d v_ee / dq_j = dvb.v + dvb.w x pe + vel_b.w x jl_j,");
+  w.line("//   dvb = s_j x (vel_b - vel_parent(j)); the other columns zero. v_ee = vel_b.v + vel_b.w x pe.");
+  w.open("RBD_INLINE void ee_terms(const LanePass& d, const rbd::Vec3& pe, Matrix6Q& J, Eigen::Vector3d& vel, Matrix3Q& d_dq, Matrix3Q& d_dv) noexcept");
+  w.line("const rbd::Motion vb = lanes::motion(d.vel, " + B + ");");
+  w.line("vel = vb.v + rbd::cross3(vb.w, pe);");
+  w.line("const lanes::Vec3 pv = {{lanes::Pack{} + pe[0], lanes::Pack{} + pe[1], lanes::Pack{} + pe[2]}};");
+  w.line("const lanes::Vec3 wb = {{lanes::Pack{} + vb.w[0], lanes::Pack{} + vb.w[1], lanes::Pack{} + vb.w[2]}};");
+  w.line("const lanes::Vec3 lb = {{lanes::Pack{} + vb.v[0], lanes::Pack{} + vb.v[1], lanes::Pack{} + vb.v[2]}};");
+  emit_parent_values(w, t, "vp", "d.vel");
+  w.line("lanes::Spatial Jl[kPacks];");
+  w.line("lanes::Vec3 dq[kPacks], dv[kPacks];");
+  for (int k = 0; k < packs(t); ++k) {
+    const std::string K = idx(k);
+    w.open("");
+    w.line("const lanes::Spatial& s = d.s[" + K + "];");
+    w.line("const lanes::Vec3 a = lanes::angular(s), jl = lanes::linear(s) + lanes::cross(a, pv);");
+    w.line("const lanes::Spatial rel = {{wb.c[0] - vp[" + K + "].c[0], wb.c[1] - vp[" + K + "].c[1], wb.c[2] - vp[" + K + "].c[2], lb.c[0] - vp[" + K +
+           "].c[3], lb.c[1] - vp[" + K + "].c[4], lb.c[2] - vp[" + K + "].c[5]}};");
+    w.line("const lanes::Spatial dvb = lanes::cross_motion(s, rel);");
+    w.line("const lanes::Vec3 dqk = lanes::linear(dvb) + lanes::cross(lanes::angular(dvb), pv) + lanes::cross(wb, jl);");
+    w.line("const lanes::Mask m = " + mask_of_index(t, k, [&](int j) { return t.supports(j, b); }) + ";");
+    w.open("for (int c = 0; c < 3; ++c)");
+    w.line("Jl[" + K + "].c[c] = lanes::select(m, jl.c[c], lanes::Pack{});");
+    w.line("Jl[" + K + "].c[3 + c] = lanes::select(m, a.c[c], lanes::Pack{});");
+    w.line("dq[" + K + "].c[c] = lanes::select(m, dqk.c[c], lanes::Pack{});");
+    w.line("dv[" + K + "].c[c] = Jl[" + K + "].c[c];");
+    w.close();
+    w.close();
+  }
+  w.line("lanes::store_columns(J.data(), Jl, kNv);");
+  w.line("lanes::store_columns(d_dq.data(), dq, kNv);");
+  w.line("lanes::store_columns(d_dv.data(), dv, kNv);");
+  w.close();
+  w.line();
+}
+
 }  // namespace lanes_emit
 
 namespace passes {
@@ -496,6 +554,8 @@ std::string emit_lane_passes(const EmitContext& ctx) {
   emit_joint_accelerations(w, t);
   emit_torque_partials(w, t);
   emit_gravity(w, t);
+  const int ee_body = ctx.tree.frames[static_cast<size_t>(ctx.tree.ee_frame)].body;
+  if (ee_body >= 0) emit_ee_terms(w, t, ee_body);
   w.close("}  // namespace " + ctx.ns + "::detail");
   return w.str();
 }

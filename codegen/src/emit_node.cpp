@@ -2,7 +2,7 @@
 // one kinematic pass (poses, twists and composite inertias computed once): the forward dynamics and its
 // partials with M^-1 (as aba_derivatives), the gravity torques and their Jacobian (as gravity_derivatives,
 // here from the composite first moments), and the end-effector placement, Jacobian and linear velocity
-// with its partials (as ee_jacobian and ee_velocity_derivatives, on the same poses and twists).
+// with its partials (as ee_jacobian and ee_velocity_derivatives, lane-wise on the same poses and twists).
 #include "emitters.hpp"
 
 namespace codegen {
@@ -16,18 +16,19 @@ std::string emit_node(const EmitContext& ctx) {
   w.line("detail::LanePass d;");
   passes::forward_dynamics_derivatives(w, "out.ddq", "out.dddq_dq", "out.dddq_dv", "out.Minv");
   w.line("detail::gravity_terms(d, out.g, out.dg_dq);");
-  w.line("// end effector: the kinematics of kinematics.cpp on the same poses and twists");
-  w.line("detail::Kinematics& k = d.k;");
-  w.line("detail::joint_axes(k);");
+  w.line("// end effector: the placement of kinematics.cpp on the same poses, the Jacobian and velocity partials");
+  w.line("// from the lanes' joint axes and twists");
+  w.line("const detail::Kinematics& k = d.k;");
   passes::ee_frame(w, t, "out.ee");
-  w.line("const rbd::Vec3& pe = out.ee.translation;");
-  passes::ee_jacobian_columns(w, t, "out.ee_jacobian");
-  const std::vector<int> chain = passes::ee_chain(t);
-  if (!chain.empty()) {
-    w.line("rbd::Motion vel[kNumBodies];");
-    for (int i : chain) w.line("vel[" + idx(i) + "] = rbd::lanes::motion(d.vel, " + idx(i) + ");");
+  if (t.frames[static_cast<size_t>(t.ee_frame)].body >= 0) {
+    w.line("detail::ee_terms(d, out.ee.translation, out.ee_jacobian, out.ee_linear_velocity, out.ee_dvel_dq, out.ee_dvel_dv);");
+  } else {  // a frame on the base: nothing moves it
+    w.line("(void)k;");
+    w.line("out.ee_jacobian.setZero();");
+    w.line("out.ee_linear_velocity.setZero();");
+    w.line("out.ee_dvel_dq.setZero();");
+    w.line("out.ee_dvel_dv.setZero();");
   }
-  passes::ee_velocity_terms(w, t, "out.ee_linear_velocity", "out.ee_dvel_dq", "out.ee_dvel_dv");
   w.close();
   passes::end_algorithm_file(w, ctx);
   return w.str();

@@ -182,6 +182,14 @@ RBD_INLINE void suffix_sums(Block<N>& x) noexcept {
   }
 }
 static_assert(kWidth == 4 || kWidth == 8, "the scans take log2(kWidth) steps for these widths");
+// Every component moved up by one lane (lane l gets lane l - 1, lane 0 zero): in a chain pack, each
+// body's parent's value but the first body's.
+template <int N>
+RBD_INLINE Block<N> shifted_up_one(const Block<N>& x) noexcept {
+  Block<N> r;
+  for (int c = 0; c < N; ++c) r.c[c] = shifted_up<1>(x.c[c], std::make_index_sequence<kWidth>{});
+  return r;
+}
 
 // ---- lane-wise algebra (kWidth bodies per call) ---------------------------------------------------
 // m ? a : b per lane.
@@ -336,6 +344,17 @@ RBD_INLINE void store(double* dst, const Pack* x, int rows) noexcept {
   int k = 0;
   for (; kWidth * k + kWidth <= rows; ++k) std::memcpy(dst + kWidth * k, &x[k], sizeof(Pack));
   for (int l = 0; kWidth * k + l < rows; ++l) dst[kWidth * k + l] = x[k][l];
+}
+// Bodies 0 .. count - 1 of x as the columns of a column-major N x count matrix (dst[N j + c] = component
+// c of body j): each pack stored whole into an aligned block, then read back by lanes.
+template <int N>
+RBD_INLINE void store_columns(double* dst, const Block<N>* x, int count) noexcept {
+  for (int k = 0; kWidth * k < count; ++k) {
+    alignas(sizeof(Pack)) double t[N][kWidth];
+    for (int c = 0; c < N; ++c) std::memcpy(t[c], &x[k].c[c], sizeof(Pack));
+    for (int l = 0; l < kWidth && kWidth * k + l < count; ++l)
+      for (int c = 0; c < N; ++c) dst[N * (kWidth * k + l) + c] = t[c][l];
+  }
 }
 // `rows` contiguous doubles into packs, zero padding (whole packs, then lanes: see store).
 template <int P>
