@@ -3,8 +3,8 @@
 // O(n^2) entries of the derivative matrices then run on kWidth bodies at once. A Pack is kWidth
 // doubles: eight, one 512-bit register, where the ISA has AVX-512 (a 7-joint arm in one pack), else
 // four, one 256-bit register with AVX2 + FMA (the deployable x86-64-v3 build) or a pair of SSE2
-// registers on older ISAs. GCC/Clang vector extensions, no intrinsics, so every ISA level compiles the
-// same source. The generated passes are written for one width (robot-codegen --lane-width, chosen by
+// registers on older ISAs. GCC/Clang vector extensions, so every ISA level compiles the same source
+// (two AVX-512 intrinsics: the masked load and store of a partial pack). The generated passes are written for one width (robot-codegen --lane-width, chosen by
 // the build from the same ISA test) and check it with a static_assert.
 //
 // Layout: an array `Block<N> x[P]` (P = ceil(n / kWidth) packs) holds component c of body i in lane
@@ -15,6 +15,9 @@
 #include <cstddef>
 #include <cstring>
 #include <utility>
+#ifdef __AVX512F__
+#include <immintrin.h>  // the masked load and store of a partial pack
+#endif
 
 #include "rbd/spatial.hpp"
 
@@ -340,10 +343,15 @@ RBD_INLINE Pack pair(const Row<N>& a, const Block<N>& x) noexcept {
 // The first `rows` lanes of packs x[0..] to rows contiguous doubles (an Eigen column). Whole packs and
 // then single lanes, never one block copy of the packs' memory: a copy of an odd length reads across
 // the boundary of two pack stores just made, which the CPU cannot forward (a stall per column).
+// With AVX-512 the partial pack is one masked store (lane by lane it was about a tenth of the node pass).
 RBD_INLINE void store(double* dst, const Pack* x, int rows) noexcept {
   int k = 0;
   for (; kWidth * k + kWidth <= rows; ++k) std::memcpy(dst + kWidth * k, &x[k], sizeof(Pack));
+#ifdef __AVX512F__
+  if (kWidth * k < rows) _mm512_mask_storeu_pd(dst + kWidth * k, static_cast<__mmask8>((1u << (rows - kWidth * k)) - 1u), x[k]);
+#else
   for (int l = 0; kWidth * k + l < rows; ++l) dst[kWidth * k + l] = x[k][l];
+#endif
 }
 // Bodies 0 .. count - 1 of x as the columns of a column-major N x count matrix (dst[N j + c] = component
 // c of body j): each pack stored whole into an aligned block, then read back by lanes.
@@ -362,9 +370,15 @@ RBD_INLINE void load(Pack (&x)[P], const double* src, int rows) noexcept {
   for (int k = 0; k < P; ++k) {
     if (kWidth * k + kWidth <= rows) {
       std::memcpy(&x[k], src + kWidth * k, sizeof(Pack));
-    } else {
+    } else if (kWidth * k < rows) {
+#ifdef __AVX512F__
+      x[k] = _mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << (rows - kWidth * k)) - 1u), src + kWidth * k);
+#else
       x[k] = Pack{};
       for (int l = 0; kWidth * k + l < rows; ++l) x[k][l] = src[kWidth * k + l];
+#endif
+    } else {
+      x[k] = Pack{};
     }
   }
 }
