@@ -1,7 +1,8 @@
 // Emits src/lane_passes.hpp: the passes of the dynamics derivatives (and of the fused node routine) in
 // body lanes (runtime/rbd/lanes.hpp): every per-body quantity is stored structure-of-arrays, W bodies
 // per SIMD pack (--lane-width: 8 where the ISA has AVX-512, else 4), so that the work that is not a
-// recursion along the tree runs on W bodies at once, and the O(n^2) entries of M, d tau/dq, d tau/dv and dg/dq are computed a column (all rows) at a time.
+// recursion along the tree runs on W bodies at once, and the O(n^2) entries of M, d tau/dq, d tau/dv and
+// dg/dq are computed a column (all rows) at a time.
 //
 // The formulas are those of emit_derivatives.cpp (Carpentier & Mansard, world coordinates); this file
 // only decides how they are laid out. A column j of a matrix of pairings has, per row r, one of a few

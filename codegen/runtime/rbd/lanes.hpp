@@ -4,8 +4,9 @@
 // doubles: eight, one 512-bit register, where the ISA has AVX-512 (a 7-joint arm in one pack), else
 // four, one 256-bit register with AVX2 + FMA (the deployable x86-64-v3 build) or a pair of SSE2
 // registers on older ISAs. GCC/Clang vector extensions, so every ISA level compiles the same source
-// (two AVX-512 intrinsics: the masked load and store of a partial pack). The generated passes are written for one width (robot-codegen --lane-width, chosen by
-// the build from the same ISA test) and check it with a static_assert.
+// (two AVX-512 intrinsics: the masked load and store of a partial pack). The generated passes are
+// written for one width (robot-codegen --lane-width, chosen by the build from the same ISA test) and
+// check it with a static_assert.
 //
 // Layout: an array `Block<N> x[P]` (P = ceil(n / kWidth) packs) holds component c of body i in lane
 // i % kWidth of x[i / kWidth].c[c] ("array of structures of arrays"). Padding lanes hold finite values
@@ -344,11 +345,14 @@ RBD_INLINE Pack pair(const Row<N>& a, const Block<N>& x) noexcept {
 // then single lanes, never one block copy of the packs' memory: a copy of an odd length reads across
 // the boundary of two pack stores just made, which the CPU cannot forward (a stall per column).
 // With AVX-512 the partial pack is one masked store (lane by lane it was about a tenth of the node pass).
+#ifdef __AVX512F__
+RBD_INLINE __mmask8 first_lanes(int n) noexcept { return static_cast<__mmask8>((1u << n) - 1u); }  // n < 8
+#endif
 RBD_INLINE void store(double* dst, const Pack* x, int rows) noexcept {
   int k = 0;
   for (; kWidth * k + kWidth <= rows; ++k) std::memcpy(dst + kWidth * k, &x[k], sizeof(Pack));
 #ifdef __AVX512F__
-  if (kWidth * k < rows) _mm512_mask_storeu_pd(dst + kWidth * k, static_cast<__mmask8>((1u << (rows - kWidth * k)) - 1u), x[k]);
+  if (kWidth * k < rows) _mm512_mask_storeu_pd(dst + kWidth * k, first_lanes(rows - kWidth * k), x[k]);
 #else
   for (int l = 0; kWidth * k + l < rows; ++l) dst[kWidth * k + l] = x[k][l];
 #endif
@@ -372,7 +376,7 @@ RBD_INLINE void load(Pack (&x)[P], const double* src, int rows) noexcept {
       std::memcpy(&x[k], src + kWidth * k, sizeof(Pack));
     } else if (kWidth * k < rows) {
 #ifdef __AVX512F__
-      x[k] = _mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << (rows - kWidth * k)) - 1u), src + kWidth * k);
+      x[k] = _mm512_maskz_loadu_pd(first_lanes(rows - kWidth * k), src + kWidth * k);
 #else
       x[k] = Pack{};
       for (int l = 0; kWidth * k + l < rows; ++l) x[k][l] = src[kWidth * k + l];
