@@ -393,6 +393,11 @@ def log_violations(csv_path, report):
     return bad, rows
 
 
+def first_bin_after(proxy, t):
+    """The index of the proxy's first whole 100 ms bin (of commanded cycles) that starts at or after t (s, proxy time)."""
+    return int(math.ceil(t / proxy.get("bin_s", 0.1) - 1e-9))
+
+
 def recovered(proxy, after_t):
     """Back to commanding after the fault: 3 consecutive whole 100 ms bins, all after `after_t` (s, proxy time: the
     end of the fault), in each of which the controller commanded >= 85 % of the cycles (the session in
@@ -401,7 +406,7 @@ def recovered(proxy, after_t):
     bins = proxy.get("client_commands_per_bin", [])
     bin_s = proxy.get("bin_s", 0.1)
     full = 0.85 * bin_s * RATE_HZ
-    first = int(math.ceil(after_t / bin_s - 1e-9))
+    first = first_bin_after(proxy, after_t)
     for i in range(first, len(bins) - 2):
         if all(bins[k] >= full for k in range(i, i + 3)):
             events = [e["t"] for e in proxy.get("loss_events", []) if e["t"] < i * bin_s]
@@ -451,8 +456,7 @@ def evaluate(trial, active):
         "time_to_safe_cycles": tts, "time_to_safe_ms": tts_ms,
         "stop_commanding_cycles": stop_cmd, "recovered": rec, "recovery_s": back,
         "fault_end_s": round(fault_end, 3),
-        "commanded_per_bin_after_fault": proxy.get("client_commands_per_bin", [])[
-            int(math.ceil(fault_end / proxy.get("bin_s", 0.1) - 1e-9)):],
+        "commanded_per_bin_after_fault": proxy.get("client_commands_per_bin", [])[first_bin_after(proxy, fault_end):],
         "robot_safe_holds": [(h["reason"], h["silent_cycles"]) for h in holds],
         "robot_safe_hold_times_s": [round(h["t"], 3) for h in holds],
         "loss_events": len(events), "robot_safety_stops": safety_stops,
