@@ -75,7 +75,7 @@ add_subdirectory(safety)    # header-only: the damped hold (the one defined fall
 add_subdirectory(codegen)   # URDF -> fixed-size C++ dynamics (the generator and robot_codegen())
 add_subdirectory(robot)     # the iiwa model: generated dynamics library iiwa14::dynamics
 option(IIWA_BUILD_SOLVER "Build the FDDP solver and what depends on it" ON)
-foreach(dir can sim solver control rt fri loop firmware apps)
+foreach(dir can sim solver task control rt fri loop firmware apps)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt AND (IIWA_BUILD_SOLVER OR NOT dir STREQUAL "solver"))
     add_subdirectory(${dir})
   endif()

@@ -1,7 +1,6 @@
 # Programs built on the libraries, and what only programs need:
 #   support/      : the task file as programs read it (controller + simulator sections, the built-in
 #                   pick_place.yaml), the heap-allocation counter of the real-time programs
-#   task_metrics/ : the pick-and-place task's tracking metric (arrivals), reported by every program
 #   closed_loop/  : the simulated closed loop and its scoring (iiwa-sim, tests, tools); not in iiwa-mpc
 #   iiwa_sim/, iiwa_mpc/, iiwa_robot_sim/ : the programs
 # The built-in task config: a program must run on a machine without this source tree.
@@ -16,7 +15,7 @@ add_custom_command(
 
 add_library(iiwa_app_task STATIC support/sim_task.cpp ${IIWA_GENERATED_APPS_DIR}/default_task.hpp)
 target_include_directories(iiwa_app_task PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support PRIVATE ${IIWA_GENERATED_APPS_DIR})
-target_link_libraries(iiwa_app_task PUBLIC iiwa_task iiwa_sim)
+target_link_libraries(iiwa_app_task PUBLIC iiwa_control_config iiwa_sim)
 
 # Heap-allocation counting for the real-time programs: the linker wraps the allocator's entry points.
 add_library(iiwa_heap_count STATIC support/heap_count.cpp)
@@ -25,13 +24,9 @@ target_link_options(iiwa_heap_count INTERFACE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=aligned_alloc -Wl,--wrap=posix_memalign
   -Wl,--wrap=memalign -Wl,--wrap=valloc -Wl,--wrap=pvalloc)
 
-add_library(iiwa_task_metrics STATIC task_metrics/src/arrivals.cpp)
-target_include_directories(iiwa_task_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/task_metrics/include)
-target_link_libraries(iiwa_task_metrics PUBLIC iiwa_solver)
-
 add_library(iiwa_closed_loop STATIC closed_loop/src/closed_loop.cpp)
 target_include_directories(iiwa_closed_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop/include)
-target_link_libraries(iiwa_closed_loop PUBLIC iiwa_app_task iiwa_task_metrics iiwa_loop_sim)
+target_link_libraries(iiwa_closed_loop PUBLIC iiwa_app_task iiwa_loop_sim)
 
 add_executable(iiwa-sim iiwa_sim/main.cpp)
 target_link_libraries(iiwa-sim PRIVATE iiwa_closed_loop CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -40,7 +35,7 @@ target_link_libraries(iiwa-sim PRIVATE iiwa_closed_loop CLI11::CLI11 nlohmann_js
 # them to the RT machine). iiwa-mpc links the controller, the loop and its transports, no scoring.
 if(TARGET iiwa_loop_fri)
   add_executable(iiwa-mpc iiwa_mpc/main.cpp)
-  target_link_libraries(iiwa-mpc PRIVATE iiwa_app_task iiwa_task_metrics iiwa_loop_fri iiwa_loop_sim iiwa_loop_can
+  target_link_libraries(iiwa-mpc PRIVATE iiwa_app_task iiwa_loop_fri iiwa_loop_sim iiwa_loop_can
                                          iiwa_can_socket iiwa_heap_count
                                          CLI11::CLI11 nlohmann_json::nlohmann_json)
   if(IIWA_STATIC_APPS)
@@ -55,15 +50,9 @@ if(TARGET iiwa_loop_fri)
   endif()
 endif()
 
-# --- the arm behind the drive bus: seven drive firmware instances around the simulated arm (no
-# gravity compensation: the bus carries the whole torque), and the arm with its brakes as a library
-# for the in-process bus tests.
-add_library(iiwa_drive_plant STATIC iiwa_drive_sim/drive_plant.cpp)
-target_include_directories(iiwa_drive_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/iiwa_drive_sim)
-target_link_libraries(iiwa_drive_plant PUBLIC iiwa_sim iiwa_firmware)
-
+# --- the arm behind the drive bus: seven drive firmware instances around the simulated arm (sim/drive_plant.hpp).
 add_executable(iiwa-drive-sim iiwa_drive_sim/main.cpp)
-target_link_libraries(iiwa-drive-sim PRIVATE iiwa_drive_plant iiwa_firmware iiwa_can_socket iiwa_app_task iiwa_loop
+target_link_libraries(iiwa-drive-sim PRIVATE iiwa_sim_drives iiwa_firmware iiwa_can_socket iiwa_app_task iiwa_loop
                                              iiwa_heap_count CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(IIWA_STATIC_APPS)  # static like the controller (the HIL VM runs it); sanitizer builds link dynamically
   target_link_options(iiwa-drive-sim PRIVATE -static)

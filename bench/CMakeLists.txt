@@ -6,13 +6,13 @@ endif()
 add_executable(iiwa-bench ${bench_sources})
 target_link_libraries(iiwa-bench PRIVATE iiwa14::dynamics benchmark::benchmark_main)
 if(TARGET iiwa_solver)
-  target_link_libraries(iiwa-bench PRIVATE iiwa_solver iiwa_rt)  # rt: the one percentile definition
+  target_link_libraries(iiwa-bench PRIVATE iiwa_solver iiwa_control iiwa_rt)  # rt: the one percentile definition
   target_compile_definitions(iiwa-bench PRIVATE
     IIWA_REACH_REFERENCE="${IIWA_SHARED_DIR}/reference/reach_public.json"
     IIWA_BOX_REFERENCE="${IIWA_SHARED_DIR}/reference/box_public.json")
 endif()
-if(TARGET iiwa_task)  # the controller's tick on the simulated arm
+if(TARGET iiwa_control_config)  # the controller's tick on the simulated arm
   target_sources(iiwa-bench PRIVATE bench_mpc.cpp)
-  target_link_libraries(iiwa-bench PRIVATE iiwa_task iiwa_sim iiwa_rt)
+  target_link_libraries(iiwa-bench PRIVATE iiwa_control_config iiwa_sim iiwa_rt)
   target_compile_definitions(iiwa-bench PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
 endif()

@@ -19,7 +19,7 @@
 #include <chrono>
 #include <control/mpc.hpp>
 #include <control/task_config.hpp>
-#include <iiwa_solver/iiwa_robot.hpp>
+#include <solver/iiwa_robot.hpp>
 #include <rt/cycle_stats.hpp>
 #include <sim/robot_sim.hpp>
 #include <vector>
@@ -64,7 +64,7 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
   control::MpcParams p = task.mpc;
   p.mode = closed_loop ? control::MpcParams::Mode::ClosedLoop : control::MpcParams::Mode::OpenLoop;
   p.iteration_cutoff_s = budget_us * 1e-6;
-  control::MpcController c(p, iiwa_solver::iiwa14_robot());
+  control::MpcController c(p, solver::iiwa14_robot(), task.task);
   if (slow.node >= 0) c.set_node_hook(slow_node_hook, &slow);
   sim::SimConfig sc;
   sc.control_dt = task.control_period_s;
@@ -83,7 +83,7 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
     const auto t1 = Clock::now();
     if (st != control::TickStatus::Ok) {  // a fallback tick is not an MPC tick
       const std::string why = std::string("the MPC fell back at tick ") + std::to_string(i) + " (" +
-                              iiwa_solver::to_string(c.last_tick().solver_status) + ", " +
+                              solver::to_string(c.last_tick().solver_status) + ", " +
                               std::to_string(c.stats().budget_cuts) + " budget cuts, " +
                               std::to_string(c.stats().prepare_failures) + " failed preparations before)";
       state.SkipWithError(why.c_str());

@@ -26,16 +26,17 @@
 #include <cstdint>
 #include <rt/cycle_stats.hpp>
 
-#include "iiwa_solver/fddp.hpp"
-#include "iiwa_solver/iiwa_robot.hpp"
-#include "iiwa_solver/node.hpp"
-#include "iiwa_solver/pick_place.hpp"
-#include "iiwa_solver/problem_json.hpp"
-#include "iiwa_solver/reach.hpp"
+#include "solver/fddp.hpp"
+#include "solver/iiwa_robot.hpp"
+#include "solver/node.hpp"
+#include <control/task_costs.hpp>
+#include <task/pick_place.hpp>
+#include "solver/problem_json.hpp"
+#include "solver/reach.hpp"
 
 namespace {
 
-using namespace iiwa_solver;
+using namespace solver;
 using Clock = std::chrono::steady_clock;
 
 struct Setup {
@@ -249,11 +250,12 @@ void mpc_feedback_rti(benchmark::State& state, int N) {
 // targets updated every tick), so the robot keeps moving without restarts.
 void mpc_tick_pick_place(benchmark::State& state, int N) {
   Setup s = make_setup(N);
-  PickPlaceParams pp;
+  task::PickPlaceParams pp;
   pp.target_a = Vector3(0.45, 0.15, 1.0);
   pp.target_b = Vector3(0.45, -0.15, 1.0);
   pp.weight_scale = 10.0;
-  apply_pick_place(*s.solver, pp, 0.0);
+  const task::PickPlaceTask pick_place(pp);
+  control::set_task_costs(*s.solver, pick_place, 0.0);
   s.solver->solve(s.xs0, s.us0, false);
   const RobotModel& robot = iiwa14_robot();
   const double dt = s.problem->dt;
@@ -267,7 +269,7 @@ void mpc_tick_pick_place(benchmark::State& state, int N) {
     s.solver->set_x0(x1);
     s.solver->shift_warm_start();
     ++ticks;
-    apply_pick_place(*s.solver, pp, static_cast<double>(ticks) * dt);
+    control::set_task_costs(*s.solver, pick_place, static_cast<double>(ticks) * dt);
     benchmark::DoNotOptimize(s.solver->solve(1));
     const auto t1 = Clock::now();
     extra += s.solver->info().forward_passes - 1;
@@ -442,19 +444,20 @@ bool register_cold_solves() {
 const bool kColdSolvesRegistered = register_cold_solves();
 
 // The per-node weight update of the pick-and-place task (what an MPC tick does before its iteration):
-// N + 1 nodes, pick_place_weights + two validated setters each.
+// N + 1 nodes, the task's objective + two validated setters each.
 void BM_apply_pick_place_n60(benchmark::State& state) {
   ReachOptions o;
   o.N = 60;
   auto p = make_reach_problem(o);
   FddpSolver solver(iiwa14_robot());
   solver.init(*p);
-  PickPlaceParams pp;
+  task::PickPlaceParams pp;
   pp.target_a = Vector3(0.45, 0.15, 1.0);
   pp.target_b = Vector3(0.45, -0.15, 1.0);
+  const task::PickPlaceTask pick_place(pp);
   double t = 0.0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(apply_pick_place(solver, pp, t));
+    benchmark::DoNotOptimize(control::set_task_costs(solver, pick_place, t));
     t += 0.001;
   }
   state.counters["per_node"] = benchmark::Counter(61.0, benchmark::Counter::kIsIterationInvariantRate |

@@ -6,7 +6,7 @@
 # fault_injection: the TEST HOOK decorators of iiwa-mpc --inject-fault (loop/fault_injection.hpp).
 add_library(iiwa_loop STATIC src/report.cpp src/transport.cpp src/fault_injection.cpp)
 target_include_directories(iiwa_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(iiwa_loop PUBLIC iiwa_control iiwa_rt nlohmann_json::nlohmann_json)
+target_link_libraries(iiwa_loop PUBLIC iiwa_control iiwa_guard iiwa_rt nlohmann_json::nlohmann_json)
 
 if(TARGET iiwa_fri)
   add_library(iiwa_loop_fri STATIC src/fri_transport.cpp)

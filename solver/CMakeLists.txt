@@ -1,4 +1,4 @@
-# The FDDP solver (issue 3).
+# The FDDP solver.
 #   iiwa_solver_core : robot-agnostic solver, costs, box-QP, the LinearRobot mock (Eigen only)
 #   iiwa_solver      : + the iiwa14 RobotModel, the reach task and the problem-file parser
 #   iiwa-ocp         : solves every problem of a reference-format JSON file
@@ -9,8 +9,7 @@ add_library(iiwa_solver_core STATIC
   src/box_qp.cpp
   src/fddp.cpp
   src/fddp_setup.cpp
-  src/linear_robot.cpp
-  src/pick_place.cpp)
+  src/linear_robot.cpp)
 target_include_directories(iiwa_solver_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(iiwa_solver_core PUBLIC Eigen3::Eigen)
 

@@ -63,14 +63,23 @@ if(TARGET iiwa_sim)
   gtest_discover_tests(test_robot_sim)
 endif()
 
+# --- the task -------------------------------------------------------------------------------
+add_executable(test_task task/test_task.cpp)
+target_link_libraries(test_task PRIVATE iiwa_task GTest::gtest_main)
+gtest_discover_tests(test_task)
+
 # --- controllers ----------------------------------------------------------------------------
 if(TARGET iiwa_control)
-  add_executable(test_control control/test_tsid.cpp control/test_command_guard.cpp control/test_velocity_estimator.cpp)
+  add_executable(test_control control/test_tsid.cpp control/test_velocity_estimator.cpp)
   target_link_libraries(test_control PRIVATE iiwa_control iiwa_sim test_support GTest::gtest_main)
   gtest_discover_tests(test_control)
 
-  add_executable(test_mpc control/test_mpc.cpp control/test_mpc_rti.cpp control/test_task_config.cpp)
-  target_link_libraries(test_mpc PRIVATE iiwa_task test_support GTest::gtest_main)
+  add_executable(test_guard safety/test_command_guard.cpp)
+  target_link_libraries(test_guard PRIVATE iiwa_guard iiwa_sim test_support GTest::gtest_main)
+  gtest_discover_tests(test_guard)
+
+  add_executable(test_mpc control/test_mpc.cpp control/test_mpc_rti.cpp control/test_task_config.cpp control/test_task_costs.cpp)
+  target_link_libraries(test_mpc PRIVATE iiwa_control_config iiwa_sim test_support GTest::gtest_main)
   target_compile_definitions(test_mpc PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
   gtest_discover_tests(test_mpc)
 endif()
@@ -99,7 +108,7 @@ if(TARGET iiwa-sim)
 endif()
 
 # --- the drive bus: protocol, budget, firmware, master (host side, no SocketCAN) -------------
-if(TARGET iiwa_firmware AND TARGET iiwa_loop_can AND TARGET iiwa_drive_plant)
+if(TARGET iiwa_firmware AND TARGET iiwa_loop_can AND TARGET iiwa_sim_drives)
   add_subdirectory(can)
 endif()
 

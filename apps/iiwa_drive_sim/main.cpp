@@ -33,15 +33,15 @@
 #include <rt/periodic.hpp>
 #include <rt/report_json.hpp>
 #include <rt/setup.hpp>
+#include <sim/drive_plant.hpp>
 
-#include "drive_plant.hpp"
 #include "heap_count.hpp"
 #include "sim_task.hpp"
 
 namespace {
 
 using nlohmann::json;
-using drive_sim::kJoints;
+constexpr int kJoints = sim::DrivePlant::kJoints;
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
@@ -96,11 +96,11 @@ bool parse_fault(const std::string& text, Fault& f) {
     return false;
   }
   const bool timed = f.kind != FaultKind::StartupFault;
-  return canbus::valid_node(f.node) && (timed ? at != std::string::npos && f.t >= 0 : at == std::string::npos);
+  return can::valid_node(f.node) && (timed ? at != std::string::npos && f.t >= 0 : at == std::string::npos);
 }
 
 void print_budget() {
-  using namespace canbus;
+  using namespace can;
   const double period = 1e-3;
   std::printf("| frame | bytes | per 1 ms | bits nominal + data (worst-case stuffing) | us each | us per period |\n");
   std::printf("|---|---|---|---|---|---|\n");
@@ -122,12 +122,12 @@ void print_budget() {
 
 // The seven drives on their sockets, the arm, what happened to each drive.
 struct Bench {
-  std::unique_ptr<drive_sim::DrivePlant> plant;
-  std::array<canbus::SocketCanPort, kJoints> ports;
-  fw::LinuxClock clock;
-  std::vector<std::unique_ptr<fw::Drive>> drives;
+  std::unique_ptr<sim::DrivePlant> plant;
+  std::array<can::SocketCanPort, kJoints> ports;
+  firmware::LinuxClock clock;
+  std::vector<std::unique_ptr<firmware::Drive>> drives;
   std::vector<Fault> faults;
-  std::array<canbus::State402, kJoints> last_state{};
+  std::array<can::State402, kJoints> last_state{};
   std::array<double, kJoints> first_stop_t{};  // first entry into QUICK_STOP_ACTIVE / FAULT_REACTION_ACTIVE
   std::array<const char*, kJoints> first_stop_state{};
   std::array<int, kJoints> state_changes{};
@@ -152,7 +152,7 @@ int make_bench(const Options& o, Bench& b) {
     b.faults.push_back(f);
   }
   try {
-    b.plant = std::make_unique<drive_sim::DrivePlant>(pt.sim.config, pt.task.initial.q);
+    b.plant = std::make_unique<sim::DrivePlant>(pt.sim.config, pt.task.initial.q);
   } catch (const std::exception& e) {
     std::cerr << "iiwa-drive-sim: " << e.what() << "\n";
     return 2;
@@ -166,19 +166,19 @@ int make_bench(const Options& o, Bench& b) {
   }
   for (int j = 0; j < kJoints; ++j) {
     const int node = j + 1;
-    canbus::Filter f[fw::kDriveFilterCount];
-    fw::drive_filters(node, f);
-    if (!b.ports[static_cast<std::size_t>(j)].open(o.can_if.c_str(), f, fw::kDriveFilterCount, false)) {
+    can::Filter f[firmware::kDriveFilterCount];
+    firmware::drive_filters(node, f);
+    if (!b.ports[static_cast<std::size_t>(j)].open(o.can_if.c_str(), f, firmware::kDriveFilterCount, false)) {
       std::cerr << "iiwa-drive-sim: drive " << node << ": " << b.ports[static_cast<std::size_t>(j)].error() << "\n";
       return 4;
     }
-    fw::DriveConfig dc;
+    firmware::DriveConfig dc;
     dc.node = static_cast<std::uint8_t>(node);
     dc.rated_torque_nm = iiwa14::kEffortLimit[static_cast<std::size_t>(j)];
     dc.cycle_period_us = static_cast<std::uint32_t>(std::lround(1e6 / o.rate_hz));
     dc.heartbeat_ms = static_cast<std::uint16_t>(o.heartbeat_ms);
-    b.drives.push_back(std::make_unique<fw::Drive>(
-        dc, fw::Hal{b.ports[static_cast<std::size_t>(j)], b.clock, b.plant->motors()[static_cast<std::size_t>(j)]}));
+    b.drives.push_back(std::make_unique<firmware::Drive>(
+        dc, firmware::Hal{b.ports[static_cast<std::size_t>(j)], b.clock, b.plant->motors()[static_cast<std::size_t>(j)]}));
   }
   return 0;
 }
@@ -186,11 +186,11 @@ int make_bench(const Options& o, Bench& b) {
 void start_drives(Bench& b) {
   b.t0 = 1e-9 * static_cast<double>(rt::monotonic_ns());
   for (int j = 0; j < kJoints; ++j) {
-    fw::Drive& d = *b.drives[static_cast<std::size_t>(j)];
+    firmware::Drive& d = *b.drives[static_cast<std::size_t>(j)];
     d.start();
     for (const Fault& f : b.faults)
       if (f.kind == FaultKind::StartupFault && f.node == j + 1)
-        d.raise_fault(canbus::kEmcyDriveTemperature, canbus::kErrRegTemperature, true);
+        d.raise_fault(can::kEmcyDriveTemperature, can::kErrRegTemperature, true);
     b.last_state[static_cast<std::size_t>(j)] = d.state();
     b.first_stop_t[static_cast<std::size_t>(j)] = -1.0;
   }
@@ -201,18 +201,18 @@ double now_s(const Bench& b) { return 1e-9 * static_cast<double>(rt::monotonic_n
 void note_states(Bench& b) noexcept {
   for (int j = 0; j < kJoints; ++j) {
     const auto i = static_cast<std::size_t>(j);
-    const canbus::State402 s = b.drives[i]->state();
+    const can::State402 s = b.drives[i]->state();
     if (s == b.last_state[i]) continue;
     ++b.state_changes[i];
-    if ((s == canbus::State402::QuickStopActive || s == canbus::State402::FaultReactionActive) && b.first_stop_t[i] < 0) {
+    if ((s == can::State402::QuickStopActive || s == can::State402::FaultReactionActive) && b.first_stop_t[i] < 0) {
       b.first_stop_t[i] = now_s(b);
-      b.first_stop_state[i] = canbus::to_string(s);
+      b.first_stop_state[i] = can::to_string(s);
     }
     b.last_state[i] = s;
   }
   if (b.enabled_t < 0) {
     bool all = true;
-    for (const auto& d : b.drives) all = all && d->state() == canbus::State402::OperationEnabled;
+    for (const auto& d : b.drives) all = all && d->state() == can::State402::OperationEnabled;
     if (all) b.enabled_t = now_s(b);
   }
 }
@@ -240,9 +240,9 @@ void serve_frames(Bench& b, std::int64_t until_ns) noexcept {
 void inject_due_faults(Bench& b, double t) noexcept {
   for (Fault& f : b.faults) {
     if (f.done || f.kind == FaultKind::StartupFault || b.enabled_t < 0 || t - b.enabled_t < f.t) continue;
-    fw::Drive& d = *b.drives[static_cast<std::size_t>(f.node - 1)];
+    firmware::Drive& d = *b.drives[static_cast<std::size_t>(f.node - 1)];
     if (f.kind == FaultKind::Silent) d.set_silent(true);
-    else d.raise_fault(canbus::kEmcyDriveTemperature, canbus::kErrRegTemperature, false);
+    else d.raise_fault(can::kEmcyDriveTemperature, can::kErrRegTemperature, false);
     f.done = true;
     f.at = t;
   }
@@ -252,15 +252,15 @@ json drives_section(const Bench& b, double period_s) {
   json a = json::array();
   for (int j = 0; j < kJoints; ++j) {
     const auto i = static_cast<std::size_t>(j);
-    const fw::Drive& d = *b.drives[i];
-    const fw::DriveCounters& c = d.counters();
-    const fw::WatchdogEvent& w = d.last_watchdog();
+    const firmware::Drive& d = *b.drives[i];
+    const firmware::DriveCounters& c = d.counters();
+    const firmware::WatchdogEvent& w = d.last_watchdog();
     char code[8];
     std::snprintf(code, sizeof code, "0x%04X", d.error_code());
     a.push_back({{"joint", std::string(iiwa14::kJointNames[i])},
                  {"node", j + 1},
-                 {"state", canbus::to_string(d.state())},
-                 {"nmt", canbus::to_string(d.nmt_state())},
+                 {"state", can::to_string(d.state())},
+                 {"nmt", can::to_string(d.nmt_state())},
                  {"watchdog_trips", c.watchdog_trips},
                  {"watchdog_since_command_cycles",
                   c.watchdog_trips > 0 ? json(1e-6 * w.since_command_us / period_s) : json(nullptr)},
@@ -314,7 +314,7 @@ int report(const Options& o, const Bench& b, const rt::CycleStats& stats, const 
     }
   }
   std::cerr << "iiwa-drive-sim: " << stats.cycles() << " cycles; drive states:";
-  for (const auto& d : b.drives) std::cerr << " " << canbus::to_string(d->state());
+  for (const auto& d : b.drives) std::cerr << " " << can::to_string(d->state());
   std::cerr << "\n";
   return 0;
 }

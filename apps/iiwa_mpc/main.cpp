@@ -27,12 +27,12 @@
 // campaign, tools/faults). Never on a robot.
 #include <CLI/CLI.hpp>
 #include <atomic>
-#include <control/command_guard.hpp>
+#include <safety/command_guard.hpp>
 #include <control/controller_factory.hpp>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
-#include <iiwa_solver/iiwa_robot.hpp>
+#include <solver/iiwa_robot.hpp>
 #include <iostream>
 #include <can/socketcan.hpp>
 #include <loop/can_transport.hpp>
@@ -45,7 +45,7 @@
 #include <rt/log_writer.hpp>
 #include <rt/report_json.hpp>
 #include <rt/spsc_ring.hpp>
-#include <task_metrics/arrivals.hpp>
+#include <task/arrivals.hpp>
 
 #include "heap_count.hpp"
 #include "sim_task.hpp"
@@ -53,7 +53,7 @@
 namespace {
 
 using nlohmann::json;
-using iiwa_solver::kNq;
+using solver::kNq;
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
@@ -136,16 +136,16 @@ bool load(const Options& o, app::ProgramTask& pt) {
 // Everything the loop needs, built before it starts (allocates).
 struct Setup {
   app::ProgramTask pt;
-  const iiwa_solver::RobotModel* model = &iiwa_solver::iiwa14_robot();
+  const solver::RobotModel* model = &solver::iiwa14_robot();
   control::ControllerKind kind = control::ControllerKind::ClosedLoopMpc;
   std::unique_ptr<control::Controller> controller;
   std::unique_ptr<sim::RobotSim> robot;  // --transport sim only
   std::unique_ptr<loop::Transport> transport;
-  std::unique_ptr<control::CommandGuard> guard;
+  std::unique_ptr<safety::CommandGuard> guard;
   // --transport can: the socket and the bus log (ring + writer thread)
-  std::unique_ptr<canbus::SocketCanPort> can_port;
-  std::unique_ptr<rt::SpscRing<canbus::LoggedFrame>> can_ring;
-  std::unique_ptr<rt::LogWriter<canbus::LoggedFrame>> can_log;
+  std::unique_ptr<can::SocketCanPort> can_port;
+  std::unique_ptr<rt::SpscRing<can::LoggedFrame>> can_ring;
+  std::unique_ptr<rt::LogWriter<can::LoggedFrame>> can_log;
   loop::FriTransport* fri = nullptr;  // the FRI transport (also when wrapped by the test hook)
   loop::CanTransport* can = nullptr;  // the drive bus master (also when wrapped by the test hook)
   const control::Controller* real_controller = nullptr;  // the controller itself (not the test hook)
@@ -173,16 +173,16 @@ void make_can_transport(const Options& o, Setup& s) {
     cc.max_torque_nm[j] = std::min(iiwa14::kEffortLimit[j], task.guard.torque_limit(static_cast<int>(j)));
   }
   if (!o.can_log_path.empty()) {
-    s.can_ring = std::make_unique<rt::SpscRing<canbus::LoggedFrame>>(1 << 16);
+    s.can_ring = std::make_unique<rt::SpscRing<can::LoggedFrame>>(1 << 16);
     cc.log = s.can_ring.get();
     const std::string ifname = o.can_if;
-    s.can_log = std::make_unique<rt::LogWriter<canbus::LoggedFrame>>(
-        *s.can_ring, o.can_log_path, "", [ifname](const canbus::LoggedFrame& r, std::string& line) {
-          char buf[canbus::kCandumpLineMax];
-          line.append(buf, canbus::format_candump(r.frame, ifname.c_str(), buf, sizeof buf));
+    s.can_log = std::make_unique<rt::LogWriter<can::LoggedFrame>>(
+        *s.can_ring, o.can_log_path, "", [ifname](const can::LoggedFrame& r, std::string& line) {
+          char buf[can::kCandumpLineMax];
+          line.append(buf, can::format_candump(r.frame, ifname.c_str(), buf, sizeof buf));
         });
   }
-  s.can_port = std::make_unique<canbus::SocketCanPort>();
+  s.can_port = std::make_unique<can::SocketCanPort>();
   auto can = std::make_unique<loop::CanTransport>(cc, *s.can_port);
   s.can = can.get();
   s.transport = std::move(can);
@@ -238,9 +238,9 @@ int build(const Options& o, Setup& s) {
       if (s.pt.sim.has_push) s.robot->set_push(s.pt.sim.push);
       s.transport = std::make_unique<loop::SimTransport>(*s.robot, task.initial, s.pt.sim.velocity_cutoff_hz);
     }
-    control::GuardConfig gc = task.guard;
+    safety::GuardConfig gc = task.guard;
     gc.robot_adds_gravity = s.transport->robot_adds_gravity();
-    s.guard = std::make_unique<control::CommandGuard>(gc, iiwa_solver::iiwa14_limits(), *s.model);
+    s.guard = std::make_unique<safety::CommandGuard>(gc, solver::iiwa14_limits(), *s.model);
   } catch (const std::exception& e) {
     std::cerr << "iiwa-mpc: " << e.what() << "\n";
     return 2;
@@ -286,7 +286,7 @@ int connect(const Options& o, Setup& s, loop::Measurement& first) {
 struct Outcome {
   loop::StopReason stop = loop::StopReason::Completed;
   loop::Verdict verdict;
-  std::vector<task_metrics::Arrival> arrivals;
+  std::vector<task::Arrival> arrivals;
   double last_ee_error_mm = -1.0;
   loop::CycleCounters cycle;
   // Measurement in -> command out of every commanding cycle (1 us bins up to 10 ms).
@@ -316,7 +316,7 @@ json controller_section(const Setup& s, const Options& o, const Outcome& out) {
   j["command_ready_us"] = rt::summarize_histogram(out.command_ready);
   j["command_ready_definition"] = "measurement received -> command handed to send() (guard + feedback + guard)";
   if (const auto* mpc = dynamic_cast<const control::MpcController*>(s.real_controller)) {
-    j["last_solver_status"] = iiwa_solver::to_string(mpc->last_tick().solver_status);
+    j["last_solver_status"] = solver::to_string(mpc->last_tick().solver_status);
     const control::MpcStats& ms = mpc->stats();
     j["mpc_stats"] = {{"ticks", ms.ticks}, {"fallback_ticks", ms.fallback_ticks}, {"budget_cuts", ms.budget_cuts},
                       {"prepare_failures", ms.prepare_failures}, {"restarts", ms.restarts}};
@@ -339,16 +339,16 @@ json controller_section(const Setup& s, const Options& o, const Outcome& out) {
   return j;
 }
 
-json guard_section(const control::CommandGuard& g) {
-  const control::GuardCounters& c = g.counters();
+json guard_section(const safety::CommandGuard& g) {
+  const safety::GuardCounters& c = g.counters();
   json by_reason = json::object();
-  for (int r = 1; r < control::kNumGuardReasons; ++r)
-    by_reason[control::to_string(static_cast<control::GuardReason>(r))] = c.trips_by_reason[static_cast<std::size_t>(r)];
-  auto event = [](const control::GuardEvent& e) {
-    return e.reason == control::GuardReason::None
+  for (int r = 1; r < safety::kNumGuardReasons; ++r)
+    by_reason[safety::to_string(static_cast<safety::GuardReason>(r))] = c.trips_by_reason[static_cast<std::size_t>(r)];
+  auto event = [](const safety::GuardEvent& e) {
+    return e.reason == safety::GuardReason::None
                ? json(nullptr)
                : json{{"cycle", e.cycle}, {"joint", e.joint < 0 ? json(nullptr) : json(iiwa14::kJointNames[static_cast<std::size_t>(e.joint)])},
-                      {"reason", control::to_string(e.reason)}, {"value", std::isfinite(e.value) ? json(e.value) : json("non-finite")}};
+                      {"reason", safety::to_string(e.reason)}, {"value", std::isfinite(e.value) ? json(e.value) : json("non-finite")}};
   };
   return {{"trips", c.trips},           {"trips_by_reason", by_reason},     {"hold_cycles", c.hold_cycles},
           {"clamped_cycles", c.clamped_cycles}, {"rate_limited_cycles", c.rate_limited_cycles},
@@ -370,21 +370,24 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
   const control::TaskConfig& task = s.pt.task;
   const std::int64_t period_ns = std::llround(1e9 * task.control_period_s);
   Outcome out;
-  task_metrics::ArrivalTracker tracker(task.mpc.task, task.control_period_s, *s.model);
+  task::ArrivalTracker tracker(*task.task, task.control_period_s);
   loop::ControlCycle<Clock> cycle(*s.transport, *s.controller, *s.guard, first);
   rt::PeriodicTimer<Clock> timer(period_ns);
   loop::LoopOptions lo;
   lo.max_cycles = o.cycles > 0 ? o.cycles : std::llround(o.duration_s * o.rate_hz);
   lo.lost_timeout_ns = std::llround(o.lost_timeout_s * 1e9);
   lo.stop = &g_stop;
-  out.arrivals.reserve(static_cast<std::size_t>(static_cast<double>(lo.max_cycles) * task.control_period_s /
-                                                (0.5 * task.mpc.task.cycle_period)) + 16);
+  out.arrivals.reserve(static_cast<std::size_t>(
+      task::ArrivalTracker::count(*task.task, static_cast<double>(lo.max_cycles) * task.control_period_s)) + 16);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   out.stop = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
     if (r.rx == loop::RxStatus::Fresh) {
       // Arrival at the end of each half cycle of the task clock: end-effector error from the measured joints.
-      if (task_metrics::Arrival a; tracker.update(r.task_t, cycle.measurement().x.q, a)) {
+      if (tracker.due(r.task_t)) {
+        solver::Vector3 p;
+        s.model->ee_position(cycle.measurement().x.q, p);
+        const task::Arrival a = tracker.arrive(r.task_t, p);
         out.last_ee_error_mm = a.ee_error_mm;
         if (out.arrivals.size() < out.arrivals.capacity()) out.arrivals.push_back(a);
       }

@@ -32,7 +32,8 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const control::TaskConfi
   j["horizon"] = r.horizon;
   j["node_dt"] = task.mpc.node_dt;
   j["control_period_s"] = task.control_period_s;
-  j["cycle_period_s"] = task.mpc.task.cycle_period;
+  j["task"] = task.task->kind();
+  j["cycle_period_s"] = task.task->period();
   j["velocity_limits"] = std::vector<double>(iiwa14::kVelocityLimit.begin(), iiwa14::kVelocityLimit.end());
   j["iterations"] = r.iterations;
   j["running_cost"] = r.running_cost;

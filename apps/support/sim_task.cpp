@@ -8,11 +8,11 @@ namespace app {
 
 namespace {
 
-SimTask read_sim(control::Section& top, double control_period_s) {
+SimTask read_sim(task::Section& top, double control_period_s) {
   SimTask t;
   t.config.control_dt = control_period_s;
   if (top.has("sim")) {
-    control::Section s = top.child("sim");
+    task::Section s = top.child("sim");
     sim::SimConfig& c = t.config;
     c.substeps = static_cast<int>(s.integer_or("substeps", 1, 1000, 10));
     c.integrator = s.choice("integrator", {"rk4", "semi_implicit_euler"}, "rk4") == "rk4"
@@ -29,7 +29,7 @@ SimTask read_sim(control::Section& top, double control_period_s) {
     top.skip("sim");
   }
   if (top.has("push")) {
-    control::Section p = top.child("push");
+    task::Section p = top.child("push");
     t.has_push = true;
     t.push.start = p.number("start", 0.0, 1e6);
     t.push.duration = p.number("duration", 0.0, 1e3);
@@ -43,23 +43,23 @@ SimTask read_sim(control::Section& top, double control_period_s) {
 
 }  // namespace
 
-ProgramTask read_program_task(const control::ConfigDocument& doc) {
+ProgramTask read_program_task(const task::ConfigDocument& doc) {
   try {
-    control::Section top = doc.top();
+    task::Section top = doc.top();
     ProgramTask t;
     t.task = control::read_task_config(top, doc.source());
     t.sim = read_sim(top, t.task.control_period_s);
     top.finish();
     return t;
   } catch (const YAML::Exception& e) {
-    throw control::ConfigError(doc.source() + ": " + e.what());
+    throw task::ConfigError(doc.source() + ": " + e.what());
   }
 }
 
 ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides) {
   return read_program_task(path.empty()
-                               ? control::ConfigDocument(kDefaultTask, "built-in pick_place.yaml", overrides)
-                               : control::ConfigDocument::from_file(path, overrides));
+                               ? task::ConfigDocument(kDefaultTask, "built-in pick_place.yaml", overrides)
+                               : task::ConfigDocument::from_file(path, overrides));
 }
 
 bool load_task(const std::string& path, const std::vector<std::string>& overrides, const char* program,

@@ -29,8 +29,8 @@ struct ProgramTask {
   SimTask sim;
 };
 
-// Every section of a document (throws control::ConfigError naming the key).
-ProgramTask read_program_task(const control::ConfigDocument& doc);
+// Every section of a document (throws task::ConfigError naming the key).
+ProgramTask read_program_task(const task::ConfigDocument& doc);
 // The document is `path`, or the built-in pick_place.yaml when path is empty; with the overrides.
 ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides);
 // The same for a program's start-up: prints "<program>: <message>" and returns false on error.

@@ -14,7 +14,7 @@
 #include <cstring>
 #include <ctime>
 
-namespace canbus {
+namespace can {
 
 namespace {
 std::int64_t clock_ns(clockid_t c) noexcept {
@@ -146,4 +146,4 @@ bool SocketCanPort::wait(std::int64_t until_ns) noexcept {
 
 std::int64_t SocketCanPort::now_ns() const noexcept { return clock_ns(CLOCK_MONOTONIC); }
 
-}  // namespace canbus
+}  // namespace can

@@ -2,14 +2,6 @@
 
 namespace control {
 
-namespace {
-// The TSID target: the target of the current half cycle (solver/pick_place.hpp).
-Eigen::Vector3d pick_place_target(double t, const void* user) {
-  const auto* task = static_cast<const iiwa_solver::PickPlaceParams*>(user);
-  return iiwa_solver::half_cycle_target(*task, iiwa_solver::half_cycle(*task, t));
-}
-}  // namespace
-
 const char* to_string(ControllerKind k) noexcept {
   switch (k) {
     case ControllerKind::ClosedLoopMpc: return "cl";
@@ -30,16 +22,16 @@ bool parse_controller_kind(std::string_view name, ControllerKind& out) noexcept 
 
 ControllerKind controller_kind(const std::string& name) {
   ControllerKind k;
-  if (!parse_controller_kind(name, k)) throw ConfigError("unknown controller '" + name + "' (expected cl, ol or tsid)");
+  if (!parse_controller_kind(name, k)) throw task::ConfigError("unknown controller '" + name + "' (expected cl, ol or tsid)");
   return k;
 }
 
 std::unique_ptr<Controller> make_controller(const TaskConfig& task, ControllerKind kind,
-                                            const iiwa_solver::RobotModel& robot) {
-  if (kind == ControllerKind::Tsid) return std::make_unique<TsidController>(task.tsid, &pick_place_target, &task.mpc.task);
+                                            const solver::RobotModel& robot) {
+  if (kind == ControllerKind::Tsid) return std::make_unique<TsidController>(task.tsid, task.task);
   MpcParams p = task.mpc;
   p.mode = kind == ControllerKind::ClosedLoopMpc ? MpcParams::Mode::ClosedLoop : MpcParams::Mode::OpenLoop;
-  return std::make_unique<MpcController>(p, robot);
+  return std::make_unique<MpcController>(p, robot, task.task);
 }
 
 }  // namespace control

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "control/task_costs.hpp"
+
 namespace control {
 
 namespace {
 
-using iiwa_solver::Status;
+using solver::Status;
 using Clock = std::chrono::steady_clock;
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
@@ -16,8 +18,8 @@ bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 
 }  // namespace
 
-iiwa_solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept {
-  using namespace iiwa_solver;
+solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept {
+  using namespace solver;
   NodeCosts run;
   run.state_weight = p.state_weight;
   run.state_ref.head<kNq>() = p.q_ref;
@@ -34,9 +36,9 @@ iiwa_solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept {
 }
 
 namespace {
-// The OCP of the pick-and-place task at x0 (task weights are written per tick by apply_pick_place).
-std::unique_ptr<iiwa_solver::OcpProblem> make_problem(const MpcParams& p, const iiwa_solver::VectorX& x0) {
-  using namespace iiwa_solver;
+// The OCP at x0 (the task's weights are written per tick by set_task_costs).
+std::unique_ptr<solver::OcpProblem> make_problem(const MpcParams& p, const solver::VectorX& x0) {
+  using namespace solver;
   auto ocp = std::make_unique<OcpProblem>();
   ocp->N = p.horizon;
   ocp->dt = p.node_dt;
@@ -50,7 +52,7 @@ std::unique_ptr<iiwa_solver::OcpProblem> make_problem(const MpcParams& p, const 
 }  // namespace
 
 const char* validate(const MpcParams& p) noexcept {
-  if (p.horizon < 1 || p.horizon > iiwa_solver::kMaxHorizon) return "horizon";
+  if (p.horizon < 1 || p.horizon > solver::kMaxHorizon) return "horizon";
   if (!finite_positive(p.node_dt)) return "node_dt";
   if (!finite_positive(p.control_dt) || p.control_dt > p.node_dt) return "control_dt";
   if (p.max_iterations < 1) return "max_iterations";
@@ -64,22 +66,16 @@ const char* validate(const MpcParams& p) noexcept {
   if (!finite_nonneg(p.limits_weight)) return "limits_weight";
   if (p.state_lower.hasNaN() || p.state_upper.hasNaN() || (p.state_lower.array() > p.state_upper.array()).any())
     return "state_limits";
-  const iiwa_solver::PickPlaceParams& t = p.task;
-  if (!t.target_a.allFinite()) return "target_a";
-  if (!t.target_b.allFinite()) return "target_b";
-  if (!finite_positive(t.cycle_period)) return "cycle_period";
-  if (!finite_positive(t.alpha)) return "alpha";
-  if (!std::isfinite(t.beta)) return "beta";
-  if (!finite_nonneg(t.epsilon)) return "epsilon";
-  if (!finite_nonneg(t.weight_scale)) return "weight_scale";
   if (!p.kp.allFinite() || (p.kp.array() < 0.0).any()) return "kp";
   if (!p.kd.allFinite() || (p.kd.array() < 0.0).any()) return "kd";
   return nullptr;
 }
 
-MpcController::MpcController(const MpcParams& p, const iiwa_solver::RobotModel& robot) : p_(p), robot_(robot) {
+MpcController::MpcController(const MpcParams& p, const solver::RobotModel& robot, std::shared_ptr<const task::Task> task)
+    : p_(p), robot_(robot), task_(std::move(task)) {
   if (const char* bad = validate(p)) throw std::invalid_argument(std::string("MPC parameter '") + bad + "' is invalid");
-  solver_ = std::make_unique<iiwa_solver::FddpSolver>(robot);
+  if (!task_) throw std::invalid_argument("the MPC needs a task");
+  solver_ = std::make_unique<solver::FddpSolver>(robot);
 }
 
 MpcController::~MpcController() = default;
@@ -90,14 +86,14 @@ const char* MpcController::name() const noexcept {
 
 bool MpcController::init(const JointState& x0) {
   if (!x0.q.allFinite() || !x0.v.allFinite()) return false;
-  iiwa_solver::VectorX x;
+  solver::VectorX x;
   x << x0.q, x0.v;
   const auto ocp = make_problem(p_, x);
-  iiwa_solver::SolverOptions o;
+  solver::SolverOptions o;
   o.max_iterations = 100;
   solver_->clear_deadline();
   if (solver_->init(*ocp, o) != Status::Ok) return false;
-  if (iiwa_solver::apply_pick_place(*solver_, p_.task, 0.0) != Status::Ok) return false;
+  if (set_task_costs(*solver_, *task_, 0.0) != Status::Ok) return false;
   const Status s = solver_->solve(100);
   if (s == Status::NonFinite || s == Status::InvalidInput || s == Status::NotInitialised) return false;
   o.max_iterations = p_.max_iterations;
@@ -120,7 +116,7 @@ bool MpcController::init(const JointState& x0) {
   return true;
 }
 
-TickStatus MpcController::fallback(iiwa_solver::Status why, Command& cmd) noexcept {
+TickStatus MpcController::fallback(solver::Status why, Command& cmd) noexcept {
   info_.solver_status = why;
   cmd.tau.setZero();
   cmd.gravity.setZero();
@@ -132,7 +128,7 @@ TickStatus MpcController::fallback(iiwa_solver::Status why, Command& cmd) noexce
 
 // The feedback phase: the prepared policy at the measured (closed loop) or predicted (open loop) state.
 TickStatus MpcController::feedback(double t, const JointState& measured, Command& cmd) noexcept {
-  using namespace iiwa_solver;
+  using namespace solver;
   tick_start_ = Clock::now();
   fed_back_ = true;
   ++stats_.ticks;
@@ -175,7 +171,7 @@ TickStatus MpcController::feedback(double t, const JointState& measured, Command
 // iterations, the next policy; within the budget from the measurement on.
 void MpcController::prepare() noexcept {
   const Clock::time_point t0 = Clock::now();
-  iiwa_solver::FddpSolver& s = *solver_;
+  solver::FddpSolver& s = *solver_;
   if (!fed_back_) {  // the caller's guard kept the measurement from feedback(): no step this cycle
     tick_start_ = t0;
     measurement_ok_ = false;
@@ -213,8 +209,8 @@ void MpcController::prepare() noexcept {
 }
 
 // Accounts the solver phase that just ran (its SolveInfo); false when it failed.
-bool MpcController::account(iiwa_solver::Status st) noexcept {
-  const iiwa_solver::SolveInfo& i = solver_->info();
+bool MpcController::account(solver::Status st) noexcept {
+  const solver::SolveInfo& i = solver_->info();
   info_.forward_passes += i.forward_passes;
   info_.backward_passes += i.backward_passes;
   info_.budget_cut = info_.budget_cut || i.budget_cut;
@@ -222,8 +218,8 @@ bool MpcController::account(iiwa_solver::Status st) noexcept {
 }
 
 // false when a solver call failed (a budget cut, Timeout, is not a failure).
-bool MpcController::accept(iiwa_solver::Status st) noexcept {
-  using iiwa_solver::Status;
+bool MpcController::accept(solver::Status st) noexcept {
+  using solver::Status;
   const bool failed = st == Status::NonFinite || st == Status::InvalidInput || st == Status::NotInitialised ||
                       st == Status::RegularisationLimit || st == Status::LineSearchFailed;
   info_.solver_status = st;
@@ -232,7 +228,7 @@ bool MpcController::accept(iiwa_solver::Status st) noexcept {
 
 // 1. x0 <- x_s and the prepared step from it.
 bool MpcController::step() noexcept {
-  iiwa_solver::FddpSolver& s = *solver_;
+  solver::FddpSolver& s = *solver_;
   if (!accept(s.set_x0(x_start_))) return false;
   if (!account(s.apply_direction())) return false;
   ++info_.iterations;
@@ -242,12 +238,12 @@ bool MpcController::step() noexcept {
 
 // 2-4. The warm start for t_next: shift by dt / delta, x0 <- x1*, the weights, further iterations.
 bool MpcController::warm_start_next(double t_next) noexcept {
-  iiwa_solver::FddpSolver& s = *solver_;
+  solver::FddpSolver& s = *solver_;
   const double phi = p_.control_dt / p_.node_dt;
   if (!accept(s.shift_warm_start(phi, p_.warm_start == MpcParams::WarmStart::Interpolate))) return false;
   x_pred_ = s.xs()[0];
   if (!accept(s.set_x0(x_pred_))) return false;
-  if (!accept(iiwa_solver::apply_pick_place(s, p_.task, t_next))) return false;
+  if (!accept(set_task_costs(s, *task_, t_next))) return false;
   if (p_.max_iterations > 1 && !info_.budget_cut) {
     if (!account(s.solve(p_.max_iterations - 1))) return false;
     info_.iterations += s.info().iterations;
@@ -257,27 +253,27 @@ bool MpcController::warm_start_next(double t_next) noexcept {
 
 // After a failure: the quasi-static guess at the measured state, the weights for t_next.
 bool MpcController::restart(double t_next) noexcept {
-  iiwa_solver::FddpSolver& s = *solver_;
-  const iiwa_solver::VectorX& x = x_meas_;
+  solver::FddpSolver& s = *solver_;
+  const solver::VectorX& x = x_meas_;
   ++stats_.restarts;
   need_reset_ = false;
   x_pred_ = x;
   if (!accept(s.set_x0(x))) return false;
   s.set_quasi_static_guess();
-  return accept(iiwa_solver::apply_pick_place(s, p_.task, t_next));
+  return accept(set_task_costs(s, *task_, t_next));
 }
 
 // 5. Derivatives and backward pass: the next feedback's k_0, K_0 (a budget cut keeps the last gains).
 void MpcController::prepare_policy() noexcept {
-  iiwa_solver::FddpSolver& s = *solver_;
-  const iiwa_solver::Status st = s.prepare_direction();
+  solver::FddpSolver& s = *solver_;
+  const solver::Status st = s.prepare_direction();
   if (!account(st)) {
     ++stats_.prepare_failures;
     need_reset_ = true;
     policy_ok_ = false;
     return;
   }
-  if (st == iiwa_solver::Status::Ok) policy_ok_ = true;
+  if (st == solver::Status::Ok) policy_ok_ = true;
 }
 
 }  // namespace control

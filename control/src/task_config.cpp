@@ -2,10 +2,14 @@
 
 #include <cmath>
 #include <iiwa14/dynamics.hpp>
-#include <iiwa_solver/iiwa_robot.hpp>
+#include <solver/iiwa_robot.hpp>
 #include <sstream>
+#include <task/task_reader.hpp>
 
 namespace control {
+
+using task::ConfigError;
+using task::Section;
 
 namespace {
 
@@ -37,23 +41,6 @@ std::string target_reachability(const Eigen::Vector3d& p) {
 
 namespace {
 
-// --- task (paper eq. 12-16)
-void read_task(Section& top, iiwa_solver::PickPlaceParams& pp) {
-  Section task = top.child("task");
-  pp.target_a = task.vector<3>("target_a", -10, 10);
-  pp.target_b = task.vector<3>("target_b", -10, 10);
-  for (const char* k : {"target_a", "target_b"}) {
-    const std::string why = target_reachability(std::string(k) == "target_a" ? pp.target_a : pp.target_b);
-    if (!why.empty()) task.fail(task.key(k), why);
-  }
-  pp.cycle_period = task.number("cycle_period", 1e-2, 1e4);
-  pp.alpha = task.number("alpha", 1e-6, 1e3);
-  pp.beta = task.number("beta", 0.0, 1e4);
-  pp.epsilon = task.number("epsilon", 0.0, 1e6);
-  pp.weight_scale = task.number("weight_scale", 0.0, 1e12);
-  task.finish();
-}
-
 // --- initial state (within the URDF limits)
 void read_initial_state(Section& top, JointState& x) {
   Section init = top.child("initial_state");
@@ -72,7 +59,7 @@ void read_initial_state(Section& top, JointState& x) {
 // --- OCP
 void read_ocp(Section& top, MpcParams& m) {
   Section ocp = top.child("ocp");
-  m.horizon = static_cast<int>(ocp.integer("horizon", 1, iiwa_solver::kMaxHorizon));
+  m.horizon = static_cast<int>(ocp.integer("horizon", 1, solver::kMaxHorizon));
   m.node_dt = ocp.number("node_dt", 1e-4, 1.0);
   m.state_weight = ocp.number("state_weight", 0.0, 1e12);
   m.q_weight = ocp.number("q_weight", 0.0, 1e12);
@@ -81,7 +68,7 @@ void read_ocp(Section& top, MpcParams& m) {
   m.limits_weight = ocp.number("limits_weight", 0.0, 1e12);
   const double v_fraction = ocp.number_or("velocity_barrier_fraction", 0.1, 1.0, 1.0);
   ocp.finish();
-  iiwa_solver::iiwa14_limits().state_box(m.state_lower, m.state_upper);
+  solver::iiwa14_limits().state_box(m.state_lower, m.state_upper);
   m.state_lower.tail<kNq>() *= v_fraction;
   m.state_upper.tail<kNq>() *= v_fraction;
 }
@@ -97,7 +84,7 @@ void read_mpc(Section& top, MpcParams& m) {
   m.warm_start = mpc.choice("warm_start", {"interpolate", "exact"}, "interpolate") == "interpolate"
                      ? MpcParams::WarmStart::Interpolate
                      : MpcParams::WarmStart::Exact;
-  m.relinearise_nodes = static_cast<int>(mpc.integer_or("relinearise_nodes", -1, iiwa_solver::kMaxHorizon, -1));
+  m.relinearise_nodes = static_cast<int>(mpc.integer_or("relinearise_nodes", -1, solver::kMaxHorizon, -1));
   m.full_step = mpc.choice("line_search", {"full_step", "armijo"}, "full_step") == "full_step";
   if (m.full_step && m.relinearise_nodes >= 0 && m.relinearise_nodes < m.horizon)
     mpc.fail("mpc.relinearise_nodes",
@@ -126,7 +113,7 @@ void read_tsid(Section& top, TsidParams& t) {
 }
 
 // --- command guard (optional section: defaults)
-void read_guard(Section& top, GuardConfig& g) {
+void read_guard(Section& top, safety::GuardConfig& g) {
   if (!top.has("guard")) return top.skip("guard");
   Section gs = top.child("guard");
   if (gs.has("torque_limit")) g.torque_limit = gs.vector<kNq>("torque_limit", 1e-3, 1e6);
@@ -146,7 +133,7 @@ TaskConfig read_task_config(Section& top, const std::string& source) {
   c.source = source;
   try {
     c.duration_s = top.number_or("duration_s", 1e-3, 1e6, 10.0);
-    read_task(top, c.mpc.task);
+    c.task = task::read_task(top, &target_reachability);
     read_initial_state(top, c.initial);
     read_ocp(top, c.mpc);
     c.mpc.q_ref = c.initial.q;
@@ -173,7 +160,7 @@ bool set_control_period(TaskConfig& task, double period_s) noexcept {
 
 namespace {
 // The controller's sections of a whole document; the simulator's (sim, push) are accepted unread.
-TaskConfig read_controller_document(const ConfigDocument& doc) {
+TaskConfig read_controller_document(const task::ConfigDocument& doc) {
   try {
     Section top = doc.top();
     TaskConfig c = read_task_config(top, doc.source());
@@ -189,11 +176,11 @@ TaskConfig read_controller_document(const ConfigDocument& doc) {
 
 TaskConfig parse_task_config(const std::string& text, const std::string& source,
                              const std::vector<std::string>& overrides) {
-  return read_controller_document(ConfigDocument(text, source, overrides));
+  return read_controller_document(task::ConfigDocument(text, source, overrides));
 }
 
 TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides) {
-  return read_controller_document(ConfigDocument::from_file(path, overrides));
+  return read_controller_document(task::ConfigDocument::from_file(path, overrides));
 }
 
 }  // namespace control

@@ -2,13 +2,15 @@
 
 #include <Eigen/Cholesky>
 #include <iiwa14/dynamics.hpp>
+#include <stdexcept>
 
 namespace control {
 
-TsidController::TsidController(const TsidParams& p, Target target, const void* user)
-    : p_(p), target_(target), user_(user) {}
+TsidController::TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task) : p_(p), task_(std::move(task)) {
+  if (!task_) throw std::invalid_argument("TSID needs a task");
+}
 
-bool TsidController::init(const JointState& x0) { return x0.q.allFinite() && x0.v.allFinite() && target_ != nullptr; }
+bool TsidController::init(const JointState& x0) { return x0.q.allFinite() && x0.v.allFinite(); }
 
 TickStatus TsidController::feedback(double t, const JointState& x, Command& cmd) noexcept {
   cmd.tau.setZero();
@@ -30,7 +32,7 @@ TickStatus TsidController::feedback(double t, const JointState& x, Command& cmd)
   iiwa14::nle(x.q, x.v, b);
   iiwa14::gravity(x.q, g);
 
-  const Eigen::Vector3d a_task = p_.kp_task * (target_(t, user_) - oMee.translation) - p_.kd_task * pdot;
+  const Eigen::Vector3d a_task = p_.kp_task * (task_->target(t) - oMee.translation) - p_.kd_task * pdot;
   const VectorQ a_post = p_.kp_post * (p_.q_ref - x.q) - p_.kd_post * x.v;
 
   MatrixQ H = p_.w_task * J.transpose() * J + p_.w_tau * M.transpose() * M;

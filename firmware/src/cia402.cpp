@@ -1,6 +1,6 @@
 #include "firmware/cia402.hpp"
 
-namespace fw {
+namespace firmware {
 
 State402 apply_command(State402 s, Command402 c, bool fault_present) noexcept {
   switch (s) {
@@ -36,7 +36,7 @@ State402 apply_command(State402 s, Command402 c, bool fault_present) noexcept {
 }
 
 Command402 PowerStateMachine::controlword(std::uint16_t cw, bool fault_present) noexcept {
-  const Command402 c = canbus::decode_command(cw, last_cw_);
+  const Command402 c = can::decode_command(cw, last_cw_);
   last_cw_ = cw;
   state_ = apply_command(state_, c, fault_present);
   return c;
@@ -51,4 +51,4 @@ void PowerStateMachine::reaction_complete() noexcept {
   else if (state_ == State402::QuickStopActive) state_ = State402::SwitchOnDisabled;
 }
 
-}  // namespace fw
+}  // namespace firmware

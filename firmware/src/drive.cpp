@@ -3,16 +3,16 @@
 #include <cmath>
 #include <safety/damped_hold.hpp>
 
-namespace fw {
+namespace firmware {
 
-using namespace canbus;
+using namespace can;
 
 namespace {
 constexpr int kHeartbeatSlots = 8;  // SYNC-aligned heartbeat: node n sends at SYNC counters = n (mod 8)
 }
 
 Drive::Drive(const DriveConfig& c, const Hal& hal) noexcept
-    : cfg_(c), hal_(hal), lsb_(canbus::torque_lsb(c.rated_torque_nm)), cycle_us_(c.cycle_period_us),
+    : cfg_(c), hal_(hal), lsb_(can::torque_lsb(c.rated_torque_nm)), cycle_us_(c.cycle_period_us),
       heartbeat_ms_(c.heartbeat_ms), watchdog_cycles_(c.watchdog_cycles),
       damping_mnms_(static_cast<std::uint32_t>(std::lround(c.quick_stop_damping * 1000.0))), slope_(c.torque_slope) {}
 
@@ -325,4 +325,4 @@ void Drive::heartbeat(std::uint32_t now) noexcept {
   next_hb_us_ = now + heartbeat_ms_ * 1000u;
 }
 
-}  // namespace fw
+}  // namespace firmware

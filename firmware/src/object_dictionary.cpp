@@ -14,9 +14,9 @@
 
 #include "firmware/drive.hpp"
 
-namespace fw {
+namespace firmware {
 
-using namespace canbus;
+using namespace can;
 
 namespace {
 constexpr std::uint32_t kDeviceType = 0x00020192;
@@ -141,4 +141,4 @@ void Drive::on_sdo(const Frame& f) noexcept {
   send(encode_sdo(kIdSdoTxBase + cfg_.node, res));
 }
 
-}  // namespace fw
+}  // namespace firmware

@@ -8,7 +8,7 @@
 
 namespace loop {
 
-using namespace canbus;
+using namespace can;
 using nlohmann::json;
 
 namespace {

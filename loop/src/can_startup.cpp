@@ -8,7 +8,7 @@
 
 namespace loop {
 
-using namespace canbus;
+using namespace can;
 
 namespace {
 std::string hex(std::uint32_t v, int digits) {

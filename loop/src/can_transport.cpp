@@ -7,7 +7,7 @@
 
 namespace loop {
 
-using namespace canbus;
+using namespace can;
 
 const char* to_string(CanStop s) noexcept {
   switch (s) {

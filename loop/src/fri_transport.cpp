@@ -95,7 +95,7 @@ void FriTransport::fill(Measurement& m) noexcept {
   m.t_ns = robot_time_ns(d);
   m.t = 1e-9 * static_cast<double>(m.t_ns);
   track_safety_state(d);
-  for (int j = 0; j < iiwa_solver::kNq; ++j) {
+  for (int j = 0; j < solver::kNq; ++j) {
     m.x.q(j) = d.measured_joint_position[static_cast<std::size_t>(j)];
     m.tau_measured(j) = d.measured_torque[static_cast<std::size_t>(j)];
   }

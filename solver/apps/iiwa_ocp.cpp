@@ -18,13 +18,13 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "iiwa_solver/fddp.hpp"
-#include "iiwa_solver/iiwa_robot.hpp"
-#include "iiwa_solver/problem_json.hpp"
+#include "solver/fddp.hpp"
+#include "solver/iiwa_robot.hpp"
+#include "solver/problem_json.hpp"
 
 namespace {
 
-using namespace iiwa_solver;
+using namespace solver;
 using nlohmann::json;
 
 template <typename V>

@@ -1,10 +1,10 @@
 // Projected-Newton box QP (see box_qp.hpp). Fixed size: the free block is handled by replacing the
 // clamped rows/columns of H with the identity, so every factorisation is a 7x7 LDL^T without gathering.
-#include "iiwa_solver/box_qp.hpp"
+#include "solver/box_qp.hpp"
 
 #include "kernels.hpp"
 
-namespace iiwa_solver {
+namespace solver {
 
 namespace {
 
@@ -95,4 +95,4 @@ bool box_qp_solve(const MatrixU& H, const VectorU& q, const VectorU& lb, const V
   return true;
 }
 
-}  // namespace iiwa_solver
+}  // namespace solver

@@ -2,9 +2,9 @@
 // Each kernel adds s * (value, gradient, Gauss-Newton Hessian) of one term, s = weight * scale.
 #pragma once
 
-#include "iiwa_solver/costs.hpp"
+#include "solver/costs.hpp"
 
-namespace iiwa_solver::detail {
+namespace solver::detail {
 
 // What a node's terms need from the robot.
 struct CostNeeds {
@@ -171,4 +171,4 @@ inline double acc_state_limits(const NodeCosts& c, const VectorX& x, double scal
   return 0.5 * s * value;
 }
 
-}  // namespace iiwa_solver::detail
+}  // namespace solver::detail

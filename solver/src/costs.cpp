@@ -1,11 +1,11 @@
 // Validation and single-term evaluation of the cost terms (costs.hpp).
-#include "iiwa_solver/costs.hpp"
+#include "solver/costs.hpp"
 
 #include <cmath>
 
 #include "cost_kernels.hpp"
 
-namespace iiwa_solver {
+namespace solver {
 
 namespace {
 bool finite_nonneg(double w) noexcept { return std::isfinite(w) && w >= 0.0; }
@@ -108,4 +108,4 @@ double cost_term_value(const RobotModel& robot, const NodeCosts& costs, CostTerm
   return 0.0;
 }
 
-}  // namespace iiwa_solver
+}  // namespace solver

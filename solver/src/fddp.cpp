@@ -9,7 +9,7 @@
 
 #include "fddp_workspace.hpp"
 
-namespace iiwa_solver {
+namespace solver {
 
 using detail::bounded;
 using detail::kAlphas;
@@ -725,4 +725,4 @@ void FddpSolver::expected_improvement(double& d1, double& d2) const noexcept {
   d2 = w.dq - 2.0 * dv;
 }
 
-}  // namespace iiwa_solver
+}  // namespace solver

@@ -4,7 +4,7 @@
 
 #include "fddp_workspace.hpp"
 
-namespace iiwa_solver {
+namespace solver {
 
 namespace {
 
@@ -299,4 +299,4 @@ std::span<const IterationRecord> FddpSolver::iteration_log() const noexcept {
 }
 
 
-}  // namespace iiwa_solver
+}  // namespace solver

@@ -7,12 +7,12 @@
 #include <chrono>
 #include <cmath>
 
-#include "iiwa_solver/box_qp.hpp"
-#include "iiwa_solver/fddp.hpp"
-#include "iiwa_solver/node.hpp"
+#include "solver/box_qp.hpp"
+#include "solver/fddp.hpp"
+#include "solver/node.hpp"
 #include "kernels.hpp"
 
-namespace iiwa_solver {
+namespace solver {
 
 namespace detail {
 
@@ -116,4 +116,4 @@ inline void node_hook(const FddpWorkspace& w, int node) noexcept {
 
 }  // namespace detail
 
-}  // namespace iiwa_solver
+}  // namespace solver

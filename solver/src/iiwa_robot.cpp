@@ -1,9 +1,9 @@
 // RobotModel adapter over the generated iiwa14 dynamics (frame 'contact', armature in M).
-#include "iiwa_solver/iiwa_robot.hpp"
+#include "solver/iiwa_robot.hpp"
 
 #include <iiwa14/dynamics.hpp>
 
-namespace iiwa_solver {
+namespace solver {
 
 namespace {
 
@@ -75,4 +75,4 @@ const Iiwa14Limits& iiwa14_limits() noexcept { return kLimits; }
 
 void iiwa14_state_limits(VectorX& lower, VectorX& upper) noexcept { kLimits.state_box(lower, upper); }
 
-}  // namespace iiwa_solver
+}  // namespace solver

@@ -7,13 +7,13 @@
 #include <cmath>
 #include <type_traits>
 
-#include "iiwa_solver/types.hpp"
+#include "solver/types.hpp"
 
 #if defined(__AVX2__)
 #include <immintrin.h>
 #endif
 
-namespace iiwa_solver::detail {
+namespace solver::detail {
 
 // LDL^T factorisation of a symmetric 7x7 matrix (lower triangle read): H = L D L^T, L unit lower.
 // Returns false unless every pivot is positive and finite (H not positive definite).
@@ -285,4 +285,4 @@ inline double assemble_value_function(const MatrixP& Lxx, const MatrixP& P, cons
 #endif
 }
 
-}  // namespace iiwa_solver::detail
+}  // namespace solver::detail

@@ -1,8 +1,8 @@
-#include "iiwa_solver/linear_robot.hpp"
+#include "solver/linear_robot.hpp"
 
 #include <limits>
 
-namespace iiwa_solver {
+namespace solver {
 
 void LinearRobot::forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau,
                                    VectorQ& a) const noexcept {
@@ -67,4 +67,4 @@ void LinearRobot::gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_
   dg_dq = G;
 }
 
-}  // namespace iiwa_solver
+}  // namespace solver

@@ -1,9 +1,9 @@
 // Node values and linearisations (see node.hpp for the maths).
-#include "iiwa_solver/node.hpp"
+#include "solver/node.hpp"
 
 #include "cost_kernels.hpp"
 
-namespace iiwa_solver {
+namespace solver {
 
 using detail::CostNeeds;
 using detail::Kinematics;
@@ -171,4 +171,4 @@ void to_dense(const TerminalLinearisation& lin, DenseLinearisation& out) noexcep
   out.Luu.setZero();
 }
 
-}  // namespace iiwa_solver
+}  // namespace solver

@@ -1,8 +1,8 @@
-#include "iiwa_solver/problem.hpp"
+#include "solver/problem.hpp"
 
 #include <cmath>
 
-namespace iiwa_solver {
+namespace solver {
 
 const char* to_string(Status s) noexcept {
   switch (s) {
@@ -39,4 +39,4 @@ ProblemError validate_problem(const OcpProblem& p) noexcept {
   return {};
 }
 
-}  // namespace iiwa_solver
+}  // namespace solver

@@ -1,6 +1,6 @@
 // Parser of the reference problem files. Every check throws a FormatError carrying the key path; the
 // public functions translate it (and nlohmann's own exceptions) into ProblemFile::error.
-#include "iiwa_solver/problem_json.hpp"
+#include "solver/problem_json.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace iiwa_solver {
+namespace solver {
 
 namespace {
 
@@ -298,4 +298,4 @@ ProblemFile read_problem_file(const std::string& path) {
   return parse_problem_text(ss.str());
 }
 
-}  // namespace iiwa_solver
+}  // namespace solver

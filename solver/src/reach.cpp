@@ -1,8 +1,8 @@
-#include "iiwa_solver/reach.hpp"
+#include "solver/reach.hpp"
 
-#include "iiwa_solver/iiwa_robot.hpp"
+#include "solver/iiwa_robot.hpp"
 
-namespace iiwa_solver {
+namespace solver {
 
 std::unique_ptr<OcpProblem> make_reach_problem(const ReachOptions& options) {
   auto p = std::make_unique<OcpProblem>();
@@ -33,4 +33,4 @@ std::unique_ptr<OcpProblem> make_reach_problem(const ReachOptions& options) {
   return p;
 }
 
-}  // namespace iiwa_solver
+}  // namespace solver

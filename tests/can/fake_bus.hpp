@@ -14,21 +14,21 @@ namespace testbus {
 
 class FakeBus;
 
-class FakePort final : public canbus::Port {
+class FakePort final : public can::Port {
  public:
   explicit FakePort(FakeBus& bus);
-  canbus::PortStatus send(const canbus::Frame& f) noexcept override;
-  canbus::PortStatus receive(canbus::Frame& f) noexcept override {
-    if (rx.empty()) return canbus::PortStatus::Empty;
+  can::PortStatus send(const can::Frame& f) noexcept override;
+  can::PortStatus receive(can::Frame& f) noexcept override {
+    if (rx.empty()) return can::PortStatus::Empty;
     f = rx.front();
     rx.pop_front();
-    return canbus::PortStatus::Ok;
+    return can::PortStatus::Ok;
   }
   bool wait(std::int64_t until_ns) noexcept override;
   std::int64_t now_ns() const noexcept override;
 
-  std::deque<canbus::Frame> rx;
-  std::vector<canbus::Frame> sent;
+  std::deque<can::Frame> rx;
+  std::vector<can::Frame> sent;
   bool fail_send = false;
 
  private:
@@ -41,9 +41,9 @@ class FakeBus {
   std::int64_t step_ns = 50'000;              // the clock's step while waiting
   std::function<void(std::int64_t)> env;      // the rest of the bus at time t
   std::vector<FakePort*> ports;
-  std::vector<canbus::Frame> wire;            // every frame, in order (for the tests' checks)
+  std::vector<can::Frame> wire;            // every frame, in order (for the tests' checks)
 
-  void deliver(const FakePort* from, const canbus::Frame& f) {
+  void deliver(const FakePort* from, const can::Frame& f) {
     wire.push_back(f);
     for (FakePort* p : ports)
       if (p != from) p->rx.push_back(f);
@@ -67,11 +67,11 @@ class FakeBus {
 };
 
 inline FakePort::FakePort(FakeBus& bus) : bus_(bus) { bus.ports.push_back(this); }
-inline canbus::PortStatus FakePort::send(const canbus::Frame& f) noexcept {
-  if (fail_send) return canbus::PortStatus::Error;
+inline can::PortStatus FakePort::send(const can::Frame& f) noexcept {
+  if (fail_send) return can::PortStatus::Error;
   sent.push_back(f);
   bus_.deliver(this, f);
-  return canbus::PortStatus::Ok;
+  return can::PortStatus::Ok;
 }
 inline bool FakePort::wait(std::int64_t until_ns) noexcept {
   if (!rx.empty()) return true;

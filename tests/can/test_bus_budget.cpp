@@ -5,7 +5,7 @@
 #include <can/bus_budget.hpp>
 #include <cstdio>
 
-using namespace canbus;
+using namespace can;
 
 TEST(BusBudget, ClassicFrameLengthsMatchTheKnownWorstCase) {
   // 8 data bytes, 11-bit id: 111 bits unstuffed + 24 stuff bits worst case = 135 (Davis et al. 2007).

@@ -6,21 +6,21 @@
 
 #include <can/bus_budget.hpp>
 #include <cmath>
-#include <drive_plant.hpp>
+#include <sim/drive_plant.hpp>
 #include <firmware/drive.hpp>
 #include <loop/can_transport.hpp>
-#include <control/command_guard.hpp>
+#include <safety/command_guard.hpp>
 #include <control/controller_factory.hpp>
-#include <iiwa_solver/iiwa_robot.hpp>
+#include <solver/iiwa_robot.hpp>
 #include <loop/control_loop.hpp>
 #include <memory>
 #include <sim_task.hpp>
-#include <task_metrics/arrivals.hpp>
+#include <task/arrivals.hpp>
 #include <nlohmann/json.hpp>
 
 #include "fake_bus.hpp"
 
-using namespace canbus;
+using namespace can;
 using testbus::FakeBus;
 using testbus::FakePort;
 
@@ -32,9 +32,9 @@ struct Arm {
   FakeBus bus;
   FakePort master_port{bus};
   std::vector<std::unique_ptr<FakePort>> ports;
-  testbus::FakeMicros<fw::Clock> clock{bus};
-  std::unique_ptr<drive_sim::DrivePlant> plant;
-  std::vector<std::unique_ptr<fw::Drive>> drives;
+  testbus::FakeMicros<firmware::Clock> clock{bus};
+  std::unique_ptr<sim::DrivePlant> plant;
+  std::vector<std::unique_ptr<firmware::Drive>> drives;
   std::unique_ptr<loop::CanTransport> master;
   loop::CanTransportConfig cfg;
   sim::VectorQ q0;
@@ -51,13 +51,13 @@ struct Arm {
     sim::SimConfig sc;
     sc.control_dt = 1e-9 * static_cast<double>(period);
     cfg.period_s = sc.control_dt;
-    plant = std::make_unique<drive_sim::DrivePlant>(sc, q0);
+    plant = std::make_unique<sim::DrivePlant>(sc, q0);
     for (int j = 0; j < num_drives; ++j) {
       ports.push_back(std::make_unique<FakePort>(bus));
-      fw::DriveConfig dc;
+      firmware::DriveConfig dc;
       dc.node = static_cast<std::uint8_t>(j + 1);
       dc.rated_torque_nm = iiwa14::kEffortLimit[static_cast<std::size_t>(j)] * (j == 2 ? rated_scale_joint3 : 1.0);
-      drives.push_back(std::make_unique<fw::Drive>(dc, fw::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
+      drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
     }
     for (std::size_t j = 0; j < 7; ++j) {
       cfg.rated_torque_nm[j] = iiwa14::kEffortLimit[j];
@@ -386,12 +386,12 @@ void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, lo
   for (std::size_t j = 0; j < 7; ++j) a.cfg.max_torque_nm[j] = std::min(iiwa14::kEffortLimit[j], task.guard.torque_limit(static_cast<int>(j)));
   a.cfg.torque_rate_limit = task.guard.torque_rate_limit;
   a.make_master();
-  const iiwa_solver::RobotModel& model = iiwa_solver::iiwa14_robot();
+  const solver::RobotModel& model = solver::iiwa14_robot();
   auto controller = control::make_controller(task, kind, model);
-  control::GuardConfig gc = task.guard;
+  safety::GuardConfig gc = task.guard;
   gc.robot_adds_gravity = a.master->robot_adds_gravity();
   ASSERT_FALSE(gc.robot_adds_gravity);
-  control::CommandGuard guard(gc, iiwa_solver::iiwa14_limits(), model);
+  safety::CommandGuard guard(gc, solver::iiwa14_limits(), model);
   std::string error;
   loop::Measurement first;
   ASSERT_TRUE(a.master->start(2.0, first, error)) << error;
@@ -405,17 +405,20 @@ void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, lo
   loop::LoopMonitor monitor(100, nullptr);
   loop::LoopOptions lo;
   lo.max_cycles = cycles;
-  task_metrics::ArrivalTracker tracker(task.mpc.task, task.control_period_s, model);
-  std::vector<task_metrics::Arrival> arrivals;
+  task::ArrivalTracker tracker(*task.task, task.control_period_s);
+  std::vector<task::Arrival> arrivals;
   const loop::StopReason st = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
-    task_metrics::Arrival x;
-    if (r.rx == loop::RxStatus::Fresh && tracker.update(r.t, cycle.measurement().x.q, x) && arrivals.size() < 64) arrivals.push_back(x);
+    if (r.rx != loop::RxStatus::Fresh || !tracker.due(r.t)) return;
+    solver::Vector3 p;
+    model.ee_position(cycle.measurement().x.q, p);
+    const task::Arrival x = tracker.arrive(r.t, p);
+    if (arrivals.size() < 64) arrivals.push_back(x);
   });
   EXPECT_EQ(st, loop::StopReason::Completed);
   EXPECT_EQ(cycle.counters().hold_cycles, 0u);
   EXPECT_EQ(cycle.counters().commanded, static_cast<std::uint64_t>(cycles));
   EXPECT_EQ(guard.counters().trips, 0u) << "first trip at cycle " << guard.counters().first_trip.cycle << ": "
-                                        << control::to_string(guard.counters().first_trip.reason) << ", joint "
+                                        << safety::to_string(guard.counters().first_trip.reason) << ", joint "
                                         << guard.counters().first_trip.joint << ", value "
                                         << guard.counters().first_trip.value;
   EXPECT_FALSE(a.master->stopped());

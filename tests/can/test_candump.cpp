@@ -5,7 +5,7 @@
 #include <can/drive_protocol.hpp>
 #include <string>
 
-using namespace canbus;
+using namespace can;
 
 static std::string line(const Frame& f, const char* ifname = "vcan0") {
   char buf[kCandumpLineMax];

@@ -10,7 +10,7 @@
 
 #include "fake_bus.hpp"
 
-using namespace canbus;
+using namespace can;
 using testbus::FakeBus;
 using testbus::FakePort;
 
@@ -20,16 +20,16 @@ struct Bench {
   FakeBus bus;
   FakePort master{bus};
   FakePort drive_port{bus};
-  testbus::FakeMicros<fw::Clock> clock{bus};
-  fw::SimMotor motor;
-  fw::DriveConfig cfg = [] {
-    fw::DriveConfig c;
+  testbus::FakeMicros<firmware::Clock> clock{bus};
+  firmware::SimMotor motor;
+  firmware::DriveConfig cfg = [] {
+    firmware::DriveConfig c;
     c.node = 3;
     c.rated_torque_nm = 176.0;
     c.heartbeat_ms = 100;
     return c;
   }();
-  fw::Drive drive{cfg, fw::Hal{drive_port, clock, motor}};
+  firmware::Drive drive{cfg, firmware::Hal{drive_port, clock, motor}};
   std::uint8_t counter = 0;
 
   Bench() {
@@ -280,7 +280,7 @@ TEST(Drive, QuickStopEndsInSwitchOnDisabled) {
 }
 
 TEST(Drive, EveryStateMachineTransitionByControlword) {
-  using fw::apply_command;
+  using firmware::apply_command;
   using S = State402;
   using C = Command402;
   EXPECT_EQ(apply_command(S::SwitchOnDisabled, C::Shutdown, false), S::ReadyToSwitchOn);     // 2

@@ -8,7 +8,7 @@
 #include <iiwa14/dynamics.hpp>
 #include <random>
 
-using namespace canbus;
+using namespace can;
 
 TEST(Protocol, FeedbackBytesAreLittleEndianAtTheirOffsets) {
   FeedbackPdo p{0x1237, -2, -300, 12345, 17, kFbTorqueClamped};

@@ -105,7 +105,7 @@ TEST(ClosedLoop, NormalMpcRunsNeverTouchTheGuard) {
 }
 
 TEST(ClosedLoop, UnknownControllerIsAnError) {
-  EXPECT_THROW(run(task(), "pid", 1.0), control::ConfigError);
+  EXPECT_THROW(run(task(), "pid", 1.0), task::ConfigError);
 }
 
 }  // namespace

@@ -4,11 +4,12 @@
 
 #include <cmath>
 #include <iiwa14/dynamics.hpp>
-#include <iiwa_solver/iiwa_robot.hpp>
-#include <iiwa_solver/node.hpp>
+#include <solver/iiwa_robot.hpp>
+#include <solver/node.hpp>
 
 #include "../support/alloc_counter.hpp"
 #include "control/mpc.hpp"
+#include "control/task_costs.hpp"
 #include "control/task_config.hpp"
 
 namespace {
@@ -17,7 +18,7 @@ using control::JointState;
 using control::MpcController;
 using control::MpcParams;
 using control::VectorQ;
-using iiwa_solver::VectorX;
+using solver::VectorX;
 
 MpcParams params(MpcParams::Mode mode) {
   MpcParams p = control::load_task_config(IIWA_DEFAULT_TASK).mpc;
@@ -27,6 +28,9 @@ MpcParams params(MpcParams::Mode mode) {
 
 JointState start() { return control::load_task_config(IIWA_DEFAULT_TASK).initial; }
 
+// The task of the default task file (robot/tasks/pick_place.yaml).
+std::shared_ptr<const task::Task> pick_place() { return control::load_task_config(IIWA_DEFAULT_TASK).task; }
+
 // The closed-loop tick: the command is the plan's first control at the measured state, and the
 // preparation after it steps from that state. Checked against the arm's own dynamics (iiwa14::aba,
 // verified against Pinocchio), not against the controller's formula: driving the arm from the
@@ -35,7 +39,7 @@ JointState start() { return control::load_task_config(IIWA_DEFAULT_TASK).initial
 // adding its own g(q), applies the commanded torque to within the change of gravity over 1 ms.
 TEST(Mpc, ClosedLoopCommandsThePlansFirstControlFromTheMeasurement) {
   const MpcParams p = params(MpcParams::Mode::ClosedLoop);
-  MpcController c(p, iiwa_solver::iiwa14_robot());
+  MpcController c(p, solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   JointState x = x0;
@@ -59,14 +63,14 @@ TEST(Mpc, ClosedLoopCommandsThePlansFirstControlFromTheMeasurement) {
   const double phi = p.control_dt / p.node_dt;
   EXPECT_LT((s.xs()[0] - ((1.0 - phi) * xm + phi * x1)).norm(), 1e-9);
   EXPECT_EQ(s.problem().x0, s.xs()[0]);
-  EXPECT_EQ(c.last_tick().solver_status, iiwa_solver::Status::Ok);
+  EXPECT_EQ(c.last_tick().solver_status, solver::Status::Ok);
   EXPECT_TRUE(s.direction_ready());
 }
 
 // The open-loop tick starts from the prepared prediction x1* (not the measurement) and adds the PD.
 TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
   MpcParams p = params(MpcParams::Mode::OpenLoop);
-  MpcController c(p, iiwa_solver::iiwa14_robot());
+  MpcController c(p, solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   VectorQ tau;
@@ -74,7 +78,7 @@ TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
   // The preparation left the prediction x1* as the OCP's x0 and the trajectory's first node.
   const VectorX x1 = c.solver().xs()[0];
   EXPECT_EQ(c.solver().problem().x0, x1);
-  const iiwa_solver::VectorU u_expected = c.solver().us()[0] - c.solver().feedforward(0);  // x_s = x_0
+  const solver::VectorU u_expected = c.solver().us()[0] - c.solver().feedforward(0);  // x_s = x_0
   JointState x = x0;
   x.q(0) += 0.01;
   control::Command cmd;
@@ -85,13 +89,13 @@ TEST(Mpc, OpenLoopStartsFromThePredictionAndAddsThePd) {
   EXPECT_LT((c.last_tick().tau - (c.last_tick().u0 + pd)).norm(), 1e-9);
   EXPECT_LT(pd(0), -1.0);  // pushes joint 1 back toward the plan
   c.prepare();
-  EXPECT_EQ(c.last_tick().solver_status, iiwa_solver::Status::Ok);
+  EXPECT_EQ(c.last_tick().solver_status, solver::Status::Ok);
 }
 
 TEST(Mpc, GravityAtTheMeasuredConfigurationOption) {
   MpcParams p = params(MpcParams::Mode::ClosedLoop);
   p.gravity_at = MpcParams::GravityAt::Measured;
-  MpcController c(p, iiwa_solver::iiwa14_robot());
+  MpcController c(p, solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   VectorQ tau, g;
@@ -102,7 +106,7 @@ TEST(Mpc, GravityAtTheMeasuredConfigurationOption) {
 
 TEST(Mpc, TicksDoNotAllocate) {
   for (auto mode : {MpcParams::Mode::ClosedLoop, MpcParams::Mode::OpenLoop}) {
-    MpcController c(params(mode), iiwa_solver::iiwa14_robot());
+    MpcController c(params(mode), solver::iiwa14_robot(), pick_place());
     const JointState x0 = start();
     ASSERT_TRUE(c.init(x0));
     VectorQ tau;
@@ -130,7 +134,7 @@ TEST(Mpc, TicksDoNotAllocate) {
 // caller's guard sends the damped hold, tests/control/test_command_guard.cpp), then recovery.
 TEST(Mpc, NonFiniteMeasurementFallsBackThenRecovers) {
   MpcParams p = params(MpcParams::Mode::ClosedLoop);
-  MpcController c(p, iiwa_solver::iiwa14_robot());
+  MpcController c(p, solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   VectorQ tau;
@@ -142,7 +146,7 @@ TEST(Mpc, NonFiniteMeasurementFallsBackThenRecovers) {
   EXPECT_EQ(c.feedback(0.0, bad, cmd), control::TickStatus::Fallback);
   EXPECT_TRUE(cmd.tau.isZero());
   EXPECT_TRUE(cmd.gravity.isZero());
-  EXPECT_EQ(c.last_tick().solver_status, iiwa_solver::Status::InvalidInput);
+  EXPECT_EQ(c.last_tick().solver_status, solver::Status::InvalidInput);
   bad.v(0) = std::nan("");
   EXPECT_EQ(c.tick(1e-3, bad, tau), control::TickStatus::Fallback);
   EXPECT_TRUE(tau.isZero());
@@ -154,7 +158,7 @@ TEST(Mpc, NonFiniteMeasurementFallsBackThenRecovers) {
 }
 
 TEST(Mpc, NonFiniteTimeIsRejected) {
-  MpcController c(params(MpcParams::Mode::ClosedLoop), iiwa_solver::iiwa14_robot());
+  MpcController c(params(MpcParams::Mode::ClosedLoop), solver::iiwa14_robot(), pick_place());
   ASSERT_TRUE(c.init(start()));
   VectorQ tau;
   EXPECT_EQ(c.tick(std::nan(""), start(), tau), control::TickStatus::Fallback);
@@ -165,35 +169,35 @@ TEST(Mpc, InvalidParametersAreNamed) {
   MpcParams p = params(MpcParams::Mode::ClosedLoop);
   p.horizon = 0;
   EXPECT_STREQ(control::validate(p), "horizon");
-  EXPECT_THROW((MpcController{p, iiwa_solver::iiwa14_robot()}), std::invalid_argument);
+  EXPECT_THROW((MpcController{p, solver::iiwa14_robot(), pick_place()}), std::invalid_argument);
   p = params(MpcParams::Mode::ClosedLoop);
   p.control_dt = 0.1;
   EXPECT_STREQ(control::validate(p), "control_dt");
   p = params(MpcParams::Mode::ClosedLoop);
   p.kd(2) = -1.0;
   EXPECT_STREQ(control::validate(p), "kd");
-  p = params(MpcParams::Mode::ClosedLoop);
-  p.task.alpha = std::nan("");
-  EXPECT_STREQ(control::validate(p), "alpha");
+  // without a task (the task's own parameters are the task's: tests/task)
+  EXPECT_THROW((MpcController{params(MpcParams::Mode::ClosedLoop), solver::iiwa14_robot(), nullptr}),
+               std::invalid_argument);
 }
 
 // --- The fractional shift of the solver's warm start ---------------------------------------------
 
 struct ShiftFixture : ::testing::Test {
-  std::unique_ptr<iiwa_solver::FddpSolver> solver;
+  std::unique_ptr<solver::FddpSolver> solver;
   void SetUp() override {
     MpcParams p = params(MpcParams::Mode::ClosedLoop);
-    MpcController c(p, iiwa_solver::iiwa14_robot());
-    solver = std::make_unique<iiwa_solver::FddpSolver>(iiwa_solver::iiwa14_robot());
+    MpcController c(p, solver::iiwa14_robot(), pick_place());
+    solver = std::make_unique<solver::FddpSolver>(solver::iiwa14_robot());
     // A moving trajectory: the pick-and-place OCP at t = 0.7 s, solved from a state with velocity.
-    iiwa_solver::OcpProblem ocp;
+    solver::OcpProblem ocp;
     ocp.N = p.horizon;
     ocp.dt = p.node_dt;
     ocp.x0 << start().q, VectorQ::Constant(0.1);
     ocp.set_costs(control::mpc_running_costs(p), control::mpc_running_costs(p));
     ocp.terminal().control_weight = 0.0;
-    ASSERT_EQ(solver->init(ocp), iiwa_solver::Status::Ok);
-    ASSERT_EQ(iiwa_solver::apply_pick_place(*solver, p.task, 0.7), iiwa_solver::Status::Ok);
+    ASSERT_EQ(solver->init(ocp), solver::Status::Ok);
+    ASSERT_EQ(control::set_task_costs(*solver, *pick_place(), 0.7), solver::Status::Ok);
     solver->solve(3);
   }
 };
@@ -201,40 +205,40 @@ struct ShiftFixture : ::testing::Test {
 TEST_F(ShiftFixture, InterpolatesStatesAndControlsAndHoldsTheEnd) {
   const int N = solver->horizon();
   std::vector<VectorX> xs(solver->xs().begin(), solver->xs().end());
-  std::vector<iiwa_solver::VectorU> us(solver->us().begin(), solver->us().end());
+  std::vector<solver::VectorU> us(solver->us().begin(), solver->us().end());
   const double phi = 0.3;
-  ASSERT_EQ(solver->shift_warm_start(phi, true), iiwa_solver::Status::Ok);
+  ASSERT_EQ(solver->shift_warm_start(phi, true), solver::Status::Ok);
   for (int k = 0; k < N; ++k)
     EXPECT_LT((solver->xs()[k] - ((1 - phi) * xs[k] + phi * xs[k + 1])).norm(), 1e-14) << k;
   EXPECT_EQ(solver->xs()[N], xs[N]);
   for (int k = 0; k + 1 < N; ++k)
     EXPECT_LT((solver->us()[k] - ((1 - phi) * us[k] + phi * us[k + 1])).norm(), 1e-12) << k;
   EXPECT_EQ(solver->us()[N - 1], us[N - 1]);
-  EXPECT_EQ(solver->shift_warm_start(-0.1, true), iiwa_solver::Status::InvalidInput);
-  EXPECT_EQ(solver->shift_warm_start(std::nan(""), true), iiwa_solver::Status::InvalidInput);
+  EXPECT_EQ(solver->shift_warm_start(-0.1, true), solver::Status::InvalidInput);
+  EXPECT_EQ(solver->shift_warm_start(std::nan(""), true), solver::Status::InvalidInput);
 }
 
 TEST_F(ShiftFixture, ZeroShiftKeepsTheTrajectory) {
   std::vector<VectorX> xs(solver->xs().begin(), solver->xs().end());
-  ASSERT_EQ(solver->shift_warm_start(0.0, true), iiwa_solver::Status::Ok);
+  ASSERT_EQ(solver->shift_warm_start(0.0, true), solver::Status::Ok);
   for (int k = 0; k <= solver->horizon(); ++k) EXPECT_EQ(solver->xs()[k], xs[k]);
 }
 
 // The interpolated linearisation is a first-order approximation: one iteration from it lands close to
 // the iteration from the exact linearisation (same shifted trajectory, same x0).
 TEST_F(ShiftFixture, InterpolatedLinearisationStepsLikeTheExactOne) {
-  iiwa_solver::FddpSolver exact(iiwa_solver::iiwa14_robot());
-  ASSERT_EQ(exact.init(solver->problem()), iiwa_solver::Status::Ok);
+  solver::FddpSolver exact(solver::iiwa14_robot());
+  ASSERT_EQ(exact.init(solver->problem()), solver::Status::Ok);
   const double phi = 1.0 / 30.0;
   std::vector<VectorX> xs(solver->xs().begin(), solver->xs().end());
-  std::vector<iiwa_solver::VectorU> us(solver->us().begin(), solver->us().end());
-  ASSERT_EQ(solver->shift_warm_start(phi, true), iiwa_solver::Status::Ok);
+  std::vector<solver::VectorU> us(solver->us().begin(), solver->us().end());
+  ASSERT_EQ(solver->shift_warm_start(phi, true), solver::Status::Ok);
   std::vector<VectorX> xs_shift(solver->xs().begin(), solver->xs().end());
-  std::vector<iiwa_solver::VectorU> us_shift(solver->us().begin(), solver->us().end());
+  std::vector<solver::VectorU> us_shift(solver->us().begin(), solver->us().end());
   VectorX x0 = xs_shift[0];
   x0(7) += 0.02;  // the measurement moved
   solver->set_x0(x0);
-  ASSERT_EQ(exact.set_x0(x0), iiwa_solver::Status::Ok);
+  ASSERT_EQ(exact.set_x0(x0), solver::Status::Ok);
   solver->solve(1);
   exact.solve(xs_shift, us_shift, false, 1);
   double du = 0.0, u_scale = 0.0;

@@ -7,7 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <iiwa_solver/iiwa_robot.hpp>
+#include <solver/iiwa_robot.hpp>
 #include <vector>
 
 #include "control/mpc.hpp"
@@ -19,9 +19,9 @@ using control::JointState;
 using control::MpcController;
 using control::MpcParams;
 using control::VectorQ;
-using iiwa_solver::Status;
-using iiwa_solver::VectorU;
-using iiwa_solver::VectorX;
+using solver::Status;
+using solver::VectorU;
+using solver::VectorX;
 using Clock = std::chrono::steady_clock;
 
 MpcParams params(MpcParams::Mode mode) {
@@ -32,38 +32,41 @@ MpcParams params(MpcParams::Mode mode) {
 
 JointState start() { return control::load_task_config(IIWA_DEFAULT_TASK).initial; }
 
+// The task of the default task file (robot/tasks/pick_place.yaml).
+std::shared_ptr<const task::Task> pick_place() { return control::load_task_config(IIWA_DEFAULT_TASK).task; }
+
 // The iiwa behind a RobotModel the tests can override piecewise: every routine forwards to the generated
 // model; node_derivatives stays RobotModel's composition of the routines (a test overrides it to use the
 // fused pass).
-class WrappedIiwa : public iiwa_solver::RobotModel {
+class WrappedIiwa : public solver::RobotModel {
  public:
   void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a) const noexcept override {
     r_.forward_dynamics(q, v, tau, a);
   }
   void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a,
-                                    iiwa_solver::MatrixQ& da_dq, iiwa_solver::MatrixQ& da_dv,
-                                    iiwa_solver::MatrixQ& Minv) const noexcept override {
+                                    solver::MatrixQ& da_dq, solver::MatrixQ& da_dv,
+                                    solver::MatrixQ& Minv) const noexcept override {
     r_.forward_dynamics_derivatives(q, v, tau, a, da_dq, da_dv, Minv);
   }
-  void ee_position(const VectorQ& q, iiwa_solver::Vector3& p) const noexcept override { r_.ee_position(q, p); }
-  void ee_jacobian(const VectorQ& q, iiwa_solver::Vector3& p, iiwa_solver::Matrix6Q& J) const noexcept override {
+  void ee_position(const VectorQ& q, solver::Vector3& p) const noexcept override { r_.ee_position(q, p); }
+  void ee_jacobian(const VectorQ& q, solver::Vector3& p, solver::Matrix6Q& J) const noexcept override {
     r_.ee_jacobian(q, p, J);
   }
-  void ee_linear_velocity(const VectorQ& q, const VectorQ& v, iiwa_solver::Vector3& p,
-                          iiwa_solver::Vector3& vel) const noexcept override {
+  void ee_linear_velocity(const VectorQ& q, const VectorQ& v, solver::Vector3& p,
+                          solver::Vector3& vel) const noexcept override {
     r_.ee_linear_velocity(q, v, p, vel);
   }
-  void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, iiwa_solver::Vector3& vel,
-                                      iiwa_solver::Matrix3Q& dq, iiwa_solver::Matrix3Q& dv) const noexcept override {
+  void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, solver::Vector3& vel,
+                                      solver::Matrix3Q& dq, solver::Matrix3Q& dv) const noexcept override {
     r_.ee_linear_velocity_derivatives(q, v, vel, dq, dv);
   }
   void gravity(const VectorQ& q, VectorQ& g) const noexcept override { r_.gravity(q, g); }
-  void gravity_derivatives(const VectorQ& q, VectorQ& g, iiwa_solver::MatrixQ& dg) const noexcept override {
+  void gravity_derivatives(const VectorQ& q, VectorQ& g, solver::MatrixQ& dg) const noexcept override {
     r_.gravity_derivatives(q, g, dg);
   }
 
  protected:
-  const iiwa_solver::RobotModel& r_ = iiwa_solver::iiwa14_robot();
+  const solver::RobotModel& r_ = solver::iiwa14_robot();
 };
 
 // The iiwa, except that the dynamics become NaN while `poisoned` is set (a fault inside the solver).
@@ -75,8 +78,8 @@ class PoisonableRobot final : public WrappedIiwa {
     if (poisoned) a(3) = std::nan("");
   }
   void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a,
-                                    iiwa_solver::MatrixQ& da_dq, iiwa_solver::MatrixQ& da_dv,
-                                    iiwa_solver::MatrixQ& Minv) const noexcept override {
+                                    solver::MatrixQ& da_dq, solver::MatrixQ& da_dv,
+                                    solver::MatrixQ& Minv) const noexcept override {
     WrappedIiwa::forward_dynamics_derivatives(q, v, tau, a, da_dq, da_dv, Minv);
     if (poisoned) a(3) = std::nan("");
   }
@@ -95,7 +98,7 @@ JointState perturbed(const JointState& x, int k) {
 // project's sign: Crocoddyl's and acados' k, K are these negated), computed here from the solver's
 // public 7x14 K, and the feedback phase changes nothing in the solver.
 TEST(MpcRti, FeedbackIsThePreparedPolicyAtTheMeasurement) {
-  MpcController c(params(MpcParams::Mode::ClosedLoop), iiwa_solver::iiwa14_robot());
+  MpcController c(params(MpcParams::Mode::ClosedLoop), solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   const auto& s = c.solver();
@@ -106,7 +109,7 @@ TEST(MpcRti, FeedbackIsThePreparedPolicyAtTheMeasurement) {
     const VectorU u_bar = s.us()[0];
     const VectorX x_bar = s.xs()[0];
     const VectorU k0 = s.feedforward(0);
-    const iiwa_solver::MatrixUX K0 = s.feedback(0);
+    const solver::MatrixUX K0 = s.feedback(0);
     const std::vector<VectorX> xs(s.xs().begin(), s.xs().end());
     const int derivative_passes = s.info().derivative_passes;
     VectorX xm;
@@ -131,16 +134,16 @@ TEST(MpcRti, FeedbackIsThePreparedPolicyAtTheMeasurement) {
 // Solver level: k_0, K_0 do not depend on x0 (multiple shooting: x0 only opens the gap f_0), and the
 // rollout of the prepared direction from x^ starts with exactly first_control(x^).
 TEST(MpcRti, GainsDoNotDependOnTheMeasurementAndTheStepStartsWithTheFeedback) {
-  MpcController c(params(MpcParams::Mode::ClosedLoop), iiwa_solver::iiwa14_robot());
+  MpcController c(params(MpcParams::Mode::ClosedLoop), solver::iiwa14_robot(), pick_place());
   ASSERT_TRUE(c.init(start()));
-  iiwa_solver::FddpSolver s(iiwa_solver::iiwa14_robot());
+  solver::FddpSolver s(solver::iiwa14_robot());
   ASSERT_EQ(s.init(c.solver().problem(), c.solver().options()), Status::Ok);
   const std::vector<VectorX> xs(c.solver().xs().begin(), c.solver().xs().end());
   const std::vector<VectorU> us(c.solver().us().begin(), c.solver().us().end());
   ASSERT_EQ(s.solve(xs, us, false, 0), Status::MaxIterations);  // the warm start, no iteration
   ASSERT_EQ(s.prepare_direction(), Status::Ok);
   const VectorU k0 = s.feedforward(0);
-  const iiwa_solver::MatrixUX K0 = s.feedback(0);
+  const solver::MatrixUX K0 = s.feedback(0);
   VectorX xm = xs[0];
   xm(8) += 0.05;
   xm(1) -= 0.01;
@@ -166,7 +169,7 @@ TEST(MpcRti, GainsDoNotDependOnTheMeasurementAndTheStepStartsWithTheFeedback) {
 TEST(MpcRti, NonFinitePreparationFallsBackOnceAndTheNextPreparationRestarts) {
   for (auto mode : {MpcParams::Mode::ClosedLoop, MpcParams::Mode::OpenLoop}) {
     PoisonableRobot robot;
-    MpcController c(params(mode), robot);
+    MpcController c(params(mode), robot, pick_place());
     const JointState x0 = start();
     ASSERT_TRUE(c.init(x0));
     control::Command cmd;
@@ -203,7 +206,7 @@ TEST(MpcRti, NonFinitePreparationFallsBackOnceAndTheNextPreparationRestarts) {
 // A bad measurement is a fallback for its tick only: the solver is untouched, the preparation moves
 // the warm start on, and the next good measurement is an MPC tick.
 TEST(MpcRti, NonFiniteMeasurementIsOneFallbackTick) {
-  MpcController c(params(MpcParams::Mode::ClosedLoop), iiwa_solver::iiwa14_robot());
+  MpcController c(params(MpcParams::Mode::ClosedLoop), solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   control::Command cmd;
@@ -221,7 +224,7 @@ TEST(MpcRti, NonFiniteMeasurementIsOneFallbackTick) {
 // A cycle whose measurement the guard kept from the controller calls prepare() without feedback():
 // no step from a stale measurement, the warm start moves on by one period, the next tick is normal.
 TEST(MpcRti, PrepareWithoutFeedbackOnlyMovesTheWarmStartOn) {
-  MpcController c(params(MpcParams::Mode::ClosedLoop), iiwa_solver::iiwa14_robot());
+  MpcController c(params(MpcParams::Mode::ClosedLoop), solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   control::Command cmd;
@@ -270,7 +273,7 @@ void slow_node_hook(int node, void* user) noexcept {
 TEST(MpcRti, SlowNodesAreCutAtTheBudgetAndCounted) {
   MpcParams p = params(MpcParams::Mode::ClosedLoop);
   p.iteration_cutoff_s = 500e-6;
-  MpcController c(p, iiwa_solver::iiwa14_robot());
+  MpcController c(p, solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   SlowNodes slow;
@@ -309,7 +312,7 @@ TEST(MpcRti, SlowNodesAreCutAtTheBudgetAndCounted) {
 TEST(MpcRti, OneSlowNodeIsOneBudgetCut) {
   MpcParams p = params(MpcParams::Mode::ClosedLoop);
   p.iteration_cutoff_s = 4e-3;
-  MpcController c(p, iiwa_solver::iiwa14_robot());
+  MpcController c(p, solver::iiwa14_robot(), pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   SlowNodes slow;
@@ -337,21 +340,21 @@ TEST(MpcRti, OneSlowNodeIsOneBudgetCut) {
 class CountingRobot final : public WrappedIiwa {
  public:
   mutable int separate_calls = 0;
-  void ee_jacobian(const VectorQ& q, iiwa_solver::Vector3& p, iiwa_solver::Matrix6Q& J) const noexcept override {
+  void ee_jacobian(const VectorQ& q, solver::Vector3& p, solver::Matrix6Q& J) const noexcept override {
     ++separate_calls;
     WrappedIiwa::ee_jacobian(q, p, J);
   }
-  void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, iiwa_solver::Vector3& vel,
-                                      iiwa_solver::Matrix3Q& dq, iiwa_solver::Matrix3Q& dv) const noexcept override {
+  void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, solver::Vector3& vel,
+                                      solver::Matrix3Q& dq, solver::Matrix3Q& dv) const noexcept override {
     ++separate_calls;
     WrappedIiwa::ee_linear_velocity_derivatives(q, v, vel, dq, dv);
   }
-  void gravity_derivatives(const VectorQ& q, VectorQ& g, iiwa_solver::MatrixQ& dg) const noexcept override {
+  void gravity_derivatives(const VectorQ& q, VectorQ& g, solver::MatrixQ& dg) const noexcept override {
     ++separate_calls;
     WrappedIiwa::gravity_derivatives(q, g, dg);
   }
-  void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, iiwa_solver::NodeDynamics& dyn,
-                        iiwa_solver::NodeKinematics& kin) const noexcept override {
+  void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, solver::NodeDynamics& dyn,
+                        solver::NodeKinematics& kin) const noexcept override {
     r_.node_derivatives(q, v, tau, dyn, kin);  // the fused pass
   }
 };
@@ -362,7 +365,7 @@ class CountingRobot final : public WrappedIiwa {
 // every node did before (3 N).
 TEST(MpcRti, TheShiftedNodesCostTermsNeedNoSeparateKinematicPass) {
   const CountingRobot robot;
-  MpcController c(params(MpcParams::Mode::ClosedLoop), robot);
+  MpcController c(params(MpcParams::Mode::ClosedLoop), robot, pick_place());
   const JointState x0 = start();
   ASSERT_TRUE(c.init(x0));
   const int before = robot.separate_calls;

@@ -17,14 +17,14 @@ std::string file_text() {
 }
 
 app::ProgramTask parse(const std::string& text, std::vector<std::string> sets = {}) {
-  return app::read_program_task(control::ConfigDocument(text, "test.yaml", sets));
+  return app::read_program_task(task::ConfigDocument(text, "test.yaml", sets));
 }
 
 void expect_error(const std::string& text, std::initializer_list<const char*> fragments) {
   try {
     parse(text);
     ADD_FAILURE() << "accepted";
-  } catch (const control::ConfigError& e) {
+  } catch (const task::ConfigError& e) {
     for (const char* f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
   }
 }

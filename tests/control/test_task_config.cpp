@@ -7,8 +7,13 @@
 #include <string>
 
 #include "control/task_config.hpp"
+#include "task/pick_place.hpp"
 
 namespace {
+
+const task::PickPlaceParams& pick_place(const control::TaskConfig& c) {
+  return dynamic_cast<const task::PickPlaceTask&>(*c.task).params();
+}
 
 std::string default_text() {
   std::ifstream f(IIWA_DEFAULT_TASK);
@@ -41,7 +46,7 @@ void expect_error(const std::string& text, std::initializer_list<const char*> fr
   try {
     control::parse_task_config(text, "test.yaml");
     ADD_FAILURE() << "accepted";
-  } catch (const control::ConfigError& e) {
+  } catch (const task::ConfigError& e) {
     const std::string msg = e.what();
     for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << msg;
   }
@@ -51,16 +56,16 @@ TEST(TaskConfig, DefaultFileHasThePapersParameters) {
   const control::TaskConfig c = control::load_task_config(IIWA_DEFAULT_TASK);
   EXPECT_EQ(c.mpc.horizon, 30);
   EXPECT_DOUBLE_EQ(c.mpc.node_dt, 0.03);
-  EXPECT_DOUBLE_EQ(c.mpc.task.cycle_period, 2.0);
-  EXPECT_DOUBLE_EQ(c.mpc.task.alpha, 40.0);
-  EXPECT_DOUBLE_EQ(c.mpc.task.beta, 0.85);
-  EXPECT_DOUBLE_EQ(c.mpc.task.epsilon, 0.02);
+  EXPECT_DOUBLE_EQ(pick_place(c).cycle_period, 2.0);
+  EXPECT_DOUBLE_EQ(pick_place(c).alpha, 40.0);
+  EXPECT_DOUBLE_EQ(pick_place(c).beta, 0.85);
+  EXPECT_DOUBLE_EQ(pick_place(c).epsilon, 0.02);
   EXPECT_DOUBLE_EQ(c.mpc.q_weight, 1e-2);
   EXPECT_DOUBLE_EQ(c.mpc.v_weight, 1e-1);
   EXPECT_DOUBLE_EQ(c.mpc.control_weight, 1e-2);
   EXPECT_DOUBLE_EQ(c.mpc.limits_weight, 50.0);
   EXPECT_EQ(c.mpc.max_iterations, 1);
-  EXPECT_NEAR((c.mpc.task.target_a - c.mpc.task.target_b).norm(), 0.3, 1e-12);
+  EXPECT_NEAR((pick_place(c).target_a - pick_place(c).target_b).norm(), 0.3, 1e-12);
   EXPECT_EQ(c.mpc.q_ref, c.initial.q);
   EXPECT_DOUBLE_EQ(c.control_period_s, 1e-3);
   EXPECT_DOUBLE_EQ(c.mpc.control_dt, 1e-3);
@@ -119,10 +124,10 @@ TEST(TaskConfig, OverridesReplaceExistingKeysOnly) {
       default_text(), "t", {"ocp.control_weight=1e-4", "ocp.horizon=12", "task.target_a=[0.5, 0.0, 0.9]"});
   EXPECT_DOUBLE_EQ(c.mpc.control_weight, 1e-4);
   EXPECT_EQ(c.mpc.horizon, 12);
-  EXPECT_DOUBLE_EQ(c.mpc.task.target_a.y(), 0.0);
-  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"ocp.horizn=12"}), control::ConfigError);
-  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"nosection.x=1"}), control::ConfigError);
-  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"ocp.horizon"}), control::ConfigError);
+  EXPECT_DOUBLE_EQ(pick_place(c).target_a.y(), 0.0);
+  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"ocp.horizn=12"}), task::ConfigError);
+  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"nosection.x=1"}), task::ConfigError);
+  EXPECT_THROW(control::parse_task_config(default_text(), "t", {"ocp.horizon"}), task::ConfigError);
 }
 
 TEST(TaskConfig, MissingKeysAreNamed) {
@@ -140,7 +145,7 @@ TEST(TaskConfig, WrongTypesAreNamed) {
   try {
     control::parse_task_config(default_text(), "test.yaml", {"task=3"});
     ADD_FAILURE() << "accepted a scalar task section";
-  } catch (const control::ConfigError& e) {
+  } catch (const task::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("'task': must be a mapping"), std::string::npos) << e.what();
   }
 }
@@ -170,7 +175,7 @@ TEST(TaskConfig, UnknownKeysAndBrokenFilesAreRejected) {
   expect_error("", {"empty"});
   expect_error("task: [unclosed", {"YAML"});
   expect_error("- a\n- b\n", {"mapping"});
-  EXPECT_THROW(control::load_task_config("/nonexistent/task.yaml"), control::ConfigError);
+  EXPECT_THROW(control::load_task_config("/nonexistent/task.yaml"), task::ConfigError);
 }
 
 TEST(TaskConfig, PartialRelinearisationNeedsTheLineSearch) {

@@ -6,6 +6,7 @@
 #include "control/tsid.hpp"
 #include "iiwa14/dynamics.hpp"
 #include "sim/robot_sim.hpp"
+#include "task/reach.hpp"
 
 namespace {
 
@@ -15,12 +16,16 @@ using control::VectorQ;
 const VectorQ kQ0 = (VectorQ() << 0.1, 0.7, 0.0, 0.7, -0.5, 1.5, 0.0).finished();
 const Eigen::Vector3d kTarget(0.45, 0.15, 1.0);  // the reach task of the reference problems
 
-Eigen::Vector3d fixed_target(double, const void* user) { return *static_cast<const Eigen::Vector3d*>(user); }
+std::shared_ptr<const task::Task> reach(const Eigen::Vector3d& target) {
+  task::ReachParams p;
+  p.target = target;
+  return std::make_shared<const task::ReachTask>(p);
+}
 
 TEST(Tsid, ReachesTheTargetOnTheSimulatedArm) {
   control::TsidParams p;
   p.q_ref = kQ0;
-  control::TsidController c(p, &fixed_target, &kTarget);
+  control::TsidController c(p, reach(kTarget));
   sim::RobotSim robot{sim::SimConfig{}};
   robot.reset(kQ0, VectorQ::Zero());
   ASSERT_TRUE(c.init({kQ0, VectorQ::Zero()}));
@@ -39,7 +44,7 @@ TEST(Tsid, ReachesTheTargetOnTheSimulatedArm) {
 TEST(Tsid, TorqueIsTheQpOptimum) {
   control::TsidParams p;
   p.q_ref = kQ0;
-  control::TsidController c(p, &fixed_target, &kTarget);
+  control::TsidController c(p, reach(kTarget));
   const JointState x{kQ0 + VectorQ::Constant(0.05), VectorQ::LinSpaced(-0.3, 0.4)};
   VectorQ tau_cmd;
   ASSERT_EQ(c.tick(0.0, x, tau_cmd), control::TickStatus::Ok);
@@ -75,7 +80,7 @@ TEST(Tsid, TorqueIsTheQpOptimum) {
 // A non-finite measurement: Fallback (the caller's guard holds), and the command stays finite (zero
 // whole torque, zero gravity: nothing undefined even for a caller that ignores the status).
 TEST(Tsid, NonFiniteMeasurementFallsBackWithAFiniteCommand) {
-  control::TsidController c(control::TsidParams{}, &fixed_target, &kTarget);
+  control::TsidController c(control::TsidParams{}, reach(kTarget));
   VectorQ q = kQ0;
   q[3] = NAN;
   const VectorQ v = VectorQ::Constant(0.2);
@@ -96,7 +101,7 @@ TEST(Tsid, NonFiniteMeasurementFallsBackWithAFiniteCommand) {
 }
 
 TEST(Tsid, TickDoesNotAllocate) {
-  control::TsidController c(control::TsidParams{}, &fixed_target, &kTarget);
+  control::TsidController c(control::TsidParams{}, reach(kTarget));
   VectorQ tau;
   const auto n = testing_support::allocations_during([&] {
     for (int k = 0; k < 100; ++k) c.tick(0.001 * k, {kQ0, VectorQ::Constant(0.1)}, tau);

@@ -26,31 +26,31 @@ struct DriveBench {
   testbus::FakeBus bus;
   testbus::FakePort master{bus};
   testbus::FakePort drive_port{bus};
-  testbus::FakeMicros<fw::Clock> clock{bus};
-  fw::SimMotor motor;
-  fw::DriveConfig cfg = [] {
-    fw::DriveConfig c;
+  testbus::FakeMicros<firmware::Clock> clock{bus};
+  firmware::SimMotor motor;
+  firmware::DriveConfig cfg = [] {
+    firmware::DriveConfig c;
     c.node = kNode;
     c.rated_torque_nm = kRatedNm;
     return c;
   }();
-  fw::Drive drive{cfg, fw::Hal{drive_port, clock, motor}};
+  firmware::Drive drive{cfg, firmware::Hal{drive_port, clock, motor}};
   std::uint8_t counter = 0;
 
-  void to_drive(const canbus::Frame& f) {
+  void to_drive(const can::Frame& f) {
     master.rx.clear();
     master.send(f);
     drive.process_frames();
   }
   void sync() {
-    counter = canbus::next_sync_counter(counter);
-    to_drive(canbus::encode_sync(counter));
+    counter = can::next_sync_counter(counter);
+    to_drive(can::encode_sync(counter));
   }
   void command(std::uint8_t sync_counter, std::uint16_t cw, std::int16_t torque) {
-    canbus::CommandPdo c;
+    can::CommandPdo c;
     c.sync_counter = sync_counter;
     c.slot[kNode - 1] = {cw, torque};
-    to_drive(canbus::encode_command(c));
+    to_drive(can::encode_command(c));
   }
   void tick(int steps_100us) {
     bus.advance(100'000LL * steps_100us);
@@ -59,20 +59,20 @@ struct DriveBench {
   // Start-up as the master does it: CST mode by SDO, NMT start, the CiA 402 enable sequence.
   bool enable() {
     drive.start();
-    canbus::Sdo s{canbus::sdo_download_cs(1), canbus::kObjModeOfOperation, 10};
-    to_drive(canbus::encode_sdo(canbus::kIdSdoRxBase + kNode, s));
-    to_drive(canbus::encode_nmt(canbus::NmtCommand::Start, 0));
-    for (std::uint16_t cw : {canbus::kCwShutdown, canbus::kCwSwitchOn, canbus::kCwEnableOperation}) {
+    can::Sdo s{can::sdo_download_cs(1), can::kObjModeOfOperation, 10};
+    to_drive(can::encode_sdo(can::kIdSdoRxBase + kNode, s));
+    to_drive(can::encode_nmt(can::NmtCommand::Start, 0));
+    for (std::uint16_t cw : {can::kCwShutdown, can::kCwSwitchOn, can::kCwEnableOperation}) {
       sync();
       command(counter, cw, 0);
       tick(10);
     }
-    return drive.state() == canbus::State402::OperationEnabled;
+    return drive.state() == can::State402::OperationEnabled;
   }
 };
 
-canbus::Frame raw_frame(const std::uint8_t* p, std::size_t n, std::size_t& used) {
-  canbus::Frame f;
+can::Frame raw_frame(const std::uint8_t* p, std::size_t n, std::size_t& used) {
+  can::Frame f;
   used = 0;
   if (n < 4) {
     used = n;
@@ -83,7 +83,7 @@ canbus::Frame raw_frame(const std::uint8_t* p, std::size_t n, std::size_t& used)
   f.fd = (p[2] & 0x80) != 0;
   f.len = p[3];
   used = 4;
-  const std::size_t max_len = f.fd ? canbus::kMaxFdLen : canbus::kMaxClassicLen;
+  const std::size_t max_len = f.fd ? can::kMaxFdLen : can::kMaxClassicLen;
   const std::size_t copy = std::min<std::size_t>({f.len, max_len, n - used});
   if (f.len > max_len) f.len = static_cast<std::uint8_t>(max_len);  // the socket never delivers more
   std::memcpy(f.data, p + used, copy);
@@ -109,7 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::size_t n = size - i;
     if (op == 0) {
       std::size_t used = 0;
-      const canbus::Frame f = raw_frame(p, n, used);
+      const can::Frame f = raw_frame(p, n, used);
       i += used;
       if (used >= 4) b.to_drive(f);
     } else if (op == 1) {

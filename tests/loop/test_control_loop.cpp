@@ -8,7 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <iiwa14/dynamics.hpp>
-#include <iiwa_solver/iiwa_robot.hpp>
+#include <solver/iiwa_robot.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -113,16 +113,16 @@ struct Rig {
   Trace trace;
   FakeTransport transport{ft, trace};
   FakeController controller{ft, trace};
-  control::CommandGuard guard;
+  safety::CommandGuard guard;
   loop::Measurement first;
-  explicit Rig(control::GuardConfig g = {}) : guard(with_period(g), iiwa_solver::iiwa14_limits(), iiwa_solver::iiwa14_robot()) {
+  explicit Rig(safety::GuardConfig g = {}) : guard(with_period(g), solver::iiwa14_limits(), solver::iiwa14_robot()) {
     trace.events.reserve(256);
     std::string e;
     transport.start(0, first, e);
     transport.receives = 0;  // the script starts with the first cycle
     trace.events.clear();
   }
-  static control::GuardConfig with_period(control::GuardConfig g) {
+  static safety::GuardConfig with_period(safety::GuardConfig g) {
     g.min_hold_cycles = 1;
     return g;
   }

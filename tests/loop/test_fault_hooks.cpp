@@ -8,7 +8,7 @@
 
 #include <chrono>
 #include <cmath>
-#include <iiwa_solver/iiwa_robot.hpp>
+#include <solver/iiwa_robot.hpp>
 #include <memory>
 
 #include "loop/cycle.hpp"
@@ -29,16 +29,16 @@ class ConstController final : public control::Controller {
   bool init(const control::JointState&) override { return true; }
   control::TickStatus feedback(double, const control::JointState& x, control::Command& cmd) noexcept override {
     ++feedbacks;
-    iiwa_solver::iiwa14_robot().gravity(x.q, cmd.gravity);
+    solver::iiwa14_robot().gravity(x.q, cmd.gravity);
     cmd.tau = cmd.gravity + extra;
     return control::TickStatus::Ok;
   }
 };
 
-control::CommandGuard make_guard() {
-  control::GuardConfig g;
+safety::CommandGuard make_guard() {
+  safety::GuardConfig g;
   g.min_hold_cycles = 3;
-  return control::CommandGuard(g, iiwa_solver::iiwa14_limits(), iiwa_solver::iiwa14_robot());
+  return safety::CommandGuard(g, solver::iiwa14_limits(), solver::iiwa14_robot());
 }
 
 loop::FaultSpec spec(const std::string& text) {
@@ -86,7 +86,7 @@ struct HookRig {
   std::unique_ptr<loop::Transport> transport;
   std::unique_ptr<loop::FaultInjectingController> controller;
   ConstController* inner = nullptr;
-  control::CommandGuard guard = make_guard();
+  safety::CommandGuard guard = make_guard();
   loop::Measurement first;
   explicit HookRig(std::vector<loop::FaultSpec> faults) {
     auto c = std::make_unique<ConstController>();
@@ -109,7 +109,7 @@ TEST(FaultHooks, ANanCommandIsCaughtByTheGuardAndNeverReachesTheRobot) {
     holds += c.hold;
   }
   EXPECT_EQ(r.controller->counters().nan_ticks, 5u);  // t = 10 .. 14 ms
-  EXPECT_EQ(r.guard.counters().trips_by_reason[static_cast<std::size_t>(control::GuardReason::CommandNonFinite)], 5u);
+  EXPECT_EQ(r.guard.counters().trips_by_reason[static_cast<std::size_t>(safety::GuardReason::CommandNonFinite)], 5u);
   EXPECT_EQ(holds, 5 + 2);  // each NaN cycle and min_hold_cycles (3) after the last
   EXPECT_FALSE(r.robot.safety_stopped());  // the robot only ever got finite, limited torques
   EXPECT_EQ(cycle.counters().commanding_interrupted, 0u);
@@ -122,7 +122,7 @@ TEST(FaultHooks, AMeasurementSpikeNeverReachesTheController) {
   const auto& t = dynamic_cast<const loop::FaultInjectingTransport&>(*r.transport);
   EXPECT_EQ(t.counters_injected().spikes, 1u);
   EXPECT_EQ(r.guard.counters().trips, 1u);
-  EXPECT_EQ(r.guard.counters().first_trip.reason, control::GuardReason::VelocityOutOfRange);
+  EXPECT_EQ(r.guard.counters().first_trip.reason, safety::GuardReason::VelocityOutOfRange);
   EXPECT_EQ(r.guard.counters().first_trip.joint, 3);
   EXPECT_EQ(r.inner->feedbacks, 19);  // every cycle but the spiked one
   EXPECT_FALSE(r.robot.safety_stopped());
@@ -144,8 +144,8 @@ TEST(SimRobotSafety, AfterASafetyStopTheInProcessRobotRefusesCommands) {
   sim::RobotSim robot{sim::SimConfig{}};
   loop::SimTransport transport(robot, control::JointState{kQ0, VectorQ::Zero()});
   ConstController ctrl;
-  control::GuardConfig gc;
-  control::CommandGuard guard(gc, iiwa_solver::iiwa14_limits(), iiwa_solver::iiwa14_robot());
+  safety::GuardConfig gc;
+  safety::CommandGuard guard(gc, solver::iiwa14_limits(), solver::iiwa14_robot());
   loop::Measurement first;
   std::string e;
   ASSERT_TRUE(transport.start(0, first, e));

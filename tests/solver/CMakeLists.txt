@@ -1,4 +1,4 @@
-# Solver tests (issue 3). Core tests run against the LinearRobot mock; the iiwa tests need the
+# Solver tests. Core tests run against the LinearRobot mock; the iiwa tests need the
 # generated dynamics and the reference file.
 include(GoogleTest)
 
@@ -6,7 +6,7 @@ add_executable(test_solver_core
   test_box_qp.cpp
   test_lq.cpp
   test_solver_logic.cpp)
-target_link_libraries(test_solver_core PRIVATE iiwa_solver_core test_support GTest::gtest_main)
+target_link_libraries(test_solver_core PRIVATE iiwa_solver_core iiwa_control test_support GTest::gtest_main)
 gtest_discover_tests(test_solver_core DISCOVERY_TIMEOUT 60)
 
 if(TARGET iiwa_solver)
@@ -15,7 +15,7 @@ if(TARGET iiwa_solver)
     test_reference.cpp
     test_problem_json.cpp
     test_iiwa_solver.cpp)
-  target_link_libraries(test_solver_iiwa PRIVATE iiwa_solver test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(test_solver_iiwa PRIVATE iiwa_solver iiwa_control test_support GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(test_solver_iiwa PRIVATE
     IIWA_REFERENCE_FILE="${IIWA_SHARED_DIR}/reference/reach_public.json"
     IIWA_BOX_REFERENCE_FILE="${IIWA_SHARED_DIR}/reference/box_public.json"

@@ -7,13 +7,13 @@
 #include <random>
 #include <vector>
 
-#include "iiwa_solver/fddp.hpp"
-#include "iiwa_solver/linear_robot.hpp"
-#include "iiwa_solver/node.hpp"
+#include "solver/fddp.hpp"
+#include "solver/linear_robot.hpp"
+#include "solver/node.hpp"
 
 namespace lqtest {
 
-using namespace iiwa_solver;
+using namespace solver;
 
 inline LinearRobot make_robot(unsigned seed = 3) {
   std::mt19937 rng(seed);

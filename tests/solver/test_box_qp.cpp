@@ -6,9 +6,9 @@
 #include <limits>
 #include <random>
 
-#include "iiwa_solver/box_qp.hpp"
+#include "solver/box_qp.hpp"
 
-using namespace iiwa_solver;
+using namespace solver;
 
 namespace {
 

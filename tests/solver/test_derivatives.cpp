@@ -8,11 +8,11 @@
 #include <functional>
 #include <random>
 
-#include "iiwa_solver/iiwa_robot.hpp"
-#include "iiwa_solver/node.hpp"
-#include "iiwa_solver/reach.hpp"
+#include "solver/iiwa_robot.hpp"
+#include "solver/node.hpp"
+#include "solver/reach.hpp"
 
-using namespace iiwa_solver;
+using namespace solver;
 
 namespace {
 

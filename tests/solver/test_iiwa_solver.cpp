@@ -7,13 +7,14 @@
 #include <random>
 
 #include "../support/alloc_counter.hpp"
-#include "iiwa_solver/iiwa_robot.hpp"
-#include "iiwa_solver/node.hpp"
-#include "iiwa_solver/pick_place.hpp"
-#include "iiwa_solver/problem_json.hpp"
-#include "iiwa_solver/reach.hpp"
+#include "solver/iiwa_robot.hpp"
+#include "solver/node.hpp"
+#include <control/task_costs.hpp>
+#include <task/pick_place.hpp>
+#include "solver/problem_json.hpp"
+#include "solver/reach.hpp"
 
-using namespace iiwa_solver;
+using namespace solver;
 
 namespace {
 
@@ -61,9 +62,10 @@ TEST(IiwaSolver, NoAllocationsInSolvesTicksAndUpdates) {
     FddpSolver s(robot());
     ASSERT_EQ(s.init(*p), Status::Ok);
     const Guess g = quasi_static(*p);
-    PickPlaceParams pp;
+    task::PickPlaceParams pp;
     pp.target_a = Vector3(0.45, 0.15, 1.0);
     pp.target_b = Vector3(0.45, -0.15, 1.0);
+    const task::PickPlaceTask pick_place(pp);
     testing_support::AllocationScope scope;
     const Status cold = s.solve(g.xs, g.us, false);
     int non_finite = 0;
@@ -72,7 +74,7 @@ TEST(IiwaSolver, NoAllocationsInSolvesTicksAndUpdates) {
       running_calc(robot(), s.problem().node(0), s.problem().dt, s.problem().x0, s.us()[0], x1);
       s.set_x0(x1);
       s.shift_warm_start();
-      apply_pick_place(s, pp, 0.03 * tick);
+      control::set_task_costs(s, pick_place, 0.03 * tick);
       non_finite += s.solve(1) == Status::NonFinite ? 1 : 0;
     }
     const long n = scope.stop();
@@ -249,16 +251,17 @@ TEST(IiwaSolver, ReusingRolloutDerivativesChangesNothing) {
   EXPECT_EQ(b.solve(g.xs, g.us, false), Status::Converged);
   EXPECT_EQ(a.info().iterations, b.info().iterations);
   EXPECT_NEAR(a.info().cost, b.info().cost, 1e-13 * b.info().cost);
-  PickPlaceParams pp;
+  task::PickPlaceParams pp;
   pp.target_a = Vector3(0.45, 0.15, 1.0);
   pp.target_b = Vector3(0.40, -0.20, 0.9);
+  const task::PickPlaceTask pick_place(pp);
   for (int tick = 0; tick < 40; ++tick) {
     for (FddpSolver* s : {&a, &b}) {
       VectorX x1;
       running_calc(robot(), s->problem().node(0), s->problem().dt, s->problem().x0, s->us()[0], x1);
       ASSERT_EQ(s->set_x0(x1), Status::Ok);
       if (tick % 3 != 2) s->shift_warm_start();  // mix shifted and unshifted ticks
-      ASSERT_EQ(apply_pick_place(*s, pp, 0.03 * tick), Status::Ok);
+      ASSERT_EQ(control::set_task_costs(*s, pick_place, 0.03 * tick), Status::Ok);
       s->solve(tick % 5 == 4 ? 3 : 1);
     }
     ASSERT_EQ(a.info().status, b.info().status) << tick;
@@ -268,43 +271,6 @@ TEST(IiwaSolver, ReusingRolloutDerivativesChangesNothing) {
       ASSERT_LT((a.feedback(k) - b.feedback(k)).norm(), 1e-7 * b.feedback(k).norm()) << tick << " " << k;
     }
   }
-}
-
-TEST(PickPlace, WeightScheduleFollowsTheHalfCycles) {
-  PickPlaceParams pp;
-  pp.target_a = Vector3(1, 0, 0);
-  pp.target_b = Vector3(0, 1, 0);
-  const double dt = 0.03;
-  // early in a's half cycle: tiny weight, target a
-  PickPlaceWeights w = pick_place_weights(pp, 0.1, dt);
-  EXPECT_EQ(w.target, pp.target_a);
-  EXPECT_NEAR(w.position_weight, (std::exp(40 * (0.13 - 0.85)) - std::exp(40 * (0.1 - 0.85))) / 40, 1e-15);
-  // late in b's half cycle
-  w = pick_place_weights(pp, 1.9, dt);
-  EXPECT_EQ(w.target, pp.target_b);
-  EXPECT_NEAR(w.position_weight, (std::exp(40 * (0.93 - 0.85)) - std::exp(40 * (0.9 - 0.85))) / 40, 1e-12);
-  EXPECT_NEAR(w.velocity_weight, 0.02 * w.position_weight, 1e-15);
-  // an interval across the a -> b switch mixes both targets, dominated by a (high end-of-cycle weight)
-  w = pick_place_weights(pp, 0.99, dt);
-  EXPECT_GT(w.target.x(), 0.9);
-  EXPECT_GT(w.target.y(), 0.0);
-  EXPECT_NEAR(w.target.x() + w.target.y(), 1.0, 1e-12);
-  // periodic
-  const PickPlaceWeights w2 = pick_place_weights(pp, 0.99 + 2.0, dt);
-  EXPECT_NEAR(w2.position_weight, w.position_weight, 1e-9);
-
-  auto p = make_reach_problem({});
-  FddpSolver s(robot());
-  ASSERT_EQ(s.init(*p), Status::Ok);
-  ASSERT_EQ(apply_pick_place(s, pp, 0.5), Status::Ok);
-  for (int k = 0; k <= p->N; ++k) {
-    const PickPlaceWeights e = pick_place_weights(pp, 0.5 + k * p->dt, p->dt);
-    EXPECT_EQ(s.problem().node(k).ee_position_weight, e.position_weight);
-    EXPECT_EQ(s.problem().node(k).ee_position_target, e.target);
-    EXPECT_EQ(s.problem().node(k).ee_velocity_weight, e.velocity_weight);
-  }
-  const Status st = s.solve();
-  EXPECT_TRUE(st == Status::Converged || st == Status::MaxIterations) << to_string(st);
 }
 
 TEST(IiwaSolver, PartialRelinearisationConvergesToTheSameOptimum) {
@@ -342,13 +308,14 @@ TEST(IiwaSolver, FractionalShiftKeepsTicksAllocationFree) {
   FddpSolver s(robot());
   ASSERT_EQ(s.init(*p, opt), Status::Ok);
   s.solve(20);
-  PickPlaceParams pp;
+  task::PickPlaceParams pp;
   pp.target_a = Vector3(0.45, 0.15, 1.0);
   pp.target_b = Vector3(0.40, -0.20, 0.9);
+  const task::PickPlaceTask pick_place(pp);
   const auto n = testing_support::allocations_during([&] {
     for (int tick = 0; tick < 60; ++tick) {
       ASSERT_EQ(s.shift_warm_start(1.0 / 30.0, tick % 7 != 3), Status::Ok);
-      ASSERT_EQ(apply_pick_place(s, pp, 1e-3 * tick), Status::Ok);
+      ASSERT_EQ(control::set_task_costs(s, pick_place, 1e-3 * tick), Status::Ok);
       s.solve(1);
       ASSERT_TRUE(s.us()[0].allFinite());
     }

@@ -5,7 +5,7 @@
 #include "../support/alloc_counter.hpp"
 #include "lq_fixture.hpp"
 
-using namespace iiwa_solver;
+using namespace solver;
 using namespace lqtest;
 
 namespace {

@@ -9,9 +9,9 @@
 #include <vector>
 #include <sys/wait.h>
 
-#include "iiwa_solver/problem_json.hpp"
+#include "solver/problem_json.hpp"
 
-using namespace iiwa_solver;
+using namespace solver;
 using nlohmann::json;
 
 namespace {

@@ -9,11 +9,11 @@
 #include <tuple>
 #include <nlohmann/json.hpp>
 
-#include "iiwa_solver/iiwa_robot.hpp"
-#include "iiwa_solver/problem_json.hpp"
-#include "iiwa_solver/reach.hpp"
+#include "solver/iiwa_robot.hpp"
+#include "solver/problem_json.hpp"
+#include "solver/reach.hpp"
 
-using namespace iiwa_solver;
+using namespace solver;
 
 namespace {
 

@@ -7,9 +7,10 @@
 
 #include "../support/alloc_counter.hpp"
 #include "lq_fixture.hpp"
-#include "iiwa_solver/pick_place.hpp"
+#include <control/task_costs.hpp>
+#include <task/pick_place.hpp>
 
-using namespace iiwa_solver;
+using namespace solver;
 using namespace lqtest;
 
 namespace {
@@ -254,9 +255,10 @@ TEST(Allocations, NoneDuringSolvesSettersAndPhases) {
   ASSERT_EQ(s.init(*pr), Status::Ok);
   std::vector<VectorX> xs(21, pr->x0);
   std::vector<VectorU> us(20, VectorU::Zero());
-  PickPlaceParams pp;
+  task::PickPlaceParams pp;
   pp.target_a = Vector3(0.3, 0.1, 0.5);
   pp.target_b = Vector3(-0.2, 0.1, 0.6);
+  const task::PickPlaceTask pick_place(pp);
   testing_support::AllocationScope scope;
   Status st1 = s.solve(xs, us, false);
   Status st2 = s.solve(3);
@@ -265,7 +267,7 @@ TEST(Allocations, NoneDuringSolvesSettersAndPhases) {
     running_calc(robot, s.problem().node(0), s.problem().dt, s.problem().x0, s.us()[0], x1);
     s.set_x0(x1);
     s.shift_warm_start();
-    apply_pick_place(s, pp, 0.05 * tick);
+    control::set_task_costs(s, pick_place, 0.05 * tick);
     s.solve(1);
   }
   s.calc();

@@ -40,10 +40,11 @@
 #include <cstdio>
 #include <fstream>
 #include <initializer_list>
-#include <iiwa_solver/fddp.hpp>
-#include <iiwa_solver/iiwa_robot.hpp>
-#include <iiwa_solver/node.hpp>
-#include <iiwa_solver/pick_place.hpp>
+#include <solver/fddp.hpp>
+#include <solver/iiwa_robot.hpp>
+#include <solver/node.hpp>
+#include <control/task_costs.hpp>
+#include <task/pick_place.hpp>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -57,7 +58,7 @@
 namespace {
 
 using iiwa14::VectorQ;
-using iiwa_solver::VectorX;
+using solver::VectorX;
 
 // The TSID gains matched to the N = 1 OCP (see the header comment).
 struct Mapping {
@@ -65,9 +66,9 @@ struct Mapping {
   double task_scale;  // w_task = task_scale * w_p
 };
 
-Mapping make_mapping(const control::MpcParams& p) {
+Mapping make_mapping(const control::MpcParams& p, double eps) {
   Mapping m{};
-  const double d = p.node_dt, d2 = d * d, eps = p.task.epsilon;
+  const double d = p.node_dt, d2 = d * d;
   const double qq = p.state_weight * p.q_weight, qv = p.state_weight * p.v_weight;
   m.delta = d;
   m.eps = eps;
@@ -95,18 +96,29 @@ control::TsidParams tsid_params(const Mapping& m, double w_p, const VectorQ& q_r
   return t;
 }
 
-// TSID target callback: a fixed point per call site (set before tick()).
-Eigen::Vector3d fixed_target(double, const void* user) { return *static_cast<const Eigen::Vector3d*>(user); }
+// The TSID target: a point the caller sets before each tick (the terminal node's target).
+class PointTarget final : public task::Task {
+ public:
+  const char* kind() const noexcept override { return "point"; }
+  task::EeObjective objective(double, double) const noexcept override { return {0.0, p_, 0.0}; }
+  task::Vector3 target(double) const noexcept override { return p_; }
+  task::Checkpoint checkpoint(long i) const noexcept override { return {static_cast<double>(i + 1), p_, 'a'}; }
+  double period() const noexcept override { return 0.0; }
+  void set(const task::Vector3& p) noexcept { p_ = p; }
+
+ private:
+  task::Vector3 p_ = task::Vector3::Zero();
+};
 
 // Terminal-node weights of the N = 1 OCP at time t: the weights of [t + delta, t + 2 delta].
-iiwa_solver::PickPlaceWeights terminal_weights(const control::MpcParams& p, double t) {
-  return iiwa_solver::pick_place_weights(p.task, t + p.node_dt, p.node_dt);
+task::EeObjective terminal_weights(const task::Task& task, const control::MpcParams& p, double t) {
+  return task.objective(t + p.node_dt, p.node_dt);
 }
 
 // Full TSID torque at (q, v) for target p* (optionally with the Jdot term scaled to c).
-VectorQ tsid_torque(const Mapping& m, const control::MpcParams& p, double t, const VectorQ& q, const VectorQ& v,
-                    bool scale_jdot) {
-  const iiwa_solver::PickPlaceWeights w = terminal_weights(p, t);
+VectorQ tsid_torque(const Mapping& m, const task::Task& task, const control::MpcParams& p, double t, const VectorQ& q,
+                    const VectorQ& v, bool scale_jdot) {
+  const task::EeObjective w = terminal_weights(task, p, t);
   Eigen::Vector3d target = w.target;
   if (scale_jdot) {
     Eigen::Vector3d pdot;
@@ -114,7 +126,9 @@ VectorQ tsid_torque(const Mapping& m, const control::MpcParams& p, double t, con
     iiwa14::ee_velocity_derivatives(q, v, pdot, dq, dv);
     target += (1.0 - m.c) * (dq * v) / m.kp;
   }
-  control::TsidController ctrl(tsid_params(m, w.position_weight, p.q_ref), &fixed_target, &target);
+  auto point = std::make_shared<PointTarget>();
+  point->set(target);
+  control::TsidController ctrl(tsid_params(m, w.position_weight, p.q_ref), point);
   VectorQ tau_cmd;
   ctrl.tick(t, control::JointState{q, v}, tau_cmd);
   return ctrl.last_torque();
@@ -182,7 +196,7 @@ nlohmann::json stats(const std::vector<double>& s) {
 // (1) Torque comparison along sampled states.
 nlohmann::json compare(const control::TaskConfig& task, const Mapping& m, const std::vector<StateRow>& rows, int stride,
                        double rel_floor_nm, const std::string& csv_out) {
-  using namespace iiwa_solver;
+  using namespace solver;
   control::MpcParams p = task.mpc;
   p.horizon = 1;
   const RobotModel& model = iiwa14_robot();
@@ -220,7 +234,7 @@ nlohmann::json compare(const control::TaskConfig& task, const Mapping& m, const 
     x0 << r.q, r.v;
     solver.set_x0(x0);
     solver.set_quasi_static_guess();
-    apply_pick_place(solver, p.task, r.t);
+    control::set_task_costs(solver, *task.task, r.t);
     const Status st = solver.solve(opt.max_iterations);
     if (st != Status::Converged) ++not_converged;
     // The policy at x0 (the trajectory starts at x0 once feasible).
@@ -233,8 +247,8 @@ nlohmann::json compare(const control::TaskConfig& task, const Mapping& m, const 
     }
     barrier += active ? 1 : 0;
 
-    const VectorQ tau_t = tsid_torque(m, p, r.t, r.q, r.v, false);
-    const VectorQ tau_c = tsid_torque(m, p, r.t, r.q, r.v, true);
+    const VectorQ tau_t = tsid_torque(m, *task.task, p, r.t, r.q, r.v, false);
+    const VectorQ tau_c = tsid_torque(m, *task.task, p, r.t, r.q, r.v, true);
     VectorQ g;
     iiwa14::gravity(r.q, g);
     Eigen::Vector3d pdot;
@@ -256,7 +270,7 @@ nlohmann::json compare(const control::TaskConfig& task, const Mapping& m, const 
     }
     ++n;
     if (f.is_open()) {
-      const iiwa_solver::PickPlaceWeights w = terminal_weights(p, r.t);
+      const task::EeObjective w = terminal_weights(*task.task, p, r.t);
       std::snprintf(buf, sizeof buf, "%.4f", r.t);
       f << buf;
       auto num = [&](double v) {
@@ -301,24 +315,25 @@ nlohmann::json compare(const control::TaskConfig& task, const Mapping& m, const 
 // product's cycle, guard included) like every other controller.
 class MatchedTsid final : public control::Controller {
  public:
-  MatchedTsid(const Mapping& m, const control::MpcParams& p) : m_(m), p_(p) {}
+  MatchedTsid(const Mapping& m, const control::TaskConfig& task) : m_(m), p_(task.mpc), task_(task.task) {}
   const char* name() const noexcept override { return "tsid_matched"; }
   bool init(const control::JointState& x0) override { return x0.q.allFinite() && x0.v.allFinite(); }
   control::TickStatus feedback(double t, const control::JointState& x, control::Command& cmd) noexcept override {
-    const iiwa_solver::PickPlaceWeights wt = terminal_weights(p_, t);
-    target_ = wt.target;
-    control::TsidController ctrl(tsid_params(m_, wt.position_weight, p_.q_ref), &fixed_target, &target_);
+    const task::EeObjective wt = terminal_weights(*task_, p_, t);
+    target_->set(wt.target);
+    control::TsidController ctrl(tsid_params(m_, wt.position_weight, p_.q_ref), target_);
     return ctrl.feedback(t, x, cmd);
   }
 
  private:
   Mapping m_;
   control::MpcParams p_;
-  Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
+  std::shared_ptr<const task::Task> task_;
+  std::shared_ptr<PointTarget> target_ = std::make_shared<PointTarget>();
 };
 
 nlohmann::json tsid_loop(const app::ProgramTask& task, const Mapping& m, double duration, const std::string& csv_out) {
-  MatchedTsid ctrl(m, task.task.mpc);
+  MatchedTsid ctrl(m, task.task);
   closed_loop::RunOptions o;
   o.controller = "tsid";
   o.controller_instance = &ctrl;
@@ -356,7 +371,9 @@ int main(int argc, char** argv) {
   try {
     const app::ProgramTask pt = app::load_program_task(config, sets);
     const control::TaskConfig& task = pt.task;
-    const Mapping m = make_mapping(task.mpc);
+    const auto* pick_place = dynamic_cast<const task::PickPlaceTask*>(task.task.get());
+    if (pick_place == nullptr) throw std::runtime_error(task.source + ": the Appendix's mapping is for the pick_place task");
+    const Mapping m = make_mapping(task.mpc, pick_place->params().epsilon);
     nlohmann::json j;
     j["config"] = task.source;
     j["mapping"] = {{"delta", m.delta},        {"epsilon", m.eps},        {"kp_task", m.kp},

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <control/command_guard.hpp>
+#include <safety/command_guard.hpp>
 #include <control/controller_factory.hpp>
 #include <control/mpc.hpp>
-#include <iiwa_solver/iiwa_robot.hpp>
-#include <iiwa_solver/node.hpp>
+#include <solver/iiwa_robot.hpp>
+#include <solver/node.hpp>
 #include <loop/cycle.hpp>
 #include <loop/sim_transport.hpp>
 #include <rt/cycle_stats.hpp>
@@ -17,7 +17,7 @@ namespace closed_loop {
 
 namespace {
 
-using iiwa_solver::kNq;
+using solver::kNq;
 
 // The running score of a run: everything but the arrivals and the log.
 struct Score {
@@ -28,13 +28,13 @@ struct Score {
 };
 
 // The OCP's running cost at t, at the measured state and the whole torque u the robot applied.
-double running_cost(const control::TaskConfig& task, iiwa_solver::NodeCosts& costs, double t, double dt,
-                    const iiwa_solver::VectorX& xm, const iiwa14::VectorQ& u) {
-  const iiwa_solver::PickPlaceWeights w = iiwa_solver::pick_place_weights(task.mpc.task, t, task.mpc.node_dt);
+double running_cost(const control::TaskConfig& task, solver::NodeCosts& costs, double t, double dt,
+                    const solver::VectorX& xm, const iiwa14::VectorQ& u) {
+  const task::EeObjective w = task.task->objective(t, task.mpc.node_dt);
   costs.ee_position_weight = w.position_weight;
   costs.ee_position_target = w.target;
   costs.ee_velocity_weight = w.velocity_weight;
-  return iiwa_solver::running_cost(iiwa_solver::iiwa14_robot(), costs, dt, xm, u);
+  return solver::running_cost(solver::iiwa14_robot(), costs, dt, xm, u);
 }
 
 void score_limits(const sim::RobotSim& robot, RunResult& r, Score& s) {
@@ -61,12 +61,12 @@ TickRecord log_record(const control::TaskConfig& task, const sim::RobotSim& robo
   }
   iiwa14::Placement ee;
   iiwa14::ee_placement(robot.q(), ee);
-  const Eigen::Vector3d& target = iiwa_solver::half_cycle_target(task.mpc.task, iiwa_solver::half_cycle(task.mpc.task, t));
+  const Eigen::Vector3d target = task.task->target(t);
   for (int k = 0; k < 3; ++k) {
     rec.ee[k] = ee.translation(k);
     rec.target[k] = target(k);
   }
-  rec.position_weight = iiwa_solver::pick_place_weights(task.mpc.task, t, task.mpc.node_dt).position_weight;
+  rec.position_weight = task.task->objective(t, task.mpc.node_dt).position_weight;
   rec.x1_error = x1e;
   rec.solve_us = 1e-3 * static_cast<double>(c.sample.compute_ns);
   rec.running_cost = lc;
@@ -81,14 +81,14 @@ TickRecord log_record(const control::TaskConfig& task, const sim::RobotSim& robo
 // torque u the robot applied; the tracking error; the limits; the log record.
 void score_cycle(const control::TaskConfig& task, const sim::RobotSim& robot, const loop::CycleRecord& c,
                  const loop::Measurement& m, const control::MpcController* mpc, long i, bool robot_adds_gravity,
-                 bool keep_log, iiwa_solver::NodeCosts& costs, RunResult& r, Score& s) {
+                 bool keep_log, solver::NodeCosts& costs, RunResult& r, Score& s) {
   const double dt = task.control_period_s, t = static_cast<double>(i) * dt;
   s.compute_ns.push_back(c.sample.compute_ns);
   if (c.commanded) s.latency_ns.push_back(c.ready_ns);
   iiwa14::VectorQ g, u;
   iiwa14::gravity(m.x.q, g);
   for (int j = 0; j < kNq; ++j) u(j) = c.tau_sent[j] + (robot_adds_gravity ? g(j) : 0.0);
-  iiwa_solver::VectorX xm;
+  solver::VectorX xm;
   xm << m.x.q, m.x.v;
   const double lc = running_cost(task, costs, t, dt, xm, u);
   r.running_cost += lc;
@@ -98,7 +98,7 @@ void score_cycle(const control::TaskConfig& task, const sim::RobotSim& robot, co
   if (keep_log) r.log.push_back(log_record(task, robot, c, mpc, t, u, x1e, lc));
 }
 
-void finish(const loop::CycleCounters& cc, const control::GuardCounters& gc, Score& s, RunResult& r) {
+void finish(const loop::CycleCounters& cc, const safety::GuardCounters& gc, Score& s, RunResult& r) {
   const double n = static_cast<double>(std::max(r.ticks, 1L));
   r.tracking_error_mean = s.x1_err_sum / n;
   r.velocity_saturation = s.vel_ratio_sum / (kNq * n);
@@ -139,7 +139,7 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
   const double dt = task.control_period_s;
   r.ticks = std::lround(options.duration_s / dt);
 
-  const iiwa_solver::RobotModel& model = iiwa_solver::iiwa14_robot();
+  const solver::RobotModel& model = solver::iiwa14_robot();
   std::unique_ptr<control::Controller> owned;
   if (!options.controller_instance) owned = control::make_controller(task, kind, model);
   control::Controller* ctrl = options.controller_instance ? options.controller_instance : owned.get();
@@ -150,9 +150,9 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
   sim::RobotSim robot(sc);
   if (pt.sim.has_push) robot.set_push(pt.sim.push);
   loop::SimTransport transport(robot, task.initial, pt.sim.velocity_cutoff_hz);
-  control::GuardConfig gc = task.guard;
+  safety::GuardConfig gc = task.guard;
   gc.robot_adds_gravity = transport.robot_adds_gravity();
-  control::CommandGuard guard(gc, iiwa_solver::iiwa14_limits(), model);
+  safety::CommandGuard guard(gc, solver::iiwa14_limits(), model);
   loop::Measurement first;
   std::string error;
   if (!transport.start(0, first, error) || !ctrl->init(task.initial)) {
@@ -161,8 +161,8 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
     return r;
   }
   loop::ControlCycle<> cycle(transport, *ctrl, guard, first);
-  task_metrics::ArrivalTracker arrivals(task.mpc.task, dt, model);
-  iiwa_solver::NodeCosts costs = control::mpc_running_costs(task.mpc);
+  task::ArrivalTracker arrivals(*task.task, dt);
+  solver::NodeCosts costs = control::mpc_running_costs(task.mpc);
   Score s;
   s.compute_ns.reserve(static_cast<std::size_t>(r.ticks));
   s.latency_ns.reserve(static_cast<std::size_t>(r.ticks));
@@ -180,7 +180,11 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
       break;
     }
     // Arrivals: the state after this cycle's step is the one at t + dt.
-    if (Arrival a; arrivals.update(static_cast<double>(i + 1) * dt, robot.q(), a)) r.arrivals.push_back(a);
+    if (const double t_next = static_cast<double>(i + 1) * dt; arrivals.due(t_next)) {
+      solver::Vector3 p;
+      model.ee_position(robot.q(), p);
+      r.arrivals.push_back(arrivals.arrive(t_next, p));
+    }
   }
   finish(cycle.counters(), guard.counters(), s, r);
   r.safety = robot.safety().counters();
@@ -194,7 +198,7 @@ void write_log_csv(const std::string& path, const RunResult& r) {
   if (!f) throw std::runtime_error("cannot write " + path);
   f << "t";
   for (const char* n : {"q", "v", "tau_cmd", "tau"})
-    for (int j = 1; j <= iiwa_solver::kNq; ++j) f << ',' << n << j;
+    for (int j = 1; j <= solver::kNq; ++j) f << ',' << n << j;
   f << ",ee_x,ee_y,ee_z,target_x,target_y,target_z,position_weight,x1_error,solve_us,running_cost,iterations,forward_passes,backward_passes,fallback\n";
   char buf[64];
   auto num = [&](double v) {
@@ -205,7 +209,7 @@ void write_log_csv(const std::string& path, const RunResult& r) {
     std::snprintf(buf, sizeof buf, "%.4f", t.t);
     f << buf;
     for (const double* a : {t.q, t.v, t.tau_cmd, t.tau})
-      for (int j = 0; j < iiwa_solver::kNq; ++j) num(a[j]);
+      for (int j = 0; j < solver::kNq; ++j) num(a[j]);
     for (int k = 0; k < 3; ++k) num(t.ee[k]);
     for (int k = 0; k < 3; ++k) num(t.target[k]);
     num(t.position_weight);

@@ -21,7 +21,7 @@
 
 #include "can/drive_protocol.hpp"
 
-namespace canbus {
+namespace can {
 
 struct BitRates {
   double nominal_bps = 1e6;
@@ -85,4 +85,4 @@ constexpr double classic_cycle_bus_time_s(double nominal_bps = 1e6) noexcept {
   return classic_frame_bits(1).nominal / nominal_bps * 2 + (2 * kNumDrives + 4) * c8 + c8;
 }
 
-}  // namespace canbus
+}  // namespace can

@@ -14,7 +14,7 @@
 
 #include "can/frame.hpp"
 
-namespace canbus {
+namespace can {
 
 inline constexpr std::uint32_t kCanErrFlag = 0x20000000u;  // SocketCAN's CAN_ERR_FLAG in can_id
 inline constexpr std::size_t kCandumpLineMax = 256;
@@ -58,4 +58,4 @@ inline std::size_t format_candump(const Frame& f, const char* ifname, char* out,
   return p;
 }
 
-}  // namespace canbus
+}  // namespace can

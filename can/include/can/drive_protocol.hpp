@@ -31,7 +31,7 @@
 
 #include "can/frame.hpp"
 
-namespace canbus {
+namespace can {
 
 inline constexpr int kNumDrives = 7;  // node IDs 1..7
 inline constexpr bool valid_node(int node) noexcept { return node >= 1 && node <= kNumDrives; }
@@ -413,4 +413,4 @@ constexpr int node_of(std::uint32_t id, std::uint32_t base) noexcept {
   return id > base && id <= base + 0x7F ? static_cast<int>(id - base) : 0;
 }
 
-}  // namespace canbus
+}  // namespace can

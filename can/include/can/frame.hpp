@@ -1,8 +1,8 @@
 // The CAN frame and the port: what both sides of the drive bus see of a CAN (FD) controller.
 //
-// canbus::Frame is a CAN FD or classic CAN frame as SocketCAN carries it (struct canfd_frame /
+// can::Frame is a CAN FD or classic CAN frame as SocketCAN carries it (struct canfd_frame /
 // can_frame), without the Linux headers, so that the drive firmware (firmware/) and the controller's
-// bus master (loop/can_transport) use one type. canbus::Port is the one interface to a controller:
+// bus master (loop/can_transport) use one type. can::Port is the one interface to a controller:
 // the Linux SocketCAN port (can/socketcan.hpp), the in-process fake bus of the tests
 // (tests/can/fake_bus.hpp), a microcontroller's CAN peripheral. Header-only, no allocation, usable with
 // -fno-exceptions -fno-rtti.
@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <cstring>
 
-namespace canbus {
+namespace can {
 
 inline constexpr int kMaxClassicLen = 8;
 inline constexpr int kMaxFdLen = 64;
@@ -83,4 +83,4 @@ class Port {
   ~Port() = default;  // not deleted through the interface (no operator delete in the firmware)
 };
 
-}  // namespace canbus
+}  // namespace can

@@ -11,7 +11,7 @@
 
 #include "can/frame.hpp"
 
-namespace canbus {
+namespace can {
 
 struct Filter {
   std::uint32_t id = 0;
@@ -53,4 +53,4 @@ class SocketCanPort final : public Port {
 // True if this kernel offers SocketCAN (socket(PF_CAN, SOCK_RAW, CAN_RAW) succeeds).
 bool socketcan_available() noexcept;
 
-}  // namespace canbus
+}  // namespace can

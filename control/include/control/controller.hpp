@@ -13,11 +13,11 @@
 // Both are noexcept and allocation-free; init() may allocate (before the loop).
 #pragma once
 
-#include <iiwa_solver/types.hpp>
+#include <solver/types.hpp>
 
 namespace control {
 
-using iiwa_solver::VectorQ;
+using solver::VectorQ;
 
 struct JointState {
   VectorQ q;

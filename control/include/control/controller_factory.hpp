@@ -3,7 +3,7 @@
 // kinematics directly). Start-up only (allocates, throws ConfigError for an unknown name).
 #pragma once
 
-#include <iiwa_solver/robot_model.hpp>
+#include <solver/robot_model.hpp>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -18,9 +18,8 @@ const char* to_string(ControllerKind k) noexcept;                  // "cl", "ol"
 bool parse_controller_kind(std::string_view name, ControllerKind& out) noexcept;
 ControllerKind controller_kind(const std::string& name);          // throws ConfigError naming it
 
-// The TSID target is the pick-and-place target of the current half cycle, read from `task`, which
-// must outlive the controller.
+// Every controller pursues task.task (shared with the controller).
 std::unique_ptr<Controller> make_controller(const TaskConfig& task, ControllerKind kind,
-                                            const iiwa_solver::RobotModel& robot);
+                                            const solver::RobotModel& robot);
 
 }  // namespace control

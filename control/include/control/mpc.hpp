@@ -3,7 +3,8 @@
 // The OCP (node step delta = node_dt, N nodes) is the paper's pick-and-place problem: state
 // regularisation toward the posture q_ref (weights Q_q, Q_v), control regularisation around the
 // gravity torque u - g(q) (weight R), the joint position/velocity barrier (weight B), and the
-// time-varying end-effector position / velocity weights of eq. 12-16 (solver/pick_place.hpp).
+// task's end-effector position / velocity weights over time (task/task.hpp; the paper's eq. 12-16 are
+// task/pick_place.hpp), written node by node (task_costs.hpp).
 //
 // Every tick is a real-time iteration (fddp.hpp), split at the command (controller.hpp):
 //  feedback(t, x^)  measurement in -> command out, O(n m), no evaluation of the OCP:
@@ -24,7 +25,7 @@
 //    2. warm start for the next tick t + dt: the solution shifted by dt / delta of a node (interpolated,
 //       FddpSolver::shift_warm_start(phi, ...)), its linearisation interpolated with it
 //       (WarmStart::Interpolate) or recomputed (WarmStart::Exact); x0 <- the shifted x_0 (x1*);
-//    3. the cost weights of node k at t + dt + k delta (pick_place.hpp);
+//    3. the task's weights of node k at t + dt + k delta (task_costs.hpp);
 //    4. max_iterations - 1 further FDDP iterations (default none);
 //    5. derivatives and backward pass (FddpSolver::prepare_direction): k_0, K_0 for the next feedback.
 //  Budget (iteration_cutoff_s > 0): the tick's compute, from the measurement on, is cut where it can be
@@ -38,12 +39,12 @@
 // a failed preparation (non-finite values, regularisation limit) or a non-finite torque gives Fallback
 // at the next feedback, counted, and the preparation after it restarts cleanly from the quasi-static
 // guess at the measured state. The robot is a parameter (any generated 7-DoF arm behind
-// iiwa_solver::RobotModel). feedback() and prepare() allocate nothing; the solver's workspace is
+// solver::RobotModel). feedback() and prepare() allocate nothing; the solver's workspace is
 // allocated once by the constructor.
 #pragma once
 
-#include <iiwa_solver/fddp.hpp>
-#include <iiwa_solver/pick_place.hpp>
+#include <solver/fddp.hpp>
+#include <task/task.hpp>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -79,9 +80,8 @@ struct MpcParams {
   double v_weight = 1e-1;           // Q for velocities
   double control_weight = 1e-2;     // R, around g(q)
   double limits_weight = 50.0;      // B, barrier on the URDF position and velocity limits
-  iiwa_solver::VectorX state_lower = iiwa_solver::VectorX::Constant(-1e300);  // the barrier's box: (q_lower, -v_max)
-  iiwa_solver::VectorX state_upper = iiwa_solver::VectorX::Constant(1e300);   // (q_upper, v_max)
-  iiwa_solver::PickPlaceParams task;
+  solver::VectorX state_lower = solver::VectorX::Constant(-1e300);  // the barrier's box: (q_lower, -v_max)
+  solver::VectorX state_upper = solver::VectorX::Constant(1e300);   // (q_upper, v_max)
 
   // Open-loop PD (joint space).
   VectorQ kp = VectorQ::Zero();
@@ -91,13 +91,13 @@ struct MpcParams {
 // nullptr when valid, else the offending field (e.g. "horizon").
 const char* validate(const MpcParams& p) noexcept;
 
-// The running node's cost terms of the OCP without the task weights (apply_pick_place sets those);
+// The running node's cost terms of the OCP without the task's weights (set_task_costs writes those);
 // also what closed-loop runs use to score every controller on the same running cost.
-iiwa_solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept;
+solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept;
 
 // What one tick did (for logs and reports; feedback() and prepare() fill it).
 struct MpcTickInfo {
-  iiwa_solver::Status solver_status = iiwa_solver::Status::NotInitialised;  // the first failure, else the last
+  solver::Status solver_status = solver::Status::NotInitialised;  // the first failure, else the last
   int iterations = 0;
   int forward_passes = 0;   // line-search trials (1 when the full step was accepted)
   int backward_passes = 0;  // > iterations when the regularisation had to be raised
@@ -106,7 +106,7 @@ struct MpcTickInfo {
   double prepare_s = 0.0;   // wall time of prepare()
   double solve_s = 0.0;     // feedback_s + prepare_s
   double cost = 0.0;        // OCP cost of the trajectory after the step
-  iiwa_solver::VectorX x1_pred = iiwa_solver::VectorX::Zero();  // x1*: the previous solution's prediction for this tick
+  solver::VectorX x1_pred = solver::VectorX::Zero();  // x1*: the previous solution's prediction for this tick
   VectorQ u0 = VectorQ::Zero();  // u*_0 (gravity included)
   VectorQ tau = VectorQ::Zero(); // the whole torque the policy asks for (Command::tau)
 };
@@ -122,9 +122,9 @@ struct MpcStats {
 
 class MpcController final : public Controller {
  public:
-  // Allocates the solver for `robot` (kept by reference: it must outlive the controller); throws
-  // std::invalid_argument for invalid parameters.
-  MpcController(const MpcParams& p, const iiwa_solver::RobotModel& robot);
+  // Allocates the solver for `robot` (kept by reference: it must outlive the controller) and the task it
+  // pursues; throws std::invalid_argument for invalid parameters or no task.
+  MpcController(const MpcParams& p, const solver::RobotModel& robot, std::shared_ptr<const task::Task> task);
   ~MpcController() override;
 
   const char* name() const noexcept override;
@@ -138,32 +138,34 @@ class MpcController final : public Controller {
   const MpcTickInfo& last_tick() const noexcept { return info_; }
   const MpcStats& stats() const noexcept { return stats_; }
   // Test hook (fault injection): see FddpSolver::set_node_hook.
-  void set_node_hook(iiwa_solver::FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
-  const iiwa_solver::FddpSolver& solver() const noexcept { return *solver_; }
+  void set_node_hook(solver::FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
+  const solver::FddpSolver& solver() const noexcept { return *solver_; }
   const MpcParams& params() const noexcept { return p_; }
+  const task::Task& task() const noexcept { return *task_; }
 
  private:
-  TickStatus fallback(iiwa_solver::Status why, Command& cmd) noexcept;
-  bool accept(iiwa_solver::Status s) noexcept;   // false on a failure
-  bool account(iiwa_solver::Status s) noexcept;  // accept() after a solver phase, adding its work
+  TickStatus fallback(solver::Status why, Command& cmd) noexcept;
+  bool accept(solver::Status s) noexcept;   // false on a failure
+  bool account(solver::Status s) noexcept;  // accept() after a solver phase, adding its work
   bool step() noexcept;
   bool warm_start_next(double t_next) noexcept;
   bool restart(double t_next) noexcept;
   void prepare_policy() noexcept;
 
   MpcParams p_;
-  const iiwa_solver::RobotModel& robot_;
-  std::unique_ptr<iiwa_solver::FddpSolver> solver_;
+  const solver::RobotModel& robot_;
+  std::shared_ptr<const task::Task> task_;
+  std::unique_ptr<solver::FddpSolver> solver_;
   MpcTickInfo info_;
   MpcStats stats_;
   // Between feedback() and prepare(): the tick's start, time and the state the step starts from.
   std::chrono::steady_clock::time_point tick_start_{};
   double t_ = 0.0;
-  iiwa_solver::VectorX x_meas_ = iiwa_solver::VectorX::Zero();
-  iiwa_solver::VectorX x_start_ = iiwa_solver::VectorX::Zero();
+  solver::VectorX x_meas_ = solver::VectorX::Zero();
+  solver::VectorX x_start_ = solver::VectorX::Zero();
   bool measurement_ok_ = false;
   bool fed_back_ = false;    // feedback() ran since the last prepare()
-  iiwa_solver::VectorX x_pred_ = iiwa_solver::VectorX::Zero();  // the prepared x_0: x1* of the next tick
+  solver::VectorX x_pred_ = solver::VectorX::Zero();  // the prepared x_0: x1* of the next tick
   bool policy_ok_ = false;   // a complete preparation since the last (re)start
   bool need_reset_ = false;  // the last preparation failed: restart at the next good measurement
 };

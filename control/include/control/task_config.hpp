@@ -1,9 +1,9 @@
 // Task configuration files (YAML, robot/tasks/*.yaml), the controller's part: the control period,
-// the pick-and-place task, the OCP weights, the MPC and baseline controllers' settings and the command
-// guard. The simulated robot's sections (sim, push) belong to the programs that simulate
+// the task (task/task_reader.hpp), the OCP weights, the MPC and baseline controllers' settings and the
+// command guard. The simulated robot's sections (sim, push) belong to the programs that simulate
 // (apps/support/sim_task.hpp); this reader leaves them to them.
 //
-// Loading is strict (control/config_reader.hpp): every required key must be present with the right
+// Loading is strict (task/config_reader.hpp): every required key must be present with the right
 // type, every number finite and in range, unknown keys are errors (a typo must not silently keep a
 // default), and both targets must be inside the arm's workspace (above the base plane and within 95 %
 // of the reach from the shoulder, measured on the generated model). A bad file throws ConfigError
@@ -11,11 +11,13 @@
 // integer in [1, 128], got -3"). Not for the real-time path: call it before the loop.
 #pragma once
 
+#include <memory>
+#include <safety/command_guard.hpp>
 #include <string>
+#include <task/config_reader.hpp>
+#include <task/task.hpp>
 #include <vector>
 
-#include "control/command_guard.hpp"
-#include "control/config_reader.hpp"
 #include "control/controller.hpp"
 #include "control/mpc.hpp"
 #include "control/tsid.hpp"
@@ -27,14 +29,15 @@ struct TaskConfig {
   double duration_s = 10.0;        // default run length
   double control_period_s = 1e-3;  // the one control period: MPC tick, guard, simulated robot step
   JointState initial;              // the arm's start state (also the posture reference q_ref)
+  std::shared_ptr<const task::Task> task;  // what the end effector should do (the task section)
   MpcParams mpc;                   // OCP, MPC and open-loop PD settings (mode set by the caller)
   TsidParams tsid;                 // baseline; q_ref = initial.q
-  GuardConfig guard;               // robot_adds_gravity is the transport's, set by the caller
+  safety::GuardConfig guard;               // robot_adds_gravity is the transport's, set by the caller
 };
 
 // Reads the controller's sections of a document from its top-level section (marks them read; the
 // caller calls top.finish() after every other reader). Throws ConfigError.
-TaskConfig read_task_config(Section& top, const std::string& source);
+TaskConfig read_task_config(task::Section& top, const std::string& source);
 
 // The whole document for a program that does not simulate: the controller's sections, the
 // simulator's sections (sim, push) accepted unread, nothing else. Throws ConfigError.
@@ -45,7 +48,7 @@ TaskConfig load_task_config(const std::string& path, const std::vector<std::stri
 // Sets the control period everywhere it is used (--rate); false if it exceeds ocp.node_dt.
 bool set_control_period(TaskConfig& task, double period_s) noexcept;
 
-// The workspace test used for the targets (exposed for tests): empty if reachable, else why not.
+// The workspace test of the task's targets (exposed for tests): empty if reachable, else why not.
 std::string target_reachability(const Eigen::Vector3d& p);
 
 }  // namespace control

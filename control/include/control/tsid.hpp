@@ -2,7 +2,7 @@
 // tick over the joint accelerations a (tau = M a + b is an affine bijection, so the dynamics
 // equality is eliminated exactly):
 //   min_a  w_task/2 |J a + Jdot v - a_task|^2 + w_post/2 |a - a_post|^2 + w_tau/2 |M a + b - g|^2
-//   a_task = Kp (p* - p) - Kd pdot          (end-effector linear PD, p* the target)
+//   a_task = Kp (p* - p) - Kd pdot          (end-effector linear PD, p* = the task's target(t))
 //   a_post = Kp_post (q_ref - q) - Kd_post v  (joint-space PD)
 // Normal equations (w_task J^T J + w_post I + w_tau M^T M) a = w_task J^T (a_task - Jdot v)
 //   + w_post a_post + w_tau M^T (g - b);  tau = M a + b;  sent: tau - g.
@@ -10,6 +10,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
+#include <task/task.hpp>
 
 #include "control/controller.hpp"
 
@@ -24,9 +26,8 @@ struct TsidParams {
 
 class TsidController final : public Controller {
  public:
-  // target(t) -> end-effector position p*(t) in the world frame (called every tick; must not allocate).
-  using Target = Eigen::Vector3d (*)(double t, const void* user);
-  TsidController(const TsidParams& p, Target target, const void* user);
+  // Tracks task->target(t) (world frame); throws std::invalid_argument without a task.
+  TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task);
 
   const char* name() const noexcept override { return "tsid"; }
   bool init(const JointState& x0) override;
@@ -37,8 +38,7 @@ class TsidController final : public Controller {
 
  private:
   TsidParams p_;
-  Target target_;
-  const void* user_;
+  std::shared_ptr<const task::Task> task_;
   VectorQ tau_ = VectorQ::Zero();
 };
 

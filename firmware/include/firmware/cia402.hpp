@@ -1,5 +1,5 @@
 // The CiA 402 power state machine of one drive (CiA 402-2, "device control"), driven by the controlword
-// (canbus::decode_command) and by the drive's own events (a fault, the end of a stop):
+// (can::decode_command) and by the drive's own events (a fault, the end of a stop):
 //
 //   Start -0-> NOT_READY_TO_SWITCH_ON -1-> SWITCH_ON_DISABLED <-7,9,10,12,15-
 //   SWITCH_ON_DISABLED  -2 shutdown->        READY_TO_SWITCH_ON
@@ -19,10 +19,10 @@
 #include <can/drive_protocol.hpp>
 #include <cstdint>
 
-namespace fw {
+namespace firmware {
 
-using canbus::Command402;
-using canbus::State402;
+using can::Command402;
+using can::State402;
 
 // The state after a controlword command (CiA 402 transitions 2-12, 15); unchanged if the command does
 // not apply in that state. fault_present blocks the fault reset (15).
@@ -54,4 +54,4 @@ class PowerStateMachine {
   std::uint16_t last_cw_ = 0;
 };
 
-}  // namespace fw
+}  // namespace firmware

@@ -27,7 +27,7 @@
 #include "firmware/cia402.hpp"
 #include "firmware/hal.hpp"
 
-namespace fw {
+namespace firmware {
 
 // The drive's factory settings ("EEPROM"); the communication objects' defaults.
 struct DriveConfig {
@@ -70,7 +70,7 @@ class Drive {
   void start() noexcept;
   // Reads and handles every pending frame.
   void process_frames() noexcept;
-  void on_frame(const canbus::Frame& f) noexcept;
+  void on_frame(const can::Frame& f) noexcept;
   // The control tick (fixed rate): velocity, watchdog, stop, torque output, heartbeat.
   void poll() noexcept;
 
@@ -80,7 +80,7 @@ class Drive {
   void raise_fault(std::uint16_t code, std::uint8_t error_register, bool persistent) noexcept;
 
   State402 state() const noexcept { return psm_.state(); }
-  canbus::NmtState nmt_state() const noexcept { return nmt_; }
+  can::NmtState nmt_state() const noexcept { return nmt_; }
   std::uint16_t statusword() const noexcept;
   const DriveCounters& counters() const noexcept { return counters_; }
   const WatchdogEvent& last_watchdog() const noexcept { return watchdog_event_; }
@@ -93,13 +93,13 @@ class Drive {
 
  private:
   // object_dictionary.cpp: the SDO server.
-  void on_sdo(const canbus::Frame& f) noexcept;
-  std::uint32_t od_read(canbus::ObjectId o, int& size, std::uint32_t& value) const noexcept;  // 0 or abort
-  std::uint32_t od_write(canbus::ObjectId o, int size, std::uint32_t value) noexcept;
+  void on_sdo(const can::Frame& f) noexcept;
+  std::uint32_t od_read(can::ObjectId o, int& size, std::uint32_t& value) const noexcept;  // 0 or abort
+  std::uint32_t od_write(can::ObjectId o, int size, std::uint32_t value) noexcept;
 
-  void on_nmt(const canbus::Frame& f) noexcept;
-  void on_sync(const canbus::Frame& f, std::uint32_t now) noexcept;
-  void on_command(const canbus::Frame& f, std::uint32_t now) noexcept;
+  void on_nmt(const can::Frame& f) noexcept;
+  void on_sync(const can::Frame& f, std::uint32_t now) noexcept;
+  void on_command(const can::Frame& f, std::uint32_t now) noexcept;
   void apply_controlword(std::uint16_t cw) noexcept;
   void reset_communication() noexcept;
   void check_watchdog(std::uint32_t now) noexcept;
@@ -109,22 +109,22 @@ class Drive {
   void measure(std::uint32_t now) noexcept;
   void fault(std::uint16_t code, std::uint8_t error_register, std::uint16_t detail) noexcept;
   void emcy(std::uint16_t code, std::uint16_t detail) noexcept;
-  void send(const canbus::Frame& f) noexcept;
+  void send(const can::Frame& f) noexcept;
 
   DriveConfig cfg_;
   Hal hal_;
   double lsb_;
   PowerStateMachine psm_;
-  canbus::NmtState nmt_ = canbus::NmtState::BootUp;
+  can::NmtState nmt_ = can::NmtState::BootUp;
   // communication objects (0x1006, 0x1017, 0x2000) and drive parameters
   std::uint32_t cycle_us_;
   std::uint16_t heartbeat_ms_;
   std::uint8_t watchdog_cycles_;
   std::uint32_t damping_mnms_;
-  std::uint16_t max_torque_ = canbus::kTorqueFullScale;
+  std::uint16_t max_torque_ = can::kTorqueFullScale;
   std::uint32_t slope_;
   std::int8_t mode_ = 0;
-  std::int16_t quick_stop_option_ = canbus::kQuickStopOptionStopThenDisable;
+  std::int16_t quick_stop_option_ = can::kQuickStopOptionStopThenDisable;
   // cyclic state
   std::uint8_t last_sync_counter_ = 0;
   std::uint32_t last_sync_us_ = 0, last_cmd_us_ = 0, next_hb_us_ = 0, last_out_us_ = 0;
@@ -148,4 +148,4 @@ class Drive {
   WatchdogEvent watchdog_event_;
 };
 
-}  // namespace fw
+}  // namespace firmware

@@ -1,8 +1,8 @@
 // The drive firmware's hardware abstraction: what one joint's drive MCU has.
-//   CAN     canbus::Port (can/frame.hpp): the CAN FD controller (send, non-blocking receive)
+//   CAN     can::Port (can/frame.hpp): the CAN FD controller (send, non-blocking receive)
 //   clock   a free-running 32-bit microsecond counter (wraps after 71 minutes: compare differences)
 //   motor   torque out (the current loop's setpoint, N m at the joint), the holding brake, the
-//           joint encoder in (counts, canbus::kCountsPerRev per revolution)
+//           joint encoder in (counts, can::kCountsPerRev per revolution)
 // Implementations: the Linux SocketCAN port (can/socketcan.hpp) with LinuxClock (linux_hal.hpp), the
 // simulated motor (sim_motor.hpp) of iiwa-drive-sim, and the tests' fakes. No allocation, no exceptions.
 #pragma once
@@ -10,7 +10,7 @@
 #include <can/frame.hpp>
 #include <cstdint>
 
-namespace fw {
+namespace firmware {
 
 class Clock {
  public:
@@ -36,7 +36,7 @@ class Motor {
 };
 
 struct Hal {
-  canbus::Port& can;
+  can::Port& can;
   Clock& clock;
   Motor& motor;
 };
@@ -46,4 +46,4 @@ inline std::int32_t elapsed_us(std::uint32_t from, std::uint32_t to) noexcept {
   return static_cast<std::int32_t>(to - from);
 }
 
-}  // namespace fw
+}  // namespace firmware

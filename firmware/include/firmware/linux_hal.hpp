@@ -1,5 +1,5 @@
 // The Linux HAL of the firmware: the microsecond clock from CLOCK_MONOTONIC (truncated to the MCU's
-// wrapping 32 bits). The CAN part is canbus::SocketCanPort (can/socketcan.hpp), one socket per drive
+// wrapping 32 bits). The CAN part is can::SocketCanPort (can/socketcan.hpp), one socket per drive
 // with the kernel filtering what this node listens to (drive_filters).
 #pragma once
 
@@ -9,7 +9,7 @@
 
 #include "firmware/hal.hpp"
 
-namespace fw {
+namespace firmware {
 
 class LinuxClock final : public Clock {
  public:
@@ -23,11 +23,11 @@ class LinuxClock final : public Clock {
 
 // What a drive listens to: NMT, SYNC, the command PDO and its own SDO requests.
 inline constexpr int kDriveFilterCount = 4;
-inline void drive_filters(int node, canbus::Filter (&f)[kDriveFilterCount]) noexcept {
-  f[0] = {canbus::kIdNmt, 0x7FF};
-  f[1] = {canbus::kIdSync, 0x7FF};
-  f[2] = {canbus::kIdCommand, 0x7FF};
-  f[3] = {canbus::kIdSdoRxBase + static_cast<std::uint32_t>(node), 0x7FF};
+inline void drive_filters(int node, can::Filter (&f)[kDriveFilterCount]) noexcept {
+  f[0] = {can::kIdNmt, 0x7FF};
+  f[1] = {can::kIdSync, 0x7FF};
+  f[2] = {can::kIdCommand, 0x7FF};
+  f[3] = {can::kIdSdoRxBase + static_cast<std::uint32_t>(node), 0x7FF};
 }
 
-}  // namespace fw
+}  // namespace firmware

@@ -1,6 +1,6 @@
 // The simulated-motor HAL: one joint of a simulated arm as the drive sees it. The plant (iiwa-drive-sim)
 // writes the joint's measured position after every integration step and reads the torque and the brake
-// the firmware set; the encoder quantises the position to canbus::kCountsPerRev counts per revolution.
+// the firmware set; the encoder quantises the position to can::kCountsPerRev counts per revolution.
 // A fault can make the encoder fail. Header-only, no allocation.
 #pragma once
 
@@ -8,13 +8,13 @@
 
 #include "firmware/hal.hpp"
 
-namespace fw {
+namespace firmware {
 
 class SimMotor final : public Motor {
  public:
   void set_torque(double nm) noexcept override { torque_ = nm; }
   void set_brake(bool engaged) noexcept override { brake_ = engaged; }
-  EncoderReading read_encoder() noexcept override { return {canbus::rad_to_counts(position_), encoder_ok_}; }
+  EncoderReading read_encoder() noexcept override { return {can::rad_to_counts(position_), encoder_ok_}; }
 
   // The plant's side.
   void set_position(double rad) noexcept { position_ = rad; }
@@ -29,4 +29,4 @@ class SimMotor final : public Motor {
   bool encoder_ok_ = true;
 };
 
-}  // namespace fw
+}  // namespace firmware

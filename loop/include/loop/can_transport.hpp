@@ -45,13 +45,13 @@ struct CanTransportConfig {
   int feedback_timeout_cycles = 2;     // consecutive SYNCs without a drive's feedback: the drive is lost
   int enable_timeout_cycles = 50;      // cycles a drive may take to reach OPERATION_ENABLED
   double quick_stop_damping = 10.0;    // N m s / rad (0x2001)
-  std::array<double, canbus::kNumDrives> rated_torque_nm{};  // expected 0x6076 (the URDF effort limits)
-  std::array<double, canbus::kNumDrives> max_torque_nm{};    // 0x6072 (the guard's torque limit)
+  std::array<double, can::kNumDrives> rated_torque_nm{};  // expected 0x6076 (the URDF effort limits)
+  std::array<double, can::kNumDrives> max_torque_nm{};    // 0x6072 (the guard's torque limit)
   double torque_rate_limit = 2e4;      // N m / s -> 0x6087
   double sdo_timeout_s = 0.2;
   double boot_timeout_s = 2.0;         // for the boot-up messages after NMT reset communication
-  std::array<const char*, canbus::kNumDrives> joint_names{"A1", "A2", "A3", "A4", "A5", "A6", "A7"};
-  rt::SpscRing<canbus::LoggedFrame>* log = nullptr;  // every frame on the bus as this node sees it
+  std::array<const char*, can::kNumDrives> joint_names{"A1", "A2", "A3", "A4", "A5", "A6", "A7"};
+  rt::SpscRing<can::LoggedFrame>* log = nullptr;  // every frame on the bus as this node sees it
 };
 
 enum class CanStop : std::uint8_t { None, Emcy, DriveFault, FeedbackTimeout, HeartbeatTimeout, DriveRebooted,
@@ -67,8 +67,8 @@ struct CanCounters {
 };
 
 struct DriveView {
-  canbus::State402 state = canbus::State402::Unknown;
-  canbus::NmtState nmt = canbus::NmtState::BootUp;
+  can::State402 state = can::State402::Unknown;
+  can::NmtState nmt = can::NmtState::BootUp;
   bool have_heartbeat = false, booted = false;
   std::int64_t last_heartbeat_ns = 0, last_frame_ns = 0;
   std::uint64_t emcy = 0, faults = 0, lost = 0, late = 0, missing_in_a_row = 0;
@@ -92,7 +92,7 @@ struct CanStopEvent {
 
 class CanTransport final : public Transport {
  public:
-  CanTransport(const CanTransportConfig& c, canbus::Port& port);
+  CanTransport(const CanTransportConfig& c, can::Port& port);
 
   const char* name() const noexcept override { return "can"; }
   bool start(double timeout_s, Measurement& first, std::string& error) override;
@@ -123,20 +123,20 @@ class CanTransport final : public Transport {
   bool configure(int node, std::string& error);
   bool clear_fault(int node, std::string& error);
   bool switch_on(Measurement& first, std::string& error);
-  bool sdo(int node, bool write, canbus::ObjectId o, int size, std::uint32_t& value, std::string& error);
-  bool sdo_write(int node, canbus::ObjectId o, int size, std::uint32_t value, std::string& error);
-  bool sdo_read(int node, canbus::ObjectId o, std::uint32_t& value, std::string& error);
+  bool sdo(int node, bool write, can::ObjectId o, int size, std::uint32_t& value, std::string& error);
+  bool sdo_write(int node, can::ObjectId o, int size, std::uint32_t value, std::string& error);
+  bool sdo_read(int node, can::ObjectId o, std::uint32_t& value, std::string& error);
   std::string joint(int node) const;
   void pump_until(std::int64_t until_ns) noexcept;
 
   // can_transport.cpp
-  void dispatch(const canbus::Frame& f, std::int64_t now) noexcept;
+  void dispatch(const can::Frame& f, std::int64_t now) noexcept;
   void drain(std::int64_t now) noexcept;
-  void on_feedback(int node, const canbus::Frame& f, std::int64_t now) noexcept;
-  void on_emcy(int node, const canbus::Frame& f, std::int64_t now) noexcept;
-  void on_heartbeat(int node, const canbus::Frame& f, std::int64_t now) noexcept;
-  bool transmit(canbus::Frame f) noexcept;
-  void log(const canbus::Frame& f) noexcept;
+  void on_feedback(int node, const can::Frame& f, std::int64_t now) noexcept;
+  void on_emcy(int node, const can::Frame& f, std::int64_t now) noexcept;
+  void on_heartbeat(int node, const can::Frame& f, std::int64_t now) noexcept;
+  bool transmit(can::Frame f) noexcept;
+  void log(const can::Frame& f) noexcept;
   bool send_sync(std::int64_t now) noexcept;
   bool send_command(const VectorQ* tau, bool quick_stop) noexcept;
   void collect(std::int64_t until_ns) noexcept;
@@ -147,16 +147,16 @@ class CanTransport final : public Transport {
   DriveView& view(int node) noexcept { return drives_[static_cast<std::size_t>(node - 1)]; }
 
   CanTransportConfig cfg_;
-  canbus::Port& port_;
+  can::Port& port_;
   Phase phase_ = Phase::Idle;
-  std::array<DriveView, canbus::kNumDrives> drives_{};
-  std::array<bool, canbus::kNumDrives> got_{};
+  std::array<DriveView, can::kNumDrives> drives_{};
+  std::array<bool, can::kNumDrives> got_{};
   std::uint8_t counter_ = 0;  // the last SYNC's counter
   bool collecting_ = false;
   std::int64_t period_ns_ = 1'000'000, t0_ns_ = 0, sync_ns_ = 0;
   bool sdo_waiting_ = false, sdo_done_ = false;
   int sdo_node_ = 0;
-  canbus::Sdo sdo_answer_{};
+  can::Sdo sdo_answer_{};
   CanCounters c_;
   CanStopEvent stop_;
   std::string startup_;  // what start() did (for the report)

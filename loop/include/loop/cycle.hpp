@@ -25,7 +25,7 @@
 // from a plan that starts there.
 #pragma once
 
-#include <control/command_guard.hpp>
+#include <safety/command_guard.hpp>
 #include <control/controller.hpp>
 #include <cstdint>
 #include <rt/cycle_stats.hpp>
@@ -52,8 +52,8 @@ struct CycleRecord {
   bool budget_cut = false;          // the controller's compute budget cut its preparation
   control::TickStatus tick = control::TickStatus::Ok;  // the controller's (Fallback when not ticked)
   std::uint8_t state = 0;           // the transport's session state code
-  double q[iiwa_solver::kNq] = {};
-  double tau_sent[iiwa_solver::kNq] = {};
+  double q[solver::kNq] = {};
+  double tau_sent[solver::kNq] = {};
 };
 
 struct CycleCounters {
@@ -71,7 +71,7 @@ struct CycleCounters {
 template <class Clock = rt::MonotonicClock>
 class ControlCycle {
  public:
-  ControlCycle(Transport& transport, control::Controller& controller, control::CommandGuard& guard,
+  ControlCycle(Transport& transport, control::Controller& controller, safety::CommandGuard& guard,
                const Measurement& first, Clock clock = Clock{}) noexcept
       : transport_(transport),
         controller_(controller),
@@ -112,7 +112,7 @@ class ControlCycle {
     meter_.compute_begin();
     const bool usable = guard_.check_measurement(m_.x);
     if (usable) st = controller_.feedback(task_t_, m_.x, cmd_);
-    const control::GuardOutput& out = guard_.filter(m_.x, st, cmd_);
+    const safety::GuardOutput& out = guard_.filter(m_.x, st, cmd_);
     meter_.compute_end();
     rec_.ready_ns = clock_.now_ns() - rx_ns;
     rec_.commanded = transport_.send(out.sent);
@@ -129,7 +129,7 @@ class ControlCycle {
     counters_.commanded += rec_.commanded;
     counters_.fallback_ticks += usable && st == control::TickStatus::Fallback;
     counters_.hold_cycles += out.hold;
-    for (int j = 0; j < iiwa_solver::kNq; ++j) rec_.tau_sent[j] = out.sent(j);
+    for (int j = 0; j < solver::kNq; ++j) rec_.tau_sent[j] = out.sent(j);
   }
 
   // The task clock (see above): advanced over the interval since the last fresh measurement when the
@@ -147,13 +147,13 @@ class ControlCycle {
     rec_.task_t = task_t_;
     rec_.state = transport_.state_code();
     rec_.phase_shift_ns = transport_.phase_correction_ns();
-    for (int j = 0; j < iiwa_solver::kNq; ++j) rec_.q[j] = m_.x.q(j);
+    for (int j = 0; j < solver::kNq; ++j) rec_.q[j] = m_.x.q(j);
     rec_.sample = meter_.end();
   }
 
   Transport& transport_;
   control::Controller& controller_;
-  control::CommandGuard& guard_;
+  safety::CommandGuard& guard_;
   Clock clock_;
   rt::BasicCycleMeter<Clock> meter_;
   Measurement m_;

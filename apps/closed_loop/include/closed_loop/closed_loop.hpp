@@ -28,7 +28,7 @@
 #include <control/controller.hpp>
 #include <sim/safety_monitor.hpp>
 #include <string>
-#include <task_metrics/arrivals.hpp>
+#include <task/arrivals.hpp>
 #include <vector>
 
 #include "sim_task.hpp"
@@ -45,9 +45,9 @@ struct RunOptions {
 
 struct TickRecord {
   double t;
-  double q[iiwa_solver::kNq], v[iiwa_solver::kNq];
-  double tau_cmd[iiwa_solver::kNq];  // sent (gravity excluded: the simulated robot adds it)
-  double tau[iiwa_solver::kNq];      // the whole torque applied before saturation (tau_cmd + g(q))
+  double q[solver::kNq], v[solver::kNq];
+  double tau_cmd[solver::kNq];  // sent (gravity excluded: the simulated robot adds it)
+  double tau[solver::kNq];      // the whole torque applied before saturation (tau_cmd + g(q))
   double ee[3], target[3];
   double position_weight;
   double x1_error;    // |x^ - x1*| (0 for tsid)
@@ -59,7 +59,7 @@ struct TickRecord {
   int fallback;
 };
 
-using task_metrics::Arrival;
+using task::Arrival;
 
 enum class RunStatus { Ok, Fallback, SafetyStop, Error };
 // "ok", "fallback" (the guard held in some cycles), "safety_stop" (RunOptions::safety_stop and the robot
@@ -97,7 +97,7 @@ struct RunResult {
   std::vector<TickRecord> log;
 };
 
-// Runs one closed loop (throws control::ConfigError for an unknown controller name). Never throws for a
+// Runs one closed loop (throws task::ConfigError for an unknown controller name). Never throws for a
 // controller's runtime failure: it is reported in the result.
 RunResult run(const app::ProgramTask& task, const RunOptions& options);
 

@@ -1,0 +1,88 @@
+// The robot as the solver sees it: forward dynamics, end-effector kinematics and the gravity torque,
+// each with its first derivatives. All functions are noexcept and must not allocate.
+//
+// Two implementations ship with the library: Iiwa14Robot (iiwa_robot.hpp; the generated iiwa14::dynamics
+// code) and LinearRobot (linear_robot.hpp; an affine model used for the LQ and solver-logic tests,
+// a mock peer of the real robot).
+#pragma once
+
+#include <array>
+
+#include "solver/types.hpp"
+
+namespace solver {
+
+// A robot's joint limits from its URDF, in joint order: position (rad or m), velocity, effort (N m or N).
+struct JointLimits {
+  std::array<double, kNq> q_lower, q_upper, v_max, effort;
+
+  // The state box (q_lower, -v_max) <= x <= (q_upper, v_max).
+  void state_box(VectorX& lower, VectorX& upper) const noexcept {
+    for (int i = 0; i < kNq; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      lower(i) = q_lower[j];
+      upper(i) = q_upper[j];
+      lower(kNq + i) = -v_max[j];
+      upper(kNq + i) = v_max[j];
+    }
+  }
+};
+
+// The end-effector and gravity terms the cost terms of a node read (each from the RobotModel call named
+// beside it; a values-only evaluation fills p, vel and g alone).
+struct NodeKinematics {
+  Vector3 p;                  // ee_jacobian / ee_position
+  Matrix6Q J;                 // ee_jacobian (LOCAL_WORLD_ALIGNED, linear rows 0-2)
+  Vector3 vel;                // ee_linear_velocity_derivatives / ee_linear_velocity
+  Matrix3Q dvel_dq, dvel_dv;  // ee_linear_velocity_derivatives
+  VectorQ g;                  // gravity_derivatives / gravity
+  MatrixQ dg_dq;              // gravity_derivatives
+};
+
+// The dynamics of one shooting node at (q, v, tau) with their partials (RobotModel::node_derivatives; the
+// terms of the costs with theirs go to a NodeKinematics beside it).
+struct NodeDynamics {
+  VectorQ a;                  // forward_dynamics_derivatives
+  MatrixQ da_dq, da_dv, Minv;
+};
+
+class RobotModel {
+ public:
+  virtual ~RobotModel() = default;
+
+  // a = M(q)^-1 (tau - nle(q, v)).
+  virtual void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau,
+                                VectorQ& a) const noexcept = 0;
+  // a and its partials da/dq, da/dv, da/dtau = M(q)^-1.
+  virtual void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
+                                            VectorQ& a, MatrixQ& da_dq, MatrixQ& da_dv,
+                                            MatrixQ& Minv) const noexcept = 0;
+  // Position of the end-effector frame origin in the world.
+  virtual void ee_position(const VectorQ& q, Vector3& p) const noexcept = 0;
+  // Position and the LOCAL_WORLD_ALIGNED frame Jacobian: rows 0-2 = dp/dq (linear velocity of the
+  // origin in world axes), rows 3-5 = angular velocity in world axes.
+  virtual void ee_jacobian(const VectorQ& q, Vector3& p, Matrix6Q& J) const noexcept = 0;
+  // Position and linear velocity of the frame origin in world axes (value only).
+  virtual void ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p,
+                                  Vector3& vel) const noexcept = 0;
+  // Linear velocity J_lin(q) v and its exact partial derivatives.
+  virtual void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, Vector3& vel,
+                                              Matrix3Q& dvel_dq, Matrix3Q& dvel_dv) const noexcept = 0;
+  // Generalised gravity g(q) = rnea(q, 0, 0) and dg/dq.
+  virtual void gravity(const VectorQ& q, VectorQ& g) const noexcept = 0;
+  virtual void gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) const noexcept = 0;
+
+  // Everything one shooting node needs at once: the dynamics and the cost terms' robot quantities, written
+  // where the caller keeps them. This default composes the four calls above (each with its own kinematic
+  // pass); a model with a fused routine overrides it (Iiwa14Robot: the generated node_derivatives, one
+  // pass). Same results to rounding.
+  virtual void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, NodeDynamics& dyn,
+                                NodeKinematics& kin) const noexcept {
+    forward_dynamics_derivatives(q, v, tau, dyn.a, dyn.da_dq, dyn.da_dv, dyn.Minv);
+    ee_jacobian(q, kin.p, kin.J);
+    ee_linear_velocity_derivatives(q, v, kin.vel, kin.dvel_dq, kin.dvel_dv);
+    gravity_derivatives(q, kin.g, kin.dg_dq);
+  }
+};
+
+}  // namespace solver
