@@ -1,59 +1,46 @@
-# Programs built on the libraries, and what only programs need:
-#   support/      : the task file as programs read it (controller + simulator sections, the built-in
-#                   pick_place.yaml), the heap-allocation counter of the real-time programs
-#   closed_loop/  : the simulated closed loop and its scoring (iiwa-sim, tests, tools); not in iiwa-mpc
-#   iiwa_sim/, iiwa_mpc/, iiwa_robot_sim/ : the programs
-# The built-in task config: a program must run on a machine without this source tree.
-set(IIWA_DEFAULT_TASK_FILE ${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml)
-set(IIWA_GENERATED_APPS_DIR ${CMAKE_BINARY_DIR}/generated/apps)
-add_custom_command(
-  OUTPUT ${IIWA_GENERATED_APPS_DIR}/default_task.hpp
-  COMMAND ${CMAKE_COMMAND} -DIN=${IIWA_DEFAULT_TASK_FILE} -DOUT=${IIWA_GENERATED_APPS_DIR}/default_task.hpp
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/support/embed_text.cmake
-  DEPENDS ${IIWA_DEFAULT_TASK_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/support/embed_text.cmake
-  COMMENT "Embedding robot/tasks/pick_place.yaml")
-
-add_library(iiwa_app_task STATIC support/sim_task.cpp ${IIWA_GENERATED_APPS_DIR}/default_task.hpp)
-target_include_directories(iiwa_app_task PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support PRIVATE ${IIWA_GENERATED_APPS_DIR})
-target_link_libraries(iiwa_app_task PUBLIC iiwa_control_config iiwa_sim)
-
-# Heap-allocation counting for the real-time programs: the linker wraps the allocator's entry points.
-add_library(iiwa_heap_count STATIC support/heap_count.cpp)
-target_include_directories(iiwa_heap_count PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_options(iiwa_heap_count INTERFACE
-  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=aligned_alloc -Wl,--wrap=posix_memalign
-  -Wl,--wrap=memalign -Wl,--wrap=valloc -Wl,--wrap=pvalloc)
+# The programs, and what only programs need:
+#   shell/          : what every program shares (options, stop signals, exit codes, report writer, parsers,
+#                     the task file with the built-in robot/tasks/pick_place.yaml, the heap counter)
+#   closed_loop/    : the simulated closed loop and its scoring (iiwa-sim, tests, tools/experiments)
+#   iiwa_mpc/       : the controller program and iiwa-mpc, the deployable binary (FRI, drive bus)
+#   bringup/        : iiwa-mpc-bringup, the same program with the in-process arm and fault injection
+#   iiwa_sim/, iiwa_robot_sim/, iiwa_drive_sim/ : the simulators
+add_subdirectory(shell)
 
 add_library(iiwa_closed_loop STATIC closed_loop/src/closed_loop.cpp)
 target_include_directories(iiwa_closed_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop/include)
-target_link_libraries(iiwa_closed_loop PUBLIC iiwa_app_task iiwa_loop_sim)
+target_link_libraries(iiwa_closed_loop PUBLIC iiwa_sim_task iiwa_loop_sim)
 
 add_executable(iiwa-sim iiwa_sim/main.cpp)
-target_link_libraries(iiwa-sim PRIVATE iiwa_closed_loop CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(iiwa-sim PRIVATE iiwa_closed_loop iiwa_shell)
 
 # --- the real-time programs: fully static (`file build/bin/iiwa-mpc` says "statically linked"; copy
-# them to the RT machine). iiwa-mpc links the controller, the loop and its transports, no scoring.
-if(TARGET iiwa_loop_fri)
-  add_executable(iiwa-mpc iiwa_mpc/main.cpp)
-  target_link_libraries(iiwa-mpc PRIVATE iiwa_app_task iiwa_loop_fri iiwa_loop_sim iiwa_loop_can
-                                         iiwa_can_socket iiwa_heap_count
-                                         CLI11::CLI11 nlohmann_json::nlohmann_json)
-  if(IIWA_STATIC_APPS)
-    target_link_options(iiwa-mpc PRIVATE -static)
+# them to the RT machine). iiwa-mpc links the controller, the loop, its two transports and the shell:
+# no simulator, no fault injection (tests/apps/test_deployable.cpp checks its link line and symbols).
+function(iiwa_static_program target)
+  if(IIWA_STATIC_APPS)  # sanitizer builds link dynamically
+    target_link_options(${target} PRIVATE -static)
   endif()
+endfunction()
+
+if(TARGET iiwa_loop_fri)
+  add_library(iiwa_controller_program STATIC iiwa_mpc/program.cpp iiwa_mpc/report.cpp iiwa_mpc/transports.cpp)
+  target_link_libraries(iiwa_controller_program PUBLIC iiwa_shell iiwa_loop_fri iiwa_loop_can_socket iiwa_heap_count)
+
+  add_executable(iiwa-mpc iiwa_mpc/main.cpp)
+  target_link_libraries(iiwa-mpc PRIVATE iiwa_controller_program)
+  iiwa_static_program(iiwa-mpc)
+
+  add_executable(iiwa-mpc-bringup bringup/main.cpp bringup/fault_hooks.cpp)
+  target_link_libraries(iiwa-mpc-bringup PRIVATE iiwa_controller_program iiwa_sim_task iiwa_loop_sim)
+  iiwa_static_program(iiwa-mpc-bringup)
 
   add_executable(iiwa-robot-sim iiwa_robot_sim/main.cpp)
-  target_link_libraries(iiwa-robot-sim PRIVATE iiwa_app_task iiwa_loop_sim iiwa_fri iiwa_heap_count
-                                               CLI11::CLI11 nlohmann_json::nlohmann_json)
-  if(IIWA_STATIC_APPS)
-    target_link_options(iiwa-robot-sim PRIVATE -static)
-  endif()
+  target_link_libraries(iiwa-robot-sim PRIVATE iiwa_sim_task iiwa_loop_sim iiwa_fri iiwa_heap_count)
+  iiwa_static_program(iiwa-robot-sim)
 endif()
 
 # --- the arm behind the drive bus: seven drive firmware instances around the simulated arm (sim/drive_plant.hpp).
 add_executable(iiwa-drive-sim iiwa_drive_sim/main.cpp)
-target_link_libraries(iiwa-drive-sim PRIVATE iiwa_sim_drives iiwa_firmware iiwa_can_socket iiwa_app_task iiwa_loop
-                                             iiwa_heap_count CLI11::CLI11 nlohmann_json::nlohmann_json)
-if(IIWA_STATIC_APPS)  # static like the controller (the HIL VM runs it); sanitizer builds link dynamically
-  target_link_options(iiwa-drive-sim PRIVATE -static)
-endif()
+target_link_libraries(iiwa-drive-sim PRIVATE iiwa_sim_drives iiwa_firmware iiwa_can_socket iiwa_sim_task iiwa_heap_count)
+iiwa_static_program(iiwa-drive-sim)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make soak: CYCLES cycles of the controller loop (iiwa-mpc --transport sim --pace none: the in-process
+# make soak: CYCLES cycles of the controller loop (iiwa-mpc-bringup --transport sim --pace none: the in-process
 # arm, the MPC, the guard and the whole cycle back to back, no sleeping), then the checks of a soak:
 # 0 heap allocations and 0 page faults after warm-up, resident memory flat (within +-1 % from the
 # end of warm-up to the end), and the tail of the compute distribution (the cycle statistics are a
@@ -11,9 +11,9 @@ build="${1:?usage: soak.sh BUILD CYCLES OUT}" cycles="${2:?}" out="${3:?}"
 mkdir -p "$out"
 warmup=10000
 start=$(date +%s)
-"$build/bin/iiwa-mpc" --transport sim --pace none --cycles "$cycles" --warmup-cycles "$warmup" --rt warn \
+"$build/bin/iiwa-mpc-bringup" --transport sim --pace none --cycles "$cycles" --warmup-cycles "$warmup" --rt warn \
   --max-deadline-miss-ratio 1 --report "$out/soak.json" 2>"$out/soak.log" || {
-  echo "soak: iiwa-mpc failed: $(tail -n 3 "$out/soak.log")" >&2
+  echo "soak: iiwa-mpc-bringup failed: $(tail -n 3 "$out/soak.log")" >&2
   exit 1
 }
 secs=$(( $(date +%s) - start ))

@@ -6,24 +6,22 @@
 //      drive at once (SYNC -> the feedback TPDO; the command PDO -> torque target; SDO; NMT);
 //   2. at the period: each drive's control tick (velocity, watchdog, stop, torque, heartbeat), the
 //      injected faults that are due, one integration step of the arm with the motors' torques.
-// Faults (--fault, repeatable; T in s after all seven drives first reached OPERATION_ENABLED, i.e. the
-// controller's loop runs): silent:N@T (drive N stops transmitting), emcy:N@T (drive N raises an
-// over-temperature fault, EMCY 0x4310), startup-fault:N (drive N is in a fault a reset cannot clear). The report (--report) has per drive its state, watchdog trips, commands received and
-// every other counter, and the time of its first stop. --print-budget prints the bus-load table.
+// Faults (--fault, repeatable, the fault grammar of shell/fault_spec.hpp; start in s after all seven
+// drives first reached OPERATION_ENABLED, i.e. the controller's loop runs): silent,node=N,start=T (drive
+// N stops transmitting), emcy,node=N,start=T (drive N raises an over-temperature fault, EMCY 0x4310),
+// startup-fault,node=N (drive N is in a fault a reset cannot clear). The report (--report) has per
+// drive its state, watchdog trips, commands received and every other counter, and the time of its first
+// stop. --print-budget prints the bus-load table.
 //
 // Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 CAN or output error.
 #include <poll.h>
 
-#include <CLI/CLI.hpp>
-#include <atomic>
 #include <can/bus_budget.hpp>
 #include <can/socketcan.hpp>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <firmware/drive.hpp>
 #include <firmware/linux_hal.hpp>
-#include <fstream>
 #include <iostream>
 #include <loop/report.hpp>
 #include <memory>
@@ -35,68 +33,62 @@
 #include <rt/setup.hpp>
 #include <sim/drive_plant.hpp>
 
-#include "heap_count.hpp"
-#include "sim_task.hpp"
+#include <shell/fault_spec.hpp>
+#include <shell/heap_count.hpp>
+#include <shell/options.hpp>
+#include <shell/program_task.hpp>
+#include <shell/report_file.hpp>
+#include <shell/stop_signal.hpp>
 
 namespace {
 
 using nlohmann::json;
+using shell::ExitCode;
 constexpr int kJoints = sim::DrivePlant::kJoints;
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
 
 struct Options {
   std::string can_if;
   std::string config;
   std::vector<std::string> sets;
   double rate_hz = 1000.0;
-  double duration_s = -1;
-  int priority = 80;
-  int cpu = -1;
-  std::string rt_mode = "warn";
+  shell::RunLength length;  // default: until interrupted
+  shell::RealtimeOptions rt;
   std::vector<double> push;
   double position_noise = 0.0;
   long long seed = 1;
   std::vector<std::string> faults;
   int heartbeat_ms = 100;
-  long long warmup_cycles = 1000;
   std::string report_path;
   bool print_budget = false;
 };
 
 enum class FaultKind { Silent, Emcy, StartupFault };
-struct Fault {
+constexpr const char* kFaultNames[] = {"silent", "emcy", "startup-fault"};
+struct DriveFault {
   FaultKind kind = FaultKind::Silent;
   int node = 0;
   double t = 0.0;       // after enabling (the option)
   double at = -1.0;     // when it happened (s since the start)
   bool done = false;
-  const char* name() const { return kind == FaultKind::Silent ? "silent" : kind == FaultKind::Emcy ? "emcy" : "startup-fault"; }
+  const char* name() const { return kFaultNames[static_cast<int>(kind)]; }
 };
 
-bool parse_fault(const std::string& text, Fault& f) {
-  const auto colon = text.find(':');
-  if (colon == std::string::npos) return false;
-  const std::string kind = text.substr(0, colon), rest = text.substr(colon + 1);
-  if (kind == "silent") f.kind = FaultKind::Silent;
-  else if (kind == "emcy") f.kind = FaultKind::Emcy;
-  else if (kind == "startup-fault") f.kind = FaultKind::StartupFault;
-  else return false;
-  const auto at = rest.find('@');
-  try {
-    std::size_t used = 0;
-    f.node = std::stoi(rest.substr(0, at), &used);
-    if (used != (at == std::string::npos ? rest.size() : at)) return false;
-    if (at != std::string::npos) {
-      f.t = std::stod(rest.substr(at + 1), &used);
-      if (used != rest.size() - at - 1) return false;
+// silent,node=N,start=T | emcy,node=N,start=T | startup-fault,node=N; false + error naming the key.
+bool parse_fault(const std::string& text, DriveFault& f, std::string& error) {
+  shell::FaultSpec s;
+  if (!shell::FaultSpec::parse(text, s, error)) return false;
+  bool known = false;
+  for (int k = 0; k < 3; ++k)
+    if (s.kind() == kFaultNames[k]) {
+      f.kind = static_cast<FaultKind>(k);
+      known = true;
     }
-  } catch (...) {
-    return false;
-  }
-  const bool timed = f.kind != FaultKind::StartupFault;
-  return can::valid_node(f.node) && (timed ? at != std::string::npos && f.t >= 0 : at == std::string::npos);
+  if (!known) return error = "fault '" + text + "': the kind must be silent, emcy or startup-fault", false;
+  long long node = 0;
+  if (!s.required_integer("node", 1, can::kNumDrives, node, error)) return false;
+  f.node = static_cast<int>(node);
+  if (f.kind != FaultKind::StartupFault && !s.required_number("start", 0.0, 1e7, f.t, error)) return false;
+  return s.finish(error);
 }
 
 void print_budget() {
@@ -126,7 +118,7 @@ struct Bench {
   std::array<can::SocketCanPort, kJoints> ports;
   firmware::LinuxClock clock;
   std::vector<std::unique_ptr<firmware::Drive>> drives;
-  std::vector<Fault> faults;
+  std::vector<DriveFault> faults;
   std::array<can::State402, kJoints> last_state{};
   std::array<double, kJoints> first_stop_t{};  // first entry into QUICK_STOP_ACTIVE / FAULT_REACTION_ACTIVE
   std::array<const char*, kJoints> first_stop_state{};
@@ -136,18 +128,21 @@ struct Bench {
   long long sim_faults = 0;
 };
 
-int make_bench(const Options& o, Bench& b) {
-  app::ProgramTask pt;
-  if (!app::load_task(o.config, o.sets, "iiwa-drive-sim", pt)) return 2;
+ExitCode make_drives(const Options& o, Bench& b);
+
+ExitCode make_bench(const Options& o, Bench& b) {
+  shell::ProgramTask pt;
+  if (!shell::load_task(o.config, o.sets, "iiwa-drive-sim", pt)) return ExitCode::BadUsage;
   pt.sim.config.control_dt = 1.0 / o.rate_hz;
   pt.sim.config.seed = static_cast<std::uint64_t>(o.seed);
   if (o.position_noise > 0) pt.sim.config.position_noise = o.position_noise;
   for (const std::string& s : o.faults) {
-    Fault f;
-    if (!parse_fault(s, f)) {
-      std::cerr << "iiwa-drive-sim: --fault '" << s << "': expected silent:NODE@T, emcy:NODE@T or startup-fault:NODE "
-                << "(NODE 1..7, T >= 0 s)\n";
-      return 2;
+    DriveFault f;
+    std::string error;
+    if (!parse_fault(s, f, error)) {
+      std::cerr << "iiwa-drive-sim: --fault: " << error << " (silent,node=N,start=T; emcy,node=N,start=T; "
+                << "startup-fault,node=N; N 1..7, T >= 0 s)\n";
+      return ExitCode::BadUsage;
     }
     b.faults.push_back(f);
   }
@@ -155,22 +150,27 @@ int make_bench(const Options& o, Bench& b) {
     b.plant = std::make_unique<sim::DrivePlant>(pt.sim.config, pt.task.initial.q);
   } catch (const std::exception& e) {
     std::cerr << "iiwa-drive-sim: " << e.what() << "\n";
-    return 2;
+    return ExitCode::BadUsage;
   }
   if (!o.push.empty()) {
     if (o.push.size() != 5 || o.push[0] < 0 || o.push[1] < 0) {
       std::cerr << "iiwa-drive-sim: --push expects START,DURATION,FX,FY,FZ (s, s, N) with START, DURATION >= 0\n";
-      return 2;
+      return ExitCode::BadUsage;
     }
     b.plant->arm().set_push({o.push[0], o.push[1], Eigen::Vector3d(o.push[2], o.push[3], o.push[4])});
   }
+  return make_drives(o, b);
+}
+
+// The seven drives, each on its own socket with its node's receive filters.
+ExitCode make_drives(const Options& o, Bench& b) {
   for (int j = 0; j < kJoints; ++j) {
     const int node = j + 1;
     can::Filter f[firmware::kDriveFilterCount];
     firmware::drive_filters(node, f);
     if (!b.ports[static_cast<std::size_t>(j)].open(o.can_if.c_str(), f, firmware::kDriveFilterCount, false)) {
       std::cerr << "iiwa-drive-sim: drive " << node << ": " << b.ports[static_cast<std::size_t>(j)].error() << "\n";
-      return 4;
+      return ExitCode::IoError;
     }
     firmware::DriveConfig dc;
     dc.node = static_cast<std::uint8_t>(node);
@@ -180,7 +180,7 @@ int make_bench(const Options& o, Bench& b) {
     b.drives.push_back(std::make_unique<firmware::Drive>(
         dc, firmware::Hal{b.ports[static_cast<std::size_t>(j)], b.clock, b.plant->motors()[static_cast<std::size_t>(j)]}));
   }
-  return 0;
+  return ExitCode::Ok;
 }
 
 void start_drives(Bench& b) {
@@ -188,7 +188,7 @@ void start_drives(Bench& b) {
   for (int j = 0; j < kJoints; ++j) {
     firmware::Drive& d = *b.drives[static_cast<std::size_t>(j)];
     d.start();
-    for (const Fault& f : b.faults)
+    for (const DriveFault& f : b.faults)
       if (f.kind == FaultKind::StartupFault && f.node == j + 1)
         d.raise_fault(can::kEmcyDriveTemperature, can::kErrRegTemperature, true);
     b.last_state[static_cast<std::size_t>(j)] = d.state();
@@ -238,7 +238,7 @@ void serve_frames(Bench& b, std::int64_t until_ns) noexcept {
 }
 
 void inject_due_faults(Bench& b, double t) noexcept {
-  for (Fault& f : b.faults) {
+  for (DriveFault& f : b.faults) {
     if (f.done || f.kind == FaultKind::StartupFault || b.enabled_t < 0 || t - b.enabled_t < f.t) continue;
     firmware::Drive& d = *b.drives[static_cast<std::size_t>(f.node - 1)];
     if (f.kind == FaultKind::Silent) d.set_silent(true);
@@ -289,14 +289,14 @@ json drives_section(const Bench& b, double period_s) {
   return a;
 }
 
-int report(const Options& o, const Bench& b, const rt::CycleStats& stats, const loop::LoopReport& lr) {
+ExitCode report(const Options& o, const Bench& b, const rt::CycleStats& stats, const loop::LoopReport& lr) {
   json j;
   to_json(j, lr);
   rt::add_cycle_stats(j, stats);
   j["interface"] = o.can_if;
   j["drives"] = drives_section(b, 1.0 / o.rate_hz);
   json faults = json::array();
-  for (const Fault& f : b.faults)
+  for (const DriveFault& f : b.faults)
     faults.push_back({{"kind", f.name()}, {"node", f.node}, {"joint", std::string(iiwa14::kJointNames[static_cast<std::size_t>(f.node - 1)])},
                       {"after_enabled_s", f.t}, {"at", f.kind == FaultKind::StartupFault ? json(0.0) : (f.done ? json(f.at) : json(nullptr))}});
   j["faults"] = faults;
@@ -305,46 +305,23 @@ int report(const Options& o, const Bench& b, const rt::CycleStats& stats, const 
   j["sim_faults"] = b.sim_faults;
   const sim::VectorQ& q = b.plant->arm().q();
   j["final_q"] = std::vector<double>(q.data(), q.data() + kJoints);
-  if (!o.report_path.empty()) {
-    std::ofstream f(o.report_path);
-    f << j.dump(2) << "\n";
-    if (!f) {
-      std::cerr << "iiwa-drive-sim: cannot write " << o.report_path << "\n";
-      return 4;
-    }
-  }
+  if (shell::write_report("iiwa-drive-sim", o.report_path, j) != ExitCode::Ok) return ExitCode::IoError;
   std::cerr << "iiwa-drive-sim: " << stats.cycles() << " cycles; drive states:";
   for (const auto& d : b.drives) std::cerr << " " << can::to_string(d->state());
   std::cerr << "\n";
-  return 0;
+  return ExitCode::Ok;
 }
 
-int run(const Options& o) {
-  Bench b;
-  if (const int rc = make_bench(o, b); rc != 0) return rc;
-  const long long max_cycles = o.duration_s > 0 ? std::llround(o.duration_s * o.rate_hz) : -1;
-  rt::CycleStatsConfig scfg;
-  scfg.sample_capacity = rt::recent_sample_capacity(max_cycles);
-  rt::CycleStats stats(scfg);
-  rt::RtConfig rtc;
-  rt::parse_mode(o.rt_mode, rtc.mode);
-  rtc.priority = o.priority;
-  rtc.cpu = o.cpu;
-  loop::LoopReport lr;
-  lr.tool = "iiwa-drive-sim";
-  lr.rate_hz = o.rate_hz;
-  lr.rt = rt::setup_realtime_reporting(rtc, "iiwa-drive-sim");
-  if (lr.rt.must_abort()) return 3;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  start_drives(b);
-  std::cerr << "iiwa-drive-sim: 7 drives (nodes 1-7) on " << o.can_if << ", " << o.rate_hz << " Hz\n";
+// Every period: the frames as they arrive until the deadline, then the drives' ticks, the faults that are
+// due and one step of the arm.
+loop::StopReason run_loop(const Options& o, Bench& b, rt::CycleStats& stats, loop::LoopMonitor& monitor) {
+  const std::atomic<bool>& stop = shell::install_stop_signals();
+  const long long max_cycles = o.length.max_cycles(o.rate_hz);
   rt::PeriodicTimer<> timer(std::llround(1e9 / o.rate_hz));
   rt::CycleMeter meter;
-  loop::LoopMonitor monitor(o.warmup_cycles, &app::heap_allocations);
   monitor.begin();
   timer.start();
-  for (long long n = 0; (max_cycles < 0 || n < max_cycles) && !g_stop.load(std::memory_order_relaxed); ++n) {
+  for (long long n = 0; (max_cycles < 0 || n < max_cycles) && !stop.load(std::memory_order_relaxed); ++n) {
     monitor.at_cycle(n);
     serve_frames(b, timer.next_deadline_ns());
     const rt::WakeResult w = timer.wait_next();
@@ -358,55 +335,66 @@ int run(const Options& o) {
     stats.record(meter.end());
   }
   monitor.end();
-  lr.stop = g_stop.load() ? loop::StopReason::Interrupted : loop::StopReason::Completed;
+  return stop.load() ? loop::StopReason::Interrupted : loop::StopReason::Completed;
+}
+
+ExitCode run(const Options& o) {
+  Bench b;
+  if (const ExitCode rc = make_bench(o, b); rc != ExitCode::Ok) return rc;
+  rt::CycleStatsConfig scfg;
+  scfg.sample_capacity = rt::recent_sample_capacity(o.length.max_cycles(o.rate_hz));
+  rt::CycleStats stats(scfg);
+  loop::LoopReport lr;
+  lr.tool = "iiwa-drive-sim";
+  lr.rate_hz = o.rate_hz;
+  lr.rt = rt::setup_realtime_reporting(o.rt.config(), "iiwa-drive-sim");
+  if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
+  start_drives(b);
+  std::cerr << "iiwa-drive-sim: 7 drives (nodes 1-7) on " << o.can_if << ", " << o.rate_hz << " Hz\n";
+  loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);
+  lr.stop = run_loop(o, b, stats, monitor);
   lr.monitor = &monitor;
   return report(o, b, stats, lr);
+}
+
+void add_options(CLI::App& app, Options& o) {
+  app.add_option("--can-if", o.can_if, "SocketCAN interface (CAN FD capable: MTU 72), e.g. vcan0");
+  app.add_option("--config", o.config, "task YAML for the initial state and the sim section (default: built-in)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", o.sets, "override a config key (repeatable)");
+  shell::add_rate_option(app, o.rate_hz, "the drives' control tick and the arm's integration step");
+  shell::add_run_length(app, o.length);
+  shell::add_realtime_options(app, o.rt);
+  app.add_option("--push", o.push, "end-effector push START,DURATION,FX,FY,FZ (s, s, N)")->delimiter(',')->expected(5);
+  app.add_option("--noise", o.position_noise, "joint position noise before the encoders (rad, std dev)")
+      ->check(CLI::Range(0.0, 0.1));
+  app.add_option("--seed", o.seed, "noise seed")->check(CLI::Range(0LL, 1LL << 62))->capture_default_str();
+  app.add_option("--fault", o.faults,
+                 "inject a fault: silent,node=N,start=T; emcy,node=N,start=T; startup-fault,node=N (repeatable; T in s "
+                 "after all drives were first enabled)");
+  app.add_option("--heartbeat-ms", o.heartbeat_ms, "the drives' default heartbeat producer time (the master sets its own)")
+      ->check(CLI::Range(0, 65535))->capture_default_str();
+  shell::add_report_option(app, o.report_path);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
-  const int last_cpu = rt::cpu_count() - 1;
   CLI::App app{
       "iiwa-drive-sim: the iiwa 14 behind a CAN FD bus of seven CiA 402 drives (node IDs 1-7), for\n"
       "iiwa-mpc --transport can. Example:\n"
       "  iiwa-drive-sim --can-if vcan0 --duration 10 --report drives.json"};
   auto* budget = app.add_flag("--print-budget", o.print_budget, "print the bus-load budget table (markdown) and exit");
-  app.add_option("--can-if", o.can_if, "SocketCAN interface (CAN FD capable: MTU 72), e.g. vcan0");
-  app.add_option("--config", o.config, "task YAML for the initial state and the sim section (default: built-in)")
-      ->check(CLI::ExistingFile);
-  app.add_option("--set", o.sets, "override a config key (repeatable)");
-  app.add_option("--rate", o.rate_hz, "the drives' control tick and the arm's integration step, Hz")
-      ->check(CLI::Range(10.0, 10000.0))->capture_default_str();
-  app.add_option("--duration", o.duration_s, "seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::Range(1e-3, 1e7));
-  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
-  app.add_option("--cpu", o.cpu, "CPU to pin to, -1 = none")->check(CLI::Range(-1, last_cpu))->capture_default_str();
-  app.add_option("--rt", o.rt_mode, "real-time set-up: enforce, warn, off")
-      ->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();
-  app.add_option("--push", o.push, "end-effector push START,DURATION,FX,FY,FZ (s, s, N)")->delimiter(',')->expected(5);
-  app.add_option("--noise", o.position_noise, "joint position noise before the encoders (rad, std dev)")
-      ->check(CLI::Range(0.0, 0.1));
-  app.add_option("--seed", o.seed, "noise seed")->check(CLI::Range(0LL, 1LL << 62))->capture_default_str();
-  app.add_option("--fault", o.faults, "inject a fault: silent:NODE@T, emcy:NODE@T, startup-fault:NODE (repeatable)");
-  app.add_option("--heartbeat-ms", o.heartbeat_ms, "the drives' default heartbeat producer time (the master sets its own)")
-      ->check(CLI::Range(0, 65535))->capture_default_str();
-  app.add_option("--warmup-cycles", o.warmup_cycles, "cycles before page faults and allocations are counted")
-      ->check(CLI::Range(0LL, 1000000000LL))->capture_default_str();
-  app.add_option("--report", o.report_path, "JSON report file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  add_options(app, o);
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
   if (budget->count() > 0) {
     print_budget();
-    return 0;
+    return shell::code(ExitCode::Ok);
   }
   if (o.can_if.empty()) {
     std::cerr << "iiwa-drive-sim: --can-if is required (e.g. --can-if vcan0)\n";
-    return 2;
+    return shell::code(ExitCode::BadUsage);
   }
-  return run(o);
+  return shell::code(run(o));
 }

@@ -23,14 +23,10 @@
 // client had been silent (the robot's time to safe).
 //
 // Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 socket/output error.
-#include <CLI/CLI.hpp>
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstring>
 #include <fri/robot_session.hpp>
 #include <fri/udp.hpp>
-#include <fstream>
 #include <iostream>
 #include <loop/report.hpp>
 #include <loop/sim_transport.hpp>
@@ -41,29 +37,27 @@
 #include <rt/report_json.hpp>
 #include <rt/setup.hpp>
 #include <safety/damped_hold.hpp>
+#include <shell/heap_count.hpp>
+#include <shell/options.hpp>
+#include <shell/parse.hpp>
+#include <shell/program_task.hpp>
+#include <shell/report_file.hpp>
+#include <shell/stop_signal.hpp>
 #include <sim/robot_sim.hpp>
-
-#include "heap_count.hpp"
-#include "sim_task.hpp"
 
 namespace {
 
 using nlohmann::json;
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
+using shell::ExitCode;
 
 struct Options {
   std::string client;  // HOST:PORT
   int bind_port = 0;
   std::string config;
   std::vector<std::string> sets;
-  int rate_hz = 1000;
-  long long cycles = -1;
-  double duration_s = -1;  // < 0: until interrupted
-  int priority = 80;
-  int cpu = -1;
-  std::string rt_mode = "warn";
+  double rate_hz = 1000;
+  shell::RunLength length;  // default: until interrupted
+  shell::RealtimeOptions rt;
   int timeout_cycles = 5;
   int quality_window = 100;
   bool rearm = true;
@@ -72,7 +66,6 @@ struct Options {
   double position_noise = 0.0;
   double encoder_resolution = 0.0;
   long long seed = 1;
-  long long warmup_cycles = 1000;
   std::string report_path;
   std::string fri_version = "1.15";
   std::string command_mode = "torque";
@@ -97,24 +90,22 @@ bool parse_io(const std::string& spec, fri::IoValue& out, std::string& why) {
   if (name.empty() || name.size() > fri::kMaxNameLength) return why = "the name must have 1 to 63 bytes", false;
   if (dir != "in" && dir != "out") return why = "DIRECTION must be in or out", false;
   const fri::IoDirection d = dir == "in" ? fri::IoDirection::Input : fri::IoDirection::Output;
-  try {
-    std::size_t used = 0;
-    if (type == "bool" && (value == "0" || value == "1")) out = fri::IoValue::boolean(name, d, value == "1");
-    else if (type == "digital") out = fri::IoValue::digital_value(name, d, std::stoull(value, &used));
-    else if (type == "analog") out = fri::IoValue::analog_value(name, d, std::stod(value, &used));
-    else return why = "TYPE must be bool (value 0/1), digital or analog", false;
-    if (type != "bool" && used != value.size()) return why = "bad value '" + value + "'", false;
-  } catch (const std::exception&) {
-    return why = "bad value '" + value + "'", false;
-  }
+  std::uint64_t digital = 0;
+  double analog = 0.0;
+  if (type == "bool" && (value == "0" || value == "1")) out = fri::IoValue::boolean(name, d, value == "1");
+  else if (type == "digital" && shell::parse_unsigned(value, digital)) out = fri::IoValue::digital_value(name, d, digital);
+  else if (type == "analog" && shell::parse_number(value, analog)) out = fri::IoValue::analog_value(name, d, analog);
+  else if (type == "bool" || type == "digital" || type == "analog") return why = "bad value '" + value + "'", false;
+  else return why = "TYPE must be bool (value 0/1), digital or analog", false;
   return true;
 }
 
-// The FRI session's configuration from the options (exit code 2 on a bad option).
-int session_config(const Options& o, fri::RobotConfig& rc) {
+// The FRI session's configuration from the options.
+ExitCode session_config(const Options& o, fri::RobotConfig& rc) {
   fri::parse_version(o.fri_version, rc.version);  // checked by the option parser
-  rc.send_period_ms = static_cast<std::uint32_t>(1000 / o.rate_hz);
-  rc.late_reply_ns = 800'000'000LL / o.rate_hz;
+  const long long rate = std::llround(o.rate_hz);  // a whole-ms period (kFriSendRate)
+  rc.send_period_ms = static_cast<std::uint32_t>(1000 / rate);
+  rc.late_reply_ns = 800'000'000LL / rate;
   rc.timeout_cycles = static_cast<std::uint32_t>(o.timeout_cycles);
   rc.quality_window = static_cast<std::uint32_t>(o.quality_window);
   const bool position = o.command_mode == "position";
@@ -126,31 +117,25 @@ int session_config(const Options& o, fri::RobotConfig& rc) {
     std::string why;
     if (!parse_io(spec, v, why) || !rc.io.add(v)) {
       std::cerr << "iiwa-robot-sim: --io '" << spec << "': " << (why.empty() ? "at most 10 IO values" : why) << "\n";
-      return 2;
+      return ExitCode::BadUsage;
     }
   }
-  return 0;
+  return ExitCode::Ok;
 }
 
 bool parse_client(const std::string& text, fri::Peer& client) {
-  const auto colon = text.rfind(':');
-  long port = -1;
-  if (colon != std::string::npos) {
-    try {
-      port = std::stol(text.substr(colon + 1));
-    } catch (...) {
-      port = -1;
-    }
-  }
-  return colon != std::string::npos && port >= 1 && port <= 65535 &&
-         fri::Peer::parse(text.substr(0, colon).c_str(), static_cast<std::uint16_t>(port), client);
+  std::string host, why;
+  std::uint16_t port = 0;
+  if (shell::parse_ipv4_endpoint(text, host, port, why) && fri::Peer::parse(host.c_str(), port, client)) return true;
+  std::cerr << "iiwa-robot-sim: --client '" << text << "': " << why << "\n";
+  return false;
 }
 
-// The simulated arm from the task and the command line (exit code 2 on a bad option or config).
-int make_robot(const Options& o, std::unique_ptr<sim::RobotSim>& robot) {
-  app::ProgramTask pt;
-  if (!app::load_task(o.config, o.sets, "iiwa-robot-sim", pt)) return 2;
-  app::SimTask& st = pt.sim;
+// The simulated arm from the task and the command line.
+ExitCode make_robot(const Options& o, std::unique_ptr<sim::RobotSim>& robot) {
+  shell::ProgramTask pt;
+  if (!shell::load_task(o.config, o.sets, "iiwa-robot-sim", pt)) return ExitCode::BadUsage;
+  shell::SimTask& st = pt.sim;
   st.config.control_dt = 1.0 / o.rate_hz;  // the send period
   st.config.hold_damping = o.hold_damping;
   if (o.position_noise > 0) st.config.position_noise = o.position_noise;
@@ -161,7 +146,7 @@ int make_robot(const Options& o, std::unique_ptr<sim::RobotSim>& robot) {
   if (!o.push.empty()) {
     if (o.push.size() != 5 || o.push[0] < 0 || o.push[1] < 0) {
       std::cerr << "iiwa-robot-sim: --push expects START,DURATION,FX,FY,FZ (s, s, N) with START, DURATION >= 0\n";
-      return 2;
+      return ExitCode::BadUsage;
     }
     st.has_push = true;
     st.push = {o.push[0], o.push[1], Eigen::Vector3d(o.push[2], o.push[3], o.push[4])};
@@ -170,11 +155,11 @@ int make_robot(const Options& o, std::unique_ptr<sim::RobotSim>& robot) {
     robot = std::make_unique<sim::RobotSim>(st.config);
   } catch (const std::exception& e) {
     std::cerr << "iiwa-robot-sim: " << e.what() << "\n";
-    return 2;
+    return ExitCode::BadUsage;
   }
   if (st.has_push) robot->set_push(st.push);
   robot->reset(pt.task.initial.q, pt.task.initial.v);
-  return 0;
+  return ExitCode::Ok;
 }
 
 // Every entry into the safe hold (bounded, filled in the loop without allocating): when, why, and how
@@ -379,93 +364,79 @@ json robot_section(const RobotLoop& l) {
           {"ee_position", {ee.translation.x(), ee.translation.y(), ee.translation.z()}}};
 }
 
-int report(const Options& o, const RobotLoop& l, const rt::CycleStats& stats, const loop::LoopReport& lr) {
-  json j;
-  to_json(j, lr);
-  rt::add_cycle_stats(j, stats);
-  j.update(robot_section(l));
-  if (!o.report_path.empty()) {
-    std::ofstream f(o.report_path);
-    f << j.dump(2) << "\n";
-    if (!f) {
-      std::cerr << "iiwa-robot-sim: cannot write " << o.report_path << "\n";
-      return 4;
-    }
-  }
+void print_summary(const RobotLoop& l, const rt::CycleStats& stats) {
   const fri::RobotCounters& c = l.session.counters();
   std::cerr << "iiwa-robot-sim: " << stats.cycles() << " cycles, " << c.commands_received << " commands, "
             << c.timeouts << " timeouts, safe hold entered " << c.safe_hold_entered << " times, safety stops "
             << c.safety_stops << ", final state " << fri::to_string(l.session.state()) << "\n";
   const sim::SafetyCounters& sc = l.robot.safety().counters();
   const sim::SafetyEvent& e = sc.stops > 0 ? sc.stop : sc.first;
-  if (e.kind != sim::LimitKind::None)
-    std::cerr << "iiwa-robot-sim: " << (sc.stops > 0 ? "SAFETY STOP" : "limit violated (observe mode, not stopped)")
-              << " at t = " << e.t << " s: " << iiwa14::kJointNames[static_cast<std::size_t>(e.joint)] << " "
-              << sim::to_string(e.kind) << " " << e.value << " beyond its limit " << e.limit
-              << (sc.stops > 0 ? " (braked, session out of COMMANDING_ACTIVE, not commanded again)" : "") << "; "
-              << sc.episodes << " violation(s) in the run\n";
-  return 0;
+  if (e.kind == sim::LimitKind::None) return;
+  std::cerr << "iiwa-robot-sim: " << (sc.stops > 0 ? "SAFETY STOP" : "limit violated (observe mode, not stopped)")
+            << " at t = " << e.t << " s: " << iiwa14::kJointNames[static_cast<std::size_t>(e.joint)] << " "
+            << sim::to_string(e.kind) << " " << e.value << " beyond its limit " << e.limit
+            << (sc.stops > 0 ? " (braked, session out of COMMANDING_ACTIVE, not commanded again)" : "") << "; "
+            << sc.episodes << " violation(s) in the run\n";
 }
 
-int run(const Options& o) {
-  fri::Peer client;
-  if (!parse_client(o.client, client)) {
-    std::cerr << "iiwa-robot-sim: --client '" << o.client << "': expected IPV4:PORT, e.g. 127.0.0.1:30200\n";
-    return 2;
-  }
-  std::unique_ptr<sim::RobotSim> robot;
-  if (const int rc = make_robot(o, robot); rc != 0) return rc;
-  fri::UdpSocket sock;
-  if (!sock.open("0.0.0.0", static_cast<std::uint16_t>(o.bind_port))) {
-    std::cerr << "iiwa-robot-sim: cannot bind UDP port " << o.bind_port << ": " << std::strerror(sock.last_error()) << "\n";
-    return 4;
-  }
-  fri::RobotConfig rc;
-  if (const int bad = session_config(o, rc); bad != 0) return bad;
-  fri::RobotSession session(client, rc);
-  const long long max_cycles = o.cycles > 0 ? o.cycles : (o.duration_s > 0 ? std::llround(o.duration_s * o.rate_hz) : -1);
-  rt::CycleStatsConfig scfg;
-  scfg.sample_capacity = rt::recent_sample_capacity(max_cycles);
-  rt::CycleStats stats(scfg);
-  rt::RtConfig rtc;
-  rt::parse_mode(o.rt_mode, rtc.mode);
-  rtc.priority = o.priority;
-  rtc.cpu = o.cpu;
-  loop::LoopReport lr;
-  lr.tool = "iiwa-robot-sim";
-  lr.rate_hz = o.rate_hz;
-  lr.rt = rt::setup_realtime_reporting(rtc, "iiwa-robot-sim");
-  if (lr.rt.must_abort()) return 3;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  std::cerr << "iiwa-robot-sim: sending monitoring messages to " << client.to_string().data() << " every "
-            << 1000.0 / o.rate_hz << " ms\n";
-  RobotLoop l{o, *robot, sock, session, client, rc.late_reply_ns, rc.version, rc.command_mode};
-  rt::PeriodicTimer<> timer(1'000'000'000LL / o.rate_hz);
+ExitCode report(const Options& o, const RobotLoop& l, const rt::CycleStats& stats, const loop::LoopReport& lr) {
+  json j;
+  to_json(j, lr);
+  rt::add_cycle_stats(j, stats);
+  j.update(robot_section(l));
+  if (shell::write_report("iiwa-robot-sim", o.report_path, j) != ExitCode::Ok) return ExitCode::IoError;
+  print_summary(l, stats);
+  return ExitCode::Ok;
+}
+
+// The robot's loop: one FRI cycle per send period until the run length or a stop signal.
+loop::StopReason run_loop(const Options& o, RobotLoop& l, rt::CycleStats& stats, loop::LoopMonitor& monitor) {
+  const std::atomic<bool>& stop = shell::install_stop_signals();
+  const long long max_cycles = o.length.max_cycles(o.rate_hz);
+  rt::PeriodicTimer<> timer(std::llround(1e9 / o.rate_hz));
   rt::CycleMeter meter;
-  loop::LoopMonitor monitor(o.warmup_cycles, &app::heap_allocations);
-  session.start();
+  l.session.start();
   monitor.begin();
   timer.start();
-  for (long long n = 0; (max_cycles < 0 || n < max_cycles) && !g_stop.load(std::memory_order_relaxed); ++n) {
+  for (long long n = 0; (max_cycles < 0 || n < max_cycles) && !stop.load(std::memory_order_relaxed); ++n) {
     monitor.at_cycle(n);
     l.cycle(timer.wait_next(), meter, stats);
   }
   monitor.end();
-  lr.stop = g_stop.load() ? loop::StopReason::Interrupted : loop::StopReason::Completed;
+  return stop.load() ? loop::StopReason::Interrupted : loop::StopReason::Completed;
+}
+
+ExitCode run(const Options& o) {
+  fri::Peer client;
+  if (!parse_client(o.client, client)) return ExitCode::BadUsage;
+  std::unique_ptr<sim::RobotSim> robot;
+  if (const ExitCode rc = make_robot(o, robot); rc != ExitCode::Ok) return rc;
+  fri::UdpSocket sock;
+  if (!sock.open("0.0.0.0", static_cast<std::uint16_t>(o.bind_port))) {
+    std::cerr << "iiwa-robot-sim: cannot bind UDP port " << o.bind_port << ": " << std::strerror(sock.last_error()) << "\n";
+    return ExitCode::IoError;
+  }
+  fri::RobotConfig rc;
+  if (const ExitCode bad = session_config(o, rc); bad != ExitCode::Ok) return bad;
+  fri::RobotSession session(client, rc);
+  rt::CycleStatsConfig scfg;
+  scfg.sample_capacity = rt::recent_sample_capacity(o.length.max_cycles(o.rate_hz));
+  rt::CycleStats stats(scfg);
+  loop::LoopReport lr;
+  lr.tool = "iiwa-robot-sim";
+  lr.rate_hz = o.rate_hz;
+  lr.rt = rt::setup_realtime_reporting(o.rt.config(), "iiwa-robot-sim");
+  if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
+  std::cerr << "iiwa-robot-sim: sending monitoring messages to " << client.to_string().data() << " every "
+            << 1000.0 / o.rate_hz << " ms\n";
+  RobotLoop l{o, *robot, sock, session, client, rc.late_reply_ns, rc.version, rc.command_mode};
+  loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);
+  lr.stop = run_loop(o, l, stats, monitor);
   lr.monitor = &monitor;
   return report(o, l, stats, lr);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Options o;
-  const int last_cpu = rt::cpu_count() - 1;
-  CLI::App app{
-      "iiwa-robot-sim: the simulated iiwa 14 behind FRI, in the KUKA controller's role (sends monitoring\n"
-      "messages, applies torque commands, falls back to a damped hold). Example:\n"
-      "  iiwa-robot-sim --client 127.0.0.1:30200 --duration 10 --report robot.json"};
+void add_session_options(CLI::App& app, Options& o) {
   app.add_option("--client", o.client, "the FRI client's IPv4:PORT (where monitoring messages go)")->required();
   app.add_option("--fri-version", o.fri_version, "FRI version this controller speaks (message layout and framing)")
       ->check(CLI::IsMember({"1.15", "2.5", "2.7"}))->capture_default_str();
@@ -477,25 +448,21 @@ int main(int argc, char** argv) {
                                "DIRECTION in|out (repeatable, at most 10)");
   app.add_option("--bind-port", o.bind_port, "local UDP port to send from / receive on (0 = any)")
       ->check(CLI::Range(0, 65535))->capture_default_str();
-  app.add_option("--config", o.config, "task YAML for the initial state and the sim section (default: built-in)")
-      ->check(CLI::ExistingFile);
-  app.add_option("--set", o.sets, "override a config key (repeatable)");
-  // KUKA's FRI send period is a whole number of ms (1 to 100): the rates whose period is one.
-  app.add_option("--rate", o.rate_hz, "send rate in Hz: a whole-ms send period, 1000 (1 ms) down to 10 (100 ms)")
-      ->check(CLI::IsMember({10, 20, 25, 40, 50, 100, 125, 200, 250, 500, 1000}))->capture_default_str();
-  auto* cyc = app.add_option("--cycles", o.cycles, "cycles to run")->check(CLI::Range(1LL, 1000000000LL));
-  app.add_option("--duration", o.duration_s, "seconds to run (default: until SIGINT/SIGTERM)")
-      ->check(CLI::Range(1e-3, 1e7))->excludes(cyc);
-  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
-  app.add_option("--cpu", o.cpu, "CPU to pin to, -1 = none")->check(CLI::Range(-1, last_cpu))->capture_default_str();
-  app.add_option("--rt", o.rt_mode, "real-time set-up: enforce, warn, off")
-      ->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();
+  // KUKA's FRI send period is a whole number of ms (1 to 100).
+  shell::add_rate_option(app, o.rate_hz, "send rate: a whole-ms send period, 1000 (1 ms) down to 10 (100 ms)")
+      ->check(shell::kFriSendRate);
   app.add_option("--timeout-cycles", o.timeout_cycles, "cycles without a torque command before the safe hold")
       ->check(CLI::Range(1, 10000))->capture_default_str();
   app.add_option("--quality-window", o.quality_window,
                  "cycles over which the connection quality is judged (bad = no timely valid answer)")
       ->check(CLI::Range(1, static_cast<int>(fri::kMaxQualityWindow)))->capture_default_str();
   app.add_flag("!--no-rearm", o.rearm, "do not request commanding again after a drop");
+}
+
+void add_arm_options(CLI::App& app, Options& o) {
+  app.add_option("--config", o.config, "task YAML for the initial state and the sim section (default: built-in)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", o.sets, "override a config key (repeatable)");
   app.add_option("--hold-damping", o.hold_damping, "damped hold -D v, D in Nm s/rad")
       ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
   app.add_option("--safety", o.safety,
@@ -510,14 +477,21 @@ int main(int argc, char** argv) {
   app.add_option("--encoder-resolution", o.encoder_resolution, "joint position quantisation step (rad)")
       ->check(CLI::Range(0.0, 0.1));
   app.add_option("--seed", o.seed, "noise seed")->check(CLI::Range(0LL, 1LL << 62))->capture_default_str();
-  app.add_option("--warmup-cycles", o.warmup_cycles, "cycles before page faults and allocations are counted")
-      ->check(CLI::Range(0LL, 1000000000LL))->capture_default_str();
-  app.add_option("--report", o.report_path, "JSON report file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
-  return run(o);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{
+      "iiwa-robot-sim: the simulated iiwa 14 behind FRI, in the KUKA controller's role (sends monitoring\n"
+      "messages, applies torque commands, falls back to a damped hold). Example:\n"
+      "  iiwa-robot-sim --client 127.0.0.1:30200 --duration 10 --report robot.json"};
+  add_session_options(app, o);
+  add_arm_options(app, o);
+  shell::add_run_length(app, o.length);
+  shell::add_realtime_options(app, o.rt);
+  shell::add_report_option(app, o.report_path);
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
+  return shell::code(run(o));
 }

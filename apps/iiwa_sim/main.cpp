@@ -9,17 +9,15 @@
 // makes it stop the arm instead (the run then ends in status safety_stop).
 // Without --config it runs the built-in copy of robot/tasks/pick_place.yaml (as every program does).
 //
-// Exit codes: 0 ok, 1 the run ended in a fallback, a safety stop (--safety-stop) or an error, 2 bad command line
-// or config.
-#include <CLI/CLI.hpp>
+// Exit codes (shell/exit_code.hpp): 0 ok, 1 the run ended in a fallback, a safety stop (--safety-stop) or an
+// error, 2 bad command line or config, 4 an output file could not be written.
 #include <closed_loop/closed_loop.hpp>
-#include <loop/sim_transport.hpp>
-#include <cstdio>
-#include <fstream>
 #include <iostream>
+#include <loop/sim_transport.hpp>
 #include <nlohmann/json.hpp>
-
-#include "sim_task.hpp"
+#include <shell/options.hpp>
+#include <shell/program_task.hpp>
+#include <shell/report_file.hpp>
 
 namespace {
 
@@ -57,7 +55,7 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const control::TaskConfi
   j["fallback_ticks"] = r.fallback_ticks;
   j["guard"] = {{"trips", r.guard_trips}, {"limited_cycles", r.guard_limited}};
   j["safety"] = loop::safety_report(r.safety, r.safety_mode, r.safety_stopped, task.control_period_s);
-  j["status"] = closed_loop::to_string(r.status);
+  j["status"] = closed_loop::to_string(r.outcome);
   if (!r.error.empty()) j["error"] = r.error;
   return j;
 }
@@ -73,13 +71,13 @@ struct Options {
   bool safety_stop = false;
 };
 
-// Runs the loop and writes its outputs; exit code 0 ok, 1 fallback or error, 2 bad config or I/O.
-int run(Options o) {
+// Runs the loop and writes its outputs.
+shell::ExitCode run(Options o) {
   if (o.horizon > 0) o.sets.push_back("ocp.horizon=" + std::to_string(o.horizon));
   if (o.iterations > 0) o.sets.push_back("mpc.iterations=" + std::to_string(o.iterations));
   if (o.iteration_cutoff_us >= 0) o.sets.push_back("mpc.iteration_cutoff_us=" + std::to_string(o.iteration_cutoff_us));
-  app::ProgramTask task;
-  if (!app::load_task(o.config, o.sets, "iiwa-sim", task)) return 2;
+  shell::ProgramTask task;
+  if (!shell::load_task(o.config, o.sets, "iiwa-sim", task)) return shell::ExitCode::BadUsage;
   if (o.seed >= 0) task.sim.config.seed = static_cast<std::uint64_t>(o.seed);
   closed_loop::RunOptions opt;
   opt.controller = o.controller;
@@ -89,20 +87,20 @@ int run(Options o) {
   closed_loop::RunResult r;
   try {
     r = closed_loop::run(task, opt);
-    const nlohmann::json j = to_json(r, task.task);
-    if (!o.json_path.empty()) {
-      std::ofstream f(o.json_path);
-      if (!f) throw std::runtime_error("cannot write " + o.json_path);
-      f << j.dump(2) << "\n";
-    }
-    if (!o.csv_path.empty()) closed_loop::write_log_csv(o.csv_path, r);
-    if (!o.quiet) std::cout << j.dump(2) << "\n";
   } catch (const std::exception& e) {
     std::cerr << "iiwa-sim: " << e.what() << "\n";
-    return 2;
+    return shell::ExitCode::BadUsage;
   }
-  if (r.status == closed_loop::RunStatus::Error) std::cerr << "iiwa-sim: " << r.error << "\n";
-  return r.status == closed_loop::RunStatus::Ok ? 0 : 1;
+  const nlohmann::json j = to_json(r, task.task);
+  if (shell::write_report("iiwa-sim", o.json_path, j) != shell::ExitCode::Ok) return shell::ExitCode::IoError;
+  std::string error;
+  if (!o.csv_path.empty() && !shell::write_text_file(o.csv_path, closed_loop::log_csv(r), error)) {
+    std::cerr << "iiwa-sim: " << error << "\n";
+    return shell::ExitCode::IoError;
+  }
+  if (!o.quiet) std::cout << j.dump(2) << "\n";
+  if (r.outcome == closed_loop::Outcome::Error) std::cerr << "iiwa-sim: " << r.error << "\n";
+  return r.outcome == closed_loop::Outcome::Ok ? shell::ExitCode::Ok : shell::ExitCode::Failed;
 }
 
 }  // namespace
@@ -132,11 +130,6 @@ int main(int argc, char** argv) {
                "the simulated robot enforces its limits as KUKA's controller does (a joint beyond its position or "
                "velocity limit, a torque beyond its limit: the arm brakes and ignores every later command); default: "
                "the would-be stops are only counted (summary section safety)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);  // prints the message (or the help)
-    return rc == 0 ? 0 : 2;
-  }
-  return run(o);
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
+  return shell::code(run(o));
 }

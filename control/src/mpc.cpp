@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "control/task_costs.hpp"
@@ -114,6 +115,12 @@ bool MpcController::init(const JointState& x0) {
   policy_ok_ = true;
   need_reset_ = false;
   return true;
+}
+
+void MpcController::report(nlohmann::json& j) const {
+  j["last_solver_status"] = solver::to_string(info_.solver_status);
+  j["mpc_stats"] = {{"ticks", stats_.ticks}, {"fallback_ticks", stats_.fallback_ticks}, {"budget_cuts", stats_.budget_cuts},
+                    {"prepare_failures", stats_.prepare_failures}, {"restarts", stats_.restarts}};
 }
 
 TickStatus MpcController::fallback(solver::Status why, Command& cmd) noexcept {

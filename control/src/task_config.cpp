@@ -158,13 +158,12 @@ bool set_control_period(TaskConfig& task, double period_s) noexcept {
   return true;
 }
 
-namespace {
 // The controller's sections of a whole document; the simulator's (sim, push) are accepted unread.
-TaskConfig read_controller_document(const task::ConfigDocument& doc) {
+TaskConfig read_controller_sections(const task::ConfigDocument& doc) {
   try {
     Section top = doc.top();
     TaskConfig c = read_task_config(top, doc.source());
-    top.skip("sim");  // the simulated robot's sections (apps/support/sim_task.hpp)
+    top.skip("sim");  // the simulated robot's sections (apps/shell/program_task.hpp)
     top.skip("push");
     top.finish();
     return c;
@@ -172,15 +171,14 @@ TaskConfig read_controller_document(const task::ConfigDocument& doc) {
     throw ConfigError(doc.source() + ": " + e.what());
   }
 }
-}  // namespace
 
 TaskConfig parse_task_config(const std::string& text, const std::string& source,
                              const std::vector<std::string>& overrides) {
-  return read_controller_document(task::ConfigDocument(text, source, overrides));
+  return read_controller_sections(task::ConfigDocument(text, source, overrides));
 }
 
 TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides) {
-  return read_controller_document(task::ConfigDocument::from_file(path, overrides));
+  return read_controller_sections(task::ConfigDocument::from_file(path, overrides));
 }
 
 }  // namespace control

@@ -214,6 +214,14 @@ bool CanTransport::switch_on(Measurement& first, std::string& error) {
   return false;
 }
 
+std::string CanTransport::describe_start() const {
+  return "the heartbeats of " + std::to_string(kNumDrives) + " drives on " + cfg_.interface + " (bus master)";
+}
+
+std::string CanTransport::describe() const {
+  return std::to_string(kNumDrives) + " drives on " + cfg_.interface + ", bus " + state_name();
+}
+
 bool CanTransport::start(double timeout_s, Measurement& first, std::string& error) {
   if (!(cfg_.heartbeat_timeout_ms > cfg_.heartbeat_ms + 8.0 * cfg_.period_s * 1e3)) {
     error = "the heartbeat timeout (" + std::to_string(cfg_.heartbeat_timeout_ms) +

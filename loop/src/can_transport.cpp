@@ -81,7 +81,7 @@ void CanTransport::dispatch(const Frame& f, std::int64_t now) noexcept {
     if ((f.id & kErrCrtl) != 0 && (f.data[1] & (kErrCrtlRxPassive | kErrCrtlTxPassive)) != 0) ++c_.error_passive;
     if ((f.id & kErrBusOff) != 0) {
       ++c_.bus_off;
-      stop(CanStop::BusOff, 0, f.id, now);
+      quick_stop_all(CanStop::BusOff, 0, f.id, now);
     }
     return;
   }
@@ -178,7 +178,7 @@ void CanTransport::on_emcy(int node, const Frame& f, std::int64_t now) noexcept 
   d.last_emcy_register = e.error_register;
   d.last_emcy_t = t_of(now);
   if (e.code != kEmcyNoError && (phase_ == Phase::Enabling || phase_ == Phase::Operational))
-    stop(CanStop::Emcy, node, e.code, now);
+    quick_stop_all(CanStop::Emcy, node, e.code, now);
 }
 
 void CanTransport::on_heartbeat(int node, const Frame& f, std::int64_t now) noexcept {
@@ -193,7 +193,7 @@ void CanTransport::on_heartbeat(int node, const Frame& f, std::int64_t now) noex
   d.last_heartbeat_ns = now;
   if (d.nmt == NmtState::BootUp) d.booted = true;
   if (d.nmt == NmtState::BootUp && (phase_ == Phase::Enabling || phase_ == Phase::Operational))
-    stop(CanStop::DriveRebooted, node, 0, now);
+    quick_stop_all(CanStop::DriveRebooted, node, 0, now);
 }
 
 void CanTransport::drain(std::int64_t now) noexcept {
@@ -255,7 +255,7 @@ bool CanTransport::send_command(const VectorQ* tau, bool quick_stop) noexcept {
   return transmit(encode_command(c));
 }
 
-void CanTransport::stop(CanStop reason, int node, std::uint32_t detail, std::int64_t now) noexcept {
+void CanTransport::quick_stop_all(CanStop reason, int node, std::uint32_t detail, std::int64_t now) noexcept {
   if (phase_ == Phase::Stopped) return;
   stop_.reason = reason;
   stop_.node = node;
@@ -271,15 +271,15 @@ void CanTransport::check_health(std::int64_t now) noexcept {
   for (int n = 1; n <= kNumDrives && phase_ != Phase::Stopped; ++n) {
     DriveView& d = view(n);
     if (d.state == State402::Fault || d.state == State402::FaultReactionActive)
-      stop(CanStop::DriveFault, n, static_cast<std::uint32_t>(d.state), now);
+      quick_stop_all(CanStop::DriveFault, n, static_cast<std::uint32_t>(d.state), now);
     else if (d.missing_in_a_row >= static_cast<std::uint64_t>(cfg_.feedback_timeout_cycles))
-      stop(CanStop::FeedbackTimeout, n, static_cast<std::uint32_t>(d.missing_in_a_row), now);
+      quick_stop_all(CanStop::FeedbackTimeout, n, static_cast<std::uint32_t>(d.missing_in_a_row), now);
     else if (now - d.last_heartbeat_ns > hb_timeout)
-      stop(CanStop::HeartbeatTimeout, n, static_cast<std::uint32_t>((now - d.last_heartbeat_ns) / 1'000'000), now);
+      quick_stop_all(CanStop::HeartbeatTimeout, n, static_cast<std::uint32_t>((now - d.last_heartbeat_ns) / 1'000'000), now);
     else if (d.state == State402::QuickStopActive || d.state == State402::SwitchOnDisabled)
-      stop(CanStop::DriveFault, n, static_cast<std::uint32_t>(d.state), now);  // it left the enabled states
+      quick_stop_all(CanStop::DriveFault, n, static_cast<std::uint32_t>(d.state), now);  // it left the enabled states
     else if (d.enable_cycles > static_cast<std::uint64_t>(cfg_.enable_timeout_cycles))
-      stop(CanStop::EnableRefused, n, static_cast<std::uint32_t>(d.state), now);
+      quick_stop_all(CanStop::EnableRefused, n, static_cast<std::uint32_t>(d.state), now);
   }
 }
 
@@ -288,7 +288,7 @@ RxStatus CanTransport::receive(std::int64_t deadline_ns, Measurement& m) noexcep
   const std::int64_t now = port_.now_ns();
   drain(now);
   ++c_.cycles;
-  if (!send_sync(now) && phase_ != Phase::Stopped) stop(CanStop::SendError, 0, 0, now);
+  if (!send_sync(now) && phase_ != Phase::Stopped) quick_stop_all(CanStop::SendError, 0, 0, now);
   const std::int64_t window = std::llround(cfg_.rx_window * static_cast<double>(period_ns_));
   collect((deadline_ns > 0 ? deadline_ns : now) + window);
   const std::int64_t after = port_.now_ns();
@@ -336,13 +336,13 @@ bool CanTransport::send(const VectorQ& tau_wire) noexcept {
   }
   if (all_enabled) phase_ = Phase::Operational;
   if (!send_command(&tau_wire, false)) {
-    stop(CanStop::SendError, 0, 0, port_.now_ns());
+    quick_stop_all(CanStop::SendError, 0, 0, port_.now_ns());
     return false;
   }
   return true;
 }
 
-void CanTransport::finish() noexcept {
+void CanTransport::stop() noexcept {
   if (phase_ != Phase::Enabling && phase_ != Phase::Operational) return;
   const std::int64_t window = std::llround(cfg_.rx_window * static_cast<double>(period_ns_));
   std::int64_t next = port_.now_ns();

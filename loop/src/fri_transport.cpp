@@ -17,6 +17,18 @@ FriTransport::FriTransport(const FriTransportConfig& c)
       }()),
       lock_(c.phase), velocity_(c.velocity_cutoff_hz) {}
 
+std::string FriTransport::describe_start() const {
+  return "the robot's monitoring messages on UDP port " + std::to_string(cfg_.port);
+}
+
+std::string FriTransport::describe() const {
+  const fri::FramingDetection& det = session_.detection();
+  std::string s = "robot at " + std::string(session_.robot().to_string().data()) + ", session " + state_name() +
+                  ", FRI " + fri::to_string(session_.version());
+  if (det.done) s += std::string(" (framing detected: ") + fri::to_string(det.found) + ")";
+  return s;
+}
+
 bool FriTransport::start(double timeout_s, Measurement& first, std::string& error) {
   if (!socket_.open(cfg_.bind_host.c_str(), cfg_.port)) {
     error = "cannot bind UDP " + cfg_.bind_host + ":" + std::to_string(cfg_.port) + ": " +

@@ -48,15 +48,6 @@ const char* to_string(RunStatus s) noexcept {
   return "unknown";
 }
 
-int exit_code(RunStatus s) noexcept {
-  switch (s) {
-    case RunStatus::Ok: return 0;
-    case RunStatus::Degraded: return 5;
-    case RunStatus::Failed: return 1;
-  }
-  return 1;
-}
-
 Verdict judge(const HealthCounts& h, const HealthLimits& limits) {
   Verdict v;
   auto add = [&](RunStatus s, std::uint64_t n, const char* what) {

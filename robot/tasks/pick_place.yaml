@@ -1,12 +1,14 @@
 # The paper's cyclic pick-and-place task (Kleff et al., ICRA 2021, Sec. V, eq. 12-16) on the iiwa 14.
 # Every key of the sections task, initial_state, ocp, mpc and open_loop is required; tsid, guard, sim
 # and push are optional. Units: m, rad, s, N, Nm. The controller's sections are loaded by
-# control/task_config.cpp, the simulated robot's (sim, push) by apps/support/sim_task.cpp (strict:
-# unknown keys and out-of-range values are errors naming the key).
+# control/task_config.cpp, the task section by task/src/task_reader.cpp, the simulated robot's (sim,
+# push) by apps/shell/src/program_task.cpp (strict: unknown keys and out-of-range values are errors
+# naming the key).
 duration_s: 10.0
 control_period: 0.001    # s: the one control period (1 kHz): MPC tick, command guard, simulated robot
 
 task:
+  kind: pick_place       # task/pick_place.hpp (reach: task/reach.hpp)
   # The paper gives neither the targets nor the scale of w(t). Two reachable targets 0.30 m apart,
   # in front of the start pose (end effector at (0.380, -0.020, 1.090) m for the q below).
   target_a: [0.50, -0.15, 0.95]
@@ -75,7 +77,7 @@ guard:                   # the command guard between the controller and the robo
   hold_damping: 5.0      # Nm s/rad, the damped hold -D v after a trip or a controller fallback
   min_hold_cycles: 10    # a trip holds at least this many cycles
 
-sim:                     # the simulated robot (apps/support/sim_task.cpp); it steps once per control period
+sim:                     # the simulated robot (apps/shell/src/program_task.cpp); it steps once per control period
   substeps: 10           # 10 kHz RK4 at 1 kHz
   integrator: rk4
   position_noise: 0.0

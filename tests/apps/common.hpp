@@ -29,6 +29,7 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 
 inline const std::string kMpc = IIWA_MPC_EXE;
+inline const std::string kBringup = IIWA_MPC_BRINGUP_EXE;  // iiwa-mpc + the in-process arm and fault hooks
 inline const std::string kRobot = IIWA_ROBOT_SIM_EXE;
 inline const std::string kDriveSim = IIWA_DRIVE_SIM_EXE;
 

@@ -1,6 +1,7 @@
-// iiwa-mpc and iiwa-robot-sim as programs, without a session: the static binary, --help, option
-// and config errors (exit 2, a message naming the option/key, quickly, nothing started), and the
-// enforce-mode real-time set-up failure that only the running process can detect (exit 3).
+// iiwa-mpc, iiwa-mpc-bringup and iiwa-robot-sim as programs, without a session: the static binaries,
+// what the deployable one does not carry, --help, option and config errors (exit 2, a message naming the
+// option/key, quickly, nothing started), and the enforce-mode real-time set-up failure that only the
+// running process can detect (exit 3).
 #include <elf.h>
 #include <linux/capability.h>
 #include <sys/prctl.h>
@@ -45,7 +46,7 @@ TEST(AppsCli, MpcIsStaticallyLinked) {
   GTEST_SKIP() << "sanitizer build (IIWA_SANITIZE): the sanitizer runtimes cannot be linked statically, so the "
                   "programs link dynamically here; the deployable build checks the static link";
 #endif
-  for (const std::string& exe : {kMpc, kRobot}) {
+  for (const std::string& exe : {kMpc, kBringup, kRobot}) {
     const ElfLinkage e = read_elf(exe);
     ASSERT_TRUE(e.ok) << exe << ": " << e.error;
     EXPECT_FALSE(e.has_interp) << exe << " has a PT_INTERP (dynamic loader)";
@@ -57,6 +58,39 @@ TEST(AppsCli, MpcIsStaticallyLinked) {
     EXPECT_NE(f.out.find("statically linked"), std::string::npos) << f.out;
   } else {
     std::printf("`file` not available (%s): checked the ELF headers only\n", f.exit.describe().c_str());
+  }
+}
+
+// The deployable binary carries no bring-up or test hook (those are iiwa-mpc-bringup's): its link line
+// names no simulator, fault-injection or task-metrics library, none of their code is in it (its symbol
+// table, with the bring-up binary as the positive control), and it refuses their options.
+TEST(AppsCli, DeployableMpcHasNoBringUpCode) {
+  std::ifstream link(IIWA_MPC_LINK_FILE);
+  ASSERT_TRUE(link) << IIWA_MPC_LINK_FILE;
+  const std::string line((std::istreambuf_iterator<char>(link)), std::istreambuf_iterator<char>());
+  ASSERT_NE(line.find("libiiwa_controller_program.a"), std::string::npos) << "not iiwa-mpc's link line: " << line;
+  for (const char* lib : {"libiiwa_sim.a", "libiiwa_sim_task.a", "libiiwa_sim_drives.a", "libiiwa_loop_sim.a",
+                          "libiiwa_closed_loop.a", "fault", "metrics", "bringup"})
+    EXPECT_EQ(line.find(lib), std::string::npos) << "iiwa-mpc links " << lib << ": " << line;
+  const fs::path d = test_dir();
+  auto symbols = [&](const std::string& exe, const char* name) {
+    const auto r = run_program({"nm", "-C", exe}, d, name, 60s);
+    EXPECT_TRUE(r.exit.exited && r.exit.exit_code == 0) << "nm " << exe << ": " << r.exit.describe() << r.err;
+    return r.out;
+  };
+  const std::string deployed = symbols(kMpc, "nm_mpc"), bringup = symbols(kBringup, "nm_bringup");
+  for (const char* code : {"sim::RobotSim::", "loop::SimTransport::", "bringup::FaultInjecting", "shell::read_program_task"}) {
+    EXPECT_NE(bringup.find(code), std::string::npos) << "positive control: iiwa-mpc-bringup has no " << code;
+    EXPECT_EQ(deployed.find(code), std::string::npos) << "iiwa-mpc contains " << code;
+  }
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--transport", "sim"},
+                                              std::vector<std::string>{"--inject-fault", "nan,start=1"},
+                                              std::vector<std::string>{"--pace", "none"}}) {
+    std::vector<std::string> argv{kMpc};
+    argv.insert(argv.end(), bad.begin(), bad.end());
+    const auto r = run_program(argv, d, "refused", 20s);
+    EXPECT_EQ(r.exit.exit_code, 2) << bad[0] << " " << bad[1] << ": " << r.err;
+    EXPECT_NE(r.err.find(bad[0]), std::string::npos) << r.err;
   }
 }
 
@@ -82,7 +116,7 @@ TEST(AppsCli, HelpListsEveryOption) {
                           "--can-heartbeat-ms", "--can-heartbeat-timeout-ms", "--can-watchdog-cycles",
                           "--can-feedback-timeout", "--can-rx-window", "--can-quick-stop-damping"})
     EXPECT_TRUE(lists_option(text, opt)) << "--help does not list " << opt << "\n" << text;
-  EXPECT_NE(text.find("{fri,can,sim}"), std::string::npos);
+  EXPECT_NE(text.find("{fri,can}"), std::string::npos);
   EXPECT_NE(text.find("{enforce,warn,off}"), std::string::npos);
 
   const auto rr = run_program({kRobot, "--help"}, d, "robot-help", 20s);
@@ -138,7 +172,7 @@ TEST(AppsCli, OutOfRangeOptionsExit2NamingTheOption) {
       {kMpc, {"--cycles", "10", "--duration", "1"}, "--duration"},
       {kMpc, {"--port", port, "--bogus-option"}, "--bogus-option"},
       {kMpc, {"--config", "/nonexistent/task.yaml"}, "--config"},
-      {kMpc, {"--transport", "sim", "--cycles", "5", "--set", "ocp.no_such_key=1"}, "ocp.no_such_key"},
+      {kBringup, {"--transport", "sim", "--cycles", "5", "--set", "ocp.no_such_key=1"}, "ocp.no_such_key"},
       {kRobot, {"--client", "nonsense"}, "--client"},
       {kRobot, {"--client", "127.0.0.1:99999"}, "--client"},
       {kRobot, {"--client", "127.0.0.1:0"}, "--client"},
@@ -171,12 +205,12 @@ TEST(AppsCli, ConfigWithMissingKeyExit2NamingTheKey) {
   out.close();
   ASSERT_EQ(removed, 1) << "the task file has no ocp.node_dt line to remove";
   const std::string cfg = (d / "task.yaml").string();
-  expect_rejected({kMpc, {"--transport", "sim", "--cycles", "10", "--config", cfg}, "ocp.node_dt"}, d, 0);
+  expect_rejected({kBringup, {"--transport", "sim", "--cycles", "10", "--config", cfg}, "ocp.node_dt"}, d, 0);
   expect_rejected({kMpc, {"--transport", "fri", "--port", std::to_string(test_port(kPortConfig)), "--config", cfg},
                    "ocp.node_dt"},
                   d, 1);
   // The unmodified file is accepted (the failure above is the missing key, nothing else).
-  const auto ok = run_program({kMpc, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "10", "--rt", "off", "--config", IIWA_TASK_FILE},
+  const auto ok = run_program({kBringup, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "10", "--rt", "off", "--config", IIWA_TASK_FILE},
                               d, "good", 30s);
   EXPECT_TRUE(ok.exit.exited && ok.exit.exit_code == 0) << ok.exit.describe() << "\n" << ok.err;
 }
@@ -197,7 +231,7 @@ TEST(AppsCli, ConfigWithoutOptionalSimSectionIsAccepted) {
     if (!in_sim) out << line << "\n";
   }
   out.close();
-  const auto r = run_program({kMpc, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "10", "--rt", "off", "--config",
+  const auto r = run_program({kBringup, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "10", "--rt", "off", "--config",
                               (d / "task.yaml").string()},
                              d, "nosim", 30s);
   EXPECT_TRUE(r.exit.exited && r.exit.exit_code == 0) << r.exit.describe() << "\n" << r.err;
@@ -222,7 +256,7 @@ TEST(AppsCli, EnforceSetupFailureExit3NamingTheStep) {
   const fs::path d = test_dir();
   // Positive control: enforce works here as it is (root), so the failure below is ours.
   if (::geteuid() == 0) {
-    const auto ok = run_program({kMpc, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "50", "--rt", "enforce", "--report",
+    const auto ok = run_program({kBringup, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "50", "--rt", "enforce", "--report",
                                  (d / "ok.json").string()},
                                 d, "enforce-ok", 30s);
     EXPECT_TRUE(ok.exit.exited && ok.exit.exit_code == 0) << "enforce fails even as root: " << ok.exit.describe() << "\n"
@@ -247,7 +281,7 @@ TEST(AppsCli, EnforceSetupFailureExit3NamingTheStep) {
     std::printf("[enforce failure] %s", r.err.c_str());
   }
   // The same in warn mode: the failure is printed, and the program runs.
-  const auto w = run_program({kMpc, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "50", "--rt", "warn", "--report",
+  const auto w = run_program({kBringup, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--cycles", "50", "--rt", "warn", "--report",
                               (d / "warn.json").string()},
                              d, "warn", 30s, drop_realtime_permission);
   ASSERT_TRUE(w.exit.exited) << w.exit.describe();
@@ -270,9 +304,10 @@ TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
   const auto no_if = run_program({kDriveSim, "--duration", "1"}, d, "no_if", 20s);
   EXPECT_EQ(no_if.exit.exit_code, 2);
   EXPECT_NE(no_if.err.find("--can-if is required"), std::string::npos) << no_if.err;
-  const auto bad = run_program({kDriveSim, "--can-if", "vcan0", "--fault", "silent:9@1"}, d, "bad_fault", 20s);
+  const auto bad = run_program({kDriveSim, "--can-if", "vcan0", "--fault", "silent,node=9,start=1"}, d, "bad_fault", 20s);
   EXPECT_EQ(bad.exit.exit_code, 2);
-  EXPECT_NE(bad.err.find("--fault 'silent:9@1'"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--fault: fault 'silent,node=9,start=1': 'node' must be a whole number in [1, 7]"),
+            std::string::npos) << bad.err;
   if (::access("/proc/net/can/version", F_OK) == 0) return;  // this kernel has SocketCAN
   for (const std::string& prog : {kDriveSim, kMpc}) {
     std::vector<std::string> argv{prog, "--can-if", "vcan0", "--duration", "1", "--rt", "off"};

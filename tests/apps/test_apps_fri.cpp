@@ -282,7 +282,7 @@ TEST(AppsNetns, VethPair) {
 TEST(AppsRealtime, SimLoopAllocatesNothingAndTakesNoPageFaultAfterWarmup) {
   const fs::path d = test_dir();
   // --max-deadline-miss-ratio: this VM skips periods in scheduling stalls (see client_args).
-  const auto res = run_program({kMpc, "--transport", "sim", "--cycles", "6000", "--warmup-cycles", "1000", "--rt", "warn",
+  const auto res = run_program({kBringup, "--transport", "sim", "--cycles", "6000", "--warmup-cycles", "1000", "--rt", "warn",
                                 "--report", (d / "sim.json").string(), "--log", (d / "sim.csv").string(),
                                 "--max-deadline-miss-ratio", "0.05"},
                                d, "sim", 60s);

@@ -14,7 +14,7 @@
 #include <solver/iiwa_robot.hpp>
 #include <loop/control_loop.hpp>
 #include <memory>
-#include <sim_task.hpp>
+#include <shell/program_task.hpp>
 #include <task/arrivals.hpp>
 #include <nlohmann/json.hpp>
 
@@ -149,7 +149,7 @@ TEST(CanBus, StartsEnablesHoldsAndBothSidesCountTheSame) {
   EXPECT_LT(j["can"]["quantisation"]["worst_percent_of_smallest_effort"].get<double>(), 1.0);
   EXPECT_EQ(j["drives"][3]["state"], "OPERATION_ENABLED");
   // The end of a good run: shutdown, brakes on, no watchdog trips afterwards.
-  a.master->finish();
+  a.master->stop();
   a.bus.advance(20 * kPeriod);
   for (auto& d : a.drives) {
     EXPECT_EQ(d->state(), State402::ReadyToSwitchOn);
@@ -378,8 +378,8 @@ struct BusClock {
 // The product's loop (ControlCycle, command guard with the whole torque, closed-loop MPC) over the
 // bus: the arm tracks the pick-and-place task through seven drives.
 void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, long long cycles) {
-  app::ProgramTask pt = app::load_program_task("", {});
-  ASSERT_TRUE(app::set_control_period(pt, 1e-9 * static_cast<double>(period_ns)));
+  shell::ProgramTask pt = shell::load_program_task("", {});
+  ASSERT_TRUE(shell::set_control_period(pt, 1e-9 * static_cast<double>(period_ns)));
   const control::TaskConfig& task = pt.task;
   Arm a(7, 1.0, &task.initial.q, period_ns);
   a.cfg.heartbeat_timeout_ms = a.cfg.heartbeat_ms + 10e-6 * static_cast<double>(period_ns);

@@ -6,9 +6,9 @@
 
 namespace {
 
-app::ProgramTask task(std::vector<std::string> sets = {}) { return app::load_program_task(IIWA_DEFAULT_TASK, sets); }
+shell::ProgramTask task(std::vector<std::string> sets = {}) { return shell::load_program_task(IIWA_DEFAULT_TASK, sets); }
 
-closed_loop::RunResult run(const app::ProgramTask& t, const char* controller, double duration) {
+closed_loop::RunResult run(const shell::ProgramTask& t, const char* controller, double duration) {
   closed_loop::RunOptions o;
   o.controller = controller;
   o.duration_s = duration;
@@ -23,7 +23,7 @@ closed_loop::RunResult run(const app::ProgramTask& t, const char* controller, do
 // fails.
 TEST(ClosedLoop, ClosedLoopMpcReachesBothTargets) {
   const auto r = run(task(), "cl", 4.0);
-  ASSERT_EQ(r.status, closed_loop::RunStatus::Ok) << r.error;
+  ASSERT_EQ(r.outcome, closed_loop::Outcome::Ok) << r.error;
   ASSERT_EQ(r.arrivals.size(), 4u);
   EXPECT_EQ(r.arrivals[0].target, 'a');
   EXPECT_EQ(r.arrivals[1].target, 'b');
@@ -37,8 +37,8 @@ TEST(ClosedLoop, ClosedLoopCostsLessThanOpenLoop) {
   const auto t = task();
   const auto cl = run(t, "cl", 4.0);
   const auto ol = run(t, "ol", 4.0);
-  ASSERT_EQ(cl.status, closed_loop::RunStatus::Ok);
-  ASSERT_EQ(ol.status, closed_loop::RunStatus::Ok);
+  ASSERT_EQ(cl.outcome, closed_loop::Outcome::Ok);
+  ASSERT_EQ(ol.outcome, closed_loop::Outcome::Ok);
   EXPECT_LT(cl.running_cost, ol.running_cost);
   // The open loop tracks its own prediction with the PD; the closed loop re-plans from the measurement.
   EXPECT_GT(ol.tracking_error_mean, cl.tracking_error_mean);
@@ -52,7 +52,7 @@ TEST(ClosedLoop, VelocitySaturationDoesNotGrowWithTheHorizon) {
   double previous = 1e9;
   for (int N : {4, 8, 12, 20, 30}) {
     const auto r = run(task({"ocp.horizon=" + std::to_string(N)}), "cl", 2.0);
-    ASSERT_NE(r.status, closed_loop::RunStatus::Error) << N;
+    ASSERT_NE(r.outcome, closed_loop::Outcome::Error) << N;
     EXPECT_LE(r.velocity_saturation, previous * 1.0001) << "N = " << N;
     previous = r.velocity_saturation;
   }
@@ -63,12 +63,12 @@ TEST(ClosedLoop, VelocitySaturationDoesNotGrowWithTheHorizon) {
 // that phase, and after a push it takes a slightly different path to the same target, so the distance
 // to the unpushed run is not the criterion; the experiments plot it.)
 TEST(ClosedLoop, PushIsRecovered) {
-  app::ProgramTask t = task();
+  shell::ProgramTask t = task();
   const auto ref = run(t, "cl", 4.0);
   t.sim.has_push = true;
   t.sim.push = {2.4, 0.1, Eigen::Vector3d(0.0, 40.0, 0.0)};
   const auto pushed = run(t, "cl", 4.0);
-  ASSERT_EQ(pushed.status, closed_loop::RunStatus::Ok);
+  ASSERT_EQ(pushed.outcome, closed_loop::Outcome::Ok);
   double peak = 0.0;
   for (std::size_t i = 0; i < ref.log.size(); ++i) {
     const auto& a = ref.log[i];
@@ -84,7 +84,7 @@ TEST(ClosedLoop, PushIsRecovered) {
 
 TEST(ClosedLoop, TsidBaselineReachesTheTargets) {
   const auto r = run(task(), "tsid", 4.0);
-  ASSERT_EQ(r.status, closed_loop::RunStatus::Ok);
+  ASSERT_EQ(r.outcome, closed_loop::Outcome::Ok);
   ASSERT_EQ(r.arrivals.size(), 4u);
   EXPECT_EQ(r.fallback_ticks, 0);
   EXPECT_EQ(r.guard_trips, 0);
@@ -98,7 +98,7 @@ TEST(ClosedLoop, TsidBaselineReachesTheTargets) {
 TEST(ClosedLoop, NormalMpcRunsNeverTouchTheGuard) {
   for (const char* c : {"cl", "ol"}) {
     const auto r = run(task(), c, 2.0);
-    ASSERT_EQ(r.status, closed_loop::RunStatus::Ok) << c;
+    ASSERT_EQ(r.outcome, closed_loop::Outcome::Ok) << c;
     EXPECT_EQ(r.guard_trips, 0) << c;
     EXPECT_EQ(r.guard_limited, 0) << c;
   }

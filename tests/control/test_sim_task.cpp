@@ -1,11 +1,12 @@
-// The task file as the programs read it (apps/support/sim_task.hpp): the simulator's sections are
+// The task file as the programs read it (apps/shell/program_task.hpp): the simulator's sections are
 // read as strictly as the controller's, the built-in task is the shipped file, one control period.
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 
-#include "sim_task.hpp"
+#include <shell/program_task.hpp>
+#include <shell/task_file.hpp>
 
 namespace {
 
@@ -16,8 +17,8 @@ std::string file_text() {
   return s.str();
 }
 
-app::ProgramTask parse(const std::string& text, std::vector<std::string> sets = {}) {
-  return app::read_program_task(task::ConfigDocument(text, "test.yaml", sets));
+shell::ProgramTask parse(const std::string& text, std::vector<std::string> sets = {}) {
+  return shell::read_program_task(task::ConfigDocument(text, "test.yaml", sets));
 }
 
 void expect_error(const std::string& text, std::initializer_list<const char*> fragments) {
@@ -30,8 +31,8 @@ void expect_error(const std::string& text, std::initializer_list<const char*> fr
 }
 
 TEST(SimTask, TheBuiltInTaskIsTheShippedFile) {
-  EXPECT_EQ(std::string(app::default_task_text()), file_text());
-  const app::ProgramTask t = app::load_program_task("", {});
+  EXPECT_EQ(std::string(shell::default_task_text()), file_text());
+  const shell::ProgramTask t = shell::load_program_task("", {});
   EXPECT_EQ(t.task.source, "built-in pick_place.yaml");
   EXPECT_EQ(t.sim.config.substeps, 10);
   EXPECT_EQ(t.sim.config.integrator, sim::Integrator::RK4);
@@ -40,17 +41,17 @@ TEST(SimTask, TheBuiltInTaskIsTheShippedFile) {
 }
 
 TEST(SimTask, OneControlPeriodForControllerAndSimulator) {
-  app::ProgramTask t = parse(file_text(), {"control_period=0.002"});
+  shell::ProgramTask t = parse(file_text(), {"control_period=0.002"});
   EXPECT_DOUBLE_EQ(t.sim.config.control_dt, 0.002);
   EXPECT_DOUBLE_EQ(t.task.mpc.control_dt, 0.002);
-  EXPECT_TRUE(app::set_control_period(t, 0.004));
+  EXPECT_TRUE(shell::set_control_period(t, 0.004));
   EXPECT_DOUBLE_EQ(t.sim.config.control_dt, 0.004);
   EXPECT_DOUBLE_EQ(t.task.guard.period_s, 0.004);
-  EXPECT_FALSE(app::set_control_period(t, 0.5));
+  EXPECT_FALSE(shell::set_control_period(t, 0.5));
 }
 
 TEST(SimTask, SimulatorSectionsAreStrict) {
-  const app::ProgramTask t = parse(file_text(), {"sim.position_noise=1e-4", "sim.velocity_cutoff_hz=80"});
+  const shell::ProgramTask t = parse(file_text(), {"sim.position_noise=1e-4", "sim.velocity_cutoff_hz=80"});
   EXPECT_DOUBLE_EQ(t.sim.config.position_noise, 1e-4);
   EXPECT_DOUBLE_EQ(t.sim.velocity_cutoff_hz, 80.0);
   expect_error(file_text() + "push:\n  start: 2.5\n  force: [40, 0, 0]\n", {"'push.duration'", "missing"});
@@ -65,16 +66,16 @@ TEST(SimTask, SimulatorSectionsAreStrict) {
 }
 
 TEST(SimTask, OptionalPushSection) {
-  const app::ProgramTask t = parse(file_text() + "push:\n  start: 2.5\n  duration: 0.1\n  force: [40, 0, 0]\n");
+  const shell::ProgramTask t = parse(file_text() + "push:\n  start: 2.5\n  duration: 0.1\n  force: [40, 0, 0]\n");
   ASSERT_TRUE(t.sim.has_push);
   EXPECT_DOUBLE_EQ(t.sim.push.force.x(), 40.0);
   EXPECT_DOUBLE_EQ(t.sim.push.start, 2.5);
 }
 
 TEST(SimTask, ProgramsReportABadFileAndReturnFalse) {
-  app::ProgramTask t;
+  shell::ProgramTask t;
   testing::internal::CaptureStderr();
-  EXPECT_FALSE(app::load_task("/nonexistent.yaml", {}, "prog", t));
+  EXPECT_FALSE(shell::load_task("/nonexistent.yaml", {}, "prog", t));
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("prog: /nonexistent.yaml: cannot read"), std::string::npos) << err;
 }

@@ -188,7 +188,7 @@ TEST(TaskConfig, PartialRelinearisationNeedsTheLineSearch) {
   EXPECT_TRUE(control::parse_task_config(default_text(), "t").mpc.full_step);
 }
 
-// The simulator's sections belong to the programs that simulate (apps/support/sim_task.hpp, tested in
+// The simulator's sections belong to the programs that simulate (apps/shell/program_task.hpp, tested in
 // tests/apps/test_sim_task.cpp); the controller's reader accepts them unread and nothing else.
 TEST(TaskConfig, SimulatorSectionsAreLeftToTheirReader) {
   EXPECT_NO_THROW(control::parse_task_config(default_text() + "push:\n  start: 2.5\n  whatever: 1\n", "t"));

@@ -7,7 +7,7 @@ set(FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 set(fuzz_targets fri_decoders fri_robot task_yaml problem_json codegen_frontend can_drive)
 set(fuzz_libs_fri_decoders iiwa_fri)
 set(fuzz_libs_fri_robot iiwa_fri GTest::gtest)  # tests/fri/loop.hpp, fixtures.hpp
-set(fuzz_libs_task_yaml iiwa_app_task)
+set(fuzz_libs_task_yaml iiwa_sim_task)
 set(fuzz_libs_problem_json iiwa_solver)
 set(fuzz_libs_codegen_frontend robot_codegen_frontend)
 set(fuzz_libs_can_drive iiwa_firmware)  # tests/can/fake_bus.hpp

@@ -45,7 +45,10 @@ class FakeTransport final : public loop::Transport {
   int sends = 0, receives = 0;
 
   const char* name() const noexcept override { return "fake"; }
+  std::string describe_start() const override { return "the fake robot"; }
   bool start(double, loop::Measurement& m, std::string&) override { return receive(0, m) == loop::RxStatus::Fresh; }
+  std::string describe() const override { return "fake robot"; }
+  bool paced_by_robot() const noexcept override { return true; }
   loop::RxStatus receive(std::int64_t, loop::Measurement& m) noexcept override {
     tr_.add("rx");
     t_.now += rx_delay_ns;
@@ -319,10 +322,8 @@ TEST(Health, TheVerdictNamesEveryReasonAndFailsOnlyForALostRun) {
   ASSERT_EQ(v.reasons.size(), 2u);
   EXPECT_EQ(v.reasons[0], "1 commanding interruptions");
   EXPECT_EQ(v.reasons[1], "2 guard trips");
-  EXPECT_EQ(loop::exit_code(v.status), 5);
   h.stop = loop::StopReason::ConnectionLost;
   EXPECT_EQ(loop::judge(h, {}).status, loop::RunStatus::Failed);
-  EXPECT_EQ(loop::exit_code(loop::RunStatus::Failed), 1);
   h = {};
   h.never_commanded = true;
   EXPECT_EQ(loop::judge(h, {}).status, loop::RunStatus::Failed);

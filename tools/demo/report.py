@@ -73,7 +73,7 @@ def plots(out, log, v_max):
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(9, 7))
     for j in range(len(v_max)):
         axes[0].plot(t, [v / v_max[j] for v in log[f"v{j + 1}"]], label=f"A{j + 1}")
-        axes[1].plot(t, log[f"tau{j + 1}"], label=f"A{j + 1}")
+        axes[1].plot(t, log[f"tau_applied{j + 1}"], label=f"A{j + 1}")
     axes[0].axhline(1, color="k", lw=0.5)
     axes[0].axhline(-1, color="k", lw=0.5)
     axes[0].set_ylabel("v / v_max")
@@ -86,7 +86,7 @@ def plots(out, log, v_max):
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(9, 4))
-    ax.hist(log["solve_us"], bins=200, log=True)
+    ax.hist([ns / 1e3 for ns in log["compute_ns"]], bins=200, log=True)
     ax.set_xlabel("tick compute time (us)")
     ax.set_ylabel("ticks")
     ax.set_title("Per-tick compute time (warm start + weights + FDDP iteration + policy)")

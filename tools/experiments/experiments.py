@@ -417,7 +417,7 @@ def fig9(ctx):
         d = {"reach_s": float(np.median(reach)) if reach else None, "peak_ee_acc": float(np.percentile(acc, 99.9)),"cost": j["running_cost"], "saturation": j["velocity_saturation"], "hits": j["velocity_limit_hits"],
              "max_ratio": j["max_velocity_ratio"], "peak_ee_speed": float(np.max(ee_speed(c))),
              "arrival": arrival_stats(j), "status": j["status"],
-             "torque_saturated_fraction": float(np.mean(np.abs(stack(c, "tau")) >= eff - 1e-9))}
+             "torque_saturated_fraction": float(np.mean(np.abs(stack(c, "tau_applied")) >= eff - 1e-9))}
         d.update(torque_stats(c))
         return d
 
@@ -480,7 +480,7 @@ def tsid(ctx):
     n1 = r["tsid_cl_N01"][1]
     dev = 1e3 * np.linalg.norm(ee(tv) - ee(n1), axis=1)
     dq = np.linalg.norm(stack(tv, "q") - stack(n1, "q"), axis=1)
-    dtau = np.linalg.norm(stack(tv, "tau") - stack(n1, "tau"), axis=1)
+    dtau = np.linalg.norm(stack(tv, "tau_applied") - stack(n1, "tau_applied"), axis=1)
     const = r["tsid_matched_const"][1]
     dev_const = 1e3 * np.linalg.norm(ee(const) - ee(n1), axis=1)
     first = n1["t"] < 0.5 * config_number(ctx.config_text, "task", "cycle_period")  # before the first arrival

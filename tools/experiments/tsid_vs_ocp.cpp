@@ -53,7 +53,8 @@
 #include <string>
 #include <vector>
 
-#include "sim_task.hpp"
+#include <shell/program_task.hpp>
+#include <shell/report_file.hpp>
 
 namespace {
 
@@ -332,7 +333,7 @@ class MatchedTsid final : public control::Controller {
   std::shared_ptr<PointTarget> target_ = std::make_shared<PointTarget>();
 };
 
-nlohmann::json tsid_loop(const app::ProgramTask& task, const Mapping& m, double duration, const std::string& csv_out) {
+nlohmann::json tsid_loop(const shell::ProgramTask& task, const Mapping& m, double duration, const std::string& csv_out) {
   MatchedTsid ctrl(m, task.task);
   closed_loop::RunOptions o;
   o.controller = "tsid";
@@ -340,8 +341,9 @@ nlohmann::json tsid_loop(const app::ProgramTask& task, const Mapping& m, double 
   o.duration_s = duration;
   o.keep_log = true;
   const closed_loop::RunResult r = closed_loop::run(task, o);
-  if (r.status == closed_loop::RunStatus::Error) throw std::runtime_error("TSID loop: " + r.error);
-  closed_loop::write_log_csv(csv_out, r);
+  if (r.outcome == closed_loop::Outcome::Error) throw std::runtime_error("TSID loop: " + r.error);
+  std::string error;
+  if (!shell::write_text_file(csv_out, closed_loop::log_csv(r), error)) throw std::runtime_error(error);
   nlohmann::json arrivals = nlohmann::json::array();
   for (const auto& a : r.arrivals)
     arrivals.push_back({{"t", a.t}, {"target", std::string(1, a.target)}, {"ee_error_mm", a.ee_error_mm}});
@@ -369,7 +371,7 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "JSON summary output (default: stdout)");
   CLI11_PARSE(app, argc, argv);
   try {
-    const app::ProgramTask pt = app::load_program_task(config, sets);
+    const shell::ProgramTask pt = shell::load_program_task(config, sets);
     const control::TaskConfig& task = pt.task;
     const auto* pick_place = dynamic_cast<const task::PickPlaceTask*>(task.task.get());
     if (pick_place == nullptr) throw std::runtime_error(task.source + ": the Appendix's mapping is for the pick_place task");

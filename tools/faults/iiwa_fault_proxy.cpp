@@ -17,11 +17,8 @@
 // options, 4 socket or output error.
 #include <poll.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstring>
 #include <deque>
 #include <fri/codec.hpp>
@@ -31,7 +28,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <rt/clock.hpp>
+#include <rt/latency_histogram.hpp>
+#include <rt/report_json.hpp>
 #include <rt/setup.hpp>
+#include <shell/options.hpp>
+#include <shell/parse.hpp>
+#include <shell/report_file.hpp>
+#include <shell/stop_signal.hpp>
 
 #include "impairment.hpp"
 #include "wire_observer.hpp"
@@ -39,15 +42,23 @@
 namespace {
 
 using nlohmann::json;
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
+using shell::ExitCode;
 
 struct Options {
-  int robot_port = 0, client_side_port = 0, priority = 85;
-  std::string client, fri_version = "1.15", report_path, rt_mode = "warn";
+  int robot_port = 0, client_side_port = 0;
+  std::string client, fri_version = "1.15", report_path;
   std::vector<std::string> faults;
-  double duration_s = -1, rate_hz = 1000;
+  shell::RunLength length;  // until interrupted
+  shell::RealtimeOptions rt = proxy_realtime();
+  double rate_hz = 1000;
   long long seed = 1;
+  // The proxy's default set-up: above the robot and the controller (85), no /dev/cpu_dma_latency.
+  static shell::RealtimeOptions proxy_realtime() {
+    shell::RealtimeOptions r;
+    r.priority = 85;
+    r.dma_latency = false;
+    return r;
+  }
 };
 
 struct Packet {
@@ -82,7 +93,7 @@ struct Direction {
 
 class Proxy {
  public:
-  Proxy(const Options& o, std::vector<faults::FaultSpec> specs, fri::Version v)
+  Proxy(const Options& o, std::vector<faults::LinkFault> specs, fri::Version v)
       : o_(o), specs_(std::move(specs)), version_(v), t0_(rt::monotonic_ns()), obs_(v, 1.0 / o.rate_hz, t0_),
         r2c_(faults::kR2C, static_cast<std::uint64_t>(o.seed)), c2r_(faults::kC2R, static_cast<std::uint64_t>(o.seed) + 7),
         rng_(static_cast<std::uint64_t>(o.seed) + 13) {
@@ -102,17 +113,14 @@ class Proxy {
   void on_robot_datagram(std::span<const std::uint8_t> b, const fri::Peer& from, std::int64_t now);
   void on_client_datagram(std::span<const std::uint8_t> b, std::int64_t now);
   void impair(Direction& d, Packet& p, std::int64_t now);
-  void damage(Direction& d, Packet& p, const faults::Verdict& v);
+  void damage(Direction& d, Packet& p, const faults::DatagramAction& v);
   void release(Direction& d, std::int64_t now);
   void send(Direction& d, const Packet& p, std::int64_t now);
   void inject_foreign(std::int64_t now);
-  void latency(std::int64_t ns) {
-    const auto us = static_cast<std::size_t>(std::clamp<std::int64_t>(ns / 1000, 0, 9999));
-    ++latency_us_[us];
-  }
+  void latency(std::int64_t ns) { latency_.record(ns, 0); }
 
   const Options& o_;
-  std::vector<faults::FaultSpec> specs_;
+  std::vector<faults::LinkFault> specs_;
   fri::Version version_;
   std::int64_t t0_;
   faults::WireObserver obs_;
@@ -122,8 +130,8 @@ class Proxy {
   fri::Peer client_, robot_;
   bool have_robot_ = false, announced_ = false;
   std::uint64_t robot_address_changes_ = 0, foreign_to_proxy_ = 0;
-  const faults::FaultSpec* renumber_ = nullptr;
-  const faults::FaultSpec* foreign_ = nullptr;
+  const faults::LinkFault* renumber_ = nullptr;
+  const faults::LinkFault* foreign_ = nullptr;
   bool renumbering_ = false;
   std::uint32_t seq_offset_ = 0;
   std::uint64_t renumbered_ = 0, reencode_failed_ = 0;
@@ -133,7 +141,7 @@ class Proxy {
   bool have_last_robot_ = false, have_last_client_ = false;
   std::int64_t next_foreign_ns_ = 0;
   std::uint64_t foreign_sent_client_ = 0, foreign_sent_robot_ = 0, foreign_answers_ = 0;
-  std::array<std::uint64_t, 10000> latency_us_{};
+  rt::LatencyHistogram latency_{10000, 0};  // 1 us bins up to 10 ms
 };
 
 bool Proxy::open(std::string& error) {
@@ -142,24 +150,17 @@ bool Proxy::open(std::string& error) {
     error = std::string("cannot bind the proxy's UDP sockets: ") + std::strerror(errno);
     return false;
   }
-  const auto colon = o_.client.rfind(':');
-  long port = -1;
-  try {
-    port = colon == std::string::npos ? -1 : std::stol(o_.client.substr(colon + 1));
-  } catch (...) {
-  }
-  if (port < 1 || port > 65535 ||
-      !fri::Peer::parse(o_.client.substr(0, colon).c_str(), static_cast<std::uint16_t>(port), client_)) {
-    error = "--client '" + o_.client + "': expected IPV4:PORT";
-    return false;
-  }
-  return true;
+  std::string host, why;
+  std::uint16_t port = 0;
+  if (shell::parse_ipv4_endpoint(o_.client, host, port, why) && fri::Peer::parse(host.c_str(), port, client_)) return true;
+  error = "--client '" + o_.client + "': " + why;
+  return false;
 }
 
 // The datagram's faults (in this order): drop; truncate / corrupt a copy; duplicate; delay; reorder.
 void Proxy::impair(Direction& d, Packet& p, std::int64_t now) {
   ++d.n.received;
-  const faults::Verdict v = d.impair.decide(specs_, fault_time(now), obs_.robot_active());
+  const faults::DatagramAction v = d.impair.decide(specs_, fault_time(now), obs_.robot_active());
   if (v.drop) {
     ++d.n.dropped;
     return;
@@ -187,7 +188,7 @@ void Proxy::impair(Direction& d, Packet& p, std::int64_t now) {
   }
 }
 
-void Proxy::damage(Direction& d, Packet& p, const faults::Verdict& v) {
+void Proxy::damage(Direction& d, Packet& p, const faults::DatagramAction& v) {
   if (v.truncate && p.len > 1) {
     p.len = 1 + std::uniform_int_distribution<std::size_t>(0, p.len - 2)(d.impair.rng());
     ++d.n.truncated;
@@ -318,9 +319,10 @@ void Proxy::inject_foreign(std::int64_t now) {
 }
 
 void Proxy::run() {
-  const std::int64_t end = o_.duration_s > 0 ? t0_ + static_cast<std::int64_t>(o_.duration_s * 1e9) : INT64_MAX;
+  const std::int64_t end = o_.length.duration_s > 0 ? t0_ + static_cast<std::int64_t>(o_.length.duration_s * 1e9) : INT64_MAX;
   std::array<std::uint8_t, fri::kMaxDatagramSize + 64> buf{};
-  while (!g_stop.load(std::memory_order_relaxed)) {
+  const std::atomic<bool>& stop = shell::install_stop_signals();
+  while (!stop.load(std::memory_order_relaxed)) {
     std::int64_t now = rt::monotonic_ns();
     if (now >= end) break;
     std::int64_t wait = 5'000'000;  // at most 5 ms asleep (the foreign sender and the silence checks)
@@ -373,18 +375,51 @@ json Proxy::report() const {
   j["corrupted_answers_torque_beyond_limit"] = corrupted_torque_beyond_limit_;
   j["foreign"] = {{"sent_to_client", foreign_sent_client_}, {"sent_to_robot", foreign_sent_robot_},
                   {"answers_received", foreign_answers_}};
-  std::uint64_t n = 0, p50 = 0, p99 = 0, mx = 0, acc = 0;
-  for (std::size_t i = 0; i < latency_us_.size(); ++i) n += latency_us_[i];
-  for (std::size_t i = 0; i < latency_us_.size(); ++i) {
-    if (latency_us_[i] == 0) continue;
-    acc += latency_us_[i];
-    if (p50 == 0 && 2 * acc >= n) p50 = i + 1;
-    if (p99 == 0 && 100 * acc >= 99 * n) p99 = i + 1;
-    mx = i + 1;
-  }
-  j["forwarding_latency_us"] = {{"samples", n}, {"p50_le", p50}, {"p99_le", p99}, {"max_le", mx},
-                                {"definition", "undelayed datagrams: arrival at the proxy to forward (1 us bins, upper edges)"}};
+  j["forwarding_latency_us"] = rt::summarize_histogram(latency_);
+  j["forwarding_latency_definition"] = "undelayed datagrams: arrival at the proxy to forward (rt's percentiles, 1 us bins)";
   return j;
+}
+
+void add_options(CLI::App& app, Options& o) {
+  app.add_option("--robot-port", o.robot_port, "UDP port the robot sends to (its --client port)")->required()->check(CLI::Range(1, 65535));
+  app.add_option("--client", o.client, "the FRI client's IPV4:PORT")->required();
+  app.add_option("--client-side-port", o.client_side_port, "local port the client sees as the robot (0 = any)")->check(CLI::Range(0, 65535));
+  app.add_option("--fri-version", o.fri_version, "FRI version on the wire")->check(CLI::IsMember({"1.15", "2.5", "2.7"}))->capture_default_str();
+  shell::add_rate_option(app, o.rate_hz, "the robot's send rate (for the silence threshold)")->check(shell::kFriSendRate);
+  app.add_option("--fault", o.faults, "a fault KIND[,KEY=VALUE]... (tools/faults/impairment.hpp; repeatable)");
+  shell::add_run_length(app, o.length, false);
+  app.add_option("--seed", o.seed, "seed of the faults' random decisions")->capture_default_str();
+  shell::add_realtime_options(app, o.rt);
+  shell::add_report_option(app, o.report_path);
+}
+
+ExitCode run(const Options& o) {
+  std::vector<faults::LinkFault> specs;
+  for (const std::string& t : o.faults) {
+    faults::LinkFault f;
+    std::string why;
+    if (!faults::parse_fault(t, f, why)) {
+      std::cerr << "iiwa-fault-proxy: --fault: " << why << "\n";
+      return ExitCode::BadUsage;
+    }
+    specs.push_back(f);
+  }
+  fri::Version v = fri::Version::V1_15;
+  fri::parse_version(o.fri_version, v);
+  rt::RtConfig rc = o.rt.config();
+  rc.prefault_heap_bytes = 0;
+  if (rt::setup_realtime_reporting(rc, "iiwa-fault-proxy").must_abort()) return ExitCode::RealtimeSetup;
+  Proxy proxy(o, std::move(specs), v);
+  std::string error;
+  if (!proxy.open(error)) {
+    std::cerr << "iiwa-fault-proxy: " << error << "\n";
+    return ExitCode::IoError;
+  }
+  std::cerr << "iiwa-fault-proxy: forwarding robot port " << o.robot_port << " <-> client " << o.client << "\n";
+  proxy.run();
+  if (shell::write_report("iiwa-fault-proxy", o.report_path, proxy.report()) != ExitCode::Ok) return ExitCode::IoError;
+  std::cerr << "iiwa-fault-proxy: done\n";
+  return ExitCode::Ok;
 }
 
 }  // namespace
@@ -392,59 +427,7 @@ json Proxy::report() const {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"iiwa-fault-proxy: a fault-injecting UDP proxy between an FRI robot and its client (tools/faults)"};
-  app.add_option("--robot-port", o.robot_port, "UDP port the robot sends to (its --client port)")->required()->check(CLI::Range(1, 65535));
-  app.add_option("--client", o.client, "the FRI client's IPV4:PORT")->required();
-  app.add_option("--client-side-port", o.client_side_port, "local port the client sees as the robot (0 = any)")->check(CLI::Range(0, 65535));
-  app.add_option("--fri-version", o.fri_version, "FRI version on the wire")->check(CLI::IsMember({"1.15", "2.5", "2.7"}))->capture_default_str();
-  app.add_option("--rate", o.rate_hz, "the robot's send rate in Hz (for the silence threshold)")->check(CLI::Range(10.0, 1000.0))->capture_default_str();
-  app.add_option("--fault", o.faults, "a fault KIND[,key=value...] (tools/faults/impairment.hpp; repeatable)");
-  app.add_option("--duration", o.duration_s, "seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::Range(0.01, 1e6));
-  app.add_option("--seed", o.seed, "seed of the faults' random decisions")->capture_default_str();
-  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
-  app.add_option("--rt", o.rt_mode, "real-time set-up: enforce, warn, off")->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();
-  app.add_option("--report", o.report_path, "JSON report file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
-  std::vector<faults::FaultSpec> specs;
-  for (const std::string& t : o.faults) {
-    faults::FaultSpec f;
-    std::string why;
-    if (!faults::parse_fault(t, f, why)) {
-      std::cerr << "iiwa-fault-proxy: --fault '" << t << "': " << why << "\n";
-      return 2;
-    }
-    specs.push_back(f);
-  }
-  fri::Version v = fri::Version::V1_15;
-  fri::parse_version(o.fri_version, v);
-  rt::RtConfig rc;
-  rt::parse_mode(o.rt_mode, rc.mode);
-  rc.priority = o.priority;
-  rc.dma_latency = false;
-  rc.prefault_heap_bytes = 0;
-  if (rt::setup_realtime(rc).must_abort()) return 3;
-  Proxy proxy(o, std::move(specs), v);
-  std::string error;
-  if (!proxy.open(error)) {
-    std::cerr << "iiwa-fault-proxy: " << error << "\n";
-    return 4;
-  }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  std::cerr << "iiwa-fault-proxy: forwarding robot port " << o.robot_port << " <-> client " << o.client << "\n";
-  proxy.run();
-  if (!o.report_path.empty()) {
-    std::ofstream f(o.report_path);
-    f << proxy.report().dump(2) << "\n";
-    if (!f) {
-      std::cerr << "iiwa-fault-proxy: cannot write " << o.report_path << "\n";
-      return 4;
-    }
-  }
-  std::cerr << "iiwa-fault-proxy: done\n";
-  return 0;
+  add_options(app, o);
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
+  return shell::code(run(o));
 }

@@ -1,5 +1,5 @@
 // The link faults of iiwa-fault-proxy: what one fault does to the datagrams of one direction in its time
-// window. A fault is given as KIND[,key=value...]:
+// window. A fault is given in the project's fault grammar (shell/fault_spec.hpp), KIND[,KEY=VALUE]...:
 //   loss,p=P              drop each datagram with probability P
 //   burst,k=K[,every=S]   drop K consecutive datagrams at the window's start (again every S s), each burst
 //                         starting at the first datagram in COMMANDING_ACTIVE at or after its time
@@ -32,7 +32,7 @@ const char* to_string(Kind k) noexcept;
 
 enum Direction : std::uint8_t { kR2C = 1, kC2R = 2, kBoth = 3 };
 
-struct FaultSpec {
+struct LinkFault {
   Kind kind = Kind::Loss;
   std::uint8_t dir = kBoth;
   double p = 0.0;        // loss, reorder, duplicate, corrupt, truncate
@@ -45,11 +45,11 @@ struct FaultSpec {
   bool in_window(double t) const noexcept { return t >= start_s && (duration_s < 0 || t < start_s + duration_s); }
 };
 
-// false + why (naming the key) on a bad spec.
-bool parse_fault(const std::string& text, FaultSpec& out, std::string& error);
+// false + why (naming the key) on a bad spec; a key the kind does not take is refused.
+bool parse_fault(const std::string& text, LinkFault& out, std::string& error);
 
 // What to do with one datagram.
-struct Verdict {
+struct DatagramAction {
   bool drop = false;
   bool duplicate = false;
   bool hold_for_reorder = false;
@@ -65,7 +65,7 @@ class Impairment {
   // t: s since the first COMMANDING_ACTIVE (< 0 before it: no fault acts); active: the robot's session is
   // in COMMANDING_ACTIVE now (a burst due while it is not waits for it, so that it hits a commanding
   // session whatever this machine's stalls did to the session before).
-  Verdict decide(const std::vector<FaultSpec>& faults, double t, bool active = true) noexcept;
+  DatagramAction decide(const std::vector<LinkFault>& faults, double t, bool active = true) noexcept;
   std::mt19937_64& rng() noexcept { return rng_; }
 
  private:

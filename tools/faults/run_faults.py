@@ -5,8 +5,9 @@ one fault class per run, every class a few trials; a table on stdout and results
 Per trial: the proxy starts (faults in its windows, counted from the first COMMANDING_ACTIVE it sees), the
 controller (iiwa-mpc --transport fri, closed-loop MPC, the shipped defaults) waits, the robot (iiwa-robot-sim,
 the shipped session defaults: quality window 100 cycles, timeout 5 cycles, safety enforced) starts; a class
-may kill or restart a process (dead peer, robot restart) or inject a fault inside the controller (iiwa-mpc's
-TEST HOOK --inject-fault). The controller runs --client-duration s; the robot and the proxy are stopped
+may kill or restart a process (dead peer, robot restart) or inject a fault inside the controller (the classes
+with faults inside the controller run iiwa-mpc-bringup, the same controller with its --inject-fault hook; every
+other class runs the deployable iiwa-mpc). The controller runs --client-duration s; the robot and the proxy are stopped
 after it. Measured per trial, from the three reports and the controller's per-cycle log:
 
   crashes             a process that ended by a signal we did not send, with an exit code outside its
@@ -106,15 +107,15 @@ CLASSES = [
          reaction="the robot's counter restarts without a silence: a candidate, confirmed by the next message -> new "
                   "session: no command until it is seen entering COMMANDING_ACTIVE; the robot times out (5 cycles), "
                   "re-requests commanding, back to COMMANDING_ACTIVE"),
-    dict(name="solver_nan", inject=["nan@1.5+0.05"],
+    dict(name="solver_nan", inject=["nan,start=1.5,dur=0.05"],
          reaction="50 ms of NaN commands: the guard trips (command_non_finite) and sends the damped hold; the robot "
                   "keeps COMMANDING_ACTIVE (it gets finite hold torques)"),
-    dict(name="compute_stall_3ms", inject=["stall@1.5:3", "stall@2.0:3", "stall@2.5:3"],
+    dict(name="compute_stall_3ms", inject=["stall,start=1.5,ms=3", "stall,start=2.0,ms=3", "stall,start=2.5,ms=3"],
          reaction="3 stalls of 3 ms: missed periods counted and skipped; the robot misses <= 3 answers (< timeout)"),
-    dict(name="compute_stall_20ms", inject=["stall@1.5:20"],
+    dict(name="compute_stall_20ms", inject=["stall,start=1.5,ms=20"],
          reaction="a 20 ms stall: the robot times out after 5 cycles -> safe hold; the client answers the newest "
                   "message after the stall, the robot re-requests commanding"),
-    dict(name="measurement_spike", inject=["spike@1.5:0.3:4", "spike@2.0:0.3:2"],
+    dict(name="measurement_spike", inject=["spike,start=1.5,rad=0.3,joint=4", "spike,start=2.0,rad=0.3,joint=2"],
          reaction="a 0.3 rad position spike (and its velocity): the guard's measurement check trips "
                   "(velocity_out_of_range), the controller does not see it, damped hold for 10 cycles"),
 ]
@@ -282,7 +283,8 @@ class Trial:
         self.notes = []
 
     def client_argv(self, n, duration):
-        a = [os.path.join(self.args.bin, "iiwa-mpc"), "--transport", "fri", "--port", str(self.client_port),
+        program = "iiwa-mpc-bringup" if self.cls.get("inject") else "iiwa-mpc"
+        a = [os.path.join(self.args.bin, program), "--transport", "fri", "--port", str(self.client_port),
              "--fri-version", self.version, "--duration", str(duration), "--rt", "warn",
              "--report", os.path.join(self.folder, "client%s.json" % n), "--log", os.path.join(self.folder, "client%s.csv" % n),
              "--connect-timeout", "30"]
@@ -383,7 +385,7 @@ def log_violations(csv_path, report):
             if r.get("fresh") != "1":
                 continue
             rows += 1
-            tau = [float(r["tau%d" % (j + 1)]) for j in range(7)]
+            tau = [float(r["tau_cmd%d" % (j + 1)]) for j in range(7)]
             # The log prints 7 significant digits: a torque at a limit may read up to 5e-7 relative beyond it.
             ok = all(math.isfinite(t) for t in tau)
             ok = ok and all(abs(t) <= limit[j] * (1 + 1e-6) for j, t in enumerate(tau))
@@ -589,7 +591,7 @@ def main():
         for c in CLASSES:
             print("%-28s %s" % (c["name"], c["reaction"]))
         return 0
-    for tool in ("iiwa-mpc", "iiwa-robot-sim", "iiwa-fault-proxy"):
+    for tool in ("iiwa-mpc", "iiwa-mpc-bringup", "iiwa-robot-sim", "iiwa-fault-proxy"):
         if not os.access(os.path.join(a.bin, tool), os.X_OK):
             sys.exit("run_faults.py: %s not found in %s (build it first: make build)" % (tool, a.bin))
     chosen = classes_by_name(a.classes.split(",")) if a.classes else CLASSES

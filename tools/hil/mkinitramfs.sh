@@ -37,7 +37,7 @@ done
 source "$kernel_env"
 
 # Our static binaries, copied unmodified (their SHA-256 go to HOST_REF/sha256.txt for the binaries step).
-STATIC_BINARIES=(iiwa-mpc iiwa-robot-sim iiwa-drive-sim)
+STATIC_BINARIES=(iiwa-mpc iiwa-mpc-bringup iiwa-robot-sim iiwa-drive-sim)
 # The modules the plan needs: the 9p share over virtio-pci (results), the CAN stack and vcan.
 MODULES=(virtio_pci 9pnet_virtio 9p can can-raw can-dev vcan)
 # Dynamically linked tools the plan runs (copied with their libraries).

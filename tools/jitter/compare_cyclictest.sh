@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # compare_cyclictest.sh: measures wake-up latency of cyclictest and of our loop (default:
-# the controller itself, iiwa-mpc --transport sim: MPC ticks in the real loop) on the same machine, same SCHED_FIFO priority, same CPU, 1 ms period, first with
+# the controller itself, iiwa-mpc-bringup --transport sim: MPC ticks in the real loop) on the same machine, same SCHED_FIFO priority, same CPU, 1 ms period, first with
 # the other core idle, then with `stress-ng --cpu 1` pinned to the other core; reduces both
 # cyclictest-format histograms with the same parser (iiwa-rt-hist) and prints a markdown table
 # of p50 / p99 / p99.9 / max and the ratio ours / cyclictest. Everything (histograms, JSON,
@@ -11,7 +11,7 @@
 # iiwa-rt-probe: cycles, deadline_misses, wakeup_us{p50,p99,p999,max,...}, page_faults, ...) to
 # {json} and, preferably, the histogram in cyclictest -h format to {hist} (without it the table
 # uses the JSON's wakeup_us). E.g. later:
-#   IIWA_LOOP_CMD='build/bin/iiwa-mpc --transport sim --cycles {cycles} --priority {prio} --cpu {cpu}
+#   IIWA_LOOP_CMD='build/bin/iiwa-mpc-bringup --transport sim --cycles {cycles} --priority {prio} --cpu {cpu}
 #                  --json {json} --histogram {hist}' tools/jitter/compare_cyclictest.sh
 #
 # Two phases, both by default: measuring (bash, cyclictest, the loop, stress-ng; nothing else, so it
@@ -31,7 +31,7 @@ usage: $0 [options]
   --bins B        histogram bins, 1 us each (default 10000)
   --out DIR       results folder (default results/jitter)
   --build DIR     build folder with bin/iiwa-rt-probe and bin/iiwa-rt-hist (default build, env IIWA_BUILD_DIR)
-  --loop L        mpc (default: iiwa-mpc --transport sim, the controller's loop with its MPC ticks)
+  --loop L        mpc (default: iiwa-mpc-bringup --transport sim, the controller's loop with its MPC ticks)
                   or probe (iiwa-rt-probe: the same rt/ loop with no compute)
   --loop-cmd CMD  our loop command template (overrides --loop; env IIWA_LOOP_CMD)
   --loop-name S   its name in the table (default: first word of the command)
@@ -116,7 +116,7 @@ fi
 if (( !measure )); then
   :  # reducing only: the loop is not run
 elif [[ -z "$loop_cmd" && "$loop_kind" == mpc ]]; then
-  mpc="$build/bin/iiwa-mpc"
+  mpc="$build/bin/iiwa-mpc-bringup"
   [[ -x "$mpc" ]] || { echo "compare_cyclictest: $mpc not built" >&2; missing=1; }
   loop_cmd="$mpc --transport sim --rt enforce --max-deadline-miss-ratio 1 --rate {rate} --cycles {cycles} --priority {prio} --cpu {cpu} --warmup-cycles 1000 --report {json} --histogram {hist}"
 fi

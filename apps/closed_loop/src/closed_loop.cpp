@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <safety/command_guard.hpp>
 #include <control/controller_factory.hpp>
 #include <control/mpc.hpp>
 #include <solver/iiwa_robot.hpp>
 #include <solver/node.hpp>
 #include <loop/cycle.hpp>
+#include <loop/cycle_log.hpp>
 #include <loop/sim_transport.hpp>
 #include <rt/cycle_stats.hpp>
 
@@ -49,18 +49,13 @@ void score_limits(const sim::RobotSim& robot, RunResult& r, Score& s) {
   }
 }
 
-TickRecord log_record(const control::TaskConfig& task, const sim::RobotSim& robot, const loop::CycleRecord& c,
+TickRecord log_record(const control::TaskConfig& task, const loop::CycleRecord& c, const loop::Measurement& m,
                       const control::MpcController* mpc, double t, const iiwa14::VectorQ& u, double x1e, double lc) {
   TickRecord rec{};
-  rec.t = t;
-  for (int j = 0; j < kNq; ++j) {
-    rec.q[j] = robot.q()(j);
-    rec.v[j] = robot.v()(j);
-    rec.tau_cmd[j] = c.tau_sent[j];
-    rec.tau[j] = u(j);
-  }
+  rec.cycle = c;
+  for (int j = 0; j < kNq; ++j) rec.tau_applied[j] = u(j);
   iiwa14::Placement ee;
-  iiwa14::ee_placement(robot.q(), ee);
+  iiwa14::ee_placement(m.x.q, ee);
   const Eigen::Vector3d target = task.task->target(t);
   for (int k = 0; k < 3; ++k) {
     rec.ee[k] = ee.translation(k);
@@ -68,12 +63,10 @@ TickRecord log_record(const control::TaskConfig& task, const sim::RobotSim& robo
   }
   rec.position_weight = task.task->objective(t, task.mpc.node_dt).position_weight;
   rec.x1_error = x1e;
-  rec.solve_us = 1e-3 * static_cast<double>(c.sample.compute_ns);
   rec.running_cost = lc;
   rec.iterations = mpc ? mpc->last_tick().iterations : 0;
   rec.forward_passes = mpc ? mpc->last_tick().forward_passes : 0;
   rec.backward_passes = mpc ? mpc->last_tick().backward_passes : 0;
-  rec.fallback = c.hold ? 1 : 0;
   return rec;
 }
 
@@ -95,7 +88,7 @@ void score_cycle(const control::TaskConfig& task, const sim::RobotSim& robot, co
   const double x1e = mpc ? (xm - mpc->last_tick().x1_pred).norm() : 0.0;
   s.x1_err_sum += x1e;
   score_limits(robot, r, s);
-  if (keep_log) r.log.push_back(log_record(task, robot, c, mpc, t, u, x1e, lc));
+  if (keep_log) r.log.push_back(log_record(task, c, m, mpc, t, u, x1e, lc));
 }
 
 void finish(const loop::CycleCounters& cc, const safety::GuardCounters& gc, Score& s, RunResult& r) {
@@ -112,22 +105,18 @@ void finish(const loop::CycleCounters& cc, const safety::GuardCounters& gc, Scor
   r.fallback_ticks = static_cast<long>(cc.fallback_ticks);
   r.guard_trips = static_cast<long>(gc.trips);
   r.guard_limited = static_cast<long>(gc.clamped_cycles + gc.rate_limited_cycles);
-  if (r.status == RunStatus::Ok && (r.fallback_ticks > 0 || gc.hold_cycles > 0)) r.status = RunStatus::Fallback;
+  if (r.outcome == Outcome::Ok && (r.fallback_ticks > 0 || gc.hold_cycles > 0)) r.outcome = Outcome::Fallback;
 }
 
 }  // namespace
 
-const char* to_string(RunStatus s) noexcept {
-  switch (s) {
-    case RunStatus::Ok: return "ok";
-    case RunStatus::Fallback: return "fallback";
-    case RunStatus::SafetyStop: return "safety_stop";
-    case RunStatus::Error: return "error";
-  }
-  return "unknown";
+const char* to_string(Outcome s) noexcept {
+  static constexpr const char* kNames[] = {"ok", "fallback", "safety_stop", "error"};
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
-RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
+RunResult run(const shell::ProgramTask& pt, const RunOptions& options) {
   const control::TaskConfig& task = pt.task;
   const control::ControllerKind kind =
       options.controller_instance ? control::ControllerKind::Tsid : control::controller_kind(options.controller);
@@ -156,7 +145,7 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
   loop::Measurement first;
   std::string error;
   if (!transport.start(0, first, error) || !ctrl->init(task.initial)) {
-    r.status = RunStatus::Error;
+    r.outcome = Outcome::Error;
     r.error = error.empty() ? "the controller could not be initialised at the initial state" : error;
     return r;
   }
@@ -174,7 +163,7 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
     const loop::CycleRecord& c = cycle.run(w);
     score_cycle(task, robot, c, cycle.measurement(), mpc, i, gc.robot_adds_gravity, options.keep_log, costs, r, s);
     if (transport.sim_faults() > 0) {
-      r.status = RunStatus::Error;
+      r.outcome = Outcome::Error;
       r.error = "the simulation diverged at t = " + std::to_string(static_cast<double>(i) * dt);
       r.ticks = i + 1;
       break;
@@ -189,35 +178,33 @@ RunResult run(const app::ProgramTask& pt, const RunOptions& options) {
   finish(cycle.counters(), guard.counters(), s, r);
   r.safety = robot.safety().counters();
   r.safety_stopped = robot.safety_stopped();
-  if (r.safety_stopped && r.status != RunStatus::Error) r.status = RunStatus::SafetyStop;
+  if (r.safety_stopped && r.outcome != Outcome::Error) r.outcome = Outcome::SafetyStop;
   return r;
 }
 
-void write_log_csv(const std::string& path, const RunResult& r) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
-  f << "t";
-  for (const char* n : {"q", "v", "tau_cmd", "tau"})
-    for (int j = 1; j <= solver::kNq; ++j) f << ',' << n << j;
-  f << ",ee_x,ee_y,ee_z,target_x,target_y,target_z,position_weight,x1_error,solve_us,running_cost,iterations,forward_passes,backward_passes,fallback\n";
+std::string log_csv(const RunResult& r) {
+  std::string out = loop::kCycleLogHeader;
+  for (int j = 1; j <= kNq; ++j) out += ",tau_applied" + std::to_string(j);
+  out += ",ee_x,ee_y,ee_z,target_x,target_y,target_z,position_weight,x1_error,running_cost,iterations,forward_passes,"
+         "backward_passes\n";
+  out.reserve(out.size() + r.log.size() * 640);
   char buf[64];
   auto num = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    f << ',' << buf;
+    std::snprintf(buf, sizeof buf, ",%.9g", v);
+    out += buf;
   };
-  for (const auto& t : r.log) {
-    std::snprintf(buf, sizeof buf, "%.4f", t.t);
-    f << buf;
-    for (const double* a : {t.q, t.v, t.tau_cmd, t.tau})
-      for (int j = 0; j < solver::kNq; ++j) num(a[j]);
+  for (const TickRecord& t : r.log) {
+    loop::format_cycle(t.cycle, out);
+    for (int j = 0; j < kNq; ++j) num(t.tau_applied[j]);
     for (int k = 0; k < 3; ++k) num(t.ee[k]);
     for (int k = 0; k < 3; ++k) num(t.target[k]);
     num(t.position_weight);
     num(t.x1_error);
-    num(t.solve_us);
     num(t.running_cost);
-    f << ',' << t.iterations << ',' << t.forward_passes << ',' << t.backward_passes << ',' << t.fallback << '\n';
+    std::snprintf(buf, sizeof buf, ",%d,%d,%d\n", t.iterations, t.forward_passes, t.backward_passes);
+    out += buf;
   }
+  return out;
 }
 
 }  // namespace closed_loop

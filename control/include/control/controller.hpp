@@ -13,6 +13,7 @@
 // Both are noexcept and allocation-free; init() may allocate (before the loop).
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <solver/types.hpp>
 
 namespace control {
@@ -48,6 +49,8 @@ class Controller {
   virtual void prepare() noexcept {}
   // The last cycle's work was cut by the controller's compute budget (the best available policy used).
   virtual bool last_budget_cut() const noexcept { return false; }
+  // After the run: what the controller counted, added to the program's report section (default: nothing).
+  virtual void report(nlohmann::json& section) const { (void)section; }
 
   // feedback() + prepare(); tau_cmd = tau - gravity (what a robot that compensates gravity is sent).
   TickStatus tick(double t, const JointState& measured, VectorQ& tau_cmd) noexcept {

@@ -134,6 +134,8 @@ class MpcController final : public Controller {
   TickStatus feedback(double t, const JointState& measured, Command& cmd) noexcept override;
   void prepare() noexcept override;
   bool last_budget_cut() const noexcept override { return info_.budget_cut; }
+  // last_solver_status and mpc_stats {ticks, fallback_ticks, budget_cuts, prepare_failures, restarts}.
+  void report(nlohmann::json& section) const override;
 
   const MpcTickInfo& last_tick() const noexcept { return info_; }
   const MpcStats& stats() const noexcept { return stats_; }

@@ -1,7 +1,7 @@
 // Task configuration files (YAML, robot/tasks/*.yaml), the controller's part: the control period,
 // the task (task/task_reader.hpp), the OCP weights, the MPC and baseline controllers' settings and the
 // command guard. The simulated robot's sections (sim, push) belong to the programs that simulate
-// (apps/support/sim_task.hpp); this reader leaves them to them.
+// (apps/shell/program_task.hpp); this reader leaves them to them.
 //
 // Loading is strict (task/config_reader.hpp): every required key must be present with the right
 // type, every number finite and in range, unknown keys are errors (a typo must not silently keep a
@@ -41,6 +41,7 @@ TaskConfig read_task_config(task::Section& top, const std::string& source);
 
 // The whole document for a program that does not simulate: the controller's sections, the
 // simulator's sections (sim, push) accepted unread, nothing else. Throws ConfigError.
+TaskConfig read_controller_sections(const task::ConfigDocument& doc);
 TaskConfig parse_task_config(const std::string& yaml_text, const std::string& source,
                              const std::vector<std::string>& overrides = {});
 TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides = {});

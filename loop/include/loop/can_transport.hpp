@@ -95,10 +95,13 @@ class CanTransport final : public Transport {
   CanTransport(const CanTransportConfig& c, can::Port& port);
 
   const char* name() const noexcept override { return "can"; }
+  std::string describe_start() const override;
   bool start(double timeout_s, Measurement& first, std::string& error) override;
+  std::string describe() const override;
   RxStatus receive(std::int64_t deadline_ns, Measurement& m) noexcept override;
   bool send(const VectorQ& tau_wire) noexcept override;
   bool robot_adds_gravity() const noexcept override { return false; }
+  bool paced_by_robot() const noexcept override { return true; }
   bool may_command() const noexcept override;
   std::uint8_t state_code() const noexcept override { return static_cast<std::uint8_t>(phase_); }
   const char* state_name() const noexcept override;
@@ -112,7 +115,8 @@ class CanTransport final : public Transport {
 
   // After the loop of a run that ended well: two periods of SYNC + shutdown (every drive leaves
   // OPERATION_ENABLED without a fault, its brake closes), then NMT pre-operational. Blocks ~2 periods.
-  void finish() noexcept;
+  // A stopped bus (every drive quick-stopped) stays as it is.
+  void stop() noexcept override;
 
   enum class Phase : std::uint8_t { Idle = 0, Starting = 1, Enabling = 2, Operational = 3, Stopped = 4, Finished = 5 };
 
@@ -141,7 +145,7 @@ class CanTransport final : public Transport {
   bool send_command(const VectorQ* tau, bool quick_stop) noexcept;
   void collect(std::int64_t until_ns) noexcept;
   void check_health(std::int64_t now) noexcept;
-  void stop(CanStop reason, int node, std::uint32_t detail, std::int64_t now) noexcept;
+  void quick_stop_all(CanStop reason, int node, std::uint32_t detail, std::int64_t now) noexcept;
   void fill(Measurement& m) const noexcept;
   double t_of(std::int64_t ns) const noexcept { return 1e-9 * static_cast<double>(ns - t0_ns_); }
   DriveView& view(int node) noexcept { return drives_[static_cast<std::size_t>(node - 1)]; }

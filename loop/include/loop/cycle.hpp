@@ -52,8 +52,9 @@ struct CycleRecord {
   bool budget_cut = false;          // the controller's compute budget cut its preparation
   control::TickStatus tick = control::TickStatus::Ok;  // the controller's (Fallback when not ticked)
   std::uint8_t state = 0;           // the transport's session state code
-  double q[solver::kNq] = {};
-  double tau_sent[solver::kNq] = {};
+  double q[solver::kNq] = {};         // the measurement (the last fresh one)
+  double v[solver::kNq] = {};
+  double tau_sent[solver::kNq] = {};  // the command on the wire
 };
 
 struct CycleCounters {
@@ -147,7 +148,10 @@ class ControlCycle {
     rec_.task_t = task_t_;
     rec_.state = transport_.state_code();
     rec_.phase_shift_ns = transport_.phase_correction_ns();
-    for (int j = 0; j < solver::kNq; ++j) rec_.q[j] = m_.x.q(j);
+    for (int j = 0; j < solver::kNq; ++j) {
+      rec_.q[j] = m_.x.q(j);
+      rec_.v[j] = m_.x.v(j);
+    }
     rec_.sample = meter_.end();
   }
 

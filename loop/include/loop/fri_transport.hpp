@@ -52,11 +52,15 @@ class FriTransport final : public Transport {
   explicit FriTransport(const FriTransportConfig& c);
 
   const char* name() const noexcept override { return "fri"; }
+  std::string describe_start() const override;
   // Binds the socket, waits for the first valid monitoring message.
   bool start(double timeout_s, Measurement& first, std::string& error) override;
+  // The robot's address, the session state, the FRI version and what framing detection found.
+  std::string describe() const override;
   RxStatus receive(std::int64_t deadline_ns, Measurement& m) noexcept override;
   bool send(const VectorQ& tau_wire) noexcept override;
   bool robot_adds_gravity() const noexcept override { return true; }
+  bool paced_by_robot() const noexcept override { return true; }
   bool may_command() const noexcept override {
     return session_.may_command() && session_.command_mode() == fri::ClientCommandMode::Torque;
   }

@@ -30,8 +30,6 @@ const char* to_string(StopReason s) noexcept;
 //             accepted a torque command, or the robot made a safety stop (a limit was violated).
 enum class RunStatus : std::uint8_t { Ok, Degraded, Failed };
 const char* to_string(RunStatus s) noexcept;
-// The process exit code of a run with status s: 0 ok, 5 degraded, 1 failed.
-int exit_code(RunStatus s) noexcept;
 
 struct HealthCounts {
   StopReason stop = StopReason::Completed;

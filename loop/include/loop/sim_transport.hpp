@@ -30,10 +30,13 @@ class SimTransport final : public Transport {
       : robot_(robot), x0_(x0), velocity_(velocity_cutoff_hz), estimate_(velocity_cutoff_hz > 0.0) {}
 
   const char* name() const noexcept override { return "sim"; }
+  std::string describe_start() const override { return "the simulated arm (in-process)"; }
   bool start(double timeout_s, Measurement& first, std::string& error) override;
+  std::string describe() const override { return "simulated arm, state " + std::string(state_name()); }
   RxStatus receive(std::int64_t deadline_ns, Measurement& m) noexcept override;
   bool send(const VectorQ& tau_wire) noexcept override;
   bool robot_adds_gravity() const noexcept override { return robot_.config().gravity_compensation; }
+  bool paced_by_robot() const noexcept override { return false; }  // the arm waits for each command
   bool may_command() const noexcept override { return !robot_.safety_stopped(); }
   // As FRI's COMMANDING_ACTIVE (4), or MONITORING_WAIT (1) after a safety stop.
   std::uint8_t state_code() const noexcept override { return robot_.safety_stopped() ? 1 : 4; }

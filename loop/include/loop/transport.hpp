@@ -2,11 +2,14 @@
 // of reaching an arm: FRI over UDP (loop/fri_transport.hpp: the KUKA controller, which adds
 // gravity itself), the simulated arm in-process (loop/sim_transport.hpp), a CAN FD bus of drives.
 //
-// Per cycle the loop calls receive() once (the measurement of this cycle, or none, or the link is
-// lost), then send() at most once (the command for the wire, after the command guard). The transport
-// knows its session: whether the robot accepts torque commands now (may_command), what state the
-// session is in, and it counts its own errors. Everything called in the loop is noexcept and
-// allocation-free; start() and report() are not (before / after the loop).
+// Its life: describe_start() (what start() waits for, for the program's start-up line), start() (open
+// the link, wait for the robot's first measurement), describe() (what it found), then per cycle
+// receive() once (the measurement of this cycle, or none, or the link is lost) and send() at most once
+// (the command for the wire, after the command guard), then stop() (bring the robot to rest, release
+// the link) and report(). The transport knows its session: whether the robot accepts torque commands
+// now (may_command), what state the session is in, whether the robot paces the loop, and it counts
+// its own errors. Everything called in the loop is noexcept and allocation-free; the calls before and
+// after the loop are not.
 #pragma once
 
 #include <nlohmann/json_fwd.hpp>
@@ -51,9 +54,13 @@ class Transport {
   virtual ~Transport() = default;
   virtual const char* name() const noexcept = 0;
 
+  // Before start(): what it is about to wait for, e.g. "the robot's monitoring messages on UDP port 30200".
+  virtual std::string describe_start() const = 0;
   // Before the loop: open the link and wait up to timeout_s (< 0: forever) for the robot's first
   // measurement. false + error (naming the problem) on failure.
   virtual bool start(double timeout_s, Measurement& first, std::string& error) = 0;
+  // After start(): the robot and the session it found, e.g. "robot at 127.0.0.1:30201, session ...".
+  virtual std::string describe() const = 0;
 
   // This cycle's measurement (the cycle's deadline is given for a transport that waits for it).
   virtual RxStatus receive(std::int64_t deadline_ns, Measurement& m) noexcept = 0;
@@ -64,6 +71,10 @@ class Transport {
 
   // Does the robot add g(q) to the command (FRI), or does the wire carry the whole torque (drives)?
   virtual bool robot_adds_gravity() const noexcept = 0;
+  // Is the robot a real-time peer that sets the loop's pace (FRI, the drive bus: a run that it never
+  // let command has failed), or an arm that waits for each command (the in-process simulation: cycles
+  // may also run back to back)?
+  virtual bool paced_by_robot() const noexcept = 0;
   // Does the robot accept torque commands now?
   virtual bool may_command() const noexcept = 0;
   // Session state for the log (transport-specific code, e.g. FRI's ESessionState) and its name.
@@ -73,7 +84,10 @@ class Transport {
   virtual std::int64_t phase_correction_ns() const noexcept { return 0; }
   virtual TransportCounters counters() const noexcept = 0;
 
-  // After the loop: the transport's report sections (e.g. "messages", "session"), added to `report`.
+  // After the loop: bring the robot to rest and release the link (the drive bus: shutdown, brakes on).
+  // Idempotent; a transport with nothing to do keeps the default.
+  virtual void stop() noexcept {}
+  // After stop(): the transport's report sections (e.g. "messages", "session"), added to `report`.
   virtual void report(nlohmann::json& report) const = 0;
 };
 

@@ -1,5 +1,5 @@
 // Strict reading of a YAML configuration document, shared by every reader of the task file (the
-// controller's sections in control/task_config.cpp, the simulated robot's in apps/support/).
+// controller's sections in control/task_config.cpp, the simulated robot's in apps/shell/).
 //
 //   ConfigDocument doc(text, "robot/tasks/x.yaml", {"ocp.horizon=60"});  // parses, applies overrides
 //   Section top = doc.top();              // the top-level mapping

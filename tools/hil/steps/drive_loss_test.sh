@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Step drive_loss_test: a drive stops answering. iiwa-drive-sim runs with --fault silent:4@1 (joint A4's
+# Step drive_loss_test: a drive stops answering. iiwa-drive-sim runs with --fault silent,node=4,start=1 (joint A4's
 # transmitter goes silent 1 s after the drives were enabled) under iiwa-mpc --transport can. The master
 # must detect it within its heartbeat timeout + 1 cycle (it declares a drive lost after
 # HIL_CAN_FEEDBACK_TIMEOUT SYNCs without its feedback, or when its heartbeat stops), name the joint and
@@ -11,7 +11,7 @@ source "$HIL_TOOLS/steps/can_lib.sh"
 node=4
 can_setup
 can_dump_start
-can_drive_sim 120 --fault "silent:${node}@1"
+can_drive_sim 120 --fault "silent,node=${node},start=1"
 can_mpc 60
 can_wait_commanding 100 60
 mrc=0; wait "$mpc_pid" || mrc=$?

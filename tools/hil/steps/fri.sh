@@ -24,17 +24,11 @@ cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; }
 trap cleanup EXIT
 
 # Client first: it binds the port and waits for the robot's monitoring messages.
-"$HIL_BIN/iiwa-mpc" --transport fri --port "$port" --rate "$rate" --horizon "$horizon" --duration "$seconds" \
+start_fri_client "$HIL_OUT/client.log" --port "$port" --rate "$rate" --horizon "$horizon" --duration "$seconds" \
   --rt enforce --priority 80 --cpu "$cpu" --connect-timeout 30 \
-  --report "$HIL_OUT/client.json" --log "$HIL_OUT/client.csv" >"$HIL_OUT/client.log" 2>&1 &
-client=$!
+  --report "$HIL_OUT/client.json" --log "$HIL_OUT/client.csv"
+client=$client_pid
 pids+=("$client")
-for _ in $(seq 200); do
-  grep -q "waiting for the robot" "$HIL_OUT/client.log" && break
-  kill -0 "$client" 2>/dev/null || break
-  sleep 0.1
-done
-grep -q "waiting for the robot" "$HIL_OUT/client.log" || fail "iiwa-mpc did not start: $(tail -n 2 "$HIL_OUT/client.log")"
 # The robot outlives the client (start-up, the init solve, then it sees the commands stop). Its session
 # judges the quality over 1 s of cycles (at least 100; 400 at 1 kHz in tests/apps) and times out after
 # 20 silent cycles, as tests/apps does on the host VM: an emulated guest stalls for tens of ms.

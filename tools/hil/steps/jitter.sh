@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Step jitter: cyclictest -m -p 80 and our loop (iiwa-mpc --transport sim at the rate and horizon the
+# Step jitter: cyclictest -m -p 80 and our loop (iiwa-mpc-bringup --transport sim, the controller's loop with
+# its in-process arm, at the rate and horizon the
 # tcg_slowdown step chose, else at 40 Hz and N=10), side by side on the same CPU and period, by tools/jitter/compare_cyclictest.sh
 # (idle; HIL_JITTER_STRESS=1 adds its stress-ng scenario where stress-ng exists). Where /usr/bin/python3
 # and iiwa-rt-hist are missing (the VM's initramfs) it measures only (--measure-only) and the host
@@ -20,7 +21,7 @@ mode=(--measure-only)
 [[ -x /usr/bin/python3 && -x "$build/bin/iiwa-rt-hist" ]] && mode=()
 stress=(--no-stress)
 [[ "${HIL_JITTER_STRESS:-0}" == 1 ]] && command -v stress-ng >/dev/null && stress=()
-loop="$HIL_BIN/iiwa-mpc --transport sim --rt enforce --max-deadline-miss-ratio 1 --rate {rate} --horizon $horizon --cycles {cycles} --priority {prio}"
+loop="$HIL_BIN/iiwa-mpc-bringup --transport sim --rt enforce --max-deadline-miss-ratio 1 --rate {rate} --horizon $horizon --cycles {cycles} --priority {prio}"
 loop+=" --cpu {cpu} --warmup-cycles $warmup --report {json} --histogram {hist}"
 rc=0
 bash "$script" "${mode[@]}" "${stress[@]}" --cycles "$cycles" --rounds "$rounds" --interval-us "$interval_us" \

@@ -1,7 +1,7 @@
 # Helpers every step script sources (bash; the guest has bash-static, busybox and jq).
 #
 # A step is one script tools/hil/steps/<name>.sh, run by run-plan.sh in its own folder with:
-#   HIL_BIN       folder with the static binaries (iiwa-mpc, iiwa-robot-sim)
+#   HIL_BIN       folder with the static binaries (iiwa-mpc, iiwa-mpc-bringup, iiwa-robot-sim, iiwa-drive-sim)
 #   HIL_OUT       this step's output folder (its files come back to the host as they are)
 #   HIL_TOOLS     tools/hil (steps/, run-plan.sh); ../jitter is the jitter tools folder
 #   HIL_HOST_REF  folder with what the host measured for the guest (may be empty: a real RT host)
@@ -66,3 +66,18 @@ loop_rate_horizon() {
 }
 
 last_cpu() { echo $(( $(nproc --all) - 1 )); }
+
+# start_fri_client LOG ARGS...: iiwa-mpc --transport fri ARGS in the background (its pid in $client_pid),
+# back once it listens for the robot (it binds the port and waits for the robot's monitoring messages).
+start_fri_client() {
+  local log="$1"
+  shift
+  "$HIL_BIN/iiwa-mpc" --transport fri "$@" >"$log" 2>&1 &
+  client_pid=$!
+  for _ in $(seq 200); do
+    grep -q "waiting for the robot" "$log" && return 0
+    kill -0 "$client_pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  fail "iiwa-mpc did not start: $(tail -n 2 "$log")"
+}

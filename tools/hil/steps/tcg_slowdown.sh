@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Step tcg_slowdown: how much slower our MPC tick runs here than on the host (qemu TCG emulates every
 # instruction), and the loop rate and horizon the later steps use here.
-#   The tick: iiwa-mpc --transport sim (in-process arm, pick-and-place, the task's horizon, one FDDP
+#   The tick: iiwa-mpc-bringup --transport sim (in-process arm, pick-and-place, the task's horizon, one FDDP
 #   iteration per tick, no time budget) at 100 Hz for 400 cycles; the SAME command and binary ran on the
 #   host before the VM started (`tcg_slowdown.sh --reference FILE` there), its report in
 #   $HIL_HOST_REF/tick.json. Factor = median compute time here / median on the host.
@@ -19,7 +19,7 @@ set -euo pipefail
 
 tick() {  # tick BIN_DIR REPORT LOG
   local cpu=$(( $(nproc --all) - 1 ))
-  timeout 120 "$1/iiwa-mpc" --transport sim --rt warn --priority 80 --cpu "$cpu" --rate 100 --iteration-cutoff-us 0 --max-deadline-miss-ratio 1 \
+  timeout 120 "$1/iiwa-mpc-bringup" --transport sim --rt warn --priority 80 --cpu "$cpu" --rate 100 --iteration-cutoff-us 0 --max-deadline-miss-ratio 1 \
     --cycles 400 --warmup-cycles 100 --report "$2" >"$3" 2>&1
 }
 
@@ -31,7 +31,7 @@ fi
 
 source "$HIL_TOOLS/steps/lib.sh"
 report="$HIL_OUT/tick.json"
-tick "$HIL_BIN" "$report" "$HIL_OUT/tick.log" || fail "iiwa-mpc tick run failed: $(tail -n 2 "$HIL_OUT/tick.log")"
+tick "$HIL_BIN" "$report" "$HIL_OUT/tick.log" || fail "iiwa-mpc-bringup tick run failed: $(tail -n 2 "$HIL_OUT/tick.log")"
 p50="$(json_get "$report" .compute_us.p50)"
 p99="$(json_get "$report" .compute_us.p99)"
 n0="$(json_get "$report" .horizon)"
@@ -70,7 +70,7 @@ write_result --argjson f "$factor" --argjson p50 "$p50" --argjson p99 "$p99" --a
   '{summary: {tcg_slowdown: $f,
      tick: {guest_compute_p50_us: $p50, guest_compute_p99_us: $p99, host_compute_p50_us: $hp50, horizon: $n0,
             guest_deadline_misses_at_100hz: $misses,
-            command: "iiwa-mpc --transport sim --rate 100 --iteration-cutoff-us 0 --max-deadline-miss-ratio 1 --cycles 400 --warmup-cycles 100"},
+            command: "iiwa-mpc-bringup --transport sim --rate 100 --iteration-cutoff-us 0 --max-deadline-miss-ratio 1 --cycles 400 --warmup-cycles 100"},
      guest_loop: {rate_hz: $rate, horizon: $h, estimated_tick_p50_us: $est, margin: $margin, chosen_by: $by,
                   rule: "highest rate whose period >= margin x tick median scaled to N (task horizon first, then 20/15/10 nodes)"}}}'
 echo "tick here p50 $p50 us p99 $p99 us (N=$n0), host p50 $host_p50 us: slowdown x$factor -> loop at $rate Hz, N=$horizon"

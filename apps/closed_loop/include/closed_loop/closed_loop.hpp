@@ -11,7 +11,7 @@
 //   velocity_saturation  mean over joints of the time average of |v_i| / v_max,i (how much of the velocity
 //                        limit is used); velocity_limit_hits: fraction of (tick, joint) with |v_i| >= v_max,i
 //   solve_us             wall time of each cycle's compute (guard + controller feedback + preparation;
-//                        median, p99, p99.9, max)
+//                        median, p99, p99.9, max; rt's percentiles)
 //   latency_us           measurement in -> command handed to the transport, each commanding cycle (guard +
 //                        controller feedback + guard; the preparation runs after the send, and the simulated
 //                        arm's step, which SimTransport::send performs, is not counted)
@@ -26,12 +26,13 @@
 #pragma once
 
 #include <control/controller.hpp>
+#include <loop/cycle.hpp>
 #include <sim/safety_monitor.hpp>
 #include <string>
 #include <task/arrivals.hpp>
 #include <vector>
 
-#include "sim_task.hpp"
+#include <shell/program_task.hpp>
 
 namespace closed_loop {
 
@@ -43,28 +44,26 @@ struct RunOptions {
   bool safety_stop = false;       // the robot enforces its limits (stops the arm) instead of observing them
 };
 
+// One tick: the control cycle as the loop logs it (the measurement, the command sent, the timing) and
+// the simulation's scores at the same measurement.
 struct TickRecord {
-  double t;
-  double q[solver::kNq], v[solver::kNq];
-  double tau_cmd[solver::kNq];  // sent (gravity excluded: the simulated robot adds it)
-  double tau[solver::kNq];      // the whole torque applied before saturation (tau_cmd + g(q))
-  double ee[3], target[3];
+  loop::CycleRecord cycle;
+  double tau_applied[solver::kNq];  // the whole torque the robot applied before saturation (tau_cmd + g(q))
+  double ee[3], target[3];          // at the measured configuration; the task's target at t
   double position_weight;
-  double x1_error;    // |x^ - x1*| (0 for tsid)
-  double solve_us;
+  double x1_error;      // |x^ - x1*| (0 for tsid)
   double running_cost;  // this tick's l_run * dt
   int iterations;
   int forward_passes;
   int backward_passes;
-  int fallback;
 };
 
 using task::Arrival;
 
-enum class RunStatus { Ok, Fallback, SafetyStop, Error };
-// "ok", "fallback" (the guard held in some cycles), "safety_stop" (RunOptions::safety_stop and the robot
-// stopped the arm), "error"
-const char* to_string(RunStatus s) noexcept;
+// How a simulated run ended: "ok", "fallback" (the guard held in some cycles), "safety_stop"
+// (RunOptions::safety_stop and the robot stopped the arm), "error".
+enum class Outcome { Ok, Fallback, SafetyStop, Error };
+const char* to_string(Outcome s) noexcept;
 
 struct Percentiles {
   double median = 0, p99 = 0, p999 = 0, max = 0;
@@ -92,17 +91,18 @@ struct RunResult {
   sim::SafetyMode safety_mode = sim::SafetyMode::Observe;
   sim::SafetyCounters safety;  // the robot's limit violations (would-be stops when observed)
   bool safety_stopped = false;  // enforced and stopped
-  RunStatus status = RunStatus::Ok;
+  Outcome outcome = Outcome::Ok;
   std::string error;          // why, when status is error
   std::vector<TickRecord> log;
 };
 
 // Runs one closed loop (throws task::ConfigError for an unknown controller name). Never throws for a
 // controller's runtime failure: it is reported in the result.
-RunResult run(const app::ProgramTask& task, const RunOptions& options);
+RunResult run(const shell::ProgramTask& task, const RunOptions& options);
 
-// The per-tick log as CSV (t, q1..7, v1..7, tau_cmd1..7, tau1..7, ee, target, position_weight, x1_error,
-// solve_us, running_cost, iterations, forward_passes, backward_passes, fallback). Throws on I/O error.
-void write_log_csv(const std::string& path, const RunResult& r);
+// The per-tick log as CSV: the control cycle's columns (loop/cycle_log.hpp), then tau_applied1..7,
+// ee_x, ee_y, ee_z, target_x, target_y, target_z, position_weight, x1_error, running_cost, iterations,
+// forward_passes, backward_passes.
+std::string log_csv(const RunResult& r);
 
 }  // namespace closed_loop

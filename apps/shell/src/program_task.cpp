@@ -1,10 +1,10 @@
-#include "sim_task.hpp"
+#include "shell/program_task.hpp"
 
 #include <iostream>
 
-#include "default_task.hpp"
+#include "shell/task_file.hpp"
 
-namespace app {
+namespace shell {
 
 namespace {
 
@@ -57,9 +57,7 @@ ProgramTask read_program_task(const task::ConfigDocument& doc) {
 }
 
 ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides) {
-  return read_program_task(path.empty()
-                               ? task::ConfigDocument(kDefaultTask, "built-in pick_place.yaml", overrides)
-                               : task::ConfigDocument::from_file(path, overrides));
+  return read_program_task(load_task_document(path, overrides));
 }
 
 bool load_task(const std::string& path, const std::vector<std::string>& overrides, const char* program,
@@ -79,6 +77,4 @@ bool set_control_period(ProgramTask& t, double period_s) noexcept {
   return true;
 }
 
-const char* default_task_text() noexcept { return kDefaultTask; }
-
-}  // namespace app
+}  // namespace shell

@@ -1,4 +1,4 @@
-#include "heap_count.hpp"
+#include "shell/heap_count.hpp"
 
 #include <atomic>
 #include <cstddef>
@@ -8,9 +8,9 @@ std::atomic<std::uint64_t> g_calls{0};
 inline void count() noexcept { g_calls.fetch_add(1, std::memory_order_relaxed); }
 }  // namespace
 
-namespace app {
+namespace shell {
 std::uint64_t heap_allocations() noexcept { return g_calls.load(std::memory_order_relaxed); }
-}  // namespace app
+}  // namespace shell
 
 // The linker's --wrap=SYMBOL sends every undefined reference to SYMBOL to __wrap_SYMBOL and makes
 // __real_SYMBOL the original.

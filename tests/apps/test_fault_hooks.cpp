@@ -1,9 +1,7 @@
-// The TEST HOOK decorators of iiwa-mpc --inject-fault (loop/fault_injection.hpp) and what the control
+// The fault hooks of iiwa-mpc-bringup --inject-fault (apps/bringup/fault_hooks.hpp) and what the control
 // cycle makes of their faults: a NaN command is caught by the guard (damped hold, finite torque on the
 // wire), a measurement spike never reaches the controller, a stall really takes its time; the spec
-// parser names bad parts. And the in-process simulated robot's safety stop through SimTransport: after
-// a torque beyond a joint's limit it refuses commands (may_command false, nothing applied), the cycle
-// counts the interruption and the transport the stop.
+// parser names bad parts.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -11,9 +9,11 @@
 #include <solver/iiwa_robot.hpp>
 #include <memory>
 
-#include "loop/cycle.hpp"
-#include "loop/fault_injection.hpp"
-#include "loop/sim_transport.hpp"
+#include <loop/cycle.hpp>
+#include <loop/sim_transport.hpp>
+#include <nlohmann/json.hpp>
+
+#include "fault_hooks.hpp"
 
 namespace {
 
@@ -41,10 +41,10 @@ safety::CommandGuard make_guard() {
   return safety::CommandGuard(g, solver::iiwa14_limits(), solver::iiwa14_robot());
 }
 
-loop::FaultSpec spec(const std::string& text) {
-  loop::FaultSpec f;
+bringup::HookFault spec(const std::string& text) {
+  bringup::HookFault f;
   std::string why;
-  EXPECT_TRUE(loop::parse_fault_spec(text, f, why)) << text << ": " << why;
+  EXPECT_TRUE(bringup::parse_hook_fault(text, f, why)) << text << ": " << why;
   return f;
 }
 
@@ -55,44 +55,54 @@ rt::WakeResult now_wake() {
 }
 
 TEST(FaultHooks, SpecsParseAndBadOnesAreNamed) {
-  const loop::FaultSpec n = spec("nan@2.0+0.05");
-  EXPECT_EQ(n.kind, loop::InjectedFault::SolverNan);
+  const bringup::HookFault n = spec("nan,start=2.0,dur=0.05");
+  EXPECT_EQ(n.kind, bringup::InjectedFault::SolverNan);
   EXPECT_DOUBLE_EQ(n.start_s, 2.0);
   EXPECT_DOUBLE_EQ(n.duration_s, 0.05);
-  const loop::FaultSpec s = spec("stall@1.5:20");
-  EXPECT_EQ(s.kind, loop::InjectedFault::ComputeStall);
+  const bringup::HookFault s = spec("stall,start=1.5,ms=20");
+  EXPECT_EQ(s.kind, bringup::InjectedFault::ComputeStall);
   EXPECT_DOUBLE_EQ(s.value, 20.0);
   EXPECT_DOUBLE_EQ(s.duration_s, 0.0);
-  const loop::FaultSpec p = spec("spike@3:0.2:7");
-  EXPECT_EQ(p.kind, loop::InjectedFault::MeasurementSpike);
+  EXPECT_DOUBLE_EQ(spec("stall,start=1").value, 5.0);  // the default stall
+  const bringup::HookFault p = spec("spike,start=3,rad=0.2,joint=7");
+  EXPECT_EQ(p.kind, bringup::InjectedFault::MeasurementSpike);
   EXPECT_EQ(p.joint, 6);
   EXPECT_DOUBLE_EQ(p.value, 0.2);
-  loop::FaultSpec f;
-  std::string why;
-  EXPECT_FALSE(loop::parse_fault_spec("boom@1", f, why));
-  EXPECT_NE(why.find("KIND"), std::string::npos);
-  EXPECT_FALSE(loop::parse_fault_spec("nan", f, why));
-  EXPECT_FALSE(loop::parse_fault_spec("nan@-1", f, why));
-  EXPECT_NE(why.find("START"), std::string::npos);
-  EXPECT_FALSE(loop::parse_fault_spec("spike@1:0.3:8", f, why));
-  EXPECT_NE(why.find("JOINT"), std::string::npos);
-  EXPECT_FALSE(loop::parse_fault_spec("stall@1:0", f, why));
-  EXPECT_FALSE(loop::parse_fault_spec("nan@1x", f, why));
+  const bringup::HookFault d = spec("spike,start=3");
+  EXPECT_EQ(d.joint, 3);
+  EXPECT_DOUBLE_EQ(d.value, 0.3);
+  auto refused = [](const std::string& text, const std::string& named) {
+    bringup::HookFault f;
+    std::string why;
+    EXPECT_FALSE(bringup::parse_hook_fault(text, f, why)) << text;
+    EXPECT_NE(why.find(named), std::string::npos) << text << ": " << why;
+    EXPECT_NE(why.find("fault '" + text + "'"), std::string::npos) << why;
+  };
+  refused("boom,start=1", "must be nan, stall or spike");
+  refused("nan", "nan needs start=");
+  refused("nan,start=-1", "'start' must be a number in [0,");
+  refused("spike,start=1,rad=0.3,joint=8", "'joint' must be a whole number in [1, 7]");
+  refused("stall,start=1,ms=0", "'ms' must be a number in");
+  refused("nan,start=1x", "'start' must be a number");
+  refused("nan,start=1,joint=2", "nan takes no key 'joint'");
+  refused("nan,start=1,start=2", "key 'start' given twice");
+  refused("nan@2", "the kind must be nan, stall or spike, not 'nan@2'");  // the old grammar
+  refused("nan,", "expected KEY=VALUE");
 }
 
 // The simulated arm in-process, the guard, the hooked controller and transport: the run of cycles.
 struct HookRig {
   sim::RobotSim robot{sim::SimConfig{}};
   std::unique_ptr<loop::Transport> transport;
-  std::unique_ptr<loop::FaultInjectingController> controller;
+  std::unique_ptr<bringup::FaultInjectingController> controller;
   ConstController* inner = nullptr;
   safety::CommandGuard guard = make_guard();
   loop::Measurement first;
-  explicit HookRig(std::vector<loop::FaultSpec> faults) {
+  explicit HookRig(std::vector<bringup::HookFault> faults) {
     auto c = std::make_unique<ConstController>();
     inner = c.get();
-    controller = std::make_unique<loop::FaultInjectingController>(std::move(c), faults);
-    transport = std::make_unique<loop::FaultInjectingTransport>(
+    controller = std::make_unique<bringup::FaultInjectingController>(std::move(c), faults);
+    transport = std::make_unique<bringup::FaultInjectingTransport>(
         std::make_unique<loop::SimTransport>(robot, control::JointState{kQ0, VectorQ::Zero()}), faults, 1e-3);
     std::string e;
     EXPECT_TRUE(transport->start(0, first, e)) << e;
@@ -100,7 +110,7 @@ struct HookRig {
 };
 
 TEST(FaultHooks, ANanCommandIsCaughtByTheGuardAndNeverReachesTheRobot) {
-  HookRig r({spec("nan@0.0095+0.005")});
+  HookRig r({spec("nan,start=0.0095,dur=0.005")});
   loop::ControlCycle<> cycle(*r.transport, *r.controller, r.guard, r.first);
   int holds = 0;
   for (int k = 0; k < 30; ++k) {
@@ -116,11 +126,14 @@ TEST(FaultHooks, ANanCommandIsCaughtByTheGuardAndNeverReachesTheRobot) {
 }
 
 TEST(FaultHooks, AMeasurementSpikeNeverReachesTheController) {
-  HookRig r({spec("spike@0.0045:0.3:4")});
+  HookRig r({spec("spike,start=0.0045,rad=0.3,joint=4")});
   loop::ControlCycle<> cycle(*r.transport, *r.controller, r.guard, r.first);
   for (int k = 0; k < 20; ++k) cycle.run(now_wake());
-  const auto& t = dynamic_cast<const loop::FaultInjectingTransport&>(*r.transport);
-  EXPECT_EQ(t.counters_injected().spikes, 1u);
+  const auto& t = dynamic_cast<const bringup::FaultInjectingTransport&>(*r.transport);
+  EXPECT_EQ(t.injected().spikes, 1u);
+  nlohmann::json report;
+  t.report(report);
+  EXPECT_EQ(report.at("test_hook").at("spikes"), 1);
   EXPECT_EQ(r.guard.counters().trips, 1u);
   EXPECT_EQ(r.guard.counters().first_trip.reason, safety::GuardReason::VelocityOutOfRange);
   EXPECT_EQ(r.guard.counters().first_trip.joint, 3);
@@ -129,7 +142,7 @@ TEST(FaultHooks, AMeasurementSpikeNeverReachesTheController) {
 }
 
 TEST(FaultHooks, AStallTakesItsTime) {
-  HookRig r({spec("stall@0:2")});
+  HookRig r({spec("stall,start=0,ms=2")});
   loop::ControlCycle<> cycle(*r.transport, *r.controller, r.guard, r.first);
   const auto t0 = std::chrono::steady_clock::now();
   cycle.run(now_wake());
@@ -138,36 +151,6 @@ TEST(FaultHooks, AStallTakesItsTime) {
   EXPECT_EQ(r.controller->counters().stall_ticks, 1u);
   cycle.run(now_wake());
   EXPECT_EQ(r.controller->counters().stall_ticks, 1u);  // once
-}
-
-TEST(SimRobotSafety, AfterASafetyStopTheInProcessRobotRefusesCommands) {
-  sim::RobotSim robot{sim::SimConfig{}};
-  loop::SimTransport transport(robot, control::JointState{kQ0, VectorQ::Zero()});
-  ConstController ctrl;
-  safety::GuardConfig gc;
-  safety::CommandGuard guard(gc, solver::iiwa14_limits(), solver::iiwa14_robot());
-  loop::Measurement first;
-  std::string e;
-  ASSERT_TRUE(transport.start(0, first, e));
-  loop::ControlCycle<> cycle(transport, ctrl, guard, first);
-  cycle.run(now_wake());
-  EXPECT_TRUE(transport.may_command());
-  EXPECT_EQ(transport.state_code(), 4);
-  cycle.run(now_wake());  // a guarded command: within every limit
-  EXPECT_FALSE(robot.safety_stopped());
-  // Beyond it, straight to the transport (as a broken guard would send it):
-  VectorQ over = VectorQ::Zero();
-  over(5) = 41.0;
-  EXPECT_FALSE(transport.send(over));  // applied? no: the robot stopped at this command
-  EXPECT_TRUE(robot.safety_stopped());
-  EXPECT_FALSE(transport.may_command());
-  EXPECT_EQ(transport.state_code(), 1);
-  EXPECT_STREQ(transport.state_name(), "safety_stop");
-  EXPECT_EQ(transport.counters().safety_stops, 1u);
-  const loop::CycleRecord& c = cycle.run(now_wake());
-  EXPECT_FALSE(c.commanded);  // refused
-  EXPECT_EQ(cycle.counters().commanding_interrupted, 1u);
-  EXPECT_EQ(robot.safety().counters().stop.joint, 5);
 }
 
 }  // namespace

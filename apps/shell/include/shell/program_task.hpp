@@ -7,7 +7,7 @@
 //          velocity_cutoff_hz: > 0 makes the loop estimate the velocity from the measured positions
 //          (control::VelocityEstimator, as the FRI client does) instead of reading the simulator's;
 //   push:  start, duration, force (an end-effector push).
-// The built-in task is robot/tasks/pick_place.yaml, embedded in every program at build time.
+// The document is the task file or the built-in one (task_file.hpp).
 #pragma once
 
 #include <control/task_config.hpp>
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace app {
+namespace shell {
 
 struct SimTask {
   sim::SimConfig config;            // control_dt = the task's control period
@@ -39,7 +39,4 @@ bool load_task(const std::string& path, const std::vector<std::string>& override
 // Sets the control period of both parts (--rate); false if it exceeds ocp.node_dt.
 bool set_control_period(ProgramTask& t, double period_s) noexcept;
 
-// The built-in task's text (robot/tasks/pick_place.yaml at build time).
-const char* default_task_text() noexcept;
-
-}  // namespace app
+}  // namespace shell

@@ -1,0 +1,109 @@
+#include "fault_hooks.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <shell/fault_spec.hpp>
+
+namespace bringup {
+
+const char* to_string(InjectedFault f) noexcept {
+  static constexpr const char* kNames[] = {"nan", "stall", "spike"};
+  const auto i = static_cast<std::size_t>(f);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
+}
+
+bool HookFault::active(double t, bool& fired_once) const noexcept {
+  if (duration_s > 0.0) return t >= start_s && t < start_s + duration_s;
+  if (fired_once || t < start_s) return false;
+  fired_once = true;
+  return true;
+}
+
+bool parse_hook_fault(const std::string& text, HookFault& out, std::string& error) {
+  shell::FaultSpec s;
+  if (!shell::FaultSpec::parse(text, s, error)) return false;
+  out = HookFault{};
+  out.text = text;
+  bool known = false;
+  for (InjectedFault k : {InjectedFault::SolverNan, InjectedFault::ComputeStall, InjectedFault::MeasurementSpike})
+    if (s.kind() == to_string(k)) {
+      out.kind = k;
+      known = true;
+    }
+  if (!known) return error = "fault '" + text + "': the kind must be nan, stall or spike, not '" + s.kind() + "'", false;
+  if (!s.required_number("start", 0.0, 1e7, out.start_s, error) || !s.number("dur", 0.0, 1e7, 0.0, out.duration_s, error))
+    return false;
+  if (out.kind == InjectedFault::ComputeStall) {
+    if (!s.number("ms", 1e-3, 10'000.0, 5.0, out.value, error)) return false;
+  } else if (out.kind == InjectedFault::MeasurementSpike) {
+    long long joint = 4;
+    if (!s.number("rad", -10.0, 10.0, 0.3, out.value, error) || !s.integer("joint", 1, 7, 4, joint, error)) return false;
+    out.joint = static_cast<int>(joint) - 1;
+  }
+  return s.finish(error);
+}
+
+FaultInjectingController::FaultInjectingController(std::unique_ptr<control::Controller> inner,
+                                                   std::vector<HookFault> faults)
+    : inner_(std::move(inner)), faults_(std::move(faults)), fired_(faults_.size(), 0) {}
+
+control::TickStatus FaultInjectingController::feedback(double t, const control::JointState& x,
+                                                       control::Command& cmd) noexcept {
+  const control::TickStatus st = inner_->feedback(t, x, cmd);
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    const HookFault& f = faults_[i];
+    if (f.kind == InjectedFault::MeasurementSpike) continue;
+    bool fired = fired_[i] != 0;
+    if (!f.active(t, fired)) continue;
+    fired_[i] = fired;
+    if (f.kind == InjectedFault::SolverNan) {
+      cmd.tau.setConstant(std::numeric_limits<double>::quiet_NaN());
+      ++counters_.nan_ticks;
+    } else {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double, std::milli>(f.value);
+      while (std::chrono::steady_clock::now() < until) {
+      }
+      ++counters_.stall_ticks;
+    }
+  }
+  return st;
+}
+
+void FaultInjectingController::report(nlohmann::json& j) const {
+  inner_->report(j);
+  nlohmann::json specs = nlohmann::json::array();
+  for (const HookFault& f : faults_) specs.push_back(f.text);
+  j["test_hook"]["inject_fault"] = specs;
+  j["test_hook"]["nan_ticks"] = counters_.nan_ticks;
+  j["test_hook"]["stall_ticks"] = counters_.stall_ticks;
+  j["test_hook"]["note"] = "faults injected on purpose (--inject-fault): a test run, not a controller result";
+}
+
+FaultInjectingTransport::FaultInjectingTransport(std::unique_ptr<loop::Transport> inner, std::vector<HookFault> faults,
+                                                 double period_s)
+    : ForwardingTransport(std::move(inner)), faults_(std::move(faults)), fired_(faults_.size(), 0), period_s_(period_s) {}
+
+loop::RxStatus FaultInjectingTransport::receive(std::int64_t deadline_ns, loop::Measurement& m) noexcept {
+  const loop::RxStatus s = ForwardingTransport::receive(deadline_ns, m);
+  if (s != loop::RxStatus::Fresh) return s;
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    const HookFault& f = faults_[i];
+    if (f.kind != InjectedFault::MeasurementSpike) continue;
+    bool fired = fired_[i] != 0;
+    if (!f.active(m.t, fired)) continue;
+    fired_[i] = fired;
+    m.x.q(f.joint) += f.value;
+    m.x.v(f.joint) += f.value / period_s_;
+    ++counters_.spikes;
+  }
+  return s;
+}
+
+void FaultInjectingTransport::report(nlohmann::json& j) const {
+  ForwardingTransport::report(j);
+  j["test_hook"]["spikes"] = counters_.spikes;
+}
+
+}  // namespace bringup

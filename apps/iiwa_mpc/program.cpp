@@ -1,0 +1,276 @@
+// The controller program (program.hpp): start-up, the loop, the report.
+#include "program.hpp"
+
+#include <cmath>
+#include <control/controller_factory.hpp>
+#include <iostream>
+#include <loop/control_loop.hpp>
+#include <loop/cycle_log.hpp>
+#include <nlohmann/json.hpp>
+#include <rt/cyclictest_format.hpp>
+#include <rt/log_writer.hpp>
+#include <rt/report_json.hpp>
+#include <rt/spsc_ring.hpp>
+#include <safety/command_guard.hpp>
+#include <shell/heap_count.hpp>
+#include <shell/options.hpp>
+#include <shell/report_file.hpp>
+#include <shell/stop_signal.hpp>
+#include <shell/task_file.hpp>
+#include <solver/iiwa_robot.hpp>
+#include <task/arrivals.hpp>
+
+#include "report.hpp"
+
+namespace iiwa_mpc {
+
+namespace {
+
+using nlohmann::json;
+using shell::ExitCode;
+
+struct Options {
+  std::string transport;
+  std::string controller = "cl";
+  std::string config;  // empty: the built-in pick-and-place task
+  std::vector<std::string> sets;
+  double rate_hz = 1000.0;
+  int horizon = -1, iterations = -1;
+  double iteration_cutoff_us = -1;
+  shell::RealtimeOptions rt;
+  shell::RunLength length{10.0, -1};
+  std::string report_path, log_path, histogram_path;
+  double connect_timeout_s = 60.0;
+  double lost_timeout_s = 1.0;
+  int log_cpu = -1;
+  double max_deadline_miss_ratio = 1e-3;
+  std::string pace = "realtime";
+};
+
+void add_controller_options(CLI::App& app, Options& o) {
+  app.add_option("--controller", o.controller, "cl: closed-loop MPC; ol: open-loop MPC (+ joint PD); tsid: task-space inverse dynamics")
+      ->check(CLI::IsMember({"cl", "ol", "tsid"}))->capture_default_str();
+  app.add_option("--config", o.config, "task YAML (default: the built-in copy of robot/tasks/pick_place.yaml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", o.sets, "override a config key, e.g. --set ocp.control_weight=1e-4 (repeatable)");
+  shell::add_rate_option(app, o.rate_hz, "control rate (FRI: the robot's send rate; the period must not exceed the task's ocp.node_dt)");
+  app.add_option("--horizon", o.horizon, "OCP nodes N (overrides ocp.horizon)")->check(CLI::Range(1, 128));
+  app.add_option("--iterations", o.iterations, "max FDDP iterations per tick (overrides mpc.iterations)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--iteration-cutoff-us", o.iteration_cutoff_us,
+                 "the tick's compute budget from the measurement on, in us (default 60 % of the period): past it "
+                 "the preparation is cut between nodes and the best available policy is used (budget_cuts)")
+      ->check(CLI::Range(0.0, 1e6));
+}
+
+void add_run_options(CLI::App& app, Options& o, bool offers_unpaced) {
+  shell::add_realtime_options(app, o.rt);
+  shell::add_run_length(app, o.length);
+  shell::add_report_option(app, o.report_path);
+  app.add_option("--log", o.log_path, "per-cycle CSV log (written by a non-real-time thread; loop/cycle_log.hpp)");
+  app.add_option("--histogram", o.histogram_path, "wake-up latency histogram file (cyclictest -h format)");
+  app.add_option("--connect-timeout", o.connect_timeout_s, "give up if the robot's first measurement does not come within this many s (-1 = wait forever)")
+      ->check(CLI::Range(-1.0, 1e6))->capture_default_str();
+  app.add_option("--lost-timeout", o.lost_timeout_s, "end the run after the connection was lost this long (s)")
+      ->check(CLI::Range(0.01, 1e6))->capture_default_str();
+  app.add_option("--max-deadline-miss-ratio", o.max_deadline_miss_ratio,
+                 "fraction of the periods an ok run may miss (above: status degraded)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--log-cpu", o.log_cpu, "CPU of the log thread, -1 = any")->check(CLI::Range(-1, rt::cpu_count() - 1));
+  if (offers_unpaced)
+    app.add_option("--pace", o.pace,
+                   "realtime: one cycle per period; none: cycles back to back (only with a transport the robot does not "
+                   "pace: soak tests; wake-up and slack figures are then meaningless)")
+        ->check(CLI::IsMember({"realtime", "none"}))->capture_default_str();
+}
+
+// Everything the loop needs, built before it starts (allocates).
+struct Setup {
+  std::optional<task::ConfigDocument> doc;  // the task file
+  control::TaskConfig task;
+  const solver::RobotModel* model = &solver::iiwa14_robot();
+  control::ControllerKind kind = control::ControllerKind::ClosedLoopMpc;
+  std::unique_ptr<control::Controller> controller;
+  std::unique_ptr<loop::Transport> transport;
+  std::unique_ptr<safety::CommandGuard> guard;
+};
+
+// The task with the command line's overrides and the control period.
+bool load(const Options& o, const char* program, Setup& s) {
+  std::vector<std::string> sets = o.sets;
+  if (o.horizon > 0) sets.push_back("ocp.horizon=" + std::to_string(o.horizon));
+  if (o.iterations > 0) sets.push_back("mpc.iterations=" + std::to_string(o.iterations));
+  const double period_s = 1.0 / o.rate_hz;
+  // Deadline policy: no new iteration after 60 % of the period unless told otherwise.
+  sets.push_back("mpc.iteration_cutoff_us=" +
+                 std::to_string(o.iteration_cutoff_us >= 0 ? o.iteration_cutoff_us : 0.6e6 * period_s));
+  return shell::load_controller_task(o.config, sets, period_s, program, s.doc, s.task);
+}
+
+ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
+  if (!load(o, spec.name, s)) return ExitCode::BadUsage;
+  try {
+    s.kind = control::controller_kind(o.controller);
+    s.controller = control::make_controller(s.task, s.kind, *s.model);
+    for (const auto& k : spec.transports)
+      if (o.transport == k->name()) s.transport = k->make(s.task, *s.doc);
+    safety::GuardConfig gc = s.task.guard;
+    gc.robot_adds_gravity = s.transport->robot_adds_gravity();
+    s.guard = std::make_unique<safety::CommandGuard>(gc, solver::iiwa14_limits(), *s.model);
+  } catch (const std::exception& e) {
+    std::cerr << spec.name << ": " << e.what() << "\n";
+    return ExitCode::BadUsage;
+  }
+  if (o.pace == "none" && s.transport->paced_by_robot()) {
+    std::cerr << spec.name << ": --pace none runs cycles back to back: not with --transport " << o.transport
+              << " (the robot sets the pace)\n";
+    return ExitCode::BadUsage;
+  }
+  std::string error;
+  if (spec.hooks && !spec.hooks->wrap(s.controller, s.transport, s.task.control_period_s, error)) {
+    std::cerr << spec.name << ": " << error << "\n";
+    return ExitCode::BadUsage;
+  }
+  return ExitCode::Ok;
+}
+
+// The robot's first measurement and the controller's initial solve from it.
+ExitCode connect(const Options& o, const char* program, Setup& s, loop::Measurement& first) {
+  std::cerr << program << ": waiting for " << s.transport->describe_start() << "\n";
+  std::string error;
+  if (!s.transport->start(o.connect_timeout_s, first, error)) {
+    std::cerr << program << ": " << error << "\n";
+    return ExitCode::IoError;
+  }
+  std::cerr << program << ": " << s.transport->describe() << "\n";
+  if (!s.controller->init(first.x)) {
+    std::cerr << program << ": the controller cannot start from the robot's state\n";
+    return ExitCode::Failed;
+  }
+  return ExitCode::Ok;
+}
+
+// Arrivals at the task's checkpoints: the end-effector error from the measured joints.
+struct ArrivalLog {
+  task::ArrivalTracker tracker;
+  std::vector<task::Arrival> arrivals;
+  double last_ee_error_mm = -1.0;
+  ArrivalLog(const control::TaskConfig& task, long long max_cycles)
+      : tracker(*task.task, task.control_period_s) {
+    arrivals.reserve(static_cast<std::size_t>(
+                         task::ArrivalTracker::count(*task.task, static_cast<double>(max_cycles) * task.control_period_s)) + 16);
+  }
+  void update(double t, const control::VectorQ& q, const solver::RobotModel& model) noexcept {
+    if (!tracker.due(t)) return;
+    solver::Vector3 p;
+    model.ee_position(q, p);
+    const task::Arrival a = tracker.arrive(t, p);
+    last_ee_error_mm = a.ee_error_mm;
+    if (arrivals.size() < arrivals.capacity()) arrivals.push_back(a);
+  }
+};
+
+// The loop itself: from the first measurement to the last cycle. Clock: the real one, or rt::UnpacedClock
+// (--pace none: cycles back to back).
+template <class Clock>
+Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt::CycleStats& stats,
+                 loop::LoopMonitor& monitor, rt::SpscRing<loop::CycleRecord>* ring) {
+  const control::TaskConfig& task = s.task;
+  loop::ControlCycle<Clock> cycle(*s.transport, *s.controller, *s.guard, first);
+  rt::PeriodicTimer<Clock> timer(std::llround(1e9 * task.control_period_s));
+  loop::LoopOptions lo;
+  lo.max_cycles = o.length.max_cycles(o.rate_hz);
+  lo.lost_timeout_ns = std::llround(o.lost_timeout_s * 1e9);
+  lo.stop = &shell::install_stop_signals();
+  Outcome out;
+  ArrivalLog arrivals(task, lo.max_cycles);
+  out.stop = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
+    if (r.rx == loop::RxStatus::Fresh) arrivals.update(r.task_t, cycle.measurement().x.q, *s.model);
+    if (r.commanded) {
+      out.command_latency.record(r.latency_ns, r.cycle);
+      out.command_ready.record(r.ready_ns, r.cycle);
+    }
+    if (ring != nullptr) ring->push(r);
+  });
+  out.cycle = cycle.counters();
+  s.transport->stop();
+  out.arrivals = std::move(arrivals.arrivals);
+  out.last_ee_error_mm = arrivals.last_ee_error_mm;
+  return out;
+}
+
+loop::Verdict judge(const Options& o, const Setup& s, const Outcome& out, const rt::CycleStats& stats) {
+  loop::HealthCounts h;
+  h.stop = out.stop;
+  h.cycles = stats.cycles();
+  h.deadline_misses = stats.missed_periods();
+  h.commanding_interrupted = out.cycle.commanding_interrupted;
+  h.guard_trips = s.guard->counters().trips;
+  h.fallback_ticks = out.cycle.fallback_ticks;
+  h.never_commanded = s.transport->paced_by_robot() && out.cycle.commanded == 0;
+  h.robot_safety_stops = s.transport->counters().safety_stops;
+  return loop::judge(h, {o.max_deadline_miss_ratio});
+}
+
+// The loop with its log thread and statistics, from the real-time set-up to the report.
+ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
+  rt::CycleStatsConfig sc;
+  sc.sample_capacity = rt::recent_sample_capacity(o.length.max_cycles(o.rate_hz));
+  rt::CycleStats stats(sc);
+  rt::SpscRing<loop::CycleRecord> ring(1 << 14);
+  rt::LogWriterOptions lopt;
+  lopt.cpu = o.log_cpu;
+  rt::LogWriter<loop::CycleRecord> log(ring, o.log_path, loop::kCycleLogHeader, loop::format_cycle, lopt);
+  const bool logging = !o.log_path.empty();
+  std::string error;
+  if (logging && !log.start(error)) {
+    std::cerr << spec.name << ": " << error << "\n";
+    return ExitCode::IoError;
+  }
+  loop::LoopReport lr;
+  lr.tool = spec.name;
+  lr.rate_hz = o.rate_hz;
+  lr.rt = rt::setup_realtime_reporting(o.rt.config(), spec.name);
+  if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
+  loop::Measurement first;
+  if (const ExitCode rc = connect(o, spec.name, s, first); rc != ExitCode::Ok) return rc;
+  loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);
+  rt::SpscRing<loop::CycleRecord>* r = logging ? &ring : nullptr;
+  Outcome out = o.pace == "none" ? run_loop<rt::UnpacedClock>(o, s, first, stats, monitor, r)
+                                 : run_loop<rt::MonotonicClock>(o, s, first, stats, monitor, r);
+  log.stop();
+  out.verdict = judge(o, s, out, stats);
+  lr.stop = out.stop;
+  lr.verdict = out.verdict;
+  lr.monitor = &monitor;
+  const ReportInputs in{spec.name, o.transport, s.kind == control::ControllerKind::Tsid, s.task, *s.controller,
+                        *s.transport, *s.guard};
+  json j = make_report(in, out, stats, lr);
+  if (logging) j["log"] = {{"file", o.log_path}, {"written", log.written()}, {"dropped", ring.drops()}};
+  return write_outputs(in, out, stats, lr, j, o.report_path, o.histogram_path);
+}
+
+}  // namespace
+
+int run_program(ProgramSpec& spec, int argc, char** argv) {
+  Options o;
+  o.transport = spec.transports.front()->name();
+  CLI::App app{spec.description};
+  std::vector<std::string> names;
+  std::string help;
+  for (const auto& k : spec.transports) {
+    names.push_back(k->name());
+    help += (help.empty() ? "" : "; ") + std::string(k->help());
+  }
+  app.add_option("--transport", o.transport, help)->check(CLI::IsMember(names))->capture_default_str();
+  for (const auto& k : spec.transports) k->add_options(app);
+  add_controller_options(app, o);
+  add_run_options(app, o, spec.offers_unpaced);
+  if (spec.hooks) spec.hooks->add_options(app);
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
+  Setup s;
+  if (const ExitCode rc = build(o, spec, s); rc != ExitCode::Ok) return shell::code(rc);
+  return shell::code(run(o, spec, s));
+}
+
+}  // namespace iiwa_mpc

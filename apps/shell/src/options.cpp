@@ -1,0 +1,67 @@
+#include "shell/options.hpp"
+
+#include <cmath>
+
+namespace shell {
+
+rt::RtConfig RealtimeOptions::config() const {
+  rt::RtConfig c;
+  rt::parse_mode(mode, c.mode);  // checked by the option parser
+  c.priority = priority;
+  c.cpu = cpu;
+  c.dma_latency = dma_latency;
+  return c;
+}
+
+void add_realtime_options(CLI::App& app, RealtimeOptions& o) {
+  app.add_option("--priority", o.priority, "SCHED_FIFO priority of the loop thread")
+      ->check(CLI::Range(1, 99))->capture_default_str();
+  app.add_option("--cpu", o.cpu, "CPU to pin the loop thread to, -1 = no affinity")
+      ->check(CLI::Range(-1, rt::cpu_count() - 1))->capture_default_str();
+  app.add_option("--rt", o.mode, "real-time set-up: enforce (refuse to start if a step fails), warn, off")
+      ->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();
+  app.add_flag("--dma-latency,!--no-dma-latency", o.dma_latency, "hold /dev/cpu_dma_latency at 0 (or not)")
+      ->capture_default_str();
+  app.add_option("--warmup-cycles", o.warmup_cycles, "cycles before page faults and allocations are counted")
+      ->check(CLI::Range(0LL, 1000000000LL))->capture_default_str();
+}
+
+long long RunLength::max_cycles(double rate_hz) const noexcept {
+  if (cycles > 0) return cycles;
+  return duration_s > 0 ? std::llround(duration_s * rate_hz) : -1;
+}
+
+void add_run_length(CLI::App& app, RunLength& r, bool with_cycles) {
+  const std::string until = r.duration_s > 0 ? "" : " (default: until SIGINT/SIGTERM)";
+  CLI::Option* d = app.add_option("--duration", r.duration_s, "seconds to run" + until)->check(CLI::Range(1e-3, 1e7));
+  if (r.duration_s > 0) d->capture_default_str();
+  if (with_cycles) app.add_option("--cycles", r.cycles, "cycles to run (instead of --duration)")
+                       ->check(CLI::Range(1LL, 1000000000LL))->excludes(d);
+}
+
+CLI::Option* add_rate_option(CLI::App& app, double& rate_hz, const std::string& what) {
+  return app.add_option("--rate", rate_hz, what + ", Hz")->check(CLI::Range(10.0, 4000.0))->capture_default_str();
+}
+
+const CLI::Validator kFriSendRate(
+    [](std::string& s) -> std::string {
+      const double hz = std::stod(s);  // a number: the range check ran first
+      const double ms = 1000.0 / hz;
+      if (std::abs(ms - std::round(ms)) > 1e-9 || ms < 1.0 || ms > 100.0)
+        return "FRI's send period is a whole number of ms from 1 to 100 (rate 1000, 500, 250, 200, 125, 100, ... 10 Hz)";
+      return {};
+    },
+    "FRI RATE");
+
+void add_report_option(CLI::App& app, std::string& path) { app.add_option("--report", path, "JSON report file"); }
+
+std::optional<ExitCode> parse_command_line(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? ExitCode::Ok : ExitCode::BadUsage;  // app.exit prints the help or the message
+  }
+  return std::nullopt;
+}
+
+}  // namespace shell

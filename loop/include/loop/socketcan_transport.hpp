@@ -1,0 +1,39 @@
+// The drive bus on a Linux SocketCAN interface, as iiwa-mpc --transport can runs it: the SocketCAN port
+// (can/socketcan.hpp), the bus master on it (can_transport.hpp) and, with a log path, every frame of the
+// bus in can-utils' candump -L format (can/candump.hpp), pushed into a ring by the loop and written by a
+// non-real-time thread. start() opens the interface and the log, then runs the master's start-up; stop()
+// shuts the drives down (brakes on) and closes the log; report() adds the log's section (can.log).
+#pragma once
+
+#include <can/candump.hpp>
+#include <can/socketcan.hpp>
+#include <memory>
+#include <rt/log_writer.hpp>
+#include <rt/spsc_ring.hpp>
+#include <string>
+
+#include "loop/can_transport.hpp"
+#include "loop/forwarding_transport.hpp"
+
+namespace loop {
+
+// The link's resources, built before the master that uses them and destroyed after it.
+struct SocketCanLink {
+  SocketCanLink(const std::string& interface, const std::string& log_path);
+  can::SocketCanPort port;
+  std::string interface, log_path;
+  rt::SpscRing<can::LoggedFrame> ring;
+  rt::LogWriter<can::LoggedFrame> log;
+};
+
+class SocketCanTransport final : private SocketCanLink, public ForwardingTransport {
+ public:
+  // c.interface is the SocketCAN interface; an empty log_path: no bus log.
+  SocketCanTransport(CanTransportConfig c, const std::string& log_path);
+
+  bool start(double timeout_s, Measurement& first, std::string& error) override;
+  void stop() noexcept override;
+  void report(nlohmann::json& report) const override;
+};
+
+}  // namespace loop
