@@ -173,7 +173,7 @@ struct ArrivalLog {
 // The loop itself: from the first measurement to the last cycle. Clock: the real one, or rt::UnpacedClock
 // (--pace none: cycles back to back).
 template <class Clock>
-Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt::CycleStats& stats,
+LoopResult run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt::CycleStats& stats,
                  loop::LoopMonitor& monitor, rt::SpscRing<loop::CycleRecord>* ring) {
   const control::TaskConfig& task = s.task;
   loop::ControlCycle<Clock> cycle(*s.transport, *s.controller, *s.guard, first);
@@ -182,7 +182,7 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
   lo.max_cycles = o.length.max_cycles(o.rate_hz);
   lo.lost_timeout_ns = std::llround(o.lost_timeout_s * 1e9);
   lo.stop = &shell::install_stop_signals();
-  Outcome out;
+  LoopResult out;
   ArrivalLog arrivals(task, lo.max_cycles);
   out.stop = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
     if (r.rx == loop::RxStatus::Fresh) arrivals.update(r.task_t, cycle.measurement().x.q, *s.model);
@@ -199,7 +199,7 @@ Outcome run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt:
   return out;
 }
 
-loop::Verdict judge(const Options& o, const Setup& s, const Outcome& out, const rt::CycleStats& stats) {
+loop::Verdict judge(const Options& o, const Setup& s, const LoopResult& out, const rt::CycleStats& stats) {
   loop::HealthCounts h;
   h.stop = out.stop;
   h.cycles = stats.cycles();
@@ -236,7 +236,7 @@ ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
   if (const ExitCode rc = connect(o, spec.name, s, first); rc != ExitCode::Ok) return rc;
   loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);
   rt::SpscRing<loop::CycleRecord>* r = logging ? &ring : nullptr;
-  Outcome out = o.pace == "none" ? run_loop<rt::UnpacedClock>(o, s, first, stats, monitor, r)
+  LoopResult out = o.pace == "none" ? run_loop<rt::UnpacedClock>(o, s, first, stats, monitor, r)
                                  : run_loop<rt::MonotonicClock>(o, s, first, stats, monitor, r);
   log.stop();
   out.verdict = judge(o, s, out, stats);

@@ -13,7 +13,7 @@ namespace {
 
 using nlohmann::json;
 
-json controller_section(const ReportInputs& in, const Outcome& out) {
+json controller_section(const ReportInputs& in, const LoopResult& out) {
   const control::TaskConfig& task = in.task;
   json j;
   j["transport"] = in.transport_name;
@@ -65,7 +65,7 @@ json guard_section(const safety::CommandGuard& g) {
           {"torque_rate_limit_per_cycle", g.config().torque_rate_limit * g.config().period_s}};
 }
 
-void print_summary(const ReportInputs& in, const Outcome& out, const rt::CycleStats& stats, const loop::LoopReport& lr,
+void print_summary(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats, const loop::LoopReport& lr,
                    const json& report) {
   const auto& cs = report["compute_us"];
   std::cerr << in.program << ": " << loop::to_string(out.verdict.status) << " (" << loop::to_string(out.stop)
@@ -82,7 +82,7 @@ void print_summary(const ReportInputs& in, const Outcome& out, const rt::CycleSt
 
 }  // namespace
 
-json make_report(const ReportInputs& in, const Outcome& out, const rt::CycleStats& stats, const loop::LoopReport& lr) {
+json make_report(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats, const loop::LoopReport& lr) {
   json j;
   to_json(j, lr);
   j.update(controller_section(in, out));
@@ -93,7 +93,7 @@ json make_report(const ReportInputs& in, const Outcome& out, const rt::CycleStat
   return j;
 }
 
-shell::ExitCode write_outputs(const ReportInputs& in, const Outcome& out, const rt::CycleStats& stats,
+shell::ExitCode write_outputs(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats,
                               const loop::LoopReport& lr, const json& report, const std::string& report_path,
                               const std::string& histogram_path) {
   std::string error;

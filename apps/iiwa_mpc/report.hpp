@@ -19,7 +19,7 @@
 namespace iiwa_mpc {
 
 // What the loop produced.
-struct Outcome {
+struct LoopResult {
   loop::StopReason stop = loop::StopReason::Completed;
   loop::Verdict verdict;
   std::vector<task::Arrival> arrivals;
@@ -41,10 +41,10 @@ struct ReportInputs {
   const safety::CommandGuard& guard;
 };
 
-nlohmann::json make_report(const ReportInputs& in, const Outcome& out, const rt::CycleStats& stats,
+nlohmann::json make_report(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats,
                            const loop::LoopReport& lr);
 // The histogram file (cyclictest -h format), the report file, the summary line; the exit code.
-shell::ExitCode write_outputs(const ReportInputs& in, const Outcome& out, const rt::CycleStats& stats,
+shell::ExitCode write_outputs(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats,
                               const loop::LoopReport& lr, const nlohmann::json& report, const std::string& report_path,
                               const std::string& histogram_path);
 

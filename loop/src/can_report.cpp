@@ -17,75 +17,58 @@ std::string hex4(std::uint32_t v) {
   std::snprintf(b, sizeof b, "0x%04X", v);
   return b;
 }
-}  // namespace
 
-void CanTransport::report(json& j) const {
-  const double loop_s = static_cast<double>(c_.cycles) * cfg_.period_s;
+json stop_section(const CanStopEvent& e, const CanTransportConfig& cfg) {
+  if (e.reason == CanStop::None) return nullptr;
+  json stop = {{"reason", to_string(e.reason)}, {"cycle", e.cycle}, {"t", e.t}, {"detail", e.detail}};
+  if (valid_node(e.node)) {
+    stop["joint"] = cfg.joint_names[static_cast<std::size_t>(e.node - 1)];
+    stop["node"] = e.node;
+    stop["since_last_frame_ms"] = e.since_last_frame_ms;
+    stop["since_last_frame_cycles"] = e.since_last_frame_ms * 1e-3 / cfg.period_s;
+  } else {
+    stop["joint"] = nullptr;
+    stop["node"] = nullptr;
+  }
+  if (e.reason == CanStop::Emcy) stop["emcy_code"] = hex4(e.detail);
+  if (e.reason == CanStop::DriveFault || e.reason == CanStop::EnableRefused)
+    stop["state"] = to_string(static_cast<State402>(e.detail));
+  return stop;
+}
+
+// The torque command's fixed-point quantisation per drive: the largest error seen and the step.
+json quantisation_section(const CanTransport& t) {
   double worst_q = 0.0, smallest_effort = 1e300;
   json q_err = json::array(), q_step = json::array();
   for (int n = 1; n <= kNumDrives; ++n) {
-    const DriveView& d = drive(n);
+    const DriveView& d = t.drive(n);
     worst_q = std::max(worst_q, d.max_quantisation_nm);
-    smallest_effort = std::min(smallest_effort, cfg_.rated_torque_nm[static_cast<std::size_t>(n - 1)]);
+    smallest_effort = std::min(smallest_effort, t.config().rated_torque_nm[static_cast<std::size_t>(n - 1)]);
     q_err.push_back(d.max_quantisation_nm);
     q_step.push_back(d.lsb);
   }
-  json stop = nullptr;
-  if (stop_.reason != CanStop::None) {
-    stop = {{"reason", to_string(stop_.reason)}, {"cycle", stop_.cycle}, {"t", stop_.t}, {"detail", stop_.detail}};
-    if (valid_node(stop_.node)) {
-      stop["joint"] = cfg_.joint_names[static_cast<std::size_t>(stop_.node - 1)];
-      stop["node"] = stop_.node;
-      stop["since_last_frame_ms"] = stop_.since_last_frame_ms;
-      stop["since_last_frame_cycles"] = stop_.since_last_frame_ms * 1e-3 / cfg_.period_s;
-    } else {
-      stop["joint"] = nullptr;
-      stop["node"] = nullptr;
-    }
-    if (stop_.reason == CanStop::Emcy) stop["emcy_code"] = hex4(stop_.detail);
-    if (stop_.reason == CanStop::DriveFault || stop_.reason == CanStop::EnableRefused)
-      stop["state"] = to_string(static_cast<State402>(stop_.detail));
-  }
-  j["can"] = {
-      {"interface", cfg_.interface},
-      {"bitrate_nominal", kBusRates.nominal_bps},
-      {"bitrate_data", kBusRates.data_bps},
-      {"frames_sent", c_.frames_sent},
-      {"frames_received", c_.frames_received},
-      {"sync_sent", c_.sync_sent},
-      {"commands_sent", c_.commands_sent},
-      {"feedback_received", c_.feedback_received},
-      {"lost", c_.lost},
-      {"late", c_.late},
-      {"malformed", c_.malformed},
-      {"unknown_id", c_.unknown_id},
-      {"unknown_node", c_.unknown_node},
-      {"foreign", c_.foreign},
-      {"error_frames", c_.error_frames},
-      {"bus_off", c_.bus_off},
-      {"error_passive", c_.error_passive},
-      {"emcy_received", c_.emcy_received},
-      {"heartbeats_received", c_.heartbeats_received},
-      {"send_errors", c_.send_errors},
-      {"cycles", c_.cycles},
-      {"cycles_without_feedback", c_.cycles_without_feedback},
-      {"extrapolated_cycles", c_.extrapolated},
-      {"bus_load_percent", loop_s > 0 ? 100.0 * c_.loop_bus_time_s / loop_s : 0.0},
-      {"bus_load_budget_percent", 100.0 * cycle_bus_load(cfg_.period_s)},
-      {"bus_load_definition", "the loop's frames (sent and received) at 1/8 Mbit/s with worst-case stuffing, "
-                              "over the loop's cycles times the period"},
-      {"heartbeat_ms", cfg_.heartbeat_ms},
-      {"heartbeat_timeout_ms", cfg_.heartbeat_timeout_ms},
-      {"watchdog_cycles", cfg_.watchdog_cycles},
-      {"feedback_timeout_cycles", cfg_.feedback_timeout_cycles},
-      {"quantisation", {{"max_error_nm", q_err}, {"step_nm", q_step}, {"worst_nm", worst_q},
-                        {"worst_percent_of_smallest_effort", 100.0 * worst_q / smallest_effort}}},
-      {"startup", startup_},
-      {"stop", stop}};
+  return {{"max_error_nm", q_err}, {"step_nm", q_step}, {"worst_nm", worst_q},
+          {"worst_percent_of_smallest_effort", 100.0 * worst_q / smallest_effort}};
+}
+
+json counters_section(const CanCounters& c) {
+  return {{"frames_sent", c.frames_sent},     {"frames_received", c.frames_received},
+          {"sync_sent", c.sync_sent},         {"commands_sent", c.commands_sent},
+          {"feedback_received", c.feedback_received}, {"lost", c.lost},
+          {"late", c.late},                   {"malformed", c.malformed},
+          {"unknown_id", c.unknown_id},       {"unknown_node", c.unknown_node},
+          {"foreign", c.foreign},             {"error_frames", c.error_frames},
+          {"bus_off", c.bus_off},             {"error_passive", c.error_passive},
+          {"emcy_received", c.emcy_received}, {"heartbeats_received", c.heartbeats_received},
+          {"send_errors", c.send_errors},     {"cycles", c.cycles},
+          {"cycles_without_feedback", c.cycles_without_feedback}, {"extrapolated_cycles", c.extrapolated}};
+}
+
+json drives_section(const CanTransport& t) {
   json drives = json::array();
   for (int n = 1; n <= kNumDrives; ++n) {
-    const DriveView& d = drive(n);
-    drives.push_back({{"joint", cfg_.joint_names[static_cast<std::size_t>(n - 1)]},
+    const DriveView& d = t.drive(n);
+    drives.push_back({{"joint", t.config().joint_names[static_cast<std::size_t>(n - 1)]},
                       {"node", n},
                       {"state", to_string(d.state)},
                       {"nmt", to_string(d.nmt)},
@@ -98,7 +81,30 @@ void CanTransport::report(json& j) const {
                       {"lost", d.lost},
                       {"late", d.late}});
   }
-  j["drives"] = drives;
+  return drives;
+}
+
+}  // namespace
+
+void CanTransport::report(json& j) const {
+  const double loop_s = static_cast<double>(c_.cycles) * cfg_.period_s;
+  json can = counters_section(c_);
+  can.update({{"interface", cfg_.interface},
+              {"bitrate_nominal", kBusRates.nominal_bps},
+              {"bitrate_data", kBusRates.data_bps},
+              {"bus_load_percent", loop_s > 0 ? 100.0 * c_.loop_bus_time_s / loop_s : 0.0},
+              {"bus_load_budget_percent", 100.0 * cycle_bus_load(cfg_.period_s)},
+              {"bus_load_definition", "the loop's frames (sent and received) at 1/8 Mbit/s with worst-case stuffing, "
+                                      "over the loop's cycles times the period"},
+              {"heartbeat_ms", cfg_.heartbeat_ms},
+              {"heartbeat_timeout_ms", cfg_.heartbeat_timeout_ms},
+              {"watchdog_cycles", cfg_.watchdog_cycles},
+              {"feedback_timeout_cycles", cfg_.feedback_timeout_cycles},
+              {"quantisation", quantisation_section(*this)},
+              {"startup", startup_},
+              {"stop", stop_section(stop_, cfg_)}});
+  j["can"] = can;
+  j["drives"] = drives_section(*this);
   j["session"] = {{"final_state", state_name()}};
 }
 

@@ -38,12 +38,12 @@ std::shared_ptr<const Task> read_reach(Section& s, const Reachability& reachable
 }
 
 using Reader = std::shared_ptr<const Task> (*)(Section&, const Reachability&);
-struct Kind {
+struct TaskKind {
   const char* name;
   Reader read;
 };
 // The task kinds a task file may name.
-constexpr Kind kKinds[] = {
+constexpr TaskKind kKinds[] = {
     {"pick_place", &read_pick_place},
     {"reach", &read_reach},
 };
@@ -53,9 +53,9 @@ constexpr Kind kKinds[] = {
 std::shared_ptr<const Task> read_task(Section& top, const Reachability& reachable) {
   Section s = top.child("task");
   std::set<std::string> names;
-  for (const Kind& k : kKinds) names.insert(k.name);
+  for (const TaskKind& k : kKinds) names.insert(k.name);
   const std::string kind = s.choice("kind", names, kKinds[0].name);
-  for (const Kind& k : kKinds)
+  for (const TaskKind& k : kKinds)
     if (kind == k.name) {
       std::shared_ptr<const Task> t = k.read(s, reachable);
       s.finish();

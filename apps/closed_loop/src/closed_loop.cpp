@@ -116,6 +116,62 @@ const char* to_string(Outcome s) noexcept {
   return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
+namespace {
+
+sim::SimConfig arm_config(const shell::ProgramTask& pt, const RunOptions& o) {
+  sim::SimConfig sc = pt.sim.config;
+  sc.safety.mode = o.safety_stop ? sim::SafetyMode::Enforce : sim::SafetyMode::Observe;
+  return sc;
+}
+
+safety::GuardConfig guard_config(const control::TaskConfig& task, bool robot_adds_gravity) {
+  safety::GuardConfig gc = task.guard;
+  gc.robot_adds_gravity = robot_adds_gravity;
+  return gc;
+}
+
+// The simulated arm of a run, its transport and the command guard.
+struct SimRig {
+  sim::RobotSim robot;
+  loop::SimTransport transport;
+  safety::CommandGuard guard;
+  SimRig(const shell::ProgramTask& pt, const RunOptions& o, const solver::RobotModel& model)
+      : robot(arm_config(pt, o)),
+        transport(robot, pt.task.initial, pt.sim.velocity_cutoff_hz),
+        guard(guard_config(pt.task, transport.robot_adds_gravity()), solver::iiwa14_limits(), model) {
+    if (pt.sim.has_push) robot.set_push(pt.sim.push);
+  }
+};
+
+// The ticks of a run, as fast as possible (every cycle starts at its deadline), scored as they come.
+void run_ticks(const control::TaskConfig& task, SimRig& rig, loop::ControlCycle<>& cycle,
+               const control::MpcController* mpc, bool keep_log, RunResult& r, Score& s) {
+  const double dt = task.control_period_s;
+  const solver::RobotModel& model = solver::iiwa14_robot();
+  task::ArrivalTracker arrivals(*task.task, dt);
+  solver::NodeCosts costs = control::mpc_running_costs(task.mpc);
+  for (long i = 0; i < r.ticks; ++i) {
+    rt::WakeResult w;
+    w.deadline_ns = w.wake_ns = w.next_deadline_ns = rt::monotonic_ns();
+    const loop::CycleRecord& c = cycle.run(w);
+    score_cycle(task, rig.robot, c, cycle.measurement(), mpc, i, rig.transport.robot_adds_gravity(), keep_log, costs, r, s);
+    if (rig.transport.sim_faults() > 0) {
+      r.outcome = Outcome::Error;
+      r.error = "the simulation diverged at t = " + std::to_string(static_cast<double>(i) * dt);
+      r.ticks = i + 1;
+      break;
+    }
+    // Arrivals: the state after this cycle's step is the one at t + dt.
+    if (const double t_next = static_cast<double>(i + 1) * dt; arrivals.due(t_next)) {
+      solver::Vector3 p;
+      model.ee_position(rig.robot.q(), p);
+      r.arrivals.push_back(arrivals.arrive(t_next, p));
+    }
+  }
+}
+
+}  // namespace
+
 RunResult run(const shell::ProgramTask& pt, const RunOptions& options) {
   const control::TaskConfig& task = pt.task;
   const control::ControllerKind kind =
@@ -125,59 +181,28 @@ RunResult run(const shell::ProgramTask& pt, const RunOptions& options) {
   r.duration_s = options.duration_s;
   r.horizon = kind == control::ControllerKind::Tsid ? 0 : task.mpc.horizon;
   r.iterations = kind == control::ControllerKind::Tsid ? 0 : task.mpc.max_iterations;
-  const double dt = task.control_period_s;
-  r.ticks = std::lround(options.duration_s / dt);
-
-  const solver::RobotModel& model = solver::iiwa14_robot();
+  r.ticks = std::lround(options.duration_s / task.control_period_s);
   std::unique_ptr<control::Controller> owned;
-  if (!options.controller_instance) owned = control::make_controller(task, kind, model);
+  if (!options.controller_instance) owned = control::make_controller(task, kind, solver::iiwa14_robot());
   control::Controller* ctrl = options.controller_instance ? options.controller_instance : owned.get();
-  const auto* mpc = dynamic_cast<const control::MpcController*>(ctrl);
-  sim::SimConfig sc = pt.sim.config;
-  sc.safety.mode = options.safety_stop ? sim::SafetyMode::Enforce : sim::SafetyMode::Observe;
-  r.safety_mode = sc.safety.mode;
-  sim::RobotSim robot(sc);
-  if (pt.sim.has_push) robot.set_push(pt.sim.push);
-  loop::SimTransport transport(robot, task.initial, pt.sim.velocity_cutoff_hz);
-  safety::GuardConfig gc = task.guard;
-  gc.robot_adds_gravity = transport.robot_adds_gravity();
-  safety::CommandGuard guard(gc, solver::iiwa14_limits(), model);
+  SimRig rig(pt, options, solver::iiwa14_robot());
+  r.safety_mode = rig.robot.config().safety.mode;
   loop::Measurement first;
   std::string error;
-  if (!transport.start(0, first, error) || !ctrl->init(task.initial)) {
+  if (!rig.transport.start(0, first, error) || !ctrl->init(task.initial)) {
     r.outcome = Outcome::Error;
     r.error = error.empty() ? "the controller could not be initialised at the initial state" : error;
     return r;
   }
-  loop::ControlCycle<> cycle(transport, *ctrl, guard, first);
-  task::ArrivalTracker arrivals(*task.task, dt);
-  solver::NodeCosts costs = control::mpc_running_costs(task.mpc);
+  loop::ControlCycle<> cycle(rig.transport, *ctrl, rig.guard, first);
   Score s;
   s.compute_ns.reserve(static_cast<std::size_t>(r.ticks));
   s.latency_ns.reserve(static_cast<std::size_t>(r.ticks));
   if (options.keep_log) r.log.reserve(static_cast<std::size_t>(r.ticks));
-
-  for (long i = 0; i < r.ticks; ++i) {
-    rt::WakeResult w;  // as fast as possible: every cycle starts at its deadline
-    w.deadline_ns = w.wake_ns = w.next_deadline_ns = rt::monotonic_ns();
-    const loop::CycleRecord& c = cycle.run(w);
-    score_cycle(task, robot, c, cycle.measurement(), mpc, i, gc.robot_adds_gravity, options.keep_log, costs, r, s);
-    if (transport.sim_faults() > 0) {
-      r.outcome = Outcome::Error;
-      r.error = "the simulation diverged at t = " + std::to_string(static_cast<double>(i) * dt);
-      r.ticks = i + 1;
-      break;
-    }
-    // Arrivals: the state after this cycle's step is the one at t + dt.
-    if (const double t_next = static_cast<double>(i + 1) * dt; arrivals.due(t_next)) {
-      solver::Vector3 p;
-      model.ee_position(robot.q(), p);
-      r.arrivals.push_back(arrivals.arrive(t_next, p));
-    }
-  }
-  finish(cycle.counters(), guard.counters(), s, r);
-  r.safety = robot.safety().counters();
-  r.safety_stopped = robot.safety_stopped();
+  run_ticks(task, rig, cycle, dynamic_cast<const control::MpcController*>(ctrl), options.keep_log, r, s);
+  finish(cycle.counters(), rig.guard.counters(), s, r);
+  r.safety = rig.robot.safety().counters();
+  r.safety_stopped = rig.robot.safety_stopped();
   if (r.safety_stopped && r.outcome != Outcome::Error) r.outcome = Outcome::SafetyStop;
   return r;
 }

@@ -109,6 +109,7 @@ class CanTransport final : public Transport {
   void report(nlohmann::json& report) const override;
 
   const CanCounters& can_counters() const noexcept { return c_; }
+  const CanTransportConfig& config() const noexcept { return cfg_; }
   const DriveView& drive(int node) const noexcept { return drives_[static_cast<std::size_t>(node - 1)]; }
   const CanStopEvent& stop_event() const noexcept { return stop_; }
   bool stopped() const noexcept { return phase_ == Phase::Stopped; }

@@ -18,9 +18,9 @@
 // only while the robot takes commands: from one fresh measurement to the next when the session accepted
 // torques at both. It stands still while it does not (before commanding starts, a session interrupted by
 // a timeout or a quality drop, a robot restarting, a safety stop), so after an interruption the task
-// resumes at the phase where the arm was held instead of one the arm would have to catch up with
-// (measured before this: a 60 ms interruption made the closed-loop MPC drive A5 past its velocity limit
-// to catch up, and the robot made a safety stop). The controller keeps being ticked while it stands
+// resumes at the phase where the arm was held instead of one the arm would have to catch up with (a
+// task clock that ran on through a 60 ms interruption makes the closed-loop MPC drive A5 past its
+// velocity limit to catch up, and the robot makes a safety stop). The controller keeps being ticked while it stands
 // still (closed loop: re-planned from the held arm), so its first command after the interruption comes
 // from a plan that starts there.
 #pragma once
