@@ -8,10 +8,13 @@
 
 namespace bringup {
 
+namespace {
+constexpr const char* kKindNames[] = {"nan", "stall", "spike"};
+}  // namespace
+
 const char* to_string(InjectedFault f) noexcept {
-  static constexpr const char* kNames[] = {"nan", "stall", "spike"};
   const auto i = static_cast<std::size_t>(f);
-  return i < std::size(kNames) ? kNames[i] : "unknown";
+  return i < std::size(kKindNames) ? kKindNames[i] : "unknown";
 }
 
 bool HookFault::active(double t, bool& fired_once) const noexcept {
@@ -26,13 +29,9 @@ bool parse_hook_fault(const std::string& text, HookFault& out, std::string& erro
   if (!shell::FaultSpec::parse(text, s, error)) return false;
   out = HookFault{};
   out.text = text;
-  bool known = false;
-  for (InjectedFault k : {InjectedFault::SolverNan, InjectedFault::ComputeStall, InjectedFault::MeasurementSpike})
-    if (s.kind() == to_string(k)) {
-      out.kind = k;
-      known = true;
-    }
-  if (!known) return error = "fault '" + text + "': the kind must be nan, stall or spike, not '" + s.kind() + "'", false;
+  int kind = 0;
+  if (!s.kind_index(kKindNames, kind, error)) return false;
+  out.kind = static_cast<InjectedFault>(kind);
   if (!s.required_number("start", 0.0, 1e7, out.start_s, error) || !s.number("dur", 0.0, 1e7, 0.0, out.duration_s, error))
     return false;
   if (out.kind == InjectedFault::ComputeStall) {

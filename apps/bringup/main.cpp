@@ -75,15 +75,12 @@ class FaultHooks final : public iiwa_mpc::Hooks {
 }  // namespace
 
 int main(int argc, char** argv) {
-  iiwa_mpc::ProgramSpec spec;
-  spec.name = "iiwa-mpc-bringup";
-  spec.description =
+  iiwa_mpc::ProgramSpec spec = iiwa_mpc::deployable_program(
+      "iiwa-mpc-bringup",
       "iiwa-mpc-bringup: iiwa-mpc with the in-process simulated arm (--transport sim) and fault injection "
       "(--inject-fault); never on a robot. Example:\n"
-      "  iiwa-mpc-bringup --transport sim --duration 10 --rt warn --report report.json";
-  spec.transports.push_back(std::make_unique<SimKind>());
-  spec.transports.push_back(iiwa_mpc::fri_transport_kind());
-  spec.transports.push_back(iiwa_mpc::can_transport_kind());
+      "  iiwa-mpc-bringup --transport sim --duration 10 --rt warn --report report.json");
+  spec.transports.insert(spec.transports.begin(), std::make_unique<SimKind>());
   spec.hooks = std::make_unique<FaultHooks>();
   spec.offers_unpaced = true;
   return iiwa_mpc::run_program(spec, argc, argv);

@@ -36,6 +36,7 @@
 #include <shell/fault_spec.hpp>
 #include <shell/heap_count.hpp>
 #include <shell/options.hpp>
+#include <shell/periodic_loop.hpp>
 #include <shell/program_task.hpp>
 #include <shell/report_file.hpp>
 #include <shell/stop_signal.hpp>
@@ -77,13 +78,9 @@ struct DriveFault {
 bool parse_fault(const std::string& text, DriveFault& f, std::string& error) {
   shell::FaultSpec s;
   if (!shell::FaultSpec::parse(text, s, error)) return false;
-  bool known = false;
-  for (int k = 0; k < 3; ++k)
-    if (s.kind() == kFaultNames[k]) {
-      f.kind = static_cast<FaultKind>(k);
-      known = true;
-    }
-  if (!known) return error = "fault '" + text + "': the kind must be silent, emcy or startup-fault", false;
+  int kind = 0;
+  if (!s.kind_index(kFaultNames, kind, error)) return false;
+  f.kind = static_cast<FaultKind>(kind);
   long long node = 0;
   if (!s.required_integer("node", 1, can::kNumDrives, node, error)) return false;
   f.node = static_cast<int>(node);
@@ -315,17 +312,10 @@ ExitCode report(const Options& o, const Bench& b, const rt::CycleStats& stats, c
 // Every period: the frames as they arrive until the deadline, then the drives' ticks, the faults that are
 // due and one step of the arm.
 loop::StopReason run_loop(const Options& o, Bench& b, rt::CycleStats& stats, loop::LoopMonitor& monitor) {
-  const std::atomic<bool>& stop = shell::install_stop_signals();
-  const long long max_cycles = o.length.max_cycles(o.rate_hz);
-  rt::PeriodicTimer<> timer(std::llround(1e9 / o.rate_hz));
   rt::CycleMeter meter;
-  monitor.begin();
-  timer.start();
-  for (long long n = 0; (max_cycles < 0 || n < max_cycles) && !stop.load(std::memory_order_relaxed); ++n) {
-    monitor.at_cycle(n);
+  return shell::run_periodic(o.rate_hz, o.length.max_cycles(o.rate_hz), monitor, [&](rt::PeriodicTimer<>& timer) noexcept {
     serve_frames(b, timer.next_deadline_ns());
-    const rt::WakeResult w = timer.wait_next();
-    meter.begin(w);
+    meter.begin(timer.wait_next());
     meter.compute_begin();
     inject_due_faults(b, now_s(b));
     for (auto& d : b.drives) d->poll();
@@ -333,9 +323,7 @@ loop::StopReason run_loop(const Options& o, Bench& b, rt::CycleStats& stats, loo
     if (b.plant->step() == sim::SimStatus::NonFinite) ++b.sim_faults;
     meter.compute_end();
     stats.record(meter.end());
-  }
-  monitor.end();
-  return stop.load() ? loop::StopReason::Interrupted : loop::StopReason::Completed;
+  });
 }
 
 ExitCode run(const Options& o) {

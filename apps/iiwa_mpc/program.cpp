@@ -17,6 +17,7 @@
 #include <shell/report_file.hpp>
 #include <shell/stop_signal.hpp>
 #include <shell/task_file.hpp>
+#include <shell/task_options.hpp>
 #include <solver/iiwa_robot.hpp>
 #include <task/arrivals.hpp>
 
@@ -31,12 +32,8 @@ using shell::ExitCode;
 
 struct Options {
   std::string transport;
-  std::string controller = "cl";
-  std::string config;  // empty: the built-in pick-and-place task
-  std::vector<std::string> sets;
+  shell::TaskOptions task;
   double rate_hz = 1000.0;
-  int horizon = -1, iterations = -1;
-  double iteration_cutoff_us = -1;
   shell::RealtimeOptions rt;
   shell::RunLength length{10.0, -1};
   std::string report_path, log_path, histogram_path;
@@ -47,23 +44,8 @@ struct Options {
   std::string pace = "realtime";
 };
 
-void add_controller_options(CLI::App& app, Options& o) {
-  app.add_option("--controller", o.controller, "cl: closed-loop MPC; ol: open-loop MPC (+ joint PD); tsid: task-space inverse dynamics")
-      ->check(CLI::IsMember({"cl", "ol", "tsid"}))->capture_default_str();
-  app.add_option("--config", o.config, "task YAML (default: the built-in copy of robot/tasks/pick_place.yaml)")
-      ->check(CLI::ExistingFile);
-  app.add_option("--set", o.sets, "override a config key, e.g. --set ocp.control_weight=1e-4 (repeatable)");
-  shell::add_rate_option(app, o.rate_hz, "control rate (FRI: the robot's send rate; the period must not exceed the task's ocp.node_dt)");
-  app.add_option("--horizon", o.horizon, "OCP nodes N (overrides ocp.horizon)")->check(CLI::Range(1, 128));
-  app.add_option("--iterations", o.iterations, "max FDDP iterations per tick (overrides mpc.iterations)")
-      ->check(CLI::Range(1, 1000));
-  app.add_option("--iteration-cutoff-us", o.iteration_cutoff_us,
-                 "the tick's compute budget from the measurement on, in us (default 60 % of the period): past it "
-                 "the preparation is cut between nodes and the best available policy is used (budget_cuts)")
-      ->check(CLI::Range(0.0, 1e6));
-}
-
 void add_run_options(CLI::App& app, Options& o, bool offers_unpaced) {
+  shell::add_rate_option(app, o.rate_hz, "control rate (FRI: the robot's send rate; the period must not exceed the task's ocp.node_dt)");
   shell::add_realtime_options(app, o.rt);
   shell::add_run_length(app, o.length);
   shell::add_report_option(app, o.report_path);
@@ -97,20 +79,17 @@ struct Setup {
 
 // The task with the command line's overrides and the control period.
 bool load(const Options& o, const char* program, Setup& s) {
-  std::vector<std::string> sets = o.sets;
-  if (o.horizon > 0) sets.push_back("ocp.horizon=" + std::to_string(o.horizon));
-  if (o.iterations > 0) sets.push_back("mpc.iterations=" + std::to_string(o.iterations));
+  shell::TaskOptions t = o.task;
   const double period_s = 1.0 / o.rate_hz;
   // Deadline policy: no new iteration after 60 % of the period unless told otherwise.
-  sets.push_back("mpc.iteration_cutoff_us=" +
-                 std::to_string(o.iteration_cutoff_us >= 0 ? o.iteration_cutoff_us : 0.6e6 * period_s));
-  return shell::load_controller_task(o.config, sets, period_s, program, s.doc, s.task);
+  if (t.iteration_cutoff_us < 0) t.iteration_cutoff_us = 0.6e6 * period_s;
+  return shell::load_controller_task(t.config, t.overrides(), period_s, program, s.doc, s.task);
 }
 
 ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
   if (!load(o, spec.name, s)) return ExitCode::BadUsage;
   try {
-    s.kind = control::controller_kind(o.controller);
+    s.kind = control::controller_kind(o.task.controller);
     s.controller = control::make_controller(s.task, s.kind, *s.model);
     for (const auto& k : spec.transports)
       if (o.transport == k->name()) s.transport = k->make(s.task, *s.doc);
@@ -264,7 +243,7 @@ int run_program(ProgramSpec& spec, int argc, char** argv) {
   }
   app.add_option("--transport", o.transport, help)->check(CLI::IsMember(names))->capture_default_str();
   for (const auto& k : spec.transports) k->add_options(app);
-  add_controller_options(app, o);
+  shell::add_task_options(app, o.task, "60 % of the period");
   add_run_options(app, o, spec.offers_unpaced);
   if (spec.hooks) spec.hooks->add_options(app);
   if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);

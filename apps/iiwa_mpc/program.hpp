@@ -58,8 +58,7 @@ struct ProgramSpec {
 
 int run_program(ProgramSpec& spec, int argc, char** argv);
 
-// The transports of the deployable program (transports.cpp).
-std::unique_ptr<TransportKind> fri_transport_kind();
-std::unique_ptr<TransportKind> can_transport_kind();
+// The deployable program: the FRI client (the default) and the drive bus (transports.cpp), no hooks.
+ProgramSpec deployable_program(const char* name, std::string description);
 
 }  // namespace iiwa_mpc

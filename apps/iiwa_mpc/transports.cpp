@@ -94,7 +94,13 @@ std::unique_ptr<loop::Transport> CanKind::make(const control::TaskConfig& task, 
 
 }  // namespace
 
-std::unique_ptr<TransportKind> fri_transport_kind() { return std::make_unique<FriKind>(); }
-std::unique_ptr<TransportKind> can_transport_kind() { return std::make_unique<CanKind>(); }
+ProgramSpec deployable_program(const char* name, std::string description) {
+  ProgramSpec spec;
+  spec.name = name;
+  spec.description = std::move(description);
+  spec.transports.push_back(std::make_unique<FriKind>());
+  spec.transports.push_back(std::make_unique<CanKind>());
+  return spec;
+}
 
 }  // namespace iiwa_mpc

@@ -39,6 +39,7 @@
 #include <safety/damped_hold.hpp>
 #include <shell/heap_count.hpp>
 #include <shell/options.hpp>
+#include <shell/periodic_loop.hpp>
 #include <shell/parse.hpp>
 #include <shell/program_task.hpp>
 #include <shell/report_file.hpp>
@@ -391,19 +392,10 @@ ExitCode report(const Options& o, const RobotLoop& l, const rt::CycleStats& stat
 
 // The robot's loop: one FRI cycle per send period until the run length or a stop signal.
 loop::StopReason run_loop(const Options& o, RobotLoop& l, rt::CycleStats& stats, loop::LoopMonitor& monitor) {
-  const std::atomic<bool>& stop = shell::install_stop_signals();
-  const long long max_cycles = o.length.max_cycles(o.rate_hz);
-  rt::PeriodicTimer<> timer(std::llround(1e9 / o.rate_hz));
   rt::CycleMeter meter;
   l.session.start();
-  monitor.begin();
-  timer.start();
-  for (long long n = 0; (max_cycles < 0 || n < max_cycles) && !stop.load(std::memory_order_relaxed); ++n) {
-    monitor.at_cycle(n);
-    l.cycle(timer.wait_next(), meter, stats);
-  }
-  monitor.end();
-  return stop.load() ? loop::StopReason::Interrupted : loop::StopReason::Completed;
+  return shell::run_periodic(o.rate_hz, o.length.max_cycles(o.rate_hz), monitor,
+                             [&](rt::PeriodicTimer<>& timer) noexcept { l.cycle(timer.wait_next(), meter, stats); });
 }
 
 ExitCode run(const Options& o) {

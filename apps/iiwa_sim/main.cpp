@@ -18,6 +18,7 @@
 #include <shell/options.hpp>
 #include <shell/program_task.hpp>
 #include <shell/report_file.hpp>
+#include <shell/task_options.hpp>
 
 namespace {
 
@@ -61,26 +62,21 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const control::TaskConfi
 }
 
 struct Options {
-  std::string controller = "cl", config, json_path, csv_path;
+  shell::TaskOptions task;
+  std::string json_path, csv_path;
   double duration = -1;
-  int horizon = -1, iterations = -1;
   long long seed = -1;
-  double iteration_cutoff_us = -1;
-  std::vector<std::string> sets;
   bool quiet = false;
   bool safety_stop = false;
 };
 
 // Runs the loop and writes its outputs.
-shell::ExitCode run(Options o) {
-  if (o.horizon > 0) o.sets.push_back("ocp.horizon=" + std::to_string(o.horizon));
-  if (o.iterations > 0) o.sets.push_back("mpc.iterations=" + std::to_string(o.iterations));
-  if (o.iteration_cutoff_us >= 0) o.sets.push_back("mpc.iteration_cutoff_us=" + std::to_string(o.iteration_cutoff_us));
+shell::ExitCode run(const Options& o) {
   shell::ProgramTask task;
-  if (!shell::load_task(o.config, o.sets, "iiwa-sim", task)) return shell::ExitCode::BadUsage;
+  if (!shell::load_task(o.task.config, o.task.overrides(), "iiwa-sim", task)) return shell::ExitCode::BadUsage;
   if (o.seed >= 0) task.sim.config.seed = static_cast<std::uint64_t>(o.seed);
   closed_loop::RunOptions opt;
-  opt.controller = o.controller;
+  opt.controller = o.task.controller;
   opt.duration_s = o.duration > 0 ? o.duration : task.task.duration_s;
   opt.keep_log = !o.csv_path.empty();
   opt.safety_stop = o.safety_stop;
@@ -108,21 +104,11 @@ shell::ExitCode run(Options o) {
 int main(int argc, char** argv) {
   CLI::App app{"Closed-loop simulation of the iiwa 14 under MPC or TSID, as fast as possible"};
   Options o;
-  app.add_option("--controller", o.controller, "cl (closed-loop MPC), ol (open-loop MPC) or tsid")
-      ->check(CLI::IsMember({"cl", "ol", "tsid"}));
-  app.add_option("--config", o.config, "task YAML file (default: the built-in robot/tasks/pick_place.yaml)");
+  shell::add_task_options(app, o.task, "the task file's mpc.iteration_cutoff_us");
   app.add_option("--duration", o.duration, "simulated seconds (default: the config's duration_s)")
       ->check(CLI::Range(1e-3, 1e6));
-  app.add_option("--horizon", o.horizon, "OCP nodes N (overrides ocp.horizon)")->check(CLI::Range(1, 128));
-  app.add_option("--iterations", o.iterations, "FDDP iterations per tick (overrides mpc.iterations)")
-      ->check(CLI::Range(1, 1000));
-  app.add_option("--iteration-cutoff-us", o.iteration_cutoff_us,
-                 "the tick's compute budget from the measurement on, in us (0 = none): past it the preparation is "
-                 "cut between nodes and the best available policy is used (counted as budget_cuts)")
-      ->check(CLI::Range(0.0, 1e7));
   app.add_option("--seed", o.seed, "seed of the simulated sensors' noise (overrides sim.seed)")
       ->check(CLI::Range(0LL, 1LL << 62));
-  app.add_option("--set", o.sets, "override a config key, e.g. --set ocp.control_weight=1e-4 (repeatable)");
   app.add_option("--json", o.json_path, "write the JSON summary to this file");
   app.add_option("--csv", o.csv_path, "write the per-tick log (CSV) to this file");
   app.add_flag("--quiet", o.quiet, "do not print the summary");

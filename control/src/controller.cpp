@@ -3,11 +3,9 @@
 namespace control {
 
 const char* to_string(TickStatus s) noexcept {
-  switch (s) {
-    case TickStatus::Ok: return "ok";
-    case TickStatus::Fallback: return "fallback";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"ok", "fallback"};
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 }  // namespace control

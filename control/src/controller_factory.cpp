@@ -2,19 +2,19 @@
 
 namespace control {
 
+namespace {
+constexpr const char* kKindNames[] = {"cl", "ol", "tsid"};  // ControllerKind's order
+}  // namespace
+
 const char* to_string(ControllerKind k) noexcept {
-  switch (k) {
-    case ControllerKind::ClosedLoopMpc: return "cl";
-    case ControllerKind::OpenLoopMpc: return "ol";
-    case ControllerKind::Tsid: return "tsid";
-  }
-  return "unknown";
+  const auto i = static_cast<std::size_t>(k);
+  return i < std::size(kKindNames) ? kKindNames[i] : "unknown";
 }
 
 bool parse_controller_kind(std::string_view name, ControllerKind& out) noexcept {
-  for (ControllerKind k : {ControllerKind::ClosedLoopMpc, ControllerKind::OpenLoopMpc, ControllerKind::Tsid})
-    if (name == to_string(k)) {
-      out = k;
+  for (std::size_t i = 0; i < std::size(kKindNames); ++i)
+    if (name == kKindNames[i]) {
+      out = static_cast<ControllerKind>(i);
       return true;
     }
   return false;

@@ -32,20 +32,29 @@ void CanTransport::pump_until(std::int64_t until_ns) noexcept {
   }
 }
 
+bool CanTransport::wait_for_all(bool DriveView::*flag, std::int64_t limit_ns, std::int64_t poll_ns) {
+  for (;;) {
+    bool all = true;
+    for (const DriveView& d : drives_) all = all && d.*flag;
+    if (all) return true;
+    if (port_.now_ns() >= limit_ns) return false;
+    pump_until(std::min(limit_ns, port_.now_ns() + poll_ns));
+  }
+}
+
+std::string CanTransport::drives_without(bool DriveView::*flag) const {
+  std::string names;
+  for (int n = 1; n <= kNumDrives; ++n)
+    if (!(drives_[static_cast<std::size_t>(n - 1)].*flag)) names.append(" ").append(joint(n));
+  return names;
+}
+
 bool CanTransport::wait_heartbeats(double timeout_s, std::string& error) {
   const std::int64_t start = port_.now_ns();
   const std::int64_t limit = timeout_s < 0 ? INT64_MAX : start + std::llround(timeout_s * 1e9);
-  for (;;) {
-    bool all = true;
-    for (const DriveView& d : drives_) all = all && d.have_heartbeat;
-    if (all) return true;
-    if (port_.now_ns() >= limit) break;
-    pump_until(std::min(limit, port_.now_ns() + 10'000'000));
-  }
-  error = "no heartbeat within " + std::to_string(timeout_s) + " s on " + cfg_.interface + " from";
-  for (int n = 1; n <= kNumDrives; ++n)
-    if (!view(n).have_heartbeat) error.append(" ").append(joint(n));
-  error += " (is iiwa-drive-sim running on " + cfg_.interface + "?)";
+  if (wait_for_all(&DriveView::have_heartbeat, limit, 10'000'000)) return true;
+  error = "no heartbeat within " + std::to_string(timeout_s) + " s on " + cfg_.interface + " from" +
+          drives_without(&DriveView::have_heartbeat) + " (is iiwa-drive-sim running on " + cfg_.interface + "?)";
   return false;
 }
 
@@ -53,16 +62,9 @@ bool CanTransport::reset_and_boot(std::string& error) {
   for (DriveView& d : drives_) d.booted = false;
   transmit(encode_nmt(NmtCommand::ResetCommunication, 0));
   const std::int64_t limit = port_.now_ns() + std::llround(cfg_.boot_timeout_s * 1e9);
-  for (;;) {
-    bool all = true;
-    for (const DriveView& d : drives_) all = all && d.booted;
-    if (all) return true;
-    if (port_.now_ns() >= limit) break;
-    pump_until(std::min(limit, port_.now_ns() + 5'000'000));
-  }
-  error = "no boot-up message after NMT reset communication within " + std::to_string(cfg_.boot_timeout_s) + " s from";
-  for (int n = 1; n <= kNumDrives; ++n)
-    if (!view(n).booted) error.append(" ").append(joint(n));
+  if (wait_for_all(&DriveView::booted, limit, 5'000'000)) return true;
+  error = "no boot-up message after NMT reset communication within " + std::to_string(cfg_.boot_timeout_s) + " s from" +
+          drives_without(&DriveView::booted);
   return false;
 }
 

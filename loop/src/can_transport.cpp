@@ -10,18 +10,10 @@ namespace loop {
 using namespace can;
 
 const char* to_string(CanStop s) noexcept {
-  switch (s) {
-    case CanStop::None: return "none";
-    case CanStop::Emcy: return "emcy";
-    case CanStop::DriveFault: return "drive_fault";
-    case CanStop::FeedbackTimeout: return "feedback_timeout";
-    case CanStop::HeartbeatTimeout: return "heartbeat_timeout";
-    case CanStop::DriveRebooted: return "drive_rebooted";
-    case CanStop::EnableRefused: return "enable_refused";
-    case CanStop::BusOff: return "bus_off";
-    case CanStop::SendError: return "send_error";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"none",           "emcy",    "drive_fault", "feedback_timeout", "heartbeat_timeout",
+                                           "drive_rebooted", "enable_refused", "bus_off", "send_error"};
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 namespace {
@@ -38,15 +30,9 @@ CanTransport::CanTransport(const CanTransportConfig& c, Port& port)
 }
 
 const char* CanTransport::state_name() const noexcept {
-  switch (phase_) {
-    case Phase::Idle: return "idle";
-    case Phase::Starting: return "starting";
-    case Phase::Enabling: return "enabling";
-    case Phase::Operational: return "operational";
-    case Phase::Stopped: return "stopped";
-    case Phase::Finished: return "finished";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"idle", "starting", "enabling", "operational", "stopped", "finished"};
+  const auto i = static_cast<std::size_t>(phase_);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 bool CanTransport::may_command() const noexcept {

@@ -31,21 +31,15 @@ long long rss_kb() noexcept {
 }  // namespace
 
 const char* to_string(StopReason s) noexcept {
-  switch (s) {
-    case StopReason::Completed: return "completed";
-    case StopReason::Interrupted: return "interrupted";
-    case StopReason::ConnectionLost: return "connection_lost";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"completed", "interrupted", "connection_lost"};
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 const char* to_string(RunStatus s) noexcept {
-  switch (s) {
-    case RunStatus::Ok: return "ok";
-    case RunStatus::Degraded: return "degraded";
-    case RunStatus::Failed: return "failed";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"ok", "degraded", "failed"};
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 Verdict judge(const HealthCounts& h, const HealthLimits& limits) {

@@ -3,12 +3,9 @@
 namespace loop {
 
 const char* to_string(RxStatus s) noexcept {
-  switch (s) {
-    case RxStatus::Fresh: return "fresh";
-    case RxStatus::None: return "none";
-    case RxStatus::Lost: return "lost";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"fresh", "none", "lost"};
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 }  // namespace loop

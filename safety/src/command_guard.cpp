@@ -34,15 +34,11 @@ const char* validate(const GuardConfig& c) noexcept {
 }
 
 const char* to_string(GuardReason r) noexcept {
-  switch (r) {
-    case GuardReason::None: return "none";
-    case GuardReason::MeasurementNonFinite: return "measurement_non_finite";
-    case GuardReason::PositionOutOfRange: return "position_out_of_range";
-    case GuardReason::VelocityOutOfRange: return "velocity_out_of_range";
-    case GuardReason::ControllerFallback: return "controller_fallback";
-    case GuardReason::CommandNonFinite: return "command_non_finite";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"none",          "measurement_non_finite", "position_out_of_range",
+                                           "velocity_out_of_range", "controller_fallback",    "command_non_finite"};
+  static_assert(std::size(kNames) == kNumGuardReasons);
+  const auto i = static_cast<std::size_t>(r);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 CommandGuard::CommandGuard(const GuardConfig& c, const solver::JointLimits& limits,

@@ -78,7 +78,7 @@ TEST(FaultHooks, SpecsParseAndBadOnesAreNamed) {
     EXPECT_NE(why.find(named), std::string::npos) << text << ": " << why;
     EXPECT_NE(why.find("fault '" + text + "'"), std::string::npos) << why;
   };
-  refused("boom,start=1", "must be nan, stall or spike");
+  refused("boom,start=1", "the kind must be one of nan, stall, spike, not 'boom'");
   refused("nan", "nan needs start=");
   refused("nan,start=-1", "'start' must be a number in [0,");
   refused("spike,start=1,rad=0.3,joint=8", "'joint' must be a whole number in [1, 7]");
@@ -86,7 +86,7 @@ TEST(FaultHooks, SpecsParseAndBadOnesAreNamed) {
   refused("nan,start=1x", "'start' must be a number");
   refused("nan,start=1,joint=2", "nan takes no key 'joint'");
   refused("nan,start=1,start=2", "key 'start' given twice");
-  refused("nan@2", "the kind must be nan, stall or spike, not 'nan@2'");  // the old grammar
+  refused("nan@2", "the kind must be one of nan, stall, spike, not 'nan@2'");  // the old grammar
   refused("nan,", "expected KEY=VALUE");
 }
 

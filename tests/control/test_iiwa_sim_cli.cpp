@@ -114,7 +114,7 @@ TEST(IiwaSimCli, BadInputExits2NamingTheProblemAndWritesNothing) {
       {"--horizon 0", "--horizon"},
       {"--horizon 500", "--horizon"},
       {"--iterations 0", "--iterations"},
-      {"--config /nonexistent.yaml", "cannot read"},
+      {"--config /nonexistent.yaml", "--config: File does not exist: /nonexistent.yaml"},
       {"--config " + missing.string(), "'ocp.horizon': missing"},
       {"--config " + nan.string(), "'task.alpha': must be finite"},
       {"--config " + far.string(), "'task.target_b': out of reach"},

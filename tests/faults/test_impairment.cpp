@@ -33,7 +33,7 @@ TEST(Impairment, SpecsParseAndBadOnesAreNamed) {
   EXPECT_FALSE(b.in_window(2.2));
   EXPECT_FALSE(b.in_window(0.99));
   EXPECT_EQ(spec("delay,ms=2,jitter=0.5").jitter_ms, 0.5);
-  EXPECT_NE(error_of("drop,p=0.1").find("unknown fault"), std::string::npos);
+  EXPECT_NE(error_of("drop,p=0.1").find("the kind must be one of loss, burst,"), std::string::npos);
   EXPECT_NE(error_of("loss").find("loss needs p="), std::string::npos);
   EXPECT_NE(error_of("loss,p=1.5").find("'p' must be a number in [1e-09, 1], got '1.5'"), std::string::npos);
   EXPECT_NE(error_of("loss,p=abc").find("number"), std::string::npos);

@@ -6,11 +6,15 @@
 
 namespace faults {
 
+namespace {
+constexpr const char* kKindNames[] = {"loss",    "burst",    "delay",     "reorder",  "duplicate",
+                                      "corrupt", "truncate", "blackhole", "renumber", "foreign"};
+static_assert(std::size(kKindNames) == static_cast<std::size_t>(Kind::Foreign) + 1);
+}  // namespace
+
 const char* to_string(Kind k) noexcept {
-  static constexpr const char* kNames[] = {"loss",    "burst",     "delay",    "reorder", "duplicate",
-                                           "corrupt", "truncate",  "blackhole", "renumber", "foreign"};
   const auto i = static_cast<std::size_t>(k);
-  return i < std::size(kNames) ? kNames[i] : "unknown";
+  return i < std::size(kKindNames) ? kKindNames[i] : "unknown";
 }
 
 namespace {
@@ -46,13 +50,9 @@ bool parse_fault(const std::string& text, LinkFault& out, std::string& error) {
   if (!shell::FaultSpec::parse(text, s, error)) return false;
   out = LinkFault{};
   out.text = text;
-  bool known = false;
-  for (int k = 0; k <= static_cast<int>(Kind::Foreign); ++k)
-    if (s.kind() == to_string(static_cast<Kind>(k))) {
-      out.kind = static_cast<Kind>(k);
-      known = true;
-    }
-  if (!known) return error = "fault '" + text + "': unknown fault '" + s.kind() + "'", false;
+  int kind = 0;
+  if (!s.kind_index(kKindNames, kind, error)) return false;
+  out.kind = static_cast<Kind>(kind);
   return read_keys(s, out, error) && s.finish(error);
 }
 

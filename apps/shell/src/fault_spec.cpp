@@ -10,17 +10,11 @@ namespace shell {
 bool FaultSpec::parse(const std::string& text, FaultSpec& out, std::string& error) {
   out = FaultSpec{};
   out.text_ = text;
-  std::vector<std::string> parts;
-  for (std::size_t b = 0;;) {
-    const auto comma = text.find(',', b);
-    parts.push_back(text.substr(b, comma == std::string::npos ? std::string::npos : comma - b));
-    if (comma == std::string::npos) break;
-    b = comma + 1;
-  }
-  out.kind_ = parts.front();
+  std::stringstream ss(text);
+  std::getline(ss, out.kind_, ',');
   if (out.kind_.empty() || out.kind_.find('=') != std::string::npos) return out.fail("expected KIND[,KEY=VALUE]...", error);
-  for (std::size_t i = 1; i < parts.size(); ++i) {
-    const std::string& part = parts[i];
+  if (text.back() == ',') return out.fail("expected KEY=VALUE after the last ','", error);
+  for (std::string part; std::getline(ss, part, ',');) {
     const auto eq = part.find('=');
     if (eq == std::string::npos || eq == 0) return out.fail("expected KEY=VALUE, got '" + part + "'", error);
     const std::string key = part.substr(0, eq);
@@ -29,6 +23,19 @@ bool FaultSpec::parse(const std::string& text, FaultSpec& out, std::string& erro
   }
   out.used_.assign(out.keys_.size(), false);
   return true;
+}
+
+bool FaultSpec::kind_index(std::span<const char* const> kinds, int& index, std::string& error) const {
+  std::ostringstream list;
+  int i = 0;
+  for (const char* k : kinds) {
+    if (kind_ == k) {
+      index = i;
+      return true;
+    }
+    list << (i++ == 0 ? "" : ", ") << k;
+  }
+  return fail("the kind must be one of " + list.str() + ", not '" + kind_ + "'", error);
 }
 
 bool FaultSpec::fail(const std::string& what, std::string& error) const {
@@ -51,36 +58,30 @@ const std::string* FaultSpec::find(const char* key) {
   return nullptr;
 }
 
-bool FaultSpec::number(const char* key, double lo, double hi, double def, double& out, std::string& error) {
+template <class T, class Parse>
+bool FaultSpec::value(const char* key, T lo, T hi, T def, T& out, const char* what, Parse parse, std::string& error) {
   const std::string* v = find(key);
   if (v == nullptr) {
     out = def;
     return true;
   }
-  double x = 0.0;
-  if (!parse_number(*v, x) || x < lo || x > hi) {
+  T x{};
+  if (!parse(*v, x) || x < lo || x > hi) {
     std::ostringstream s;
-    s << "'" << key << "' must be a number in [" << lo << ", " << hi << "], got '" << *v << "'";
+    s << "'" << key << "' must be " << what << " in [" << lo << ", " << hi << "], got '" << *v << "'";
     return fail(s.str(), error);
   }
   out = x;
   return true;
 }
 
+bool FaultSpec::number(const char* key, double lo, double hi, double def, double& out, std::string& error) {
+  return value(key, lo, hi, def, out, "a number", [](const std::string& t, double& x) { return parse_number(t, x); }, error);
+}
+
 bool FaultSpec::integer(const char* key, long long lo, long long hi, long long def, long long& out, std::string& error) {
-  const std::string* v = find(key);
-  if (v == nullptr) {
-    out = def;
-    return true;
-  }
-  long long x = 0;
-  if (!parse_integer(*v, x) || x < lo || x > hi) {
-    std::ostringstream s;
-    s << "'" << key << "' must be a whole number in [" << lo << ", " << hi << "], got '" << *v << "'";
-    return fail(s.str(), error);
-  }
-  out = x;
-  return true;
+  return value(key, lo, hi, def, out, "a whole number", [](const std::string& t, long long& x) { return parse_integer(t, x); },
+               error);
 }
 
 bool FaultSpec::required_number(const char* key, double lo, double hi, double& out, std::string& error) {

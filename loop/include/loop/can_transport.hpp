@@ -123,6 +123,8 @@ class CanTransport final : public Transport {
 
  private:
   // can_startup.cpp
+  bool wait_for_all(bool DriveView::*flag, std::int64_t limit_ns, std::int64_t poll_ns);  // false: timed out
+  std::string drives_without(bool DriveView::*flag) const;  // " A3 A5"
   bool wait_heartbeats(double timeout_s, std::string& error);
   bool reset_and_boot(std::string& error);
   bool configure(int node, std::string& error);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <initializer_list>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,8 @@ class FaultSpec {
 
   const std::string& text() const noexcept { return text_; }
   const std::string& kind() const noexcept { return kind_; }
+  // The kind's index in `kinds` (a program's table of its kinds' names); false + error naming them all.
+  bool kind_index(std::span<const char* const> kinds, int& index, std::string& error) const;
   bool has(const char* key) const noexcept;
 
   // The key's value in [lo, hi], or `def` when the spec does not have it.
@@ -40,6 +43,8 @@ class FaultSpec {
  private:
   const std::string* find(const char* key);
   bool fail(const std::string& what, std::string& error) const;
+  template <class T, class Parse>
+  bool value(const char* key, T lo, T hi, T def, T& out, const char* what, Parse parse, std::string& error);
 
   std::string text_, kind_;
   std::vector<std::pair<std::string, std::string>> keys_;

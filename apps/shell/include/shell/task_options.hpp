@@ -1,0 +1,25 @@
+// The task a program runs, on its command line, defined once for every program that runs a controller
+// on a task (iiwa-mpc, iiwa-mpc-bringup, iiwa-sim): --controller, --config, --set KEY=VALUE and the
+// shortcuts --horizon, --iterations, --iteration-cutoff-us (each an override of the task file's key).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace shell {
+
+struct TaskOptions {
+  std::string controller = "cl";  // cl | ol | tsid
+  std::string config;              // empty: the built-in task
+  std::vector<std::string> sets;
+  int horizon = -1, iterations = -1;
+  double iteration_cutoff_us = -1;  // < 0: the task file's
+  // The --set overrides followed by those the shortcuts stand for.
+  std::vector<std::string> overrides() const;
+};
+
+// `cutoff_default` completes the help of --iteration-cutoff-us (what the program uses without it).
+void add_task_options(CLI::App& app, TaskOptions& o, const std::string& cutoff_default);
+
+}  // namespace shell
