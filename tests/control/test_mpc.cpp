@@ -35,8 +35,10 @@ std::shared_ptr<const task::Task> pick_place() { return control::load_task_confi
 // preparation after it steps from that state. Checked against the arm's own dynamics (iiwa14::aba,
 // verified against Pinocchio), not against the controller's formula: driving the arm from the
 // measurement with the whole torque over one node (Euler, as the OCP discretises) gives the next node
-// f(x^, u0), and the prepared trajectory's first node is x^ moved dt / delta toward it. The robot,
-// adding its own g(q), applies the commanded torque to within the change of gravity over 1 ms.
+// f(x^, u0), and the prepared trajectory's first node is x^ moved dt / delta toward it. The command's
+// torque is the solver's policy at x^ and its gravity g(q_g) one control period ahead (mpc.hpp), both
+// recomputed from the solver's trajectory and gains read before prepare() and from iiwa14::gravity; the
+// robot, adding its own g(q), applies the commanded torque to within the change of gravity over 1 ms.
 TEST(Mpc, ClosedLoopCommandsThePlansFirstControlFromTheMeasurement) {
   const MpcParams p = params(MpcParams::Mode::ClosedLoop);
   MpcController c(p, solver::iiwa14_robot(), pick_place());
@@ -45,13 +47,29 @@ TEST(Mpc, ClosedLoopCommandsThePlansFirstControlFromTheMeasurement) {
   JointState x = x0;
   x.v(1) = 0.05;  // a measured state away from the prediction
   const auto& s = c.solver();
+  // The prepared trajectory and policy the feedback uses, read from the solver before prepare() moves them.
+  ASSERT_TRUE(s.direction_ready());
+  const VectorX plan_x0 = s.xs()[0], plan_x1 = s.xs()[1];
+  VectorX x_hat;
+  x_hat << x.q, x.v;
+  // u*_0 = u_0 - k_0 - K_0 (x^ - x_0): fddp.hpp's policy at the measurement.
+  const solver::VectorU u_expected = s.us()[0] - s.feedforward(0) - s.feedback(0) * (x_hat - plan_x0);
   control::Command cmd;
   ASSERT_EQ(c.feedback(1e-3, x, cmd), control::TickStatus::Ok);
   EXPECT_LT((c.last_tick().tau - c.last_tick().u0).norm(), 1e-12);
-  VectorQ g_measured;
+  EXPECT_LT((cmd.tau - u_expected).norm(), 1e-9) << "cmd.tau " << cmd.tau.transpose() << "\nu*_0  "
+                                                  << u_expected.transpose();
+  // GravityAt::Predicted (mpc.hpp): g(q_g), q_g = q^ + control_dt (v^ + v_1 - v_0), v_0, v_1 the plan's
+  // first two nodes' velocities; g from the generated dynamics (verified against Pinocchio).
+  const VectorQ q_g = x.q + p.control_dt * (x.v + plan_x1.tail<7>() - plan_x0.tail<7>());
+  VectorQ g_expected, g_measured;
+  iiwa14::gravity(q_g, g_expected);
   iiwa14::gravity(x.q, g_measured);
-  EXPECT_LT(((cmd.tau - cmd.gravity) + g_measured - cmd.tau).norm(), 0.05);  // N m: gravity over 1 ms
-  EXPECT_GT(((cmd.tau - cmd.gravity) + g_measured - cmd.tau).norm(), 0.0);   // evaluated at the prediction
+  EXPECT_LT((cmd.gravity - g_expected).norm(), 1e-12) << "cmd.gravity " << cmd.gravity.transpose()
+                                                      << "\ng(q_g)      " << g_expected.transpose();
+  // Physically: 1 ms ahead of the measurement, so close to g(q^) (N m) but not at it.
+  EXPECT_LT((cmd.gravity - g_measured).norm(), 0.05) << "g(q_g) - g(q^) " << (cmd.gravity - g_measured).transpose();
+  EXPECT_GT((cmd.gravity - g_measured).norm(), 1e-6) << "gravity at the measured q, not the predicted one";
   c.prepare();
   VectorQ a;
   iiwa14::aba(x.q, x.v, cmd.tau, a);
