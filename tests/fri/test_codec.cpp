@@ -222,7 +222,8 @@ TEST_P(Codec, IoValuesOfEachType) {
   EXPECT_EQ(with_io(io_value(std::string(kMaxNameLength, 'n'), 1, 0, true, 1, false, 0)), DecodeStatus::Ok);
   EXPECT_EQ(with_io(io_value(std::string(kMaxNameLength + 1, 'n'), 1, 0, true, 1, false, 0)), DecodeStatus::FieldTooLarge);
   Wire nameless;
-  nameless.enumv(tag::kIoType, 1).enumv(tag::kIoDirection, 0).varint(tag::kIoDigitalValue, 1);
+  nameless.enumv(fri_test::tag::kIoType, 1).enumv(fri_test::tag::kIoDirection, 0)
+      .varint(fri_test::tag::kIoDigitalValue, 1);
   EXPECT_EQ(with_io(nameless), DecodeStatus::MissingField);
   MonSpec eleven;
   for (int i = 0; i < 11; ++i) eleven.io.push_back(io_value(numbered("io", i), 1, 0, true, 1, false, 0));
@@ -338,7 +339,7 @@ TEST_P(Codec, UnknownFieldsAreSkipped) {
 
 // A field of another version's layout is an unknown tag here: skipped, never misread.
 TEST_P(Codec, OtherVersionsFieldsAreSkippedByTag) {
-  using namespace fri::tag;
+  using namespace fri_test::tag;
   MonSpec s;
   Wire cjp, force;
   cjp.sub(kMdCommandedJointPosition, fri_test::joints(7, 0.5));  // 1.x tag 3
@@ -389,7 +390,7 @@ TEST_P(Codec, TransformationsAreCheckedAndSkipped) {
   s.transformations = {fri_test::transformation("nan", n, kNaN)};
   EXPECT_EQ(mon(s), DecodeStatus::NonFinite);
   Wire nameless;
-  for (int i = 0; i < n; ++i) nameless.dbl(tag::kTrElements, 1.0);
+  for (int i = 0; i < n; ++i) nameless.dbl(fri_test::tag::kTrElements, 1.0);
   s.transformations = {nameless};
   EXPECT_EQ(mon(s), DecodeStatus::MissingField);  // name is required
 
@@ -520,11 +521,11 @@ TEST_P(Codec, MissingFields) {
   s.n_torque = -1;
   expect_missing(s, "measuredTorque");
 
-  using namespace fri::tag;
+  using namespace fri_test::tag;
   // each header counter on its own (KUKA: required)
   for (int skip = 1; skip <= 3; ++skip) {
     Wire h;
-    if (skip != kHdrMessageIdentifier) h.varint(kHdrMessageIdentifier, kLbrMonitoringMessageId);
+    if (skip != kHdrMessageIdentifier) h.varint(kHdrMessageIdentifier, fri_test::kMonitoringMessageId);
     if (skip != kHdrSequenceCounter) h.varint(kHdrSequenceCounter, 1);
     if (skip != kHdrReflectedSequenceCounter) h.varint(kHdrReflectedSequenceCounter, 1);
     MonSpec no_header;
@@ -643,10 +644,10 @@ TEST_P(Codec, BadEnums) {
   EXPECT_EQ(m([](MonSpec& s) { s.operation_mode = 3; }), DecodeStatus::BadEnum);
   EXPECT_EQ(m([](MonSpec& s) { s.control_mode = 4; }), DecodeStatus::BadEnum);
   Wire overlay;
-  overlay.enumv(tag::kIpoOverlayType, 3);
+  overlay.enumv(fri_test::tag::kIpoOverlayType, 3);
   MonSpec s;
   Wire msg = fri_test::monitoring(s);
-  msg.sub(tag::kMonIpoData, overlay);  // a second ipoData is merged into the first (protobuf rule)
+  msg.sub(fri_test::tag::kMonIpoData, overlay);  // a second ipoData is merged into the first (protobuf rule)
   EXPECT_EQ(dec_mon(fri_test::datagram(v, msg)), DecodeStatus::BadEnum);
   CmdSpec c;
   c.io = {fri_test::io_value("o", 5, 1, true, 1, false, 0)};

@@ -446,7 +446,7 @@ TEST(FriGolden, SizesAreTheLayoutsSums) {
 // The same messages as KUKA's own encoders write them (repeated scalars unpacked, one key per
 // value; wire.hpp) decode to the same structs.
 TEST(FriGolden, KukaStyleUnpackedBytesDecodeTheSame) {
-  using namespace fri::tag;
+  using namespace fri_test::tag;
   using fri_test::Wire;
   auto jv = [](const JointArray& a) {
     Wire w;
@@ -475,7 +475,7 @@ TEST(FriGolden, KukaStyleUnpackedBytesDecodeTheSame) {
     md.sub(kMdMeasuredJointPosition, jv(g.measured_joint_position)).sub(kMdMeasuredTorque, jv(g.measured_torque))
         .sub(kMdCommandedJointPosition, jv(g.commanded_joint_position)).sub(kMdReadIORequest, io).sub(kMdTimestamp, ts);
     ipo.enumv(kIpoClientCommandMode, 3);
-    m.sub(kMonHeader, header(kLbrMonitoringMessageId, 1, 0)).sub(kMonRobotInfo, robot_info(0, 2, 2, 2))
+    m.sub(kMonHeader, header(fri_test::kMonitoringMessageId, 1, 0)).sub(kMonRobotInfo, robot_info(0, 2, 2, 2))
         .sub(kMonMonitorData, md).sub(kMonConnectionInfo, ci(1, 0, 1)).sub(kMonIpoData, ipo);
     MonitoringData got;
     ASSERT_EQ(decode_monitoring(Version::V1_15, m.b, got), DecodeStatus::Ok);
@@ -489,7 +489,7 @@ TEST(FriGolden, KukaStyleUnpackedBytesDecodeTheSame) {
     md.sub(kMdMeasuredJointPosition, jv(g.measured_joint_position)).sub(kMdMeasuredTorque, jv(g.measured_torque))
         .sub(kMdExternalForce, force);
     ipo.enumv(kIpoClientCommandMode, 3);
-    m.sub(kMonHeader, header(kLbrMonitoringMessageId, 2, 1)).sub(kMonRobotInfo, robot_info(0, 2, 2, 2))
+    m.sub(kMonHeader, header(fri_test::kMonitoringMessageId, 2, 1)).sub(kMonRobotInfo, robot_info(0, 2, 2, 2))
         .sub(kMonMonitorData, md).sub(kMonConnectionInfo, ci(3, 2, 1)).sub(kMonIpoData, ipo);
     MonitoringData got;
     ASSERT_EQ(decode_monitoring(Version::V2_7, fri_test::framed(m.b), got), DecodeStatus::Ok);
@@ -501,7 +501,7 @@ TEST(FriGolden, KukaStyleUnpackedBytesDecodeTheSame) {
     Wire cd, io, m;
     io.str(kIoName, "DO").enumv(kIoType, 1).enumv(kIoDirection, 1).varint(kIoDigitalValue, 300);
     cd.sub(kCdJointPosition, jv(g.joint_position)).sub(kCdJointTorque, jv(g.joint_torque)).sub(kCdWriteIORequest, io);
-    m.sub(kCmdHeader, header(kLbrCommandMessageId, 2, 1)).sub(kCmdCommandData, cd);
+    m.sub(kCmdHeader, header(fri_test::kCommandMessageId, 2, 1)).sub(kCmdCommandData, cd);
     CommandData got;
     ASSERT_EQ(decode_command(Version::V1_15, m.b, got), DecodeStatus::Ok);
     fri_test::expect_equal(g, got);
@@ -510,7 +510,7 @@ TEST(FriGolden, KukaStyleUnpackedBytesDecodeTheSame) {
     const CommandData g = cmd_2_7();
     Wire cd, m;
     cd.sub(kCdJointPosition, jv(g.joint_position)).sub(kCdJointTorque, jv(g.joint_torque));
-    m.sub(kCmdHeader, header(kLbrCommandMessageId, 3, 2)).sub(kCmdCommandData, cd);
+    m.sub(kCmdHeader, header(fri_test::kCommandMessageId, 3, 2)).sub(kCmdCommandData, cd);
     CommandData got;
     ASSERT_EQ(decode_command(Version::V2_7, fri_test::framed(m.b), got), DecodeStatus::Ok);
     fri_test::expect_equal(g, got);

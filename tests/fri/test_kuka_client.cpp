@@ -37,7 +37,7 @@ struct StockClient {
   JointArray last_torque{}, last_position{};
 
   std::optional<std::vector<std::uint8_t>> answer(const MonitoringData& m) {
-    using namespace fri::tag;
+    using namespace fri_test::tag;
     if (m.session_state == SessionState::Idle) return std::nullopt;
     if (m.session_state == SessionState::MonitoringReady) torques = JointArray{}, phi = 0.0;
     fri_test::Wire cd;
@@ -73,7 +73,7 @@ struct StockClient {
     if (++since_send < m.receive_multiplier) return std::nullopt;
     since_send = 0;
     fri_test::Wire msg;
-    msg.sub(kCmdHeader, fri_test::header(kLbrCommandMessageId, sequence++, m.sequence));
+    msg.sub(kCmdHeader, fri_test::header(fri_test::kCommandMessageId, sequence++, m.sequence));
     if (!cd.b.empty()) msg.sub(kCmdCommandData, cd);
     return fri_test::datagram(version, msg);
   }
