@@ -2,7 +2,9 @@
 #   hil.plan     : tools/hil/run.sh, the whole plan in Debian's RT kernel under qemu, results in
 #                  build/hil-test/plan/ (fails, naming the reason, when qemu or the kernel package
 #                  cannot be had: never skipped)
-#   hil.Summary* : test_hil_summary, what a reviewer checks in that run's summary.json (needs hil.plan)
+#   hil.HilSummary.* : test_hil_summary, what a reviewer checks in that run's summary.json (needs hil.plan)
+#   hil.HilRateChoice.* : test_hil_summary, the tcg_slowdown step's rate rule on fixture tick figures
+#                  (run-plan.sh with that step on the host, fixtures/tick_bin/iiwa-mpc): no VM, no label
 #   hil.Faults*  : test_hil_faults: missing kernel image, hung guest, kernel panic, a module that fails
 #                  to load, a failing step: each stops within its timeout, exits non-zero naming the
 #                  cause and leaves no qemu running
@@ -21,7 +23,9 @@ foreach(t summary faults)
     HIL_TEST_DIR="${HIL_TEST_DIR}"
     HIL_FIXTURE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 endforeach()
-gtest_discover_tests(test_hil_summary TEST_PREFIX "hil."
+gtest_discover_tests(test_hil_summary TEST_PREFIX "hil." TEST_FILTER "HilSummary.*"
   PROPERTIES LABELS hil TIMEOUT 60 FIXTURES_REQUIRED hil_plan)
+gtest_discover_tests(test_hil_summary TEST_PREFIX "hil." TEST_FILTER "HilRateChoice.*"
+  PROPERTIES TIMEOUT 120)
 gtest_discover_tests(test_hil_faults TEST_PREFIX "hil."
   PROPERTIES LABELS hil TIMEOUT 600 RUN_SERIAL TRUE)

@@ -1,15 +1,19 @@
 // What the reviewers check in the HIL run's summary.json (hil.plan wrote it: tools/hil/run.sh, the
 // whole plan in Debian's PREEMPT_RT kernel under qemu). The values are the guest's own reports; guest
 // timings are functional evidence only, so no latency or speed bound is asserted here, only that the
-// figures exist, are consistent, and that the functional outcomes hold.
+// figures exist, are consistent, and that the functional outcomes hold. HilRateChoice: the tcg_slowdown
+// step's choice of loop rate and horizon on known tick figures, on this host (no VM, no hil.plan).
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
+
+#include "run_command.hpp"
 
 namespace {
 
@@ -107,24 +111,24 @@ TEST_F(HilSummary, VcanFdRoundTrip) {
   EXPECT_TRUE(s.at("vcan").at("fd_refused_at_mtu_16").get<bool>());
 }
 
-TEST_F(HilSummary, TcgSlowdownMeasuredAndTheChoiceFollowsIt) {
+// The measured figures and the choice's invariants; whether the choice is the rule's is HilRateChoice
+// below (known tick figures through the same step, outcomes computed by hand).
+TEST_F(HilSummary, TcgSlowdownMeasuredAndTheChoiceFits) {
   const json& t = s.at("tick");
   const double factor = s.at("tcg_slowdown").get<double>();
   EXPECT_GT(factor, 0.0);
   EXPECT_NEAR(factor, t.at("guest_compute_p50_us").get<double>() / t.at("host_compute_p50_us").get<double>(), 0.01);
-  // The rule: the highest rate whose period holds `margin` times the (horizon-scaled) tick median measured in the guest.
   const json& g = s.at("guest_loop");
+  EXPECT_EQ(g.at("chosen_by"), "measurement") << g.dump();
   const double rate = g.at("rate_hz").get<double>();
-  const double est = t.at("guest_compute_p50_us").get<double>() * g.at("horizon").get<double>() / t.at("horizon").get<double>();
+  EXPECT_TRUE((std::set<double>{1000, 500, 250, 200, 100, 50, 40}.contains(rate))) << g.dump();
+  const double n0 = t.at("horizon").get<double>(), h = g.at("horizon").get<double>();
+  EXPECT_TRUE(h == n0 || (h < n0 && (h == 20 || h == 15 || h == 10))) << g.dump() << " task horizon " << n0;
+  const double est = t.at("guest_compute_p50_us").get<double>() * h / n0;
   EXPECT_NEAR(g.at("estimated_tick_p50_us").get<double>(), est, 0.1);
-  const double margin = g.at("margin").get<double>();
-  EXPECT_LE(margin * est, 1e6 / rate);
-  if (rate < 1000 && g.at("horizon") == t.at("horizon")) {
-    const double faster = rate >= 500 ? 1000 : rate >= 250 ? 500 : rate >= 200 ? 250 : 200;
-    EXPECT_GT(margin * est, 1e6 / faster) << "a faster rate would have fit";
-  }
+  EXPECT_EQ(g.at("margin").get<double>(), 2.5);
+  EXPECT_LE(2.5 * est, 1e6 / rate) << "the chosen period does not hold 2.5 x the tick median";
 }
-
 TEST_F(HilSummary, CyclictestAndLoopFigures) {
   for (const char* k : {"cyclictest", "loop"}) {
     const json& j = s.at(k);
@@ -180,6 +184,94 @@ TEST_F(HilSummary, ASilentDriveIsDetectedWithinItsHeartbeatTimeout) {
   EXPECT_EQ(d.at("joint"), "A4");
   EXPECT_LE(d.at("detection_cycles").get<double>(), d.at("heartbeat_timeout_cycles").get<double>() + 1.0);
   EXPECT_EQ(d.at("others").size(), 6u);
+}
+
+
+// The rate rule of the tcg_slowdown step (tools/hil/steps/tcg_slowdown.sh, documented there): at the
+// task's horizon the highest of 1000, 500, 250, 200, 100, 50, 40 Hz whose period holds 2.5 times the
+// tick median measured in the guest; only if none fits, 20, 15, 10 nodes (the median scaled with N);
+// else the step fails. Each case runs the real plan runner with that one step on this host
+// (tools/hil/run-plan.sh --steps tcg_slowdown), iiwa-mpc replaced by fixtures/tick_bin/iiwa-mpc, which
+// reports the given tick figures; the expected outcomes are worked out by hand in each case. No VM.
+struct Choice {
+  int exit_code;
+  std::string output;
+  json summary;
+  std::string plan_env;  // what the later steps read (HIL_RATE, HIL_HORIZON)
+};
+
+Choice choose(const std::string& name, double p50_us, int horizon, double host_p50_us) {
+  const fs::path d = fs::path(HIL_TEST_DIR) / "rate-choice" / name;
+  fs::remove_all(d);
+  fs::create_directories(d / "host");
+  // The p99 is 3x the median: a rule on the p99 instead of the median chooses differently in every case.
+  std::ofstream(d / "tick.json") << json{{"compute_us", {{"p50", p50_us}, {"p99", 3 * p50_us}}},
+                                         {"horizon", horizon}, {"deadline_misses", 0}}.dump();
+  std::ofstream(d / "host" / "tick.json") << json{{"compute_us", {{"p50", host_p50_us}}}, {"horizon", horizon}}.dump();
+  const fs::path plan = fs::path(HIL_RUN).parent_path() / "run-plan.sh";
+  const auto r = testing_support::run_command(
+      "env -u HIL_LOOP_RATE -u HIL_LOOP_HORIZON HIL_FIXTURE_TICK=" + (d / "tick.json").string() + " " + plan.string() +
+      " --bin " HIL_FIXTURE_DIR "/tick_bin --out " + (d / "out").string() + " --host-ref " + (d / "host").string() +
+      " --steps tcg_slowdown");
+  std::ifstream env(d / "out" / "plan.env");
+  return {r.exit_code, r.output, load(d / "out" / "summary.json"),
+          std::string(std::istreambuf_iterator<char>(env), std::istreambuf_iterator<char>())};
+}
+
+void expect_choice(const Choice& c, int rate_hz, int horizon, double est_us) {
+  ASSERT_TRUE(c.summary.is_object()) << c.output;
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_EQ(c.summary.value("status", ""), "ok") << c.summary.dump();
+  const json g = c.summary.value("guest_loop", json::object());
+  EXPECT_EQ(g.value("rate_hz", 0), rate_hz) << c.summary.dump();
+  EXPECT_EQ(g.value("horizon", 0), horizon) << c.summary.dump();
+  EXPECT_DOUBLE_EQ(g.value("estimated_tick_p50_us", 0.0), est_us) << c.summary.dump();
+  EXPECT_EQ(g.value("chosen_by", ""), "measurement") << c.summary.dump();
+  const std::string want = "HIL_RATE=" + std::to_string(rate_hz) + "\nHIL_HORIZON=" + std::to_string(horizon) + "\n";
+  EXPECT_EQ(c.plan_env, want) << "the rate and horizon the later steps run at";
+}
+
+// 2.5 x 150 us = 375 us <= 1000 us: 1000 Hz at the task's 30 nodes. Slowdown 150 / 50 = 3.00.
+TEST(HilRateChoice, AFastTickRunsAt1000Hz) {
+  const Choice c = choose("fast", 150, 30, 50);
+  expect_choice(c, 1000, 30, 150.0);
+  EXPECT_DOUBLE_EQ(c.summary.value("tcg_slowdown", 0.0), 3.0) << c.summary.dump();
+}
+
+// 2.5 x 1000 us = 2500 us: more than the 1000 and 2000 us periods, within 4000 us: only 250 Hz (and
+// slower) fits, at 30 nodes. Slowdown 1000 / 40 = 25.00.
+TEST(HilRateChoice, OnlyTheQuarterRateFits) {
+  const Choice c = choose("quarter", 1000, 30, 40);
+  expect_choice(c, 250, 30, 1000.0);
+  EXPECT_DOUBLE_EQ(c.summary.value("tcg_slowdown", 0.0), 25.0) << c.summary.dump();
+}
+
+// The boundary: 2.5 x 400 us = 1000 us is exactly the 1 ms period: it fits (period >= margin x median);
+// 400.5 us (1001.25 us) no longer does: 500 Hz.
+TEST(HilRateChoice, APeriodOfExactlyTheMarginFits) {
+  expect_choice(choose("edge", 400, 30, 40), 1000, 30, 400.0);
+  expect_choice(choose("edge-over", 400.5, 30, 40), 500, 30, 400.5);
+}
+
+// 2.5 x 12000 us = 30000 us: not even 40 Hz (25000 us) at 30 nodes; at 20 nodes the median scales to
+// 8000 us, 2.5 x 8000 = 20000 us = the 50 Hz period: 50 Hz, 20 nodes.
+TEST(HilRateChoice, ShorterHorizonOnlyWhenNoRateFitsTheTasks) {
+  expect_choice(choose("shorter", 12000, 30, 100), 50, 20, 8000.0);
+}
+
+// 40000 us at 30 nodes, 13333.3 us at 10: 2.5 x 13333.3 = 33333 us > 25000 us: nothing fits, the step
+// fails naming why, and no rate is passed on.
+TEST(HilRateChoice, NothingFitsFailsTheStep) {
+  const Choice c = choose("none", 40000, 30, 100);
+  EXPECT_NE(c.exit_code, 0) << c.output;
+  ASSERT_TRUE(c.summary.is_object()) << c.output;
+  EXPECT_EQ(c.summary.value("status", ""), "failed") << c.summary.dump();
+  const json st = c.summary.at("steps").at("tcg_slowdown");
+  EXPECT_FALSE(st.at("ok").get<bool>()) << st.dump();
+  EXPECT_NE(st.at("reason").get<std::string>().find("even 40 Hz with 10 nodes does not fit"), std::string::npos)
+      << st.dump();
+  EXPECT_FALSE(c.summary.contains("guest_loop")) << c.summary.dump();
+  EXPECT_EQ(c.plan_env.find("HIL_RATE"), std::string::npos) << c.plan_env;
 }
 
 }  // namespace
