@@ -308,7 +308,9 @@ TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
   EXPECT_EQ(bad.exit.exit_code, 2);
   EXPECT_NE(bad.err.find("--fault: fault 'silent,node=9,start=1': 'node' must be a whole number in [1, 7]"),
             std::string::npos) << bad.err;
-  if (::access("/proc/net/can/version", F_OK) == 0) return;  // this kernel has SocketCAN
+  if (::access("/proc/net/can/version", F_OK) == 0)  // the checks above ran; the rest needs a kernel without SocketCAN
+    GTEST_SKIP() << "this kernel has SocketCAN (/proc/net/can/version exists): the programs would wait for "
+                    "the bus instead of failing, so the no-SocketCAN error (exit 4) is not checked here";
   for (const std::string& prog : {kDriveSim, kMpc}) {
     std::vector<std::string> argv{prog, "--can-if", "vcan0", "--duration", "1", "--rt", "off"};
     if (prog == kMpc) argv.insert(argv.begin() + 1, {"--transport", "can"});
