@@ -18,12 +18,17 @@ configure:
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# ctest with the arguments $(1) in $(BUILD), then the tests it skipped with their reasons
+# (tests/list_skipped.sh, from this run's LastTest.log; "skipped: none" when none); the exit status is ctest's.
+RUN_CTEST = cd $(BUILD) || exit 2; rm -f Testing/Temporary/LastTest.log; ctest $(1); rc=$$?; \
+  $(CURDIR)/tests/list_skipped.sh Testing/Temporary/LastTest.log; exit $$rc
+
 test: deps build
-	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	@$(call RUN_CTEST,--output-on-failure -j $(JOBS))
 
 # The edit-compile loop: everything but the VM tests (CTest label hil).
 test-quick: deps build
-	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE hil
+	@$(call RUN_CTEST,--output-on-failure -j $(JOBS) -LE hil)
 
 # The test suite under ASan + UBSan (build-asan/) and under TSan (build-tsan/: the threaded and
 # multi-process parts: the log thread and the SPSC ring, the loop, the two programs over UDP). The
