@@ -4,7 +4,7 @@
 #                  cannot be had: never skipped)
 #   hil.HilSummary.* : test_hil_summary, what a reviewer checks in that run's summary.json (needs hil.plan)
 #   hil.HilRateChoice.* : test_hil_summary, the tcg_slowdown step's rate rule on fixture tick figures
-#                  (run-plan.sh with that step on the host, fixtures/tick_bin/iiwa-mpc): no VM, no label
+#                  (run-plan.sh with that step on the host, fixtures/tick_bin/iiwa-mpc-bringup): no VM, no label
 #   hil.Faults*  : test_hil_faults: missing kernel image, hung guest, kernel panic, a module that fails
 #                  to load, a failing step: each stops within its timeout, exits non-zero naming the
 #                  cause and leaves no qemu running

@@ -63,7 +63,7 @@ TEST_F(HilSummary, SameStaticBinaries) {
   ASSERT_TRUE(b.is_object());
   std::vector<std::string> names;
   for (const json& e : b.at("binaries")) names.push_back(e.at("name").get<std::string>());
-  EXPECT_EQ(names, (std::vector<std::string>{"iiwa-mpc", "iiwa-robot-sim", "iiwa-drive-sim"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"iiwa-mpc", "iiwa-mpc-bringup", "iiwa-robot-sim", "iiwa-drive-sim"}));
   for (const json& e : b.at("binaries")) {
     EXPECT_EQ(e.at("sha256"), e.at("host_sha256")) << e.dump();
     EXPECT_TRUE(e.at("static").get<bool>()) << e.dump();
@@ -191,7 +191,7 @@ TEST_F(HilSummary, ASilentDriveIsDetectedWithinItsHeartbeatTimeout) {
 // task's horizon the highest of 1000, 500, 250, 200, 100, 50, 40 Hz whose period holds 2.5 times the
 // tick median measured in the guest; only if none fits, 20, 15, 10 nodes (the median scaled with N);
 // else the step fails. Each case runs the real plan runner with that one step on this host
-// (tools/hil/run-plan.sh --steps tcg_slowdown), iiwa-mpc replaced by fixtures/tick_bin/iiwa-mpc, which
+// (tools/hil/run-plan.sh --steps tcg_slowdown), iiwa-mpc-bringup replaced by fixtures/tick_bin/iiwa-mpc-bringup, which
 // reports the given tick figures; the expected outcomes are worked out by hand in each case. No VM.
 struct Choice {
   int exit_code;
