@@ -26,11 +26,10 @@ bool HookFault::active(double t, bool& fired_once) const noexcept {
 
 bool parse_hook_fault(const std::string& text, HookFault& out, std::string& error) {
   shell::FaultSpec s;
-  if (!shell::FaultSpec::parse(text, s, error)) return false;
+  int kind = 0;
+  if (!shell::FaultSpec::parse(text, kKindNames, s, kind, error)) return false;
   out = HookFault{};
   out.text = text;
-  int kind = 0;
-  if (!s.kind_index(kKindNames, kind, error)) return false;
   out.kind = static_cast<InjectedFault>(kind);
   if (!s.required_number("start", 0.0, 1e7, out.start_s, error) || !s.number("dur", 0.0, 1e7, 0.0, out.duration_s, error))
     return false;

@@ -72,14 +72,15 @@ class FaultHooks final : public iiwa_mpc::Hooks {
   std::vector<std::string> specs_;
 };
 
+constexpr const char* kHelp =
+    "iiwa-mpc-bringup: iiwa-mpc with the in-process simulated arm (--transport sim) and fault injection "
+    "(--inject-fault); never on a robot. Example:\n"
+    "  iiwa-mpc-bringup --transport sim --duration 10 --rt warn --report report.json";
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  iiwa_mpc::ProgramSpec spec = iiwa_mpc::deployable_program(
-      "iiwa-mpc-bringup",
-      "iiwa-mpc-bringup: iiwa-mpc with the in-process simulated arm (--transport sim) and fault injection "
-      "(--inject-fault); never on a robot. Example:\n"
-      "  iiwa-mpc-bringup --transport sim --duration 10 --rt warn --report report.json");
+  iiwa_mpc::ProgramSpec spec = iiwa_mpc::deployable_program("iiwa-mpc-bringup", kHelp);
   spec.transports.insert(spec.transports.begin(), std::make_unique<SimKind>());
   spec.hooks = std::make_unique<FaultHooks>();
   spec.offers_unpaced = true;

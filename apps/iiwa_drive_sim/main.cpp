@@ -77,9 +77,8 @@ struct DriveFault {
 // silent,node=N,start=T | emcy,node=N,start=T | startup-fault,node=N; false + error naming the key.
 bool parse_fault(const std::string& text, DriveFault& f, std::string& error) {
   shell::FaultSpec s;
-  if (!shell::FaultSpec::parse(text, s, error)) return false;
   int kind = 0;
-  if (!s.kind_index(kFaultNames, kind, error)) return false;
+  if (!shell::FaultSpec::parse(text, kFaultNames, s, kind, error)) return false;
   f.kind = static_cast<FaultKind>(kind);
   long long node = 0;
   if (!s.required_integer("node", 1, can::kNumDrives, node, error)) return false;
@@ -332,10 +331,7 @@ ExitCode run(const Options& o) {
   rt::CycleStatsConfig scfg;
   scfg.sample_capacity = rt::recent_sample_capacity(o.length.max_cycles(o.rate_hz));
   rt::CycleStats stats(scfg);
-  loop::LoopReport lr;
-  lr.tool = "iiwa-drive-sim";
-  lr.rate_hz = o.rate_hz;
-  lr.rt = rt::setup_realtime_reporting(o.rt.config(), "iiwa-drive-sim");
+  loop::LoopReport lr = shell::start_realtime("iiwa-drive-sim", o.rate_hz, o.rt);
   if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
   start_drives(b);
   std::cerr << "iiwa-drive-sim: 7 drives (nodes 1-7) on " << o.can_if << ", " << o.rate_hz << " Hz\n";

@@ -10,11 +10,9 @@
 // iiwa-mpc-bringup (apps/bringup/), not here.
 #include "program.hpp"
 
-int main(int argc, char** argv) {
-  iiwa_mpc::ProgramSpec spec = iiwa_mpc::deployable_program(
-      "iiwa-mpc",
-      "iiwa-mpc: 1 kHz full-dynamics MPC for the KUKA LBR iiwa 14 (FRI client or CAN FD drive bus). Examples:\n"
-      "  iiwa-mpc --transport fri --port 30200 --duration 10 --rt warn --report report.json\n"
-      "  iiwa-mpc --transport can --can-if vcan0 --duration 10 --rt enforce --report r.json --can-log bus.log");
-  return iiwa_mpc::run_program(spec, argc, argv);
-}
+constexpr const char* kHelp =
+    "iiwa-mpc: 1 kHz full-dynamics MPC for the KUKA LBR iiwa 14 (FRI client or CAN FD drive bus). Examples:\n"
+    "  iiwa-mpc --transport fri --port 30200 --duration 10 --rt warn --report report.json\n"
+    "  iiwa-mpc --transport can --can-if vcan0 --duration 10 --rt enforce --report r.json --can-log bus.log";
+
+int main(int argc, char** argv) { return iiwa_mpc::run_program(iiwa_mpc::deployable_program("iiwa-mpc", kHelp), argc, argv); }

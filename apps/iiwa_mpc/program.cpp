@@ -206,10 +206,7 @@ ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
     std::cerr << spec.name << ": " << error << "\n";
     return ExitCode::IoError;
   }
-  loop::LoopReport lr;
-  lr.tool = spec.name;
-  lr.rate_hz = o.rate_hz;
-  lr.rt = rt::setup_realtime_reporting(o.rt.config(), spec.name);
+  loop::LoopReport lr = shell::start_realtime(spec.name, o.rate_hz, o.rt);
   if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
   loop::Measurement first;
   if (const ExitCode rc = connect(o, spec.name, s, first); rc != ExitCode::Ok) return rc;
@@ -231,7 +228,7 @@ ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
 
 }  // namespace
 
-int run_program(ProgramSpec& spec, int argc, char** argv) {
+int run_program(const ProgramSpec& spec, int argc, char** argv) {
   Options o;
   o.transport = spec.transports.front()->name();
   CLI::App app{spec.description};

@@ -56,7 +56,7 @@ struct ProgramSpec {
   bool offers_unpaced = false;  // --pace none: cycles back to back (a transport the robot does not pace)
 };
 
-int run_program(ProgramSpec& spec, int argc, char** argv);
+int run_program(const ProgramSpec& spec, int argc, char** argv);
 
 // The deployable program: the FRI client (the default) and the drive bus (transports.cpp), no hooks.
 ProgramSpec deployable_program(const char* name, std::string description);

@@ -414,10 +414,7 @@ ExitCode run(const Options& o) {
   rt::CycleStatsConfig scfg;
   scfg.sample_capacity = rt::recent_sample_capacity(o.length.max_cycles(o.rate_hz));
   rt::CycleStats stats(scfg);
-  loop::LoopReport lr;
-  lr.tool = "iiwa-robot-sim";
-  lr.rate_hz = o.rate_hz;
-  lr.rt = rt::setup_realtime_reporting(o.rt.config(), "iiwa-robot-sim");
+  loop::LoopReport lr = shell::start_realtime("iiwa-robot-sim", o.rate_hz, o.rt);
   if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
   std::cerr << "iiwa-robot-sim: sending monitoring messages to " << client.to_string().data() << " every "
             << 1000.0 / o.rate_hz << " ms\n";

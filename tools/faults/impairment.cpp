@@ -47,12 +47,11 @@ bool read_keys(shell::FaultSpec& s, LinkFault& f, std::string& error) {
 
 bool parse_fault(const std::string& text, LinkFault& out, std::string& error) {
   shell::FaultSpec s;
-  if (!shell::FaultSpec::parse(text, s, error)) return false;
-  out = LinkFault{};
-  out.text = text;
   int kind = 0;
-  if (!s.kind_index(kKindNames, kind, error)) return false;
+  if (!shell::FaultSpec::parse(text, kKindNames, s, kind, error)) return false;
+  out = LinkFault{};
   out.kind = static_cast<Kind>(kind);
+  out.text = text;
   return read_keys(s, out, error) && s.finish(error);
 }
 

@@ -25,6 +25,11 @@ bool FaultSpec::parse(const std::string& text, FaultSpec& out, std::string& erro
   return true;
 }
 
+bool FaultSpec::parse(const std::string& text, std::span<const char* const> kinds, FaultSpec& out, int& kind,
+                      std::string& error) {
+  return parse(text, out, error) && out.kind_index(kinds, kind, error);
+}
+
 bool FaultSpec::kind_index(std::span<const char* const> kinds, int& index, std::string& error) const {
   std::ostringstream list;
   int i = 0;

@@ -13,6 +13,14 @@ rt::RtConfig RealtimeOptions::config() const {
   return c;
 }
 
+loop::LoopReport start_realtime(const char* program, double rate_hz, const RealtimeOptions& o) {
+  loop::LoopReport lr;
+  lr.tool = program;
+  lr.rate_hz = rate_hz;
+  lr.rt = rt::setup_realtime_reporting(o.config(), program);
+  return lr;
+}
+
 void add_realtime_options(CLI::App& app, RealtimeOptions& o) {
   app.add_option("--priority", o.priority, "SCHED_FIFO priority of the loop thread")
       ->check(CLI::Range(1, 99))->capture_default_str();

@@ -94,14 +94,16 @@ class CanTransport final : public Transport {
  public:
   CanTransport(const CanTransportConfig& c, can::Port& port);
 
+  // The bus: no robot controller adds gravity (the wire carries the whole torque); SYNC sets the pace.
   const char* name() const noexcept override { return "can"; }
+  bool robot_adds_gravity() const noexcept override { return false; }
+  bool paced_by_robot() const noexcept override { return true; }
+
   std::string describe_start() const override;
   bool start(double timeout_s, Measurement& first, std::string& error) override;
   std::string describe() const override;
   RxStatus receive(std::int64_t deadline_ns, Measurement& m) noexcept override;
   bool send(const VectorQ& tau_wire) noexcept override;
-  bool robot_adds_gravity() const noexcept override { return false; }
-  bool paced_by_robot() const noexcept override { return true; }
   bool may_command() const noexcept override;
   std::uint8_t state_code() const noexcept override { return static_cast<std::uint8_t>(phase_); }
   const char* state_name() const noexcept override;

@@ -23,12 +23,13 @@ class ReachTask final : public Task {
   // Throws std::invalid_argument naming the field of invalid parameters.
   explicit ReachTask(const ReachParams& p);
 
-  const char* kind() const noexcept override { return "reach"; }
-  EeObjective objective(double t, double delta) const noexcept override;
-  Vector3 target(double) const noexcept override { return p_.target; }
-  Checkpoint checkpoint(long i) const noexcept override;
-  double period() const noexcept override { return 0.0; }
   const ReachParams& params() const noexcept { return p_; }
+  const char* kind() const noexcept override { return "reach"; }
+  // One target at all times, no repetition.
+  Vector3 target(double) const noexcept override { return p_.target; }
+  double period() const noexcept override { return 0.0; }
+  EeObjective objective(double t, double delta) const noexcept override;
+  Checkpoint checkpoint(long i) const noexcept override;
 
  private:
   ReachParams p_;

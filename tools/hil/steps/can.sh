@@ -33,30 +33,12 @@ inject=(
 )
 for f in "${inject[@]}"; do cansend "$can_dev" "$f" || fail "cansend $can_dev $f failed"; done
 printf '%s\n' "${inject[@]}" >"$HIL_OUT/injected.txt"
-mrc=0; wait "$mpc_pid" || mrc=$?
-sleep 0.5
-kill -TERM "$sim_pid" 2>/dev/null || true
-src=0; wait "$sim_pid" || src=$?
-can_dump_stop
-sed 's/^/mpc:    /' "$HIL_OUT/mpc.log"
-sed 's/^/drives: /' "$HIL_OUT/drives.log"
+can_finish 0.5
 [[ -s "$HIL_OUT/mpc.json" ]] || fail "iiwa-mpc exited $mrc without a report: $(tail -n 1 "$HIL_OUT/mpc.log")"
 [[ -s "$HIL_OUT/drives.json" ]] || fail "iiwa-drive-sim exited $src without a report: $(tail -n 1 "$HIL_OUT/drives.log")"
 
 # Arrivals judged: a whole half cycle of operational commanding (session_state 3) before them.
-jq -r '.arrivals | to_entries[] | "\(.key) \(.value.t)"' "$HIL_OUT/mpc.json" >"$HIL_OUT/arrival_times.txt"
-awk -F, -v h="$half_cycle" '
-  FNR == NR { split($0, a, " "); idx[++n] = a[1]; ta[n] = a[2]; next }
-  FNR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "t") tc = i; if ($i == "session_state") sc = i }; next }
-  { t[++m] = $tc; s[m] = $sc }
-  END {
-    for (k = 1; k <= n; ++k) {
-      if (idx[k] == 0) continue
-      any = 0; ok = 1
-      for (i = 1; i <= m; ++i) if (t[i] >= ta[k] - h + 0.002 && t[i] <= ta[k]) { any = 1; if (s[i] != 3) ok = 0 }
-      if (any && ok) print idx[k]
-    }
-  }' "$HIL_OUT/arrival_times.txt" "$HIL_OUT/mpc.csv" >"$HIL_OUT/judged.txt"
+judged_arrivals "$HIL_OUT/mpc.json" "$HIL_OUT/mpc.csv" 3 "$half_cycle" >"$HIL_OUT/judged.txt" 2>/dev/null
 judged="$(jq -R -s 'split("\n") | map(select(length > 0) | tonumber)' "$HIL_OUT/judged.txt")"
 
 # The controller's bus log against candump's: every line (frame) of ours is one of candump's.

@@ -93,5 +93,19 @@ can_wait_commanding() {  # can_wait_commanding N SECONDS
   fail "no $n enabled command frames on $can_dev within $t s: $(tail -n 3 "$HIL_OUT/mpc.log")"
 }
 
+# can_finish LINGER_S: waits for the controller (exit code in $mrc), lets the drives run LINGER_S more,
+# stops them (exit code in $src) and candump, and prints both programs' logs.
+can_finish() {
+  mrc=0
+  wait "$mpc_pid" || mrc=$?
+  sleep "$1"
+  kill -TERM "$sim_pid" 2>/dev/null || true
+  src=0
+  wait "$sim_pid" || src=$?
+  can_dump_stop
+  sed 's/^/mpc:    /' "$HIL_OUT/mpc.log"
+  sed 's/^/drives: /' "$HIL_OUT/drives.log"
+}
+
 # Timestamps (s) of the candump lines whose frame matches the extended regex.
 can_times() { awk -v re="$1" '$3 ~ re {gsub(/[()]/, "", $1); print $1}' "$HIL_OUT/candump.log"; }

@@ -14,13 +14,7 @@ can_dump_start
 can_drive_sim 120 --fault "silent,node=${node},start=1"
 can_mpc 60
 can_wait_commanding 100 60
-mrc=0; wait "$mpc_pid" || mrc=$?
-sleep 1
-kill -TERM "$sim_pid" 2>/dev/null || true
-src=0; wait "$sim_pid" || src=$?
-can_dump_stop
-sed 's/^/mpc:    /' "$HIL_OUT/mpc.log"
-sed 's/^/drives: /' "$HIL_OUT/drives.log"
+can_finish 1
 [[ -s "$HIL_OUT/mpc.json" && -s "$HIL_OUT/drives.json" ]] || fail "a report is missing (iiwa-mpc $mrc, iiwa-drive-sim $src)"
 jq --slurpfile d "$HIL_OUT/drives.json" --argjson node "$node" --argjson mrc "$mrc" '
   ($d[0]) as $drv | .can as $c | ($drv.period_s) as $p |

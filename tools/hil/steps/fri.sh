@@ -46,21 +46,8 @@ sed 's/^/robot:  /' "$HIL_OUT/robot.log"
 [[ -s "$HIL_OUT/client.json" ]] || fail "iiwa-mpc exited $crc without a report: $(tail -n 1 "$HIL_OUT/client.log")"
 [[ -s "$HIL_OUT/robot.json" ]] || fail "iiwa-robot-sim exited $rrc without a report: $(tail -n 1 "$HIL_OUT/robot.log")"
 
-# Which arrivals followed a whole half cycle of COMMANDING_ACTIVE (the client's per-cycle log).
-jq -r '.arrivals | to_entries[] | "\(.key) \(.value.t)"' "$HIL_OUT/client.json" >"$HIL_OUT/arrival_times.txt"
-awk -F, -v h="$half_cycle" '
-  FNR == NR { split($0, a, " "); idx[++n] = a[1]; ta[n] = a[2]; next }
-  FNR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "t") tc = i; if ($i == "session_state") sc = i }; next }
-  { t[++m] = $tc; s[m] = $sc; if ($sc == 4) active = 1 }
-  END {
-    for (k = 1; k <= n; ++k) {
-      if (idx[k] == 0) continue  # the first arrival comes from the start pose
-      any = 0; ok = 1
-      for (i = 1; i <= m; ++i) if (t[i] >= ta[k] - h + 0.002 && t[i] <= ta[k]) { any = 1; if (s[i] != 4) ok = 0 }
-      if (any && ok) print idx[k]
-    }
-    print (active ? "reached" : "never") > "/dev/stderr"
-  }' "$HIL_OUT/arrival_times.txt" "$HIL_OUT/client.csv" >"$HIL_OUT/judged.txt" 2>"$HIL_OUT/active.txt"
+# Which arrivals followed a whole half cycle of COMMANDING_ACTIVE (4; the client's per-cycle log).
+judged_arrivals "$HIL_OUT/client.json" "$HIL_OUT/client.csv" 4 "$half_cycle" >"$HIL_OUT/judged.txt" 2>"$HIL_OUT/active.txt"
 reached=false
 [[ "$(cat "$HIL_OUT/active.txt")" == reached ]] && reached=true
 judged="$(jq -R -s 'split("\n") | map(select(length > 0) | tonumber)' "$HIL_OUT/judged.txt")"

@@ -81,3 +81,24 @@ start_fri_client() {
   done
   fail "iiwa-mpc did not start: $(tail -n 2 "$log")"
 }
+
+# judged_arrivals REPORT LOG STATE HALF_S: the indices of the report's arrivals that followed a whole half
+# cycle (HALF_S) in which every cycle of the per-cycle LOG (loop/cycle_log.hpp's columns) had
+# session_state STATE (commanding); the first arrival (from the start pose) is never judged. One index a
+# line on stdout; "reached" or "never" on stderr: whether the log ever shows STATE.
+judged_arrivals() {
+  jq -r '.arrivals | to_entries[] | "\(.key) \(.value.t)"' "$1" >"$HIL_OUT/arrival_times.txt"
+  awk -F, -v h="$4" -v want="$3" '
+    FNR == NR { split($0, a, " "); idx[++n] = a[1]; ta[n] = a[2]; next }
+    FNR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "t") tc = i; if ($i == "session_state") sc = i }; next }
+    { t[++m] = $tc; s[m] = $sc; if ($sc == want) active = 1 }
+    END {
+      for (k = 1; k <= n; ++k) {
+        if (idx[k] == 0) continue
+        any = 0; ok = 1
+        for (i = 1; i <= m; ++i) if (t[i] >= ta[k] - h + 0.002 && t[i] <= ta[k]) { any = 1; if (s[i] != want) ok = 0 }
+        if (any && ok) print idx[k]
+      }
+      print (active ? "reached" : "never") > "/dev/stderr"
+    }' "$HIL_OUT/arrival_times.txt" "$2"
+}

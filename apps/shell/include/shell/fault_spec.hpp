@@ -21,6 +21,9 @@ class FaultSpec {
  public:
   // false + error for a spec that is not KIND[,KEY=VALUE]...
   static bool parse(const std::string& text, FaultSpec& out, std::string& error);
+  // The same, and the kind's index in `kinds` (a program's table of its kinds' names).
+  static bool parse(const std::string& text, std::span<const char* const> kinds, FaultSpec& out, int& kind,
+                    std::string& error);
 
   const std::string& text() const noexcept { return text_; }
   const std::string& kind() const noexcept { return kind_; }

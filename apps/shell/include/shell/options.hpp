@@ -5,6 +5,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <loop/report.hpp>
 #include <optional>
 #include <rt/setup.hpp>
 #include <string>
@@ -22,6 +23,11 @@ struct RealtimeOptions {
   rt::RtConfig config() const;
 };
 void add_realtime_options(CLI::App& app, RealtimeOptions& o);
+
+// The real-time set-up of a loop program's thread (rt::setup_realtime_reporting: the warn lines or the
+// enforce failure on stderr) and the start of its loop report. The caller ends with RealtimeSetup when
+// report.rt.must_abort().
+loop::LoopReport start_realtime(const char* program, double rate_hz, const RealtimeOptions& o);
 
 // --duration S (default duration_s; < 0: until SIGINT/SIGTERM) or --cycles N (with_cycles).
 struct RunLength {
