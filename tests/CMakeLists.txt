@@ -103,7 +103,8 @@ if(TARGET iiwa-sim)
   target_link_libraries(test_iiwa_sim_cli PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
   add_dependencies(test_iiwa_sim_cli iiwa-sim)
   target_compile_definitions(test_iiwa_sim_cli PRIVATE IIWA_SIM_EXE="$<TARGET_FILE:iiwa-sim>"
-    IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
+    IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml"
+    IIWA_REACH_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/reach.yaml")
   gtest_discover_tests(test_iiwa_sim_cli)
 endif()
 

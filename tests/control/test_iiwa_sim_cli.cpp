@@ -37,6 +37,22 @@ TEST(IiwaSimCli, ClosedLoopSummaryHasTheReviewedKeys) {
   EXPECT_GT(j["running_cost"].get<double>(), 0.0);
 }
 
+// A second task file whose task is of another kind (robot/tasks/reach.yaml: reach and hold) runs with
+// the same programs, nothing in solver/ or control/ knowing the kind: the summary names it, and the end
+// effector holds the target within 1 mm at every checkpoint after the first second.
+TEST(IiwaSimCli, TheReachTaskFileRuns) {
+  const auto dir = testing_support::fresh_dir("iiwa-sim-reach");
+  const auto json = dir / "reach.json";
+  const auto r = run_command(std::string(IIWA_SIM_EXE) + " --config " + IIWA_REACH_TASK + " --duration 3 --quiet --json " +
+                             json.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json(json);
+  EXPECT_EQ(j["task"], "reach");
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["arrivals"].size(), 3u);
+  for (std::size_t i = 1; i < 3; ++i) EXPECT_LT(j["arrivals"][i]["ee_error_mm"].get<double>(), 1.0) << i;
+}
+
 TEST(IiwaSimCli, OptionsAndOverridesReachTheRun) {
   const auto dir = testing_support::fresh_dir("iiwa-sim-opts");
   const auto json = dir / "ol.json";
