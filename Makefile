@@ -54,9 +54,9 @@ test-asan: deps
 	  else echo "no ASan/UBSan/LSan report"; fi
 # TSan covers the threads: the loop with its log thread and SPSC ring, the two-process tests (the programs
 # they run), FRI and CAN; only those targets are built (the dynamics and solver have no threads).
-TSAN_TARGETS = test_rt test_loop_cycle test_loop_fault_hooks test_fri_client_session test_fri_codec test_fri_exchange \
+TSAN_TARGETS = test_rt test_loop_cycle test_fault_hooks test_fri_client_session test_fri_codec test_fri_exchange \
   test_fri_framing test_fri_fuzz test_fri_golden test_fri_kuka_client test_fri_robot_session test_fri_udp \
-  test_can_protocol test_can_bus test_apps_cli test_apps_fri iiwa-mpc iiwa-robot-sim iiwa-drive-sim iiwa-fault-proxy
+  test_can_protocol test_can_bus test_apps_cli test_apps_fri iiwa-mpc iiwa-mpc-bringup iiwa-robot-sim iiwa-drive-sim iiwa-fault-proxy
 # Every process's TSan report goes to build-tsan/tsan-reports/ (the two-process tests' programs too), and
 # any report fails the target. Under TSan the MPC runs 5-15x slower (compute p99 627 us at N = 30), so the
 # tests that judge the 1 kHz loop's timing or tracking (two programs over UDP at 1 kHz, a real 1 kHz loop)
@@ -77,7 +77,8 @@ test-tsan: deps
 # from its seed corpus; new interesting inputs go to build-fuzz/corpus/ (tools/fuzz/run.sh).
 FUZZ_RUNS ?= 1000000
 FUZZ_MAX_SECONDS ?= 1200
-fuzz: deps
+fuzz:
+	@tools/install-deps.sh fuzz
 	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DIIWA_ISA=$(ISA) -DIIWA_FUZZ=ON $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-fuzz -j $(JOBS) --target $$(ls tests/fuzz/fuzz_*.cpp | sed 's|.*/\(fuzz_[a-z_]*\)\.cpp|\1|' | tr '\n' ' ')
 	@tools/fuzz/run.sh build-fuzz $(FUZZ_RUNS) $(FUZZ_MAX_SECONDS)
@@ -95,9 +96,9 @@ hil: deps build
 
 # Benchmarks run on a -march=native build (build-native/), as the anchors (Pinocchio, Crocoddyl) were
 # measured; BENCH_ISA=x86-64-v3 measures the deployable ISA instead (build/).
-# Before a run, as root, the page cache is written back and dropped: on this VM a binary read from the
-# pages its linker just wrote ran the MPC tick up to 75 % slower than the same bytes read afresh
-# (README, Speed). BENCH_KEEP_CACHE=1 skips it.
+# Before a run, as root, the page cache is written back and dropped: a binary run from the pages its
+# linker just wrote measures slower than the same bytes read afresh on this VM (bench/README.md).
+# BENCH_KEEP_CACHE=1 skips it.
 BENCH_ISA ?= native
 BENCH_BUILD = build$(if $(filter native,$(BENCH_ISA)),-native,)
 BENCH_BUILD_BENCH = cmake -S . -B $(BENCH_BUILD) -DIIWA_ISA=$(BENCH_ISA) $(CMAKE_ARGS) >/dev/null && \

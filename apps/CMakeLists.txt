@@ -16,7 +16,7 @@ target_link_libraries(iiwa-sim PRIVATE iiwa_closed_loop iiwa_shell)
 
 # --- the real-time programs: fully static (`file build/bin/iiwa-mpc` says "statically linked"; copy
 # them to the RT machine). iiwa-mpc links the controller, the loop, its two transports and the shell:
-# no simulator, no fault injection (tests/apps/test_deployable.cpp checks its link line and symbols).
+# no simulator, no fault injection (tests/apps/test_apps_cli.cpp, AppsCli.DeployableMpcHasNoBringUpCode, checks its link line, symbols and options).
 function(iiwa_static_program target)
   if(IIWA_STATIC_APPS)  # sanitizer builds link dynamically
     target_link_options(${target} PRIVATE -static)

@@ -48,7 +48,7 @@ target_compile_definitions(test_dyncheck_cli PRIVATE
   REFERENCE_FILE="${IIWA_SHARED_DIR}/reference/iiwa14_pinocchio_public.json")
 gtest_discover_tests(test_dyncheck_cli)
 
-# The issue's acceptance command itself.
+# The checker as users run it on the reference file: exit 0 iff every error <= 1e-9.
 add_test(NAME dyncheck_pinocchio_public
   COMMAND iiwa-dyncheck ${IIWA_SHARED_DIR}/reference/iiwa14_pinocchio_public.json)
 

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Prints the benchmark medians beside the anchors (Pinocchio 3.7 / Crocoddyl, measured side by side on
 this machine kind: bench/anchors.json, from ../shared/PERFORMANCE.md) and the speed targets of the
-project (issue 14), each with its verdict.
+project, each with its verdict.
 
 Usage: /usr/bin/python3 tools/bench_summary.py GOOGLE_BENCHMARK_JSON [GOOGLE_BENCHMARK_JSON ...]
                                              [--anchors ANCHORS_JSON]"""

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the project needs, skipping those already present (idempotent).
-# Called by `make test`, `make demo` and `make bench`; safe to run by hand.
+# Called by `make test`, `make demo` and `make bench` (`tools/install-deps.sh fuzz` by `make fuzz`); safe to
+# run by hand.
 set -euo pipefail
 
 packages=(
@@ -20,6 +21,9 @@ packages=(
                                                  # is downloaded, not installed: tools/hil/fetch-kernel.sh)
   linux-libc-dev                                 # SocketCAN headers (linux/can.h, the drive bus)
 )
+
+# `make fuzz` also needs clang's libFuzzer and sanitizer runtimes.
+[[ "${1:-}" == fuzz ]] && packages+=(clang libclang-rt-14-dev)
 
 missing=()
 for p in "${packages[@]}"; do

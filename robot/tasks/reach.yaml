@@ -58,7 +58,7 @@ tsid:                    # baseline (Appendix eq. 19)
   w_post: 1.0e-2
   w_tau: 1.0e-4
 
-guard:                   # the command guard between the controller and the robot (control/command_guard.hpp)
+guard:                   # the command guard between the controller and the robot (safety/command_guard.hpp)
   # torque_limit: [...]  # optional, N m per joint, tighter than the URDF effort limits (default: the URDF's)
   torque_rate_limit: 2.0e4 # N m/s per joint on the sent torque (20 N m per 1 ms cycle)
   position_margin: 0.05  # rad a measured joint may be beyond its URDF position limit before the guard trips

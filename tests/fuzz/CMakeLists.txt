@@ -1,4 +1,4 @@
-# Fuzz targets (issue 13): each target's source defines LLVMFuzzerTestOneInput.
+# Fuzz targets: each target's source defines LLVMFuzzerTestOneInput.
 #   make test : fuzz_replay_<target> replays the seed corpus (tests/fuzz/corpus/<target>/ and the
 #               project's own valid inputs) with the normal compiler: CTest fuzz.replay.<target>
 #   make fuzz : a clang build (build-fuzz/, -DIIWA_FUZZ=ON) links the same sources with libFuzzer,

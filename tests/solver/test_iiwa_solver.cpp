@@ -1,6 +1,6 @@
 // FDDP on the iiwa 14: zero allocations (cold solve, MPC ticks, box-FDDP, weight updates), monotone cost
 // on a feasible start, gaps closing from an infeasible warm start, box-FDDP bounds and optimality,
-// inactive bounds = unconstrained, the pick-and-place weight schedule.
+// inactive bounds = unconstrained, warm-started ticks under the time-varying weights of a task.
 #include <gtest/gtest.h>
 
 #include <cmath>

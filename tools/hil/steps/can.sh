@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Step can: iiwa-mpc --transport can (the bus master) and iiwa-drive-sim (seven CiA 402 drives around the
-# simulated arm) as two processes over a CAN FD vcan, both --rt enforce, for HIL_CAN_SECONDS (default 8;
+# simulated arm) as two processes over a CAN FD vcan, both --rt enforce, for HIL_CAN_SECONDS (default 5;
 # the controller's run). Half-way, malformed frames are injected with cansend (an unknown id, a 29-bit
 # id, feedback from node 8 that does not exist, short feedback from node 1, a short EMCY, a short command
 # PDO). Passes when: both exit 0; the controller's status is ok; 0 frames lost; the injected frames are
