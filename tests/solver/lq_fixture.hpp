@@ -74,6 +74,82 @@ struct DenseSolution {
   std::vector<VectorU> us;
 };
 
+// The cost of node k of `pr` at z = (x_k, u_k) (the terminal node: z = x_N) and, for a running node,
+// the next state.
+struct NodeValue {
+  const RobotModel& robot;
+  const OcpProblem& pr;
+  int k;
+  bool terminal() const { return k == pr.N; }
+  int size() const { return terminal() ? kNx : kNx + kNu; }
+  double operator()(const Eigen::VectorXd& z, VectorX* xnext) const {
+    const NodeCosts& c = pr.node(k);
+    const VectorX x = z.head(kNx);
+    if (terminal()) return terminal_calc(robot, c, x);
+    const VectorU u = z.tail(kNu);
+    VectorX xn;
+    const double l = running_calc(robot, c, pr.dt, x, u, xn);
+    if (xnext) *xnext = xn;
+    return l;
+  }
+};
+
+// Adds the node's cost to the QP's Hessian H and gradient g at offset `off`: differences of the
+// values around z = 0 with step 1 (exact for a quadratic).
+inline void add_node_cost(const NodeValue& value, int off, Eigen::MatrixXd& H, Eigen::VectorXd& g) {
+  const int n = value.size();
+  const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(n);
+  const double f0 = value(z0, nullptr);
+  Eigen::VectorXd fp(n), fm(n);
+  for (int i = 0; i < n; ++i) {
+    Eigen::VectorXd e = z0;
+    e(i) = 1.0;
+    fp(i) = value(e, nullptr);
+    fm(i) = value(-e, nullptr);
+  }
+  Eigen::MatrixXd Hk(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Eigen::VectorXd e = z0;
+      e(i) += 1.0;
+      e(j) += 1.0;
+      Hk(i, j) = value(e, nullptr) - fp(i) - fp(j) + f0;
+    }
+  H.block(off, off, n, n) += 0.5 * (Hk + Hk.transpose());
+  g.segment(off, n) += 0.5 * (fp - fm);
+}
+
+// Writes the running node's dynamics into the constraint rows from `row` on: x_{k+1} - F z_k = c0,
+// with z_k at column `off` (F from differences with step 1, exact for affine dynamics).
+inline void add_node_dynamics(const NodeValue& value, int off, int row, Eigen::MatrixXd& A, Eigen::VectorXd& b) {
+  constexpr int nr = kNx + kNu;
+  const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(nr);
+  VectorX c0;
+  value(z0, &c0);
+  A.block(row, off + nr, kNx, kNx).setIdentity();
+  for (int i = 0; i < nr; ++i) {
+    Eigen::VectorXd e = z0;
+    e(i) = 1.0;
+    VectorX xi;
+    value(e, &xi);
+    A.block(row, off + i, kNx, 1) = -(xi - c0);
+  }
+  b.segment(row, kNx) = c0;
+}
+
+// The solution z of min 1/2 z'Hz + g'z subject to Az = b, from the dense KKT system.
+inline Eigen::VectorXd solve_kkt(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
+                                 const Eigen::VectorXd& b) {
+  const auto nz = H.rows(), nc = A.rows();
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nz + nc, nz + nc);
+  K.topLeftCorner(nz, nz) = H;
+  K.topRightCorner(nz, nc) = A.transpose();
+  K.bottomLeftCorner(nc, nz) = A;
+  Eigen::VectorXd rhs(nz + nc);
+  rhs << -g, b;
+  return K.fullPivLu().solve(rhs);
+}
+
 // Equality-constrained QP in z = (x_0, u_0, ..., x_{N-1}, u_{N-1}, x_N), solved with a dense KKT system.
 inline DenseSolution solve_dense(const RobotModel& robot, const OcpProblem& pr) {
   const int N = pr.N;
@@ -87,61 +163,11 @@ inline DenseSolution solve_dense(const RobotModel& robot, const OcpProblem& pr) 
   b.head(kNx) = pr.x0;
   constexpr int nr = kNx + kNu;
   for (int k = 0; k <= N; ++k) {
-    const bool term = k == N;
-    const int n = term ? kNx : nr;
-    const NodeCosts& c = pr.node(k);
-    auto value = [&](const Eigen::VectorXd& z, VectorX* xnext) {
-      const VectorX x = z.head(kNx);
-      if (term) return terminal_calc(robot, c, x);
-      const VectorU u = z.tail(kNu);
-      VectorX xn;
-      const double l = running_calc(robot, c, pr.dt, x, u, xn);
-      if (xnext) *xnext = xn;
-      return l;
-    };
-    const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(n);
-    const double f0 = value(z0, nullptr);
-    Eigen::VectorXd fp(n), fm(n);
-    for (int i = 0; i < n; ++i) {
-      Eigen::VectorXd e = z0;
-      e(i) = 1.0;
-      fp(i) = value(e, nullptr);
-      fm(i) = value(-e, nullptr);
-    }
-    Eigen::MatrixXd Hk(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) {
-        Eigen::VectorXd e = z0;
-        e(i) += 1.0;
-        e(j) += 1.0;
-        Hk(i, j) = value(e, nullptr) - fp(i) - fp(j) + f0;
-      }
-    const int off = k * nr;
-    H.block(off, off, n, n) += 0.5 * (Hk + Hk.transpose());
-    g.segment(off, n) += 0.5 * (fp - fm);
-    if (!term) {
-      VectorX c0;
-      value(z0, &c0);
-      // x_{k+1} - F z_k = c0
-      const int row = (k + 1) * kNx;
-      A.block(row, off + nr, kNx, kNx).setIdentity();
-      for (int i = 0; i < nr; ++i) {
-        Eigen::VectorXd e = z0;
-        e(i) = 1.0;
-        VectorX xi;
-        value(e, &xi);
-        A.block(row, off + i, kNx, 1) = -(xi - c0);
-      }
-      b.segment(row, kNx) = c0;
-    }
+    const NodeValue value{robot, pr, k};
+    add_node_cost(value, k * nr, H, g);
+    if (k < N) add_node_dynamics(value, k * nr, (k + 1) * kNx, A, b);
   }
-  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nz + nc, nz + nc);
-  K.topLeftCorner(nz, nz) = H;
-  K.topRightCorner(nz, nc) = A.transpose();
-  K.bottomLeftCorner(nc, nz) = A;
-  Eigen::VectorXd rhs(nz + nc);
-  rhs << -g, b;
-  const Eigen::VectorXd sol = K.fullPivLu().solve(rhs);
+  const Eigen::VectorXd sol = solve_kkt(H, g, A, b);
   DenseSolution out;
   for (int k = 0; k <= N; ++k) {
     out.xs.push_back(sol.segment(k * nr, kNx));

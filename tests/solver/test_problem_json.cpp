@@ -61,6 +61,9 @@ std::string write_temp(const std::string& text) {
   return name;
 }
 
+// Text that is not JSON: an object that never closes.
+const std::string kNotJson = "{not json";
+
 }  // namespace
 
 TEST(ProblemJson, ReadsTheReferenceFile) {
@@ -110,11 +113,14 @@ TEST(ProblemJson, PerNodeWeightsTorqueLimitsAndReferences) {
   EXPECT_EQ(z.problems[0].problem->node(0).control_ref_value, VectorU::Zero());
 }
 
-TEST(ProblemJson, MalformedFilesNameTheProblemAndTheKey) {
-  expect_error("{not json", {"invalid JSON"});
+TEST(ProblemJson, MalformedTopLevelSaysWhy) {
+  expect_error(kNotJson, {"invalid JSON"});
   expect_error("[1,2]", {"problems"});
   expect_error(R"({"problems": 3})", {"problems"});
   expect_error(R"({"format": "other/2", "problems": []})", {"format"});
+}
+
+TEST(ProblemJson, BadHorizonAndStepNameTheProblemAndTheKey) {
   expect_error(variant([](json& p) { p.erase("dt"); }), {"reach-n30", "'dt'", "missing"});
   expect_error(variant([](json& p) { p["dt"] = "fast"; }), {"reach-n30", "'dt'", "number"});
   expect_error(variant([](json& p) { p["dt"] = -0.01; }), {"reach-n30", "'dt'"});
@@ -122,8 +128,14 @@ TEST(ProblemJson, MalformedFilesNameTheProblemAndTheKey) {
   expect_error(variant([](json& p) { p["N"] = 0; }), {"reach-n30", "'N'"});
   expect_error(variant([](json& p) { p["N"] = 1000; }), {"reach-n30", "'N'"});
   expect_error(variant([](json& p) { p["N"] = 2.5; }), {"reach-n30", "'N'", "integer"});
+}
+
+TEST(ProblemJson, BadInitialStateNamesTheProblemAndTheKey) {
   expect_error(variant([](json& p) { p["x0"]["q"] = {1, 2, 3}; }), {"reach-n30", "'x0.q'", "7"});
   expect_error(variant([](json& p) { p["x0"]["v"][2] = "x"; }), {"reach-n30", "'x0.v[2]'"});
+}
+
+TEST(ProblemJson, BadCostTermsNameTheKey) {
   expect_error(variant([](json& p) { p["running"]["ee_position"].erase("target"); }),
                {"reach-n30", "'running.ee_position.target'", "missing"});
   expect_error(variant([](json& p) { p["running"]["ee_position"]["weight"] = -1; }),
@@ -138,6 +150,9 @@ TEST(ProblemJson, MalformedFilesNameTheProblemAndTheKey) {
                {"'terminal.control_reg'", "terminal"});
   expect_error(variant([](json& p) { p["running"]["state_limits"]["lower"][3] = 5.0; }),
                {"'running.state_limits.lower[3]'", "upper"});
+}
+
+TEST(ProblemJson, BadPerNodeCostsAndTorqueLimitsNameTheKey) {
   expect_error(variant([](json& p) { p["per_node"] = json::array({json::object()}); }), {"'per_node'", "31"});
   expect_error(variant([](json& p) {
                  p["per_node"] = json::array();
@@ -149,12 +164,18 @@ TEST(ProblemJson, MalformedFilesNameTheProblemAndTheKey) {
                {"'torque_limits.lower[3]'"});
   expect_error(variant([](json& p) { p["torque_limits"] = {{"lower", {0, 0, 0, 0, 0, 0, 0}}}; }),
                {"'torque_limits.upper'", "missing"});
+}
+
+TEST(ProblemJson, BadSolverOptionsAndProblemKeysNameTheKey) {
   expect_error(variant([](json& p) { p["solver"]["stop_threshold"] = 0; }), {"'solver.stop_threshold'"});
   expect_error(variant([](json& p) { p["solver"]["initial_guess"] = "zero"; }), {"'solver.initial_guess'"});
   expect_error(variant([](json& p) { p["solver"].erase("max_iterations"); }), {"'solver.max_iterations'"});
   expect_error(variant([](json& p) { p["name"] = 12; }), {"'name'"});
   expect_error(variant([](json& p) { p["bogus"] = 12; }), {"reach-n30", "'bogus'", "unknown"});
-  // duplicate names, and the second problem is the one named
+}
+
+// A duplicate name, and an error in a problem after the first: the message names that problem.
+TEST(ProblemJson, ErrorsInLaterProblemsNameThatProblem) {
   json f = reference();
   f["problems"][1]["name"] = "reach-n30";
   expect_error(f.dump(), {"reach-n30", "duplicate"});

@@ -52,22 +52,18 @@ TEST(Status, NotInitialised) {
   EXPECT_EQ(s.set_x0(VectorX::Zero()), Status::NotInitialised);
 }
 
-TEST(Status, InvalidProblemsAreRejectedAndChangeNothing) {
-  const LinearRobot robot = make_robot();
-  const auto good = make_problem(8);
-  FddpSolver s(robot);
-  ASSERT_EQ(s.init(*good), Status::Ok);
-  ASSERT_EQ(s.solve(), Status::Converged);
-  const Snapshot before(s);
-  const double cost = s.info().cost;
+namespace {
 
-  auto bad = std::make_unique<OcpProblem>(*good);
+// Each invalid problem is refused by init, which keeps the horizon, trajectory and policy of the
+// solve before (`before`).
+void expect_invalid_problems_rejected(FddpSolver& s, const OcpProblem& good, const Snapshot& before) {
+  auto bad = std::make_unique<OcpProblem>(good);
   auto expect_rejected = [&](const char* what) {
     EXPECT_EQ(s.init(*bad), Status::InvalidInput) << what;
     EXPECT_EQ(s.horizon(), 8) << what;
     EXPECT_TRUE(before.same_trajectory(s)) << what;
     EXPECT_TRUE(before.same_policy(s)) << what;
-    *bad = *good;
+    *bad = good;
   };
   bad->N = 0;
   expect_rejected("N = 0");
@@ -98,22 +94,27 @@ TEST(Status, InvalidProblemsAreRejectedAndChangeNothing) {
   bad->u_lower.setConstant(1.0);
   bad->u_upper.setConstant(-1.0);
   expect_rejected("torque limits lower > upper");
+}
 
+// Invalid options are refused by init and by set_options.
+void expect_invalid_options_rejected(FddpSolver& s, const OcpProblem& good) {
   SolverOptions opt;
   opt.stop_threshold = -1.0;
-  EXPECT_EQ(s.init(*good, opt), Status::InvalidInput);
+  EXPECT_EQ(s.init(good, opt), Status::InvalidInput);
   opt = SolverOptions{};
   opt.reg_max = 1e-12;
   EXPECT_EQ(s.set_options(opt), Status::InvalidInput);
+}
 
-  // Setters and warm starts
+// The setters and warm starts refuse bad nodes, non-finite values and wrong lengths.
+void expect_invalid_setter_arguments_rejected(FddpSolver& s, const OcpProblem& good) {
   EXPECT_EQ(s.set_x0(VectorX::Constant(kNaN)), Status::InvalidInput);
   EXPECT_EQ(s.set_ee_position(9, 1.0, Vector3::Zero()), Status::InvalidInput);
   EXPECT_EQ(s.set_ee_position(-1, 1.0, Vector3::Zero()), Status::InvalidInput);
   EXPECT_EQ(s.set_ee_position(3, kNaN, Vector3::Zero()), Status::InvalidInput);
   EXPECT_EQ(s.set_ee_position(3, 1.0, Vector3::Constant(kNaN)), Status::InvalidInput);
   EXPECT_EQ(s.set_ee_velocity_weight(3, -2.0), Status::InvalidInput);
-  NodeCosts nc = good->node(1);
+  NodeCosts nc = good.node(1);
   nc.control_weight = kNaN;
   EXPECT_EQ(s.set_node_costs(1, nc), Status::InvalidInput);
   std::vector<VectorX> xs(9, VectorX::Zero());
@@ -125,6 +126,22 @@ TEST(Status, InvalidProblemsAreRejectedAndChangeNothing) {
   xs[4](0) = 0.0;
   us[7](6) = std::numeric_limits<double>::infinity();
   EXPECT_EQ(s.solve(xs, us, false), Status::InvalidInput);
+}
+
+}  // namespace
+
+TEST(Status, InvalidProblemsAreRejectedAndChangeNothing) {
+  const LinearRobot robot = make_robot();
+  const auto good = make_problem(8);
+  FddpSolver s(robot);
+  ASSERT_EQ(s.init(*good), Status::Ok);
+  ASSERT_EQ(s.solve(), Status::Converged);
+  const Snapshot before(s);
+  const double cost = s.info().cost;
+
+  expect_invalid_problems_rejected(s, *good, before);
+  expect_invalid_options_rejected(s, *good);
+  expect_invalid_setter_arguments_rejected(s, *good);
   EXPECT_TRUE(before.same_trajectory(s));
   EXPECT_TRUE(before.same_policy(s));
   EXPECT_EQ(s.info().cost, cost);
