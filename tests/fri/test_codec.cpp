@@ -500,7 +500,7 @@ TEST_P(Codec, WrongIdentifier) {
   EXPECT_EQ(cmd(c), DecodeStatus::WrongIdentifier);
 }
 
-TEST_P(Codec, MissingFields) {
+TEST_P(Codec, MissingMonitoringFields) {
   auto expect_missing = [&](MonSpec s, const char* what) { EXPECT_EQ(mon(s), DecodeStatus::MissingField) << what; };
   MonSpec s;
   s.with_header = false;
@@ -520,9 +520,11 @@ TEST_P(Codec, MissingFields) {
   s = {};
   s.n_torque = -1;
   expect_missing(s, "measuredTorque");
+}
 
+// Each header counter on its own (KUKA: required).
+TEST_P(Codec, MissingHeaderCounters) {
   using namespace fri_test::tag;
-  // each header counter on its own (KUKA: required)
   for (int skip = 1; skip <= 3; ++skip) {
     Wire h;
     if (skip != kHdrMessageIdentifier) h.varint(kHdrMessageIdentifier, fri_test::kMonitoringMessageId);
@@ -536,7 +538,11 @@ TEST_P(Codec, MissingFields) {
     m.b.insert(m.b.end(), rest.begin(), rest.end());
     EXPECT_EQ(dec_mon(fri_test::datagram(v, m)), DecodeStatus::MissingField) << "header field " << skip;
   }
-  // sessionState and quality are required in ConnectionInfo, sec and nanosec in TimeStamp
+}
+
+// sessionState and quality are required in ConnectionInfo, sec and nanosec in TimeStamp.
+TEST_P(Codec, MissingConnectionInfoAndTimestampFields) {
+  using namespace fri_test::tag;
   for (int skip : {kCiSessionState, kCiQuality}) {
     MonSpec no_ci;
     no_ci.with_connection_info = false;
@@ -547,16 +553,16 @@ TEST_P(Codec, MissingFields) {
     m.sub(kMonConnectionInfo, ci);
     EXPECT_EQ(dec_mon(fri_test::datagram(v, m)), DecodeStatus::MissingField) << "connectionInfo field " << skip;
   }
-  {
-    MonSpec t;
-    Wire ts;
-    ts.varint(kTsSec, 1);  // no nanosec
-    Wire md;
-    md.sub(kMdTimestamp, ts);
-    t.monitor_extra = {md};
-    EXPECT_EQ(mon(t), DecodeStatus::MissingField) << "timestamp nanosec";
-  }
+  MonSpec t;
+  Wire ts;
+  ts.varint(kTsSec, 1);  // no nanosec
+  Wire md;
+  md.sub(kMdTimestamp, ts);
+  t.monitor_extra = {md};
+  EXPECT_EQ(mon(t), DecodeStatus::MissingField) << "timestamp nanosec";
+}
 
+TEST_P(Codec, MissingCommandFields) {
   CmdSpec c;
   c.n_position = -1;  // torque without joint position: the robot would refuse it
   EXPECT_EQ(cmd(c), DecodeStatus::MissingField);

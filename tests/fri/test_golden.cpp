@@ -3,7 +3,7 @@
 // length-delimited; doubles little-endian IEEE 754). Repeated scalars (joint values, wrench
 // elements, drive states) are packed: nanopb always packs them. KUKA's 0.2.8 encoders write them
 // unpacked (one key per value); both are valid proto2, KUKA's callback decoders read packed arrays
-// and ours read both (KukaStyleUnpackedBytesDecodeTheSame). Our encoder must produce exactly these
+// and ours read both (the KukaStyleUnpacked* tests). Our encoder must produce exactly these
 // bytes from the structs below, and our decoder must read the structs back from them. The 2.7 frames' CRCs were computed with zlib's
 // crc32 over the message bytes shown (the CRC itself is checked on zlib's known vector in
 // test_framing.cpp).
@@ -443,76 +443,92 @@ TEST(FriGolden, SizesAreTheLayoutsSums) {
   EXPECT_EQ(kCmd_2_7.size(), 8u + kCmd_2_7[0]);
 }
 
-// The same messages as KUKA's own encoders write them (repeated scalars unpacked, one key per
-// value; wire.hpp) decode to the same structs.
-TEST(FriGolden, KukaStyleUnpackedBytesDecodeTheSame) {
+namespace {
+
+using fri_test::Wire;
+
+// The pieces of a message as KUKA's own encoders write them: repeated scalars unpacked, one key per
+// value (wire.hpp).
+Wire kuka_joint_values(const JointArray& a) {
+  Wire w;
+  for (double x : a) w.dbl(fri_test::tag::kJvValue, x);
+  return w;
+}
+
+Wire kuka_robot_info(int safety, int drive, int op, int control) {
   using namespace fri_test::tag;
-  using fri_test::Wire;
-  auto jv = [](const JointArray& a) {
-    Wire w;
-    for (double x : a) w.dbl(kJvValue, x);
-    return w;
-  };
-  auto header = [](std::uint32_t id, std::uint32_t seq, std::uint32_t refl) { return fri_test::header(id, seq, refl); };
-  auto robot_info = [](int safety, int drive, int op, int control) {
-    Wire ri;
-    ri.varint(kRiNumberOfJoints, 7).enumv(kRiSafetyState, safety);
-    for (int i = 0; i < 7; ++i) ri.enumv(kRiDriveState, drive);
-    ri.enumv(kRiOperationMode, op).enumv(kRiControlMode, control);
-    return ri;
-  };
-  auto ci = [](int state, int quality, int period) {
-    Wire c;
-    c.enumv(kCiSessionState, state).enumv(kCiQuality, quality).varint(kCiSendPeriod, period).varint(kCiReceiveMultiplier, 1);
-    return c;
-  };
-  // 1.15 monitoring
-  {
-    const MonitoringData g = mon_1_15();
-    Wire md, io, ts, ipo, m;
-    io.str(kIoName, "In1").enumv(kIoType, 0).enumv(kIoDirection, 0).varint(kIoDigitalValue, 1);
-    ts.varint(kTsSec, 1).varint(kTsNanosec, 5000);
-    md.sub(kMdMeasuredJointPosition, jv(g.measured_joint_position)).sub(kMdMeasuredTorque, jv(g.measured_torque))
-        .sub(kMdCommandedJointPosition, jv(g.commanded_joint_position)).sub(kMdReadIORequest, io).sub(kMdTimestamp, ts);
-    ipo.enumv(kIpoClientCommandMode, 3);
-    m.sub(kMonHeader, header(fri_test::kMonitoringMessageId, 1, 0)).sub(kMonRobotInfo, robot_info(0, 2, 2, 2))
-        .sub(kMonMonitorData, md).sub(kMonConnectionInfo, ci(1, 0, 1)).sub(kMonIpoData, ipo);
-    MonitoringData got;
-    ASSERT_EQ(decode_monitoring(Version::V1_15, m.b, got), DecodeStatus::Ok);
-    fri_test::expect_equal(g, got);
-  }
-  // 2.7 monitoring (framed)
-  {
-    const MonitoringData g = mon_2_7();
-    Wire md, force, ipo, m;
-    for (double x : g.external_force) force.dbl(kCvElement, x);
-    md.sub(kMdMeasuredJointPosition, jv(g.measured_joint_position)).sub(kMdMeasuredTorque, jv(g.measured_torque))
-        .sub(kMdExternalForce, force);
-    ipo.enumv(kIpoClientCommandMode, 3);
-    m.sub(kMonHeader, header(fri_test::kMonitoringMessageId, 2, 1)).sub(kMonRobotInfo, robot_info(0, 2, 2, 2))
-        .sub(kMonMonitorData, md).sub(kMonConnectionInfo, ci(3, 2, 1)).sub(kMonIpoData, ipo);
-    MonitoringData got;
-    ASSERT_EQ(decode_monitoring(Version::V2_7, fri_test::framed(m.b), got), DecodeStatus::Ok);
-    fri_test::expect_equal(g, got);
-  }
-  // 1.15 and 2.7 commands
-  {
-    const CommandData g = cmd_1_15();
-    Wire cd, io, m;
-    io.str(kIoName, "DO").enumv(kIoType, 1).enumv(kIoDirection, 1).varint(kIoDigitalValue, 300);
-    cd.sub(kCdJointPosition, jv(g.joint_position)).sub(kCdJointTorque, jv(g.joint_torque)).sub(kCdWriteIORequest, io);
-    m.sub(kCmdHeader, header(fri_test::kCommandMessageId, 2, 1)).sub(kCmdCommandData, cd);
-    CommandData got;
-    ASSERT_EQ(decode_command(Version::V1_15, m.b, got), DecodeStatus::Ok);
-    fri_test::expect_equal(g, got);
-  }
-  {
-    const CommandData g = cmd_2_7();
-    Wire cd, m;
-    cd.sub(kCdJointPosition, jv(g.joint_position)).sub(kCdJointTorque, jv(g.joint_torque));
-    m.sub(kCmdHeader, header(fri_test::kCommandMessageId, 3, 2)).sub(kCmdCommandData, cd);
-    CommandData got;
-    ASSERT_EQ(decode_command(Version::V2_7, fri_test::framed(m.b), got), DecodeStatus::Ok);
-    fri_test::expect_equal(g, got);
-  }
+  Wire ri;
+  ri.varint(kRiNumberOfJoints, 7).enumv(kRiSafetyState, safety);
+  for (int i = 0; i < 7; ++i) ri.enumv(kRiDriveState, drive);
+  ri.enumv(kRiOperationMode, op).enumv(kRiControlMode, control);
+  return ri;
+}
+
+Wire kuka_connection_info(int state, int quality, int period) {
+  using namespace fri_test::tag;
+  Wire c;
+  c.enumv(kCiSessionState, state).enumv(kCiQuality, quality).varint(kCiSendPeriod, period).varint(kCiReceiveMultiplier, 1);
+  return c;
+}
+
+}  // namespace
+
+// The same messages as KUKA's own encoders write them (repeated scalars unpacked, one key per
+// value; wire.hpp) decode to the same structs: 1.15 and 2.7 (framed) monitoring, 1.15 and 2.7
+// commands.
+TEST(FriGolden, KukaStyleUnpackedMonitoring115DecodesTheSame) {
+  using namespace fri_test::tag;
+  const MonitoringData g = mon_1_15();
+  Wire md, io, ts, ipo, m;
+  io.str(kIoName, "In1").enumv(kIoType, 0).enumv(kIoDirection, 0).varint(kIoDigitalValue, 1);
+  ts.varint(kTsSec, 1).varint(kTsNanosec, 5000);
+  md.sub(kMdMeasuredJointPosition, kuka_joint_values(g.measured_joint_position))
+      .sub(kMdMeasuredTorque, kuka_joint_values(g.measured_torque))
+      .sub(kMdCommandedJointPosition, kuka_joint_values(g.commanded_joint_position)).sub(kMdReadIORequest, io)
+      .sub(kMdTimestamp, ts);
+  ipo.enumv(kIpoClientCommandMode, 3);
+  m.sub(kMonHeader, fri_test::header(fri_test::kMonitoringMessageId, 1, 0)).sub(kMonRobotInfo, kuka_robot_info(0, 2, 2, 2))
+      .sub(kMonMonitorData, md).sub(kMonConnectionInfo, kuka_connection_info(1, 0, 1)).sub(kMonIpoData, ipo);
+  MonitoringData got;
+  ASSERT_EQ(decode_monitoring(Version::V1_15, m.b, got), DecodeStatus::Ok);
+  fri_test::expect_equal(g, got);
+}
+
+TEST(FriGolden, KukaStyleUnpackedMonitoring27DecodesTheSame) {
+  using namespace fri_test::tag;
+  const MonitoringData g = mon_2_7();
+  Wire md, force, ipo, m;
+  for (double x : g.external_force) force.dbl(kCvElement, x);
+  md.sub(kMdMeasuredJointPosition, kuka_joint_values(g.measured_joint_position))
+      .sub(kMdMeasuredTorque, kuka_joint_values(g.measured_torque)).sub(kMdExternalForce, force);
+  ipo.enumv(kIpoClientCommandMode, 3);
+  m.sub(kMonHeader, fri_test::header(fri_test::kMonitoringMessageId, 2, 1)).sub(kMonRobotInfo, kuka_robot_info(0, 2, 2, 2))
+      .sub(kMonMonitorData, md).sub(kMonConnectionInfo, kuka_connection_info(3, 2, 1)).sub(kMonIpoData, ipo);
+  MonitoringData got;
+  ASSERT_EQ(decode_monitoring(Version::V2_7, fri_test::framed(m.b), got), DecodeStatus::Ok);
+  fri_test::expect_equal(g, got);
+}
+
+TEST(FriGolden, KukaStyleUnpackedCommand115DecodesTheSame) {
+  using namespace fri_test::tag;
+  const CommandData g = cmd_1_15();
+  Wire cd, io, m;
+  io.str(kIoName, "DO").enumv(kIoType, 1).enumv(kIoDirection, 1).varint(kIoDigitalValue, 300);
+  cd.sub(kCdJointPosition, kuka_joint_values(g.joint_position)).sub(kCdJointTorque, kuka_joint_values(g.joint_torque))
+      .sub(kCdWriteIORequest, io);
+  m.sub(kCmdHeader, fri_test::header(fri_test::kCommandMessageId, 2, 1)).sub(kCmdCommandData, cd);
+  CommandData got;
+  ASSERT_EQ(decode_command(Version::V1_15, m.b, got), DecodeStatus::Ok);
+  fri_test::expect_equal(g, got);
+}
+
+TEST(FriGolden, KukaStyleUnpackedCommand27DecodesTheSame) {
+  using namespace fri_test::tag;
+  const CommandData g = cmd_2_7();
+  Wire cd, m;
+  cd.sub(kCdJointPosition, kuka_joint_values(g.joint_position)).sub(kCdJointTorque, kuka_joint_values(g.joint_torque));
+  m.sub(kCmdHeader, fri_test::header(fri_test::kCommandMessageId, 3, 2)).sub(kCmdCommandData, cd);
+  CommandData got;
+  ASSERT_EQ(decode_command(Version::V2_7, fri_test::framed(m.b), got), DecodeStatus::Ok);
+  fri_test::expect_equal(g, got);
 }

@@ -261,6 +261,24 @@ TEST(FriRobotSession, SafetyStopEndsCommandingUntilCleared) {
   EXPECT_EQ(l.robot.last_decoded(), nullptr);
 }
 
+namespace {
+
+// Garbage and a torque command without a joint position (reflecting `seq`) from the client are
+// malformed, counted once each, the second as a missing field.
+void expect_undecodable_commands_malformed(Loop& l, std::uint32_t seq) {
+  const std::vector<std::uint8_t> garbage{0x0a, 0x05, 0x01};
+  EXPECT_EQ(l.robot.on_command(garbage, l.client_peer, l.now), CommandResult::Malformed);
+  fri_test::CmdSpec torque_without_position;
+  torque_without_position.n_position = -1;
+  torque_without_position.refl = seq;
+  EXPECT_EQ(l.robot.on_command(fri_test::command(torque_without_position).b, l.client_peer, l.now),
+            CommandResult::Malformed);
+  EXPECT_EQ(l.robot.counters().malformed, 2u);
+  EXPECT_EQ(l.robot.counters().malformed_by_reason[static_cast<std::size_t>(DecodeStatus::MissingField)], 1u);
+}
+
+}  // namespace
+
 TEST(FriRobotSession, CommandValidation) {
   Loop l;
   l.robot.start();
@@ -304,15 +322,7 @@ TEST(FriRobotSession, CommandValidation) {
   EXPECT_EQ(send(wrench, l.client_peer), CommandResult::RejectedMode);
   EXPECT_EQ(l.robot.counters().rejected_mode, 1u);
 
-  const std::vector<std::uint8_t> garbage{0x0a, 0x05, 0x01};
-  EXPECT_EQ(l.robot.on_command(garbage, l.client_peer, l.now), CommandResult::Malformed);
-  fri_test::CmdSpec torque_without_position;
-  torque_without_position.n_position = -1;
-  torque_without_position.refl = seq;
-  EXPECT_EQ(l.robot.on_command(fri_test::command(torque_without_position).b, l.client_peer, l.now),
-            CommandResult::Malformed);
-  EXPECT_EQ(l.robot.counters().malformed, 2u);
-  EXPECT_EQ(l.robot.counters().malformed_by_reason[static_cast<std::size_t>(DecodeStatus::MissingField)], 1u);
+  expect_undecodable_commands_malformed(l, seq);
 
   CommandData older = c;
   older.reflected_sequence = seq - 3;  // still inside the window
