@@ -250,22 +250,10 @@ inline bool session_interrupted(const json& r, const SessionLog& L) {
   return r.value("quality_drops", 0) > 0 || r.value("timeouts", 0) > 1 || L.leaves_active > 0;
 }
 
-// A good session seen from both ends; the robot outlived the client (so it saw its commands stop).
-// `foreign_expected`: datagrams from other senders were injected (the bad-datagram test).
-//
-// On this noisy VM a burst of scheduling stalls of either process (robot wake-up p99.9 of 1-2.7 ms
-// measured) makes the robot drop out of commanding now and then (safe hold), exactly as a KUKA
-// controller would on a bad link. Such a run is still checked: every drop must be accounted for in
-// both reports, and the tracking is asserted for the arrivals that followed a whole half cycle of
-// commanding (at least one). Without a drop, the strict form: exactly one timeout (the client's end).
-inline void expect_good_session(const json& c, const json& r, const fs::path& csv, bool foreign_expected = false) {
-  ASSERT_TRUE(c.is_object() && r.is_object());
-  const SessionLog L = read_session_log(csv);
-  ASSERT_TRUE(L.ok) << "no client log " << csv;
-  const json& m = c.at("messages");
-  // Honest status: a session interrupted while the client ran (the robot left commanding, or the
-  // client lost the link for a moment) makes the run degraded, and the reasons say so; otherwise ok.
-  // Every drop the client's log shows is in its count.
+// Honest status: a session interrupted while the client ran (the robot left commanding, or the
+// client lost the link for a moment) makes the run degraded, and the reasons say so; otherwise ok.
+// Every drop the client's log shows is in its count.
+inline void expect_status_honest(const json& c, const SessionLog& L) {
   const long long interrupted = c.at("session").at("commanding_interrupted").get<long long>();
   EXPECT_GE(interrupted, L.leaves_active);
   if (interrupted > 0) {
@@ -275,8 +263,11 @@ inline void expect_good_session(const json& c, const json& r, const fs::path& cs
   } else {
     EXPECT_EQ(c.at("status"), "ok") << c.at("status_reasons").dump();
   }
-  EXPECT_EQ(c.at("stop_reason"), "completed");
-  EXPECT_GT(u64(c, "commanded_cycles"), 0u);
+}
+
+// The client's message counters `m`: nothing lost, out of order, duplicated or failed to send, and
+// (unless datagrams from other senders were injected) nothing malformed or foreign.
+inline void expect_clean_message_counters(const json& m, bool foreign_expected) {
   EXPECT_EQ(u64(m, "lost"), 0u);
   EXPECT_EQ(u64(m, "out_of_order"), 0u);
   EXPECT_EQ(u64(m, "duplicate"), 0u);
@@ -285,10 +276,13 @@ inline void expect_good_session(const json& c, const json& r, const fs::path& cs
     EXPECT_EQ(u64(m, "malformed"), 0u);
     EXPECT_EQ(u64(m, "foreign"), 0u);
   }
-  // A connection loss means no accepted robot message for 50 ms (the client's timeout): on loopback
-  // only a stall of one of the processes does that (the robot's: nothing sent; the client's: nothing
-  // read, the messages wait in its socket). This VM has stalled processes for up to ~100 ms
-  // (wake-up maxima measured under load), so a loss is accepted only with that evidence in a report.
+}
+
+// A connection loss means no accepted robot message for 50 ms (the client's timeout): on loopback
+// only a stall of one of the processes does that (the robot's: nothing sent; the client's: nothing
+// read, the messages wait in its socket). This VM has stalled processes for up to ~100 ms
+// (wake-up maxima measured under load), so a loss is accepted only with that evidence in a report.
+inline void expect_connection_losses_explained(const json& c, const json& r) {
   const auto losses = c.at("session").at("connection_losses").get<long long>();
   const double robot_wake_max_us = r.at("wakeup_us").at("max").get<double>();
   const double client_wake_max_us = c.at("wakeup_us").at("max").get<double>();
@@ -299,10 +293,12 @@ inline void expect_good_session(const json& c, const json& r, const fs::path& cs
         << "a connection loss without a stall of >= 40 ms in either process";
     EXPECT_LE(losses, 2);
   }
-  EXPECT_EQ(c.at("fallback_ticks"), 0);
+}
 
-  // Counters across the two reports. Every datagram the client received came from one robot cycle
-  // (or, with injection, from the test's foreign socket).
+// Counters across the two reports. Every datagram the client received came from one robot cycle
+// (or, with injection, from the test's foreign socket).
+inline void expect_message_counters_agree(const json& c, const json& r, bool foreign_expected) {
+  const json& m = c.at("messages");
   EXPECT_LE(u64(m, "accepted"), u64(r, "cycles"));
   if (!foreign_expected) {
     EXPECT_LE(u64(m, "received"), u64(r, "cycles"));
@@ -319,46 +315,82 @@ inline void expect_good_session(const json& c, const json& r, const fs::path& cs
   EXPECT_GE(got, sent - 2) << "robot accepted " << got << " of the client's " << sent << " answers";
   for (const char* k : {"malformed", "foreign", "duplicate", "position"})
     EXPECT_EQ(r.at("rejected").at(k), 0) << "robot rejected." << k;
-  // Torque applied by the robot: one active cycle per torque command, plus the cycles it kept the
-  // last torque before a timeout (< timeout-cycles each) and minus the few commands that came after
-  // their cycle (a late command is used from the next cycle on, or replaced by a newer one).
+}
+
+// Torque applied by the robot: one active cycle per torque command, plus the cycles it kept the
+// last torque before a timeout (< timeout-cycles each) and minus the few commands that came after
+// their cycle (a late command is used from the next cycle on, or replaced by a newer one).
+inline void expect_active_cycles_match_commands(const json& c, const json& r) {
+  const json& m = c.at("messages");
   EXPECT_GT(u64(r, "active_cycles"), 0u);
   // The robot reuses the last torque (until its timeout) only in cycles the client did not answer in
   // time: the client's missed periods and cycles without a message bound that surplus.
   const double slack = 0.02 * static_cast<double>(u64(m, "commands")) + 10 +
                        static_cast<double>(u64(c, "deadline_misses") + u64(m, "cycles_without_message"));
   EXPECT_NEAR(static_cast<double>(u64(r, "active_cycles")), static_cast<double>(u64(m, "commands")), slack);
+}
+
+// A session without a drop: exactly one timeout (the client's end; none during the run), the client
+// ended commanding, and the tracking holds.
+inline void expect_uninterrupted_session(const json& c, const json& r, const SessionLog& L) {
+  EXPECT_EQ(u64(r, "timeouts"), 1u);
+  EXPECT_EQ(u64(r, "safe_hold_entered"), 1u);
+  EXPECT_EQ(c.at("session").at("final_state"), "COMMANDING_ACTIVE");
+  // Only arrivals after a whole half cycle of commanding say something about the controller: a
+  // stall at the start delays COMMANDING_ACTIVE (the robot's quality window must fill first).
+  const auto clean = clean_arrivals(c, L);
+  ASSERT_FALSE(clean.empty()) << "no arrival after a whole half cycle of commanding";
+  expect_tracking(c, 2, &clean);
+}
+
+// A session with drops: every one accounted for in both reports, and the tracking holds for the
+// arrivals after a whole half cycle of commanding.
+inline void expect_interruptions_accounted_for(const json& c, const json& r, const SessionLog& L) {
+  // Every safe hold of the robot is one the client saw (a message leaving COMMANDING_ACTIVE),
+  // plus the final one after the client's end if it was still commanding then.
+  const int final_hold = L.last_state == 4 ? 1 : 0;
+  EXPECT_EQ(u64(r, "safe_hold_entered"), static_cast<std::uint64_t>(L.leaves_active + final_hold));
+  // Every drop, the final one included, is the robot's own doing: a timeout or a quality drop (when
+  // the client stops after a stall already filled the quality window, the quality can fall first).
+  EXPECT_EQ(u64(r, "timeouts") + u64(r, "quality_drops"), static_cast<std::uint64_t>(L.leaves_active + final_hold))
+      << "each safe hold must come from a timeout or a quality drop";
+  const auto clean = clean_arrivals(c, L);
+  std::printf("[interrupted session] robot quality_drops %d timeouts %d safe_hold %d, client saw %d drops; %zu of %zu "
+              "arrivals after a whole commanding half cycle\n",
+              r.value("quality_drops", 0), r.value("timeouts", 0), r.value("safe_hold_entered", 0), L.leaves_active,
+              clean.size(), c.at("arrivals").size() - 1);
+  ASSERT_FALSE(clean.empty()) << "no arrival after a whole half cycle of commanding: cannot judge the tracking";
+  expect_tracking(c, 2, &clean);
+}
+
+// A good session seen from both ends; the robot outlived the client (so it saw its commands stop).
+// `foreign_expected`: datagrams from other senders were injected (the bad-datagram test).
+//
+// On this noisy VM a burst of scheduling stalls of either process (robot wake-up p99.9 of 1-2.7 ms
+// measured) makes the robot drop out of commanding now and then (safe hold), exactly as a KUKA
+// controller would on a bad link. Such a run is still checked: every drop must be accounted for in
+// both reports, and the tracking is asserted for the arrivals that followed a whole half cycle of
+// commanding (at least one). Without a drop, the strict form: exactly one timeout (the client's end).
+inline void expect_good_session(const json& c, const json& r, const fs::path& csv, bool foreign_expected = false) {
+  ASSERT_TRUE(c.is_object() && r.is_object());
+  const SessionLog L = read_session_log(csv);
+  ASSERT_TRUE(L.ok) << "no client log " << csv;
+  expect_status_honest(c, L);
+  EXPECT_EQ(c.at("stop_reason"), "completed");
+  EXPECT_GT(u64(c, "commanded_cycles"), 0u);
+  expect_clean_message_counters(c.at("messages"), foreign_expected);
+  expect_connection_losses_explained(c, r);
+  EXPECT_EQ(c.at("fallback_ticks"), 0);
+  expect_message_counters_agree(c, r, foreign_expected);
+  expect_active_cycles_match_commands(c, r);
   EXPECT_EQ(u64(r, "sim_faults"), 0u);
   // The robot ran on after the client stopped: it is no longer commanding, in the safe hold.
   EXPECT_NE(r.at("final_state"), "COMMANDING_ACTIVE");
   EXPECT_GE(u64(r, "safe_hold_entered"), 1u);
-
   if (!session_interrupted(r, L)) {
-    // Exactly one timeout (the client's end; none during the run), the client ended commanding.
-    EXPECT_EQ(u64(r, "timeouts"), 1u);
-    EXPECT_EQ(u64(r, "safe_hold_entered"), 1u);
-    EXPECT_EQ(c.at("session").at("final_state"), "COMMANDING_ACTIVE");
-    // Only arrivals after a whole half cycle of commanding say something about the controller: a
-    // stall at the start delays COMMANDING_ACTIVE (the robot's quality window must fill first).
-    const auto clean = clean_arrivals(c, L);
-    ASSERT_FALSE(clean.empty()) << "no arrival after a whole half cycle of commanding";
-    expect_tracking(c, 2, &clean);
+    expect_uninterrupted_session(c, r, L);
   } else {
-    // Every safe hold of the robot is one the client saw (a message leaving COMMANDING_ACTIVE),
-    // plus the final one after the client's end if it was still commanding then.
-    const int final_hold = L.last_state == 4 ? 1 : 0;
-    EXPECT_EQ(u64(r, "safe_hold_entered"), static_cast<std::uint64_t>(L.leaves_active + final_hold));
-    // Every drop, the final one included, is the robot's own doing: a timeout or a quality drop (when
-    // the client stops after a stall already filled the quality window, the quality can fall first).
-    EXPECT_EQ(u64(r, "timeouts") + u64(r, "quality_drops"), static_cast<std::uint64_t>(L.leaves_active + final_hold))
-        << "each safe hold must come from a timeout or a quality drop";
-    const auto clean = clean_arrivals(c, L);
-    std::printf("[interrupted session] robot quality_drops %d timeouts %d safe_hold %d, client saw %d drops; %zu of %zu "
-                "arrivals after a whole commanding half cycle\n",
-                r.value("quality_drops", 0), r.value("timeouts", 0), r.value("safe_hold_entered", 0), L.leaves_active,
-                clean.size(), c.at("arrivals").size() - 1);
-    ASSERT_FALSE(clean.empty()) << "no arrival after a whole half cycle of commanding: cannot judge the tracking";
-    expect_tracking(c, 2, &clean);
+    expect_interruptions_accounted_for(c, r, L);
   }
 }
 

@@ -474,12 +474,9 @@ std::vector<std::uint8_t> monitoring_message(std::uint32_t seq) {
   return out;
 }
 
-TEST(AppsClient, BadDatagramsAreCountedAndChangeNothing) {
-  const fs::path d = test_dir();
-  const int port = test_port(kPortBadDatagrams);
-  const std::vector<std::uint8_t> valid = monitoring_message(5000);
-  // Truncations of the valid message that the decoder rejects (a cut after the last required field
-  // would still be a valid message, and the client would rightly lock onto its sender).
+// Truncations of `valid` that the decoder rejects (a cut after the last required field would still
+// be a valid message, and the client would rightly lock onto its sender).
+std::vector<std::size_t> rejected_truncations(const std::vector<std::uint8_t>& valid) {
   std::vector<std::size_t> bad_cuts;
   for (std::size_t n = 1; n < valid.size(); ++n) {
     fri::MonitoringData tmp;
@@ -487,20 +484,30 @@ TEST(AppsClient, BadDatagramsAreCountedAndChangeNothing) {
         fri::DecodeStatus::Ok)
       bad_cuts.push_back(n);
   }
-  ASSERT_GT(bad_cuts.size(), valid.size() / 2);
+  return bad_cuts;
+}
 
+// Bad datagrams to the client's port from a third socket (fixed seed), and how many of each kind
+// were sent.
+struct BadDatagramInjection {
+  int port;
+  std::vector<std::uint8_t> valid = monitoring_message(5000);
+  std::vector<std::size_t> bad_cuts = rejected_truncations(valid);
   std::unique_ptr<Injector> inj;
   std::mt19937 rng;
   int malformed_before_lock = 0, foreign = 0, oversized = 0, answered_foreign = 0;
-  auto garbage = [&](std::size_t n) {
+
+  explicit BadDatagramInjection(int p) : port(p) {}
+
+  std::vector<std::uint8_t> garbage(std::size_t n) {
     std::vector<std::uint8_t> g(n);
     for (auto& b : g) b = static_cast<std::uint8_t>(rng());
     return g;
-  };
-  PairHooks hooks;
+  }
+
   // Before any robot: garbage and truncated monitoring messages must be rejected and must not make
   // the client lock onto their sender (the robot started next must still be accepted).
-  hooks.before_robot = [&] {
+  void before_robot() {
     inj = std::make_unique<Injector>();
     rng.seed(12345);
     malformed_before_lock = foreign = oversized = answered_foreign = 0;
@@ -509,10 +516,12 @@ TEST(AppsClient, BadDatagramsAreCountedAndChangeNothing) {
       malformed_before_lock += inj->send(port, g.data(), g.size());
       malformed_before_lock += inj->send(port, valid.data(), bad_cuts[rng() % bad_cuts.size()]);
     }
-  };
+  }
+
   // While commanding: bursts of garbage, truncated valid bytes and well-formed COMMANDING_ACTIVE
-  // monitoring messages from the foreign socket, and oversized (4000-byte) datagrams, over ~2 s.
-  hooks.during = [&] {
+  // monitoring messages from the foreign socket, and oversized (4000-byte) datagrams, over ~2 s;
+  // then whatever the client answered to the foreign socket.
+  void during() {
     std::this_thread::sleep_for(800ms);  // commanding by now
     const std::vector<std::uint8_t> big = garbage(4000);
     for (int burst = 0; burst < 20; ++burst) {
@@ -527,34 +536,49 @@ TEST(AppsClient, BadDatagramsAreCountedAndChangeNothing) {
       std::this_thread::sleep_for(100ms);
     }
     answered_foreign = inj->received();
-  };
+  }
+};
+
+// The client's report `cj` against what was injected, and the robot's report `rj`.
+void expect_bad_datagrams_counted(const json& cj, const json& rj, const BadDatagramInjection& bad) {
+  const json& m = cj.at("messages");
+  // Counted: before the lock everything invalid is malformed; after it, every datagram of another
+  // sender is foreign (dropped unread), except the oversized ones, which the transport drops as
+  // truncated (malformed) before the sender is looked at.
+  EXPECT_EQ(u64(m, "malformed"), static_cast<std::uint64_t>(bad.malformed_before_lock + bad.oversized));
+  EXPECT_EQ(u64(m, "foreign"), static_cast<std::uint64_t>(bad.foreign));
+  EXPECT_GT(u64(m, "malformed"), 0u);
+  EXPECT_GT(u64(m, "foreign"), 0u);
+  // Accepted only the robot's messages.
+  EXPECT_LE(u64(m, "accepted"), u64(rj, "cycles"));
+  EXPECT_EQ(u64(m, "received"),
+            u64(m, "accepted") + u64(m, "foreign") + static_cast<std::uint64_t>(bad.malformed_before_lock));
+  // The client locked onto the robot, not onto the injector (bound to an ephemeral port of 127.0.0.1).
+  EXPECT_EQ(cj["session"]["robot"].get<std::string>().rfind("127.0.0.1:", 0), 0u);
+  // Nothing was answered to the foreign sender: no torque (and no reply) came from its messages.
+  EXPECT_EQ(bad.answered_foreign, 0);
+}
+
+TEST(AppsClient, BadDatagramsAreCountedAndChangeNothing) {
+  const fs::path d = test_dir();
+  const int port = test_port(kPortBadDatagrams);
+  BadDatagramInjection bad(port);
+  ASSERT_GT(bad.bad_cuts.size(), bad.valid.size() / 2);
+  PairHooks hooks;
+  hooks.before_robot = [&] { bad.before_robot(); };
+  hooks.during = [&] { bad.during(); };
   const auto r = run_pair(d, client_args(port, kClientDuration, d / "client.json", {"--log", (d / "client.csv").string()}),
                           robot_args("127.0.0.1", port, kClientDuration + kRobotExtra, d / "robot.json"), false, hooks);
   expect_clean_exits(r);
   const json& cj = r.client;
   const json& rj = r.robot;
   ASSERT_TRUE(cj.is_object() && rj.is_object());
-  const json& m = cj.at("messages");
   print_session_numbers("bad datagrams", cj, rj);
   std::printf("[bad datagrams] injected: %d before the lock, %d foreign while running, %d oversized\n",
-              malformed_before_lock, foreign, oversized);
-  ASSERT_EQ(oversized, 20);
-  ASSERT_EQ(foreign, 300);
-
-  // Counted: before the lock everything invalid is malformed; after it, every datagram of another
-  // sender is foreign (dropped unread), except the oversized ones, which the transport drops as
-  // truncated (malformed) before the sender is looked at.
-  EXPECT_EQ(u64(m, "malformed"), static_cast<std::uint64_t>(malformed_before_lock + oversized));
-  EXPECT_EQ(u64(m, "foreign"), static_cast<std::uint64_t>(foreign));
-  EXPECT_GT(u64(m, "malformed"), 0u);
-  EXPECT_GT(u64(m, "foreign"), 0u);
-  // Accepted only the robot's messages.
-  EXPECT_LE(u64(m, "accepted"), u64(rj, "cycles"));
-  EXPECT_EQ(u64(m, "received"), u64(m, "accepted") + u64(m, "foreign") + static_cast<std::uint64_t>(malformed_before_lock));
-  // The client locked onto the robot, not onto the injector (bound to an ephemeral port of 127.0.0.1).
-  EXPECT_EQ(cj["session"]["robot"].get<std::string>().rfind("127.0.0.1:", 0), 0u);
-  // Nothing was answered to the foreign sender: no torque (and no reply) came from its messages.
-  EXPECT_EQ(answered_foreign, 0);
+              bad.malformed_before_lock, bad.foreign, bad.oversized);
+  ASSERT_EQ(bad.oversized, 20);
+  ASSERT_EQ(bad.foreign, 300);
+  expect_bad_datagrams_counted(cj, rj, bad);
   // The session, the robot's commands and the tracking are as without the injection.
   expect_good_session(cj, rj, d / "client.csv", /*foreign_expected=*/true);
 }
