@@ -112,83 +112,135 @@ inline Eigen::Vector3d vee(const Eigen::Matrix3d& S) {
   return Eigen::Vector3d(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1)) * 0.5;
 }
 
+// Fourth-order differences, h = 1e-4: truncation ~1e-14, round-off ~1e-12 |f|.
+inline constexpr double kFiniteDifferenceTolerance = 1e-8;
+
+// drnea/dq and drnea/dv at one sample.
 template <int N, int NF>
-void check_derivatives_against_finite_differences(const Api<N, NF>& api, unsigned seed) {
+void check_rnea_derivatives(const Api<N, NF>& api, const Sample<N>& s) {
   using VQ = typename Api<N, NF>::VQ;
   using MQ = typename Api<N, NF>::MQ;
-  const double tol = 1e-8;  // fourth-order differences, h = 1e-4: truncation ~1e-14, round-off ~1e-12 |f|
-  for (const auto& s : samples(api, 8, seed)) {
-    MQ dq, dv;
-    api.rnea_derivatives(s.q, s.v, s.a, dq, dv);
-    const auto rnea_q = [&](const VQ& q) { VQ t; api.rnea(q, s.v, s.a, t); return Eigen::VectorXd(t); };
-    const auto rnea_v = [&](const VQ& v) { VQ t; api.rnea(s.q, v, s.a, t); return Eigen::VectorXd(t); };
-    EXPECT_LT(fd_error(dq, central_difference<N>(rnea_q, s.q)), tol) << "drnea/dq";
-    EXPECT_LT(fd_error(dv, central_difference<N>(rnea_v, s.v)), tol) << "drnea/dv";
+  const double tol = kFiniteDifferenceTolerance;
+  MQ dq, dv;
+  api.rnea_derivatives(s.q, s.v, s.a, dq, dv);
+  const auto rnea_q = [&](const VQ& q) { VQ t; api.rnea(q, s.v, s.a, t); return Eigen::VectorXd(t); };
+  const auto rnea_v = [&](const VQ& v) { VQ t; api.rnea(s.q, v, s.a, t); return Eigen::VectorXd(t); };
+  EXPECT_LT(fd_error(dq, central_difference<N>(rnea_q, s.q)), tol) << "drnea/dq";
+  EXPECT_LT(fd_error(dv, central_difference<N>(rnea_v, s.v)), tol) << "drnea/dv";
+}
 
-    VQ ddq, g;
-    MQ Minv, dg;
-    api.aba_derivatives(s.q, s.v, s.tau, ddq, dq, dv, Minv);
-    const auto aba_q = [&](const VQ& q) { VQ t; api.aba(q, s.v, s.tau, t); return Eigen::VectorXd(t); };
-    const auto aba_v = [&](const VQ& v) { VQ t; api.aba(s.q, v, s.tau, t); return Eigen::VectorXd(t); };
-    const auto aba_u = [&](const VQ& u) { VQ t; api.aba(s.q, s.v, u, t); return Eigen::VectorXd(t); };
-    EXPECT_LT(fd_error(dq, central_difference<N>(aba_q, s.q)), tol) << "daba/dq";
-    EXPECT_LT(fd_error(dv, central_difference<N>(aba_v, s.v)), tol) << "daba/dv";
-    EXPECT_LT(fd_error(Minv, central_difference<N>(aba_u, s.tau)), tol) << "daba/dtau";
+// daba/dq, daba/dv and daba/dtau (= Minv) at one sample.
+template <int N, int NF>
+void check_aba_derivatives(const Api<N, NF>& api, const Sample<N>& s) {
+  using VQ = typename Api<N, NF>::VQ;
+  using MQ = typename Api<N, NF>::MQ;
+  const double tol = kFiniteDifferenceTolerance;
+  VQ ddq;
+  MQ dq, dv, Minv;
+  api.aba_derivatives(s.q, s.v, s.tau, ddq, dq, dv, Minv);
+  const auto aba_q = [&](const VQ& q) { VQ t; api.aba(q, s.v, s.tau, t); return Eigen::VectorXd(t); };
+  const auto aba_v = [&](const VQ& v) { VQ t; api.aba(s.q, v, s.tau, t); return Eigen::VectorXd(t); };
+  const auto aba_u = [&](const VQ& u) { VQ t; api.aba(s.q, s.v, u, t); return Eigen::VectorXd(t); };
+  EXPECT_LT(fd_error(dq, central_difference<N>(aba_q, s.q)), tol) << "daba/dq";
+  EXPECT_LT(fd_error(dv, central_difference<N>(aba_v, s.v)), tol) << "daba/dv";
+  EXPECT_LT(fd_error(Minv, central_difference<N>(aba_u, s.tau)), tol) << "daba/dtau";
+}
 
-    api.gravity_derivatives(s.q, g, dg);
-    const auto grav = [&](const VQ& q) { VQ t; api.gravity(q, t); return Eigen::VectorXd(t); };
-    EXPECT_LT(fd_error(dg, central_difference<N>(grav, s.q)), tol) << "dg/dq";
+// dg/dq at one sample.
+template <int N, int NF>
+void check_gravity_derivatives(const Api<N, NF>& api, const Sample<N>& s) {
+  using VQ = typename Api<N, NF>::VQ;
+  using MQ = typename Api<N, NF>::MQ;
+  VQ g;
+  MQ dg;
+  api.gravity_derivatives(s.q, g, dg);
+  const auto grav = [&](const VQ& q) { VQ t; api.gravity(q, t); return Eigen::VectorXd(t); };
+  EXPECT_LT(fd_error(dg, central_difference<N>(grav, s.q)), kFiniteDifferenceTolerance) << "dg/dq";
+}
 
-    Eigen::Vector3d vel;
-    typename Api<N, NF>::M3Q vq, vv;
-    api.ee_velocity_derivatives(s.q, s.v, vel, vq, vv);
-    const auto ee_vel_q = [&](const VQ& q) {
-      Eigen::Vector3d x;
-      typename Api<N, NF>::M3Q a, b;
-      api.ee_velocity_derivatives(q, s.v, x, a, b);
-      return Eigen::VectorXd(x);
-    };
-    const auto ee_vel_v = [&](const VQ& v) {
-      Eigen::Vector3d x;
-      typename Api<N, NF>::M3Q a, b;
-      api.ee_velocity_derivatives(s.q, v, x, a, b);
-      return Eigen::VectorXd(x);
-    };
-    EXPECT_LT(fd_error(vq, central_difference<N>(ee_vel_q, s.q)), tol) << "d v_ee / dq";
-    EXPECT_LT(fd_error(vv, central_difference<N>(ee_vel_v, s.v)), tol) << "d v_ee / dv";
+// The end effector's linear velocity: d v_ee / dq and d v_ee / dv at one sample.
+template <int N, int NF>
+void check_ee_velocity_derivatives(const Api<N, NF>& api, const Sample<N>& s) {
+  using VQ = typename Api<N, NF>::VQ;
+  using M3Q = typename Api<N, NF>::M3Q;
+  const double tol = kFiniteDifferenceTolerance;
+  Eigen::Vector3d vel;
+  M3Q vq, vv;
+  api.ee_velocity_derivatives(s.q, s.v, vel, vq, vv);
+  const auto ee_vel_q = [&](const VQ& q) {
+    Eigen::Vector3d x;
+    M3Q a, b;
+    api.ee_velocity_derivatives(q, s.v, x, a, b);
+    return Eigen::VectorXd(x);
+  };
+  const auto ee_vel_v = [&](const VQ& v) {
+    Eigen::Vector3d x;
+    M3Q a, b;
+    api.ee_velocity_derivatives(s.q, v, x, a, b);
+    return Eigen::VectorXd(x);
+  };
+  EXPECT_LT(fd_error(vq, central_difference<N>(ee_vel_q, s.q)), tol) << "d v_ee / dq";
+  EXPECT_LT(fd_error(vv, central_difference<N>(ee_vel_v, s.v)), tol) << "d v_ee / dv";
+}
 
-    // Jacobian against the placement: linear rows = d p / dq, angular rows = vee(dR/dq_j R^T).
-    typename Api<N, NF>::M6Q J;
-    api.ee_jacobian(s.q, J);
-    const auto pos = [&](const VQ& q) {
-      Eigen::Matrix3d R;
-      Eigen::Vector3d p;
-      api.ee_placement(q, R, p);
-      return Eigen::VectorXd(p);
-    };
-    EXPECT_LT(fd_error(J.template topRows<3>(), central_difference<N>(pos, s.q)), tol) << "J linear";
-    Eigen::Matrix3d R0;
-    Eigen::Vector3d p0;
-    api.ee_placement(s.q, R0, p0);
-    for (int j = 0; j < N; ++j) {
-      // angular velocity of column j: vee(dR/dq_j R^T)
-      Eigen::Matrix3d dR = Eigen::Matrix3d::Zero();
-      const double h = 1e-4;
-      const double c[4] = {-1.0, 8.0, -8.0, 1.0}, d[4] = {2 * h, h, -h, -2 * h};
-      for (int k = 0; k < 4; ++k) {
-        VQ qk = s.q;
-        qk[j] += d[k];
-        Eigen::Matrix3d Rk;
-        Eigen::Vector3d pk;
-        api.ee_placement(qk, Rk, pk);
-        dR += c[k] * Rk / (12.0 * h);
-      }
-      const Eigen::Vector3d w = vee(dR * R0.transpose());
-      EXPECT_LT(fd_error(J.col(j).template tail<3>(), w), tol) << "J angular, column " << j;
+// The Jacobian against the placement at one sample: linear rows = d p / dq, angular rows =
+// vee(dR/dq_j R^T).
+template <int N, int NF>
+void check_ee_jacobian(const Api<N, NF>& api, const Sample<N>& s) {
+  using VQ = typename Api<N, NF>::VQ;
+  const double tol = kFiniteDifferenceTolerance;
+  typename Api<N, NF>::M6Q J;
+  api.ee_jacobian(s.q, J);
+  const auto pos = [&](const VQ& q) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    api.ee_placement(q, R, p);
+    return Eigen::VectorXd(p);
+  };
+  EXPECT_LT(fd_error(J.template topRows<3>(), central_difference<N>(pos, s.q)), tol) << "J linear";
+  Eigen::Matrix3d R0;
+  Eigen::Vector3d p0;
+  api.ee_placement(s.q, R0, p0);
+  for (int j = 0; j < N; ++j) {
+    // angular velocity of column j: vee(dR/dq_j R^T)
+    Eigen::Matrix3d dR = Eigen::Matrix3d::Zero();
+    const double h = 1e-4;
+    const double c[4] = {-1.0, 8.0, -8.0, 1.0}, d[4] = {2 * h, h, -h, -2 * h};
+    for (int k = 0; k < 4; ++k) {
+      VQ qk = s.q;
+      qk[j] += d[k];
+      Eigen::Matrix3d Rk;
+      Eigen::Vector3d pk;
+      api.ee_placement(qk, Rk, pk);
+      dR += c[k] * Rk / (12.0 * h);
     }
-    // The velocity derivative's d/dv is the linear Jacobian, and v_ee = J_lin v.
-    EXPECT_LT(rel_error(vv, J.template topRows<3>()), 1e-12);
-    EXPECT_LT(rel_error(vel, J.template topRows<3>() * s.v), 1e-12);
+    const Eigen::Vector3d w = vee(dR * R0.transpose());
+    EXPECT_LT(fd_error(J.col(j).template tail<3>(), w), tol) << "J angular, column " << j;
+  }
+}
+
+// The velocity derivative's d/dv is the linear Jacobian, and v_ee = J_lin v, at one sample.
+template <int N, int NF>
+void check_ee_velocity_is_linear_jacobian_times_v(const Api<N, NF>& api, const Sample<N>& s) {
+  Eigen::Vector3d vel;
+  typename Api<N, NF>::M3Q vq, vv;
+  api.ee_velocity_derivatives(s.q, s.v, vel, vq, vv);
+  typename Api<N, NF>::M6Q J;
+  api.ee_jacobian(s.q, J);
+  EXPECT_LT(rel_error(vv, J.template topRows<3>()), 1e-12);
+  EXPECT_LT(rel_error(vel, J.template topRows<3>() * s.v), 1e-12);
+}
+
+// Every analytic derivative against central finite differences, at 8 random samples.
+template <int N, int NF>
+void check_derivatives_against_finite_differences(const Api<N, NF>& api, unsigned seed) {
+  for (const auto& s : samples(api, 8, seed)) {
+    check_rnea_derivatives(api, s);
+    check_aba_derivatives(api, s);
+    check_gravity_derivatives(api, s);
+    check_ee_velocity_derivatives(api, s);
+    check_ee_jacobian(api, s);
+    check_ee_velocity_is_linear_jacobian_times_v(api, s);
   }
 }
 
