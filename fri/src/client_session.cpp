@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "enum_names.hpp"
+
 namespace fri {
 
 namespace {
@@ -205,41 +207,19 @@ void ClientSession::reset() noexcept {
   detection_.configured = detection_.version = config_.version;
 }
 
-const char* to_string(RxStatus s) noexcept {
-  switch (s) {
-    case RxStatus::Accepted: return "Accepted";
-    case RxStatus::Foreign: return "Foreign";
-    case RxStatus::Invalid: return "Invalid";
-    case RxStatus::Duplicate: return "Duplicate";
-    case RxStatus::OutOfOrder: return "OutOfOrder";
-  }
-  return "?";
-}
+namespace {
+// In enumerator order.
+constexpr const char* kRxStatusNames[] = {"Accepted", "Foreign", "Invalid", "Duplicate", "OutOfOrder"};
+constexpr const char* kBuildStatusNames[] = {"Ok", "NoMessage", "AlreadyAnswered", "NotCommanding", "WrongCommandMode",
+                                             "NonFinite", "BufferTooSmall"};
+constexpr const char* kIoStatusNames[] = {"Ok", "NoMessage", "UnknownName", "NotAnOutput", "WrongType", "InvalidValue",
+                                          "Full"};
+}  // namespace
 
-const char* to_string(BuildStatus s) noexcept {
-  switch (s) {
-    case BuildStatus::Ok: return "Ok";
-    case BuildStatus::NoMessage: return "NoMessage";
-    case BuildStatus::AlreadyAnswered: return "AlreadyAnswered";
-    case BuildStatus::NotCommanding: return "NotCommanding";
-    case BuildStatus::WrongCommandMode: return "WrongCommandMode";
-    case BuildStatus::NonFinite: return "NonFinite";
-    case BuildStatus::BufferTooSmall: return "BufferTooSmall";
-  }
-  return "?";
-}
+const char* to_string(RxStatus s) noexcept { return detail::enum_name(s, kRxStatusNames); }
 
-const char* to_string(IoStatus s) noexcept {
-  switch (s) {
-    case IoStatus::Ok: return "Ok";
-    case IoStatus::NoMessage: return "NoMessage";
-    case IoStatus::UnknownName: return "UnknownName";
-    case IoStatus::NotAnOutput: return "NotAnOutput";
-    case IoStatus::WrongType: return "WrongType";
-    case IoStatus::InvalidValue: return "InvalidValue";
-    case IoStatus::Full: return "Full";
-  }
-  return "?";
-}
+const char* to_string(BuildStatus s) noexcept { return detail::enum_name(s, kBuildStatusNames); }
+
+const char* to_string(IoStatus s) noexcept { return detail::enum_name(s, kIoStatusNames); }
 
 }  // namespace fri

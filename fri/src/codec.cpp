@@ -3,8 +3,10 @@
 #include "fri/codec.hpp"
 
 #include <cstring>
+#include <iterator>
 
 #include "codec_detail.hpp"
+#include "enum_names.hpp"
 #include "fri/framing.hpp"
 
 namespace fri {
@@ -87,37 +89,18 @@ DecodeStatus decode_command(Version v, std::span<const std::uint8_t> in, Command
 }
 
 // ---- names ----------------------------------------------------------------------------------
-const char* to_string(DecodeStatus s) noexcept {
-  switch (s) {
-    case DecodeStatus::Ok: return "Ok";
-    case DecodeStatus::Empty: return "Empty";
-    case DecodeStatus::Oversized: return "Oversized";
-    case DecodeStatus::Malformed: return "Malformed";
-    case DecodeStatus::WrongIdentifier: return "WrongIdentifier";
-    case DecodeStatus::MissingField: return "MissingField";
-    case DecodeStatus::WrongJointCount: return "WrongJointCount";
-    case DecodeStatus::NonFinite: return "NonFinite";
-    case DecodeStatus::BadEnum: return "BadEnum";
-    case DecodeStatus::FieldTooLarge: return "FieldTooLarge";
-    case DecodeStatus::WrongElementCount: return "WrongElementCount";
-    case DecodeStatus::BadIoValue: return "BadIoValue";
-    case DecodeStatus::WrongFraming: return "WrongFraming";
-    case DecodeStatus::LengthMismatch: return "LengthMismatch";
-    case DecodeStatus::BadCrc: return "BadCrc";
-  }
-  return "?";
-}
+namespace {
+// In enumerator order.
+constexpr const char* kDecodeStatusNames[] = {"Ok", "Empty", "Oversized", "Malformed", "WrongIdentifier",
+                                              "MissingField", "WrongJointCount", "NonFinite", "BadEnum",
+                                              "FieldTooLarge", "WrongElementCount", "BadIoValue", "WrongFraming",
+                                              "LengthMismatch", "BadCrc"};
+static_assert(std::size(kDecodeStatusNames) == kNumDecodeStatus);
+constexpr const char* kEncodeStatusNames[] = {"Ok", "BufferTooSmall", "NonFinite", "Failed", "TooLarge", "InvalidField"};
+}  // namespace
 
-const char* to_string(EncodeStatus s) noexcept {
-  switch (s) {
-    case EncodeStatus::Ok: return "Ok";
-    case EncodeStatus::BufferTooSmall: return "BufferTooSmall";
-    case EncodeStatus::NonFinite: return "NonFinite";
-    case EncodeStatus::Failed: return "Failed";
-    case EncodeStatus::TooLarge: return "TooLarge";
-    case EncodeStatus::InvalidField: return "InvalidField";
-  }
-  return "?";
-}
+const char* to_string(DecodeStatus s) noexcept { return detail::enum_name(s, kDecodeStatusNames); }
+
+const char* to_string(EncodeStatus s) noexcept { return detail::enum_name(s, kEncodeStatusNames); }
 
 }  // namespace fri

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 
+#include "enum_names.hpp"
+
 namespace fri {
 
 namespace {
@@ -62,13 +64,10 @@ Framing detect_framing(std::span<const std::uint8_t> d) noexcept {
   return Framing::Unknown;
 }
 
-const char* to_string(Framing f) noexcept {
-  switch (f) {
-    case Framing::Unknown: return "unknown";
-    case Framing::Bare: return "bare message (1.x / 2.5)";
-    case Framing::LengthCrc: return "length + CRC-32 frame (2.7)";
-  }
-  return "?";
-}
+namespace {
+constexpr const char* kFramingNames[] = {"unknown", "bare message (1.x / 2.5)", "length + CRC-32 frame (2.7)"};
+}  // namespace
+
+const char* to_string(Framing f) noexcept { return detail::enum_name(f, kFramingNames); }
 
 }  // namespace fri

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "enum_names.hpp"
+
 namespace fri {
 
 RobotInfo nominal_robot_info(ControlMode control) noexcept {
@@ -259,18 +261,11 @@ CommandResult RobotSession::on_command(std::span<const std::uint8_t> bytes, cons
   return CommandResult::Accepted;
 }
 
-const char* to_string(CommandResult r) noexcept {
-  switch (r) {
-    case CommandResult::Accepted: return "Accepted";
-    case CommandResult::Foreign: return "Foreign";
-    case CommandResult::Malformed: return "Malformed";
-    case CommandResult::Duplicate: return "Duplicate";
-    case CommandResult::RejectedSequence: return "RejectedSequence";
-    case CommandResult::RejectedPosition: return "RejectedPosition";
-    case CommandResult::RejectedMode: return "RejectedMode";
-    case CommandResult::RejectedIo: return "RejectedIo";
-  }
-  return "?";
-}
+namespace {
+constexpr const char* kCommandResultNames[] = {"Accepted",         "Foreign",          "Malformed",    "Duplicate",
+                                               "RejectedSequence", "RejectedPosition", "RejectedMode", "RejectedIo"};
+}  // namespace
+
+const char* to_string(CommandResult r) noexcept { return detail::enum_name(r, kCommandResultNames); }
 
 }  // namespace fri

@@ -6,6 +6,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "enum_names.hpp"
+
 namespace fri {
 
 UdpSocket& UdpSocket::operator=(UdpSocket&& o) noexcept {
@@ -92,14 +94,10 @@ SocketStatus UdpSocket::wait_readable(std::chrono::nanoseconds timeout) noexcept
   return SocketStatus::Error;
 }
 
-const char* to_string(SocketStatus s) noexcept {
-  switch (s) {
-    case SocketStatus::Ok: return "Ok";
-    case SocketStatus::WouldBlock: return "WouldBlock";
-    case SocketStatus::Error: return "Error";
-    case SocketStatus::Truncated: return "Truncated";
-  }
-  return "?";
-}
+namespace {
+constexpr const char* kSocketStatusNames[] = {"Ok", "WouldBlock", "Error", "Truncated"};
+}  // namespace
+
+const char* to_string(SocketStatus s) noexcept { return detail::enum_name(s, kSocketStatusNames); }
 
 }  // namespace fri

@@ -41,11 +41,9 @@ enum class SessionState : std::uint8_t {
   CommandingWait = 3,
   CommandingActive = 4,
 };
-inline constexpr int kMaxSessionState = 4;
 
 // FRIConnectionQuality (ordered: a higher value is a better connection).
 enum class Quality : std::uint8_t { Poor = 0, Fair = 1, Good = 2, Excellent = 3 };
-inline constexpr int kMaxQuality = 3;
 
 // ClientCommandMode (ipoData.clientCommandMode): what the robot's FRI session expects the client
 // to command. 1.x names value 1 POSITION and has no CARTESIAN_POSE (4): see max_client_command_mode.
@@ -56,27 +54,25 @@ enum class ClientCommandMode : std::uint8_t {
   Torque = 3,
   CartesianPose = 4,  // 2.x only
 };
-inline constexpr int kMaxClientCommandMode = 4;
 
 // RobotInfo enums.
 enum class SafetyState : std::uint8_t { NormalOperation = 0, SafetyStopLevel0 = 1, SafetyStopLevel1 = 2, SafetyStopLevel2 = 3 };
-inline constexpr int kMaxSafetyState = 3;
 enum class DriveState : std::uint8_t { Off = 0, Transitioning = 1, Active = 2 };
-inline constexpr int kMaxDriveState = 2;
 enum class OperationMode : std::uint8_t { TestMode1 = 0, TestMode2 = 1, AutomaticMode = 2 };
-inline constexpr int kMaxOperationMode = 2;
 enum class ControlMode : std::uint8_t { Position = 0, CartesianImpedance = 1, JointImpedance = 2, NoControl = 3 };
-inline constexpr int kMaxControlMode = 3;
 
 // MessageIpoData.overlayType.
 enum class OverlayType : std::uint8_t { NoOverlay = 0, Joint = 1, Cartesian = 2 };
-inline constexpr int kMaxOverlayType = 2;
 
 // FriIOValue enums.
 enum class IoType : std::uint8_t { Boolean = 0, Digital = 1, Analog = 2 };
-inline constexpr int kMaxIoType = 2;
 enum class IoDirection : std::uint8_t { Input = 0, Output = 1 };
-inline constexpr int kMaxIoDirection = 1;
+
+// The highest value of each enum above (its values are 0 .. max), what a decoder accepts (ClientCommandMode:
+// 2.x; 1.x ends at 3, max_client_command_mode).
+inline constexpr int kMaxSessionState = 4, kMaxQuality = 3, kMaxClientCommandMode = 4, kMaxSafetyState = 3,
+                     kMaxDriveState = 2, kMaxOperationMode = 2, kMaxControlMode = 3, kMaxOverlayType = 2,
+                     kMaxIoType = 2, kMaxIoDirection = 1;
 
 // RedundancyInformation.strategy (2.x): the only two values KUKA defines.
 inline constexpr int kRedundancyStrategyE1 = 0, kRedundancyStrategyNone = 4;
