@@ -2,6 +2,8 @@
 // end-of-message block; the datagram framing (length + CRC-32) is added by codec.cpp.
 #include "fri_2_7.pb.h"
 
+#include <iterator>
+
 #include "codec_layout.hpp"
 #include "codec_layout_macros.hpp"
 
@@ -9,29 +11,12 @@ namespace fri::detail {
 namespace {
 
 struct Layout_2_7 {
-  FRI_LAYOUT_TYPES(fri_2_7)
-  static constexpr Version kVersion = Version::V2_7;
-  static constexpr bool kCommandedJointPosition = false, kExternalForce = true, kQuaternion = true;
-  static constexpr std::size_t kTransformationElements = kQuaternionPoseSize;
+  FRI_LAYOUT_TRAITS(fri_2_7, Version::V2_7)
 };
 
-FRI_LAYOUT_COMMON_ASSERTS(fri_2_7);
-static_assert(fri_2_7_MessageMonitorData_externalForce_tag == tag::kMdExternalForce);
-static_assert(fri_2_7_QuaternionTransformation_name_tag == tag::kTrName &&
-              fri_2_7_QuaternionTransformation_element_tag == tag::kTrElements &&
-              fri_2_7_QuaternionTransformation_timestamp_tag == tag::kTrTimestamp);
-static_assert(sizeof(fri_2_7_QuaternionTransformation::element) / sizeof(double) == kQuaternionPoseSize &&
-              sizeof(fri_2_7_QuaternionTransformation::name) == kMaxNameLength + 1);
-static_assert(fri_2_7_MessageMonitorData_measuredCartesianPose_tag == tag::kMdMeasuredCartesianPose &&
-              fri_2_7_MessageMonitorData_measuredRedundancyInformation_tag == tag::kMdMeasuredRedundancyInformation &&
-              fri_2_7_MessageIpoData_cartesianPose_tag == tag::kIpoCartesianPose &&
-              fri_2_7_MessageIpoData_redundancyInformation_tag == tag::kIpoRedundancyInformation &&
-              fri_2_7_MessageCommandData_cartesianPose_tag == tag::kCdCartesianPose &&
-              fri_2_7_MessageCommandData_redundancyInformation_tag == tag::kCdRedundancyInformation);
-static_assert(fri_2_7_RedundancyStrategy_E1 == kRedundancyStrategyE1 && fri_2_7_RedundancyStrategy_NONE == kRedundancyStrategyNone);
-static_assert(fri_2_7_ClientCommandMode_JOINT_POSITION == static_cast<int>(ClientCommandMode::JointPosition) &&
-              fri_2_7_ClientCommandMode_CARTESIAN_POSE == static_cast<int>(ClientCommandMode::CartesianPose) &&
-              _fri_2_7_ClientCommandMode_MAX == max_client_command_mode(Version::V2_7));
+constexpr WirePair kWire[] = {FRI_WIRE_COMMON(fri_2_7, Version::V2_7), FRI_WIRE_QUATERNION(fri_2_7),
+                              {fri_2_7_MessageMonitorData_externalForce_tag, tag::kMdExternalForce}};
+static_assert(first_disagreement(kWire) == std::size(kWire), "fri/protocol.hpp disagrees with fri_2_7.proto");
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "codec_detail.hpp"
 
@@ -40,32 +41,26 @@ bool finite(const std::array<double, N>& a) noexcept {
   return finite_n(a.data(), N);
 }
 
-template <class JV>
-void put_joints(const JointArray& a, bool& has, JV& jv) noexcept {
-  static_assert(sizeof(jv.value) / sizeof(double) == kNumJoints, "JointValues max_count");
+// A repeated double of fixed count (nanopb: a count and an array of max_count): JointValues.value,
+// CartesianVector.element.
+template <std::size_t N, std::size_t M>
+void put_values(const std::array<double, N>& a, bool& has, pb_size_t& count, double (&values)[M]) noexcept {
+  static_assert(M == N, "max_count of the repeated field");
   has = true;
-  jv.value_count = kNumJoints;
-  std::copy(a.begin(), a.end(), jv.value);
+  count = N;
+  std::copy(a.begin(), a.end(), values);
 }
-template <class JV>
-bool get_joints(const JV& jv, JointArray& a) noexcept {
-  if (jv.value_count != kNumJoints) return false;
-  std::copy(jv.value, jv.value + kNumJoints, a.begin());
+template <std::size_t N, std::size_t M>
+bool get_values(pb_size_t count, const double (&values)[M], std::array<double, N>& a) noexcept {
+  static_assert(M == N, "max_count of the repeated field");
+  if (count != N) return false;
+  std::copy(values, values + N, a.begin());
   return true;
 }
-template <class CV>
-void put_wrench(const Wrench& w, bool& has, CV& cv) noexcept {
-  static_assert(sizeof(cv.element) / sizeof(double) == kCartesianVectorSize, "CartesianVector max_count");
-  has = true;
-  cv.element_count = kCartesianVectorSize;
-  std::copy(w.begin(), w.end(), cv.element);
-}
-template <class CV>
-bool get_wrench(const CV& cv, Wrench& w) noexcept {
-  if (cv.element_count != kCartesianVectorSize) return false;
-  std::copy(cv.element, cv.element + kCartesianVectorSize, w.begin());
-  return true;
-}
+template <class JV> void put_joints(const JointArray& a, bool& has, JV& jv) noexcept { put_values(a, has, jv.value_count, jv.value); }
+template <class JV> bool get_joints(const JV& jv, JointArray& a) noexcept { return get_values(jv.value_count, jv.value, a); }
+template <class CV> void put_wrench(const Wrench& w, bool& has, CV& cv) noexcept { put_values(w, has, cv.element_count, cv.element); }
+template <class CV> bool get_wrench(const CV& cv, Wrench& w) noexcept { return get_values(cv.element_count, cv.element, w); }
 
 template <class PbIo>
 void put_io(const IoValue& in, PbIo& out) noexcept {
@@ -162,6 +157,12 @@ struct Codec {
     const double* v = tr_values(t, n);
     return finite_n(v, n);
   }
+  // The Cartesian pose and redundancy information of ipoData or commandData (2.x), where present.
+  template <class S>
+  static bool pose_finite(const S& s) noexcept {
+    return (!s.has_cartesianPose || tr_finite(s.cartesianPose)) &&
+           (!s.has_redundancyInformation || std::isfinite(s.redundancyInformation.value));
+  }
   template <class R>
   static bool redundancy_enum_ok(bool has, const R& r) noexcept {
     const int s = enum_int(r.strategy);
@@ -173,6 +174,14 @@ struct Codec {
     if (const DecodeStatus s = read(L::header_fields(), in, h); s != DecodeStatus::Ok)
       return s == DecodeStatus::FieldTooLarge ? DecodeStatus::Malformed : s;
     return h.header.messageIdentifier == id ? DecodeStatus::Ok : DecodeStatus::WrongIdentifier;
+  }
+  // A monitoring or command message: the header first (its message identifier), then the whole message.
+  template <class Msg>
+  static DecodeStatus read_message(std::span<const std::uint8_t> in, Msg& m) noexcept {
+    constexpr bool kCommand = std::is_same_v<Msg, typename L::Command>;
+    const std::uint32_t id = kCommand ? kLbrCommandMessageId : kLbrMonitoringMessageId;
+    if (const DecodeStatus h = check_header(in, id); h != DecodeStatus::Ok) return h;
+    return read(kCommand ? L::command_fields() : L::monitoring_fields(), in, m);
   }
 
   // ---- monitoring -------------------------------------------------------------------------------
@@ -337,19 +346,16 @@ struct Codec {
     for (std::size_t i = 0; i < m.requestedTransformations_count; ++i) ok = ok && tr_finite(m.requestedTransformations[i]);
     if constexpr (L::kQuaternion) {
       const auto& md = m.monitorData;
-      const auto& ipo = m.ipoData;
       ok = ok && (!md.has_measuredCartesianPose || tr_finite(md.measuredCartesianPose)) &&
            (!md.has_measuredRedundancyInformation || std::isfinite(md.measuredRedundancyInformation.value)) &&
-           (!ipo.has_cartesianPose || tr_finite(ipo.cartesianPose)) &&
-           (!ipo.has_redundancyInformation || std::isfinite(ipo.redundancyInformation.value));
+           pose_finite(m.ipoData);
     }
     return ok;
   }
 
   static DecodeStatus decode_monitoring(std::span<const std::uint8_t> in, MonitoringData& out) noexcept {
-    if (const DecodeStatus h = check_header(in, kLbrMonitoringMessageId); h != DecodeStatus::Ok) return h;
     typename L::Monitoring m{};
-    if (const DecodeStatus s = read(L::monitoring_fields(), in, m); s != DecodeStatus::Ok) return s;
+    if (const DecodeStatus s = read_message(in, m); s != DecodeStatus::Ok) return s;
     const auto& ci = m.connectionInfo;
     const auto& md = m.monitorData;
     if (!m.has_connectionInfo || !ci.has_sendPeriod || !m.has_monitorData || !md.has_measuredJointPosition ||
@@ -416,15 +422,13 @@ struct Codec {
     bool ok = true;
     for (std::size_t i = 0; i < cd.commandedTransformations_count; ++i) ok = ok && tr_finite(cd.commandedTransformations[i]);
     if constexpr (L::kQuaternion)
-      ok = ok && (!cd.has_cartesianPose || tr_finite(cd.cartesianPose)) &&
-           (!cd.has_redundancyInformation || std::isfinite(cd.redundancyInformation.value));
+      ok = ok && pose_finite(cd);
     return ok;
   }
 
   static DecodeStatus decode_command(std::span<const std::uint8_t> in, CommandData& out) noexcept {
-    if (const DecodeStatus h = check_header(in, kLbrCommandMessageId); h != DecodeStatus::Ok) return h;
     typename L::Command m{};
-    if (const DecodeStatus s = read(L::command_fields(), in, m); s != DecodeStatus::Ok) return s;
+    if (const DecodeStatus s = read_message(in, m); s != DecodeStatus::Ok) return s;
     const auto& cd = m.commandData;
     const bool has_q = m.has_commandData && cd.has_jointPosition;
     const bool has_tau = m.has_commandData && cd.has_jointTorque;

@@ -28,6 +28,7 @@ const char* to_string(Version v) noexcept;  // "1.15", "2.5", "2.7"
 constexpr bool is_framed(Version v) noexcept { return v == Version::V2_7; }
 constexpr bool has_commanded_joint_position(Version v) noexcept { return v == Version::V1_15; }
 constexpr bool has_external_force(Version v) noexcept { return v == Version::V2_7; }
+constexpr bool has_quaternion_transformations(Version v) noexcept { return v != Version::V1_15; }
 constexpr int max_client_command_mode(Version v) noexcept { return v == Version::V1_15 ? 3 : 4; }
 
 }  // namespace fri
