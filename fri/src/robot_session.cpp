@@ -114,6 +114,12 @@ void RobotSession::close_cycle() noexcept {
   window_pos_ = (window_pos_ + 1) % config_.quality_window;
   quality_ = quality_from_window();
 
+  // COMMANDING_* --> MONITORING_WAIT when the quality drops below min_commanding_quality.
+  const bool commanding = state_ == SessionState::CommandingWait || state_ == SessionState::CommandingActive;
+  if (commanding && quality_ < config_.min_commanding_quality) {
+    leave_commanding(false);
+    return;
+  }
   switch (state_) {
     case SessionState::Idle: break;
     case SessionState::MonitoringWait:
@@ -128,10 +134,6 @@ void RobotSession::close_cycle() noexcept {
       }
       break;
     case SessionState::CommandingWait:
-      if (quality_ < config_.min_commanding_quality) {
-        leave_commanding(false);
-        break;
-      }
       wait_cycles_ = cycle_complete_ ? wait_cycles_ + 1 : 0;
       if (wait_cycles_ >= config_.commanding_wait_cycles) {
         state_ = SessionState::CommandingActive;
@@ -141,10 +143,6 @@ void RobotSession::close_cycle() noexcept {
       }
       break;
     case SessionState::CommandingActive:
-      if (quality_ < config_.min_commanding_quality) {
-        leave_commanding(false);
-        break;
-      }
       silent_cycles_ = cycle_complete_ ? 0 : silent_cycles_ + 1;
       if (silent_cycles_ >= config_.timeout_cycles) leave_commanding(true);
       break;
