@@ -12,12 +12,14 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <iterator>
 
 namespace rt {
 namespace {
@@ -280,21 +282,20 @@ RtSetupReport setup_realtime(const RtConfig& c) {
   return report;
 }
 
+namespace {
+constexpr const char* kModeNames[] = {"enforce", "warn", "off"};  // in enumerator order
+}  // namespace
+
 bool parse_mode(std::string_view text, RtMode& mode) noexcept {
-  if (text == "enforce") mode = RtMode::Enforce;
-  else if (text == "warn") mode = RtMode::Warn;
-  else if (text == "off") mode = RtMode::Off;
-  else return false;
+  const auto* found = std::find(std::begin(kModeNames), std::end(kModeNames), text);
+  if (found == std::end(kModeNames)) return false;
+  mode = static_cast<RtMode>(found - std::begin(kModeNames));
   return true;
 }
 
 const char* mode_name(RtMode mode) noexcept {
-  switch (mode) {
-    case RtMode::Enforce: return "enforce";
-    case RtMode::Warn: return "warn";
-    case RtMode::Off: return "off";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(mode);
+  return i < std::size(kModeNames) ? kModeNames[i] : "?";
 }
 
 std::vector<std::string> report_lines(const RtSetupReport& r) {

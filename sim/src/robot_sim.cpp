@@ -1,19 +1,17 @@
 #include "sim/robot_sim.hpp"
 
 #include <cmath>
+#include <iterator>
 #include <safety/damped_hold.hpp>
 #include <stdexcept>
 
 namespace sim {
 
 const char* to_string(SimStatus s) noexcept {
-  switch (s) {
-    case SimStatus::Ok: return "ok";
-    case SimStatus::InvalidConfig: return "invalid config";
-    case SimStatus::InvalidState: return "invalid state or command";
-    case SimStatus::NonFinite: return "non-finite state (integration diverged)";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"ok", "invalid config", "invalid state or command",
+                                           "non-finite state (integration diverged)"};  // in enumerator order
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 std::string RobotSim::validate(const SimConfig& c) {

@@ -2,37 +2,35 @@
 // sim/safety_monitor.hpp.
 #include "sim/safety_monitor.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace sim {
 
-const char* to_string(SafetyMode m) noexcept {
-  switch (m) {
-    case SafetyMode::Off: return "off";
-    case SafetyMode::Observe: return "observe";
-    case SafetyMode::Enforce: return "enforce";
-  }
-  return "unknown";
-}
+namespace {
+// In enumerator order.
+constexpr const char* kSafetyModeNames[] = {"off", "observe", "enforce"};
+constexpr const char* kLimitKindNames[] = {"none", "position", "velocity", "torque"};
+static_assert(std::size(kLimitKindNames) == kNumLimitKinds);
+}  // namespace
 
-bool parse_safety_mode(std::string_view text, SafetyMode& out) noexcept {
-  for (SafetyMode m : {SafetyMode::Off, SafetyMode::Observe, SafetyMode::Enforce})
-    if (text == to_string(m)) {
-      out = m;
-      return true;
-    }
-  return false;
+const char* to_string(SafetyMode m) noexcept {
+  const auto i = static_cast<std::size_t>(m);
+  return i < std::size(kSafetyModeNames) ? kSafetyModeNames[i] : "unknown";
 }
 
 const char* to_string(LimitKind k) noexcept {
-  switch (k) {
-    case LimitKind::None: return "none";
-    case LimitKind::Position: return "position";
-    case LimitKind::Velocity: return "velocity";
-    case LimitKind::Torque: return "torque";
-  }
-  return "unknown";
+  const auto i = static_cast<std::size_t>(k);
+  return i < std::size(kLimitKindNames) ? kLimitKindNames[i] : "unknown";
+}
+
+bool parse_safety_mode(std::string_view text, SafetyMode& out) noexcept {
+  const auto* found = std::find(std::begin(kSafetyModeNames), std::end(kSafetyModeNames), text);
+  if (found == std::end(kSafetyModeNames)) return false;
+  out = static_cast<SafetyMode>(found - std::begin(kSafetyModeNames));
+  return true;
 }
 
 void SafetyMonitor::reset() noexcept {

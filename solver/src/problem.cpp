@@ -1,22 +1,16 @@
 #include "solver/problem.hpp"
 
 #include <cmath>
+#include <iterator>
 
 namespace solver {
 
 const char* to_string(Status s) noexcept {
-  switch (s) {
-    case Status::Ok: return "Ok";
-    case Status::Converged: return "Converged";
-    case Status::MaxIterations: return "MaxIterations";
-    case Status::Timeout: return "Timeout";
-    case Status::NonFinite: return "NonFinite";
-    case Status::LineSearchFailed: return "LineSearchFailed";
-    case Status::RegularisationLimit: return "RegularisationLimit";
-    case Status::InvalidInput: return "InvalidInput";
-    case Status::NotInitialised: return "NotInitialised";
-  }
-  return "Unknown";
+  static constexpr const char* kNames[] = {"Ok", "Converged", "MaxIterations",
+                                           "Timeout", "NonFinite", "LineSearchFailed",
+                                           "RegularisationLimit", "InvalidInput", "NotInitialised"};  // in enumerator order
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "Unknown";
 }
 
 void OcpProblem::set_costs(const NodeCosts& running_costs, const NodeCosts& terminal_costs) {
