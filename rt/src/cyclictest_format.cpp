@@ -56,6 +56,47 @@ bool per_thread_values(std::string_view rest, std::vector<std::uint64_t>& values
   return !values.empty();
 }
 
+// "# Thread N: c0 c1 ... [# K others]": the overflow cycles of thread N (ignored if there is no
+// thread N); the error, or nullptr.
+const char* parse_thread_line(std::string_view line, std::vector<CyclictestHistogram>& threads) {
+  const std::size_t colon = line.find(':');
+  std::uint64_t t;
+  if (colon == std::string_view::npos || !to_u64(line.substr(9, colon - 9), t)) return "malformed '# Thread N:' line";
+  if (t >= threads.size()) return nullptr;
+  std::string_view rest = line.substr(colon + 1);
+  const std::size_t hash = rest.find('#');
+  if (hash != std::string_view::npos) {
+    const auto extra = fields(rest.substr(hash + 1));
+    if (extra.size() != 2 || extra[1] != "others" || !to_u64(extra[0], threads[t].overflow_others))
+      return "malformed '# N others' in a thread line";
+    rest = rest.substr(0, hash);
+  }
+  for (std::string_view f : fields(rest)) {
+    std::uint64_t c;
+    if (!to_u64(f, c)) return "malformed cycle number in a thread line";
+    threads[t].overflow_cycles.push_back(c);
+  }
+  return nullptr;
+}
+
+// "bin count0 count1 ...": the next bin of every thread (the first such line sets the thread
+// count); the error, or nullptr.
+const char* parse_bins_line(std::string_view line, std::vector<CyclictestHistogram>& threads) {
+  const auto f = fields(line);
+  std::uint64_t bin;
+  if (f.size() < 2 || !to_u64(f[0], bin)) return "malformed histogram line";
+  const std::size_t cols = f.size() - 1;
+  if (threads.empty()) threads.resize(cols);
+  if (cols != threads.size()) return "histogram line with a different number of columns";
+  if (bin != threads[0].bins.size()) return "histogram bins are not consecutive from 0";
+  for (std::size_t t = 0; t < cols; ++t) {
+    std::uint64_t c;
+    if (!to_u64(f[t + 1], c)) return "malformed count in a histogram line";
+    threads[t].bins.push_back(c);
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 double CyclictestHistogram::percentile_us(double q) const noexcept {
@@ -140,37 +181,9 @@ bool parse_cyclictest(std::string_view text, std::vector<CyclictestHistogram>& t
     } else if (starts_with(line, "# Max Latencies:")) {
       if (!set_all(line.substr(16), &CyclictestHistogram::max_us, "Max Latencies")) return false;
     } else if (starts_with(line, "# Thread ")) {
-      const std::size_t colon = line.find(':');
-      std::uint64_t t;
-      if (colon == std::string_view::npos || !to_u64(line.substr(9, colon - 9), t))
-        return fail("malformed '# Thread N:' line");
-      if (t >= threads.size()) continue;
-      std::string_view rest = line.substr(colon + 1);
-      const std::size_t hash = rest.find('#');
-      if (hash != std::string_view::npos) {
-        const auto extra = fields(rest.substr(hash + 1));
-        if (extra.size() != 2 || extra[1] != "others" || !to_u64(extra[0], threads[t].overflow_others))
-          return fail("malformed '# N others' in a thread line");
-        rest = rest.substr(0, hash);
-      }
-      for (std::string_view f : fields(rest)) {
-        std::uint64_t c;
-        if (!to_u64(f, c)) return fail("malformed cycle number in a thread line");
-        threads[t].overflow_cycles.push_back(c);
-      }
+      if (const char* e = parse_thread_line(line, threads)) return fail(e);
     } else if (in_hist && line[0] >= '0' && line[0] <= '9') {
-      const auto f = fields(line);
-      std::uint64_t bin;
-      if (f.size() < 2 || !to_u64(f[0], bin)) return fail("malformed histogram line");
-      const std::size_t cols = f.size() - 1;
-      if (threads.empty()) threads.resize(cols);
-      if (cols != threads.size()) return fail("histogram line with a different number of columns");
-      if (bin != threads[0].bins.size()) return fail("histogram bins are not consecutive from 0");
-      for (std::size_t t = 0; t < cols; ++t) {
-        std::uint64_t c;
-        if (!to_u64(f[t + 1], c)) return fail("malformed count in a histogram line");
-        threads[t].bins.push_back(c);
-      }
+      if (const char* e = parse_bins_line(line, threads)) return fail(e);
     }
     // anything else: ignored
   }

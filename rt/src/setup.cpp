@@ -179,6 +179,27 @@ RtStep make_step(const StepPlan& plan) {
   return s;
 }
 
+// The steps in their order; the heap prefault learns from no_trim_done whether the malloc step ran.
+std::vector<StepPlan> step_plans(const RtConfig& c, bool& no_trim_done) {
+  return {
+      {kStepMlockall, c.lock_memory, "MCL_CURRENT|MCL_FUTURE", [] { return do_mlockall(); }, kNoLockInThisBuild},
+      {kStepMallocNoTrim, c.lock_memory, "M_TRIM_THRESHOLD=-1 M_MMAP_MAX=0",
+       [&no_trim_done] {
+         Outcome o = do_malloc_no_trim();
+         no_trim_done = o.achieved;
+         return o;
+       },
+       kNoLockInThisBuild},
+      {kStepPrefaultStack, c.prefault_stack_bytes > 0, std::to_string(c.prefault_stack_bytes) + " bytes",
+       [&c] { return do_prefault_stack(c.prefault_stack_bytes); }},
+      {kStepPrefaultHeap, c.prefault_heap_bytes > 0, std::to_string(c.prefault_heap_bytes) + " bytes",
+       [&c, &no_trim_done] { return do_prefault_heap(c.prefault_heap_bytes, no_trim_done); }},
+      {kStepAffinity, c.cpu != -1, "cpu " + std::to_string(c.cpu), [&c] { return do_affinity(c.cpu); }},
+      {kStepSchedFifo, true, "SCHED_FIFO " + std::to_string(c.priority), [&c] { return do_sched_fifo(c.priority); }},
+      {kStepDmaLatency, c.dma_latency, "0 us", [] { return do_dma_latency(); }},
+  };
+}
+
 }  // namespace
 
 int cpu_count() noexcept {
@@ -213,23 +234,7 @@ std::vector<ConfigIssue> validate(const RtConfig& c) {
 
 RtSetupReport setup_realtime(const RtConfig& c) {
   bool no_trim_done = false;
-  const std::vector<StepPlan> plans = {
-      {kStepMlockall, c.lock_memory, "MCL_CURRENT|MCL_FUTURE", [] { return do_mlockall(); }, kNoLockInThisBuild},
-      {kStepMallocNoTrim, c.lock_memory, "M_TRIM_THRESHOLD=-1 M_MMAP_MAX=0",
-       [&] {
-         Outcome o = do_malloc_no_trim();
-         no_trim_done = o.achieved;
-         return o;
-       },
-       kNoLockInThisBuild},
-      {kStepPrefaultStack, c.prefault_stack_bytes > 0, std::to_string(c.prefault_stack_bytes) + " bytes",
-       [&] { return do_prefault_stack(c.prefault_stack_bytes); }},
-      {kStepPrefaultHeap, c.prefault_heap_bytes > 0, std::to_string(c.prefault_heap_bytes) + " bytes",
-       [&] { return do_prefault_heap(c.prefault_heap_bytes, no_trim_done); }},
-      {kStepAffinity, c.cpu != -1, "cpu " + std::to_string(c.cpu), [&] { return do_affinity(c.cpu); }},
-      {kStepSchedFifo, true, "SCHED_FIFO " + std::to_string(c.priority), [&] { return do_sched_fifo(c.priority); }},
-      {kStepDmaLatency, c.dma_latency, "0 us", [] { return do_dma_latency(); }},
-  };
+  const std::vector<StepPlan> plans = step_plans(c, no_trim_done);
 
   RtSetupReport report;
   report.mode = c.mode;
