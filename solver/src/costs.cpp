@@ -41,16 +41,35 @@ NodeCosts only(const NodeCosts& c, CostTerm term) noexcept {
   if (term != CostTerm::StateLimits) o.limits_weight = 0.0;
   return o;
 }
+
+// One term of the costs (the others weighted 0), what it needs, and the robot quantities it reads at x:
+// with their derivatives, or the values only.
+struct TermAt {
+  NodeCosts c;
+  detail::CostNeeds n;
+  detail::Kinematics k;
+};
+void term_at(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x, bool has_u,
+             bool derivatives, TermAt& t) noexcept {
+  t.c = only(costs, term);
+  t.n = detail::cost_needs(t.c, has_u);
+  const VectorQ q = x.head<kNq>();
+  const VectorQ v = x.tail<kNv>();
+  if (derivatives)
+    detail::kinematics_derivatives(robot, t.n, q, v, t.k);
+  else
+    detail::kinematics_values(robot, t.n, q, v, t.k);
+}
 }  // namespace
 
 void evaluate_cost_term(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x,
                         const VectorU* u, CostDerivatives& out) noexcept {
-  const NodeCosts c = only(costs, term);
-  const VectorQ q = x.head<kNq>();
+  TermAt t;
+  term_at(robot, costs, term, x, u != nullptr, true, t);
+  const NodeCosts& c = t.c;
+  const detail::CostNeeds& n = t.n;
+  const detail::Kinematics& k = t.k;
   const VectorQ v = x.tail<kNv>();
-  const detail::CostNeeds n = detail::cost_needs(c, u != nullptr);
-  detail::Kinematics k;
-  detail::kinematics_derivatives(robot, n, q, v, k);
   VectorP Lx = VectorP::Zero();
   MatrixP Lxx = MatrixP::Zero();
   VectorU Lu = VectorU::Zero();
@@ -87,12 +106,11 @@ void evaluate_cost_term(const RobotModel& robot, const NodeCosts& costs, CostTer
 
 double cost_term_value(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x,
                        const VectorU* u) noexcept {
-  const NodeCosts c = only(costs, term);
-  const VectorQ q = x.head<kNq>();
-  const VectorQ v = x.tail<kNv>();
-  const detail::CostNeeds n = detail::cost_needs(c, u != nullptr);
-  detail::Kinematics k;
-  detail::kinematics_values(robot, n, q, v, k);
+  TermAt t;
+  term_at(robot, costs, term, x, u != nullptr, false, t);
+  const NodeCosts& c = t.c;
+  const detail::CostNeeds& n = t.n;
+  const detail::Kinematics& k = t.k;
   switch (term) {
     case CostTerm::EePosition:
       return n.position ? detail::value_ee_position(c, k) : 0.0;

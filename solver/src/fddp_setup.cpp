@@ -171,11 +171,7 @@ void FddpSolver::invalidate_linearisation() noexcept {
 void FddpSolver::shift_warm_start() noexcept {
   FddpWorkspace& w = *ws_;
   const int N = w.problem.N;
-  auto& xs = w.xs[w.cur];
-  auto& us = w.us[w.cur];
-  auto& xn = w.xnext[w.cur];
-  auto& slot = w.slot[w.cur];
-  auto& valid = w.dyn_valid[w.cur];
+  auto [xs, us, xn, slot, valid] = detail::accepted(w);
   for (int k = 0; k < N; ++k) xs[static_cast<std::size_t>(k)] = xs[static_cast<std::size_t>(k + 1)];
   const int first = slot[0];
   for (int k = 0; k + 1 < N; ++k) {
@@ -196,11 +192,7 @@ Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcep
   if (!(phi >= 0.0 && phi <= 1.0)) return Status::InvalidInput;
   FddpWorkspace& w = *ws_;
   const int N = w.problem.N;
-  auto& xs = w.xs[w.cur];
-  auto& us = w.us[w.cur];
-  auto& xn = w.xnext[w.cur];
-  auto& slot = w.slot[w.cur];
-  auto& valid = w.dyn_valid[w.cur];
+  auto [xs, us, xn, slot, valid] = detail::accepted(w);
   const double c = 1.0 - phi;
   // In place, front to back: node k reads node k + 1 before node k + 1 is updated.
   for (int k = 0; k + 1 < N; ++k) {

@@ -114,6 +114,18 @@ inline void node_hook(const FddpWorkspace& w, int node) noexcept {
   if (w.node_hook != nullptr) w.node_hook(node, w.node_hook_user);
 }
 
+// The accepted trajectory's node arrays (buffer [cur]), for the warm-start shifts.
+struct AcceptedTrajectory {
+  std::array<VectorX, kMaxHorizon + 1>& xs;
+  std::array<VectorU, kMaxHorizon>& us;
+  std::array<VectorX, kMaxHorizon>& xnext;
+  std::array<int, kMaxHorizon>& slot;
+  std::array<bool, kMaxHorizon>& dyn_valid;
+};
+inline AcceptedTrajectory accepted(FddpWorkspace& w) noexcept {
+  return {w.xs[w.cur], w.us[w.cur], w.xnext[w.cur], w.slot[w.cur], w.dyn_valid[w.cur]};
+}
+
 }  // namespace detail
 
 }  // namespace solver

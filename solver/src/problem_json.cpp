@@ -76,6 +76,49 @@ Eigen::Matrix<double, n, 1> vec(const json& j, const std::string& path) {
   return v;
 }
 
+// The object j[key] (nullptr if absent), checked to be an object with only the allowed keys; p is
+// set to its key path.
+const json* section(const json& j, const std::string& path, const char* key, std::initializer_list<const char*> allowed,
+                    std::string& p) {
+  const auto it = j.find(key);
+  if (it == j.end()) return nullptr;
+  p = join(path, key);
+  check_object(*it, p);
+  check_keys(*it, p, allowed);
+  return &*it;
+}
+
+double weight(const json& term, const std::string& p) { return nonneg(member(term, p, "weight"), p + ".weight"); }
+
+// lower[i] <= upper[i] for every i; p is the key path of both.
+template <int n>
+void check_bounds(const Eigen::Matrix<double, n, 1>& lower, const Eigen::Matrix<double, n, 1>& upper,
+                  const std::string& p) {
+  for (int i = 0; i < n; ++i)
+    if (lower(i) > upper(i))
+      fail(p + ".lower[" + std::to_string(i) + "]", "greater than upper[" + std::to_string(i) + "]");
+}
+
+// control_reg.reference: "gravity_q0", "gravity_q", "zero" or 7 numbers.
+void parse_control_reference(const json& r, const std::string& p, NodeCosts& c) {
+  if (!r.is_string()) {
+    c.control_ref = ControlReference::Constant;
+    c.control_ref_value = vec<kNu>(r, p);
+    return;
+  }
+  const std::string s = r.get<std::string>();
+  if (s == "gravity_q0") {
+    c.control_ref = ControlReference::GravityQ0;
+  } else if (s == "gravity_q") {
+    c.control_ref = ControlReference::GravityQ;
+  } else if (s == "zero") {
+    c.control_ref = ControlReference::Constant;
+    c.control_ref_value.setZero();
+  } else {
+    fail(p, "expected \"gravity_q0\", \"gravity_q\", \"zero\" or 7 numbers, got \"" + s + "\"");
+  }
+}
+
 // Cost terms of the running or terminal node.
 NodeCosts parse_costs(const json& j, const std::string& path, bool terminal, bool& has_target) {
   check_object(j, path);
@@ -83,66 +126,72 @@ NodeCosts parse_costs(const json& j, const std::string& path, bool terminal, boo
   check_keys(j, path, {"ee_position", "ee_velocity", "state_reg", "control_reg", "state_limits"});
   NodeCosts c;
   has_target = false;
-  if (const auto it = j.find("ee_position"); it != j.end()) {
-    const std::string p = path + ".ee_position";
-    check_object(*it, p);
-    check_keys(*it, p, {"weight", "target"});
-    c.ee_position_weight = nonneg(member(*it, p, "weight"), p + ".weight");
-    c.ee_position_target = vec<3>(member(*it, p, "target"), p + ".target");
+  std::string p;
+  if (const json* t = section(j, path, "ee_position", {"weight", "target"}, p)) {
+    c.ee_position_weight = weight(*t, p);
+    c.ee_position_target = vec<3>(member(*t, p, "target"), p + ".target");
     has_target = true;
   }
-  if (const auto it = j.find("ee_velocity"); it != j.end()) {
-    const std::string p = path + ".ee_velocity";
-    check_object(*it, p);
-    check_keys(*it, p, {"weight"});
-    c.ee_velocity_weight = nonneg(member(*it, p, "weight"), p + ".weight");
-  }
-  if (const auto it = j.find("state_reg"); it != j.end()) {
-    const std::string p = path + ".state_reg";
-    check_object(*it, p);
-    check_keys(*it, p, {"weight", "q_ref", "v_ref", "q_weights", "v_weights"});
-    c.state_weight = nonneg(member(*it, p, "weight"), p + ".weight");
-    c.state_ref.head<kNq>() = vec<kNq>(member(*it, p, "q_ref"), p + ".q_ref");
-    c.state_ref.tail<kNv>() = vec<kNv>(member(*it, p, "v_ref"), p + ".v_ref");
-    c.state_activation.head<kNq>() = vec<kNq>(member(*it, p, "q_weights"), p + ".q_weights");
-    c.state_activation.tail<kNv>() = vec<kNv>(member(*it, p, "v_weights"), p + ".v_weights");
+  if (const json* t = section(j, path, "ee_velocity", {"weight"}, p)) c.ee_velocity_weight = weight(*t, p);
+  if (const json* t = section(j, path, "state_reg", {"weight", "q_ref", "v_ref", "q_weights", "v_weights"}, p)) {
+    c.state_weight = weight(*t, p);
+    c.state_ref.head<kNq>() = vec<kNq>(member(*t, p, "q_ref"), p + ".q_ref");
+    c.state_ref.tail<kNv>() = vec<kNv>(member(*t, p, "v_ref"), p + ".v_ref");
+    c.state_activation.head<kNq>() = vec<kNq>(member(*t, p, "q_weights"), p + ".q_weights");
+    c.state_activation.tail<kNv>() = vec<kNv>(member(*t, p, "v_weights"), p + ".v_weights");
     if ((c.state_activation.array() < 0.0).any()) fail(p + ".q_weights/v_weights", "must be >= 0");
   }
-  if (const auto it = j.find("control_reg"); it != j.end()) {
-    const std::string p = path + ".control_reg";
-    check_object(*it, p);
-    check_keys(*it, p, {"weight", "reference"});
-    c.control_weight = nonneg(member(*it, p, "weight"), p + ".weight");
-    const json& r = member(*it, p, "reference");
-    if (r.is_string()) {
-      const std::string s = r.get<std::string>();
-      if (s == "gravity_q0") {
-        c.control_ref = ControlReference::GravityQ0;
-      } else if (s == "gravity_q") {
-        c.control_ref = ControlReference::GravityQ;
-      } else if (s == "zero") {
-        c.control_ref = ControlReference::Constant;
-        c.control_ref_value.setZero();
-      } else {
-        fail(p + ".reference", "expected \"gravity_q0\", \"gravity_q\", \"zero\" or 7 numbers, got \"" + s + "\"");
-      }
-    } else {
-      c.control_ref = ControlReference::Constant;
-      c.control_ref_value = vec<kNu>(r, p + ".reference");
-    }
+  if (const json* t = section(j, path, "control_reg", {"weight", "reference"}, p)) {
+    c.control_weight = weight(*t, p);
+    parse_control_reference(member(*t, p, "reference"), p + ".reference", c);
   }
-  if (const auto it = j.find("state_limits"); it != j.end()) {
-    const std::string p = path + ".state_limits";
-    check_object(*it, p);
-    check_keys(*it, p, {"weight", "lower", "upper"});
-    c.limits_weight = nonneg(member(*it, p, "weight"), p + ".weight");
-    c.limits_lower = vec<kNx>(member(*it, p, "lower"), p + ".lower");
-    c.limits_upper = vec<kNx>(member(*it, p, "upper"), p + ".upper");
-    for (int i = 0; i < kNx; ++i)
-      if (c.limits_lower(i) > c.limits_upper(i))
-        fail(p + ".lower[" + std::to_string(i) + "]", "greater than upper[" + std::to_string(i) + "]");
+  if (const json* t = section(j, path, "state_limits", {"weight", "lower", "upper"}, p)) {
+    c.limits_weight = weight(*t, p);
+    c.limits_lower = vec<kNx>(member(*t, p, "lower"), p + ".lower");
+    c.limits_upper = vec<kNx>(member(*t, p, "upper"), p + ".upper");
+    check_bounds(c.limits_lower, c.limits_upper, p);
   }
   return c;
+}
+
+// per_node: N+1 objects of ee_position_weight / ee_position_target / ee_velocity_weight over the
+// running (nodes 0..N-1) and terminal (node N) costs already set; *_target: whether those have a target.
+void parse_per_node(const json& a, bool run_target, bool term_target, OcpProblem& pr) {
+  if (!a.is_array()) fail("per_node", "expected an array of N+1 objects or null");
+  if (static_cast<int>(a.size()) != pr.N + 1)
+    fail("per_node", "expected N+1 = " + std::to_string(pr.N + 1) + " entries, got " + std::to_string(a.size()));
+  for (int k = 0; k <= pr.N; ++k) {
+    const std::string p = "per_node[" + std::to_string(k) + "]";
+    const json& e = a[static_cast<std::size_t>(k)];
+    check_object(e, p);
+    check_keys(e, p, {"ee_position_weight", "ee_position_target", "ee_velocity_weight"});
+    NodeCosts& c = pr.nodes[static_cast<std::size_t>(k)];
+    bool has_target = k < pr.N ? run_target : term_target;
+    if (const auto t = e.find("ee_position_target"); t != e.end()) {
+      c.ee_position_target = vec<3>(*t, p + ".ee_position_target");
+      has_target = true;
+    }
+    if (const auto w = e.find("ee_position_weight"); w != e.end()) {
+      c.ee_position_weight = nonneg(*w, p + ".ee_position_weight");
+      if (!has_target && c.ee_position_weight > 0.0)
+        fail(p + ".ee_position_target", "missing: the node has no ee_position target");
+    }
+    if (const auto w = e.find("ee_velocity_weight"); w != e.end())
+      c.ee_velocity_weight = nonneg(*w, p + ".ee_velocity_weight");
+  }
+}
+
+void parse_solver(const json& s, SolverOptions& o) {
+  check_object(s, "solver");
+  check_keys(s, "solver", {"max_iterations", "stop_threshold", "initial_guess"});
+  o.max_iterations = integer(member(s, "solver", "max_iterations"), "solver.max_iterations");
+  if (o.max_iterations < 0) fail("solver.max_iterations", "must be >= 0");
+  o.stop_threshold = number(member(s, "solver", "stop_threshold"), "solver.stop_threshold");
+  if (o.stop_threshold <= 0.0) fail("solver.stop_threshold", "must be > 0");
+  if (const auto g = s.find("initial_guess"); g != s.end()) {
+    if (!g->is_string() || g->get<std::string>() != "quasi_static")
+      fail("solver.initial_guess", "expected \"quasi_static\"");
+  }
 }
 
 ProblemSpec parse_problem(const json& j) {
@@ -169,31 +218,7 @@ ProblemSpec parse_problem(const json& j) {
   const NodeCosts run = parse_costs(member(j, root, "running"), "running", false, run_target);
   const NodeCosts term = parse_costs(member(j, root, "terminal"), "terminal", true, term_target);
   pr.set_costs(run, term);
-
-  if (const auto it = j.find("per_node"); it != j.end() && !it->is_null()) {
-    if (!it->is_array()) fail("per_node", "expected an array of N+1 objects or null");
-    if (static_cast<int>(it->size()) != pr.N + 1)
-      fail("per_node", "expected N+1 = " + std::to_string(pr.N + 1) + " entries, got " + std::to_string(it->size()));
-    for (int k = 0; k <= pr.N; ++k) {
-      const std::string p = "per_node[" + std::to_string(k) + "]";
-      const json& e = (*it)[static_cast<std::size_t>(k)];
-      check_object(e, p);
-      check_keys(e, p, {"ee_position_weight", "ee_position_target", "ee_velocity_weight"});
-      NodeCosts& c = pr.nodes[static_cast<std::size_t>(k)];
-      bool has_target = k < pr.N ? run_target : term_target;
-      if (const auto t = e.find("ee_position_target"); t != e.end()) {
-        c.ee_position_target = vec<3>(*t, p + ".ee_position_target");
-        has_target = true;
-      }
-      if (const auto w = e.find("ee_position_weight"); w != e.end()) {
-        c.ee_position_weight = nonneg(*w, p + ".ee_position_weight");
-        if (!has_target && c.ee_position_weight > 0.0)
-          fail(p + ".ee_position_target", "missing: the node has no ee_position target");
-      }
-      if (const auto w = e.find("ee_velocity_weight"); w != e.end())
-        c.ee_velocity_weight = nonneg(*w, p + ".ee_velocity_weight");
-    }
-  }
+  if (const auto it = j.find("per_node"); it != j.end() && !it->is_null()) parse_per_node(*it, run_target, term_target, pr);
 
   if (const auto it = j.find("torque_limits"); it != j.end() && !it->is_null()) {
     check_object(*it, "torque_limits");
@@ -201,22 +226,10 @@ ProblemSpec parse_problem(const json& j) {
     pr.has_torque_limits = true;
     pr.u_lower = vec<kNu>(member(*it, "torque_limits", "lower"), "torque_limits.lower");
     pr.u_upper = vec<kNu>(member(*it, "torque_limits", "upper"), "torque_limits.upper");
-    for (int i = 0; i < kNu; ++i)
-      if (pr.u_lower(i) > pr.u_upper(i))
-        fail("torque_limits.lower[" + std::to_string(i) + "]", "greater than upper[" + std::to_string(i) + "]");
+    check_bounds(pr.u_lower, pr.u_upper, "torque_limits");
   }
 
-  const json& s = member(j, root, "solver");
-  check_object(s, "solver");
-  check_keys(s, "solver", {"max_iterations", "stop_threshold", "initial_guess"});
-  spec.options.max_iterations = integer(member(s, "solver", "max_iterations"), "solver.max_iterations");
-  if (spec.options.max_iterations < 0) fail("solver.max_iterations", "must be >= 0");
-  spec.options.stop_threshold = number(member(s, "solver", "stop_threshold"), "solver.stop_threshold");
-  if (spec.options.stop_threshold <= 0.0) fail("solver.stop_threshold", "must be > 0");
-  if (const auto g = s.find("initial_guess"); g != s.end()) {
-    if (!g->is_string() || g->get<std::string>() != "quasi_static")
-      fail("solver.initial_guess", "expected \"quasi_static\"");
-  }
+  parse_solver(member(j, root, "solver"), spec.options);
 
   if (const auto e = j.find("expected"); e != j.end() && e->is_object()) {
     if (const auto t = e->find("solve_us_median"); t != e->end() && !t->is_null()) {
