@@ -94,6 +94,66 @@ void check_header(const json& h) {
   }
 }
 
+// Every quantity of one sample x (at: its place in the file) against the generated dynamics.
+void check_sample(const json& x, const std::string& at, std::map<std::string, Error>& errors) {
+  const auto vec = [&](const char* key) { return matrix(field(x, key, at), kNv, 0, at + "." + key); };
+  const auto mat = [&](const char* key, int r, int c) { return matrix(field(x, key, at), r, c, at + "." + key); };
+  const iiwa14::VectorQ q = vec("q"), v = vec("v"), tau = vec("tau"), a = vec("a");
+
+  iiwa14::Placement oMee;
+  iiwa14::ee_placement(q, oMee);
+  errors["ee_position"].add(oMee.translation, matrix(field(x, "ee_position", at), 3, 0, at + ".ee_position"));
+  errors["ee_rotation"].add(oMee.rotation, mat("ee_rotation", 3, 3));
+  iiwa14::Matrix6Q J;
+  iiwa14::ee_jacobian(q, oMee, J);
+  errors["ee_jacobian_local_world_aligned"].add(J, mat("ee_jacobian_local_world_aligned", 6, kNv));
+
+  iiwa14::MatrixQ M, Minv, d1, d2;
+  iiwa14::VectorQ out;
+  iiwa14::crba(q, M);
+  errors["M"].add(M, mat("M", kNv, kNv));
+  iiwa14::minv(q, Minv);
+  errors["Minv"].add(Minv, mat("Minv", kNv, kNv));
+  iiwa14::nle(q, v, out);
+  errors["nle"].add(out, vec("nle"));
+  iiwa14::gravity(q, out);
+  errors["gravity"].add(out, vec("gravity"));
+  iiwa14::rnea(q, v, a, out);
+  errors["rnea"].add(out, vec("rnea"));
+  iiwa14::aba(q, v, tau, out);
+  errors["aba"].add(out, vec("aba"));
+  iiwa14::rnea_derivatives(q, v, a, d1, d2);
+  errors["drnea_dq"].add(d1, mat("drnea_dq", kNv, kNv));
+  errors["drnea_dv"].add(d2, mat("drnea_dv", kNv, kNv));
+  iiwa14::aba_derivatives(q, v, tau, out, d1, d2, Minv);
+  errors["daba_dq"].add(d1, mat("daba_dq", kNv, kNv));
+  errors["daba_dv"].add(d2, mat("daba_dv", kNv, kNv));
+  errors["aba_derivatives.ddq"].add(out, vec("aba"));
+  errors["aba_derivatives.Minv"].add(Minv, mat("Minv", kNv, kNv));
+  iiwa14::gravity_derivatives(q, out, d1);
+  errors["gravity_derivatives.g"].add(out, vec("gravity"));
+  iiwa14::NodeData node;
+  iiwa14::node_derivatives(q, v, tau, node);
+  errors["node_derivatives.ddq"].add(node.ddq, vec("aba"));
+  errors["node_derivatives.daba_dq"].add(node.dddq_dq, mat("daba_dq", kNv, kNv));
+  errors["node_derivatives.daba_dv"].add(node.dddq_dv, mat("daba_dv", kNv, kNv));
+  errors["node_derivatives.Minv"].add(node.Minv, mat("Minv", kNv, kNv));
+  errors["node_derivatives.gravity"].add(node.g, vec("gravity"));
+  errors["node_derivatives.ee_position"].add(node.ee.translation, matrix(field(x, "ee_position", at), 3, 0, at + ".ee_position"));
+  errors["node_derivatives.ee_rotation"].add(node.ee.rotation, mat("ee_rotation", 3, 3));
+  errors["node_derivatives.ee_jacobian"].add(node.ee_jacobian, mat("ee_jacobian_local_world_aligned", 6, kNv));
+}
+
+json read_document(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw BadFile{"cannot open the file"};
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw BadFile{std::string("malformed JSON: ") + e.what()};
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,66 +172,12 @@ int main(int argc, char** argv) {
                                           "node_derivatives.Minv", "node_derivatives.gravity", "node_derivatives.ee_position",
                                           "node_derivatives.ee_rotation", "node_derivatives.ee_jacobian"};
   try {
-    std::ifstream in(path);
-    if (!in) throw BadFile{"cannot open the file"};
-    json doc;
-    try {
-      doc = json::parse(in);
-    } catch (const json::parse_error& e) {
-      throw BadFile{std::string("malformed JSON: ") + e.what()};
-    }
+    const json doc = read_document(path);
     check_header(field(doc, "header", "the file"));
     const json& samples = field(doc, "samples", "the file");
     if (!samples.is_array() || samples.empty()) throw BadFile{"'samples' must be a non-empty array"};
     for (size_t s = 0; s < samples.size(); ++s) {
-      const json& x = samples[s];
-      const std::string at = "samples[" + std::to_string(s) + "]";
-      const auto vec = [&](const char* key) { return matrix(field(x, key, at), kNv, 0, at + "." + key); };
-      const auto mat = [&](const char* key, int r, int c) { return matrix(field(x, key, at), r, c, at + "." + key); };
-      const iiwa14::VectorQ q = vec("q"), v = vec("v"), tau = vec("tau"), a = vec("a");
-
-      iiwa14::Placement oMee;
-      iiwa14::ee_placement(q, oMee);
-      errors["ee_position"].add(oMee.translation, matrix(field(x, "ee_position", at), 3, 0, at + ".ee_position"));
-      errors["ee_rotation"].add(oMee.rotation, mat("ee_rotation", 3, 3));
-      iiwa14::Matrix6Q J;
-      iiwa14::ee_jacobian(q, oMee, J);
-      errors["ee_jacobian_local_world_aligned"].add(J, mat("ee_jacobian_local_world_aligned", 6, kNv));
-
-      iiwa14::MatrixQ M, Minv, d1, d2;
-      iiwa14::VectorQ out;
-      iiwa14::crba(q, M);
-      errors["M"].add(M, mat("M", kNv, kNv));
-      iiwa14::minv(q, Minv);
-      errors["Minv"].add(Minv, mat("Minv", kNv, kNv));
-      iiwa14::nle(q, v, out);
-      errors["nle"].add(out, vec("nle"));
-      iiwa14::gravity(q, out);
-      errors["gravity"].add(out, vec("gravity"));
-      iiwa14::rnea(q, v, a, out);
-      errors["rnea"].add(out, vec("rnea"));
-      iiwa14::aba(q, v, tau, out);
-      errors["aba"].add(out, vec("aba"));
-      iiwa14::rnea_derivatives(q, v, a, d1, d2);
-      errors["drnea_dq"].add(d1, mat("drnea_dq", kNv, kNv));
-      errors["drnea_dv"].add(d2, mat("drnea_dv", kNv, kNv));
-      iiwa14::aba_derivatives(q, v, tau, out, d1, d2, Minv);
-      errors["daba_dq"].add(d1, mat("daba_dq", kNv, kNv));
-      errors["daba_dv"].add(d2, mat("daba_dv", kNv, kNv));
-      errors["aba_derivatives.ddq"].add(out, vec("aba"));
-      errors["aba_derivatives.Minv"].add(Minv, mat("Minv", kNv, kNv));
-      iiwa14::gravity_derivatives(q, out, d1);
-      errors["gravity_derivatives.g"].add(out, vec("gravity"));
-      iiwa14::NodeData node;
-      iiwa14::node_derivatives(q, v, tau, node);
-      errors["node_derivatives.ddq"].add(node.ddq, vec("aba"));
-      errors["node_derivatives.daba_dq"].add(node.dddq_dq, mat("daba_dq", kNv, kNv));
-      errors["node_derivatives.daba_dv"].add(node.dddq_dv, mat("daba_dv", kNv, kNv));
-      errors["node_derivatives.Minv"].add(node.Minv, mat("Minv", kNv, kNv));
-      errors["node_derivatives.gravity"].add(node.g, vec("gravity"));
-      errors["node_derivatives.ee_position"].add(node.ee.translation, matrix(field(x, "ee_position", at), 3, 0, at + ".ee_position"));
-      errors["node_derivatives.ee_rotation"].add(node.ee.rotation, mat("ee_rotation", 3, 3));
-      errors["node_derivatives.ee_jacobian"].add(node.ee_jacobian, mat("ee_jacobian_local_world_aligned", 6, kNv));
+      check_sample(samples[s], "samples[" + std::to_string(s) + "]", errors);
     }
   } catch (const BadFile& e) {
     std::fprintf(stderr, "iiwa-dyncheck: %s: %s\n", path.c_str(), e.what.c_str());

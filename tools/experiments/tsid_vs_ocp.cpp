@@ -195,120 +195,167 @@ nlohmann::json stats(const std::vector<double>& s) {
 }
 
 // (1) Torque comparison along sampled states.
-nlohmann::json compare(const control::TaskConfig& task, const Mapping& m, const std::vector<StateRow>& rows, int stride,
-                       double rel_floor_nm, const std::string& csv_out) {
-  using namespace solver;
-  control::MpcParams p = task.mpc;
-  p.horizon = 1;
-  const RobotModel& model = iiwa14_robot();
-  const Iiwa14Limits& lim = iiwa14_limits();
 
+// The N = 1 OCP of the task (its first state as x0), solved to convergence: the options used.
+solver::SolverOptions init_one_node_ocp(solver::FddpSolver& solver, const control::MpcParams& p, const StateRow& first) {
+  using namespace solver;
   OcpProblem ocp;
   ocp.N = 1;
   ocp.dt = p.node_dt;
-  ocp.x0 << rows.front().q, rows.front().v;
+  ocp.x0 << first.q, first.v;
   NodeCosts run = control::mpc_running_costs(p), term = run;
   term.control_weight = 0.0;
   ocp.set_costs(run, term);
   SolverOptions opt;
   opt.max_iterations = 200;
   opt.stop_threshold = 1e-12;
-  FddpSolver solver(model);
   if (solver.init(ocp, opt) != Status::Ok) throw std::runtime_error("N = 1 OCP: solver init failed");
+  return opt;
+}
+
+// One sampled state: the OCP's and the matched TSID's torques and how far apart they are.
+struct Sample {
+  double t = 0.0;
+  solver::Status status = solver::Status::Ok;
+  int iterations = 0;
+  VectorQ q, tau_ocp, tau_t, tau_c;
+  VectorX x1;
+  bool barrier_active = false;  // x1 at or beyond a position or velocity limit
+  double du = 0.0;              // |tau_ocp - g(q)|
+  double diff = 0.0, diff_c = 0.0, jdot_part = 0.0, jdotv = 0.0;
+};
+
+Sample evaluate(solver::FddpSolver& solver, int max_iterations, const control::TaskConfig& task, const Mapping& m,
+                const control::MpcParams& p, const StateRow& r) {
+  using namespace solver;
+  const Iiwa14Limits& lim = iiwa14_limits();
+  Sample s;
+  s.t = r.t;
+  s.q = r.q;
+  VectorX x0;
+  x0 << r.q, r.v;
+  solver.set_x0(x0);
+  solver.set_quasi_static_guess();
+  control::set_task_costs(solver, *task.task, r.t);
+  s.status = solver.solve(max_iterations);
+  s.iterations = solver.info().iterations;
+  // The policy at x0 (the trajectory starts at x0 once feasible).
+  s.tau_ocp = solver.us()[0];
+  s.x1 = solver.xs()[1];
+  for (int j = 0; j < 7; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    if (s.x1(j) <= lim.q_lower[jj] || s.x1(j) >= lim.q_upper[jj] || std::abs(s.x1(7 + j)) >= lim.v_max[jj])
+      s.barrier_active = true;
+  }
+  s.tau_t = tsid_torque(m, *task.task, p, r.t, r.q, r.v, false);
+  s.tau_c = tsid_torque(m, *task.task, p, r.t, r.q, r.v, true);
+  VectorQ g;
+  iiwa14::gravity(r.q, g);
+  Eigen::Vector3d pdot;
+  iiwa14::Matrix3Q dq, dv;
+  iiwa14::ee_velocity_derivatives(r.q, r.v, pdot, dq, dv);
+  s.du = (s.tau_ocp - g).norm();
+  s.diff = (s.tau_ocp - s.tau_t).norm();
+  s.diff_c = (s.tau_ocp - s.tau_c).norm();
+  s.jdot_part = (s.tau_t - s.tau_c).norm();  // what the 1 - c Jdot mismatch alone changes
+  s.jdotv = (dq * r.v).norm();
+  return s;
+}
+
+void write_sample_header(std::ofstream& f) {
+  f << "t,position_weight,w_task,converged,iterations,du_norm,jdotv_norm,diff_abs,diff_rel,diffc_abs,diffc_rel,"
+       "jdot_part_abs,barrier_active,step_q";
+  for (const char* n : {"tau_ocp", "tau_tsid", "tau_tsidc"})
+    for (int j = 1; j <= 7; ++j) f << ',' << n << j;
+  f << '\n';
+}
+
+void write_sample(std::ofstream& f, const Sample& s, const task::EeObjective& w, const Mapping& m, double rel_floor_nm) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4f", s.t);
+  f << buf;
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    f << ',' << buf;
+  };
+  num(w.position_weight);
+  num(m.task_scale * w.position_weight);
+  f << ',' << (s.status == solver::Status::Converged ? 1 : 0) << ',' << s.iterations;
+  num(s.du);
+  num(s.jdotv);
+  num(s.diff);
+  num(s.diff / std::max(s.du, rel_floor_nm));
+  num(s.diff_c);
+  num(s.diff_c / std::max(s.du, rel_floor_nm));
+  num(s.jdot_part);
+  f << ',' << (s.barrier_active ? 1 : 0);
+  num((s.x1.head<7>() - s.q).norm());
+  for (const VectorQ* v : {&s.tau_ocp, &s.tau_t, &s.tau_c})
+    for (int j = 0; j < 7; ++j) num((*v)(j));
+  f << '\n';
+}
+
+// The distributions of the differences over the samples.
+struct Differences {
+  explicit Differences(double floor_nm) : rel_floor_nm(floor_nm) {}
+  double rel_floor_nm;
+  std::vector<double> rel, rel_c, abs_d, abs_c, jd_part, du, rel_nb, abs_nb;
+  int not_converged = 0, barrier = 0, n = 0;
+
+  void add(const Sample& s) {
+    if (s.status != solver::Status::Converged) ++not_converged;
+    barrier += s.barrier_active ? 1 : 0;
+    abs_d.push_back(s.diff);
+    abs_c.push_back(s.diff_c);
+    jd_part.push_back(s.jdot_part);
+    du.push_back(s.du);
+    if (!s.barrier_active) abs_nb.push_back(s.diff);
+    if (s.du >= rel_floor_nm && !s.barrier_active) rel_nb.push_back(s.diff / s.du);
+    if (s.du >= rel_floor_nm) {
+      rel.push_back(s.diff / s.du);
+      rel_c.push_back(s.diff_c / s.du);
+    }
+    ++n;
+  }
+
+  nlohmann::json summary() const {
+    nlohmann::json j;
+    j["samples"] = n;
+    j["not_converged"] = not_converged;
+    j["barrier_active_samples"] = barrier;
+    j["relative_floor_nm"] = rel_floor_nm;
+    j["relative_diff"] = stats(rel);
+    j["relative_diff_jdot_scaled"] = stats(rel_c);
+    j["abs_diff_nm"] = stats(abs_d);
+    j["relative_diff_barrier_inactive"] = stats(rel_nb);
+    j["abs_diff_barrier_inactive_nm"] = stats(abs_nb);
+    j["abs_diff_jdot_scaled_nm"] = stats(abs_c);
+    j["jdot_part_nm"] = stats(jd_part);
+    j["ocp_torque_minus_gravity_nm"] = stats(du);
+    return j;
+  }
+};
+
+nlohmann::json compare(const control::TaskConfig& task, const Mapping& m, const std::vector<StateRow>& rows, int stride,
+                       double rel_floor_nm, const std::string& csv_out) {
+  control::MpcParams p = task.mpc;
+  p.horizon = 1;
+  solver::FddpSolver solver(solver::iiwa14_robot());
+  const solver::SolverOptions opt = init_one_node_ocp(solver, p, rows.front());
 
   std::ofstream f;
   if (!csv_out.empty()) {
     f.open(csv_out);
     if (!f) throw std::runtime_error("cannot write " + csv_out);
-    f << "t,position_weight,w_task,converged,iterations,du_norm,jdotv_norm,diff_abs,diff_rel,diffc_abs,diffc_rel,"
-         "jdot_part_abs,barrier_active,step_q";
-    for (const char* n : {"tau_ocp", "tau_tsid", "tau_tsidc"})
-      for (int j = 1; j <= 7; ++j) f << ',' << n << j;
-    f << '\n';
+    write_sample_header(f);
   }
-  std::vector<double> rel, rel_c, abs_d, abs_c, jd_part, du, rel_nb, abs_nb;
-  int not_converged = 0, barrier = 0, n = 0;
-  char buf[64];
+  Differences d(rel_floor_nm);
   for (std::size_t i = 0; i < rows.size(); i += static_cast<std::size_t>(std::max(stride, 1))) {
-    const StateRow& r = rows[i];
-    VectorX x0;
-    x0 << r.q, r.v;
-    solver.set_x0(x0);
-    solver.set_quasi_static_guess();
-    control::set_task_costs(solver, *task.task, r.t);
-    const Status st = solver.solve(opt.max_iterations);
-    if (st != Status::Converged) ++not_converged;
-    // The policy at x0 (the trajectory starts at x0 once feasible).
-    const VectorQ tau_ocp = solver.us()[0];
-    const VectorX x1 = solver.xs()[1];
-    bool active = false;
-    for (int j = 0; j < 7; ++j) {
-      const auto jj = static_cast<std::size_t>(j);
-      if (x1(j) <= lim.q_lower[jj] || x1(j) >= lim.q_upper[jj] || std::abs(x1(7 + j)) >= lim.v_max[jj]) active = true;
-    }
-    barrier += active ? 1 : 0;
-
-    const VectorQ tau_t = tsid_torque(m, *task.task, p, r.t, r.q, r.v, false);
-    const VectorQ tau_c = tsid_torque(m, *task.task, p, r.t, r.q, r.v, true);
-    VectorQ g;
-    iiwa14::gravity(r.q, g);
-    Eigen::Vector3d pdot;
-    iiwa14::Matrix3Q dq, dv;
-    iiwa14::ee_velocity_derivatives(r.q, r.v, pdot, dq, dv);
-    const double dnorm = (tau_ocp - g).norm();
-    const double da = (tau_ocp - tau_t).norm(), dc = (tau_ocp - tau_c).norm();
-    const double jpart = (tau_t - tau_c).norm();  // what the 1 - c Jdot mismatch alone changes
-    const double rl = da / std::max(dnorm, rel_floor_nm), rc = dc / std::max(dnorm, rel_floor_nm);
-    abs_d.push_back(da);
-    abs_c.push_back(dc);
-    jd_part.push_back(jpart);
-    du.push_back(dnorm);
-    if (!active) abs_nb.push_back(da);
-    if (dnorm >= rel_floor_nm && !active) rel_nb.push_back(da / dnorm);
-    if (dnorm >= rel_floor_nm) {
-      rel.push_back(da / dnorm);
-      rel_c.push_back(dc / dnorm);
-    }
-    ++n;
-    if (f.is_open()) {
-      const task::EeObjective w = terminal_weights(*task.task, p, r.t);
-      std::snprintf(buf, sizeof buf, "%.4f", r.t);
-      f << buf;
-      auto num = [&](double v) {
-        std::snprintf(buf, sizeof buf, "%.9g", v);
-        f << ',' << buf;
-      };
-      num(w.position_weight);
-      num(m.task_scale * w.position_weight);
-      f << ',' << (st == Status::Converged ? 1 : 0) << ',' << solver.info().iterations;
-      num(dnorm);
-      num((dq * r.v).norm());
-      num(da);
-      num(rl);
-      num(dc);
-      num(rc);
-      num(jpart);
-      f << ',' << (active ? 1 : 0);
-      num((x1.head<7>() - r.q).norm());
-      for (const VectorQ* v : {&tau_ocp, &tau_t, &tau_c})
-        for (int j = 0; j < 7; ++j) num((*v)(j));
-      f << '\n';
-    }
+    const Sample s = evaluate(solver, opt.max_iterations, task, m, p, rows[i]);
+    d.add(s);
+    if (f.is_open()) write_sample(f, s, terminal_weights(*task.task, p, s.t), m, rel_floor_nm);
   }
-  nlohmann::json j;
-  j["samples"] = n;
-  j["not_converged"] = not_converged;
-  j["barrier_active_samples"] = barrier;
-  j["relative_floor_nm"] = rel_floor_nm;
-  j["relative_diff"] = stats(rel);
-  j["relative_diff_jdot_scaled"] = stats(rel_c);
-  j["abs_diff_nm"] = stats(abs_d);
-  j["relative_diff_barrier_inactive"] = stats(rel_nb);
-  j["abs_diff_barrier_inactive_nm"] = stats(abs_nb);
-  j["abs_diff_jdot_scaled_nm"] = stats(abs_c);
-  j["jdot_part_nm"] = stats(jd_part);
-  j["ocp_torque_minus_gravity_nm"] = stats(du);
-  return j;
+  return d.summary();
 }
 
 // (2) Matched TSID in closed loop with time-varying gains: a controller whose TSID gains and target

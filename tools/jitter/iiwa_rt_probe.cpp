@@ -75,7 +75,7 @@ bool write_text(const std::string& path, const std::string& text) {
   return static_cast<bool>(out);
 }
 
-int run(const Options& o) {
+rt::RtConfig rt_config(const Options& o) {
   rt::RtConfig cfg;
   rt::parse_mode(o.rt_mode, cfg.mode);
   cfg.priority = o.priority;
@@ -84,13 +84,47 @@ int run(const Options& o) {
   cfg.dma_latency = !o.no_dma_latency;
   cfg.prefault_stack_bytes = o.prefault_stack_kib * 1024;
   cfg.prefault_heap_bytes = o.prefault_heap_mib << 20;
+  return cfg;
+}
 
-  // Everything the loop touches is allocated before the set-up (mlockall then locks it).
+rt::CycleStatsConfig stats_config(const Options& o) {
   rt::CycleStatsConfig sc;
   sc.sample_capacity = static_cast<std::size_t>(o.samples >= 0 ? o.samples : std::min<std::int64_t>(o.cycles, 200000));
   sc.histogram_bins = o.hist_bins;
   if (o.outlier_threshold_us > 0) sc.outlier_threshold_ns = o.outlier_threshold_us * rt::kNsPerUs;
-  rt::CycleStats stats(sc);
+  return sc;
+}
+
+// The JSON report of a finished run (the log's counts only when there was a log).
+json report_json(const Options& o, const rt::CycleStats& stats, const rt::RusageDelta& usage,
+                 const rt::RtSetupReport& report, const json& log) {
+  json j;
+  j["tool"] = "iiwa-rt-probe";
+  j["period_us"] = o.period_us;
+  j["priority"] = o.priority;
+  j["cpu"] = o.cpu;
+  j["busy_us"] = o.busy_us;
+  rt::add_cycle_stats(j, stats);
+  const rt::LatencyHistogram& h = stats.histogram(rt::Metric::Wakeup);
+  j["histogram"] = {{"bins", h.bin_count()},
+                    {"overflows", h.overflows()},
+                    {"outlier_cycles", std::vector<std::uint64_t>(h.outliers().begin(), h.outliers().end())},
+                    {"outliers_not_listed", h.outliers_dropped()},
+                    {"file", o.histogram_path.empty() ? json(nullptr) : json(o.histogram_path)}};
+  const json thread_usage = rt::rusage_json(usage.thread());
+  j["page_faults"] = thread_usage["page_faults"];
+  j["context_switches"] = thread_usage["context_switches"];
+  j["process"] = rt::rusage_json(usage.process());
+  if (!log.is_null()) j["log"] = log;
+  j["rt"] = report;
+  return j;
+}
+
+int run(const Options& o) {
+  const rt::RtConfig cfg = rt_config(o);
+
+  // Everything the loop touches is allocated before the set-up (mlockall then locks it).
+  rt::CycleStats stats(stats_config(o));
   rt::SpscRing<rt::CycleSample> ring(1 << 14);
   rt::LogWriterOptions lo;
   lo.cpu = o.log_cpu;
@@ -131,28 +165,12 @@ int run(const Options& o) {
   // ---- end of the loop ----
   log.stop();
 
-  json j;
-  j["tool"] = "iiwa-rt-probe";
-  j["period_us"] = o.period_us;
-  j["priority"] = o.priority;
-  j["cpu"] = o.cpu;
-  j["busy_us"] = o.busy_us;
-  rt::add_cycle_stats(j, stats);
-  const rt::LatencyHistogram& h = stats.histogram(rt::Metric::Wakeup);
-  j["histogram"] = {{"bins", h.bin_count()},
-                    {"overflows", h.overflows()},
-                    {"outlier_cycles", std::vector<std::uint64_t>(h.outliers().begin(), h.outliers().end())},
-                    {"outliers_not_listed", h.outliers_dropped()},
-                    {"file", o.histogram_path.empty() ? json(nullptr) : json(o.histogram_path)}};
-  const json thread_usage = rt::rusage_json(usage.thread());
-  j["page_faults"] = thread_usage["page_faults"];
-  j["context_switches"] = thread_usage["context_switches"];
-  j["process"] = rt::rusage_json(usage.process());
-  if (logging) j["log"] = {{"file", o.csv_path}, {"written", log.written()}, {"dropped", ring.drops()}};
-  j["rt"] = report;
+  const json log_counts =
+      logging ? json{{"file", o.csv_path}, {"written", log.written()}, {"dropped", ring.drops()}} : json(nullptr);
+  const json j = report_json(o, stats, usage, report, log_counts);
 
   if (!o.histogram_path.empty() &&
-      !rt::write_cyclictest_file(o.histogram_path, rt::to_cyclictest(h), error)) {
+      !rt::write_cyclictest_file(o.histogram_path, rt::to_cyclictest(stats.histogram(rt::Metric::Wakeup)), error)) {
     std::cerr << "iiwa-rt-probe: " << error << "\n";
     return 4;
   }
