@@ -54,16 +54,14 @@ std::string emit_rnea_derivatives(const EmitContext& ctx) {
 // accelerations are then added to acc and F (linear in ddq), and
 //   d ddq/dq = -M^-1 dtau/dq (q, v, ddq),  d ddq/dv = -M^-1 dtau/dv,  d ddq/dtau = M^-1.
 std::string emit_aba_derivatives(const EmitContext& ctx) {
-  CodeWriter w;
-  passes::begin_algorithm_file(w, ctx, "Forward dynamics with its analytic derivatives in one call (what an FDDP node needs).",
-                               "lane_passes.hpp");
-  w.open("void aba_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq,\n"
-         "                     MatrixQ& dddq_dv, MatrixQ& Minv) noexcept");
-  w.line("detail::LanePass d;");
-  passes::forward_dynamics_derivatives(w, "ddq", "dddq_dq", "dddq_dv", "Minv");
-  w.close();
-  passes::end_algorithm_file(w, ctx);
-  return w.str();
+  return passes::routine_file(ctx, "Forward dynamics with its analytic derivatives in one call (what an FDDP node needs).",
+                              "lane_passes.hpp",
+                              "void aba_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq,\n"
+                              "                     MatrixQ& dddq_dv, MatrixQ& Minv) noexcept",
+                              [](CodeWriter& w) {
+                                w.line("detail::LanePass d;");
+                                passes::forward_dynamics_derivatives(w, "ddq", "dddq_dq", "dddq_dv", "Minv");
+                              });
 }
 
 }  // namespace codegen

@@ -2,6 +2,7 @@
 // (placements with the constant joint transforms folded in, world joint axes, world inertias,
 // the tree-sparse factorisation of M).
 #include <cmath>
+#include <functional>
 
 #include "emitters.hpp"
 
@@ -98,62 +99,66 @@ void emit_poses(CodeWriter& w, const KinematicTree& t) {
   w.line();
 }
 
-void emit_axes(CodeWriter& w, const KinematicTree& t) {
-  w.line("// Joint motion subspaces in world coordinates (the body z axis, as a Pluecker line).");
-  w.open("RBD_INLINE void joint_axes(Kinematics& k) noexcept");
-  for (int i = 0; i < t.size(); ++i) {
-    const std::string I = idx(i);
-    if (t.bodies[static_cast<size_t>(i)].type == JointType::Revolute) {
-      w.line("k.s[" + I + "].w = k.R[" + I + "].col(2);");
-      w.line("k.s[" + I + "].v = rbd::cross3(k.p[" + I + "], k.s[" + I + "].w);");
-    } else {
-      w.line("k.s[" + I + "].w.setZero();");
-      w.line("k.s[" + I + "].v = k.R[" + I + "].col(2);");
-    }
-  }
+// An inline routine of model_detail.hpp: the comment line, `signature`, body(i) for every body i.
+void per_body_routine(CodeWriter& w, const KinematicTree& t, const std::string& comment, const std::string& signature,
+                      const std::function<void(int)>& body) {
+  w.line(comment);
+  w.open(signature);
+  for (int i = 0; i < t.size(); ++i) body(i);
   w.close();
   w.line();
 }
 
-void emit_inertias(CodeWriter& w, const KinematicTree& t) {
-  w.line("// Body inertias (merged fixed links included) in world coordinates.");
-  w.open("RBD_INLINE void world_inertias(const Kinematics& k, rbd::Inertia* Y) noexcept");
-  for (int i = 0; i < t.size(); ++i) {
-    const Body& b = t.bodies[static_cast<size_t>(i)];
-    const Eigen::Vector3d c = b.h / b.mass;
-    w.line("// body " + idx(i) + " '" + b.link_name + "': mass " + lit(b.mass) + " kg, centre of mass " + lit(c.x()) + ", " +
-           lit(c.y()) + ", " + lit(c.z()) + " (body frame)");
-    w.open("");
-    w.line("rbd::Mat3 I;");
-    const Eigen::Matrix3d& I = b.I;
-    for (int r = 0; r < 3; ++r) {
-      std::string row;
-      for (int c = 0; c < 3; ++c) row += std::string(c ? " " : "") + "I(" + idx(r) + ", " + idx(c) + ") = " + lit(I(r, c)) + ";";
-      w.line(row);
-    }
-    w.line("Y[" + idx(i) + "] = rbd::to_world(" + lit(b.mass) + ", " + vec3(b.h) + ", I, k.R[" + idx(i) + "], k.p[" + idx(i) +
-           "]);");
-    w.close();
+void emit_axes(CodeWriter& w, const KinematicTree& t) {
+  per_body_routine(w, t, "// Joint motion subspaces in world coordinates (the body z axis, as a Pluecker line).",
+                   "RBD_INLINE void joint_axes(Kinematics& k) noexcept", [&](int i) {
+                     const std::string I = idx(i);
+                     if (t.bodies[static_cast<size_t>(i)].type == JointType::Revolute) {
+                       w.line("k.s[" + I + "].w = k.R[" + I + "].col(2);");
+                       w.line("k.s[" + I + "].v = rbd::cross3(k.p[" + I + "], k.s[" + I + "].w);");
+                     } else {
+                       w.line("k.s[" + I + "].w.setZero();");
+                       w.line("k.s[" + I + "].v = k.R[" + I + "].col(2);");
+                     }
+                   });
+}
+
+void emit_inertia(CodeWriter& w, const Body& b, int i) {
+  const Eigen::Vector3d c = b.h / b.mass;
+  w.line("// body " + idx(i) + " '" + b.link_name + "': mass " + lit(b.mass) + " kg, centre of mass " + lit(c.x()) + ", " +
+         lit(c.y()) + ", " + lit(c.z()) + " (body frame)");
+  w.open("");
+  w.line("rbd::Mat3 I;");
+  const Eigen::Matrix3d& I = b.I;
+  for (int r = 0; r < 3; ++r) {
+    std::string row;
+    for (int c = 0; c < 3; ++c) row += std::string(c ? " " : "") + "I(" + idx(r) + ", " + idx(c) + ") = " + lit(I(r, c)) + ";";
+    w.line(row);
   }
+  w.line("Y[" + idx(i) + "] = rbd::to_world(" + lit(b.mass) + ", " + vec3(b.h) + ", I, k.R[" + idx(i) + "], k.p[" + idx(i) +
+         "]);");
   w.close();
-  w.line();
+}
+
+void emit_inertias(CodeWriter& w, const KinematicTree& t) {
+  per_body_routine(w, t, "// Body inertias (merged fixed links included) in world coordinates.",
+                   "RBD_INLINE void world_inertias(const Kinematics& k, rbd::Inertia* Y) noexcept",
+                   [&](int i) { emit_inertia(w, t.bodies[static_cast<size_t>(i)], i); });
 }
 
 // Featherstone's LTDL (RBDA 6.5) unrolled for this tree, in place: from M, H holds L (strictly below the
 // diagonal, ancestors only) and Dinv the inverse of D, with M = L^T D L.
 void emit_ltdl(CodeWriter& w, const KinematicTree& t) {
-  const int n = t.size();
-  const auto parent = [&](int i) { return t.bodies[static_cast<size_t>(i)].parent; };
   w.line("MatrixQ H = M;");
   w.line("double Dinv[kNv];");
-  for (int k = n - 1; k >= 0; --k) {
+  for (int k = t.size() - 1; k >= 0; --k) {
     const std::string K = idx(k);
     w.line("Dinv[" + K + "] = 1.0 / H(" + K + ", " + K + ");");
-    for (int i = parent(k); i >= 0; i = parent(i)) {
+    for (int i = t.parent(k); i >= 0; i = t.parent(i)) {
       const std::string I = idx(i);
       w.open("");
       w.line("const double a = H(" + K + ", " + I + ") * Dinv[" + K + "];");
-      for (int j = i; j >= 0; j = parent(j)) w.line("H(" + I + ", " + idx(j) + ") -= a * H(" + K + ", " + idx(j) + ");");
+      for (int j = i; j >= 0; j = t.parent(j)) w.line("H(" + I + ", " + idx(j) + ") -= a * H(" + K + ", " + idx(j) + ");");
       w.line("H(" + K + ", " + I + ") = a;");
       w.close();
     }
@@ -163,7 +168,6 @@ void emit_ltdl(CodeWriter& w, const KinematicTree& t) {
 // The LTDL (emit_ltdl), then M^-1 = L^-1 D^-1 L^-T.
 void emit_inverse(CodeWriter& w, const KinematicTree& t) {
   const int n = t.size();
-  const auto parent = [&](int i) { return t.bodies[static_cast<size_t>(i)].parent; };
   w.line("// M^-1 from M: M = L^T D L with L unit lower-triangular and the tree's sparsity (RBDA 6.5),");
   w.line("// N = L^-1 (same sparsity), M^-1 = N D^-1 N^T. Only ancestor pairs are touched.");
   w.open("RBD_INLINE void invert_inertia(const MatrixQ& M, MatrixQ& Minv) noexcept");
@@ -171,9 +175,9 @@ void emit_inverse(CodeWriter& w, const KinematicTree& t) {
   // N = L^-1: N_ii = 1, N_ij = -L_ij - sum_{j < k < i on the path} N_ik L_kj.
   w.line("MatrixQ N;  // lower triangle, ancestors only");
   for (int i = 0; i < n; ++i) {
-    for (int j = parent(i); j >= 0; j = parent(j)) {
+    for (int j = t.parent(i); j >= 0; j = t.parent(j)) {
       std::string e = "-H(" + idx(i) + ", " + idx(j) + ")";
-      for (int k = parent(i); k != j; k = parent(k)) e += " - N(" + idx(i) + ", " + idx(k) + ") * H(" + idx(k) + ", " + idx(j) + ")";
+      for (int k = t.parent(i); k != j; k = t.parent(k)) e += " - N(" + idx(i) + ", " + idx(k) + ") * H(" + idx(k) + ", " + idx(j) + ")";
       w.line("N(" + idx(i) + ", " + idx(j) + ") = " + e + ";");
     }
   }
@@ -181,7 +185,7 @@ void emit_inverse(CodeWriter& w, const KinematicTree& t) {
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j <= i; ++j) {
       std::string e;
-      for (int k = j; k >= 0; k = parent(k)) {
+      for (int k = j; k >= 0; k = t.parent(k)) {
         if (!t.supports(k, i)) continue;
         const std::string nik = (k == i) ? "" : "N(" + idx(i) + ", " + idx(k) + ") * ";
         const std::string njk = (k == j) ? "" : " * N(" + idx(j) + ", " + idx(k) + ")";
@@ -200,16 +204,15 @@ void emit_inverse(CodeWriter& w, const KinematicTree& t) {
 // x = L^-1 z (root to leaves); only ancestor pairs are touched.
 void emit_solve(CodeWriter& w, const KinematicTree& t) {
   const int n = t.size();
-  const auto parent = [&](int i) { return t.bodies[static_cast<size_t>(i)].parent; };
   w.line("// x = M^-1 b by the same tree-sparse factorisation M = L^T D L (RBDA 6.5): x = L^-1 D^-1 L^-T b.");
   w.open("RBD_INLINE void solve_inertia(const MatrixQ& M, const VectorQ& b, VectorQ& x) noexcept");
   emit_ltdl(w, t);
   w.line("VectorQ y = b;");
   for (int i = n - 1; i >= 0; --i)
-    for (int j = parent(i); j >= 0; j = parent(j)) w.line("y[" + idx(j) + "] -= H(" + idx(i) + ", " + idx(j) + ") * y[" + idx(i) + "];");
+    for (int j = t.parent(i); j >= 0; j = t.parent(j)) w.line("y[" + idx(j) + "] -= H(" + idx(i) + ", " + idx(j) + ") * y[" + idx(i) + "];");
   for (int i = 0; i < n; ++i) {
     std::string e = "y[" + idx(i) + "] * Dinv[" + idx(i) + "]";
-    for (int j = parent(i); j >= 0; j = parent(j)) e += " - H(" + idx(i) + ", " + idx(j) + ") * x[" + idx(j) + "]";
+    for (int j = t.parent(i); j >= 0; j = t.parent(j)) e += " - H(" + idx(i) + ", " + idx(j) + ") * x[" + idx(j) + "]";
     w.line("x[" + idx(i) + "] = " + e + ";");
   }
   w.close();

@@ -33,53 +33,41 @@ std::string emit_rnea(const EmitContext& ctx) {
 // CRBA: Yc_i = sum of the world inertias over the subtree; M_ij = s_i . (Yc_j s_j) for i supporting j
 // (M_ji by symmetry); zero for unrelated branches; armature on the diagonal (lane_passes.hpp).
 std::string emit_crba(const EmitContext& ctx) {
-  CodeWriter w;
-  passes::begin_algorithm_file(w, ctx, "Composite-rigid-body algorithm: joint-space inertia matrix (body lanes).", "lane_passes.hpp");
-  w.open("void crba(const VectorQ& q, MatrixQ& M) noexcept");
-  w.line("detail::LanePass d;");
-  w.line("detail::composite_inertias(q, d);");
-  w.line("detail::mass_matrix(d, M);");
-  w.close();
-  passes::end_algorithm_file(w, ctx);
-  return w.str();
+  return passes::routine_file(ctx, "Composite-rigid-body algorithm: joint-space inertia matrix (body lanes).",
+                              "lane_passes.hpp", "void crba(const VectorQ& q, MatrixQ& M) noexcept", [](CodeWriter& w) {
+                                passes::composite_inertias(w);
+                                w.line("detail::mass_matrix(d, M);");
+                              });
 }
 
 std::string emit_minv(const EmitContext& ctx) {
-  CodeWriter w;
-  passes::begin_algorithm_file(w, ctx, "Inverse of the joint-space inertia matrix (CRBA + tree-sparse LTDL).", "lane_passes.hpp");
-  w.open("void minv(const VectorQ& q, MatrixQ& Minv) noexcept");
-  w.line("detail::LanePass d;");
-  w.line("detail::composite_inertias(q, d);");
-  w.line("MatrixQ M;");
-  w.line("detail::mass_matrix(d, M);");
-  w.line("detail::invert_inertia(M, Minv);");
-  w.close();
-  passes::end_algorithm_file(w, ctx);
-  return w.str();
+  return passes::routine_file(ctx, "Inverse of the joint-space inertia matrix (CRBA + tree-sparse LTDL).",
+                              "lane_passes.hpp", "void minv(const VectorQ& q, MatrixQ& Minv) noexcept", [](CodeWriter& w) {
+                                passes::composite_inertias(w);
+                                w.line("MatrixQ M;");
+                                w.line("detail::mass_matrix(d, M);");
+                                w.line("detail::invert_inertia(M, Minv);");
+                              });
 }
 
 // Forward dynamics ddq = M^-1 (tau - nle): nle by the body-coordinate RNEA at zero acceleration, M by the
 // lane CRBA, then the tree-sparse factorisation M = L^T D L (RBDA 6.5) solves for ddq.
 std::string emit_aba(const EmitContext& ctx) {
-  const KinematicTree& t = ctx.tree;
-  CodeWriter w;
-  passes::begin_algorithm_file(w, ctx, "Forward dynamics: nle (body coordinates) + CRBA (body lanes) + tree-sparse solve.",
-                               "lane_passes.hpp");
-  w.open("void aba(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq) noexcept");
-  w.line("VectorQ nle;");
-  w.open("");
-  passes::local_frame_rnea(w, t, false, "nle");
-  w.close();
-  w.line("MatrixQ M;");
-  w.open("");
-  w.line("detail::LanePass d;");
-  w.line("detail::composite_inertias(q, d);");
-  w.line("detail::mass_matrix(d, M);");
-  w.close();
-  w.line("detail::solve_inertia(M, tau - nle, ddq);");
-  w.close();
-  passes::end_algorithm_file(w, ctx);
-  return w.str();
+  const auto body = [&](CodeWriter& w) {
+    w.line("VectorQ nle;");
+    w.open("");
+    passes::local_frame_rnea(w, ctx.tree, false, "nle");
+    w.close();
+    w.line("MatrixQ M;");
+    w.open("");
+    passes::composite_inertias(w);
+    w.line("detail::mass_matrix(d, M);");
+    w.close();
+    w.line("detail::solve_inertia(M, tau - nle, ddq);");
+  };
+  return passes::routine_file(ctx, "Forward dynamics: nle (body coordinates) + CRBA (body lanes) + tree-sparse solve.",
+                              "lane_passes.hpp",
+                              "void aba(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq) noexcept", body);
 }
 
 }  // namespace codegen

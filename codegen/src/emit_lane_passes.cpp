@@ -370,14 +370,73 @@ void emit_torque_partials(CodeWriter& w, const LaneTree& t) {
   w.line();
 }
 
+bool revolute(const LaneTree& t, int i) { return t.bodies[static_cast<size_t>(i)].type == JointType::Revolute; }
+
+// Pack k of gravity_terms: joint axes a, first moments r and their products with g (lanes), g itself.
+void emit_gravity_pack(CodeWriter& w, const LaneTree& t, int k, bool any_prismatic) {
+  const std::string K = idx(k);
+  w.open("");
+  w.line("const lanes::Rotation& R = d.R[" + K + "];");
+  w.line("const lanes::Inertia& Y = d.Yc[" + K + "];");
+  w.line("a[" + K + "] = {{R.c[2], R.c[5], R.c[8]}};");
+  w.line("for (int c = 0; c < 3; ++c) r[" + K + "].c[c] = Y.c[lanes::kH + c] - Y.c[lanes::kM] * d.p[" + K + "].c[c];");
+  w.line("const lanes::Vec3 u = lanes::cross(r[" + K + "], gv);");
+  w.line("axu[" + K + "] = lanes::cross(a[" + K + "], u);");
+  w.line("ar[" + K + "].c[0] = lanes::dot(a[" + K + "], r[" + K + "]);");
+  w.line("rg[" + K + "].c[0] = lanes::dot(r[" + K + "], gv);");
+  w.line("ag[" + K + "].c[0] = lanes::dot(a[" + K + "], gv);");
+  if (any_prismatic) w.line("axg[" + K + "] = lanes::cross(a[" + K + "], gv);");
+  w.line("gp[" + K + "] = lanes::select(" + mask_of(t, k, [](const Body& b) { return b.type == JointType::Revolute; }) +
+         ", -lanes::dot(a[" + K + "], u), -Y.c[lanes::kM] * ag[" + K + "].c[0]);");
+  w.close();
+}
+
+// Column j of dg/dq, one case per row (i in the subtree of j / i a strict ancestor / neither).
+void emit_gravity_column(CodeWriter& w, const LaneTree& t, int j) {
+  const int P = packs(t);
+  const auto rev = [&](int i) { return revolute(t, i); };
+  const std::string J = idx(j);
+  w.open("");
+  w.line(body_label(t, j) + ": column " + J);
+  std::vector<std::vector<int>> cases;
+  bool used[3] = {false, false, false};
+  for (int k = 0; k < P; ++k) {
+    cases.push_back(column_cases(t, j, k, [&](int i, int jj) {
+      if (t.supports(jj, i)) return rev(jj) ? (rev(i) ? 0 : 1) : -1;
+      if (t.supports(i, jj)) return rev(i) ? 2 : -1;
+      return -1;
+    }));
+    for (int c : cases.back())
+      if (c >= 0) used[c] = true;
+  }
+  const bool need_aj = used[0] || used[1] || (used[2] && rev(j));
+  if (need_aj) w.line("const lanes::Row<3> aj = lanes::row(a, " + J + ");");
+  if (used[2] && rev(j)) w.line("const lanes::Row<3> rj = lanes::row(r, " + J + ");");
+  if (used[0] || (used[2] && rev(j))) w.line("const double agj = lanes::get(ag, " + J + ", 0);");
+  if (used[2] && rev(j)) w.line("const double rgj = lanes::get(rg, " + J + ", 0);");
+  if (used[2] && !rev(j)) w.line("const lanes::Row<3> axgj = lanes::row(axg, " + J + ");");
+  w.line("lanes::Pack col[kPacks];");
+  for (int k = 0; k < P; ++k) {
+    const std::string K = idx(k);
+    const std::string upper = rev(j) ? "-(lanes::pair(rj, a[" + K + "]) * agj - lanes::pair(aj, a[" + K + "]) * rgj)"
+                                     : "-lanes::get(d.Yc, " + J + ", lanes::kM) * lanes::pair(axgj, a[" + K + "])";
+    w.line("col[" + K + "] = " +
+           case_select(cases[static_cast<size_t>(k)],
+                       {"-(lanes::pair(aj, axu[" + K + "]) + ar[" + K + "].c[0] * agj - lanes::pair(aj, a[" + K + "]) * rg[" + K + "].c[0])",
+                        "-d.Yc[" + K + "].c[lanes::kM] * lanes::pair(aj, axg[" + K + "])", upper}) +
+           ";");
+  }
+  w.line("lanes::store(&dg_dq(0, " + J + "), col, kNv);");
+  w.close();
+}
+
 // g and dg/dq from the composite first moments (the formulas of emit_passes.cpp's gravity_moments and
 // gravity_jacobian): r_i = Yc_i.h - Yc_i.m o_i (subtree first moment about the joint origin), a_i the
 // joint axis, M_i = Yc_i.m the subtree mass.
 void emit_gravity(CodeWriter& w, const LaneTree& t) {
   const int n = t.size(), P = packs(t);
-  const auto rev = [&](int i) { return t.bodies[static_cast<size_t>(i)].type == JointType::Revolute; };
   bool any_prismatic = false;
-  for (int i = 0; i < n; ++i) any_prismatic = any_prismatic || !rev(i);
+  for (int i = 0; i < n; ++i) any_prismatic = any_prismatic || !revolute(t, i);
   w.line("// Gravity torques g = rnea(q, 0, 0) and dg/dq from the composite first moments (a forward_pass first):");
   w.line("// with r_i = Yc_i.h - Yc_i.m o_i, a_i the joint axis and M_i = Yc_i.m (emit_passes.cpp has the derivation)");
   w.line("//   g_i = -a_i . (r_i x g) (revolute), -M_i a_i . g (prismatic);");
@@ -391,59 +450,9 @@ void emit_gravity(CodeWriter& w, const LaneTree& t) {
   w.line("lanes::Vec3 a[kPacks], r[kPacks], axu[kPacks]" + std::string(any_prismatic ? ", axg[kPacks]" : "") + ";");
   w.line("lanes::Block<1> ar[kPacks], rg[kPacks], ag[kPacks];");
   w.line("lanes::Pack gp[kPacks];");
-  for (int k = 0; k < P; ++k) {
-    const std::string K = idx(k);
-    w.open("");
-    w.line("const lanes::Rotation& R = d.R[" + K + "];");
-    w.line("const lanes::Inertia& Y = d.Yc[" + K + "];");
-    w.line("a[" + K + "] = {{R.c[2], R.c[5], R.c[8]}};");
-    w.line("for (int c = 0; c < 3; ++c) r[" + K + "].c[c] = Y.c[lanes::kH + c] - Y.c[lanes::kM] * d.p[" + K + "].c[c];");
-    w.line("const lanes::Vec3 u = lanes::cross(r[" + K + "], gv);");
-    w.line("axu[" + K + "] = lanes::cross(a[" + K + "], u);");
-    w.line("ar[" + K + "].c[0] = lanes::dot(a[" + K + "], r[" + K + "]);");
-    w.line("rg[" + K + "].c[0] = lanes::dot(r[" + K + "], gv);");
-    w.line("ag[" + K + "].c[0] = lanes::dot(a[" + K + "], gv);");
-    if (any_prismatic) w.line("axg[" + K + "] = lanes::cross(a[" + K + "], gv);");
-    w.line("gp[" + K + "] = lanes::select(" + mask_of(t, k, [](const Body& b) { return b.type == JointType::Revolute; }) +
-           ", -lanes::dot(a[" + K + "], u), -Y.c[lanes::kM] * ag[" + K + "].c[0]);");
-    w.close();
-  }
+  for (int k = 0; k < P; ++k) emit_gravity_pack(w, t, k, any_prismatic);
   w.line("lanes::store(g.data(), gp, kNv);");
-  for (int j = 0; j < n; ++j) {
-    const std::string J = idx(j);
-    w.open("");
-    w.line(body_label(t, j) + ": column " + J);
-    std::vector<std::vector<int>> cases;
-    bool used[3] = {false, false, false};
-    for (int k = 0; k < P; ++k) {
-      cases.push_back(column_cases(t, j, k, [&](int i, int jj) {
-        if (t.supports(jj, i)) return rev(jj) ? (rev(i) ? 0 : 1) : -1;
-        if (t.supports(i, jj)) return rev(i) ? 2 : -1;
-        return -1;
-      }));
-      for (int c : cases.back())
-        if (c >= 0) used[c] = true;
-    }
-    const bool need_aj = used[0] || used[1] || (used[2] && rev(j));
-    if (need_aj) w.line("const lanes::Row<3> aj = lanes::row(a, " + J + ");");
-    if (used[2] && rev(j)) w.line("const lanes::Row<3> rj = lanes::row(r, " + J + ");");
-    if (used[0] || (used[2] && rev(j))) w.line("const double agj = lanes::get(ag, " + J + ", 0);");
-    if (used[2] && rev(j)) w.line("const double rgj = lanes::get(rg, " + J + ", 0);");
-    if (used[2] && !rev(j)) w.line("const lanes::Row<3> axgj = lanes::row(axg, " + J + ");");
-    w.line("lanes::Pack col[kPacks];");
-    for (int k = 0; k < P; ++k) {
-      const std::string K = idx(k);
-      const std::string upper = rev(j) ? "-(lanes::pair(rj, a[" + K + "]) * agj - lanes::pair(aj, a[" + K + "]) * rgj)"
-                                       : "-lanes::get(d.Yc, " + J + ", lanes::kM) * lanes::pair(axgj, a[" + K + "])";
-      w.line("col[" + K + "] = " +
-             case_select(cases[static_cast<size_t>(k)],
-                         {"-(lanes::pair(aj, axu[" + K + "]) + ar[" + K + "].c[0] * agj - lanes::pair(aj, a[" + K + "]) * rg[" + K + "].c[0])",
-                          "-d.Yc[" + K + "].c[lanes::kM] * lanes::pair(aj, axg[" + K + "])", upper}) +
-             ";");
-    }
-    w.line("lanes::store(&dg_dq(0, " + J + "), col, kNv);");
-    w.close();
-  }
+  for (int j = 0; j < n; ++j) emit_gravity_column(w, t, j);
   w.close();
   w.line();
 }

@@ -144,6 +144,81 @@ V3 cross_names(const V3& a, const V3& b) {
           sum(prod(a[0], b[1]), prod(a[1], b[0]), -1.0)};
 }
 
+// Forward pass, body i: its twist, acceleration (with `a` when with_a; g the base acceleration) and
+// force into W, V, AW, AV, FN, FF.
+void forward_body(CodeWriter& w, const KinematicTree& t, int i, bool with_a, const V3& g) {
+  const V3 z = {"0.0", "0.0", "0.0"};
+  const Body& b = t.bodies[static_cast<size_t>(i)];
+  const std::string I = idx(i);
+  const bool rev = b.type == JointType::Revolute;
+  w.line("// link '" + b.link_name + "' (body " + I + "), joint '" + b.joint_name + "'" +
+         (b.parent < 0 ? "" : ", parent '" + t.bodies[static_cast<size_t>(b.parent)].link_name + "'"));
+  w.open("");
+  if (rev) w.line("[[maybe_unused]] const double s = sq[" + I + "], c = cq[" + I + "];");
+  V3 vw, vv, aw, av;
+  if (b.parent < 0) {
+    vw = z;
+    vv = z;
+    motion_to_body(w, b, i, z, g, aw, av, "a");
+  } else {
+    motion_to_body(w, b, i, names("W", b.parent), names("V", b.parent), vw, vv, "v");
+    motion_to_body(w, b, i, names("AW", b.parent), names("AV", b.parent), aw, av, "a");
+  }
+  // + s v_i, and the velocity-product term (vel x s) v_i, + s a_i
+  const std::string qd = "v[" + I + "]";
+  if (rev) {
+    vw[2] = sum(vw[2], qd);
+  } else {
+    vv[2] = sum(vv[2], qd);
+  }
+  assign(w, "W", i, vw);
+  assign(w, "V", i, vv);
+  const V3 Wi = names("W", i), Vi = names("V", i);
+  // vel x s: revolute (w x e_z, v x e_z) = ((w1, -w0, 0), (v1, -v0, 0)); prismatic (0, w x e_z)
+  const V3 wz = {Wi[1], "-" + Wi[0], "0.0"}, vz = {Vi[1], "-" + Vi[0], "0.0"};
+  if (rev) {
+    aw = sum(aw, scaled(wz, qd));
+    av = sum(av, scaled(vz, qd));
+  } else {
+    av = sum(av, scaled(wz, qd));
+  }
+  if (with_a) {
+    if (rev) {
+      aw[2] = sum(aw[2], "a[" + I + "]");
+    } else {
+      av[2] = sum(av[2], "a[" + I + "]");
+    }
+  }
+  assign(w, "AW", i, aw);
+  assign(w, "AV", i, av);
+  // f = I acc + vel x* (I vel)
+  V3 hn, hf, in, inf;
+  inertia_times(b, Wi, Vi, hn, hf);
+  hn = named(w, "hn", hn);
+  hf = named(w, "hf", hf);
+  inertia_times(b, names("AW", i), names("AV", i), in, inf);
+  assign(w, "FN", i, sum(sum(in, cross_names(Wi, hn)), cross_names(Vi, hf)));
+  assign(w, "FF", i, sum(inf, cross_names(Wi, hf)));
+  w.close();
+}
+
+// Backward pass, body i: its torque into out, its force added to its parent's.
+void backward_body(CodeWriter& w, const KinematicTree& t, int i, bool with_a, const std::string& out) {
+  const Body& b = t.bodies[static_cast<size_t>(i)];
+  const std::string I = idx(i);
+  const bool rev = b.type == JointType::Revolute;
+  const std::string arm = with_a && b.armature != 0.0 ? " + " + lit(b.armature) + " * a[" + I + "]" : "";
+  w.line(out + "[" + I + "] = " + (rev ? "FN[" : "FF[") + I + "][2]" + arm + ";  // link '" + b.link_name + "'");
+  if (b.parent < 0) return;
+  w.open("");
+  if (rev) w.line("[[maybe_unused]] const double s = sq[" + I + "], c = cq[" + I + "];");
+  V3 np, fp;
+  force_to_parent(w, b, i, names("FN", i), names("FF", i), np, fp);
+  add_to(w, "FN", b.parent, np);
+  add_to(w, "FF", b.parent, fp);
+  w.close();
+}
+
 }  // namespace
 
 namespace passes {
@@ -158,79 +233,11 @@ void local_frame_rnea(CodeWriter& w, const KinematicTree& t, bool with_a, const 
   }
   w.line("// body-frame twist (w, v), acceleration (aw, av) and force (fn, ff) of every body");
   w.line("double W[kNumBodies][3], V[kNumBodies][3], AW[kNumBodies][3], AV[kNumBodies][3], FN[kNumBodies][3], FF[kNumBodies][3];");
-  const V3 z = {"0.0", "0.0", "0.0"};
   V3 g;
   for (int c = 0; c < 3; ++c) g[c] = lit(-t.gravity[c]);
-  for (int i = 0; i < n; ++i) {
-    const Body& b = t.bodies[static_cast<size_t>(i)];
-    const std::string I = idx(i);
-    const bool rev = b.type == JointType::Revolute;
-    w.line("// link '" + b.link_name + "' (body " + I + "), joint '" + b.joint_name + "'" +
-           (b.parent < 0 ? "" : ", parent '" + t.bodies[static_cast<size_t>(b.parent)].link_name + "'"));
-    w.open("");
-    if (rev) w.line("[[maybe_unused]] const double s = sq[" + I + "], c = cq[" + I + "];");
-    V3 vw, vv, aw, av;
-    if (b.parent < 0) {
-      vw = z;
-      vv = z;
-      motion_to_body(w, b, i, z, g, aw, av, "a");
-    } else {
-      motion_to_body(w, b, i, names("W", b.parent), names("V", b.parent), vw, vv, "v");
-      motion_to_body(w, b, i, names("AW", b.parent), names("AV", b.parent), aw, av, "a");
-    }
-    // + s v_i, and the velocity-product term (vel x s) v_i, + s a_i
-    const std::string qd = "v[" + I + "]";
-    if (rev) {
-      vw[2] = sum(vw[2], qd);
-    } else {
-      vv[2] = sum(vv[2], qd);
-    }
-    assign(w, "W", i, vw);
-    assign(w, "V", i, vv);
-    const V3 Wi = names("W", i), Vi = names("V", i);
-    // vel x s: revolute (w x e_z, v x e_z) = ((w1, -w0, 0), (v1, -v0, 0)); prismatic (0, w x e_z)
-    const V3 wz = {Wi[1], "-" + Wi[0], "0.0"}, vz = {Vi[1], "-" + Vi[0], "0.0"};
-    if (rev) {
-      aw = sum(aw, scaled(wz, qd));
-      av = sum(av, scaled(vz, qd));
-    } else {
-      av = sum(av, scaled(wz, qd));
-    }
-    if (with_a) {
-      if (rev) {
-        aw[2] = sum(aw[2], "a[" + I + "]");
-      } else {
-        av[2] = sum(av[2], "a[" + I + "]");
-      }
-    }
-    assign(w, "AW", i, aw);
-    assign(w, "AV", i, av);
-    // f = I acc + vel x* (I vel)
-    V3 hn, hf, in, inf;
-    inertia_times(b, Wi, Vi, hn, hf);
-    hn = named(w, "hn", hn);
-    hf = named(w, "hf", hf);
-    inertia_times(b, names("AW", i), names("AV", i), in, inf);
-    assign(w, "FN", i, sum(sum(in, cross_names(Wi, hn)), cross_names(Vi, hf)));
-    assign(w, "FF", i, sum(inf, cross_names(Wi, hf)));
-    w.close();
-  }
+  for (int i = 0; i < n; ++i) forward_body(w, t, i, with_a, g);
   w.line("// leaves first: tau_i = s_i . F_i, F_parent += X_i^T F_i");
-  for (int i = n - 1; i >= 0; --i) {
-    const Body& b = t.bodies[static_cast<size_t>(i)];
-    const std::string I = idx(i);
-    const bool rev = b.type == JointType::Revolute;
-    const std::string arm = with_a && b.armature != 0.0 ? " + " + lit(b.armature) + " * a[" + I + "]" : "";
-    w.line(out + "[" + I + "] = " + (rev ? "FN[" : "FF[") + I + "][2]" + arm + ";  // link '" + b.link_name + "'");
-    if (b.parent < 0) continue;
-    w.open("");
-    if (rev) w.line("[[maybe_unused]] const double s = sq[" + I + "], c = cq[" + I + "];");
-    V3 np, fp;
-    force_to_parent(w, b, i, names("FN", i), names("FF", i), np, fp);
-    add_to(w, "FN", b.parent, np);
-    add_to(w, "FF", b.parent, fp);
-    w.close();
-  }
+  for (int i = n - 1; i >= 0; --i) backward_body(w, t, i, with_a, out);
 }
 
 }  // namespace passes

@@ -7,12 +7,9 @@
 
 namespace codegen {
 
-std::string emit_node(const EmitContext& ctx) {
-  const KinematicTree& t = ctx.tree;
-  CodeWriter w;
-  passes::begin_algorithm_file(w, ctx, "One shooting node from one kinematic pass: dynamics, gravity and end-effector terms with their derivatives.",
-                               "lane_passes.hpp");
-  w.open("void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, const NodeOutputs& out) noexcept");
+namespace {
+
+void node_body(CodeWriter& w, const KinematicTree& t) {
   w.line("detail::LanePass d;");
   passes::forward_dynamics_derivatives(w, "out.ddq", "out.dddq_dq", "out.dddq_dv", "out.Minv");
   w.line("detail::gravity_terms(d, out.g, out.dg_dq);");
@@ -29,9 +26,16 @@ std::string emit_node(const EmitContext& ctx) {
     w.line("out.ee_dvel_dq.setZero();");
     w.line("out.ee_dvel_dv.setZero();");
   }
-  w.close();
-  passes::end_algorithm_file(w, ctx);
-  return w.str();
+}
+
+}  // namespace
+
+std::string emit_node(const EmitContext& ctx) {
+  return passes::routine_file(
+      ctx, "One shooting node from one kinematic pass: dynamics, gravity and end-effector terms with their derivatives.",
+      "lane_passes.hpp",
+      "void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, const NodeOutputs& out) noexcept",
+      [&](CodeWriter& w) { node_body(w, ctx.tree); });
 }
 
 }  // namespace codegen

@@ -15,6 +15,22 @@ void begin_algorithm_file(CodeWriter& w, const EmitContext& ctx, const std::stri
 
 void end_algorithm_file(CodeWriter& w, const EmitContext& ctx) { w.close("}  // namespace " + ctx.ns); }
 
+std::string routine_file(const EmitContext& ctx, const std::string& what, const std::string& include,
+                         const std::string& signature, const std::function<void(CodeWriter&)>& body) {
+  CodeWriter w;
+  begin_algorithm_file(w, ctx, what, include);
+  w.open(signature);
+  body(w);
+  w.close();
+  end_algorithm_file(w, ctx);
+  return w.str();
+}
+
+void composite_inertias(CodeWriter& w) {
+  w.line("detail::LanePass d;");
+  w.line("detail::composite_inertias(q, d);");
+}
+
 void velocities(CodeWriter& w, const KinematicTree& t, const std::vector<int>& only) {
   for (int i = 0; i < t.size(); ++i) {
     if (!only.empty() && std::find(only.begin(), only.end(), i) == only.end()) continue;

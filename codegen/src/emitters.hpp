@@ -2,6 +2,7 @@
 // until every emitter has succeeded (main.cpp), so a failure leaves no partial output.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,12 @@ namespace passes {
 void begin_algorithm_file(CodeWriter& w, const EmitContext& ctx, const std::string& what,
                           const std::string& include = "model_detail.hpp");
 void end_algorithm_file(CodeWriter& w, const EmitContext& ctx);
+// A whole algorithm file of one routine: begin_algorithm_file, `signature` with the body that `body`
+// writes, end_algorithm_file.
+std::string routine_file(const EmitContext& ctx, const std::string& what, const std::string& include,
+                         const std::string& signature, const std::function<void(CodeWriter&)>& body);
+// Inside a function with q: `detail::LanePass d` with the composite inertias (lane_passes.hpp).
+void composite_inertias(CodeWriter& w);
 // vel[i] = vel[parent] + s[i] v[i] for the bodies in `only` (all if empty).
 void velocities(CodeWriter& w, const KinematicTree& t, const std::vector<int>& only = {});
 // Composite sums over subtrees, leaves first: for each name in `arrays`, x[parent] += x[i].

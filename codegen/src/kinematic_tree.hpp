@@ -49,11 +49,12 @@ struct KinematicTree {
 
   // True if body a is an ancestor of body b or b itself.
   bool supports(int a, int b) const {
-    for (int k = b; k >= 0; k = bodies[static_cast<size_t>(k)].parent) {
+    for (int k = b; k >= 0; k = parent(k)) {
       if (k == a) return true;
     }
     return false;
   }
+  int parent(int i) const { return bodies[static_cast<size_t>(i)].parent; }  // -1 for the base
   int size() const { return static_cast<int>(bodies.size()); }
 };
 

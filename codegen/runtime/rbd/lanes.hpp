@@ -162,29 +162,25 @@ template <int S, std::size_t... L>
 RBD_INLINE Pack shifted_down(Pack x, std::index_sequence<L...>) noexcept {
   return __builtin_shufflevector(x, Pack{}, (static_cast<int>(L) + S < kWidth ? static_cast<int>(L) + S : kWidth)...);
 }
-// Prefix sums in place (root to leaves: velocities, accelerations): lane l gets lanes 0..l (log2 kWidth
-// steps: + lanes 1 below, + lanes 2 below, ...).
-template <int N>
-RBD_INLINE void prefix_sums(Block<N>& x) noexcept {
-  constexpr auto L = std::make_index_sequence<kWidth>{};
-  for (int c = 0; c < N; ++c) {
-    Pack a = x.c[c] + shifted_up<1>(x.c[c], L);
-    a += shifted_up<2>(a, L);
-    if constexpr (kWidth == 8) a += shifted_up<4>(a, L);
-    x.c[c] = a;
+// Scans in place over the lanes, log2 kWidth steps (+ the lanes 1 away, + the lanes 2 away, ...), written once
+// for both directions (as a macro: a shared template below them, one more inlined call, changes GCC's code
+// for the whole node pass):
+//   prefix_sums (root to leaves: velocities, accelerations): lane l gets lanes 0..l;
+//   suffix_sums (leaves to root: composite sums over subtrees): lane l gets lanes l..kWidth - 1.
+#define RBD_LANE_SCAN(name, shift)                    \
+  template <int N>                                    \
+  RBD_INLINE void name(Block<N>& x) noexcept {        \
+    constexpr auto L = std::make_index_sequence<kWidth>{}; \
+    for (int c = 0; c < N; ++c) {                     \
+      Pack a = x.c[c] + shift<1>(x.c[c], L);          \
+      a += shift<2>(a, L);                            \
+      if constexpr (kWidth == 8) a += shift<4>(a, L); \
+      x.c[c] = a;                                     \
+    }                                                 \
   }
-}
-// Suffix sums in place (leaves to root: composite sums over subtrees): lane l gets lanes l..kWidth - 1.
-template <int N>
-RBD_INLINE void suffix_sums(Block<N>& x) noexcept {
-  constexpr auto L = std::make_index_sequence<kWidth>{};
-  for (int c = 0; c < N; ++c) {
-    Pack a = x.c[c] + shifted_down<1>(x.c[c], L);
-    a += shifted_down<2>(a, L);
-    if constexpr (kWidth == 8) a += shifted_down<4>(a, L);
-    x.c[c] = a;
-  }
-}
+RBD_LANE_SCAN(prefix_sums, shifted_up)
+RBD_LANE_SCAN(suffix_sums, shifted_down)
+#undef RBD_LANE_SCAN
 static_assert(kWidth == 4 || kWidth == 8, "the scans take log2(kWidth) steps for these widths");
 // Every component moved up by one lane (lane l gets lane l - 1, lane 0 zero): in a chain pack, each
 // body's parent's value but the first body's.
@@ -275,6 +271,16 @@ RBD_INLINE Spatial joint_axes(const Rotation& R, const Vec3& p, Mask revolute) n
   return s;
 }
 
+// The six entries of the rotational inertia of Y.
+RBD_INLINE void set_rotational(Inertia& Y, Pack xx, Pack yy, Pack zz, Pack xy, Pack xz, Pack yz) noexcept {
+  Y.c[kI + XX] = xx;
+  Y.c[kI + YY] = yy;
+  Y.c[kI + ZZ] = zz;
+  Y.c[kI + XY] = xy;
+  Y.c[kI + XZ] = xz;
+  Y.c[kI + YZ] = yz;
+}
+
 // World inertia of bodies given in their own frames (B: m, h, I about the body origin) at rotation R
 // and origin p: spatial.hpp's to_world, lane-wise. (Results through a reference: a returned Inertia
 // would be built in a temporary and copied.)
@@ -296,12 +302,7 @@ RBD_INLINE void to_world(const Inertia& B, const Rotation& Rr, const Vec3& p, In
              yz = entry(1, 2);
   Y.c[kM] = m;
   for (int i = 0; i < 3; ++i) Y.c[kH + i] = hr[i] + m * q[i];
-  Y.c[kI + XX] = xx;
-  Y.c[kI + YY] = yy;
-  Y.c[kI + ZZ] = zz;
-  Y.c[kI + XY] = xy;
-  Y.c[kI + XZ] = xz;
-  Y.c[kI + YZ] = yz;
+  set_rotational(Y, xx, yy, zz, xy, xz, yz);
 }
 
 // d/dt Y of an inertia moving with twist x (spatial.hpp's variation): m' = 0, h' = w x h + m u,
@@ -324,12 +325,7 @@ RBD_INLINE void variation(const Inertia& Y, const Spatial& x, Inertia& D) noexce
   D.c[kH] = h0;
   D.c[kH + 1] = h1;
   D.c[kH + 2] = h2;
-  D.c[kI + XX] = xx;
-  D.c[kI + YY] = yy;
-  D.c[kI + ZZ] = zz;
-  D.c[kI + XY] = xy;
-  D.c[kI + XZ] = xz;
-  D.c[kI + YZ] = yz;
+  set_rotational(D, xx, yy, zz, xy, xz, yz);
 }
 
 // ---- O(n^2) kernels: one body's vector paired with the lanes of all bodies ------------------------
