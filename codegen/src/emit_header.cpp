@@ -31,12 +31,13 @@ std::string banner(const EmitContext& ctx, const std::string& what) {
          ".\n// Output of the build: do not edit, regenerate.\n";
 }
 
-std::string emit_header(const EmitContext& ctx) {
+namespace {
+
+// The banner, conventions, include guard and includes.
+void header_preamble(CodeWriter& w, const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
-  const int n = t.size();
-  const int nf = static_cast<int>(t.frames.size());
-  CodeWriter w;
-  w.line(banner(ctx, "Fixed-size rigid-body dynamics of robot '" + t.robot_name + "' (" + std::to_string(n) + " DoF)."));
+  w.line(banner(ctx, "Fixed-size rigid-body dynamics of robot '" + t.robot_name + "' (" + std::to_string(t.size()) +
+                         " DoF)."));
   w.line("// Conventions: q, v, a, tau in joint order (see Joint); world frame = URDF root link '" + t.base_link + "';");
   w.line("// gravity included in rnea/nle/gravity/aba and all derivatives; the armature (rotor inertia) is on");
   w.line("// the diagonal of M, so it enters rnea, crba, minv, aba and their derivatives, not nle or gravity.");
@@ -48,8 +49,12 @@ std::string emit_header(const EmitContext& ctx) {
   w.line("#include <limits>");
   w.line("#include <string_view>");
   w.line();
-  w.open("namespace " + ctx.ns);
-  w.line();
+}
+
+// The constants of the header: sizes, the Joint enum, names, frames, parents.
+void header_names(CodeWriter& w, const KinematicTree& t) {
+  const int n = t.size();
+  const int nf = static_cast<int>(t.frames.size());
   w.line("inline constexpr int kNq = " + idx(n) + ";");
   w.line("inline constexpr int kNv = " + idx(n) + ";");
   w.line("inline constexpr int kNumBodies = " + idx(n) + ";");
@@ -82,6 +87,11 @@ std::string emit_header(const EmitContext& ctx) {
   w.line("// Parent body of each body (-1: the fixed base).");
   w.line("inline constexpr std::array<int, kNumBodies> kParent = {" +
          list(n, [&](int i) { return idx(t.bodies[static_cast<size_t>(i)].parent); }) + "};");
+}
+
+// Per-joint limits and armature, and gravity.
+void header_limits(CodeWriter& w, const KinematicTree& t) {
+  const int n = t.size();
   const auto arr = [&](const std::string& name, auto get, const std::string& unit) {
     w.line("inline constexpr std::array<double, kNv> " + name + " = {" +
            list(n, [&](int i) { return lit(get(t.bodies[static_cast<size_t>(i)])); }) + "};  // " + unit);
@@ -94,6 +104,10 @@ std::string emit_header(const EmitContext& ctx) {
   w.line("inline constexpr std::array<double, 3> kGravity = {" + lit(t.gravity.x()) + ", " + lit(t.gravity.y()) + ", " +
          lit(t.gravity.z()) + "};  // m/s^2, world frame");
   w.line();
+}
+
+// The vector, matrix and placement types.
+void header_types(CodeWriter& w) {
   w.line("using VectorQ = Eigen::Matrix<double, kNv, 1>;");
   w.line("using MatrixQ = Eigen::Matrix<double, kNv, kNv>;");
   w.line("using Matrix3Q = Eigen::Matrix<double, 3, kNv>;");
@@ -105,6 +119,10 @@ std::string emit_header(const EmitContext& ctx) {
   w.line("Eigen::Vector3d translation;");
   w.close("};");
   w.line();
+}
+
+// The routines of kinematics.cpp, rnea.cpp, crba.cpp, minv.cpp, aba.cpp and the derivatives.
+void header_routines(CodeWriter& w, const KinematicTree& t) {
   w.line("// ---- kinematics (kinematics.cpp) ----");
   w.line("// Placement of the end-effector frame '" + t.frames[static_cast<size_t>(t.ee_frame)].name + "'.");
   w.line("void ee_placement(const VectorQ& q, Placement& oMee) noexcept;");
@@ -146,6 +164,10 @@ std::string emit_header(const EmitContext& ctx) {
   w.line("void aba_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq,");
   w.line("                     MatrixQ& dddq_dv, MatrixQ& Minv) noexcept;");
   w.line();
+}
+
+// node_derivatives with NodeData and NodeOutputs.
+void header_node(CodeWriter& w, const KinematicTree& t) {
   w.line("// ---- one node of an optimal-control problem (node_derivatives.cpp) ----");
   w.line("// What a shooting node needs, computed from one kinematic pass; each member equals (to rounding) the");
   w.line("// output of the separate routine named beside it.");
@@ -180,6 +202,20 @@ std::string emit_header(const EmitContext& ctx) {
   w.line("                                        out.ee_jacobian, out.ee_linear_velocity, out.ee_dvel_dq, out.ee_dvel_dv});");
   w.close();
   w.line();
+}
+
+}  // namespace
+
+std::string emit_header(const EmitContext& ctx) {
+  CodeWriter w;
+  header_preamble(w, ctx);
+  w.open("namespace " + ctx.ns);
+  w.line();
+  header_names(w, ctx.tree);
+  header_limits(w, ctx.tree);
+  header_types(w);
+  header_routines(w, ctx.tree);
+  header_node(w, ctx.tree);
   w.close("}  // namespace " + ctx.ns);
   return w.str();
 }
