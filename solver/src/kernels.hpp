@@ -104,14 +104,13 @@ struct Operand {
 inline Operand<1> col_major(const double* p, int ld) noexcept { return {p, ld}; }
 inline Operand<kNp> transposed16(const MatrixPU& M) noexcept { return {M.data(), 1}; }
 
-// C (16 x n) [+]= A (16 x 7) * B (7 x n), column-major C and A. AVX2: two output columns per pass share the
-// A loads (8 accumulators). AVX-512 (the -march=native benchmark build; measured 29 % faster in the backward
-// phase, README Speed): A held in 14 registers, four output columns per pass.
+// C (16 x n) [+]= A (16 x 7) * B (7 x n), column-major C and A: one definition per ISA.
+#if defined(__AVX512F__)
+// AVX-512 (the -march=native benchmark build; measured 29 % faster in the backward phase, README Speed): a
+// column of 16 is two 512-bit registers, A's seven columns (14 registers) stay loaded, four output columns
+// per pass.
 template <int n, bool Accumulate, int SK>
 inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
-#if defined(__AVX512F__)
-  // A column of 16 is two 512-bit registers: A's seven columns (14 registers) stay loaded, four output
-  // columns per pass.
   const double* a = A.data();
   __m512d ak[kNu][2];
 #pragma GCC unroll 7
@@ -141,7 +140,11 @@ inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcep
 #pragma GCC unroll 4
   for (int j = 0; j + 4 <= n; j += 4) columns(j, std::integral_constant<int, 4>{});
   if constexpr (n % 4 != 0) columns(n - n % 4, std::integral_constant<int, n % 4>{});
+}
 #elif defined(__AVX2__)
+// AVX2: two output columns per pass share the A loads (8 accumulators).
+template <int n, bool Accumulate, int SK>
+inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
   const double* a = A.data();
   auto column_pair = [&](int j, auto two_tag) {
     constexpr bool two = decltype(two_tag)::value;
@@ -181,7 +184,11 @@ inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcep
 #pragma GCC unroll 8
   for (int j = 0; j + 1 < n; j += 2) column_pair(j, std::true_type{});
   if constexpr (n % 2 == 1) column_pair(n - 1, std::false_type{});
+}
 #else
+// Without AVX2: Eigen's product.
+template <int n, bool Accumulate, int SK>
+inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
   Eigen::Map<Eigen::Matrix<double, kNp, n>> Cm(C);
   Eigen::Matrix<double, kNu, n> Bm;
   for (int k = 0; k < kNu; ++k)
@@ -191,8 +198,8 @@ inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcep
   } else {
     Cm.noalias() = A.lazyProduct(Bm);
   }
-#endif
 }
+#endif
 
 // true when every entry is finite and below `huge` in magnitude (Crocoddyl's raiseIfNaN on a whole
 // vector/matrix); vectorised.
@@ -216,6 +223,48 @@ inline bool all_bounded(const double* x, double huge) noexcept {
 #endif
 }
 
+#if defined(__AVX2__)
+// tr[c] = rows bi .. bi + 3 of column bj + c of R^T, from the 4x4 block of R at rows bj.., columns bi...
+[[gnu::always_inline]] inline void transposed_block(const double* r, int bi, int bj, __m256d (&tr)[4]) noexcept {
+  const double* src = r + bi * kNp + bj;
+  const __m256d c0 = _mm256_loadu_pd(src), c1 = _mm256_loadu_pd(src + kNp), c2 = _mm256_loadu_pd(src + 2 * kNp),
+                c3 = _mm256_loadu_pd(src + 3 * kNp);
+  const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
+  const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
+  tr[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  tr[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  tr[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  tr[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+// Block (bi, bj) (rows bi.., columns bj..) of assemble_value_function's V (without mu), added into sum.
+[[gnu::always_inline]] inline void value_block(const double* l, const double* p, const double* r, int bi, int bj,
+                                               __m256d vdt, __m256d vdt2, double* v, __m256d& sum) noexcept {
+  __m256d tr[4];
+  transposed_block(r, bi, bj, tr);
+  const bool rv = bi >= 8, cv = bj >= 8;
+#pragma GCC unroll 4
+  for (int c = 0; c < 4; ++c) {
+    const int col = bj + c;
+    const int off = col * kNp + bi;
+    __m256d x = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(l + off), _mm256_loadu_pd(r + off)), tr[c]);
+    x = _mm256_add_pd(x, _mm256_loadu_pd(p + off));
+    if (!rv && cv) {
+      x = _mm256_fmadd_pd(vdt, _mm256_loadu_pd(p + off - 8 * kNp), x);  // dt P_qq
+    } else if (rv && !cv) {
+      x = _mm256_fmadd_pd(vdt, _mm256_loadu_pd(p + off - 8), x);  // dt P_qq
+    } else if (rv && cv) {
+      const __m256d qq = _mm256_loadu_pd(p + off - 8 * kNp - 8);
+      const __m256d qv = _mm256_loadu_pd(p + off - 8);           // P(r-8, c)
+      const __m256d vq = _mm256_loadu_pd(p + off - 8 * kNp);     // P(r, c-8)
+      x = _mm256_fmadd_pd(vdt, _mm256_add_pd(qv, vq), x);
+      x = _mm256_fmadd_pd(vdt2, qq, x);
+    }
+    _mm256_storeu_pd(v + off, x);
+    sum = _mm256_add_pd(sum, x);
+  }
+}
+#endif
+
 // V = Lxx + Phi^T P Phi + R + R^T + mu I (real diagonal entries only), in one pass over 4x4 blocks;
 // returns the sum of V's entries (for the finiteness test). Phi = [[I, dt I], [0, I]] on the 8-blocks:
 //   qq: P_qq   qv: dt P_qq + P_qv   vq: dt P_qq + P_vq   vv: dt^2 P_qq + dt (P_qv + P_vq) + P_vv
@@ -231,36 +280,7 @@ inline double assemble_value_function(const MatrixP& Lxx, const MatrixP& P, cons
 #pragma GCC unroll 4
   for (int bj = 0; bj < kNp; bj += 4) {
 #pragma GCC unroll 4
-    for (int bi = 0; bi < kNp; bi += 4) {
-      const double* src = r + bi * kNp + bj;  // block (bj, bi) of R, transposed below
-      const __m256d c0 = _mm256_loadu_pd(src), c1 = _mm256_loadu_pd(src + kNp), c2 = _mm256_loadu_pd(src + 2 * kNp),
-                    c3 = _mm256_loadu_pd(src + 3 * kNp);
-      const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
-      const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
-      const __m256d tr[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
-                             _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
-      const bool rv = bi >= 8, cv = bj >= 8;
-#pragma GCC unroll 4
-      for (int c = 0; c < 4; ++c) {
-        const int col = bj + c;
-        const int off = col * kNp + bi;
-        __m256d x = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(l + off), _mm256_loadu_pd(r + off)), tr[c]);
-        x = _mm256_add_pd(x, _mm256_loadu_pd(p + off));
-        if (!rv && cv) {
-          x = _mm256_fmadd_pd(vdt, _mm256_loadu_pd(p + off - 8 * kNp), x);  // dt P_qq
-        } else if (rv && !cv) {
-          x = _mm256_fmadd_pd(vdt, _mm256_loadu_pd(p + off - 8), x);  // dt P_qq
-        } else if (rv && cv) {
-          const __m256d qq = _mm256_loadu_pd(p + off - 8 * kNp - 8);
-          const __m256d qv = _mm256_loadu_pd(p + off - 8);           // P(r-8, c)
-          const __m256d vq = _mm256_loadu_pd(p + off - 8 * kNp);     // P(r, c-8)
-          x = _mm256_fmadd_pd(vdt, _mm256_add_pd(qv, vq), x);
-          x = _mm256_fmadd_pd(vdt2, qq, x);
-        }
-        _mm256_storeu_pd(v + off, x);
-        sum = _mm256_add_pd(sum, x);
-      }
-    }
+    for (int bi = 0; bi < kNp; bi += 4) value_block(l, p, r, bi, bj, vdt, vdt2, v, sum);
   }
 #pragma GCC unroll 7
   for (int i = 0; i < kNq; ++i) {
