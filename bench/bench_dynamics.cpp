@@ -36,120 +36,75 @@ const std::vector<State>& states() {
   return s;
 }
 
-template <class F>
-void run(benchmark::State& st, F f) {
+// Times f(state, out) over the states, one state per iteration; out stays observable after each call.
+template <class Out, class F>
+void time_calls(benchmark::State& st, F f) {
+  Out out;
   const auto& s = states();
   size_t i = 0;
   for (auto _ : st) {
-    f(s[i]);
+    f(s[i], out);
+    benchmark::DoNotOptimize(out);
     i = (i + 1) % s.size();
   }
 }
 
-void ee_placement(benchmark::State& st) {
-  Placement p;
-  run(st, [&](const State& x) {
-    iiwa14::ee_placement(x.q, p);
-    benchmark::DoNotOptimize(p);
-  });
-}
-void ee_jacobian(benchmark::State& st) {
+// The outputs of the routines with more than one.
+struct JacobianOut {
   Placement p;
   Matrix6Q J;
-  run(st, [&](const State& x) {
-    iiwa14::ee_jacobian(x.q, p, J);
-    benchmark::DoNotOptimize(J);
-  });
-}
-void ee_velocity_derivatives(benchmark::State& st) {
+};
+struct VelocityOut {
   Eigen::Vector3d vel;
   Matrix3Q dq, dv;
-  run(st, [&](const State& x) {
-    iiwa14::ee_velocity_derivatives(x.q, x.v, vel, dq, dv);
-    benchmark::DoNotOptimize(dq);
-  });
-}
-void rnea(benchmark::State& st) {
-  VectorQ tau;
-  run(st, [&](const State& x) {
-    iiwa14::rnea(x.q, x.v, x.a, tau);
-    benchmark::DoNotOptimize(tau);
-  });
-}
-void gravity(benchmark::State& st) {
-  VectorQ g;
-  run(st, [&](const State& x) {
-    iiwa14::gravity(x.q, g);
-    benchmark::DoNotOptimize(g);
-  });
-}
-void nle(benchmark::State& st) {
-  VectorQ n;
-  run(st, [&](const State& x) {
-    iiwa14::nle(x.q, x.v, n);
-    benchmark::DoNotOptimize(n);
-  });
-}
-void crba(benchmark::State& st) {
-  MatrixQ M;
-  run(st, [&](const State& x) {
-    iiwa14::crba(x.q, M);
-    benchmark::DoNotOptimize(M);
-  });
-}
-void minv(benchmark::State& st) {
-  MatrixQ Mi;
-  run(st, [&](const State& x) {
-    iiwa14::minv(x.q, Mi);
-    benchmark::DoNotOptimize(Mi);
-  });
-}
-void aba(benchmark::State& st) {
-  VectorQ ddq;
-  run(st, [&](const State& x) {
-    iiwa14::aba(x.q, x.v, x.tau, ddq);
-    benchmark::DoNotOptimize(ddq);
-  });
-}
-void rnea_derivatives(benchmark::State& st) {
+};
+struct PartialsOut {
   MatrixQ dq, dv;
-  run(st, [&](const State& x) {
-    iiwa14::rnea_derivatives(x.q, x.v, x.a, dq, dv);
-    benchmark::DoNotOptimize(dq);
-  });
-}
-void gravity_derivatives(benchmark::State& st) {
+};
+struct GravityOut {
   VectorQ g;
   MatrixQ dg;
-  run(st, [&](const State& x) {
-    iiwa14::gravity_derivatives(x.q, g, dg);
-    benchmark::DoNotOptimize(dg);
-  });
-}
-void aba_derivatives(benchmark::State& st) {
+};
+struct AbaOut {
   VectorQ ddq;
   MatrixQ dq, dv, Mi;
-  run(st, [&](const State& x) {
-    iiwa14::aba_derivatives(x.q, x.v, x.tau, ddq, dq, dv, Mi);
-    benchmark::DoNotOptimize(dq);
-  });
+};
+
+using X = const State&;
+void ee_placement(benchmark::State& st) {
+  time_calls<Placement>(st, [](X x, Placement& p) { iiwa14::ee_placement(x.q, p); });
+}
+void ee_jacobian(benchmark::State& st) {
+  time_calls<JacobianOut>(st, [](X x, JacobianOut& o) { iiwa14::ee_jacobian(x.q, o.p, o.J); });
+}
+void ee_velocity_derivatives(benchmark::State& st) {
+  time_calls<VelocityOut>(st, [](X x, VelocityOut& o) { iiwa14::ee_velocity_derivatives(x.q, x.v, o.vel, o.dq, o.dv); });
+}
+void rnea(benchmark::State& st) { time_calls<VectorQ>(st, [](X x, VectorQ& tau) { iiwa14::rnea(x.q, x.v, x.a, tau); }); }
+void gravity(benchmark::State& st) { time_calls<VectorQ>(st, [](X x, VectorQ& g) { iiwa14::gravity(x.q, g); }); }
+void nle(benchmark::State& st) { time_calls<VectorQ>(st, [](X x, VectorQ& n) { iiwa14::nle(x.q, x.v, n); }); }
+void crba(benchmark::State& st) { time_calls<MatrixQ>(st, [](X x, MatrixQ& M) { iiwa14::crba(x.q, M); }); }
+void minv(benchmark::State& st) { time_calls<MatrixQ>(st, [](X x, MatrixQ& Mi) { iiwa14::minv(x.q, Mi); }); }
+void aba(benchmark::State& st) { time_calls<VectorQ>(st, [](X x, VectorQ& ddq) { iiwa14::aba(x.q, x.v, x.tau, ddq); }); }
+void rnea_derivatives(benchmark::State& st) {
+  time_calls<PartialsOut>(st, [](X x, PartialsOut& o) { iiwa14::rnea_derivatives(x.q, x.v, x.a, o.dq, o.dv); });
+}
+void gravity_derivatives(benchmark::State& st) {
+  time_calls<GravityOut>(st, [](X x, GravityOut& o) { iiwa14::gravity_derivatives(x.q, o.g, o.dg); });
+}
+void aba_derivatives(benchmark::State& st) {
+  time_calls<AbaOut>(st, [](X x, AbaOut& o) { iiwa14::aba_derivatives(x.q, x.v, x.tau, o.ddq, o.dq, o.dv, o.Mi); });
 }
 
 void node_pass(benchmark::State& st) {
-  NodeData d;
-  run(st, [&](const State& x) {
-    iiwa14::node_derivatives(x.q, x.v, x.tau, d);
-    benchmark::DoNotOptimize(d);
-  });
+  time_calls<NodeData>(st, [](X x, NodeData& d) { iiwa14::node_derivatives(x.q, x.v, x.tau, d); });
 }
 void node_pass_separate(benchmark::State& st) {
-  NodeData d;
-  run(st, [&](const State& x) {
+  time_calls<NodeData>(st, [](X x, NodeData& d) {
     iiwa14::aba_derivatives(x.q, x.v, x.tau, d.ddq, d.dddq_dq, d.dddq_dv, d.Minv);
     iiwa14::gravity_derivatives(x.q, d.g, d.dg_dq);
     iiwa14::ee_jacobian(x.q, d.ee, d.ee_jacobian);
     iiwa14::ee_velocity_derivatives(x.q, x.v, d.ee_linear_velocity, d.ee_dvel_dq, d.ee_dvel_dv);
-    benchmark::DoNotOptimize(d);
   });
 }
 
