@@ -27,7 +27,9 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 
 #include "can/frame.hpp"
 
@@ -72,18 +74,11 @@ constexpr bool valid_nmt_state(std::uint8_t v) noexcept { return v == 0x00 || v 
 enum class State402 : std::uint8_t { NotReadyToSwitchOn, SwitchOnDisabled, ReadyToSwitchOn, SwitchedOn,
                                      OperationEnabled, QuickStopActive, FaultReactionActive, Fault, Unknown };
 constexpr const char* to_string(State402 s) noexcept {
-  switch (s) {
-    case State402::NotReadyToSwitchOn: return "NOT_READY_TO_SWITCH_ON";
-    case State402::SwitchOnDisabled: return "SWITCH_ON_DISABLED";
-    case State402::ReadyToSwitchOn: return "READY_TO_SWITCH_ON";
-    case State402::SwitchedOn: return "SWITCHED_ON";
-    case State402::OperationEnabled: return "OPERATION_ENABLED";
-    case State402::QuickStopActive: return "QUICK_STOP_ACTIVE";
-    case State402::FaultReactionActive: return "FAULT_REACTION_ACTIVE";
-    case State402::Fault: return "FAULT";
-    case State402::Unknown: return "UNKNOWN";
-  }
-  return "UNKNOWN";
+  constexpr const char* kNames[] = {"NOT_READY_TO_SWITCH_ON", "SWITCH_ON_DISABLED", "READY_TO_SWITCH_ON", "SWITCHED_ON",
+                                    "OPERATION_ENABLED", "QUICK_STOP_ACTIVE", "FAULT_REACTION_ACTIVE", "FAULT",
+                                    "UNKNOWN"};  // in enumerator order
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kNames) ? kNames[i] : "UNKNOWN";
 }
 
 // Statusword (0x6041) bits.
@@ -129,16 +124,11 @@ inline constexpr std::uint16_t kCwShutdown = 0x0006, kCwSwitchOn = 0x0007, kCwEn
 enum class Command402 : std::uint8_t { None, Shutdown, SwitchOn, EnableOperation, DisableVoltage, QuickStop,
                                        FaultReset };
 constexpr const char* to_string(Command402 c) noexcept {
-  switch (c) {
-    case Command402::None: return "none";
-    case Command402::Shutdown: return "shutdown";
-    case Command402::SwitchOn: return "switch_on";  // also "disable operation" from Operation enabled
-    case Command402::EnableOperation: return "enable_operation";
-    case Command402::DisableVoltage: return "disable_voltage";
-    case Command402::QuickStop: return "quick_stop";
-    case Command402::FaultReset: return "fault_reset";
-  }
-  return "none";
+  // In enumerator order; switch_on is also "disable operation" from Operation enabled.
+  constexpr const char* kNames[] = {"none", "shutdown", "switch_on", "enable_operation", "disable_voltage", "quick_stop",
+                                    "fault_reset"};
+  const auto i = static_cast<std::size_t>(c);
+  return i < std::size(kNames) ? kNames[i] : "none";
 }
 // The command of a controlword, given the previous one (fault reset is the 0 -> 1 edge of bit 7).
 constexpr Command402 decode_command(std::uint16_t cw, std::uint16_t previous) noexcept {
