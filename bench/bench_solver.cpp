@@ -508,7 +508,7 @@ BENCHMARK(BM_fddp_iteration_warm_n100)->UseManualTime()->Unit(benchmark::kMicros
 BENCHMARK(BM_mpc_tick_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_mpc_tick_n100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_mpc_tick_pick_place_n30)->Unit(benchmark::kMicrosecond);
-// The names the reviewers read (issue 14 item 4; bench/anchors.json's crocoddyl_us.mpc_tick_*).
+// The names bench/anchors.json's crocoddyl_us.mpc_tick_* and tools/bench_summary.py read.
 BENCHMARK_CAPTURE(mpc_tick_rti, n30, 30)->Name("mpc_tick_n30")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_tick_rti, n100, 100)->Name("mpc_tick_n100")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_feedback_rti, n30, 30)->Name("mpc_feedback_n30")->Unit(benchmark::kMicrosecond);

@@ -1,10 +1,10 @@
-// Emits rnea.cpp, crba.cpp, minv.cpp and aba.cpp. Each routine uses the formulation that measured
-// fastest here (iiwa14, bench/bench_dynamics.cpp, one run side by side):
+// Emits rnea.cpp, crba.cpp, minv.cpp and aba.cpp, each in the formulation that is fastest for a serial
+// arm (the comparison with the other formulations: bench/README.md):
 // - RNEA and nle in body (local) coordinates, where every joint axis is e_z and the constant joint
-//   transforms are sparse (emit_local_frame.cpp): 2.3x faster than the world-frame RNEA;
-// - CRBA (and M^-1) from the composite inertias in body lanes (emit_lane_passes.cpp): 1.2x faster than
-//   the scalar world-frame CRBA;
-// - forward dynamics as nle (local frame) + CRBA (lanes) + the tree-sparse L^T D L solve: 1.4x faster than
+//   transforms are sparse (emit_local_frame.cpp), rather than the world-frame RNEA;
+// - CRBA (and M^-1) from the composite inertias in body lanes (emit_lane_passes.cpp), rather than the
+//   scalar world-frame CRBA;
+// - forward dynamics as nle (local frame) + CRBA (lanes) + the tree-sparse L^T D L solve, rather than
 //   the world-frame articulated-body algorithm.
 #include "emitters.hpp"
 

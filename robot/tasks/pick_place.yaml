@@ -19,7 +19,7 @@ task:
   epsilon: 0.02          # end-effector velocity weight = epsilon w(t)
   # End-effector position weight of a node = weight_scale * (integral of h over its delta). With 200
   # (the reviewers' reference problems) the posture regularisation leaves the arm 6-7 mm short at every
-  # arrival; 1000 brings the closed loop within ~1 mm (measured: tools/experiments).
+  # arrival; 1000 brings the closed loop within ~1 mm (tools/experiments).
   weight_scale: 1000.0
 
 initial_state:

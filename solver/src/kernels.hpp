@@ -106,7 +106,7 @@ inline Operand<kNp> transposed16(const MatrixPU& M) noexcept { return {M.data(),
 
 // C (16 x n) [+]= A (16 x 7) * B (7 x n), column-major C and A: one definition per ISA.
 #if defined(__AVX512F__)
-// AVX-512 (the -march=native benchmark build; measured 29 % faster in the backward phase, README Speed): a
+// AVX-512 (the -march=native benchmark build; its effect on the backward phase: bench/README.md): a
 // column of 16 is two 512-bit registers, A's seven columns (14 registers) stay loaded, four output columns
 // per pass.
 template <int n, bool Accumulate, int SK>

@@ -12,7 +12,7 @@
 //     offset (joint overlay client).
 // The robot here is not where it is commanded to be: joint 3 sags 0.06 rad below its setpoint
 // (gravity, a push). KUKA's 1.15 stock client then echoes a position 0.06 rad from the measured
-// one; every command must still be accepted (issue 12: 0 of 5000 were).
+// one; every command must still be accepted (a client that is not at that boundary gets none accepted).
 #include <gtest/gtest.h>
 
 #include <cmath>

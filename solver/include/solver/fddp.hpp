@@ -146,8 +146,8 @@ struct SolverOptions {
   // when it is not). In MPC the warm start is already near the optimum, but the measured x0 opens a
   // gap f_0, and closing it usually raises the cost (an infeasible trajectory can be cheaper than any
   // feasible one): the Armijo test then rejects every step while the gap keeps growing tick after tick
-  // (measured: ~5 % of the ticks ran all 10 trials, 4x the compute, and applied a stale policy). With
-  // this flag every tick costs exactly one backward and one forward pass (a deterministic WCET).
+  // (some ticks run all 10 trials, several times the compute, and apply a stale policy). With this flag
+  // every tick costs exactly one backward and one forward pass (a deterministic WCET).
   bool accept_full_step = false;
   // Time the phases of solve() (SolveInfo: derivatives_us, backward_us, forward_us; two clock reads per
   // phase call). For benchmarks and tools; off by default.
