@@ -1,6 +1,6 @@
 # Command-line tools: the reference checker, jitter tools, the fault campaign, the paper's experiments.
 add_executable(iiwa-dyncheck dyncheck/iiwa_dyncheck.cpp)
-target_link_libraries(iiwa-dyncheck PRIVATE iiwa14::dynamics nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(iiwa-dyncheck PRIVATE iiwa14::dynamics iiwa_shell nlohmann_json::nlohmann_json CLI11::CLI11)
 
 if(TARGET iiwa_rt)
   add_subdirectory(jitter)   # iiwa-rt-probe, iiwa-rt-hist, compare_cyclictest.sh

@@ -10,7 +10,7 @@
 // Crocoddyl's time (expected.solve_us_median) the line carries it and the ratios to our medians
 // (speedup: wall, speedup_cpu: CPU time). On a shared machine the CPU time is the steadier figure; the
 // solution fields are those of the last solve (every solve is the same computation).
-#include <CLI/CLI.hpp>
+#include <shell/options.hpp>
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -123,19 +123,12 @@ int main(int argc, char** argv) {
   app.add_option("--problem", path, "problem file (format of shared/reference/reach_public.json)")->required();
   app.add_option("--repeat", repeat, "cold solves per problem; the times reported are medians and minima")
       ->check(CLI::Range(1, 100000));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
 
   const ProblemFile file = read_problem_file(path);
   if (!file.ok()) {
     std::cerr << "iiwa-ocp: " << path << ": " << file.error << "\n";
-    return 2;
+    return shell::code(shell::ExitCode::BadUsage);
   }
   FddpSolver solver(iiwa14_robot());
   for (const ProblemSpec& spec : file.problems) {
@@ -143,9 +136,9 @@ int main(int argc, char** argv) {
     const Status status = solve_repeatedly(solver, spec, repeat, t);
     if (status == Status::InvalidInput) {
       std::cerr << "iiwa-ocp: " << path << ": problem '" << spec.name << "': rejected by the solver\n";
-      return 2;
+      return shell::code(shell::ExitCode::BadUsage);
     }
     std::cout << report(spec, solver, status, repeat, t).dump() << "\n";
   }
-  return 0;
+  return shell::code(shell::ExitCode::Ok);
 }

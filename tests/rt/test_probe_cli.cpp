@@ -20,7 +20,7 @@ TEST(ProbeCli, RejectsOutOfRangeOptions) {
   } cases[] = {
       {"--priority 100", "--priority"},   {"--priority 0", "--priority"},    {"--cpu 999", "--cpu"},
       {"--cpu -2", "--cpu"},              {"--cycles 0", "--cycles"},       {"--period-us 10", "--period-us"},
-      {"--busy-us -1", "--busy-us"},      {"--rt-mode maybe", "--rt-mode"}, {"--hist-bins 0", "--hist-bins"},
+      {"--busy-us -1", "--busy-us"},      {"--rt maybe", "--rt"}, {"--hist-bins 0", "--hist-bins"},
       {"--cycles abc", "--cycles"},       {"--no-such-option", "no-such-option"},
   };
   for (const auto& c : cases) {
@@ -34,7 +34,7 @@ TEST(ProbeCli, ShortRunWritesJsonAndHistogram) {
   const auto dir = testing_support::fresh_dir("probe");
   const std::string json_path = (dir / "p.json").string(), hist = (dir / "h.txt").string(),
                     csv = (dir / "c.csv").string();
-  const auto r = run_command(std::string(RT_PROBE_EXE) + " --rt-mode off --cycles 100 --busy-us 20 --hist-bins 500 --json " +
+  const auto r = run_command(std::string(RT_PROBE_EXE) + " --rt off --cycles 100 --busy-us 20 --hist-bins 500 --json " +
                              json_path + " --histogram " + hist + " --csv " + csv);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(json_path);

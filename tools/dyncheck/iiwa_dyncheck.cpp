@@ -2,7 +2,7 @@
 // generated iiwa14 dynamics and prints, per quantity, the maximum absolute and relative error
 // (relative to max(1, |reference|)) over all samples. Exit 0 iff every error is <= 1e-9;
 // 1 if some error is larger; 2 if the file is unreadable, malformed or for another model.
-#include <CLI/CLI.hpp>
+#include <shell/options.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
   double tol = 1e-9;
   app.add_option("file", path, "reference JSON file (e.g. ../shared/reference/iiwa14_pinocchio_public.json)")->required();
   app.add_option("--tolerance", tol, "largest accepted absolute or relative error")->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
 
   std::map<std::string, Error> errors;
   const std::vector<std::string> order = {"ee_position", "ee_rotation", "ee_jacobian_local_world_aligned", "M", "Minv",
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
     }
   } catch (const BadFile& e) {
     std::fprintf(stderr, "iiwa-dyncheck: %s: %s\n", path.c_str(), e.what.c_str());
-    return 2;
+    return shell::code(shell::ExitCode::BadUsage);
   }
 
   bool ok = true;
@@ -193,5 +193,5 @@ int main(int argc, char** argv) {
     std::printf("%-34s %8d %12.3e %12.3e  %s\n", name.c_str(), e.samples, e.abs, e.rel, pass ? "ok" : "FAIL");
   }
   std::printf("%s: every error %s %.1e\n", ok ? "PASS" : "FAIL", ok ? "<=" : "must be <=", tol);
-  return ok ? 0 : 1;
+  return shell::code(ok ? shell::ExitCode::Ok : shell::ExitCode::Failed);
 }

@@ -53,6 +53,9 @@
 #include <string>
 #include <vector>
 
+#include <rt/latency_histogram.hpp>
+#include <shell/options.hpp>
+#include <shell/parse.hpp>
 #include <shell/program_task.hpp>
 #include <shell/report_file.hpp>
 
@@ -169,7 +172,10 @@ std::vector<StateRow> read_states(const std::string& path) {
     vals.clear();
     std::stringstream ss(line);
     std::string c;
-    while (std::getline(ss, c, ',')) vals.push_back(std::stod(c));
+    for (double v = 0; std::getline(ss, c, ',');) {
+      if (!shell::parse_number(c, v)) throw std::runtime_error(path + ": not a number: '" + c + "'");
+      vals.push_back(v);
+    }
     if (vals.size() < cols.size()) continue;
     StateRow r;
     r.t = vals[it];
@@ -182,11 +188,11 @@ std::vector<StateRow> read_states(const std::string& path) {
   return rows;
 }
 
+// The nearest-rank q-quantile (rt's definition, rt/latency_histogram.hpp: percentile_rank).
 double quantile(std::vector<double> s, double q) {
   if (s.empty()) return std::nan("");
   std::sort(s.begin(), s.end());
-  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(s.size())) - 1.0);
-  return s[std::min(i, s.size() - 1)];
+  return s[rt::percentile_rank(q, s.size()) - 1];
 }
 
 nlohmann::json stats(const std::vector<double>& s) {
@@ -416,7 +422,7 @@ int main(int argc, char** argv) {
   app.add_option("--tsid-loop-csv", loop_csv, "also run the matched TSID in closed loop (time-varying gains), CSV here");
   app.add_option("--duration", duration, "closed-loop duration (default: the config's duration_s)");
   app.add_option("--json", json_path, "JSON summary output (default: stdout)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
   try {
     const shell::ProgramTask pt = shell::load_program_task(config, sets);
     const control::TaskConfig& task = pt.task;
@@ -435,16 +441,9 @@ int main(int argc, char** argv) {
     j["stride"] = stride;
     j["compare"] = compare(task, m, rows, stride, rel_floor, samples_csv);
     if (!loop_csv.empty()) j["tsid_loop"] = tsid_loop(pt, m, duration > 0 ? duration : task.duration_s, loop_csv);
-    if (json_path.empty()) {
-      std::cout << j.dump(2) << "\n";
-    } else {
-      std::ofstream f(json_path);
-      if (!f) throw std::runtime_error("cannot write " + json_path);
-      f << j.dump(2) << "\n";
-    }
+    return shell::code(shell::write_report("iiwa-tsid-vs-ocp", json_path.empty() ? "-" : json_path, j));
   } catch (const std::exception& e) {
     std::cerr << "iiwa-tsid-vs-ocp: " << e.what() << "\n";
-    return 2;
+    return shell::code(shell::ExitCode::BadUsage);
   }
-  return 0;
 }

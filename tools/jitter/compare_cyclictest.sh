@@ -123,7 +123,7 @@ fi
 if (( measure )) && [[ -z "$loop_cmd" ]]; then
   probe="$build/bin/iiwa-rt-probe"
   [[ -x "$probe" ]] || { echo "compare_cyclictest: $probe not built" >&2; missing=1; }
-  loop_cmd="$probe --rt-mode enforce --period-us {period_us} --cycles {cycles} --priority {prio} --cpu {cpu} --hist-bins {bins} --json {json} --histogram {hist}"
+  loop_cmd="$probe --rt enforce --period-us {period_us} --cycles {cycles} --priority {prio} --cpu {cpu} --hist-bins {bins} --json {json} --histogram {hist}"
 fi
 (( missing == 0 )) || exit 3
 (( cycles >= rounds )) || { echo "compare_cyclictest: --cycles must be >= --rounds" >&2; exit 2; }

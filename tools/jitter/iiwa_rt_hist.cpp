@@ -5,7 +5,6 @@
 // compare_cyclictest.sh so both tools' results are reduced by the same code; several files are the
 // rounds of one measurement.
 // Exit codes: 0 ok, 2 bad options or unreadable / malformed file.
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -13,6 +12,51 @@
 #include <vector>
 
 #include "rt/cyclictest_format.hpp"
+#include "shell/options.hpp"
+
+namespace {
+
+// The sum of the rounds: bins added, min/max over all, the average weighted by the counts.
+struct Sum {
+  rt::CyclictestHistogram h;
+  double avg_sum = 0.0;
+  bool empty = true;
+};
+
+// Adds one file's thread column; false + error for an unreadable or mismatching file.
+bool add_file(const std::string& path, std::size_t thread, const std::string& first_path, Sum& s, std::string& error) {
+  std::vector<rt::CyclictestHistogram> threads;
+  if (!rt::read_cyclictest_file(path, threads, error)) return false;
+  if (thread >= threads.size()) return error = path + " has " + std::to_string(threads.size()) + " thread column(s)", false;
+  const rt::CyclictestHistogram& t = threads[thread];
+  s.avg_sum += static_cast<double>(t.avg_us) * static_cast<double>(t.count());
+  if (s.empty) {
+    s.h = t;
+    s.empty = false;
+    return true;
+  }
+  if (t.bins.size() != s.h.bins.size())
+    return error = path + " has " + std::to_string(t.bins.size()) + " bins, " + first_path + " " +
+                   std::to_string(s.h.bins.size()),
+           false;
+  for (std::size_t i = 0; i < s.h.bins.size(); ++i) s.h.bins[i] += t.bins[i];
+  s.h.total += t.total;
+  s.h.min_us = std::min(s.h.min_us, t.min_us);
+  s.h.max_us = std::max(s.h.max_us, t.max_us);
+  s.h.overflows += t.overflows;
+  s.h.overflow_others += t.overflow_others + t.overflow_cycles.size();
+  return true;
+}
+
+nlohmann::json summary(const std::vector<std::string>& paths, const rt::CyclictestHistogram& h) {
+  const std::string path = paths.size() == 1 ? paths[0] : paths[0] + " (+" + std::to_string(paths.size() - 1) + " rounds)";
+  return {{"file", path},         {"files", paths.size()},         {"bins", h.bins.size()},
+          {"count", h.count()},   {"overflows", h.overflows},      {"min", h.min_us},
+          {"avg", h.avg_us},      {"max", h.max_us},               {"p50", h.percentile_us(0.50)},
+          {"p99", h.percentile_us(0.99)}, {"p999", h.percentile_us(0.999)}, {"p9999", h.percentile_us(0.9999)}};
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> paths;
@@ -20,59 +64,15 @@ int main(int argc, char** argv) {
   CLI::App app{"iiwa-rt-hist: summarise cyclictest-format histograms (summed) as JSON"};
   app.add_option("files", paths, "histogram file(s)")->required();
   app.add_option("--thread", thread, "thread column (default 0)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
-  rt::CyclictestHistogram h;
-  double avg_sum = 0.0;
-  bool first = true;
-  for (const std::string& path : paths) {
-    std::vector<rt::CyclictestHistogram> threads;
-    std::string error;
-    if (!rt::read_cyclictest_file(path, threads, error)) {
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
+  Sum s;
+  std::string error;
+  for (const std::string& path : paths)
+    if (!add_file(path, thread, paths[0], s, error)) {
       std::cerr << "iiwa-rt-hist: " << error << "\n";
-      return 2;
+      return shell::code(shell::ExitCode::BadUsage);
     }
-    if (thread >= threads.size()) {
-      std::cerr << "iiwa-rt-hist: " << path << " has " << threads.size() << " thread column(s)\n";
-      return 2;
-    }
-    const rt::CyclictestHistogram& t = threads[thread];
-    if (first) {
-      h = t;
-      avg_sum = static_cast<double>(t.avg_us) * static_cast<double>(t.count());
-      first = false;
-      continue;
-    }
-    if (t.bins.size() != h.bins.size()) {
-      std::cerr << "iiwa-rt-hist: " << path << " has " << t.bins.size() << " bins, " << paths[0] << " " << h.bins.size() << "\n";
-      return 2;
-    }
-    for (std::size_t i = 0; i < h.bins.size(); ++i) h.bins[i] += t.bins[i];
-    h.total += t.total;
-    h.min_us = std::min(h.min_us, t.min_us);
-    h.max_us = std::max(h.max_us, t.max_us);
-    h.overflows += t.overflows;
-    h.overflow_others += t.overflow_others + t.overflow_cycles.size();
-    avg_sum += static_cast<double>(t.avg_us) * static_cast<double>(t.count());
-  }
-  if (h.count() > 0) h.avg_us = static_cast<std::uint64_t>(avg_sum / static_cast<double>(h.count()));
-  const std::string path = paths.size() == 1 ? paths[0] : paths[0] + " (+" + std::to_string(paths.size() - 1) + " rounds)";
-  const nlohmann::json j = {{"file", path},
-                            {"files", paths.size()},
-                            {"bins", h.bins.size()},
-                            {"count", h.count()},
-                            {"overflows", h.overflows},
-                            {"min", h.min_us},
-                            {"avg", h.avg_us},
-                            {"max", h.max_us},
-                            {"p50", h.percentile_us(0.50)},
-                            {"p99", h.percentile_us(0.99)},
-                            {"p999", h.percentile_us(0.999)},
-                            {"p9999", h.percentile_us(0.9999)}};
-  std::cout << j.dump() << "\n";
-  return 0;
+  if (s.h.count() > 0) s.h.avg_us = static_cast<std::uint64_t>(s.avg_sum / static_cast<double>(s.h.count()));
+  std::cout << summary(paths, s.h).dump() << "\n";
+  return shell::code(shell::ExitCode::Ok);
 }

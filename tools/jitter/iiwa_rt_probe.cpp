@@ -5,7 +5,6 @@
 // default loop of compare_cyclictest.sh; the controller binary emits the same JSON keys.
 //
 // Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 output error.
-#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -23,6 +22,8 @@
 #include "rt/setup.hpp"
 #include "rt/setup_json.hpp"
 #include "rt/spsc_ring.hpp"
+#include "shell/options.hpp"
+#include "shell/report_file.hpp"
 
 namespace {
 
@@ -31,12 +32,9 @@ using nlohmann::json;
 struct Options {
   std::int64_t period_us = 1000;
   std::int64_t cycles = 10000;
-  int priority = 80;
-  int cpu = -1;
+  shell::RealtimeOptions rt;
   std::int64_t busy_us = 0;
-  std::string rt_mode = "warn";
   bool no_mlock = false;
-  bool no_dma_latency = false;
   std::size_t prefault_stack_kib = 256;
   std::size_t prefault_heap_mib = 8;
   std::size_t hist_bins = 10000;
@@ -64,24 +62,9 @@ void format_csv(const rt::CycleSample& s, std::string& line) {
   line += buf;
 }
 
-bool write_text(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::cout << text;
-    return static_cast<bool>(std::cout);
-  }
-  std::ofstream out(path);
-  out << text;
-  out.close();
-  return static_cast<bool>(out);
-}
-
 rt::RtConfig rt_config(const Options& o) {
-  rt::RtConfig cfg;
-  rt::parse_mode(o.rt_mode, cfg.mode);
-  cfg.priority = o.priority;
-  cfg.cpu = o.cpu;
+  rt::RtConfig cfg = o.rt.config();
   cfg.lock_memory = !o.no_mlock;
-  cfg.dma_latency = !o.no_dma_latency;
   cfg.prefault_stack_bytes = o.prefault_stack_kib * 1024;
   cfg.prefault_heap_bytes = o.prefault_heap_mib << 20;
   return cfg;
@@ -101,8 +84,8 @@ json report_json(const Options& o, const rt::CycleStats& stats, const rt::Rusage
   json j;
   j["tool"] = "iiwa-rt-probe";
   j["period_us"] = o.period_us;
-  j["priority"] = o.priority;
-  j["cpu"] = o.cpu;
+  j["priority"] = o.rt.priority;
+  j["cpu"] = o.rt.cpu;
   j["busy_us"] = o.busy_us;
   rt::add_cycle_stats(j, stats);
   const rt::LatencyHistogram& h = stats.histogram(rt::Metric::Wakeup);
@@ -120,7 +103,7 @@ json report_json(const Options& o, const rt::CycleStats& stats, const rt::Rusage
   return j;
 }
 
-int run(const Options& o) {
+shell::ExitCode run(const Options& o) {
   const rt::RtConfig cfg = rt_config(o);
 
   // Everything the loop touches is allocated before the set-up (mlockall then locks it).
@@ -133,13 +116,13 @@ int run(const Options& o) {
   std::string error;
   if (!o.csv_path.empty() && !log.start(error)) {
     std::cerr << "iiwa-rt-probe: " << error << "\n";
-    return 4;
+    return shell::ExitCode::IoError;
   }
 
   const rt::RtSetupReport report = rt::setup_realtime_reporting(cfg, "iiwa-rt-probe");
   if (report.must_abort()) {
     log.stop();
-    return 3;
+    return shell::ExitCode::RealtimeSetup;
   }
 
   // ---- the loop: no printing, locking or allocation from here to the end of the loop ----
@@ -172,13 +155,9 @@ int run(const Options& o) {
   if (!o.histogram_path.empty() &&
       !rt::write_cyclictest_file(o.histogram_path, rt::to_cyclictest(stats.histogram(rt::Metric::Wakeup)), error)) {
     std::cerr << "iiwa-rt-probe: " << error << "\n";
-    return 4;
+    return shell::ExitCode::IoError;
   }
-  if (!write_text(o.json_path, j.dump(2) + "\n")) {
-    std::cerr << "iiwa-rt-probe: cannot write " << o.json_path << "\n";
-    return 4;
-  }
-  return 0;
+  return shell::write_report("iiwa-rt-probe", o.json_path, j);
 }
 
 }  // namespace
@@ -189,14 +168,10 @@ int main(int argc, char** argv) {
   CLI::App app{"iiwa-rt-probe: the rt/ periodic loop with a synthetic load; JSON jitter report"};
   app.add_option("--period-us", o.period_us, "loop period in us")->check(CLI::Range(std::int64_t{50}, std::int64_t{1000000}));
   app.add_option("--cycles", o.cycles, "number of cycles")->check(CLI::Range(std::int64_t{1}, std::int64_t{100000000}));
-  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
-  app.add_option("--cpu", o.cpu, "CPU to pin the loop to, -1 = no affinity")->check(CLI::Range(-1, last_cpu));
+  shell::add_realtime_options(app, o.rt, false);
   app.add_option("--busy-us", o.busy_us, "synthetic compute load per cycle (busy wait), us")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{1000000}));
-  app.add_option("--rt-mode", o.rt_mode, "real-time set-up: enforce | warn | off")
-      ->check(CLI::IsMember({"enforce", "warn", "off"}));
   app.add_flag("--no-mlock", o.no_mlock, "skip mlockall and the malloc settings");
-  app.add_flag("--no-dma-latency", o.no_dma_latency, "do not hold /dev/cpu_dma_latency at 0");
   app.add_option("--prefault-stack-kib", o.prefault_stack_kib, "stack to prefault, KiB")
       ->check(CLI::Range(std::size_t{0}, std::size_t{4096}));
   app.add_option("--prefault-heap-mib", o.prefault_heap_mib, "heap to prefault, MiB")
@@ -210,14 +185,9 @@ int main(int argc, char** argv) {
   app.add_option("--histogram", o.histogram_path, "write the wake-up latency histogram here (cyclictest -h format)");
   app.add_option("--csv", o.csv_path, "per-cycle CSV log (written by the non-real-time log thread)");
   app.add_option("--log-cpu", o.log_cpu, "CPU for the log thread, -1 = any")->check(CLI::Range(-1, last_cpu));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
   if (o.busy_us >= o.period_us)
     std::cerr << "iiwa-rt-probe: note: --busy-us " << o.busy_us << " >= --period-us " << o.period_us
               << ": every cycle will overrun\n";
-  return run(o);
+  return shell::code(run(o));
 }

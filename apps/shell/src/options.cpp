@@ -21,7 +21,7 @@ loop::LoopReport start_realtime(const char* program, double rate_hz, const Realt
   return lr;
 }
 
-void add_realtime_options(CLI::App& app, RealtimeOptions& o) {
+void add_realtime_options(CLI::App& app, RealtimeOptions& o, bool with_warmup) {
   app.add_option("--priority", o.priority, "SCHED_FIFO priority of the loop thread")
       ->check(CLI::Range(1, 99))->capture_default_str();
   app.add_option("--cpu", o.cpu, "CPU to pin the loop thread to, -1 = no affinity")
@@ -30,8 +30,9 @@ void add_realtime_options(CLI::App& app, RealtimeOptions& o) {
       ->check(CLI::IsMember({"enforce", "warn", "off"}))->capture_default_str();
   app.add_flag("--dma-latency,!--no-dma-latency", o.dma_latency, "hold /dev/cpu_dma_latency at 0 (or not)")
       ->capture_default_str();
-  app.add_option("--warmup-cycles", o.warmup_cycles, "cycles before page faults and allocations are counted")
-      ->check(CLI::Range(0LL, 1000000000LL))->capture_default_str();
+  if (with_warmup)
+    app.add_option("--warmup-cycles", o.warmup_cycles, "cycles before page faults and allocations are counted")
+        ->check(CLI::Range(0LL, 1000000000LL))->capture_default_str();
 }
 
 long long RunLength::max_cycles(double rate_hz) const noexcept {

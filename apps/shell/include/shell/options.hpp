@@ -22,7 +22,8 @@ struct RealtimeOptions {
   long long warmup_cycles = 1000;
   rt::RtConfig config() const;
 };
-void add_realtime_options(CLI::App& app, RealtimeOptions& o);
+// --warmup-cycles only for a program whose loop reports allocations and page faults after a warm-up.
+void add_realtime_options(CLI::App& app, RealtimeOptions& o, bool with_warmup = true);
 
 // The real-time set-up of a loop program's thread (rt::setup_realtime_reporting: the warn lines or the
 // enforce failure on stderr) and the start of its loop report. The caller ends with RealtimeSetup when
