@@ -102,7 +102,7 @@ bool parse_io(const std::string& spec, fri::IoValue& out, std::string& why) {
 }
 
 // The FRI session's configuration from the options.
-ExitCode session_config(const Options& o, fri::RobotConfig& rc) {
+ExitCode session_config(const Options& o, fri::RobotSessionConfig& rc) {
   fri::parse_version(o.fri_version, rc.version);  // checked by the option parser
   const long long rate = std::llround(o.rate_hz);  // a whole-ms period (kFriSendRate)
   rc.send_period_ms = static_cast<std::uint32_t>(1000 / rate);
@@ -408,7 +408,7 @@ ExitCode run(const Options& o) {
     std::cerr << "iiwa-robot-sim: cannot bind UDP port " << o.bind_port << ": " << std::strerror(sock.last_error()) << "\n";
     return ExitCode::IoError;
   }
-  fri::RobotConfig rc;
+  fri::RobotSessionConfig rc;
   if (const ExitCode bad = session_config(o, rc); bad != ExitCode::Ok) return bad;
   fri::RobotSession session(client, rc);
   rt::CycleStatsConfig scfg;

@@ -8,7 +8,7 @@ namespace {
 
 // out = placement of frame f (constant pose in its body frame folded in).
 void emit_frame(CodeWriter& w, const KinematicTree& t, int fi, const std::string& out) {
-  const Frame& f = t.frames[static_cast<size_t>(fi)];
+  const TreeFrame& f = t.frames[static_cast<size_t>(fi)];
   w.line("// frame '" + f.name + "'" + (f.body < 0 ? " (fixed to the base)" : " on body " + idx(f.body)));
   const Eigen::Matrix3d R = f.R.unaryExpr([](double x) { return std::fabs(x) < 1e-14 ? 0.0 : x; });
   const auto mat = [&](const Eigen::Matrix3d& M) {
@@ -47,7 +47,7 @@ namespace passes {
 void ee_frame(CodeWriter& w, const KinematicTree& t, const std::string& out) { emit_frame(w, t, t.ee_frame, out); }
 
 void ee_jacobian_columns(CodeWriter& w, const KinematicTree& t, const std::string& J) {
-  const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
+  const TreeFrame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
   for (int j = 0; j < t.size(); ++j) {
     const std::string c = J + ".col(" + idx(j) + ")";
     if (ee.body >= 0 && t.supports(j, ee.body)) {
@@ -60,7 +60,7 @@ void ee_jacobian_columns(CodeWriter& w, const KinematicTree& t, const std::strin
 }
 
 std::vector<int> ee_chain(const KinematicTree& t) {
-  const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
+  const TreeFrame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
   std::vector<int> chain;
   for (int i = 0; ee.body >= 0 && i < t.size(); ++i)
     if (t.supports(i, ee.body)) chain.push_back(i);
@@ -69,7 +69,7 @@ std::vector<int> ee_chain(const KinematicTree& t) {
 
 void ee_velocity_terms(CodeWriter& w, const KinematicTree& t, const std::string& vel, const std::string& d_dq,
                        const std::string& d_dv) {
-  const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
+  const TreeFrame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
   if (ee.body < 0) {
     w.line(vel + ".setZero();");
     w.line(d_dq + ".setZero();");
@@ -100,7 +100,7 @@ void ee_velocity_terms(CodeWriter& w, const KinematicTree& t, const std::string&
 
 std::string emit_kinematics(const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
-  const Frame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
+  const TreeFrame& ee = t.frames[static_cast<size_t>(t.ee_frame)];
   CodeWriter w;
   passes::begin_algorithm_file(w, ctx, "Forward kinematics: placements, end-effector Jacobian and velocity derivatives.");
   w.open("void ee_placement(const VectorQ& q, Placement& oMee) noexcept");

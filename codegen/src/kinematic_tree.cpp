@@ -110,7 +110,7 @@ class TreeBuilder {
   // Depth-first over the URDF tree; children in urdfdom's (joint-name) order, as Pinocchio.
   void visit(const urdf::Link& link, int body, const Pose& T, bool driven) {
     if (!visited_.insert(link.name).second) fail("link '" + link.name + "' is reached twice: the structure has a loop");
-    Frame f;
+    TreeFrame f;
     f.name = link.name;
     f.body = body;
     f.R = T.R;

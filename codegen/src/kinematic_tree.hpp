@@ -32,7 +32,7 @@ struct Body {
 };
 
 // A URDF link frame: pose relative to its body frame (body -1: the fixed base).
-struct Frame {
+struct TreeFrame {
   std::string name;
   int body = -1;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -43,7 +43,7 @@ struct KinematicTree {
   std::string robot_name;       // URDF robot name
   std::string base_link;        // URDF root link
   std::vector<Body> bodies;     // topological order: parent index < own index
-  std::vector<Frame> frames;    // one per URDF link, in body order
+  std::vector<TreeFrame> frames;    // one per URDF link, in body order
   int ee_frame = -1;            // index into frames
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);
 

@@ -32,12 +32,12 @@ DecodeStatus ClientSession::decode(std::span<const std::uint8_t> bytes) noexcept
 
 // The sequence rules of the header (in order, duplicate, out of order, lost, late, robot restart).
 // Accepted or not; on a restart the counters say so and the baseline moves.
-RxStatus ClientSession::check_sequence(std::int64_t now_ns, bool was_lost) noexcept {
-  if (!have_sequence_) return RxStatus::Accepted;
+DatagramStatus ClientSession::check_sequence(std::int64_t now_ns, bool was_lost) noexcept {
+  if (!have_sequence_) return DatagramStatus::Accepted;
   const auto d = static_cast<std::int32_t>(scratch_.sequence - latest_.sequence);
   if (d == 0) {
     ++counters_.duplicate;
-    return RxStatus::Duplicate;
+    return DatagramStatus::Duplicate;
   }
   if (d < 0) {
     // (b) a candidate continued by this message while still behind the baseline: the robot restarted.
@@ -47,26 +47,26 @@ RxStatus ClientSession::check_sequence(std::int64_t now_ns, bool was_lost) noexc
       have_candidate_ = d < -config_.reorder_window;
       candidate_seq_ = scratch_.sequence;
       ++counters_.out_of_order;
-      return RxStatus::OutOfOrder;
+      return DatagramStatus::OutOfOrder;
     }
     ++counters_.resyncs;  // (a) backwards after a silence, or (b) confirmed
     await_activation_ = true;
     have_candidate_ = false;
-    return RxStatus::Accepted;
+    return DatagramStatus::Accepted;
   }
   have_candidate_ = false;
   counters_.lost += static_cast<std::uint32_t>(d - 1);
   const double gap_ns = static_cast<double>(now_ns - last_arrival_ns_);
   const double period_ns = 1e6 * (latest_.send_period_ms ? latest_.send_period_ms : 1);
   if (!was_lost && gap_ns > period_ns * config_.late_factor) ++counters_.late;
-  return RxStatus::Accepted;
+  return DatagramStatus::Accepted;
 }
 
-RxStatus ClientSession::on_datagram(std::span<const std::uint8_t> bytes, const Peer& from, std::int64_t now_ns) noexcept {
+DatagramStatus ClientSession::on_datagram(std::span<const std::uint8_t> bytes, const Peer& from, std::int64_t now_ns) noexcept {
   ++counters_.received;
   if (locked_ && !(from == robot_)) {
     ++counters_.foreign;
-    return RxStatus::Foreign;
+    return DatagramStatus::Foreign;
   }
   poll_timeout(now_ns);  // a long silence before this datagram is a loss, even if nobody polled
 
@@ -74,9 +74,9 @@ RxStatus ClientSession::on_datagram(std::span<const std::uint8_t> bytes, const P
   if (last_decode_ != DecodeStatus::Ok) {
     ++counters_.malformed;
     ++counters_.malformed_by_reason[static_cast<std::size_t>(last_decode_)];
-    return RxStatus::Invalid;
+    return DatagramStatus::Invalid;
   }
-  if (const RxStatus s = check_sequence(now_ns, have_sequence_ && !connected_); s != RxStatus::Accepted) return s;
+  if (const DatagramStatus s = check_sequence(now_ns, have_sequence_ && !connected_); s != DatagramStatus::Accepted) return s;
 
   if (!locked_) {
     robot_ = from;
@@ -89,7 +89,7 @@ RxStatus ClientSession::on_datagram(std::span<const std::uint8_t> bytes, const P
   answered_ = false;
   last_arrival_ns_ = now_ns;
   ++counters_.accepted;
-  return RxStatus::Accepted;
+  return DatagramStatus::Accepted;
 }
 
 bool ClientSession::poll_timeout(std::int64_t now_ns) noexcept {
@@ -216,7 +216,7 @@ constexpr const char* kIoStatusNames[] = {"Ok", "NoMessage", "UnknownName", "Not
                                           "Full"};
 }  // namespace
 
-const char* to_string(RxStatus s) noexcept { return detail::enum_name(s, kRxStatusNames); }
+const char* to_string(DatagramStatus s) noexcept { return detail::enum_name(s, kRxStatusNames); }
 
 const char* to_string(BuildStatus s) noexcept { return detail::enum_name(s, kBuildStatusNames); }
 

@@ -22,7 +22,7 @@ RobotInfo nominal_robot_info(ControlMode control) noexcept {
   return r;
 }
 
-RobotSession::RobotSession(const Peer& client, const RobotConfig& config) noexcept
+RobotSession::RobotSession(const Peer& client, const RobotSessionConfig& config) noexcept
     : config_(config), client_(client), robot_info_(config.robot_info), io_(config.io) {
   config_.quality_window = std::clamp<std::uint32_t>(config_.quality_window, 1, kMaxQualityWindow);
   config_.reflect_window = std::max<std::uint32_t>(config_.reflect_window, 1);

@@ -66,7 +66,7 @@ bool FriTransport::start(double timeout_s, Measurement& first, std::string& erro
 bool FriTransport::drain(std::int64_t now_ns) noexcept {
   bool fresh = false;
   socket_.drain(rx_buf_, truncated_, [&](std::span<const std::uint8_t> bytes, const fri::Peer& from) {
-    if (session_.on_datagram(bytes, from, now_ns) == fri::RxStatus::Accepted) {
+    if (session_.on_datagram(bytes, from, now_ns) == fri::DatagramStatus::Accepted) {
       fresh = true;
       arrival_ns_ = now_ns;
     }

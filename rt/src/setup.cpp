@@ -24,7 +24,7 @@
 namespace rt {
 namespace {
 
-struct Outcome {
+struct StepResult {
   bool achieved;
   std::string detail;
 };
@@ -64,12 +64,12 @@ std::string memlock_limit_text() {
   return "";
 }
 
-Outcome do_mlockall() {
+StepResult do_mlockall() {
   if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return {true, "MCL_CURRENT|MCL_FUTURE" + memlock_limit_text()};
   return {false, errno_text(errno) + memlock_limit_text()};
 }
 
-Outcome do_malloc_no_trim() {
+StepResult do_malloc_no_trim() {
   const bool trim = ::mallopt(M_TRIM_THRESHOLD, -1) == 1;
   const bool mmap = ::mallopt(M_MMAP_MAX, 0) == 1;
   if (trim && mmap) return {true, "M_TRIM_THRESHOLD=-1 M_MMAP_MAX=0"};
@@ -82,7 +82,7 @@ __attribute__((noinline)) void touch_stack(std::size_t bytes, std::size_t page) 
   p[bytes - 1] = 0;
 }
 
-Outcome do_prefault_stack(std::size_t bytes) {
+StepResult do_prefault_stack(std::size_t bytes) {
   std::size_t room = 0;
   if (!stack_room(room)) return {false, "pthread_getattr_np failed: cannot size the stack"};
   if (bytes + kStackMargin > room)
@@ -91,7 +91,7 @@ Outcome do_prefault_stack(std::size_t bytes) {
   return {true, "touched " + std::to_string(bytes) + " bytes (" + std::to_string(room) + " available)"};
 }
 
-Outcome do_prefault_heap(std::size_t bytes, bool no_trim) {
+StepResult do_prefault_heap(std::size_t bytes, bool no_trim) {
   auto* p = static_cast<volatile unsigned char*>(std::malloc(bytes));
   if (p == nullptr) return {false, "malloc(" + std::to_string(bytes) + ") failed" + memlock_limit_text()};
   const std::size_t page = page_size();
@@ -102,7 +102,7 @@ Outcome do_prefault_heap(std::size_t bytes, bool no_trim) {
   return {true, d};
 }
 
-Outcome do_affinity(int cpu) {
+StepResult do_affinity(int cpu) {
   cpu_set_t set;
   CPU_ZERO(&set);
   CPU_SET(cpu, &set);
@@ -116,7 +116,7 @@ Outcome do_affinity(int cpu) {
   return {true, "pinned to cpu " + std::to_string(cpu)};
 }
 
-Outcome do_sched_fifo(int priority) {
+StepResult do_sched_fifo(int priority) {
   sched_param sp{};
   sp.sched_priority = priority;
   const int rc = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
@@ -131,7 +131,7 @@ Outcome do_sched_fifo(int priority) {
 
 int g_dma_fd = -1;  // held open for the process lifetime: closing it drops the request
 
-Outcome do_dma_latency() {
+StepResult do_dma_latency() {
   if (g_dma_fd >= 0) return {true, "0 us (already held)"};
   const int fd = ::open("/dev/cpu_dma_latency", O_RDWR | O_CLOEXEC);
   if (fd < 0) return {false, "open /dev/cpu_dma_latency: " + errno_text(errno)};
@@ -154,7 +154,7 @@ struct StepPlan {
   std::string_view name;
   bool requested;
   std::string request_text;
-  std::function<Outcome()> run;
+  std::function<StepResult()> run;
   const char* unavailable = nullptr;  // why this build cannot do the step (skipped, not failed)
 };
 
@@ -185,7 +185,7 @@ std::vector<StepPlan> step_plans(const RtConfig& c, bool& no_trim_done) {
       {kStepMlockall, c.lock_memory, "MCL_CURRENT|MCL_FUTURE", [] { return do_mlockall(); }, kNoLockInThisBuild},
       {kStepMallocNoTrim, c.lock_memory, "M_TRIM_THRESHOLD=-1 M_MMAP_MAX=0",
        [&no_trim_done] {
-         Outcome o = do_malloc_no_trim();
+         StepResult o = do_malloc_no_trim();
          no_trim_done = o.achieved;
          return o;
        },
@@ -274,7 +274,7 @@ RtSetupReport setup_realtime(const RtConfig& c) {
       s.skipped = true;
       s.detail = "not attempted: an earlier step failed";
     } else {
-      Outcome o = plan.run();
+      StepResult o = plan.run();
       if (o.achieved) {
         s.achieved = true;
         s.detail = std::move(o.detail);

@@ -18,8 +18,8 @@ inline fri::Peer loop_peer(std::uint16_t port) {
   return p;
 }
 
-inline fri::RobotConfig robot_config(fri::Version v, fri::ClientCommandMode mode = fri::ClientCommandMode::Torque) {
-  fri::RobotConfig rc;
+inline fri::RobotSessionConfig robot_config(fri::Version v, fri::ClientCommandMode mode = fri::ClientCommandMode::Torque) {
+  fri::RobotSessionConfig rc;
   rc.version = v;
   rc.command_mode = mode;
   return rc;
@@ -41,8 +41,8 @@ struct Loop {
   std::int64_t now = 0;
   std::array<std::uint8_t, fri::kMaxDatagramSize> buf{};
 
-  explicit Loop(const fri::RobotConfig& rc = {}) : Loop(rc, client_config(rc.version)) {}
-  Loop(const fri::RobotConfig& rc, const fri::ClientConfig& cc)
+  explicit Loop(const fri::RobotSessionConfig& rc = {}) : Loop(rc, client_config(rc.version)) {}
+  Loop(const fri::RobotSessionConfig& rc, const fri::ClientConfig& cc)
       : robot(loop_peer(30201), rc), client(cc), meas(sample_monitoring(41, rc.version)) {
     // The robot holds still: its interpolator is where it is.
     meas.ipo_joint_position = meas.measured_joint_position;

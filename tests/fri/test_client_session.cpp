@@ -48,7 +48,7 @@ struct ClientFixture : ::testing::TestWithParam<Version> {
   std::array<std::uint8_t, kMaxDatagramSize> out{};
   std::size_t len = 0;
 
-  RxStatus feed(std::uint32_t seq, std::int64_t t, SessionState s = SessionState::CommandingActive,
+  DatagramStatus feed(std::uint32_t seq, std::int64_t t, SessionState s = SessionState::CommandingActive,
                 ClientCommandMode mode = ClientCommandMode::Torque) {
     return cs.on_datagram(mon_bytes(v, seq, s, mode), robot, t);
   }
@@ -66,37 +66,37 @@ INSTANTIATE_TEST_SUITE_P(Versions, ClientFixture, ::testing::ValuesIn(kAllVersio
 
 TEST_P(ClientFixture, LocksOntoTheFirstValidRobotAndDropsForeignPeers) {
   const std::vector<std::uint8_t> garbage{1, 2, 3};
-  EXPECT_EQ(cs.on_datagram(garbage, other, 0), RxStatus::Invalid);  // garbage does not lock
+  EXPECT_EQ(cs.on_datagram(garbage, other, 0), DatagramStatus::Invalid);  // garbage does not lock
   EXPECT_FALSE(cs.locked());
-  EXPECT_EQ(feed(1, 1 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(1, 1 * kMs), DatagramStatus::Accepted);
   ASSERT_TRUE(cs.locked());
   EXPECT_TRUE(cs.robot() == robot);
-  EXPECT_EQ(cs.on_datagram(mon_bytes(v, 2, SessionState::MonitoringWait), other, 2 * kMs), RxStatus::Foreign);
+  EXPECT_EQ(cs.on_datagram(mon_bytes(v, 2, SessionState::MonitoringWait), other, 2 * kMs), DatagramStatus::Foreign);
   Peer same_ip_other_port = peer("192.170.10.2", 30201);
-  EXPECT_EQ(cs.on_datagram(mon_bytes(v, 3), same_ip_other_port, 2 * kMs), RxStatus::Foreign);
+  EXPECT_EQ(cs.on_datagram(mon_bytes(v, 3), same_ip_other_port, 2 * kMs), DatagramStatus::Foreign);
   EXPECT_EQ(cs.counters().foreign, 2u);
   EXPECT_EQ(cs.latest().sequence, 1u);  // the foreign message was not used
   EXPECT_EQ(cs.session_state(), SessionState::CommandingActive);
-  EXPECT_EQ(feed(2, 2 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(2, 2 * kMs), DatagramStatus::Accepted);
   EXPECT_EQ(cs.counters().lost, 0u);
   cs.reset();
   EXPECT_FALSE(cs.locked());
-  EXPECT_EQ(cs.on_datagram(mon_bytes(v, 7), other, 3 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(cs.on_datagram(mon_bytes(v, 7), other, 3 * kMs), DatagramStatus::Accepted);
   EXPECT_TRUE(cs.robot() == other);
 }
 
 TEST_P(ClientFixture, SequenceTracking) {
   std::int64_t t = 0;
   auto next = [&] { return t += 2 * kMs; };  // the sample's send period is 2 ms
-  EXPECT_EQ(feed(100, next()), RxStatus::Accepted);
-  EXPECT_EQ(feed(101, next()), RxStatus::Accepted);
-  EXPECT_EQ(feed(104, next()), RxStatus::Accepted);  // 102, 103 lost
-  EXPECT_EQ(feed(104, next()), RxStatus::Duplicate);
-  EXPECT_EQ(feed(103, next()), RxStatus::OutOfOrder);
-  EXPECT_EQ(feed(102, next()), RxStatus::OutOfOrder);
+  EXPECT_EQ(feed(100, next()), DatagramStatus::Accepted);
+  EXPECT_EQ(feed(101, next()), DatagramStatus::Accepted);
+  EXPECT_EQ(feed(104, next()), DatagramStatus::Accepted);  // 102, 103 lost
+  EXPECT_EQ(feed(104, next()), DatagramStatus::Duplicate);
+  EXPECT_EQ(feed(103, next()), DatagramStatus::OutOfOrder);
+  EXPECT_EQ(feed(102, next()), DatagramStatus::OutOfOrder);
   EXPECT_EQ(cs.latest().sequence, 104u);
-  EXPECT_EQ(feed(105, next()), RxStatus::Accepted);
-  EXPECT_EQ(feed(110, next()), RxStatus::Accepted);  // 106..109 lost
+  EXPECT_EQ(feed(105, next()), DatagramStatus::Accepted);
+  EXPECT_EQ(feed(110, next()), DatagramStatus::Accepted);  // 106..109 lost
   const auto& k = cs.counters();
   EXPECT_EQ(k.accepted, 5u);
   EXPECT_EQ(k.lost, 6u);
@@ -108,15 +108,15 @@ TEST_P(ClientFixture, SequenceTracking) {
 }
 
 TEST_P(ClientFixture, SequenceWrapsAndAFarStaleMessageIsNeverUsed) {
-  EXPECT_EQ(feed(0xFFFFFFFEu, 1 * kMs), RxStatus::Accepted);
-  EXPECT_EQ(feed(0xFFFFFFFFu, 2 * kMs), RxStatus::Accepted);
-  EXPECT_EQ(feed(0u, 3 * kMs), RxStatus::Accepted);  // wrap is in order
-  EXPECT_EQ(feed(2u, 4 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(0xFFFFFFFEu, 1 * kMs), DatagramStatus::Accepted);
+  EXPECT_EQ(feed(0xFFFFFFFFu, 2 * kMs), DatagramStatus::Accepted);
+  EXPECT_EQ(feed(0u, 3 * kMs), DatagramStatus::Accepted);  // wrap is in order
+  EXPECT_EQ(feed(2u, 4 * kMs), DatagramStatus::Accepted);
   EXPECT_EQ(cs.counters().lost, 1u);
-  EXPECT_EQ(feed(0xFFFFFFF0u, 5 * kMs), RxStatus::OutOfOrder);  // 18 back: old message
+  EXPECT_EQ(feed(0xFFFFFFF0u, 5 * kMs), DatagramStatus::OutOfOrder);  // 18 back: old message
   // 5000 back: a restart candidate, dropped; the old stream goes on, so it was a stale message.
-  EXPECT_EQ(feed(2u - 5000u, 6 * kMs), RxStatus::OutOfOrder);
-  EXPECT_EQ(feed(3u, 7 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(2u - 5000u, 6 * kMs), DatagramStatus::OutOfOrder);
+  EXPECT_EQ(feed(3u, 7 * kMs), DatagramStatus::Accepted);
   EXPECT_EQ(cs.latest().sequence, 3u);
   EXPECT_EQ(cs.counters().resyncs, 0u);
   EXPECT_EQ(cs.counters().lost, 1u);
@@ -134,13 +134,13 @@ TEST_P(ClientFixture, CounterRestartWithoutSilenceIsANewSession) {
     cs.reset();
     std::int64_t t = 0;
     auto next = [&] { return t += 2 * kMs; };
-    for (std::uint32_t s = last - 3; s <= last; ++s) ASSERT_EQ(feed(s, next()), RxStatus::Accepted);
+    for (std::uint32_t s = last - 3; s <= last; ++s) ASSERT_EQ(feed(s, next()), DatagramStatus::Accepted);
     ASSERT_TRUE(cs.may_command());
     const auto before = cs.counters();
-    EXPECT_EQ(feed(1, next()), RxStatus::OutOfOrder) << last;  // candidate: not used yet
+    EXPECT_EQ(feed(1, next()), DatagramStatus::OutOfOrder) << last;  // candidate: not used yet
     EXPECT_EQ(cs.latest().sequence, last);
     EXPECT_TRUE(cs.may_command());
-    EXPECT_EQ(feed(2, next()), RxStatus::Accepted) << last;  // continues the candidate: confirmed
+    EXPECT_EQ(feed(2, next()), DatagramStatus::Accepted) << last;  // continues the candidate: confirmed
     EXPECT_EQ(cs.latest().sequence, 2u);
     EXPECT_EQ(cs.counters().resyncs, before.resyncs + 1);
     EXPECT_EQ(cs.counters().lost, before.lost);  // nothing counted lost across the restart
@@ -149,13 +149,13 @@ TEST_P(ClientFixture, CounterRestartWithoutSilenceIsANewSession) {
     const JointArray q = fri_test::sample_monitoring().measured_joint_position;
     EXPECT_EQ(cs.build_command(q, JointArray{}, out, len), BuildStatus::NotCommanding);
     EXPECT_EQ(cs.build_reply(out, len), BuildStatus::Ok);  // it is still answered
-    EXPECT_EQ(feed(3, next()), RxStatus::Accepted);
+    EXPECT_EQ(feed(3, next()), DatagramStatus::Accepted);
     EXPECT_FALSE(cs.may_command());
-    EXPECT_EQ(feed(4, next(), SessionState::MonitoringWait), RxStatus::Accepted);  // the session starts over
+    EXPECT_EQ(feed(4, next(), SessionState::MonitoringWait), DatagramStatus::Accepted);  // the session starts over
     EXPECT_FALSE(cs.awaiting_activation());
-    EXPECT_EQ(feed(5, next(), SessionState::CommandingWait), RxStatus::Accepted);
+    EXPECT_EQ(feed(5, next(), SessionState::CommandingWait), DatagramStatus::Accepted);
     EXPECT_FALSE(cs.may_command());
-    EXPECT_EQ(feed(6, next()), RxStatus::Accepted);  // COMMANDING_ACTIVE entered
+    EXPECT_EQ(feed(6, next()), DatagramStatus::Accepted);  // COMMANDING_ACTIVE entered
     EXPECT_TRUE(cs.may_command());
     EXPECT_EQ(cs.build_command(q, JointArray{}, out, len), BuildStatus::Ok);
   }
@@ -166,46 +166,46 @@ TEST_P(ClientFixture, CounterRestartWithoutSilenceIsANewSession) {
 // last one (within the reordering window, which without the silence would be an old message).
 TEST_P(ClientFixture, RestartAfterConnectionLossIsANewBaselineWhateverItsSequence) {
   std::int64_t t = 0;
-  for (std::uint32_t s = 41; s <= 50; ++s) ASSERT_EQ(feed(s, t += 2 * kMs), RxStatus::Accepted);
+  for (std::uint32_t s = 41; s <= 50; ++s) ASSERT_EQ(feed(s, t += 2 * kMs), DatagramStatus::Accepted);
   t += 60 * kMs;  // silence > connection_timeout (50 ms)
   EXPECT_TRUE(cs.poll_timeout(t));
   EXPECT_EQ(cs.counters().connection_losses, 1u);
-  EXPECT_EQ(feed(10, t += 1 * kMs, SessionState::MonitoringWait), RxStatus::Accepted);
+  EXPECT_EQ(feed(10, t += 1 * kMs, SessionState::MonitoringWait), DatagramStatus::Accepted);
   EXPECT_EQ(cs.latest().sequence, 10u);
   EXPECT_EQ(cs.counters().resyncs, 1u);
   EXPECT_TRUE(cs.connected());
-  EXPECT_EQ(feed(11, t += 2 * kMs, SessionState::MonitoringWait), RxStatus::Accepted);
-  EXPECT_EQ(feed(9, t += 2 * kMs), RxStatus::OutOfOrder);  // reordering rules apply again
-  EXPECT_EQ(feed(12, t += 2 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(11, t += 2 * kMs, SessionState::MonitoringWait), DatagramStatus::Accepted);
+  EXPECT_EQ(feed(9, t += 2 * kMs), DatagramStatus::OutOfOrder);  // reordering rules apply again
+  EXPECT_EQ(feed(12, t += 2 * kMs), DatagramStatus::Accepted);
   EXPECT_TRUE(cs.may_command());  // seen outside COMMANDING_ACTIVE first: commanded again
   EXPECT_EQ(cs.counters().lost, 0u);
 
   // The same restart whose first message claims COMMANDING_ACTIVE: not commanded until it is seen
   // entering that state.
   t += 60 * kMs;
-  EXPECT_EQ(feed(3, t += 1 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(3, t += 1 * kMs), DatagramStatus::Accepted);
   EXPECT_EQ(cs.counters().resyncs, 2u);
   EXPECT_FALSE(cs.may_command());
   // And a silence after which the counter simply continues is no restart.
-  EXPECT_EQ(feed(4, t += 2 * kMs, SessionState::MonitoringReady), RxStatus::Accepted);
-  EXPECT_EQ(feed(5, t += 2 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(4, t += 2 * kMs, SessionState::MonitoringReady), DatagramStatus::Accepted);
+  EXPECT_EQ(feed(5, t += 2 * kMs), DatagramStatus::Accepted);
   EXPECT_TRUE(cs.may_command());
   t += 60 * kMs;
-  EXPECT_EQ(feed(70, t += 1 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(70, t += 1 * kMs), DatagramStatus::Accepted);
   EXPECT_EQ(cs.counters().resyncs, 2u);
   EXPECT_EQ(cs.counters().lost, 64u);  // 6 .. 69
   EXPECT_TRUE(cs.may_command());
-  EXPECT_EQ(feed(70, t += 2 * kMs), RxStatus::Duplicate);
+  EXPECT_EQ(feed(70, t += 2 * kMs), DatagramStatus::Duplicate);
 }
 
 TEST_P(ClientFixture, LateArrivals) {
   // send period 2 ms, late_factor 1.5: a gap above 3 ms is late.
-  EXPECT_EQ(feed(1, 10 * kMs), RxStatus::Accepted);
-  EXPECT_EQ(feed(2, 12 * kMs + 900'000), RxStatus::Accepted);  // 2.9 ms
+  EXPECT_EQ(feed(1, 10 * kMs), DatagramStatus::Accepted);
+  EXPECT_EQ(feed(2, 12 * kMs + 900'000), DatagramStatus::Accepted);  // 2.9 ms
   EXPECT_EQ(cs.counters().late, 0u);
-  EXPECT_EQ(feed(3, 16 * kMs), RxStatus::Accepted);  // 3.1 ms
+  EXPECT_EQ(feed(3, 16 * kMs), DatagramStatus::Accepted);  // 3.1 ms
   EXPECT_EQ(cs.counters().late, 1u);
-  EXPECT_EQ(feed(4, 16 * kMs + 100'000), RxStatus::Accepted);  // early is fine
+  EXPECT_EQ(feed(4, 16 * kMs + 100'000), DatagramStatus::Accepted);  // early is fine
   EXPECT_EQ(cs.counters().late, 1u);
 }
 
@@ -217,7 +217,7 @@ TEST_P(ClientFixture, CommandsOnlyInCommandingActive) {
   std::uint32_t seq = 1;
   for (SessionState s : {SessionState::Idle, SessionState::MonitoringWait, SessionState::MonitoringReady,
                          SessionState::CommandingWait}) {
-    ASSERT_EQ(feed(seq, seq * kMs, s), RxStatus::Accepted);
+    ASSERT_EQ(feed(seq, seq * kMs, s), DatagramStatus::Accepted);
     EXPECT_FALSE(cs.may_command()) << to_string(s);
     EXPECT_EQ(cs.build_command(q, tau, out, len), BuildStatus::NotCommanding) << to_string(s);
     EXPECT_EQ(cs.build_position_command(q, out, len), BuildStatus::NotCommanding) << to_string(s);
@@ -227,7 +227,7 @@ TEST_P(ClientFixture, CommandsOnlyInCommandingActive) {
     EXPECT_EQ(c.reflected_sequence, seq);
     ++seq;
   }
-  ASSERT_EQ(feed(seq, seq * kMs), RxStatus::Accepted);
+  ASSERT_EQ(feed(seq, seq * kMs), DatagramStatus::Accepted);
   EXPECT_TRUE(cs.may_command());
   EXPECT_EQ(cs.command_mode(), ClientCommandMode::Torque);
   JointArray bad_tau = tau;
@@ -254,7 +254,7 @@ TEST_P(ClientFixture, RepliesAsKukasStockClient) {
   const MonitoringData ref = fri_test::sample_monitoring(1, v);
   std::uint32_t seq = 1;
   auto reply = [&](SessionState s, ClientCommandMode m) {
-    EXPECT_EQ(feed(seq, seq * kMs, s, m), RxStatus::Accepted);
+    EXPECT_EQ(feed(seq, seq * kMs, s, m), DatagramStatus::Accepted);
     ++seq;
     EXPECT_EQ(cs.build_reply(out, len), BuildStatus::Ok);
     return answer_decoded();
@@ -296,7 +296,7 @@ TEST_P(ClientFixture, CommandsWhatTheCommandModeAsks) {
   if (v != Version::V1_15) modes.push_back(ClientCommandMode::CartesianPose);
   for (ClientCommandMode m : modes) {
     SCOPED_TRACE(to_string(m));
-    ASSERT_EQ(feed(seq, seq * kMs, SessionState::CommandingActive, m), RxStatus::Accepted);
+    ASSERT_EQ(feed(seq, seq * kMs, SessionState::CommandingActive, m), DatagramStatus::Accepted);
     ++seq;
     EXPECT_EQ(cs.command_mode(), m);
     EXPECT_EQ(cs.build_command(q, tau, out, len),
@@ -316,7 +316,7 @@ TEST_P(ClientFixture, CommandsWhatTheCommandModeAsks) {
 
 TEST_P(ClientFixture, IoOutputsGoIntoTheNextAnswerOnly) {
   EXPECT_EQ(cs.set_output(IoValue::boolean("x", IoDirection::Output, true)), IoStatus::NoMessage);
-  ASSERT_EQ(feed(1, kMs), RxStatus::Accepted);  // the sample's IO: an input boolean, a digital and an analog output
+  ASSERT_EQ(feed(1, kMs), DatagramStatus::Accepted);  // the sample's IO: an input boolean, a digital and an analog output
   EXPECT_EQ(cs.set_output(IoValue::boolean("nowhere", IoDirection::Output, true)), IoStatus::UnknownName);
   EXPECT_EQ(cs.set_output(IoValue::boolean("MediaFlange.InputX3Pin1", IoDirection::Output, true)), IoStatus::NotAnOutput);
   EXPECT_EQ(cs.set_output(IoValue::analog_value("Group.Digital", IoDirection::Output, 1.0)), IoStatus::WrongType);
@@ -331,14 +331,14 @@ TEST_P(ClientFixture, IoOutputsGoIntoTheNextAnswerOnly) {
   ASSERT_EQ(c.io.count, 2);
   EXPECT_EQ(c.io.find("Group.AnalogOut")->analog, 2.0);
   EXPECT_EQ(c.io.find("Group.Digital")->digital, 9u);
-  ASSERT_EQ(feed(2, 2 * kMs), RxStatus::Accepted);
+  ASSERT_EQ(feed(2, 2 * kMs), DatagramStatus::Accepted);
   ASSERT_EQ(cs.build_reply(out, len), BuildStatus::Ok);
   EXPECT_EQ(answer_decoded().io.count, 0);  // sent once
 }
 
 TEST_P(ClientFixture, ConnectionLossBlocksCommandsUntilFreshCommandingActive) {
   const JointArray q{}, tau{};
-  ASSERT_EQ(feed(1, 0), RxStatus::Accepted);
+  ASSERT_EQ(feed(1, 0), DatagramStatus::Accepted);
   EXPECT_FALSE(cs.poll_timeout(49 * kMs));
   EXPECT_TRUE(cs.may_command());
   EXPECT_TRUE(cs.poll_timeout(51 * kMs));  // 50 ms default timeout
@@ -349,24 +349,24 @@ TEST_P(ClientFixture, ConnectionLossBlocksCommandsUntilFreshCommandingActive) {
   EXPECT_EQ(cs.build_command(q, tau, out, len), BuildStatus::NoMessage);
   EXPECT_EQ(cs.build_reply(out, len), BuildStatus::NoMessage);
 
-  ASSERT_EQ(feed(60, 60 * kMs, SessionState::MonitoringReady), RxStatus::Accepted);
+  ASSERT_EQ(feed(60, 60 * kMs, SessionState::MonitoringReady), DatagramStatus::Accepted);
   EXPECT_FALSE(cs.poll_timeout(60 * kMs));
   EXPECT_TRUE(cs.connected());
   EXPECT_FALSE(cs.may_command());  // connected again, but not commanding yet
   EXPECT_EQ(cs.build_command(q, tau, out, len), BuildStatus::NotCommanding);
   EXPECT_EQ(cs.counters().late, 0u);  // a loss is not a late message
-  ASSERT_EQ(feed(61, 61 * kMs), RxStatus::Accepted);
+  ASSERT_EQ(feed(61, 61 * kMs), DatagramStatus::Accepted);
   EXPECT_TRUE(cs.may_command());
   EXPECT_EQ(cs.build_command(q, tau, out, len), BuildStatus::Ok);
 
   // The loss is also noticed by the next datagram when nobody polled.
-  ASSERT_EQ(feed(62, 200 * kMs, SessionState::MonitoringWait), RxStatus::Accepted);
+  ASSERT_EQ(feed(62, 200 * kMs, SessionState::MonitoringWait), DatagramStatus::Accepted);
   EXPECT_EQ(cs.counters().connection_losses, 2u);
   EXPECT_FALSE(cs.may_command());
 }
 
 TEST_P(ClientFixture, NonFiniteMessagesAreDroppedAndCounted) {
-  ASSERT_EQ(feed(1, kMs), RxStatus::Accepted);
+  ASSERT_EQ(feed(1, kMs), DatagramStatus::Accepted);
   MonitoringData m = fri_test::sample_monitoring(2, v);
   m.measured_joint_position[2] = 0.123456789;  // a value whose bytes occur once
   std::vector<std::uint8_t> bytes(kMaxDatagramSize);
@@ -387,14 +387,14 @@ TEST_P(ClientFixture, NonFiniteMessagesAreDroppedAndCounted) {
     ASSERT_TRUE(frame_in_place(f, msg.size()));
     msg = f;
   }
-  EXPECT_EQ(cs.on_datagram(msg, robot, 2 * kMs), RxStatus::Invalid);
+  EXPECT_EQ(cs.on_datagram(msg, robot, 2 * kMs), DatagramStatus::Invalid);
   EXPECT_EQ(cs.last_decode_status(), DecodeStatus::NonFinite);
   EXPECT_EQ(cs.counters().malformed, 1u);
   EXPECT_EQ(cs.counters().malformed_by_reason[static_cast<std::size_t>(DecodeStatus::NonFinite)], 1u);
   EXPECT_EQ(cs.latest().sequence, 1u);
   EXPECT_TRUE(std::isfinite(cs.latest().measured_joint_position[2]));
   // 2 was dropped as invalid, so 3 shows one lost message.
-  EXPECT_EQ(feed(3, 3 * kMs), RxStatus::Accepted);
+  EXPECT_EQ(feed(3, 3 * kMs), DatagramStatus::Accepted);
   EXPECT_EQ(cs.counters().lost, 1u);
 }
 
@@ -408,9 +408,9 @@ TEST_P(ClientFixture, NoHeapAllocation) {
     std::int64_t t = 0;
     for (const auto& m : msgs) {
       t += kMs;
-      ok += cs.on_datagram(m, robot, t) == RxStatus::Accepted;
-      ok += cs.on_datagram(garbage, robot, t) == RxStatus::Invalid;
-      ok += cs.on_datagram(m, other, t) == RxStatus::Foreign;
+      ok += cs.on_datagram(m, robot, t) == DatagramStatus::Accepted;
+      ok += cs.on_datagram(garbage, robot, t) == DatagramStatus::Invalid;
+      ok += cs.on_datagram(m, other, t) == DatagramStatus::Foreign;
       ok += cs.set_output(IoValue::digital_value("Group.Digital", IoDirection::Output, 3)) == IoStatus::Ok;
       ok += cs.build_command(q, tau, out, len) == BuildStatus::Ok;
       ok += !cs.poll_timeout(t);
@@ -432,9 +432,9 @@ TEST(FriClientFraming, DetectsTheFramingFromTheFirstValidDatagram) {
       cc.detect_framing = true;
       ClientSession cs(cc);
       EXPECT_FALSE(cs.detection().done);
-      EXPECT_EQ(cs.on_datagram(std::vector<std::uint8_t>{0xde, 0xad}, robot, 0), RxStatus::Invalid);  // decides nothing
+      EXPECT_EQ(cs.on_datagram(std::vector<std::uint8_t>{0xde, 0xad}, robot, 0), DatagramStatus::Invalid);  // decides nothing
       EXPECT_FALSE(cs.detection().done);
-      ASSERT_EQ(cs.on_datagram(mon_bytes(sent, 1), robot, kMs), RxStatus::Accepted);
+      ASSERT_EQ(cs.on_datagram(mon_bytes(sent, 1), robot, kMs), DatagramStatus::Accepted);
       const FramingDetection& d = cs.detection();
       EXPECT_TRUE(d.done);
       EXPECT_EQ(d.found, is_framed(sent) ? Framing::LengthCrc : Framing::Bare);
@@ -445,7 +445,7 @@ TEST(FriClientFraming, DetectsTheFramingFromTheFirstValidDatagram) {
       EXPECT_EQ(cs.version(), expect);
       // Decided once: a datagram of the other framing is now malformed.
       const Version other = is_framed(sent) ? Version::V2_5 : Version::V2_7;
-      EXPECT_EQ(cs.on_datagram(mon_bytes(other, 2), robot, 2 * kMs), RxStatus::Invalid);
+      EXPECT_EQ(cs.on_datagram(mon_bytes(other, 2), robot, 2 * kMs), DatagramStatus::Invalid);
       EXPECT_EQ(cs.last_decode_status(), DecodeStatus::WrongFraming);
       // The answer goes out in the detected version.
       std::array<std::uint8_t, kMaxDatagramSize> out{};
@@ -459,7 +459,7 @@ TEST(FriClientFraming, DetectsTheFramingFromTheFirstValidDatagram) {
     }
   // Without detection a frame of the wrong kind is just malformed.
   ClientSession fixed(config_for(Version::V1_15));
-  EXPECT_EQ(fixed.on_datagram(mon_bytes(Version::V2_7, 1), robot, 0), RxStatus::Invalid);
+  EXPECT_EQ(fixed.on_datagram(mon_bytes(Version::V2_7, 1), robot, 0), DatagramStatus::Invalid);
   EXPECT_EQ(fixed.last_decode_status(), DecodeStatus::WrongFraming);
   EXPECT_FALSE(fixed.detection().done);
 }

@@ -36,7 +36,7 @@ INSTANTIATE_TEST_SUITE_P(VersionsAndModes, Exchange, ::testing::ValuesIn(cases()
 
 TEST_P(Exchange, ClientAndRobotSessionsCommandEachOther) {
   const Case c = GetParam();
-  RobotConfig rc = fri_test::robot_config(c.version, c.mode);
+  RobotSessionConfig rc = fri_test::robot_config(c.version, c.mode);
   rc.io = fri_test::sample_io();
   // Detecting: configured with the other framing than the robot's (1.15 for a 2.7 robot, 2.7 for 2.5).
   ClientConfig cc = fri_test::client_config(!c.detect ? c.version : is_framed(c.version) ? Version::V1_15 : Version::V2_7);

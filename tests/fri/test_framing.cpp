@@ -103,12 +103,12 @@ TEST(FriFraming, SessionsCountAndDropBadFrames) {
   ClientSession cs(cc);
   auto bad_crc = encode_mon(Version::V2_7, 1);
   bad_crc[10] ^= 4;
-  EXPECT_EQ(cs.on_datagram(bad_crc, robot, 1), RxStatus::Invalid);
-  EXPECT_EQ(cs.on_datagram(encode_mon(Version::V2_5, 2), robot, 2), RxStatus::Invalid);
+  EXPECT_EQ(cs.on_datagram(bad_crc, robot, 1), DatagramStatus::Invalid);
+  EXPECT_EQ(cs.on_datagram(encode_mon(Version::V2_5, 2), robot, 2), DatagramStatus::Invalid);
   auto cut = encode_mon(Version::V2_7, 3);
   cut.pop_back();
-  EXPECT_EQ(cs.on_datagram(cut, robot, 3), RxStatus::Invalid);
-  EXPECT_EQ(cs.on_datagram(encode_mon(Version::V2_7, 4), robot, 4), RxStatus::Accepted);
+  EXPECT_EQ(cs.on_datagram(cut, robot, 3), DatagramStatus::Invalid);
+  EXPECT_EQ(cs.on_datagram(encode_mon(Version::V2_7, 4), robot, 4), DatagramStatus::Accepted);
   const auto& k = cs.counters();
   EXPECT_EQ(k.malformed, 3u);
   EXPECT_EQ(k.malformed_by_reason[static_cast<std::size_t>(DecodeStatus::BadCrc)], 1u);
@@ -116,7 +116,7 @@ TEST(FriFraming, SessionsCountAndDropBadFrames) {
   EXPECT_EQ(k.malformed_by_reason[static_cast<std::size_t>(DecodeStatus::LengthMismatch)], 1u);
   EXPECT_EQ(k.accepted, 1u);
 
-  RobotConfig rc;
+  RobotSessionConfig rc;
   rc.version = Version::V2_7;
   RobotSession rs(client, rc);
   rs.start();

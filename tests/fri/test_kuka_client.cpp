@@ -102,7 +102,7 @@ TEST_P(KukaClient, EveryCommandOfTheStockClientIsAccepted) {
   const Case c = GetParam();
   Peer client;
   ASSERT_TRUE(Peer::parse("192.170.10.100", 30200, client));
-  RobotConfig rc;
+  RobotSessionConfig rc;
   rc.version = c.version;
   rc.command_mode = c.torque_client ? ClientCommandMode::Torque : ClientCommandMode::JointPosition;
   RobotSession robot(client, rc);

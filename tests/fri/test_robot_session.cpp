@@ -111,7 +111,7 @@ TEST_P(RobotModes, WalksIdleToCommandingActive) {
 }
 
 TEST(FriRobotSession, QualityNeedsAFullWindowOfReplies) {
-  RobotConfig rc;
+  RobotSessionConfig rc;
   rc.quality_window = 100;
   Loop l(rc);
   l.robot.start();
@@ -164,7 +164,7 @@ TEST(FriRobotSession, QualityDegradesWithLossAndLatency) {
 }
 
 TEST(FriRobotSession, CommandTimeoutEntersSafeHold) {
-  RobotConfig rc;
+  RobotSessionConfig rc;
   rc.timeout_cycles = 5;
   Loop l(rc);
   l.robot.start();
@@ -458,7 +458,7 @@ TEST(FriRobotSession, WrenchModeNeedsWrenchesAndNoCommandModeNeverCommands) {
 TEST(FriRobotSession, SendsRobotInfoIoAndVersionFields) {
   for (Version v : kAllVersions) {
     SCOPED_TRACE(to_string(v));
-    RobotConfig rc = fri_test::robot_config(v);
+    RobotSessionConfig rc = fri_test::robot_config(v);
     rc.robot_info = nominal_robot_info(ControlMode::JointImpedance);
     rc.io = fri_test::sample_io();
     Loop l(rc);
@@ -501,7 +501,7 @@ TEST(FriRobotSession, SendsRobotInfoIoAndVersionFields) {
 }
 
 TEST(FriRobotSession, IoWritesAreCheckedAndAppliedInCommandingActive) {
-  RobotConfig rc;
+  RobotSessionConfig rc;
   rc.io = fri_test::sample_io();
   Loop l(rc);
   l.robot.start();
@@ -532,7 +532,7 @@ TEST(FriRobotSession, IoWritesAreCheckedAndAppliedInCommandingActive) {
 
 TEST(FriRobotSession, NoHeapAllocation) {
   for (Version v : kAllVersions) {
-    RobotConfig rc = fri_test::robot_config(v);
+    RobotSessionConfig rc = fri_test::robot_config(v);
     rc.io = fri_test::sample_io();
     Loop l(rc);
     l.robot.start();

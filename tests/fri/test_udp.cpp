@@ -103,7 +103,7 @@ INSTANTIATE_TEST_SUITE_P(Versions, PairV, ::testing::ValuesIn(kAllVersions),
 
 // robot = socket a, controller = socket b: the full session over the loopback, in each version.
 TEST_P(PairV, FriExchangeOverLoopback) {
-  RobotConfig rc;
+  RobotSessionConfig rc;
   rc.version = GetParam();
   ClientConfig cc;
   cc.version = GetParam();
@@ -126,7 +126,7 @@ TEST_P(PairV, FriExchangeOverLoopback) {
     Peer from;
     ASSERT_EQ(b.wait_readable(5s), SocketStatus::Ok);
     ASSERT_EQ(b.recv_from(cbuf, len, from), SocketStatus::Ok);
-    ASSERT_EQ(client.on_datagram(std::span(cbuf.data(), len), from, now), RxStatus::Accepted);
+    ASSERT_EQ(client.on_datagram(std::span(cbuf.data(), len), from, now), DatagramStatus::Accepted);
     const BuildStatus bs = client.may_command()
                                ? client.build_command(client.latest().measured_joint_position, tau, cbuf, len)
                                : client.build_reply(cbuf, len);

@@ -55,8 +55,8 @@ void check_client(Version v, std::span<const std::uint8_t> b) {
   ClientSession s(cc);
   Peer robot;
   Peer::parse("127.0.0.1", 30200, robot);
-  const RxStatus r = s.on_datagram(b, robot, 1'000'000);
-  if (r != RxStatus::Accepted) {
+  const DatagramStatus r = s.on_datagram(b, robot, 1'000'000);
+  if (r != DatagramStatus::Accepted) {
     FUZZ_CHECK(!s.may_command());
     return;
   }

@@ -55,7 +55,7 @@ Eigen::MatrixXd matrix(const json& x, int rows, int cols, const std::string& whe
   return m;
 }
 
-struct Error {
+struct Deviation {
   double abs = 0.0, rel = 0.0;
   int samples = 0;
   void add(const Eigen::MatrixXd& ours, const Eigen::MatrixXd& ref) {
@@ -95,7 +95,7 @@ void check_header(const json& h) {
 }
 
 // Every quantity of one sample x (at: its place in the file) against the generated dynamics.
-void check_sample(const json& x, const std::string& at, std::map<std::string, Error>& errors) {
+void check_sample(const json& x, const std::string& at, std::map<std::string, Deviation>& errors) {
   const auto vec = [&](const char* key) { return matrix(field(x, key, at), kNv, 0, at + "." + key); };
   const auto mat = [&](const char* key, int r, int c) { return matrix(field(x, key, at), r, c, at + "." + key); };
   const iiwa14::VectorQ q = vec("q"), v = vec("v"), tau = vec("tau"), a = vec("a");
@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
   app.add_option("--tolerance", tol, "largest accepted absolute or relative error")->check(CLI::PositiveNumber);
   if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
 
-  std::map<std::string, Error> errors;
+  std::map<std::string, Deviation> errors;
   const std::vector<std::string> order = {"ee_position", "ee_rotation", "ee_jacobian_local_world_aligned", "M", "Minv",
                                           "nle", "gravity", "rnea", "aba", "drnea_dq", "drnea_dv", "daba_dq", "daba_dv",
                                           "aba_derivatives.ddq", "aba_derivatives.Minv", "gravity_derivatives.g",
@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
   bool ok = true;
   std::printf("%-34s %8s %12s %12s  %s\n", "quantity", "samples", "max_abs", "max_rel", "verdict");
   for (const auto& name : order) {
-    const Error& e = errors[name];
+    const Deviation& e = errors[name];
     const bool pass = e.abs <= tol && e.rel <= tol;
     ok = ok && pass;
     std::printf("%-34s %8d %12.3e %12.3e  %s\n", name.c_str(), e.samples, e.abs, e.rel, pass ? "ok" : "FAIL");

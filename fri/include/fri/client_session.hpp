@@ -106,8 +106,8 @@ struct FramingDetection {
   Version version = Version::V1_15;   // in use from then on
 };
 
-enum class RxStatus : std::uint8_t { Accepted, Foreign, Invalid, Duplicate, OutOfOrder };
-const char* to_string(RxStatus s) noexcept;
+enum class DatagramStatus : std::uint8_t { Accepted, Foreign, Invalid, Duplicate, OutOfOrder };
+const char* to_string(DatagramStatus s) noexcept;
 
 enum class BuildStatus : std::uint8_t {
   Ok,
@@ -130,7 +130,7 @@ class ClientSession {
     detection_.configured = detection_.version = config.version;
   }
 
-  RxStatus on_datagram(std::span<const std::uint8_t> bytes, const Peer& from, std::int64_t now_ns) noexcept;
+  DatagramStatus on_datagram(std::span<const std::uint8_t> bytes, const Peer& from, std::int64_t now_ns) noexcept;
   // True while an established connection is lost (no accepted message for the timeout).
   bool poll_timeout(std::int64_t now_ns) noexcept;
 
@@ -168,7 +168,7 @@ class ClientSession {
 
  private:
   DecodeStatus decode(std::span<const std::uint8_t> bytes) noexcept;
-  RxStatus check_sequence(std::int64_t now_ns, bool was_lost) noexcept;
+  DatagramStatus check_sequence(std::int64_t now_ns, bool was_lost) noexcept;
   BuildStatus check_command(ClientCommandMode mode, std::size_t& len) const noexcept;
   BuildStatus answer(CommandData& cmd, std::span<std::uint8_t> out, std::size_t& len) noexcept;
   const JointArray& hold_position() const noexcept;

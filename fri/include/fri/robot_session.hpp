@@ -2,9 +2,9 @@
 // Each robot cycle calls build_monitoring once (the cycle boundary) and sends the bytes to the
 // client; every datagram received from the client goes to on_command.
 //
-// Version (RobotConfig::version): the layout and framing of both directions. What the session
+// Version (RobotSessionConfig::version): the layout and framing of both directions. What the session
 // sends as KUKA's controller does: robot info (safety state, one drive state per joint, operation
-// and control mode: set_robot_info), the configured IO values (RobotConfig::io, up to 10; inputs
+// and control mode: set_robot_info), the configured IO values (RobotSessionConfig::io, up to 10; inputs
 // changed with set_input, outputs by the client's writeIORequest in COMMANDING_ACTIVE), the client
 // command mode, and in 1.x commandedJointPosition: the position the robot is commanded to, i.e.
 // the client's last accepted joint position while commanding, else the ipo position (the measured
@@ -17,7 +17,7 @@
 // window of replies to reach EXCELLENT). Then the state machine and the timeout run, then the
 // next message (sequence k+1, the new state and quality) is encoded.
 //
-// Quality from the bad fraction b of the window (documented thresholds, RobotConfig):
+// Quality from the bad fraction b of the window (documented thresholds, RobotSessionConfig):
 //   b <= 1 %  EXCELLENT,  b <= 5 %  GOOD,  b <= 15 %  FAIR,  otherwise POOR.
 //
 // State machine (evaluated at each cycle boundary):
@@ -80,7 +80,7 @@ inline constexpr std::uint32_t kMaxQualityWindow = 1024;
 // A robot ready to move: NORMAL_OPERATION, every drive ACTIVE, AUTOMATIC_MODE, `control` mode.
 RobotInfo nominal_robot_info(ControlMode control = ControlMode::JointImpedance) noexcept;
 
-struct RobotConfig {
+struct RobotSessionConfig {
   Version version = Version::V1_15;             // layout and framing of both directions
   std::uint32_t send_period_ms = 1;
   std::uint32_t quality_window = 100;           // cycles (1 .. kMaxQualityWindow)
@@ -134,7 +134,7 @@ const char* to_string(CommandResult r) noexcept;
 
 class RobotSession {
  public:
-  RobotSession(const Peer& client, const RobotConfig& config = {}) noexcept;
+  RobotSession(const Peer& client, const RobotSessionConfig& config = {}) noexcept;
 
   void start() noexcept;                       // IDLE -> MONITORING_WAIT, empty quality window
   void stop() noexcept;                        // -> IDLE
@@ -192,7 +192,7 @@ class RobotSession {
   CommandResult check_commanding(const CommandData& c, bool& complete) const noexcept;
   void apply_io(const IoList& writes) noexcept;
 
-  RobotConfig config_;
+  RobotSessionConfig config_;
   Peer client_;
   RobotCounters counters_;
   RobotInfo robot_info_{};
