@@ -18,6 +18,9 @@ class Iiwa14Robot final : public RobotModel {
                                     MatrixQ& da_dq, MatrixQ& da_dv, MatrixQ& Minv) const noexcept override {
     iiwa14::aba_derivatives(q, v, tau, a, da_dq, da_dv, Minv);
   }
+  void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept override {
+    iiwa14::rnea(q, v, a, tau);
+  }
   void ee_position(const VectorQ& q, Vector3& p) const noexcept override {
     iiwa14::Placement M;
     iiwa14::ee_placement(q, M);

@@ -1,5 +1,6 @@
 #include "solver/linear_robot.hpp"
 
+#include <Eigen/LU>
 #include <limits>
 
 namespace solver {
@@ -14,6 +15,17 @@ void LinearRobot::forward_dynamics(const VectorQ& q, const VectorQ& v, const Vec
   a.noalias() += Av * v;
   a.noalias() += B * tau;
   a += a0;
+}
+
+void LinearRobot::inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept {
+  if (nan_in_dynamics) {
+    tau.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  VectorQ rhs = a - a0;
+  rhs.noalias() -= Aq * q;
+  rhs.noalias() -= Av * v;
+  tau = B.partialPivLu().solve(rhs);
 }
 
 void LinearRobot::forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,

@@ -48,6 +48,9 @@ class WrappedIiwa : public solver::RobotModel {
                                     solver::MatrixQ& Minv) const noexcept override {
     r_.forward_dynamics_derivatives(q, v, tau, a, da_dq, da_dv, Minv);
   }
+  void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept override {
+    r_.inverse_dynamics(q, v, a, tau);
+  }
   void ee_position(const VectorQ& q, solver::Vector3& p) const noexcept override { r_.ee_position(q, p); }
   void ee_jacobian(const VectorQ& q, solver::Vector3& p, solver::Matrix6Q& J) const noexcept override {
     r_.ee_jacobian(q, p, J);

@@ -28,6 +28,8 @@ class LinearRobot final : public RobotModel {
                         VectorQ& a) const noexcept override;
   void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a,
                                     MatrixQ& da_dq, MatrixQ& da_dv, MatrixQ& Minv) const noexcept override;
+  // tau = B^-1 (a - Aq q - Av v - a0) (B must be invertible).
+  void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept override;
   void ee_position(const VectorQ& q, Vector3& p) const noexcept override;
   void ee_jacobian(const VectorQ& q, Vector3& p, Matrix6Q& J) const noexcept override;
   void ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p, Vector3& vel) const noexcept override;

@@ -1,4 +1,4 @@
-// The robot as the solver sees it: forward dynamics, end-effector kinematics and the gravity torque,
+// The robot as the solver sees it: forward and inverse dynamics, end-effector kinematics and the gravity torque,
 // each with its first derivatives. All functions are noexcept and must not allocate.
 //
 // Two implementations ship with the library: Iiwa14Robot (iiwa_robot.hpp; the generated iiwa14::dynamics
@@ -57,6 +57,10 @@ class RobotModel {
   virtual void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
                                             VectorQ& a, MatrixQ& da_dq, MatrixQ& da_dv,
                                             MatrixQ& Minv) const noexcept = 0;
+  // Inverse dynamics tau = M(q) a + nle(q, v) (the forward dynamics' inverse; the controllers' torque
+  // disturbance observer).
+  virtual void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a,
+                                VectorU& tau) const noexcept = 0;
   // Position of the end-effector frame origin in the world.
   virtual void ee_position(const VectorQ& q, Vector3& p) const noexcept = 0;
   // Position and the LOCAL_WORLD_ALIGNED frame Jacobian: rows 0-2 = dp/dq (linear velocity of the
