@@ -80,7 +80,7 @@ gtest_discover_tests(test_task)
 
 # --- controllers ----------------------------------------------------------------------------
 if(TARGET iiwa_control)
-  add_executable(test_control control/test_tsid.cpp control/test_velocity_estimator.cpp)
+  add_executable(test_control control/test_tsid.cpp control/test_velocity_estimator.cpp control/test_disturbance_observer.cpp)
   target_link_libraries(test_control PRIVATE iiwa_control iiwa_sim test_support GTest::gtest_main)
   gtest_discover_tests(test_control)
 
@@ -88,7 +88,7 @@ if(TARGET iiwa_control)
   target_link_libraries(test_guard PRIVATE iiwa_guard iiwa_sim test_support GTest::gtest_main)
   gtest_discover_tests(test_guard)
 
-  add_executable(test_mpc control/test_mpc.cpp control/test_mpc_rti.cpp control/test_task_config.cpp control/test_task_costs.cpp)
+  add_executable(test_mpc control/test_mpc.cpp control/test_mpc_observer.cpp control/test_mpc_rti.cpp control/test_task_config.cpp control/test_task_costs.cpp)
   target_link_libraries(test_mpc PRIVATE iiwa_control_config iiwa_sim test_support GTest::gtest_main)
   target_compile_definitions(test_mpc PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
   gtest_discover_tests(test_mpc)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <vector>
 
 #include "control/task_costs.hpp"
 
@@ -70,6 +71,11 @@ const char* validate(const MpcParams& p) noexcept {
     return "state_limits";
   if (!p.kp.allFinite() || (p.kp.array() < 0.0).any()) return "kp";
   if (!p.kd.allFinite() || (p.kd.array() < 0.0).any()) return "kd";
+  if (p.observer.enabled) {
+    DisturbanceObserverParams o = p.observer;
+    o.control_dt = p.control_dt;
+    if (validate(o)) return "disturbance_observer";
+  }
   return nullptr;
 }
 
@@ -78,6 +84,10 @@ MpcController::MpcController(const MpcParams& p, const solver::RobotModel& robot
   if (const char* bad = validate(p)) throw std::invalid_argument(std::string("MPC parameter '") + bad + "' is invalid");
   if (!task_) throw std::invalid_argument("the MPC needs a task");
   solver_ = std::make_unique<solver::FddpSolver>(robot);
+  if (p_.observer.enabled) {
+    p_.observer.control_dt = p_.control_dt;
+    observer_ = std::make_unique<DisturbanceObserver>(p_.observer, robot);
+  }
 }
 
 MpcController::~MpcController() = default;
@@ -115,8 +125,10 @@ bool MpcController::init(const JointState& x0) {
   x_start_ = x;
   x_meas_ = x;
   measurement_ok_ = false;
+  commanded_ = false;
   policy_ok_ = true;
   need_reset_ = false;
+  if (observer_) observer_->reset();
   return true;
 }
 
@@ -124,6 +136,13 @@ void MpcController::report(nlohmann::json& j) const {
   j["last_solver_status"] = solver::to_string(info_.solver_status);
   j["mpc_stats"] = {{"ticks", stats_.ticks}, {"fallback_ticks", stats_.fallback_ticks}, {"budget_cuts", stats_.budget_cuts},
                     {"prepare_failures", stats_.prepare_failures}, {"restarts", stats_.restarts}};
+  if (!observer_) return;
+  const ObserverStats& o = observer_->stats();
+  const VectorQ& d = observer_->estimate();
+  j["disturbance_observer"] = {{"bandwidth", p_.observer.bandwidth}, {"delay_ticks", p_.observer.delay_ticks},
+                               {"updates", o.updates}, {"waiting", o.waiting}, {"saturated", o.saturated},
+                               {"non_finite", o.non_finite}, {"restarts", o.restarts},
+                               {"estimate", std::vector<double>(d.data(), d.data() + d.size())}};
 }
 
 TickStatus MpcController::fallback(solver::Status why, Command& cmd) noexcept {
@@ -132,6 +151,7 @@ TickStatus MpcController::fallback(solver::Status why, Command& cmd) noexcept {
   cmd.gravity.setZero();
   info_.tau.setZero();
   ++stats_.fallback_ticks;
+  commanded_ = false;
   info_.feedback_s = std::chrono::duration<double>(Clock::now() - tick_start_).count();
   return TickStatus::Fallback;
 }
@@ -167,12 +187,17 @@ TickStatus MpcController::feedback(double t, const JointState& measured, Command
   if (p_.mode == MpcParams::Mode::OpenLoop) {
     tau += p_.kp.cwiseProduct(x_pred_.head<kNq>() - measured.q) + p_.kd.cwiseProduct(x_pred_.tail<kNv>() - measured.v);
   }
+  if (observer_) {
+    info_.disturbance = observer_->estimate();
+    tau -= info_.disturbance;
+  }
   if (!tau.allFinite() || !cmd.gravity.allFinite()) {
     need_reset_ = true;
     return fallback(Status::NonFinite, cmd);
   }
   info_.tau = tau;
   cmd.tau = tau;
+  commanded_ = true;
   info_.feedback_s = std::chrono::duration<double>(Clock::now() - tick_start_).count();
   return TickStatus::Ok;
 }
@@ -182,6 +207,7 @@ TickStatus MpcController::feedback(double t, const JointState& measured, Command
 void MpcController::prepare() noexcept {
   const Clock::time_point t0 = Clock::now();
   solver::FddpSolver& s = *solver_;
+  if (observer_) observe();
   if (!fed_back_) {  // the caller's guard kept the measurement from feedback(): no step this cycle
     tick_start_ = t0;
     measurement_ok_ = false;
@@ -219,6 +245,18 @@ void MpcController::prepare() noexcept {
   if (info_.budget_cut) ++stats_.budget_cuts;
   info_.prepare_s = std::chrono::duration<double>(Clock::now() - t0).count();
   info_.solve_s = info_.feedback_s + info_.prepare_s;
+}
+
+// The observer's update from this tick's measurement, then this tick's command; a tick without a known
+// command (a fallback, the guard kept the measurement) restarts its differencing.
+void MpcController::observe() noexcept {
+  if (fed_back_ && commanded_) {
+    info_.observer_status = observer_->update(t_, x_meas_.head<solver::kNq>(), x_meas_.tail<solver::kNv>());
+    observer_->record_command(info_.tau);
+  } else {
+    observer_->interrupt();
+    info_.observer_status = ObserverStatus::Waiting;
+  }
 }
 
 // Accounts the solver phase that just ran (its SolveInfo); false when it failed.

@@ -73,6 +73,17 @@ void read_ocp(Section& top, MpcParams& m) {
   m.state_upper.tail<kNq>() *= v_fraction;
 }
 
+// --- the disturbance observer of the offset-free MPC (optional subsection of mpc: off)
+void read_observer(Section& mpc, DisturbanceObserverParams& o) {
+  if (!mpc.has("disturbance_observer")) return mpc.skip("disturbance_observer");
+  Section ds = mpc.child("disturbance_observer");
+  o.enabled = ds.choice("enabled", {"true", "false"}, "false") == "true";
+  o.bandwidth = ds.number("bandwidth", 1e-3, 1e4);
+  o.delay_ticks = static_cast<int>(ds.integer("delay_ticks", 0, DisturbanceObserverParams::kMaxDelayTicks));
+  o.max_torque = ds.vector<kNq>("max_torque", 1e-6, 1e4);
+  ds.finish();
+}
+
 // --- MPC
 void read_mpc(Section& top, MpcParams& m) {
   Section mpc = top.child("mpc");
@@ -86,6 +97,7 @@ void read_mpc(Section& top, MpcParams& m) {
                      : MpcParams::WarmStart::Exact;
   m.relinearise_nodes = static_cast<int>(mpc.integer_or("relinearise_nodes", -1, solver::kMaxHorizon, -1));
   m.full_step = mpc.choice("line_search", {"full_step", "armijo"}, "full_step") == "full_step";
+  read_observer(mpc, m.observer);
   if (m.full_step && m.relinearise_nodes >= 0 && m.relinearise_nodes < m.horizon)
     mpc.fail("mpc.relinearise_nodes",
              "partial re-linearisation (" + std::to_string(m.relinearise_nodes) +

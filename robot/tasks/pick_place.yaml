@@ -55,6 +55,15 @@ mpc:
   # gap (the cost rises while the gap closes) and then replays the warm start's policy: 5 % of the ticks
   # ran all 10 trials (p99.9 426 us instead of 197 us) for the same closed-loop cost.
   line_search: full_step
+  # Offset-free MPC (control/disturbance_observer.hpp): a joint-torque disturbance estimate from the
+  # one-step prediction error (a discrete momentum observer), subtracted from the command. Off: the
+  # command is the nominal MPC's, bit for bit. On (--disturbance-observer on): the torque the model
+  # lacks (friction, inertia and gravity-model error) is estimated and compensated.
+  disturbance_observer:
+    enabled: false       # true | false
+    bandwidth: 20.0      # K, rad/s: the estimate follows a step with time constant 1/K (50 ms)
+    delay_ticks: 1       # ticks a command waits before the arm applies it (FRI: 1; 0: over the next tick)
+    max_torque: [10.0, 10.0, 5.0, 5.0, 3.0, 2.0, 2.0]  # N m per joint, the estimate's bound
 
 open_loop:               # joint PD of the open-loop MPC (eq. 17): + Kp (q1* - q^) + Kd (v1* - v^)
   kp: [200.0, 200.0, 100.0, 100.0, 50.0, 30.0, 20.0]

@@ -196,3 +196,35 @@ TEST(TaskConfig, SimulatorSectionsAreLeftToTheirReader) {
 }
 
 }  // namespace
+
+namespace {
+
+// The offset-free MPC's observer: off in the shipped file, its keys read, --set reaches them, an absent
+// section is off, and every bad value or unknown key is named.
+TEST(TaskConfig, DisturbanceObserverSection) {
+  const control::TaskConfig shipped = control::parse_task_config(default_text(), "t");
+  EXPECT_FALSE(shipped.mpc.observer.enabled);
+  EXPECT_DOUBLE_EQ(shipped.mpc.observer.bandwidth, 20.0);
+  EXPECT_EQ(shipped.mpc.observer.delay_ticks, 1);
+  const control::TaskConfig on = control::parse_task_config(
+      default_text(), "t", {"mpc.disturbance_observer.enabled=true", "mpc.disturbance_observer.bandwidth=5"});
+  EXPECT_TRUE(on.mpc.observer.enabled);
+  EXPECT_DOUBLE_EQ(on.mpc.observer.bandwidth, 5.0);
+  const std::string text = default_text();
+  const auto b = text.find("  disturbance_observer:");
+  const auto e = text.find("\nopen_loop:");
+  ASSERT_NE(b, std::string::npos);
+  const control::TaskConfig absent = control::parse_task_config(text.substr(0, b) + text.substr(e + 1), "t");
+  EXPECT_FALSE(absent.mpc.observer.enabled);
+  expect_error(with_line(text, "enabled", "enabled: maybe"), {"'mpc.disturbance_observer.enabled'", "true"});
+  expect_error(with_line(text, "bandwidth", "bandwidth: -20"), {"'mpc.disturbance_observer.bandwidth'"});
+  expect_error(with_line(text, "bandwidth", "bandwidth: 0"), {"'mpc.disturbance_observer.bandwidth'"});
+  expect_error(with_line(text, "delay_ticks", "delay_ticks: -1"), {"'mpc.disturbance_observer.delay_ticks'"});
+  expect_error(with_line(text, "delay_ticks", "delay_ticks: 9"), {"'mpc.disturbance_observer.delay_ticks'", "8"});
+  expect_error(with_line(text, "max_torque", "max_torque: [1, 1, 1, -1, 1, 1, 1]"),
+               {"'mpc.disturbance_observer.max_torque[3]'"});
+  expect_error(with_line(text, "bandwidth", "bandwidth: 20\n    gain: 3"), {"'mpc.disturbance_observer.gain'", "unknown"});
+  EXPECT_THROW(control::parse_task_config(text, "t", {"mpc.disturbance_observer.gain=3"}), task::ConfigError);
+}
+
+}  // namespace

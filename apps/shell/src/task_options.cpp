@@ -7,6 +7,8 @@ std::vector<std::string> TaskOptions::overrides() const {
   if (horizon > 0) s.push_back("ocp.horizon=" + std::to_string(horizon));
   if (iterations > 0) s.push_back("mpc.iterations=" + std::to_string(iterations));
   if (iteration_cutoff_us >= 0) s.push_back("mpc.iteration_cutoff_us=" + std::to_string(iteration_cutoff_us));
+  if (!disturbance_observer.empty())
+    s.push_back(std::string("mpc.disturbance_observer.enabled=") + (disturbance_observer == "on" ? "true" : "false"));
   return s;
 }
 
@@ -23,6 +25,10 @@ void add_task_options(CLI::App& app, TaskOptions& o, const std::string& cutoff_d
                  "the tick's compute budget from the measurement on, in us (0 = none; default: " + cutoff_default +
                      "): past it the preparation is cut between nodes and the best available policy is used (budget_cuts)")
       ->check(CLI::Range(0.0, 1e7));
+  app.add_option("--disturbance-observer", o.disturbance_observer,
+                 "on: offset-free MPC, the joint-torque disturbance estimate subtracted from the command "
+                 "(overrides mpc.disturbance_observer.enabled; its gains: --set mpc.disturbance_observer.KEY=VALUE)")
+      ->check(CLI::IsMember({"on", "off"}));
 }
 
 }  // namespace shell

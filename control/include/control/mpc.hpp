@@ -32,6 +32,10 @@
 //  once the budget has passed (between node derivatives, between backward nodes, before the line
 //  search's extra trials; fddp.hpp). The next feedback then uses the best available policy: the
 //  trajectory with the last complete feedback gains (no feedforward). Counted as a budget cut.
+// Offset-free (MpcParams::observer.enabled, off by default): tau -= d, the joint-torque disturbance estimate
+// (disturbance_observer.hpp; equivalent to the OCP with d as a constant torque in its dynamics and the
+// control regularisation around g - d). The observer's update runs in prepare(), after the send, from the
+// tick's measurement and the command applied over the last interval; feedback() only subtracts d.
 // The command is (tau, g(q_g)) with tau = u*_0 (closed loop) or u*_0 + PD (open loop), so a robot that
 // compensates gravity itself is sent tau - g(q_g) and a bus that carries the whole torque is sent tau.
 // Bad input: a non-finite measurement gives TickStatus::Fallback for that tick (the caller's guard
@@ -50,6 +54,7 @@
 #include <memory>
 
 #include "control/controller.hpp"
+#include "control/disturbance_observer.hpp"
 
 namespace control {
 
@@ -90,6 +95,11 @@ struct MpcParams {
   // Open-loop PD (joint space).
   VectorQ kp = VectorQ::Zero();
   VectorQ kd = VectorQ::Zero();
+
+  // Offset-free MPC: the joint-torque disturbance estimate (disturbance_observer.hpp) subtracted from the
+  // command (off by default: the command is then the nominal MPC's, bit for bit). Its control_dt is
+  // this control_dt.
+  DisturbanceObserverParams observer;
 };
 
 // nullptr when valid, else the offending field (e.g. "horizon").
@@ -119,6 +129,10 @@ struct MpcTickInfo {
   solver::VectorX x1_pred = solver::VectorX::Zero();  // x1*: the previous solution's prediction for this tick
   VectorQ u0 = VectorQ::Zero();  // u*_0 (gravity included)
   VectorQ tau = VectorQ::Zero(); // the whole torque the policy asks for (Command::tau)
+  // With the disturbance observer: the estimate d subtracted from this tick's tau, and the status of
+  // the observer's last update (in the previous preparation).
+  VectorQ disturbance = VectorQ::Zero();
+  ObserverStatus observer_status = ObserverStatus::Waiting;
 };
 
 // Counted over the controller's life (init() resets them).
@@ -144,7 +158,9 @@ class MpcController final : public Controller {
   TickStatus feedback(double t, const JointState& measured, Command& cmd) noexcept override;
   void prepare() noexcept override;
   bool last_budget_cut() const noexcept override { return info_.budget_cut; }
-  // last_solver_status and mpc_stats {ticks, fallback_ticks, budget_cuts, prepare_failures, restarts}.
+  // last_solver_status and mpc_stats {ticks, fallback_ticks, budget_cuts, prepare_failures, restarts};
+  // with the observer, disturbance_observer {bandwidth, delay_ticks, updates, waiting, saturated,
+  // non_finite, restarts, estimate}.
   void report(nlohmann::json& section) const override;
 
   const MpcTickInfo& last_tick() const noexcept { return info_; }
@@ -153,6 +169,7 @@ class MpcController final : public Controller {
   void set_node_hook(solver::FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
   const solver::FddpSolver& solver() const noexcept { return *solver_; }
   const MpcParams& params() const noexcept { return p_; }
+  const DisturbanceObserver* observer() const noexcept { return observer_.get(); }
   const task::Task& task() const noexcept { return *task_; }
 
  private:
@@ -163,11 +180,13 @@ class MpcController final : public Controller {
   bool warm_start_next(double t_next) noexcept;
   bool restart(double t_next) noexcept;
   void prepare_policy() noexcept;
+  void observe() noexcept;
 
   MpcParams p_;
   const solver::RobotModel& robot_;
   std::shared_ptr<const task::Task> task_;
   std::unique_ptr<solver::FddpSolver> solver_;
+  std::unique_ptr<DisturbanceObserver> observer_;  // null when off
   MpcTickInfo info_;
   MpcStats stats_;
   // Between feedback() and prepare(): the tick's start, time and the state the step starts from.
@@ -177,6 +196,7 @@ class MpcController final : public Controller {
   solver::VectorX x_start_ = solver::VectorX::Zero();
   bool measurement_ok_ = false;
   bool fed_back_ = false;    // feedback() ran since the last prepare()
+  bool commanded_ = false;   // ... and returned Ok (its torque info_.tau was sent)
   solver::VectorX x_pred_ = solver::VectorX::Zero();  // the prepared x_0: x1* of the next tick
   bool policy_ok_ = false;   // a complete preparation since the last (re)start
   bool need_reset_ = false;  // the last preparation failed: restart at the next good measurement

@@ -1,6 +1,7 @@
 // The task a program runs, on its command line, defined once for every program that runs a controller
 // on a task (iiwa-mpc, iiwa-mpc-bringup, iiwa-sim): --controller, --config, --set KEY=VALUE and the
-// shortcuts --horizon, --iterations, --iteration-cutoff-us (each an override of the task file's key).
+// shortcuts --horizon, --iterations, --iteration-cutoff-us, --disturbance-observer (each an override of the
+// task file's key).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -15,6 +16,7 @@ struct TaskOptions {
   std::vector<std::string> sets;
   int horizon = -1, iterations = -1;
   double iteration_cutoff_us = -1;  // < 0: the task file's
+  std::string disturbance_observer;  // on | off; empty: the task file's
   // The --set overrides followed by those the shortcuts stand for.
   std::vector<std::string> overrides() const;
 };
