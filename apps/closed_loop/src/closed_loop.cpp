@@ -218,6 +218,8 @@ RunResult run(const shell::ProgramTask& pt, const RunOptions& options) {
   r.safety = rig.robot.safety().counters();
   r.safety_stopped = rig.robot.safety_stopped();
   if (r.safety_stopped && r.outcome != Outcome::Error) r.outcome = Outcome::SafetyStop;
+  r.controller_report = nlohmann::json::object();
+  ctrl->report(r.controller_report);
   return r;
 }
 

@@ -27,6 +27,7 @@
 
 #include <control/controller.hpp>
 #include <loop/cycle.hpp>
+#include <nlohmann/json.hpp>
 #include <sim/safety_monitor.hpp>
 #include <string>
 #include <task/arrivals.hpp>
@@ -93,6 +94,7 @@ struct RunResult {
   bool safety_stopped = false;  // enforced and stopped
   Outcome outcome = Outcome::Ok;
   std::string error;          // why, when status is error
+  nlohmann::json controller_report;  // what the controller counted (Controller::report)
   std::vector<TickRecord> log;
 };
 
