@@ -5,6 +5,9 @@
 // the tick's p50/p99/p99.9/max, the feedback phase's (measurement in -> command out, fb_*_us) and the
 // budget cuts per tick.
 //
+// mpc_controller_tick/cl_n30_observer: the closed loop with the disturbance observer on
+// (control/disturbance_observer.hpp).
+//
 // mpc_controller_tick_slow_node: the same with an injected slow node (the solver's test hook busy-waits
 // in one node's dynamics linearisation, on every 10th tick), with and without a compute budget: the
 // compute time distribution a stalled node gives, and what the budget cut makes of it. (A node that
@@ -59,11 +62,13 @@ void add_summary(benchmark::State& state, const char* prefix, std::vector<std::i
 }
 
 void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, double budget_us = 0.0,
-                         SlowNode slow = {}) {
+                         SlowNode slow = {}, bool observer = false) {
   control::TaskConfig task = control::load_task_config(IIWA_DEFAULT_TASK, {"ocp.horizon=" + std::to_string(N)});
   control::MpcParams p = task.mpc;
   p.mode = closed_loop ? control::MpcParams::Mode::ClosedLoop : control::MpcParams::Mode::OpenLoop;
   p.iteration_cutoff_s = budget_us * 1e-6;
+  p.observer.enabled = observer;
+  p.observer.delay_ticks = 0;  // the arm below applies each command over the next tick
   control::MpcController c(p, solver::iiwa14_robot(), task.task);
   if (slow.node >= 0) c.set_node_hook(slow_node_hook, &slow);
   sim::SimConfig sc;
@@ -105,6 +110,9 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
 
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30, 30, true)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, ol_n30, 30, false)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
+// With the disturbance observer (offset-free MPC, the task file's gains): its update in the preparation.
+BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_observer, 30, true, 0.0, SlowNode{}, true)
+    ->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n100, 100, true)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 // Node 10's linearisation stalls 250 us on every 10th tick (a normal tick: ~60-110 us at N = 30 here):
 // without a budget and with 200 us.

@@ -26,6 +26,8 @@ PLAN=(
   "fri 150"
   "jitter 240"
   "can 150"
+  "fri_iiwa 150"
+  "can_iiwa 150"
   "watchdog_test 120"
   "drive_loss_test 120"
   "can_conformance 120"

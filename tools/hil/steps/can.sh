@@ -53,7 +53,7 @@ grep -qvE '^\([0-9]{10}\.[0-9]{6}\) [a-z0-9]+ ([0-9A-F]{3}|[0-9A-F]{8})(#|##[0-9
 
 jq --argjson judged "$judged" --argjson mrc "$mrc" --argjson src "$src" --argjson bound "$bound_mm" \
    --argjson missing "$missing" --argjson lines "$log_lines" --argjson fmt "$format_ok" --arg seconds "$seconds" \
-   --arg chosen "$chosen_by" \
+   --arg chosen "$chosen_by" --arg plant "${HIL_PLANT:-ideal}" --arg mpc_args "${HIL_MPC_ARGS:-}" \
    --slurpfile d "$HIL_OUT/drives.json" '
   ($d[0]) as $drv | .can as $c |
   [.arrivals | to_entries[] | .value + {judged: (.key as $k | $judged | index($k) != null)}] as $arr |
@@ -61,6 +61,7 @@ jq --argjson judged "$judged" --argjson mrc "$mrc" --argjson src "$src" --argjso
   ([$drv.drives[] | .feedback_sent] | add) as $fb_sent |
   {summary: {can: {
      rate_hz: .rate_hz, horizon: .horizon, controller: .controller, chosen_by: $chosen, duration_s: ($seconds | tonumber),
+     plant: $plant, mpc_args: $mpc_args,
      status: .status, status_reasons: .status_reasons,
      frames_sent: $c.frames_sent, frames_received: $c.frames_received, lost: $c.lost, late: $c.late,
      malformed: $c.malformed, unknown_id: $c.unknown_id, unknown_node: $c.unknown_node, foreign: $c.foreign,

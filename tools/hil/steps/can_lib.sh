@@ -60,7 +60,8 @@ can_dump_stop() { kill "$dump_pid" 2>/dev/null || true; wait "$dump_pid" 2>/dev/
 can_drive_sim() {
   local seconds="$1"
   shift
-  "$HIL_BIN/iiwa-drive-sim" --can-if "$can_dev" --rate "$rate" --duration "$seconds" --rt enforce --priority 80 \
+  "$HIL_BIN/iiwa-drive-sim" --can-if "$can_dev" --rate "$rate" --duration "$seconds" --plant "${HIL_PLANT:-ideal}" \
+    --rt enforce --priority 80 \
     --cpu "$sim_cpu" --report "$HIL_OUT/drives.json" "$@" >"$HIL_OUT/drives.log" 2>&1 &
   sim_pid=$!
   can_pids+=("$sim_pid")
@@ -73,7 +74,7 @@ can_mpc() {
   local seconds="$1"
   local h=()
   [[ -n "$horizon" ]] && h=(--horizon "$horizon")
-  "$HIL_BIN/iiwa-mpc" --transport can --can-if "$can_dev" --controller "$controller" --rate "$rate" "${h[@]}" \
+  "$HIL_BIN/iiwa-mpc" --transport can --can-if "$can_dev" --controller "$controller" --rate "$rate" "${h[@]}" "${mpc_args[@]}" \
     --duration "$seconds" --rt enforce \
     --priority 80 --cpu "$mpc_cpu" --connect-timeout 30 --warmup-cycles "$rate" --max-deadline-miss-ratio 1 \
     --can-watchdog-cycles "$watchdog" \

@@ -25,7 +25,7 @@ trap cleanup EXIT
 
 # Client first: it binds the port and waits for the robot's monitoring messages.
 start_fri_client "$HIL_OUT/client.log" --port "$port" --rate "$rate" --horizon "$horizon" --duration "$seconds" \
-  --rt enforce --priority 80 --cpu "$cpu" --connect-timeout 30 \
+  "${mpc_args[@]}" --rt enforce --priority 80 --cpu "$cpu" --connect-timeout 30 \
   --report "$HIL_OUT/client.json" --log "$HIL_OUT/client.csv"
 client=$client_pid
 pids+=("$client")
@@ -34,7 +34,7 @@ pids+=("$client")
 # 20 silent cycles, as tests/apps does on the host VM: an emulated guest stalls for tens of ms.
 window=$(( rate < 100 ? 100 : (rate > 1000 ? 1000 : rate) ))
 "$HIL_BIN/iiwa-robot-sim" --client "127.0.0.1:$port" --rate "$rate" --duration "$(( seconds + 4 ))" \
-  --rt enforce --priority 80 --cpu "$robot_cpu" --quality-window "$window" --timeout-cycles 20 \
+  --plant "${HIL_PLANT:-ideal}" --rt enforce --priority 80 --cpu "$robot_cpu" --quality-window "$window" --timeout-cycles 20 \
   --report "$HIL_OUT/robot.json" >"$HIL_OUT/robot.log" 2>&1 &
 robot=$!
 pids+=("$robot")
@@ -53,12 +53,14 @@ reached=false
 judged="$(jq -R -s 'split("\n") | map(select(length > 0) | tonumber)' "$HIL_OUT/judged.txt")"
 
 jq --argjson judged "$judged" --argjson reached "$reached" --argjson crc "$crc" --argjson rrc "$rrc" \
-   --argjson bound "$bound_mm" --arg seconds "$seconds" --arg by "$LOOP_CHOSEN_BY" --slurpfile robot "$HIL_OUT/robot.json" '
+   --argjson bound "$bound_mm" --arg seconds "$seconds" --arg by "$LOOP_CHOSEN_BY" --slurpfile robot "$HIL_OUT/robot.json" \
+   --arg plant "${HIL_PLANT:-ideal}" --arg mpc_args "${HIL_MPC_ARGS:-}" '
   ($robot[0]) as $r |
   [.arrivals | to_entries[] | .value + {judged: (.key as $k | $judged | index($k) != null)}] as $arr |
   ([$arr[] | select(.judged) | .ee_error_mm] | max) as $worst |
   {summary: {fri: {
      rate_hz: .rate_hz, horizon: .horizon, rate_chosen_by: $by, duration_s: ($seconds | tonumber), status: .status,
+     plant: $plant, mpc_args: $mpc_args, robot_plant: ($r.plant // null),
      reached_commanding_active: $reached, final_state: .session.final_state,
      messages: (.messages | {sent, received, lost, malformed, late, out_of_order, duplicate, foreign, send_errors}),
      commanded_cycles, fresh_cycles, deadline_misses, fallback_ticks,

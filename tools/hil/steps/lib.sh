@@ -6,6 +6,9 @@
 #   HIL_TOOLS     tools/hil (steps/, run-plan.sh); ../jitter is the jitter tools folder
 #   HIL_HOST_REF  folder with what the host measured for the guest (may be empty: a real RT host)
 #   HIL_PLAN_ENV  KEY=VALUE file shared by the steps (plan_set writes it; run-plan sources it)
+# and, for the steps that run an arm and a controller (fri, can and their variants): HIL_PLANT (the
+# simulated arm, iiwa-robot-sim / iiwa-drive-sim --plant; default ideal) and HIL_MPC_ARGS (more iiwa-mpc
+# options, split at spaces; default none).
 # It writes $HIL_OUT/result.json (any JSON object; its "summary" object is merged into the top level
 # of summary.json) and exits 0 (ok) or non-zero (failed: `fail REASON` records the reason).
 set -euo pipefail
@@ -26,6 +29,18 @@ json_get() {
 write_result() {
   jq -n "$@" >"$HIL_OUT/result.json" || fail "cannot write result.json"
 }
+
+# as_section FROM TO: renames the summary section FROM of result.json to TO (a step that runs another
+# step's script under its own name: steps/fri_iiwa.sh).
+as_section() {
+  [[ -s "$HIL_OUT/result.json" ]] || return 0
+  jq --arg f "$1" --arg t "$2" 'if .summary[$f] then .summary |= (.[$t] = .[$f] | del(.[$f])) else . end' \
+    "$HIL_OUT/result.json" >"$HIL_OUT/result.json.tmp" && mv "$HIL_OUT/result.json.tmp" "$HIL_OUT/result.json"
+}
+
+# The extra iiwa-mpc options of HIL_MPC_ARGS as the array mpc_args.
+mpc_args=()
+read -r -a mpc_args <<<"${HIL_MPC_ARGS:-}" || true
 
 # Shares a value with later steps (e.g. the loop rate the tcg_slowdown step chose).
 plan_set() {
