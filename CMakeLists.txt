@@ -58,6 +58,9 @@ if(NOT IIWA_SANITIZE STREQUAL "")
   set(IIWA_STATIC_APPS OFF)
 endif()
 
+# The programs' ISA paths (avx512 and avx2 in one binary, chosen at start-up): cmake/isa_paths.cmake.
+include(cmake/isa_paths.cmake)
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -78,6 +81,9 @@ enable_testing()
 
 add_subdirectory(safety)    # header-only: the damped hold (the one defined fallback torque)
 add_subdirectory(codegen)   # URDF -> fixed-size C++ dynamics (the generator and robot_codegen())
+if(TARGET iiwa_isa_avx512)
+  add_dependencies(iiwa_isa_avx512 robot-codegen)  # the avx512 path's sub-build runs this generator
+endif()
 add_subdirectory(robot)     # the iiwa model: generated dynamics library iiwa14::dynamics
 option(IIWA_BUILD_SOLVER "Build the FDDP solver and what depends on it" ON)
 foreach(dir can sim solver task control rt fri loop firmware apps)
@@ -85,6 +91,12 @@ foreach(dir can sim solver task control rt fri loop firmware apps)
     add_subdirectory(${dir})
   endif()
 endforeach()
-add_subdirectory(tools)
-add_subdirectory(bench)
-add_subdirectory(tests)
+if(IIWA_ISA_CORE STREQUAL "")
+  add_subdirectory(tools)
+  add_subdirectory(bench)
+  add_subdirectory(tests)
+else()  # a path sub-build: only the programs that carry the paths
+  add_subdirectory(tools/wcet)
+  add_subdirectory(tools/isa_check)
+  add_subdirectory(bench)
+endif()

@@ -94,12 +94,13 @@ soak: deps build
 hil: deps build
 	@tools/hil/run.sh --build $(BUILD) --out results/hil
 
-# Benchmarks run on a -march=native build (build-native/), as the anchors (Pinocchio, Crocoddyl) were
-# measured; BENCH_ISA=x86-64-v3 measures the deployable ISA instead (build/).
+# Benchmarks run the deployable build (build/): iiwa-bench carries the avx512 and the avx2 paths
+# (cmake/isa_paths.cmake) and runs the best one this CPU has; BENCH_ARGS=--isa avx2 forces the other.
+# BENCH_ISA=native measures a -march=native build (build-native/) instead, for comparison only.
 # Before a run, as root, the page cache is written back and dropped: a binary run from the pages its
 # linker just wrote measures slower than the same bytes read afresh on this VM (bench/README.md).
 # BENCH_KEEP_CACHE=1 skips it.
-BENCH_ISA ?= native
+BENCH_ISA ?= x86-64-v3
 BENCH_BUILD = build$(if $(filter native,$(BENCH_ISA)),-native,)
 BENCH_BUILD_BENCH = cmake -S . -B $(BENCH_BUILD) -DIIWA_ISA=$(BENCH_ISA) $(CMAKE_ARGS) >/dev/null && \
 	  cmake --build $(BENCH_BUILD) -j $(JOBS) --target iiwa-bench
@@ -111,17 +112,11 @@ bench: deps
 	@$(BENCH_BUILD)/bin/iiwa-bench $(BENCH_ARGS)
 
 # The generated dynamics beside Pinocchio 3.7 and the speed targets (ticks, feedback latency, cold solves)
-# beside Crocoddyl: medians of 3-5 repetitions, pinned to the last CPU (about 6 minutes).
+# beside Crocoddyl, for each ISA path: medians of 3-5 repetitions, pinned to the last CPU (tools/bench_summary.sh).
 bench-summary: deps
 	@$(BENCH_BUILD_BENCH)
 	@$(BENCH_FRESH_PAGES)
-	@d=$$(mktemp -d) && cpu=$$(( $$(nproc) - 1 )) && \
-	  taskset -c $$cpu $(BENCH_BUILD)/bin/iiwa-bench --benchmark_filter='^(ee_|rnea|gravity|nle|crba|minv|aba|node_pass)' \
-	    --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=json >$$d/unit.json 2>/dev/null && \
-	  taskset -c $$cpu $(BENCH_BUILD)/bin/iiwa-bench \
-	    --benchmark_filter='^(mpc_tick_n30|mpc_tick_n100|mpc_feedback_n30|mpc_feedback_n100|BM_cold_solve/.*)$$|^mpc_controller_tick/cl_n30/' \
-	    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true --benchmark_format=json >$$d/tick.json 2>/dev/null && \
-	  /usr/bin/python3 tools/bench_summary.py $$d/unit.json $$d/tick.json; rm -rf $$d
+	@tools/bench_summary.sh $(BENCH_BUILD)
 
 demo: deps build
 	@tools/demo/run.sh $(BUILD)

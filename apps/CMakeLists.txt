@@ -13,6 +13,7 @@ target_link_libraries(iiwa_closed_loop PUBLIC iiwa_sim_task iiwa_loop_sim)
 
 add_executable(iiwa-sim iiwa_sim/main.cpp)
 target_link_libraries(iiwa-sim PRIVATE iiwa_closed_loop iiwa_shell)
+iiwa_isa_program(iiwa-sim)
 
 # --- the real-time programs: fully static (`file build/bin/iiwa-mpc` says "statically linked"; copy
 # them to the RT machine). iiwa-mpc links the controller, the loop, its two transports and the shell:
@@ -21,6 +22,7 @@ function(iiwa_static_program target)
   if(IIWA_STATIC_APPS)  # sanitizer builds link dynamically
     target_link_options(${target} PRIVATE -static)
   endif()
+  iiwa_isa_program(${target})
 endfunction()
 
 if(TARGET iiwa_loop_fri)

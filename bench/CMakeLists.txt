@@ -4,6 +4,7 @@ if(TARGET iiwa_solver)
   list(APPEND bench_sources bench_solver.cpp)
 endif()
 add_executable(iiwa-bench ${bench_sources})
+iiwa_isa_program(iiwa-bench)  # make bench measures the deployable paths (--isa avx512|avx2)
 target_link_libraries(iiwa-bench PRIVATE iiwa14::dynamics panda::dynamics ur5::dynamics benchmark::benchmark_main)
 if(TARGET iiwa_solver)
   target_link_libraries(iiwa-bench PRIVATE iiwa_solver iiwa_control iiwa_rt)  # rt: the one percentile definition

@@ -1,22 +1,29 @@
 # The generator: URDF (urdfdom) -> fixed-size C++ dynamics. See src/main.cpp for the stages.
 # Its front end (robot.yaml + URDF -> KinematicTree) is a library of its own: the fuzz targets use it.
-add_library(robot_codegen_frontend STATIC src/robot_config.cpp src/kinematic_tree.cpp src/mass_check.cpp)
-target_include_directories(robot_codegen_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(robot_codegen_frontend PUBLIC ${urdfdom_LIBRARIES} tinyxml2 yaml-cpp Eigen3::Eigen)
-
-add_executable(robot-codegen
-  src/main.cpp
-  src/code_writer.cpp
-  src/emit_header.cpp
-  src/emit_detail.cpp
-  src/emit_passes.cpp
-  src/emit_kinematics.cpp
-  src/emit_dynamics.cpp
-  src/emit_derivatives.cpp
-  src/emit_lane_passes.cpp
-  src/emit_node.cpp
-  src/emit_local_frame.cpp)
-target_link_libraries(robot-codegen PRIVATE robot_codegen_frontend CLI11::CLI11)
+# A path sub-build (cmake/isa_paths.cmake) runs the main build's generator: the build machine need not
+# run code compiled for the path's ISA.
+if(IIWA_CODEGEN_COMMAND)
+  set(ROBOT_CODEGEN ${IIWA_CODEGEN_COMMAND})
+else()
+  add_library(robot_codegen_frontend STATIC src/robot_config.cpp src/kinematic_tree.cpp src/mass_check.cpp)
+  target_include_directories(robot_codegen_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${urdfdom_INCLUDE_DIRS})
+  target_link_libraries(robot_codegen_frontend PUBLIC ${urdfdom_LIBRARIES} tinyxml2 yaml-cpp Eigen3::Eigen)
+  add_executable(robot-codegen
+    src/main.cpp
+    src/code_writer.cpp
+    src/emit_header.cpp
+    src/emit_detail.cpp
+    src/emit_passes.cpp
+    src/emit_kinematics.cpp
+    src/emit_dynamics.cpp
+    src/emit_derivatives.cpp
+    src/emit_lane_passes.cpp
+    src/emit_node.cpp
+    src/emit_local_frame.cpp)
+  target_link_libraries(robot-codegen PRIVATE robot_codegen_frontend CLI11::CLI11)
+  set(ROBOT_CODEGEN robot-codegen)
+endif()
+set(ROBOT_CODEGEN ${ROBOT_CODEGEN} PARENT_SCOPE)
 
 # The spatial-algebra header the generated code includes.
 add_library(rbd_runtime INTERFACE)
@@ -61,8 +68,8 @@ function(robot_codegen target)
   file(RELATIVE_PATH rel_config ${CMAKE_SOURCE_DIR} ${RC_CONFIG})
   add_custom_command(
     OUTPUT ${outputs}
-    COMMAND robot-codegen --config ${RC_CONFIG} --out ${out} --label ${rel_config} --lane-width ${ROBOT_CODEGEN_LANE_WIDTH}
-    DEPENDS robot-codegen ${RC_CONFIG} ${RC_URDF}
+    COMMAND ${ROBOT_CODEGEN} --config ${RC_CONFIG} --out ${out} --label ${rel_config} --lane-width ${ROBOT_CODEGEN_LANE_WIDTH}
+    DEPENDS ${ROBOT_CODEGEN} ${RC_CONFIG} ${RC_URDF}
     COMMENT "robot-codegen: generating ${RC_NAMESPACE} dynamics from ${rel_config}"
     VERBATIM)
   add_library(${target} STATIC ${sources})

@@ -24,6 +24,7 @@ if(TARGET iiwa14::dynamics)
 
   add_executable(iiwa-ocp apps/iiwa_ocp.cpp)
   target_link_libraries(iiwa-ocp PRIVATE iiwa_solver iiwa_shell CLI11::CLI11 nlohmann_json::nlohmann_json)
+  iiwa_isa_program(iiwa-ocp)
 else()
   message(WARNING "solver: target iiwa14::dynamics not found; building iiwa_solver_core only")
 endif()

@@ -143,6 +143,11 @@ if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_D
   add_subdirectory(apps)
 endif()
 
+# --- the programs' two ISA paths (cmake/isa_paths.cmake; CTest label "isa") ------------------
+if(IIWA_ISA_PATHS_ACTIVE AND TARGET iiwa-isa-check)
+  add_subdirectory(isa)
+endif()
+
 # --- the fault campaign: the proxy's link faults (faults.Impairment*) and the reduced campaign (faults.reduced)
 if(TARGET iiwa-fault-proxy AND TARGET iiwa-mpc AND TARGET iiwa-robot-sim)
   add_subdirectory(faults)

@@ -1,25 +1,41 @@
 #!/usr/bin/python3
 """Prints the benchmark medians beside the anchors (Pinocchio 3.7 / Crocoddyl, measured side by side on
 this machine kind: bench/anchors.json, from ../shared/PERFORMANCE.md) and the speed targets of the
-project, each with its verdict.
+project, each with its verdict, for each ISA path of the deployable iiwa-bench (cmake/isa_paths.cmake).
 
-Usage: /usr/bin/python3 tools/bench_summary.py GOOGLE_BENCHMARK_JSON [GOOGLE_BENCHMARK_JSON ...]
-                                             [--anchors ANCHORS_JSON]"""
+Usage: /usr/bin/python3 tools/bench_summary.py [--anchors ANCHORS_JSON]
+           --path avx512 GOOGLE_BENCHMARK_JSON [...] [--path avx2 GOOGLE_BENCHMARK_JSON [...]]
+A file list without --path is judged by the avx512 path's targets."""
 import json
 import os
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
-# (benchmark, what is compared, target, unit, anchor key in crocoddyl_us or None)
-TICK_TARGETS = [
-    ("mpc_feedback_n30", "p99_us", 10.0, "us", None),
-    ("mpc_feedback_n100", "p99_us", 10.0, "us", None),
-    ("mpc_tick_n30", "median", 56.0, "us", "mpc_tick_n30"),
-    ("mpc_tick_n100", "median", 230.0, "us", "mpc_tick_n100"),
-    ("mpc_controller_tick/cl_n30/iterations:10000/manual_time", "p99_us", 90.0, "us", "mpc_tick_controller_n30"),
-]
-UNIT_TARGETS = {"aba_derivatives": 1350.0, "node_pass": 1600.0}
+# Per path: (benchmark, what is compared, target, unit, anchor key in crocoddyl_us or None), the routines'
+# bounds in ns. The avx512 path is the one this machine kind runs; the avx2 path's bounds are for CPUs
+# without AVX-512.
+CONTROLLER_TICK = "mpc_controller_tick/cl_n30/iterations:10000/manual_time"
+TICK_TARGETS = {
+    "avx512": [
+        ("mpc_feedback_n30", "p99_us", 1.0, "us", None),
+        ("mpc_feedback_n100", "p99_us", 1.0, "us", None),
+        ("BM_fddp_iteration_n30", "median", 32.0, "us", "fddp_iteration_cold_n30"),
+        ("mpc_tick_n30", "median", 30.0, "us", "mpc_tick_n30"),
+        ("mpc_tick_n100", "median", 100.0, "us", "mpc_tick_n100"),
+        (CONTROLLER_TICK, "p99_us", 60.0, "us", "mpc_tick_controller_n30"),
+    ],
+    "avx2": [
+        ("mpc_feedback_n30", "p99_us", 10.0, "us", None),
+        ("mpc_feedback_n100", "p99_us", 10.0, "us", None),
+        ("BM_fddp_iteration_n30", "median", None, "us", "fddp_iteration_cold_n30"),
+        ("mpc_tick_n30", "median", 55.0, "us", "mpc_tick_n30"),
+        ("mpc_tick_n100", "median", 230.0, "us", "mpc_tick_n100"),
+        (CONTROLLER_TICK, "p99_us", 90.0, "us", "mpc_tick_controller_n30"),
+    ],
+}
+UNIT_TARGETS = {"avx512": {"aba_derivatives": 330.0, "node_pass": 1600.0},
+                "avx2": {"aba_derivatives": 1350.0, "node_pass": 1600.0}}
 COLD_SOLVE_SPEEDUP = 5.0
 
 
@@ -41,14 +57,14 @@ def verdict(ok):
     return "met" if ok else "MISSED"
 
 
-def unit_table(rows, pinocchio):
+def unit_table(rows, pinocchio, targets):
     print(f"{'routine':26s} {'ours ns':>9s} {'Pinocchio ns':>13s} {'speed-up':>9s} {'target':>9s}")
     for name, b in rows.items():
         if "/" in name or name.startswith(("BM_", "mpc_")):
             continue
         t = b["real_ns"]
         ref = pinocchio.get(name)
-        target = UNIT_TARGETS.get(name)
+        target = targets.get(name)
         tail = f" {'<= %d' % target:>9s} {verdict(t <= target)}" if target else ""
         if ref:
             print(f"{name:26s} {t:9.0f} {ref:13d} {ref / t:8.1f}x{tail}")
@@ -56,9 +72,9 @@ def unit_table(rows, pinocchio):
             print(f"{name:26s} {t:9.0f} {'-':>13s} {'':9s}{tail}")
 
 
-def tick_table(rows, crocoddyl):
+def tick_table(rows, crocoddyl, targets):
     print(f"\n{'benchmark':28s} {'median us':>10s} {'p99 us':>8s} {'target':>16s} {'Crocoddyl us':>13s} {'ratio':>7s}")
-    for name, figure, target, _, anchor in TICK_TARGETS:
+    for name, figure, target, _, anchor in targets:
         b = rows.get(name)
         if b is None:
             continue
@@ -68,9 +84,9 @@ def tick_table(rows, crocoddyl):
         ref = crocoddyl.get(anchor) if anchor else None
         ratio = f"{ref / median:6.1f}x" if ref else "-"  # the anchors are Crocoddyl's medians
         short = name.split("/iterations")[0]
-        what = ("median" if figure == "median" else "p99") + f" <= {target:g}"
-        print(f"{short:28s} {median:10.2f} {p99:8.2f} {what:>16s} {ref if ref else '-':>13} {ratio:>7s} "
-              f"{verdict(ours <= target)}")
+        what = ("median" if figure == "median" else "p99") + (f" <= {target:g}" if target else "")
+        judged = verdict(ours <= target) if target else ""
+        print(f"{short:28s} {median:10.2f} {p99:8.2f} {what:>16s} {ref if ref else '-':>13} {ratio:>7s} {judged}")
 
 
 def cold_table(rows):
@@ -88,6 +104,27 @@ def cold_table(rows):
             print(f"{name[14:]:40s} {ours:9.1f} {'-':>13s}")
 
 
+def path_files(argv):
+    """[(path, [files])] from "--path NAME FILE... --path NAME FILE..." (no --path: avx512)."""
+    groups, current = [], None
+    for a in argv:
+        if a == "--path":
+            current = None
+            groups.append(["", []])
+        elif groups and groups[-1][0] == "" and current is None:
+            groups[-1][0] = a
+            current = groups[-1]
+        else:
+            if not groups:
+                groups.append(["avx512", []])
+                current = groups[-1]
+            groups[-1][1].append(a)
+    for name, files in groups:
+        if name not in TICK_TARGETS or not files:
+            sys.exit(f"bench_summary: path '{name}' needs files and one of {', '.join(TICK_TARGETS)}\n" + __doc__)
+    return groups
+
+
 def main(argv):
     anchors_path = os.path.join(HERE, "..", "bench", "anchors.json")
     if "--anchors" in argv:
@@ -98,13 +135,14 @@ def main(argv):
         sys.exit(__doc__)
     with open(anchors_path) as f:
         anchors = json.load(f)
-    rows, context = medians(argv)
     print(f"anchors: {anchors['source']}")
-    print(f"ours: {context.get('executable', '?')} on {context.get('host_name', '?')} "
-          f"({context.get('num_cpus', '?')} CPUs), medians of the repetitions")
-    unit_table(rows, anchors["unit_ns"])
-    tick_table(rows, anchors["crocoddyl_us"])
-    cold_table(rows)
+    for path, files in path_files(argv):
+        rows, context = medians(files)
+        print(f"\n=== ISA path {path}: {context.get('executable', '?')} --isa {path} on {context.get('host_name', '?')} "
+              f"({context.get('num_cpus', '?')} CPUs), medians of the repetitions")
+        unit_table(rows, anchors["unit_ns"], UNIT_TARGETS[path])
+        tick_table(rows, anchors["crocoddyl_us"], TICK_TARGETS[path])
+        cold_table(rows)
 
 
 if __name__ == "__main__":

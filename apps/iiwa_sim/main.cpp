@@ -17,6 +17,7 @@
 #include <iostream>
 #include <loop/sim_transport.hpp>
 #include <nlohmann/json.hpp>
+#include <rt/setup_json.hpp>
 #include <shell/options.hpp>
 #include <shell/program_task.hpp>
 #include <shell/report_file.hpp>
@@ -59,6 +60,7 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const shell::ProgramTask
   j["fallback_ticks"] = r.fallback_ticks;
   j["guard"] = {{"trips", r.guard_trips}, {"limited_cycles", r.guard_limited}};
   j["plant"] = shell::plant_report(pt.sim.config, pt.sim.velocity_cutoff_hz);
+  j["isa"] = rt::isa_info();
   j["safety"] = loop::safety_report(r.safety, r.safety_mode, r.safety_stopped, task.control_period_s);
   j["controller_report"] = r.controller_report;
   j["status"] = closed_loop::to_string(r.outcome);

@@ -22,7 +22,19 @@ target_link_libraries(iiwa_shell PUBLIC iiwa_control_config iiwa_loop iiwa_rt CL
 add_library(iiwa_sim_task STATIC src/program_task.cpp)
 target_link_libraries(iiwa_sim_task PUBLIC iiwa_shell iiwa_sim)
 
+# Outside every ISA path (cmake/isa_paths.cmake): compiled for the baseline x86-64, which every CPU runs.
+# iiwa_isa_choice: the rule (tested alone); iiwa_isa_dispatch: `main` of a program with its paths.
+add_library(iiwa_isa_choice STATIC src/isa_choice.cpp)
+target_include_directories(iiwa_isa_choice PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(iiwa_isa_choice PRIVATE iiwa_loop)  # shell/exit_code.hpp includes loop/report.hpp
+target_compile_options(iiwa_isa_choice PRIVATE -march=x86-64 -mtune=generic)
+add_library(iiwa_isa_dispatch STATIC src/isa_dispatch.cpp)
+target_link_libraries(iiwa_isa_dispatch PRIVATE iiwa_isa_choice iiwa_loop)
+target_compile_options(iiwa_isa_dispatch PRIVATE -march=x86-64 -mtune=generic)
+target_compile_definitions(iiwa_isa_dispatch PRIVATE IIWA_VERSION="${PROJECT_VERSION}")
+
 add_library(iiwa_heap_count STATIC src/heap_count.cpp)
+target_compile_options(iiwa_heap_count PRIVATE -march=x86-64 -mtune=generic)
 target_include_directories(iiwa_heap_count PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_options(iiwa_heap_count INTERFACE
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=aligned_alloc -Wl,--wrap=posix_memalign

@@ -94,6 +94,7 @@ void to_json(nlohmann::json& j, const LoopReport& r) {
   j["status_reasons"] = r.verdict.reasons;
   j["stop_reason"] = to_string(r.stop);
   j["rt"] = r.rt;
+  j["isa"] = rt::isa_info();
   j["warmup_cycles"] = m.warmup_cycles();
   j["page_faults"] = {{"minor", us.minor_faults},
                       {"major", us.major_faults},

@@ -10,6 +10,10 @@ add_executable(test_shell test_shell.cpp)
 target_link_libraries(test_shell PRIVATE iiwa_shell GTest::gtest_main)
 gtest_discover_tests(test_shell TEST_PREFIX "apps.")
 
+add_executable(test_isa_choice test_isa_choice.cpp)
+target_link_libraries(test_isa_choice PRIVATE iiwa_isa_choice iiwa_shell GTest::gtest_main)
+gtest_discover_tests(test_isa_choice TEST_PREFIX "apps.")
+
 # The fault hooks of iiwa-mpc-bringup and what the control cycle makes of their faults.
 add_executable(test_fault_hooks test_fault_hooks.cpp ${CMAKE_SOURCE_DIR}/apps/bringup/fault_hooks.cpp)
 target_include_directories(test_fault_hooks PRIVATE ${CMAKE_SOURCE_DIR}/apps/bringup)

@@ -4,3 +4,4 @@ target_link_libraries(iiwa-wcet PRIVATE iiwa_control_config iiwa_sim iiwa_rt iiw
 if(IIWA_STATIC_APPS)  # sanitizer builds link dynamically
   target_link_options(iiwa-wcet PRIVATE -static)
 endif()
+iiwa_isa_program(iiwa-wcet)

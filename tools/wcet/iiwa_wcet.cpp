@@ -164,6 +164,7 @@ json run_json(const Options& o, const control::TaskConfig& task, const rt::RtSet
               std::size_t sweep, long long fallbacks) {
   json j;
   j["tool"] = "iiwa-wcet";
+  j["isa"] = rt::isa_info();
   j["horizon"] = o.horizon;
   j["samples"] = o.samples;
   j["warmup"] = o.warmup;

@@ -4,9 +4,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rt/isa.hpp"
 #include "rt/setup.hpp"
 
 namespace rt {
+
+// {"path": "avx512" | "avx2" | ..., "selection": "auto" | "forced" | "single"}: which ISA path ran.
+inline void to_json(nlohmann::json& j, const IsaInfo& i) {
+  j = nlohmann::json{{"path", i.path}, {"selection", i.selection}};
+}
 
 inline void to_json(nlohmann::json& j, const RtStep& s) {
   j = nlohmann::json{{"name", s.name},
