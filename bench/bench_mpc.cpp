@@ -3,7 +3,8 @@
 // arm's step is not timed (manual time: only the tick). The arm keeps moving between the targets, so
 // this is the distribution a 1 kHz run sees (iiwa-sim reports the same from whole runs). Counters:
 // the tick's p50/p99/p99.9/max, the feedback phase's (measurement in -> command out, fb_*_us) and the
-// budget cuts per tick.
+// budget cuts per tick. `/threads:2`: the derivative phase split with a node worker on another CPU
+// (bench_threads.hpp); wake_*_us its wake-up (release to the start of its job), worker_misses.
 //
 // mpc_controller_tick/cl_n30_observer: the closed loop with the disturbance observer on
 // (control/disturbance_observer.hpp).
@@ -26,6 +27,8 @@
 #include <rt/cycle_stats.hpp>
 #include <sim/robot_sim.hpp>
 #include <vector>
+
+#include "bench_threads.hpp"
 
 namespace {
 
@@ -62,7 +65,7 @@ void add_summary(benchmark::State& state, const char* prefix, std::vector<std::i
 }
 
 void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, double budget_us = 0.0,
-                         SlowNode slow = {}, bool observer = false) {
+                         SlowNode slow = {}, int threads = 1, bool observer = false) {
   control::TaskConfig task = control::load_task_config(IIWA_DEFAULT_TASK, {"ocp.horizon=" + std::to_string(N)});
   control::MpcParams p = task.mpc;
   p.mode = closed_loop ? control::MpcParams::Mode::ClosedLoop : control::MpcParams::Mode::OpenLoop;
@@ -71,6 +74,14 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
   p.observer.delay_ticks = 0;  // the arm below applies each command over the next tick
   control::MpcController c(p, solver::iiwa14_robot(), task.task);
   if (slow.node >= 0) c.set_node_hook(slow_node_hook, &slow);
+  bench::BenchWorker bw;
+  if (threads == 2) {
+    std::string why;
+    if (!bw.start(why) || !c.set_node_worker(&bw.worker)) {
+      state.SkipWithError(("no node worker: " + why).c_str());
+      return;
+    }
+  }
   sim::SimConfig sc;
   sc.control_dt = task.control_period_s;
   sim::RobotSim robot(sc);
@@ -101,17 +112,27 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
     }
     robot.step(tau);
     ++i;
+    if (threads == 2) bw.collect();
   }
+  c.set_node_worker(nullptr);
   add_summary(state, "", std::move(t));
   add_summary(state, "fb_", std::move(fb));
   state.counters["budget_cuts_per_tick"] =
       static_cast<double>(c.stats().budget_cuts) / static_cast<double>(std::max<long>(i, 1));
+  if (threads == 2) {
+    add_summary(state, "wake_", std::move(bw.wake_ns));
+    state.counters["worker_misses"] = static_cast<double>(c.stats().worker_misses);
+  }
 }
 
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30, 30, true)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_threads2, 30, true, 0.0, SlowNode{}, 2)
+    ->Name("mpc_controller_tick/cl_n30/threads:2")->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_controller_tick, cl_n100_threads2, 100, true, 0.0, SlowNode{}, 2)
+    ->Name("mpc_controller_tick/cl_n100/threads:2")->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, ol_n30, 30, false)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 // With the disturbance observer (offset-free MPC, the task file's gains): its update in the preparation.
-BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_observer, 30, true, 0.0, SlowNode{}, true)
+BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_observer, 30, true, 0.0, SlowNode{}, 1, true)
     ->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n100, 100, true)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 // Node 10's linearisation stalls 250 us on every 10th tick (a normal tick: ~60-110 us at N = 30 here):

@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <rt/cycle_stats.hpp>
 
+#include "bench_threads.hpp"
 #include "solver/fddp.hpp"
 #include "solver/iiwa_robot.hpp"
 #include "solver/node.hpp"
@@ -192,8 +193,18 @@ struct RtiLoop {
   }
 };
 
-void mpc_tick_rti(benchmark::State& state, int N) {
+// threads = 2: the derivative phase's nodes split with a node worker (bench_threads.hpp) on another CPU;
+// wake_p50_us / wake_p99_us: the worker's wake-up (release to the start of its job).
+void mpc_tick_rti(benchmark::State& state, int N, int threads = 1) {
   RtiLoop loop(N);
+  bench::BenchWorker bw;
+  if (threads == 2) {
+    std::string why;
+    if (!bw.start(why) || !loop.s.solver->set_node_worker(&bw.worker)) {
+      state.SkipWithError(("no node worker: " + why).c_str());
+      return;
+    }
+  }
   std::vector<double> t, fb;
   t.reserve(1 << 20);
   fb.reserve(1 << 20);
@@ -217,11 +228,21 @@ void mpc_tick_rti(benchmark::State& state, int N) {
       t.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
       fb.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
+    if (threads == 2) bw.collect();
   }
+  loop.s.solver->set_node_worker(nullptr);
   report_tail(state, t);
   std::sort(fb.begin(), fb.end());
   if (!fb.empty()) state.counters["feedback_p50_us"] = fb[fb.size() / 2];
   state.counters["extra_rollouts_per_tick"] = static_cast<double>(extra) / static_cast<double>(ticks);
+  if (threads == 2) {
+    const rt::LatencySummary w = rt::summarize_exact(bw.wake_ns);
+    state.counters["wake_p50_us"] = w.p50_us;
+    state.counters["wake_p99_us"] = w.p99_us;
+    state.counters["wake_max_us"] = w.max_us;
+    state.counters["worker_misses"] = static_cast<double>(bw.worker.misses());
+    state.counters["worker_cpu"] = bw.cpu;
+  }
 }
 
 void mpc_feedback_rti(benchmark::State& state, int N) {
@@ -511,6 +532,8 @@ BENCHMARK(BM_mpc_tick_pick_place_n30)->Unit(benchmark::kMicrosecond);
 // The names bench/anchors.json's crocoddyl_us.mpc_tick_* and tools/bench_summary.py read.
 BENCHMARK_CAPTURE(mpc_tick_rti, n30, 30)->Name("mpc_tick_n30")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_tick_rti, n100, 100)->Name("mpc_tick_n100")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_tick_rti, n30_threads2, 30, 2)->Name("mpc_tick_n30_threads2")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_tick_rti, n100_threads2, 100, 2)->Name("mpc_tick_n100_threads2")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_feedback_rti, n30, 30)->Name("mpc_feedback_n30")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_feedback_rti, n100, 100)->Name("mpc_feedback_n100")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_calc_n30)->Unit(benchmark::kMicrosecond);

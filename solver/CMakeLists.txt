@@ -9,9 +9,12 @@ add_library(iiwa_solver_core STATIC
   src/box_qp.cpp
   src/fddp.cpp
   src/fddp_setup.cpp
+  src/node_pass.cpp
+  src/node_worker.cpp
   src/linear_robot.cpp)
 target_include_directories(iiwa_solver_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(iiwa_solver_core PUBLIC Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(iiwa_solver_core PUBLIC Eigen3::Eigen Threads::Threads)
 
 if(TARGET iiwa14::dynamics)
   add_library(iiwa_solver STATIC

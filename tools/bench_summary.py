@@ -14,8 +14,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 # Per path: (benchmark, what is compared, target, unit, anchor key in crocoddyl_us or None), the routines'
 # bounds in ns. The avx512 path is the one this machine kind runs; the avx2 path's bounds are for CPUs
-# without AVX-512.
+# without AVX-512. The threads2 rows: --threads 2, the derivative phase's nodes split with a node worker
+# on a second CPU.
 CONTROLLER_TICK = "mpc_controller_tick/cl_n30/iterations:10000/manual_time"
+CONTROLLER_TICK_2 = "mpc_controller_tick/cl_n30/threads:2/iterations:10000/manual_time"
 TICK_TARGETS = {
     "avx512": [
         ("mpc_feedback_n30", "p99_us", 1.0, "us", None),
@@ -24,6 +26,9 @@ TICK_TARGETS = {
         ("mpc_tick_n30", "median", 30.0, "us", "mpc_tick_n30"),
         ("mpc_tick_n100", "median", 100.0, "us", "mpc_tick_n100"),
         (CONTROLLER_TICK, "p99_us", 60.0, "us", "mpc_tick_controller_n30"),
+        ("mpc_tick_n30_threads2", "median", 22.0, "us", "mpc_tick_n30"),
+        ("mpc_tick_n100_threads2", "median", 65.0, "us", "mpc_tick_n100"),
+        (CONTROLLER_TICK_2, "p99_us", 60.0, "us", "mpc_tick_controller_n30"),
     ],
     "avx2": [
         ("mpc_feedback_n30", "p99_us", 10.0, "us", None),
@@ -32,6 +37,9 @@ TICK_TARGETS = {
         ("mpc_tick_n30", "median", 55.0, "us", "mpc_tick_n30"),
         ("mpc_tick_n100", "median", 230.0, "us", "mpc_tick_n100"),
         (CONTROLLER_TICK, "p99_us", 90.0, "us", "mpc_tick_controller_n30"),
+        ("mpc_tick_n30_threads2", "median", None, "us", "mpc_tick_n30"),
+        ("mpc_tick_n100_threads2", "median", None, "us", "mpc_tick_n100"),
+        (CONTROLLER_TICK_2, "p99_us", None, "us", "mpc_tick_controller_n30"),
     ],
 }
 UNIT_TARGETS = {"avx512": {"aba_derivatives": 330.0, "node_pass": 1600.0},
@@ -87,6 +95,18 @@ def tick_table(rows, crocoddyl, targets):
         what = ("median" if figure == "median" else "p99") + (f" <= {target:g}" if target else "")
         judged = verdict(ours <= target) if target else ""
         print(f"{short:28s} {median:10.2f} {p99:8.2f} {what:>16s} {ref if ref else '-':>13} {ratio:>7s} {judged}")
+    worker_table(rows)
+
+
+def worker_table(rows):
+    """The node worker's own wake-up (release to the start of its job) in the two-thread rows."""
+    two = [(n, b) for n, b in rows.items() if "threads" in n and "wake_p50_us" in b]
+    if not two:
+        return
+    print(f"\n{'node worker wake-up':40s} {'p50 us':>8s} {'p99 us':>8s} {'misses':>7s}")
+    for name, b in two:
+        print(f"{name.split('/iterations')[0]:40s} {b['wake_p50_us']:8.2f} {b['wake_p99_us']:8.2f} "
+              f"{b.get('worker_misses', 0):7.0f}")
 
 
 def cold_table(rows):

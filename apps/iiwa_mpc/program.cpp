@@ -12,7 +12,9 @@
 #include <rt/report_json.hpp>
 #include <rt/spsc_ring.hpp>
 #include <safety/command_guard.hpp>
+#include <control/mpc.hpp>
 #include <shell/heap_count.hpp>
+#include <shell/node_worker.hpp>
 #include <shell/options.hpp>
 #include <shell/report_file.hpp>
 #include <shell/stop_signal.hpp>
@@ -47,6 +49,7 @@ struct Options {
 void add_run_options(CLI::App& app, Options& o, bool offers_unpaced) {
   shell::add_rate_option(app, o.rate_hz, "control rate (FRI: the robot's send rate; the period must not exceed the task's ocp.node_dt)");
   shell::add_realtime_options(app, o.rt);
+  shell::add_thread_options(app, o.rt);
   shell::add_run_length(app, o.length);
   shell::add_report_option(app, o.report_path);
   app.add_option("--log", o.log_path, "per-cycle CSV log (written by a non-real-time thread; loop/cycle_log.hpp)");
@@ -75,6 +78,10 @@ struct Setup {
   std::unique_ptr<control::Controller> controller;
   std::unique_ptr<loop::Transport> transport;
   std::unique_ptr<safety::CommandGuard> guard;
+  control::MpcController* mpc = nullptr;  // the controller when it is an MPC (before any hook wraps it)
+  // --threads 2: declared after the controller, so that it is joined before the controller goes.
+  solver::NodeWorker worker;
+  shell::NodeWorkerStart threads;
 };
 
 // The task with the command line's overrides and the control period.
@@ -91,6 +98,7 @@ ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
   try {
     s.kind = control::controller_kind(o.task.controller);
     s.controller = control::make_controller(s.task, s.kind, *s.model);
+    s.mpc = dynamic_cast<control::MpcController*>(s.controller.get());
     for (const auto& k : spec.transports)
       if (o.transport == k->name()) s.transport = k->make(s.task, *s.doc);
     safety::GuardConfig gc = s.task.guard;
@@ -109,6 +117,22 @@ ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
   if (spec.hooks && !spec.hooks->wrap(s.controller, s.transport, s.task.control_period_s, error)) {
     std::cerr << spec.name << ": " << error << "\n";
     return ExitCode::BadUsage;
+  }
+  return ExitCode::Ok;
+}
+
+// --threads 2: the node worker, handed to the MPC (the TSID has no node pass: one thread, a warning).
+ExitCode start_threads(const Options& o, const char* program, Setup& s) {
+  if (o.rt.threads == 2 && s.mpc == nullptr) {
+    s.threads.threads_requested = 2;
+    s.threads.warning = "the TSID controller has no node pass";
+    std::cerr << program << ": warning: --threads 2: " << s.threads.warning << "; running one thread\n";
+    return ExitCode::Ok;
+  }
+  if (const ExitCode rc = shell::start_node_worker(program, o.rt, s.worker, s.threads); rc != ExitCode::Ok) return rc;
+  if (s.threads.threads == 2 && !s.mpc->set_node_worker(&s.worker)) {
+    std::cerr << program << ": the controller refused the node worker\n";
+    return ExitCode::Failed;
   }
   return ExitCode::Ok;
 }
@@ -208,6 +232,7 @@ ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
   }
   loop::LoopReport lr = shell::start_realtime(spec.name, o.rate_hz, o.rt);
   if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
+  if (const ExitCode rc = start_threads(o, spec.name, s); rc != ExitCode::Ok) return rc;
   loop::Measurement first;
   if (const ExitCode rc = connect(o, spec.name, s, first); rc != ExitCode::Ok) return rc;
   loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);
@@ -222,6 +247,7 @@ ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
   const ReportInputs in{spec.name, o.transport, s.kind == control::ControllerKind::Tsid, s.task, *s.controller,
                         *s.transport, *s.guard};
   json j = make_report(in, out, stats, lr);
+  shell::node_worker_json(j["threads"], s.threads, s.worker);
   if (logging) j["log"] = {{"file", o.log_path}, {"written", log.written()}, {"dropped", ring.drops()}};
   return write_outputs(in, out, stats, lr, j, o.report_path, o.histogram_path);
 }

@@ -15,7 +15,7 @@ add_custom_command(
 
 add_library(iiwa_shell STATIC
   src/exit_code.cpp src/stop_signal.cpp src/options.cpp src/report_file.cpp src/parse.cpp src/fault_spec.cpp
-  src/task_file.cpp src/task_options.cpp ${IIWA_GENERATED_SHELL_DIR}/default_task.hpp)
+  src/task_file.cpp src/task_options.cpp src/node_worker.cpp ${IIWA_GENERATED_SHELL_DIR}/default_task.hpp)
 target_include_directories(iiwa_shell PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${IIWA_GENERATED_SHELL_DIR})
 target_link_libraries(iiwa_shell PUBLIC iiwa_control_config iiwa_loop iiwa_rt CLI11::CLI11 nlohmann_json::nlohmann_json)
 

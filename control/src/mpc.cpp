@@ -135,7 +135,8 @@ bool MpcController::init(const JointState& x0) {
 void MpcController::report(nlohmann::json& j) const {
   j["last_solver_status"] = solver::to_string(info_.solver_status);
   j["mpc_stats"] = {{"ticks", stats_.ticks}, {"fallback_ticks", stats_.fallback_ticks}, {"budget_cuts", stats_.budget_cuts},
-                    {"prepare_failures", stats_.prepare_failures}, {"restarts", stats_.restarts}};
+                    {"prepare_failures", stats_.prepare_failures}, {"restarts", stats_.restarts},
+                    {"worker_misses", stats_.worker_misses}};
   if (!observer_) return;
   const ObserverStats& o = observer_->stats();
   const VectorQ& d = observer_->estimate();
@@ -265,6 +266,7 @@ bool MpcController::account(solver::Status st) noexcept {
   info_.forward_passes += i.forward_passes;
   info_.backward_passes += i.backward_passes;
   info_.budget_cut = info_.budget_cut || i.budget_cut;
+  if (i.worker_missed) ++stats_.worker_misses;
   if (p_.measure_phases) {
     info_.derivatives_us += i.derivatives_us;
     info_.backward_us += i.backward_us;

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "fddp_workspace.hpp"
+#include "node_pass.hpp"
 
 namespace solver {
 
@@ -72,10 +73,6 @@ inline void add_gap_terms(const VectorP& f, const MatrixP& V, VectorP& Vf, Vecto
   e.f_Vxx_f = f.dot(Vf);
 }
 
-inline bool same_point(const VectorX& xa, const VectorU& ua, const VectorX& xb, const VectorU& ub) noexcept {
-  return xa == xb && ua == ub;  // bitwise (NaN never equal)
-}
-
 }  // namespace
 
 // The action-value function of one node (Q_u lives in the workspace: box-FDDP edits it). R starts as
@@ -100,6 +97,7 @@ struct FddpSolver::Trial {
 
 Status FddpSolver::solve(std::span<const VectorX> xs, std::span<const VectorU> us, bool is_feasible,
                          int max_iterations) noexcept {
+  if (worker_busy()) return Status::Timeout;
   if (!initialised_) return Status::NotInitialised;
   FddpWorkspace& w = *ws_;
   const int N = w.problem.N;
@@ -131,6 +129,7 @@ Status FddpSolver::solve(std::span<const VectorX> xs, std::span<const VectorU> u
 }
 
 Status FddpSolver::solve(int max_iterations) noexcept {
+  if (worker_busy()) return Status::Timeout;
   if (!initialised_) return Status::NotInitialised;
   if (max_iterations < -1) return Status::InvalidInput;
   FddpWorkspace& w = *ws_;
@@ -148,6 +147,7 @@ Status FddpSolver::solve(int max_iterations) noexcept {
 // Derivatives and backward pass at the current trajectory, as the first half of an iteration of
 // solve() from it (infeasible, mu from reg_min).
 Status FddpSolver::prepare_direction() noexcept {
+  if (worker_busy()) return Status::Timeout;
   if (!initialised_) return Status::NotInitialised;
   FddpWorkspace& w = *ws_;
   w.is_feasible = false;
@@ -163,6 +163,7 @@ Status FddpSolver::prepare_direction() noexcept {
 // accept_full_step the alpha = 1 rollout whenever it is finite), then the regularisation update. Without
 // a prepared direction: the rollout of the feedback policy alone (k = 0), accepted when finite.
 Status FddpSolver::apply_direction() noexcept {
+  if (worker_busy()) return Status::Timeout;
   if (!initialised_) return Status::NotInitialised;
   FddpWorkspace& w = *ws_;
   begin_solve();
@@ -229,6 +230,7 @@ void FddpSolver::begin_solve() noexcept {
   w.info.line_search_us = 0.0;
   w.info.rollout_max_us = 0.0;
   w.info.budget_cut = false;
+  w.info.worker_missed = false;
   w.cut = false;
 }
 
@@ -359,6 +361,7 @@ void FddpSolver::decrease_regularisation() noexcept {
 // ================================================================================================
 
 double FddpSolver::calc() noexcept {
+  if (worker_busy()) return ws_->cost;
   FddpWorkspace& w = *ws_;
   const int N = w.problem.N;
   const auto& xs = w.xs[w.cur];
@@ -374,53 +377,19 @@ double FddpSolver::calc() noexcept {
   return cost;
 }
 
-// Values, linearisation and gaps at the current trajectory. The dynamics of a node are linearised unless
-// kept from the rollout (dyn_valid); a node at the same point as its predecessor, just linearised (the
-// quasi-static guess: every node at (x0, g(q0))), copies that linearisation (the same numbers).
+// Values, linearisation and gaps at the current trajectory. The node loop and its partition between the
+// calling thread and the node worker: node_pass.cpp (a node's dynamics are linearised unless kept from
+// the rollout, or copied from its predecessor at the same point: the quasi-static guess).
 bool FddpSolver::compute_derivatives() noexcept {
+  if (worker_busy()) return false;
   FddpWorkspace& w = *ws_;
   PhaseTimer timer(w.options.measure_phases, w.info.derivatives_us);
   ++w.info.derivative_passes;
-  const int N = w.problem.N;
-  const auto& xs = w.xs[w.cur];
-  const auto& us = w.us[w.cur];
-  auto& xn = w.xnext[w.cur];
-  auto& valid = w.dyn_valid[w.cur];
-  const auto& slot = w.slot[w.cur];
   double cost = 0.0;
   double check = 0.0;  // NaN/Inf anywhere in the derivatives propagates into this sum
-  bool prev_exact = false;  // node k - 1 was linearised at its point in this pass
-  for (int k = 0; k < N; ++k) {
-    if (detail::past_deadline(w)) return false;  // budget cut between nodes (w.cut tells it from NonFinite)
-    const auto i = static_cast<std::size_t>(k);
-    RunningLinearisation& L = w.pool[static_cast<std::size_t>(slot[i])];
-    const bool copy = prev_exact && same_point(xs[i], us[i], xs[i - 1], us[i - 1]);
-    prev_exact = !valid[i];
-    if (!valid[i]) {
-      if (copy) {
-        const RunningLinearisation& P = w.pool[static_cast<std::size_t>(slot[i - 1])];
-        L.At = P.At;
-        L.B = P.B;
-        L.Bt8 = P.Bt8;
-        L.kin = P.kin;  // the cost terms' robot quantities of the same point
-        L.kin_at = P.kin_at;
-        xn[i] = xn[i - 1];
-      } else {
-        detail::node_hook(w, k);
-        running_linearise_dynamics(robot_, w.problem.dt, xs[i], us[i], xn[i], L);
-        ++w.info.linearised_nodes;
-      }
-      check += L.At.sum() + L.B.sum() + xn[i].sum();
-      valid[i] = true;
-    }
-    cost += running_linearise_costs(robot_, w.problem.nodes[i], w.problem.dt, xs[i], us[i], L);
-    check += L.Lx.sum() + L.Lu.sum() + L.Lxx.diagonal().sum() + L.Lxu.sum();
-  }
-  cost += terminal_linearise(robot_, w.problem.nodes[static_cast<std::size_t>(N)],
-                             xs[static_cast<std::size_t>(N)], w.lin_T);
-  check += w.lin_T.Lx.sum() + w.lin_T.Lxx.sum();
+  if (!detail::node_pass(w, cost, check)) return false;  // budget cut (w.cut tells it from NonFinite)
   if (!std::isfinite(check) || !(cost < kHuge)) {
-    valid.fill(false);
+    w.dyn_valid[w.cur].fill(false);
     return false;
   }
   w.cost = cost;
@@ -458,6 +427,7 @@ void FddpSolver::update_gaps() noexcept {
 // box-QP's free block) is not positive definite or a value is not finite; the policy of the last
 // complete pass then stays active.
 bool FddpSolver::backward_pass() noexcept {
+  if (worker_busy()) return false;
   FddpWorkspace& w = *ws_;
   PhaseTimer timer(w.options.measure_phases, w.info.backward_us);
   MatrixP V[2];
@@ -628,6 +598,7 @@ void FddpSolver::update_expected_improvement() noexcept {
 // ================================================================================================
 
 bool FddpSolver::forward_pass(double alpha, double* cost_try) noexcept {
+  if (worker_busy()) return false;
   const bool ok = rollout(alpha, ws_->options.reuse_rollout_derivatives && alpha == 1.0);
   if (ok && cost_try != nullptr) *cost_try = ws_->cost_try;
   return ok;

@@ -71,6 +71,7 @@ BoxQpOptions box_qp_options(const SolverOptions& o) noexcept {
 // ================================================================================================
 
 FddpSolver::FddpSolver(const RobotModel& robot) : robot_(robot), ws_(std::make_unique<FddpWorkspace>()) {
+  ws_->robot = &robot;
   for (int b = 0; b < 2; ++b) {
     for (int k = 0; k < kMaxHorizon; ++k) {
       ws_->slot[b][static_cast<std::size_t>(k)] = b * kMaxHorizon + k;
@@ -96,6 +97,7 @@ void FddpSolver::resolve_references(NodeCosts& c) const noexcept {
 }
 
 Status FddpSolver::init(const OcpProblem& problem, const SolverOptions& options) noexcept {
+  if (worker_busy()) return Status::Timeout;
   if (validate_problem(problem).field != nullptr || validate_options(options) != nullptr)
     return Status::InvalidInput;
   FddpWorkspace& w = *ws_;
@@ -138,6 +140,7 @@ Status FddpSolver::set_x0(const VectorX& x0) noexcept {
 
 Status FddpSolver::set_node_costs(int k, const NodeCosts& costs) noexcept {
   if (!initialised_) return Status::NotInitialised;
+  if (worker_busy()) return Status::Timeout;
   if (k < 0 || k > ws_->problem.N || validate_node_costs(costs) != nullptr) return Status::InvalidInput;
   NodeCosts& c = ws_->problem.nodes[static_cast<std::size_t>(k)];
   c = costs;
@@ -147,6 +150,7 @@ Status FddpSolver::set_node_costs(int k, const NodeCosts& costs) noexcept {
 
 Status FddpSolver::set_ee_position(int k, double weight, const Vector3& target) noexcept {
   if (!initialised_) return Status::NotInitialised;
+  if (worker_busy()) return Status::Timeout;
   if (k < 0 || k > ws_->problem.N || !std::isfinite(weight) || weight < 0.0 || !target.allFinite())
     return Status::InvalidInput;
   NodeCosts& c = ws_->problem.nodes[static_cast<std::size_t>(k)];
@@ -157,12 +161,14 @@ Status FddpSolver::set_ee_position(int k, double weight, const Vector3& target) 
 
 Status FddpSolver::set_ee_velocity_weight(int k, double weight) noexcept {
   if (!initialised_) return Status::NotInitialised;
+  if (worker_busy()) return Status::Timeout;
   if (k < 0 || k > ws_->problem.N || !std::isfinite(weight) || weight < 0.0) return Status::InvalidInput;
   ws_->problem.nodes[static_cast<std::size_t>(k)].ee_velocity_weight = weight;
   return Status::Ok;
 }
 
 void FddpSolver::set_quasi_static_guess() noexcept {
+  if (worker_busy()) return;
   FddpWorkspace& w = *ws_;
   const int N = w.problem.N;
   VectorU g;
@@ -176,11 +182,13 @@ void FddpSolver::set_quasi_static_guess() noexcept {
 }
 
 void FddpSolver::invalidate_linearisation() noexcept {
+  if (worker_busy()) return;
   ws_->dyn_valid[0].fill(false);
   ws_->dyn_valid[1].fill(false);
 }
 
 void FddpSolver::shift_warm_start() noexcept {
+  if (worker_busy()) return;
   FddpWorkspace& w = *ws_;
   const int N = w.problem.N;
   auto [xs, us, xn, slot, valid] = detail::accepted(w);
@@ -201,6 +209,7 @@ void FddpSolver::shift_warm_start() noexcept {
 
 Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcept {
   if (!initialised_) return Status::NotInitialised;
+  if (worker_busy()) return Status::Timeout;
   if (!(phi >= 0.0 && phi <= 1.0)) return Status::InvalidInput;
   FddpWorkspace& w = *ws_;
   const int N = w.problem.N;
@@ -258,8 +267,31 @@ void FddpSolver::set_deadline(std::chrono::steady_clock::time_point t) noexcept 
 void FddpSolver::clear_deadline() noexcept { ws_->has_deadline = false; }
 
 void FddpSolver::set_node_hook(NodeHook hook, void* user) noexcept {
+  if (worker_busy()) return;
   ws_->node_hook = hook;
   ws_->node_hook_user = user;
+}
+
+bool FddpSolver::set_node_worker(NodeWorker* worker) noexcept {
+  if (worker_busy()) return false;
+  if (worker != nullptr && !worker->running()) return false;
+  ws_->worker = worker;
+  return true;
+}
+
+bool FddpSolver::node_worker_idle() const noexcept { return ws_->worker == nullptr || ws_->worker->idle(); }
+
+// A call while the worker still runs a job it missed the barrier of: refused (nothing changes), recorded
+// as a budget cut.
+bool FddpSolver::worker_busy() noexcept {
+  FddpWorkspace& w = *ws_;
+  if (w.worker == nullptr || w.worker->idle()) return false;
+  w.cut = true;
+  w.info.status = Status::Timeout;
+  w.info.budget_cut = true;
+  w.info.worker_missed = false;  // not a new miss: the one that is still running
+  w.info.backward_passes = w.info.forward_passes = w.info.derivative_passes = w.info.linearised_nodes = 0;
+  return true;
 }
 
 // ================================================================================================

@@ -10,6 +10,7 @@
 #include "solver/box_qp.hpp"
 #include "solver/fddp.hpp"
 #include "solver/node.hpp"
+#include "solver/node_worker.hpp"
 #include "kernels.hpp"
 
 namespace solver {
@@ -39,6 +40,24 @@ inline bool bounded(const VectorX& x) noexcept {
 struct PolicyBuffer {
   std::array<VectorU, kMaxHorizon> k;
   std::array<MatrixPU, kMaxHorizon> Kt;  // K^T in the padded layout (u = u_k - k - Kt^T dx)
+};
+
+// One thread's share of the derivative phase's nodes (node_pass.cpp): [begin, end), the deadline it
+// checks before each node (a copy: the worker never reads the solver's), what it did.
+struct NodeRange {
+  int begin = 0, end = 0;
+  bool has_deadline = false;
+  std::chrono::steady_clock::time_point deadline{};
+  int linearised = 0;  // dynamics linearisations (SolveInfo::linearised_nodes)
+  bool cut = false;    // stopped at the deadline
+};
+
+// A node's terms of the derivative phase's sums, added in node order after the pass (node_pass.cpp), so
+// that the sums do not depend on which thread did the node.
+struct NodeSums {
+  double cost = 0.0;
+  double check_dynamics = 0.0;  // the finiteness check's terms of a linearisation done in this pass
+  double check_costs = 0.0;
 };
 
 // Per-node terms of the expected improvement (fddp.hpp), summed by update_expected_improvement().
@@ -95,6 +114,13 @@ struct FddpWorkspace {
   bool cut = false;
   FddpSolver::NodeHook node_hook = nullptr;
   void* node_hook_user = nullptr;
+
+  // The derivative phase's node pass (node_pass.cpp): the robot, each node's sums, the optional worker
+  // (set_node_worker) and its share.
+  const RobotModel* robot = nullptr;
+  std::array<NodeSums, kMaxHorizon> node_sums;
+  NodeWorker* worker = nullptr;
+  NodeRange worker_range;
 
   std::array<IterationRecord, kMaxLoggedIterations> log;
   int log_size = 0;

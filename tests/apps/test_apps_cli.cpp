@@ -3,6 +3,7 @@
 // option/key, quickly, nothing started), and the enforce-mode real-time set-up failure that only the
 // running process can detect (exit 3).
 #include <elf.h>
+#include <sched.h>
 #include <linux/capability.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -11,6 +12,8 @@
 #include <cctype>
 #include <fstream>
 #include <sstream>
+
+#include <rt/setup.hpp>
 
 #include "common.hpp"
 
@@ -113,7 +116,7 @@ TEST(AppsCli, HelpListsEveryOption) {
   for (const char* opt : {"--transport", "--port", "--bind", "--controller", "--config", "--set", "--rate", "--horizon",
                           "--iterations", "--iteration-cutoff-us", "--priority", "--cpu", "--cycles", "--duration", "--rt",
                           "--no-dma-latency", "--report", "--log", "--histogram", "--connect-timeout", "--lost-timeout",
-                          "--warmup-cycles", "--velocity-cutoff-hz", "--log-cpu", "--can-if", "--can-log",
+                          "--warmup-cycles", "--velocity-cutoff-hz", "--log-cpu", "--threads", "--worker-cpu", "--can-if", "--can-log",
                           "--can-heartbeat-ms", "--can-heartbeat-timeout-ms", "--can-watchdog-cycles",
                           "--can-feedback-timeout", "--can-rx-window", "--can-quick-stop-damping"})
     EXPECT_TRUE(lists_option(text, opt)) << "--help does not list " << opt << "\n" << text;
@@ -313,6 +316,56 @@ TEST(AppsCli, EnforceSetupFailureExit3NamingTheStep) {
   if (j.is_object()) {
     EXPECT_FALSE(j.at("rt").at("ok").get<bool>());
   }
+}
+
+// --threads: 1 or 2, anything else exit 2 naming the value. --threads 2 without a second allowed CPU (the
+// child pinned to CPU 0 by sched_setaffinity before exec): refused with --rt enforce (exit 3, the message
+// names the allowed CPUs), one thread with a warning with --rt warn. With a second CPU the node worker
+// runs there and the report's `threads` section says so.
+bool pin_to_cpu0() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(0, &set);
+  return ::sched_setaffinity(0, sizeof set, &set) == 0;
+}
+
+TEST(AppsCli, ThreadsOneOrTwoAndTwoNeedASecondCpu) {
+  const fs::path d = test_dir();
+  expect_rejected({kBringup, {"--transport", "sim", "--cycles", "10", "--threads", "3"}, "--threads 3 is not 1 or 2"}, d, 100);
+  expect_rejected({kMpc, {"--threads", "0"}, "--threads 0 is not 1 or 2"}, d, 101);
+  const std::vector<std::string> run{kBringup, "--max-deadline-miss-ratio", "1", "--transport", "sim", "--pace", "none",
+                                     "--cycles", "300", "--threads", "2"};
+  auto with = [&](std::vector<std::string> extra, const std::string& report) {
+    std::vector<std::string> a = run;
+    a.insert(a.end(), extra.begin(), extra.end());
+    a.insert(a.end(), {"--report", (d / report).string()});
+    return a;
+  };
+  const auto e = run_program(with({"--rt", "enforce", "--no-dma-latency"}, "enforce.json"), d, "threads-enforce", 30s, pin_to_cpu0);
+  ASSERT_TRUE(e.exit.exited) << e.exit.describe();
+  EXPECT_EQ(e.exit.exit_code, 3) << e.err;
+  EXPECT_NE(e.err.find("--threads 2 refused (--rt enforce): no allowed CPU other than the controller's (allowed: 0"),
+            std::string::npos) << e.err;
+  EXPECT_FALSE(fs::exists(d / "enforce.json"));
+  const auto w = run_program(with({"--rt", "warn"}, "warn.json"), d, "threads-warn", 60s, pin_to_cpu0);
+  ASSERT_TRUE(w.exit.exited) << w.exit.describe();
+  EXPECT_EQ(w.exit.exit_code, 0) << w.err;
+  EXPECT_NE(w.err.find("warning: --threads 2: no allowed CPU other than the controller's"), std::string::npos) << w.err;
+  const json jw = load_report(d / "warn.json");
+  ASSERT_TRUE(jw.is_object());
+  EXPECT_EQ(jw.at("threads").at("requested").get<int>(), 2);
+  EXPECT_EQ(jw.at("threads").at("used").get<int>(), 1);
+  if (rt::cpu_count() < 2) GTEST_SKIP() << "one CPU: no second one for the worker";
+  const auto two = run_program(with({"--rt", "warn", "--cpu", "0"}, "two.json"), d, "threads-two", 60s);
+  ASSERT_TRUE(two.exit.exited) << two.exit.describe();
+  EXPECT_EQ(two.exit.exit_code, 0) << two.err;
+  const json j = load_report(d / "two.json");
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j.at("threads").at("used").get<int>(), 2);
+  EXPECT_NE(j.at("threads").at("worker_cpu").get<int>(), 0);
+  EXPECT_GE(j.at("threads").at("jobs").get<long>(), 300);
+  EXPECT_EQ(j.at("mpc_stats").at("worker_misses").get<long>(),
+            j.at("threads").at("misses").get<long>());
 }
 
 // The drive bus programs where the kernel has no SocketCAN (this host): a clear error naming the

@@ -35,6 +35,21 @@ void add_realtime_options(CLI::App& app, RealtimeOptions& o, bool with_warmup) {
         ->check(CLI::Range(0LL, 1000000000LL))->capture_default_str();
 }
 
+void add_thread_options(CLI::App& app, RealtimeOptions& o) {
+  const CLI::Validator one_or_two(
+      [](std::string& v) -> std::string {
+        if (v == "1" || v == "2") return {};
+        return "--threads " + v + " is not 1 or 2 (1: one thread; 2: a second pinned SCHED_FIFO thread for the node pass)";
+      },
+      "1|2");
+  app.add_option("--threads", o.threads,
+                 "1, or 2: the solver's derivative phase split with a worker thread pinned to a second CPU at --priority "
+                 "(without a second allowed CPU: refused with --rt enforce, else one thread)")
+      ->check(one_or_two)->capture_default_str();
+  app.add_option("--worker-cpu", o.worker_cpu, "CPU of the --threads 2 worker, -1 = the highest allowed CPU other than --cpu")
+      ->check(CLI::Range(-1, rt::cpu_count() - 1))->capture_default_str();
+}
+
 long long RunLength::max_cycles(double rate_hz) const noexcept {
   if (cycles > 0) return cycles;
   return duration_s > 0 ? std::llround(duration_s * rate_hz) : -1;

@@ -48,6 +48,7 @@
 #pragma once
 
 #include <solver/fddp.hpp>
+#include <solver/node_worker.hpp>
 #include <task/task.hpp>
 #include <chrono>
 #include <cstdint>
@@ -142,6 +143,7 @@ struct MpcStats {
   std::uint64_t budget_cuts = 0;       // preparations cut by the budget
   std::uint64_t prepare_failures = 0;  // preparations that failed (non-finite, regularisation limit)
   std::uint64_t restarts = 0;          // restarts from the quasi-static guess after a failure
+  std::uint64_t worker_misses = 0;     // solver calls cut because the node worker missed its barrier
 };
 
 class MpcController final : public Controller {
@@ -165,6 +167,9 @@ class MpcController final : public Controller {
 
   const MpcTickInfo& last_tick() const noexcept { return info_; }
   const MpcStats& stats() const noexcept { return stats_; }
+  // A second thread for the derivative phase's node loop (solver::FddpSolver::set_node_worker: the same
+  // results bit for bit; it must outlive its use here; nullptr: one thread). false: refused.
+  bool set_node_worker(solver::NodeWorker* worker) noexcept { return solver_->set_node_worker(worker); }
   // Test hook (fault injection): see FddpSolver::set_node_hook.
   void set_node_hook(solver::FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
   const solver::FddpSolver& solver() const noexcept { return *solver_; }

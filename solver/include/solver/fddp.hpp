@@ -82,6 +82,11 @@
 // is the last accepted one. The overrun is at most one node's work (derivatives, backward or
 // linearisation) plus, in a rollout, the values of the remaining nodes.
 //
+// Two threads (set_node_worker): the derivative phase's node loop is split between the calling thread and
+// a node worker, with the same results bit for bit (solver/src/node_pass.hpp). A worker that has not
+// finished by the deadline (plus 20 us; 1 ms without a deadline) cuts the call as above
+// (SolveInfo::worker_missed); its nodes are not taken over.
+//
 // Deliberate differences from Crocoddyl 3.0.1 (same numbers on every reference problem):
 //  - when every line-search trial is non-finite the solve stops with NonFinite (Crocoddyl raises the
 //    regularisation and carries on); a non-finite warm start or derivative is NonFinite too;
@@ -206,6 +211,7 @@ struct SolveInfo {
   double line_search_us = 0.0;  // the line search (its rollouts and acceptance tests)
   double rollout_max_us = 0.0;  // the longest single rollout (one line-search trial)
   bool budget_cut = false;   // the deadline (set_deadline) cut the last call short
+  bool worker_missed = false;  // the node worker missed its barrier: the call was cut (node_pass.hpp)
 };
 
 struct IterationRecord {
@@ -222,6 +228,7 @@ struct IterationRecord {
 inline constexpr int kMaxLoggedIterations = 512;
 
 struct FddpWorkspace;
+class NodeWorker;
 
 class FddpSolver {
  public:
@@ -279,6 +286,14 @@ class FddpSolver {
   // linearised (derivative phase or rollout). nullptr removes it. Not for production use.
   using NodeHook = void (*)(int node, void* user) noexcept;
   void set_node_hook(NodeHook hook, void* user) noexcept;
+
+  // --- A second thread for the derivative phase's node loop (node_worker.hpp; nullptr: one thread, the
+  // default). The worker must be running; the results are bit for bit those of one thread. While the
+  // worker still runs a job whose barrier it missed, every call that touches the nodes is refused:
+  // Status calls return Timeout, info() says budget_cut, void calls do nothing. false: refused (busy, or
+  // a worker that is not running).
+  bool set_node_worker(NodeWorker* worker) noexcept;
+  bool node_worker_idle() const noexcept;
 
   // Forget the dynamics derivatives kept from the last rollout (call it when the RobotModel's behaviour
   // changed); the next derivative phase recomputes them.
@@ -345,6 +360,7 @@ class FddpSolver {
   void decrease_regularisation() noexcept;
   // Set-up (fddp_setup.cpp).
   void resolve_references(NodeCosts& c) const noexcept;
+  bool worker_busy() noexcept;
 };
 
 }  // namespace solver

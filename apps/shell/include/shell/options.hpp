@@ -1,5 +1,6 @@
 // The command-line options every real-time program shares, each defined once here: the real-time set-up
-// (--priority, --cpu, --rt, --dma-latency / --no-dma-latency), the loop's warm-up (--warmup-cycles), the
+// (--priority, --cpu, --rt, --dma-latency / --no-dma-latency; --threads and --worker-cpu for the programs
+// that run the controller), the loop's warm-up (--warmup-cycles), the
 // run length (--duration, --cycles), the rate (--rate) and the report (--report); and the parse step
 // that turns a bad command line into exit code 2 with CLI11's message.
 #pragma once
@@ -20,10 +21,15 @@ struct RealtimeOptions {
   std::string mode = "warn";  // enforce | warn | off
   bool dma_latency = true;    // hold /dev/cpu_dma_latency at 0
   long long warmup_cycles = 1000;
+  int threads = 1;            // --threads: 1, or 2 (a node worker for the solver's derivative phase)
+  int worker_cpu = -1;        // --worker-cpu: -1 = the highest allowed CPU other than --cpu
   rt::RtConfig config() const;
 };
 // --warmup-cycles only for a program whose loop reports allocations and page faults after a warm-up.
 void add_realtime_options(CLI::App& app, RealtimeOptions& o, bool with_warmup = true);
+
+// --threads 1|2 and --worker-cpu, for the programs that run the controller (shell/node_worker.hpp).
+void add_thread_options(CLI::App& app, RealtimeOptions& o);
 
 // The real-time set-up of a loop program's thread (rt::setup_realtime_reporting: the warn lines or the
 // enforce failure on stderr) and the start of its loop report. The caller ends with RealtimeSetup when
