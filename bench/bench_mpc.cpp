@@ -112,7 +112,10 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
     }
     robot.step(tau);
     ++i;
-    if (threads == 2) bw.collect();
+    if (threads == 2) {
+      bw.collect();
+      if (bw.busy()) bw.wait_idle();  // manual time: untimed
+    }
   }
   c.set_node_worker(nullptr);
   add_summary(state, "", std::move(t));
@@ -122,6 +125,7 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
   if (threads == 2) {
     add_summary(state, "wake_", std::move(bw.wake_ns));
     state.counters["worker_misses"] = static_cast<double>(c.stats().worker_misses);
+    state.counters["busy_waits"] = static_cast<double>(bw.busy_waits);
   }
 }
 

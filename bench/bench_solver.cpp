@@ -228,7 +228,14 @@ void mpc_tick_rti(benchmark::State& state, int N, int threads = 1) {
       t.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
       fb.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
-    if (threads == 2) bw.collect();
+    if (threads == 2) {
+      bw.collect();
+      if (bw.busy()) {
+        state.PauseTiming();
+        bw.wait_idle();
+        state.ResumeTiming();
+      }
+    }
   }
   loop.s.solver->set_node_worker(nullptr);
   report_tail(state, t);
@@ -241,6 +248,7 @@ void mpc_tick_rti(benchmark::State& state, int N, int threads = 1) {
     state.counters["wake_p99_us"] = w.p99_us;
     state.counters["wake_max_us"] = w.max_us;
     state.counters["worker_misses"] = static_cast<double>(bw.worker.misses());
+    state.counters["busy_waits"] = static_cast<double>(bw.busy_waits);
     state.counters["worker_cpu"] = bw.cpu;
   }
 }

@@ -48,6 +48,16 @@ struct BenchWorker {
         },
         why);
   }
+  // After a tick (untimed): a worker that missed its barrier and still runs is waited for here, so that
+  // the next ticks are not refused one after the other (back-to-back ticks would count thousands of
+  // refused 0.1 us ticks during one stall; a 1 kHz loop cuts the ticks of the stall). Counted.
+  std::uint64_t busy_waits = 0;
+  bool busy() const noexcept { return !worker.idle(); }
+  void wait_idle() {
+    ++busy_waits;
+    while (!worker.idle()) {
+    }
+  }
   // After a tick: the wake-up of the job it released, if any.
   void collect() {
     if (worker.jobs() == seen_jobs) return;

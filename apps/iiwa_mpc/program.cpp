@@ -7,6 +7,7 @@
 #include <loop/control_loop.hpp>
 #include <loop/cycle_log.hpp>
 #include <nlohmann/json.hpp>
+#include <rt/cpu_set.hpp>
 #include <rt/cyclictest_format.hpp>
 #include <rt/log_writer.hpp>
 #include <rt/report_json.hpp>
@@ -121,15 +122,19 @@ ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
   return ExitCode::Ok;
 }
 
+// The period the worker sleeps between its jobs by (NodeWorker::set_idle_sleep): one derivative phase per
+// tick; with several iterations per tick (several phases) it spins (0).
+double worker_period_s(const Setup& s) { return s.task.mpc.max_iterations == 1 ? s.task.control_period_s : 0.0; }
+
 // --threads 2: the node worker, handed to the MPC (the TSID has no node pass: one thread, a warning).
-ExitCode start_threads(const Options& o, const char* program, Setup& s) {
+ExitCode start_threads(const Options& o, const char* program, const std::vector<int>& allowed, Setup& s) {
   if (o.rt.threads == 2 && s.mpc == nullptr) {
     s.threads.threads_requested = 2;
     s.threads.warning = "the TSID controller has no node pass";
     std::cerr << program << ": warning: --threads 2: " << s.threads.warning << "; running one thread\n";
     return ExitCode::Ok;
   }
-  if (const ExitCode rc = shell::start_node_worker(program, o.rt, s.worker, s.threads); rc != ExitCode::Ok) return rc;
+  if (const ExitCode rc = shell::start_node_worker(program, o.rt, allowed, worker_period_s(s), s.worker, s.threads); rc != ExitCode::Ok) return rc;
   if (s.threads.threads == 2 && !s.mpc->set_node_worker(&s.worker)) {
     std::cerr << program << ": the controller refused the node worker\n";
     return ExitCode::Failed;
@@ -230,9 +235,11 @@ ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
     std::cerr << spec.name << ": " << error << "\n";
     return ExitCode::IoError;
   }
+  std::string affinity_error;
+  const std::vector<int> allowed = rt::allowed_cpus(affinity_error);  // before --cpu pins this thread
   loop::LoopReport lr = shell::start_realtime(spec.name, o.rate_hz, o.rt);
   if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
-  if (const ExitCode rc = start_threads(o, spec.name, s); rc != ExitCode::Ok) return rc;
+  if (const ExitCode rc = start_threads(o, spec.name, allowed, s); rc != ExitCode::Ok) return rc;
   loop::Measurement first;
   if (const ExitCode rc = connect(o, spec.name, s, first); rc != ExitCode::Ok) return rc;
   loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);

@@ -1,5 +1,7 @@
 #include "solver/node_worker.hpp"
 
+#include <time.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -74,6 +76,7 @@ void NodeWorker::stop() noexcept {
 }
 
 void NodeWorker::spin(std::uint64_t seen) noexcept {
+  std::int64_t last_release_ns = 0;
   while (true) {
     std::uint64_t g = go_.load(std::memory_order_acquire);
     while (g == seen) {
@@ -86,8 +89,24 @@ void NodeWorker::spin(std::uint64_t seen) noexcept {
       hook(stall_user_.load(std::memory_order_relaxed));
     job_(context_);
     seen = g;
+    // Idle sleep: only when jobs come once per period (this one a period after the last), until the
+    // margin before the next is due.
+    const std::int64_t sleep_ns = idle_sleep_ns_.load(std::memory_order_relaxed);
+    const std::int64_t released = release_ns_;
+    const bool periodic = sleep_ns > 0 && released - last_release_ns >= sleep_ns;
+    last_release_ns = released;
     done_.store(g, std::memory_order_release);
+    if (periodic && now_ns() < released + sleep_ns) {
+      const std::int64_t t = released + sleep_ns;
+      const timespec ts{static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
+      ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);  // steady_clock is CLOCK_MONOTONIC
+    }
   }
+}
+
+void NodeWorker::set_idle_sleep(std::int64_t period_ns, std::int64_t margin_ns) noexcept {
+  idle_sleep_ns_.store(period_ns > 0 && margin_ns >= 0 && margin_ns < period_ns ? period_ns - margin_ns : 0,
+                       std::memory_order_relaxed);
 }
 
 void NodeWorker::release(Job job, void* context, std::int64_t release_ns) noexcept {

@@ -1,5 +1,7 @@
 #include "shell/node_worker.hpp"
 
+#include <cmath>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <rt/cpu_set.hpp>
@@ -22,6 +24,13 @@ rt::RtConfig worker_config(const RealtimeOptions& o, int cpu) {
   return c;
 }
 
+// The kernel's real-time budget is on (sched_rt_runtime_us is not -1).
+bool rt_budget_on() {
+  std::ifstream f("/proc/sys/kernel/sched_rt_runtime_us");
+  long us = 0;
+  return (f >> us) && us != -1;
+}
+
 ExitCode one_thread(const char* program, const RealtimeOptions& o, NodeWorkerStart& out, const std::string& why) {
   if (o.config().mode == rt::RtMode::Enforce) {
     std::cerr << program << ": --threads 2 refused (--rt enforce): " << why << "\n";
@@ -34,13 +43,12 @@ ExitCode one_thread(const char* program, const RealtimeOptions& o, NodeWorkerSta
 
 }  // namespace
 
-ExitCode start_node_worker(const char* program, const RealtimeOptions& o, solver::NodeWorker& worker,
-                           NodeWorkerStart& out) {
+ExitCode start_node_worker(const char* program, const RealtimeOptions& o, const std::vector<int>& allowed,
+                           double period_s, solver::NodeWorker& worker, NodeWorkerStart& out) {
   out = NodeWorkerStart{};
   out.threads_requested = o.threads;
   if (o.threads != 2) return ExitCode::Ok;
-  std::string why;
-  const std::vector<int> allowed = rt::allowed_cpus(why);
+  std::string why = "sched_getaffinity failed";
   if (allowed.empty()) return one_thread(program, o, out, why);
   const int cpu = rt::second_cpu(allowed, o.cpu, o.worker_cpu, why);
   if (cpu < 0) return one_thread(program, o, out, why);
@@ -58,8 +66,16 @@ ExitCode start_node_worker(const char* program, const RealtimeOptions& o, solver
     return ExitCode::RealtimeSetup;
   }
   for (const std::string& line : rt::failure_lines(rep)) std::cerr << program << ": node worker: " << line << "\n";
+  if (o.worker_spin || period_s <= 0.0) {
+    if (rt_budget_on())
+      std::cerr << program << ": warning: the node worker spins between ticks (--worker-spin, or several iterations "
+                << "per tick) and sched_rt_runtime_us is not -1: the kernel throttles it every second (its ticks are cut)\n";
+  } else {
+    worker.set_idle_sleep(std::llround(period_s * 1e9), kWorkerWakeMarginNs);
+  }
   out.threads = 2;
   out.cpu = cpu;
+  out.spin = o.worker_spin || period_s <= 0.0;
   return ExitCode::Ok;
 }
 
@@ -72,6 +88,7 @@ void node_worker_json(nlohmann::json& j, const NodeWorkerStart& s, const solver:
   j["jobs"] = worker.jobs();
   j["misses"] = worker.misses();
   j["last_wake_us"] = 1e-3 * static_cast<double>(worker.last_wake_ns());
+  j["worker_spin"] = s.spin;
 }
 
 }  // namespace shell

@@ -48,6 +48,9 @@ void add_thread_options(CLI::App& app, RealtimeOptions& o) {
       ->check(one_or_two)->capture_default_str();
   app.add_option("--worker-cpu", o.worker_cpu, "CPU of the --threads 2 worker, -1 = the highest allowed CPU other than --cpu")
       ->check(CLI::Range(-1, rt::cpu_count() - 1))->capture_default_str();
+  app.add_flag("--worker-spin", o.worker_spin,
+               "the --threads 2 worker spins between ticks instead of sleeping until 200 us before the next (needs "
+               "sched_rt_runtime_us = -1: a SCHED_FIFO thread that never sleeps is throttled by the kernel)");
 }
 
 long long RunLength::max_cycles(double rate_hz) const noexcept {

@@ -5,8 +5,14 @@
 // The barrier is two counters: release() publishes the job and bumps `go` (release order); the worker,
 // spinning on `go` with a pause instruction, runs the job and stores its number in `done`; wait_until()
 // spins on `done` (acquire) until it arrives or a time bound passes. Per job: no allocation, no lock, no
-// system call (the clock is read through the vDSO). The worker never sleeps between jobs: it keeps its
-// CPU busy (give it a CPU of its own, e.g. isolcpus).
+// system call (the clock is read through the vDSO). Between jobs the worker spins, keeping its CPU busy
+// (give it a CPU of its own, e.g. isolcpus) - unless set_idle_sleep(period, margin) is set: then after a
+// job released at least period - margin after the one before (jobs once per period: one derivative phase
+// per tick) it sleeps (one clock_nanosleep on the worker's side, none on the caller's) until `margin`
+// before the next is due (its release + period) and spins from there; jobs in quicker succession (back
+// to back ticks, several iterations per tick) find it spinning. A SCHED_FIFO thread
+// that spins all the time exceeds the kernel's real-time budget (sched_rt_runtime_us, 950 ms per s by
+// default) and is throttled for the rest of each second: every job then misses its barrier.
 //
 // A worker that misses the bound (stalled: preempted, throttled, a test hook) is not waited for: the
 // caller cuts its work and must not touch what the job writes until idle() says the job ended (the
@@ -63,6 +69,8 @@ class NodeWorker {
   std::thread::id thread_id() const noexcept { return thread_.get_id(); }
 
   void set_stall_hook(StallHook hook, void* user) noexcept;
+  // Sleep between jobs released every period_ns, waking margin_ns before the next is due (0: spin).
+  void set_idle_sleep(std::int64_t period_ns, std::int64_t margin_ns) noexcept;
 
   // How long a caller without a deadline waits for a job after releasing it (node_pass.hpp), ns > 0.
   static constexpr std::int64_t kDefaultStallLimitNs = 1'000'000;
@@ -80,6 +88,7 @@ class NodeWorker {
   alignas(64) std::atomic<std::uint64_t> done_{0};
   alignas(64) std::atomic<bool> quit_{false};
   std::atomic<std::int64_t> wake_ns_{0};
+  std::atomic<std::int64_t> idle_sleep_ns_{0};  // period - margin; 0: spin
   // The job, written by release() before go_ (release) and read by the worker after it (acquire).
   Job job_ = nullptr;
   void* context_ = nullptr;

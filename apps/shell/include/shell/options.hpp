@@ -23,12 +23,13 @@ struct RealtimeOptions {
   long long warmup_cycles = 1000;
   int threads = 1;            // --threads: 1, or 2 (a node worker for the solver's derivative phase)
   int worker_cpu = -1;        // --worker-cpu: -1 = the highest allowed CPU other than --cpu
+  bool worker_spin = false;   // --worker-spin: the worker spins between ticks instead of sleeping
   rt::RtConfig config() const;
 };
 // --warmup-cycles only for a program whose loop reports allocations and page faults after a warm-up.
 void add_realtime_options(CLI::App& app, RealtimeOptions& o, bool with_warmup = true);
 
-// --threads 1|2 and --worker-cpu, for the programs that run the controller (shell/node_worker.hpp).
+// --threads 1|2, --worker-cpu and --worker-spin, for the programs that run the controller (shell/node_worker.hpp).
 void add_thread_options(CLI::App& app, RealtimeOptions& o);
 
 // The real-time set-up of a loop program's thread (rt::setup_realtime_reporting: the warn lines or the
