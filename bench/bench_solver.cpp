@@ -528,6 +528,28 @@ void BM_fddp_cold_solve_reach_n30(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(s.solver->solve(s.xs0, s.us0, false));
 }
 
+// The same with the derivative phases split with a node worker (bench_threads.hpp): where the rollout did
+// not linearise the dynamics (rejected full steps), the phase linearises every node's dynamics too.
+void BM_fddp_cold_solve_reach_n30_threads2(benchmark::State& state) {
+  Setup s = make_setup(30);
+  bench::BenchWorker bw;
+  std::string why;
+  if (!bw.start(why) || !s.solver->set_node_worker(&bw.worker)) {
+    state.SkipWithError(("no node worker: " + why).c_str());
+    return;
+  }
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(s.solver->solve(s.xs0, s.us0, false));
+    if (bw.busy()) {
+      state.PauseTiming();
+      bw.wait_idle();
+      state.ResumeTiming();
+    }
+  }
+  s.solver->set_node_worker(nullptr);
+  state.counters["worker_misses"] = static_cast<double>(bw.worker.misses());
+}
+
 }  // namespace
 
 BENCHMARK(BM_fddp_iteration_n30)->Unit(benchmark::kMicrosecond);
@@ -555,5 +577,6 @@ BENCHMARK(BM_fddp_phase_derivatives_n100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_backward_n100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_forward_n100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_cold_solve_reach_n30)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_fddp_cold_solve_reach_n30_threads2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_phase_backward_box_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_apply_pick_place_n60)->Unit(benchmark::kMicrosecond);

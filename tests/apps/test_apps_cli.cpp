@@ -13,8 +13,6 @@
 #include <fstream>
 #include <sstream>
 
-#include <rt/setup.hpp>
-
 #include "common.hpp"
 
 namespace apps_test {
@@ -355,7 +353,7 @@ TEST(AppsCli, ThreadsOneOrTwoAndTwoNeedASecondCpu) {
   ASSERT_TRUE(jw.is_object());
   EXPECT_EQ(jw.at("threads").at("requested").get<int>(), 2);
   EXPECT_EQ(jw.at("threads").at("used").get<int>(), 1);
-  if (rt::cpu_count() < 2) GTEST_SKIP() << "one CPU: no second one for the worker";
+  if (::sysconf(_SC_NPROCESSORS_ONLN) < 2) GTEST_SKIP() << "one CPU: no second one for the worker";
   const auto two = run_program(with({"--rt", "warn", "--cpu", "0"}, "two.json"), d, "threads-two", 60s);
   ASSERT_TRUE(two.exit.exited) << two.exit.describe();
   EXPECT_EQ(two.exit.exit_code, 0) << two.err;
