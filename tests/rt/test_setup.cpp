@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "rt/cpu_set.hpp"
 #include "rt/setup.hpp"
 #include "rt/setup_json.hpp"
 
@@ -202,6 +203,36 @@ TEST(RtSetup, ModeNamesAndJson) {
   ASSERT_EQ(j["steps"].size(), 7u);
   EXPECT_EQ(j["steps"][0]["name"], "mlockall");
   EXPECT_EQ(j["steps"][0]["skipped"], true);
+}
+
+// cpu_set.hpp: the allowed CPUs are those sched_getaffinity reports; a second CPU is never the
+// controller's, a requested one must be allowed, and none is named with the allowed list.
+TEST(RtCpuSet, AllowedCpusAreTheAffinityMask) {
+  std::string e;
+  const std::vector<int> cpus = rt::allowed_cpus(e);
+  ASSERT_FALSE(cpus.empty()) << e;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  ASSERT_EQ(::sched_getaffinity(0, sizeof set, &set), 0);
+  EXPECT_EQ(static_cast<int>(cpus.size()), CPU_COUNT(&set));
+  for (int c : cpus) EXPECT_TRUE(CPU_ISSET(c, &set)) << c;
+}
+
+TEST(RtCpuSet, SecondCpuIsNeverTheControllers) {
+  std::string why;
+  EXPECT_EQ(rt::second_cpu({0, 1}, 1, -1, why), 0);
+  EXPECT_EQ(rt::second_cpu({0, 1, 2, 3}, 1, -1, why), 3);
+  EXPECT_EQ(rt::second_cpu({0, 1}, -1, -1, why), 1);  // unpinned controller: two allowed CPUs
+  EXPECT_EQ(rt::second_cpu({2, 5}, 5, 2, why), 2);
+  EXPECT_EQ(rt::second_cpu({1}, 1, -1, why), -1);
+  EXPECT_NE(why.find("no allowed CPU other than the controller's (allowed: 1; controller on cpu 1)"), std::string::npos)
+      << why;
+  EXPECT_EQ(rt::second_cpu({3}, -1, -1, why), -1);
+  EXPECT_NE(why.find("controller not pinned"), std::string::npos) << why;
+  EXPECT_EQ(rt::second_cpu({0, 1}, 1, 1, why), -1);
+  EXPECT_NE(why.find("cpu 1 is the controller's"), std::string::npos) << why;
+  EXPECT_EQ(rt::second_cpu({0, 1}, 1, 4, why), -1);
+  EXPECT_NE(why.find("cpu 4 is not allowed (allowed: 0,1)"), std::string::npos) << why;
 }
 
 }  // namespace
