@@ -1,11 +1,11 @@
 # iiwa-bench: every benchmark of the project in one Google Benchmark binary (make bench).
-set(bench_sources bench_dynamics.cpp bench_robots.cpp)
+set(bench_sources bench_main.cpp bench_dynamics.cpp bench_robots.cpp)
 if(TARGET iiwa_solver)
   list(APPEND bench_sources bench_solver.cpp)
 endif()
 add_executable(iiwa-bench ${bench_sources})
 iiwa_isa_program(iiwa-bench)  # make bench measures the deployable paths (--isa avx512|avx2)
-target_link_libraries(iiwa-bench PRIVATE iiwa14::dynamics panda::dynamics ur5::dynamics benchmark::benchmark_main)
+target_link_libraries(iiwa-bench PRIVATE iiwa14::dynamics panda::dynamics ur5::dynamics benchmark::benchmark iiwa_rt)  # rt: code_pages
 if(TARGET iiwa_solver)
   target_link_libraries(iiwa-bench PRIVATE iiwa_solver iiwa_control iiwa_rt)  # rt: the one percentile definition
   target_compile_definitions(iiwa-bench PRIVATE

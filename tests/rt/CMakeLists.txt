@@ -10,7 +10,8 @@ add_executable(test_rt
   test_cyclictest_format.cpp
   test_setup.cpp
   test_loop.cpp
-  test_probe_cli.cpp)
+  test_probe_cli.cpp
+  test_code_pages.cpp)
 target_link_libraries(test_rt PRIVATE iiwa_rt test_support nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(test_rt PRIVATE
   RT_PROBE_EXE="$<TARGET_FILE:iiwa-rt-probe>"

@@ -1,0 +1,37 @@
+// iiwa-bench's main: Google Benchmark's, after moving the binary's own pages onto anonymous memory
+// (rt/code_pages.hpp: on this machine kind the page-cache placement of the executable's pages moves
+// single routines by up to 2.2x between processes). `--file-code-pages` keeps the file-backed pages
+// (the comparison that shows the effect); the JSON context records which ran (`code_pages`).
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <rt/code_pages.hpp>
+
+int main(int argc, char** argv) {
+  std::vector<char*> args;
+  bool file_pages = false;
+  for (int i = 0; i < argc; ++i) {
+    if (i > 0 && std::strcmp(argv[i], "--file-code-pages") == 0)
+      file_pages = true;
+    else
+      args.push_back(argv[i]);
+  }
+  std::string code_pages = "file (--file-code-pages)";
+  if (!file_pages) {
+    const rt::CodePagesResult r = rt::move_code_to_anonymous_pages();
+    code_pages = r.ok ? "anonymous (" + std::to_string(r.bytes) + " bytes)" : "file (move failed: " + r.detail + ")";
+    if (!r.ok) std::fprintf(stderr, "iiwa-bench: warning: code pages stay file-backed: %s\n", r.detail.c_str());
+  }
+  int n = static_cast<int>(args.size());
+  args.push_back(nullptr);
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
+  benchmark::AddCustomContext("code_pages", code_pages);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
