@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <rt/code_pages.hpp>
+#include <rt/isa.hpp>
 
 int main(int argc, char** argv) {
   std::vector<char*> args;
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
   benchmark::AddCustomContext("code_pages", code_pages);
+  const rt::IsaInfo isa = rt::isa_info();
+  benchmark::AddCustomContext("isa", std::string(isa.path) + " (" + isa.selection + ")");
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -158,8 +158,9 @@ def main(argv):
     print(f"anchors: {anchors['source']}")
     for path, files in path_files(argv):
         rows, context = medians(files)
-        print(f"\n=== ISA path {path}: {context.get('executable', '?')} --isa {path} on {context.get('host_name', '?')} "
-              f"({context.get('num_cpus', '?')} CPUs), medians of the repetitions")
+        print(f"\n=== ISA path {path}: {context.get('executable', '?')} (isa {context.get('isa', '?')}, code pages "
+              f"{context.get('code_pages', '?')}) on {context.get('host_name', '?')} ({context.get('num_cpus', '?')} CPUs), "
+              "medians of the repetitions")
         unit_table(rows, anchors["unit_ns"], UNIT_TARGETS[path])
         tick_table(rows, anchors["crocoddyl_us"], TICK_TARGETS[path])
         cold_table(rows)
