@@ -102,12 +102,13 @@ def build_core(compiler, inputs, path, out):
     # would pull it in a normal link.
     run([compiler, "-r", "-nostdlib", "-Wl,-u,main", "-o", raw, *objects, "-Wl,--start-group", *archives,
          "-Wl,--end-group"])
-    if "main" not in defined_globals(raw):
+    names = defined_globals(raw)
+    if "main" not in names:
         fail(f"{out}: no main in the program's objects and archives")
     check_sections(raw)
     mapping = raw + ".syms"
     with open(mapping, "w") as f:
-        for name in dict.fromkeys(defined_globals(raw) + group_signatures(raw)):
+        for name in dict.fromkeys(names + group_signatures(raw)):
             new = f"iiwa_isa_{path}_main" if name == "main" else f"{name}.isa_{path}"
             f.write(f"{name} {new}\n")
     run(["objcopy", f"--redefine-syms={mapping}", f"--rename-section=.init_array=iiwa_init_{path}", raw, out])

@@ -126,18 +126,17 @@ def cold_table(rows):
 
 def path_files(argv):
     """[(path, [files])] from "--path NAME FILE... --path NAME FILE..." (no --path: avx512)."""
-    groups, current = [], None
+    groups, name_next = [], False
     for a in argv:
         if a == "--path":
-            current = None
             groups.append(["", []])
-        elif groups and groups[-1][0] == "" and current is None:
+            name_next = True
+        elif name_next:
             groups[-1][0] = a
-            current = groups[-1]
+            name_next = False
         else:
             if not groups:
                 groups.append(["avx512", []])
-                current = groups[-1]
             groups[-1][1].append(a)
     for name, files in groups:
         if name not in TICK_TARGETS or not files:
