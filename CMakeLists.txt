@@ -79,16 +79,22 @@ find_package(benchmark REQUIRED)
 
 enable_testing()
 
+# A path sub-build builds its programs' cores and what they link, nothing else (iiwa_isa_program() puts the
+# programs back into `all`).
+set(IIWA_SUBDIR_SCOPE "")
+if(NOT IIWA_ISA_CORE STREQUAL "")
+  set(IIWA_SUBDIR_SCOPE EXCLUDE_FROM_ALL)
+endif()
 add_subdirectory(safety)    # header-only: the damped hold (the one defined fallback torque)
-add_subdirectory(codegen)   # URDF -> fixed-size C++ dynamics (the generator and robot_codegen())
+add_subdirectory(codegen ${IIWA_SUBDIR_SCOPE})   # URDF -> fixed-size C++ dynamics (the generator and robot_codegen())
 if(TARGET iiwa_isa_avx512)
   add_dependencies(iiwa_isa_avx512 robot-codegen)  # the avx512 path's sub-build runs this generator
 endif()
-add_subdirectory(robot)     # the iiwa model: generated dynamics library iiwa14::dynamics
+add_subdirectory(robot ${IIWA_SUBDIR_SCOPE})     # the robots' generated dynamics (iiwa14::dynamics, ...)
 option(IIWA_BUILD_SOLVER "Build the FDDP solver and what depends on it" ON)
 foreach(dir can sim solver task control rt fri loop firmware apps)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt AND (IIWA_BUILD_SOLVER OR NOT dir STREQUAL "solver"))
-    add_subdirectory(${dir})
+    add_subdirectory(${dir} ${IIWA_SUBDIR_SCOPE})
   endif()
 endforeach()
 if(IIWA_ISA_CORE STREQUAL "")
@@ -96,7 +102,7 @@ if(IIWA_ISA_CORE STREQUAL "")
   add_subdirectory(bench)
   add_subdirectory(tests)
 else()  # a path sub-build: only the programs that carry the paths
-  add_subdirectory(tools/wcet)
-  add_subdirectory(tools/isa_check)
-  add_subdirectory(bench)
+  add_subdirectory(tools/wcet ${IIWA_SUBDIR_SCOPE})
+  add_subdirectory(tools/isa_check ${IIWA_SUBDIR_SCOPE})
+  add_subdirectory(bench ${IIWA_SUBDIR_SCOPE})
 endif()

@@ -50,6 +50,7 @@ function(iiwa_isa_program target)
     set_property(TARGET ${target} APPEND PROPERTY LINK_DEPENDS ${CMAKE_SOURCE_DIR}/cmake/isa_link.py)
   endif()
   if(NOT IIWA_ISA_CORE STREQUAL "")
+    set_property(TARGET ${target} PROPERTY EXCLUDE_FROM_ALL FALSE)  # its directory is not in `all`
     set_property(TARGET ${target} PROPERTY RULE_LAUNCH_LINK
       "${IIWA_ISA_LINK} core --path ${IIWA_ISA_CORE} ${IIWA_ISA_OUTSIDE} --")
   elseif(IIWA_ISA_PATHS_ACTIVE)

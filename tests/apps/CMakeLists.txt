@@ -4,7 +4,9 @@
 #                   deployable iiwa-mpc links (no simulator, no fault injection)
 #   test_apps_fri : iiwa-mpc + iiwa-robot-sim over UDP (loopback, network namespaces), the loop's
 #                   allocation/page-fault check, robot timeout, robot gone, injected datagrams.
-#                   Two SCHED_FIFO processes per test: RUN_SERIAL.
+#                   Two SCHED_FIFO processes per test: one such test at a time (RESOURCE_LOCK
+#                   rt_programs); beside them at most one other test (ctest -j2: an ordinary test or
+#                   the VM's one busy thread), which SCHED_FIFO preempts.
 include(GoogleTest)
 add_executable(test_shell test_shell.cpp)
 target_link_libraries(test_shell PRIVATE iiwa_shell GTest::gtest_main)
@@ -38,7 +40,7 @@ target_link_libraries(test_apps_fri PRIVATE iiwa_fri)  # encode_monitoring for t
 gtest_discover_tests(test_apps_cli TEST_PREFIX "apps."
   PROPERTIES LABELS apps TIMEOUT 120)
 gtest_discover_tests(test_apps_fri TEST_PREFIX "apps."
-  PROPERTIES LABELS apps TIMEOUT 120 RUN_SERIAL TRUE)
+  PROPERTIES LABELS apps TIMEOUT 120 RESOURCE_LOCK rt_programs)
 
 # The bus configuration file of iiwa-mpc --transport can.
 add_executable(test_can_bus_config test_can_bus_config.cpp)

@@ -8,11 +8,15 @@
 #   hil.Faults*  : test_hil_faults: missing kernel image, hung guest, kernel panic, a module that fails
 #                  to load, a failing step: each stops within its timeout, exits non-zero naming the
 #                  cause and leaves no qemu running
-# One qemu at a time, and RT processes inside it: RUN_SERIAL.
+# One VM at a time (RESOURCE_LOCK qemu): each qemu is one busy host thread (TCG, instruction-counted guest
+# time, so a second host core busy with an ordinary test or the two-process program tests does not change
+# what the guest measures); never beside the tests that load the whole host (the fault campaign and the
+# WCET run are RUN_SERIAL). hil.plan has the highest COST so that it starts first.
 set(HIL_TEST_DIR ${CMAKE_BINARY_DIR}/hil-test)
 add_test(NAME hil.plan
   COMMAND ${CMAKE_SOURCE_DIR}/tools/hil/run.sh --build ${CMAKE_BINARY_DIR} --out ${HIL_TEST_DIR}/plan)
-set_tests_properties(hil.plan PROPERTIES LABELS hil TIMEOUT 1200 RUN_SERIAL TRUE FIXTURES_SETUP hil_plan)
+set_tests_properties(hil.plan PROPERTIES LABELS hil TIMEOUT 1200 RESOURCE_LOCK qemu COST 10000
+  FIXTURES_SETUP hil_plan)
 
 foreach(t summary faults)
   add_executable(test_hil_${t} test_hil_${t}.cpp)
@@ -28,4 +32,4 @@ gtest_discover_tests(test_hil_summary TEST_PREFIX "hil." TEST_FILTER "HilSummary
 gtest_discover_tests(test_hil_summary TEST_PREFIX "hil." TEST_FILTER "HilRateChoice.*"
   PROPERTIES TIMEOUT 120)
 gtest_discover_tests(test_hil_faults TEST_PREFIX "hil."
-  PROPERTIES LABELS hil TIMEOUT 600 RUN_SERIAL TRUE)
+  PROPERTIES LABELS hil TIMEOUT 600 RESOURCE_LOCK qemu COST 100)

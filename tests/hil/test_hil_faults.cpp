@@ -52,9 +52,9 @@ TEST(HilFaults, MissingKernelImage) {
 }
 
 TEST(HilFaults, HungGuestIsKilledAtTheTimeoutWithItsLastConsoleLines) {
-  const HilRun r = hil("fault-hang", "--inject hang --timeout 45 --steps kernel");
+  const HilRun r = hil("fault-hang", "--inject hang --timeout 25 --steps kernel");
   EXPECT_NE(r.exit_code, 0);
-  expect_has(r, "did not finish within 45 s");
+  expect_has(r, "did not finish within 25 s");
   expect_has(r, "last console lines");
   expect_has(r, "last progress: HIL-INJECT hang");
   expect_no_qemu_left(r);
