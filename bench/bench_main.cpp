@@ -1,7 +1,9 @@
-// iiwa-bench's main: Google Benchmark's, after moving the binary's own pages onto anonymous memory
+// iiwa-bench's main: Google Benchmark's, on the binary's own pages moved onto anonymous memory
 // (rt/code_pages.hpp: on this machine kind the page-cache placement of the executable's pages moves
-// single routines by up to 2.2x between processes). `--file-code-pages` keeps the file-backed pages
-// (the comparison that shows the effect); the JSON context records which ran (`code_pages`).
+// single routines by up to 2.2x between processes). The program with its ISA paths has that done by its
+// start-up (apps/shell/src/isa_dispatch.cpp); a benchmark built once (build-native) does it here.
+// `--file-code-pages` keeps the file-backed pages (the comparison that shows the effect); the JSON
+// context records which ran (`code_pages`).
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -12,6 +14,18 @@
 #include <rt/code_pages.hpp>
 #include <rt/isa.hpp>
 
+namespace {
+
+// The code pages of a benchmark built once: moved here unless file_pages; what the context says.
+std::string move_code_pages_here(bool file_pages) {
+  if (file_pages) return "file (--file-code-pages)";
+  const rt::CodePagesResult r = rt::move_code_to_anonymous_pages();
+  if (!r.ok) std::fprintf(stderr, "iiwa-bench: warning: code pages stay file-backed: %s\n", r.detail.c_str());
+  return r.ok ? "anonymous (" + std::to_string(r.bytes) + " bytes)" : "file (move failed: " + r.detail + ")";
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::vector<char*> args;
   bool file_pages = false;
@@ -21,12 +35,11 @@ int main(int argc, char** argv) {
     else
       args.push_back(argv[i]);
   }
-  std::string code_pages = "file (--file-code-pages)";
-  if (!file_pages) {
-    const rt::CodePagesResult r = rt::move_code_to_anonymous_pages();
-    code_pages = r.ok ? "anonymous (" + std::to_string(r.bytes) + " bytes)" : "file (move failed: " + r.detail + ")";
-    if (!r.ok) std::fprintf(stderr, "iiwa-bench: warning: code pages stay file-backed: %s\n", r.detail.c_str());
-  }
+  const rt::CodePagesAtStart start = rt::code_pages_at_start();
+  const std::string code_pages =
+      !start.by_start_up() ? move_code_pages_here(file_pages)
+      : start.moved()      ? "anonymous (" + std::to_string(start.bytes) + " bytes)"
+                           : std::string(start.state) + (start.detail[0] != '\0' ? std::string(": ") + start.detail : "");
   int n = static_cast<int>(args.size());
   args.push_back(nullptr);
   benchmark::Initialize(&n, args.data());

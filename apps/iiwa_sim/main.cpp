@@ -61,6 +61,7 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const shell::ProgramTask
   j["guard"] = {{"trips", r.guard_trips}, {"limited_cycles", r.guard_limited}};
   j["plant"] = shell::plant_report(pt.sim.config, pt.sim.velocity_cutoff_hz);
   j["isa"] = rt::isa_info();
+  j["code_pages"] = rt::code_pages_at_start();
   j["safety"] = loop::safety_report(r.safety, r.safety_mode, r.safety_stopped, task.control_period_s);
   j["controller_report"] = r.controller_report;
   j["status"] = closed_loop::to_string(r.outcome);

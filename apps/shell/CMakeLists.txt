@@ -28,7 +28,9 @@ add_library(iiwa_isa_choice STATIC src/isa_choice.cpp)
 target_include_directories(iiwa_isa_choice PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(iiwa_isa_choice PRIVATE iiwa_loop)  # shell/exit_code.hpp includes loop/report.hpp
 target_compile_options(iiwa_isa_choice PRIVATE -march=x86-64 -mtune=generic)
-add_library(iiwa_isa_dispatch STATIC src/isa_dispatch.cpp)
+# The dispatcher moves the code pages before either path runs: its own copy of rt's code_pages.cpp, outside the paths.
+add_library(iiwa_isa_dispatch STATIC src/isa_dispatch.cpp ${CMAKE_SOURCE_DIR}/rt/src/code_pages.cpp)
+target_include_directories(iiwa_isa_dispatch PRIVATE ${CMAKE_SOURCE_DIR}/rt/include)
 target_link_libraries(iiwa_isa_dispatch PRIVATE iiwa_isa_choice iiwa_loop)
 target_compile_options(iiwa_isa_dispatch PRIVATE -march=x86-64 -mtune=generic)
 target_compile_definitions(iiwa_isa_dispatch PRIVATE IIWA_VERSION="${PROJECT_VERSION}")

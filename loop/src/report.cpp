@@ -95,6 +95,7 @@ void to_json(nlohmann::json& j, const LoopReport& r) {
   j["stop_reason"] = to_string(r.stop);
   j["rt"] = r.rt;
   j["isa"] = rt::isa_info();
+  j["code_pages"] = rt::code_pages_at_start();
   j["warmup_cycles"] = m.warmup_cycles();
   j["page_faults"] = {{"minor", us.minor_faults},
                       {"major", us.major_faults},

@@ -11,6 +11,9 @@
 #include <cstdio>
 #include <cstring>
 
+// Absent (null) in a program built once.
+extern "C" IiwaCodePagesRecord iiwa_code_pages_record __attribute__((weak));
+
 namespace rt {
 
 namespace {
@@ -113,6 +116,29 @@ CodePagesResult move_code_to_anonymous_pages() noexcept {
   }
   r.ok = true;
   return r;
+}
+
+bool CodePagesAtStart::moved() const noexcept { return bytes > 0 && detail[0] == '\0'; }
+bool CodePagesAtStart::by_start_up() const noexcept { return &iiwa_code_pages_record != nullptr; }
+
+CodePagesAtStart code_pages_at_start() noexcept {
+  if (&iiwa_code_pages_record == nullptr) return {"file (built once)", 0, 0, ""};
+  const IiwaCodePagesRecord& r = iiwa_code_pages_record;
+  static constexpr const char* kStates[] = {"file (--file-code-pages)", "anonymous", "file (move failed)"};
+  return {kStates[r.state >= 0 && r.state <= 2 ? r.state : 2], r.bytes, r.mappings, r.detail};
+}
+
+bool move_code_at_start(bool keep_file_pages) noexcept {
+  if (&iiwa_code_pages_record == nullptr) return false;
+  IiwaCodePagesRecord& rec = iiwa_code_pages_record;
+  rec = {};
+  if (keep_file_pages) return true;
+  const CodePagesResult r = move_code_to_anonymous_pages();
+  rec.state = r.ok ? 1 : 2;
+  rec.bytes = r.bytes;
+  rec.mappings = r.mappings;
+  std::snprintf(rec.detail, sizeof rec.detail, "%s", r.detail.c_str());
+  return r.ok;
 }
 
 }  // namespace rt

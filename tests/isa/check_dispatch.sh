@@ -2,7 +2,8 @@
 # The programs that carry their ISA paths (cmake/isa_paths.cmake) as a user starts them: --version names
 # both paths and the one this CPU gets; --isa avx2 forces it (and the report says so); --isa without a
 # value, or with a name that is not a path, exits 2 naming the problem; both paths' code is in the binary
-# and the avx512 path's fused node pass uses 512-bit registers while the avx2 path's does not.
+# and the avx512 path's fused node pass uses 512-bit registers while the avx2 path's does not; the start-up
+# moves the code onto anonymous pages unless started with --file-code-pages (the report says which).
 # Usage: check_dispatch.sh BIN_DIR WORK_DIR TASK_FILE
 set -euo pipefail
 bin=$1 work=$2 task=$3
@@ -41,6 +42,12 @@ done
 report_isa() { /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1]))["isa"]; print(j["path"], j["selection"])' "$1"; }
 [[ "$(report_isa "$work/auto.json")" == "$best auto" ]] || problems+=("iiwa-sim report isa: $(report_isa "$work/auto.json")")
 [[ "$(report_isa "$work/avx2.json")" == "avx2 forced" ]] || problems+=("iiwa-sim --isa avx2 report isa: $(report_isa "$work/avx2.json")")
+# The start-up moved the code onto anonymous pages (every mapping of the executable), unless told not to.
+"$bin/iiwa-sim" --file-code-pages --config "$task" --duration 0.05 --json "$work/file.json" >/dev/null
+report_pages() { /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1]))["code_pages"]; print(j["state"], j["mappings"] > 0, j["bytes"] > 1 << 20, repr(j["detail"]))' "$1"; }
+[[ "$(report_pages "$work/auto.json")" == "anonymous True True ''" ]] || problems+=("iiwa-sim report code_pages: $(report_pages "$work/auto.json")")
+[[ "$(report_pages "$work/file.json")" == "file (--file-code-pages) False False ''" ]] ||
+  problems+=("iiwa-sim --file-code-pages report code_pages: $(report_pages "$work/file.json")")
 if [[ ${#problems[@]} -gt 0 ]]; then
   printf 'FAILED: %s\n' "${problems[@]}"
   exit 1

@@ -51,3 +51,12 @@ TEST(CodePages, MovesEveryMappingOfTheExecutable) {
   EXPECT_FALSE(again.ok);
   EXPECT_NE(again.detail.find("no mapping"), std::string::npos) << again.detail;
 }
+
+// A test is built once: no start-up moved its pages, and the report says so.
+TEST(CodePages, AProgramBuiltOnceReportsNoStartUpMove) {
+  const rt::CodePagesAtStart s = rt::code_pages_at_start();
+  EXPECT_FALSE(s.by_start_up());
+  EXPECT_FALSE(s.moved());
+  EXPECT_STREQ(s.state, "file (built once)");
+  EXPECT_FALSE(rt::move_code_at_start(false));  // only the ISA dispatcher records a start-up move
+}

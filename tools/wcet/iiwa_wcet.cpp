@@ -165,6 +165,7 @@ json run_json(const Options& o, const control::TaskConfig& task, const rt::RtSet
   json j;
   j["tool"] = "iiwa-wcet";
   j["isa"] = rt::isa_info();
+  j["code_pages"] = rt::code_pages_at_start();
   j["horizon"] = o.horizon;
   j["samples"] = o.samples;
   j["warmup"] = o.warmup;

@@ -4,7 +4,14 @@
 // here runs in the loop.
 //
 //   --isa auto|avx2|avx512   the path (default auto: the best one this CPU has); taken out of argv
+//   --file-code-pages        keep the executable's pages file-backed; taken out of argv. Without it the
+//                            pages are first moved onto anonymous (huge) pages (rt/code_pages.hpp: the page
+//                            cache's placement of them changes the code's speed), before any constructor
+//                            or thread of the path runs; a failed move is a warning (the program runs on
+//                            the file pages)
 //   --version                the program, its version, its paths and the one this CPU gets; exit 0
+#include <rt/code_pages.hpp>
+
 #include <cstdio>
 #include <cstring>
 
@@ -24,6 +31,8 @@ extern const InitFn __start_iiwa_init_avx2[] __attribute__((weak));
 extern const InitFn __stop_iiwa_init_avx2[] __attribute__((weak));
 // Read by rt::isa_info() (rt/isa.hpp): "auto" or "forced".
 const char* iiwa_isa_selection = nullptr;
+// Written by rt::move_code_at_start(), read by rt::code_pages_at_start() (rt/code_pages.hpp).
+IiwaCodePagesRecord iiwa_code_pages_record = {};
 }
 
 namespace {
@@ -72,6 +81,21 @@ bool has_version_option(int argc, char** argv) {
   return false;
 }
 
+// Takes every `flag` out of argv; true when there was one.
+bool take_flag(int& argc, char** argv, const char* flag) {
+  bool found = false;
+  for (int i = 1; i < argc;) {
+    if (std::strcmp(argv[i], flag) != 0) {
+      ++i;
+      continue;
+    }
+    for (int j = i; j < argc; ++j) argv[j] = argv[j + 1];
+    --argc;
+    found = true;
+  }
+  return found;
+}
+
 void print_version(const char* program, const shell::IsaPathSpec* paths, int chosen, const char* selection) {
   std::printf("%s %s (built with GCC %s)\nisa paths:", program, IIWA_VERSION, __VERSION__);
   for (int i = 0; i < kPaths; ++i) std::printf(" %s (-march=%s)", paths[i].name, paths[i].march);
@@ -113,6 +137,8 @@ int main(int argc, char** argv, char** envp) {
     print_version(program, paths, choice.path, iiwa_isa_selection);
     return shell::code(shell::ExitCode::Ok);
   }
+  if (!rt::move_code_at_start(take_flag(argc, argv, "--file-code-pages")))
+    std::fprintf(stderr, "%s: warning: code pages stay file-backed: %s\n", program, rt::code_pages_at_start().detail);
   const PathCode& run = code[choice.path];
   for (const InitFn* f = run.init_begin; f != run.init_end; ++f) (*f)(argc, argv, envp);
   return run.main(argc, argv, envp);

@@ -13,6 +13,15 @@
 #include <cstddef>
 #include <string>
 
+// The start-up's record (rt::move_code_at_start writes it, rt::code_pages_at_start reads it), defined by
+// the ISA dispatcher (apps/shell/src/isa_dispatch.cpp) outside the paths, so that both paths read one.
+struct IiwaCodePagesRecord {
+  int state;  // 0 not moved (--file-code-pages), 1 moved, 2 the move failed
+  unsigned long bytes;
+  int mappings;
+  char detail[192];
+};
+
 namespace rt {
 
 struct CodePagesResult {
@@ -27,5 +36,22 @@ struct CodePagesResult {
 // writing the executable's data while it is copied would lose the write. On failure the mappings not yet
 // moved stay file-backed (the program runs on, as before) and `detail` names the step.
 CodePagesResult move_code_to_anonymous_pages() noexcept;
+
+// What the program's start-up did with those pages, for its report. A program that carries its ISA paths
+// moves them in `main` (apps/shell/src/isa_dispatch.cpp), before any constructor or thread of its path
+// runs, unless started with --file-code-pages; a program built once (a test, a sanitizer build) does not.
+struct CodePagesAtStart {
+  const char* state;   // "anonymous" | "file (--file-code-pages)" | "file (move failed)" | "file (built once)"
+  std::size_t bytes;   // moved
+  int mappings;        // moved
+  const char* detail;  // the failed step and errno text, else ""
+  bool moved() const noexcept;
+  bool by_start_up() const noexcept;  // false: a program built once (no start-up move)
+};
+CodePagesAtStart code_pages_at_start() noexcept;
+
+// The start-up's move (or not, keep_file_pages), recorded for code_pages_at_start(). Only the ISA
+// dispatcher calls it, first thing in `main`; false when the move failed (the program runs on file pages).
+bool move_code_at_start(bool keep_file_pages) noexcept;
 
 }  // namespace rt

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rt/code_pages.hpp"
 #include "rt/isa.hpp"
 #include "rt/setup.hpp"
 
@@ -12,6 +13,11 @@ namespace rt {
 // {"path": "avx512" | "avx2" | ..., "selection": "auto" | "forced" | "single"}: which ISA path ran.
 inline void to_json(nlohmann::json& j, const IsaInfo& i) {
   j = nlohmann::json{{"path", i.path}, {"selection", i.selection}};
+}
+
+// {"state": "anonymous" | "file (...)", "bytes", "mappings", "detail"}: where the executable's pages run from.
+inline void to_json(nlohmann::json& j, const CodePagesAtStart& c) {
+  j = nlohmann::json{{"state", c.state}, {"bytes", c.bytes}, {"mappings", c.mappings}, {"detail", c.detail}};
 }
 
 inline void to_json(nlohmann::json& j, const RtStep& s) {
