@@ -31,9 +31,9 @@ test-quick: deps build
 	@$(call RUN_CTEST,--output-on-failure -j $(JOBS) -LE hil)
 
 # The test suite under ASan + UBSan (build-asan/) and under TSan (build-tsan/: the threaded and
-# multi-process parts: the log thread and the SPSC ring, the loop, the two programs over UDP). The
-# VM tests (label hil) boot the static deployable binaries and are not part of these. gcc's sanitizers,
-# the Release flags (-O3) plus -g.
+# multi-process parts: the log thread and the SPSC ring, the loop, the node worker of --threads 2, the two
+# programs over UDP). The VM tests (label hil) boot the static deployable binaries and are not part of
+# these. gcc's sanitizers, the Release flags (-O3) plus -g.
 # As for TSan below: every process's ASan/UBSan/LSan report goes to build-asan/asan-reports/ and fails the
 # target; the tests that judge wall-clock timing (compute budgets, two programs at 1 kHz over UDP, the fault
 # campaign) run but are judged on reports only: the instrumented MPC is an order of magnitude slower (its
@@ -56,7 +56,8 @@ test-asan: deps
 # they run), FRI and CAN; only those targets are built (the dynamics and solver have no threads).
 TSAN_TARGETS = test_rt test_loop_cycle test_fault_hooks test_fri_client_session test_fri_codec test_fri_exchange \
   test_fri_framing test_fri_fuzz test_fri_golden test_fri_kuka_client test_fri_robot_session test_fri_udp \
-  test_can_protocol test_can_bus test_apps_cli test_apps_fri iiwa-mpc iiwa-mpc-bringup iiwa-robot-sim iiwa-drive-sim iiwa-fault-proxy
+  test_can_protocol test_can_bus test_apps_cli test_apps_fri test_mpc_threads iiwa-mpc iiwa-mpc-bringup iiwa-robot-sim \
+  iiwa-drive-sim iiwa-fault-proxy
 # Every process's TSan report goes to build-tsan/tsan-reports/ (the two-process tests' programs too), and
 # any report fails the target. Under TSan the MPC runs 5-15x slower (compute p99 627 us at N = 30), so the
 # tests that judge the 1 kHz loop's timing or tracking (two programs over UDP at 1 kHz, a real 1 kHz loop)
@@ -67,7 +68,7 @@ test-tsan: deps
 	@cmake -S . -B build-tsan -DIIWA_ISA=$(ISA) -DIIWA_SANITIZE=thread $(CMAKE_ARGS) >/dev/null
 	@cmake --build build-tsan -j $(JOBS) --target $(TSAN_TARGETS)
 	@rm -rf build-tsan/tsan-reports && mkdir -p build-tsan/tsan-reports
-	@cd build-tsan && TSAN_OPTIONS=$(TSAN_OPTS) ctest --output-on-failure -j $(JOBS) -R '^(rt|loop|apps|fri|can)\.' -E '$(TSAN_REALTIME_TESTS)'
+	@cd build-tsan && TSAN_OPTIONS=$(TSAN_OPTS) ctest --output-on-failure -j $(JOBS) -R '^(rt|loop|apps|fri|can|MpcThreads)\.' -E '$(TSAN_REALTIME_TESTS)'
 	@cd build-tsan && TSAN_OPTIONS=$(TSAN_OPTS) ctest -j $(JOBS) -R '$(TSAN_REALTIME_TESTS)' >tsan-reports/realtime-tests.log 2>&1; \
 	  echo "real-time tests under TSan (judged on TSan reports only): $$(grep -E 'tests passed' tsan-reports/realtime-tests.log)"
 	@if ls build-tsan/tsan-reports/tsan.* >/dev/null 2>&1; then cat build-tsan/tsan-reports/tsan.*; \

@@ -33,7 +33,9 @@ std::int64_t NodeWorker::now_ns() noexcept {
 
 NodeWorker::~NodeWorker() { stop(); }
 
-// The start-up handshake (a mutex and a condition variable, once) carries the set-up's result back.
+// The start-up handshake (a mutex and a condition variable, once) carries the set-up's result back. They
+// live on start()'s stack: the thread notifies while it holds the mutex, so start() cannot see `ready`,
+// return and destroy them while the thread is still inside notify_one().
 bool NodeWorker::start(const ThreadSetup& setup, std::string& error) {
   if (running()) {
     error = "the node worker is already running";
@@ -54,8 +56,8 @@ bool NodeWorker::start(const ThreadSetup& setup, std::string& error) {
       ready = true;
       ok = good;
       setup_error = e;
+      cv.notify_one();
     }
-    cv.notify_one();
     if (good) spin(seen);
   });
   std::unique_lock<std::mutex> lock(m);
