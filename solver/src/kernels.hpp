@@ -236,9 +236,10 @@ inline bool all_bounded(const double* x, double huge) noexcept {
   tr[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
   tr[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
-// Block (bi, bj) (rows bi.., columns bj..) of assemble_value_function's V (without mu), added into sum.
+// Block (bi, bj) (rows bi.., columns bj..) of assemble_value_function's V (without mu), column c added into
+// sum[c] (four independent sums: no chain of dependent additions through the whole matrix).
 [[gnu::always_inline]] inline void value_block(const double* l, const double* p, const double* r, int bi, int bj,
-                                               __m256d vdt, __m256d vdt2, double* v, __m256d& sum) noexcept {
+                                               __m256d vdt, __m256d vdt2, double* v, __m256d (&sum)[4]) noexcept {
   __m256d tr[4];
   transposed_block(r, bi, bj, tr);
   const bool rv = bi >= 8, cv = bj >= 8;
@@ -260,7 +261,7 @@ inline bool all_bounded(const double* x, double huge) noexcept {
       x = _mm256_fmadd_pd(vdt2, qq, x);
     }
     _mm256_storeu_pd(v + off, x);
-    sum = _mm256_add_pd(sum, x);
+    sum[c] = _mm256_add_pd(sum[c], x);
   }
 }
 #endif
@@ -276,7 +277,7 @@ inline double assemble_value_function(const MatrixP& Lxx, const MatrixP& P, cons
   const double* l = Lxx.data();
   double* v = V.data();
   const __m256d vdt = _mm256_set1_pd(dt), vdt2 = _mm256_set1_pd(dt * dt);
-  __m256d sum = _mm256_setzero_pd();
+  __m256d sum[4] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
 #pragma GCC unroll 4
   for (int bj = 0; bj < kNp; bj += 4) {
 #pragma GCC unroll 4
@@ -288,7 +289,7 @@ inline double assemble_value_function(const MatrixP& Lxx, const MatrixP& P, cons
     v[(i + kVOff) * kNp + i + kVOff] += mu;
   }
   alignas(32) double s4[4];
-  _mm256_store_pd(s4, sum);
+  _mm256_store_pd(s4, _mm256_add_pd(_mm256_add_pd(sum[0], sum[1]), _mm256_add_pd(sum[2], sum[3])));
   return s4[0] + s4[1] + s4[2] + s4[3] + 14.0 * mu;
 #else
   V.topLeftCorner<8, 8>() = Lxx.topLeftCorner<8, 8>() + P.topLeftCorner<8, 8>();
