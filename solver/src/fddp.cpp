@@ -65,8 +65,15 @@ inline bool regularisation_can_rise(double mu, const SolverOptions& o) noexcept 
 }
 
 // While infeasible: the gradient at the end of the gap, V_x += V_xx f, and the gap's expected-improvement
-// terms V_x . f, f . V_xx f (Vf = V_xx f is kept for the line search).
+// terms V_x . f, f . V_xx f (Vf = V_xx f is kept for the line search). A closed gap (f = 0, as at most nodes
+// of a shifted warm start) adds nothing.
 inline void add_gap_terms(const VectorP& f, const MatrixP& V, VectorP& Vf, VectorP& v, ImprovementTerms& e) noexcept {
+  if ((f.array() == 0.0).all()) {
+    Vf.setZero();
+    e.Vx_f = 0.0;
+    e.f_Vxx_f = 0.0;
+    return;
+  }
   Vf.noalias() = V.lazyProduct(f);
   v += Vf;
   e.Vx_f = v.dot(f);
@@ -622,6 +629,7 @@ bool FddpSolver::rollout(double alpha, bool linearise) noexcept {
   if (partial) w.relin_start = (win_begin + relin) % N;
 
   double cost = 0.0;
+  w.dv_try = 0.0;
   const VectorX* xnext = &w.problem.x0;
   for (int t = 0; t < N; ++t) {
     const auto i = static_cast<std::size_t>(t);
@@ -640,6 +648,7 @@ bool FddpSolver::rollout(double alpha, bool linearise) noexcept {
   VectorX& xN = xt[static_cast<std::size_t>(N)];
   xN = *xnext;
   if (!w.is_feasible && alpha != 1.0) close_gap(N, alpha, xN);
+  if (!w.is_feasible) w.dv_try += w.fVxx[static_cast<std::size_t>(N)].dot(padded(xN - w.xs[w.cur][static_cast<std::size_t>(N)]));
   cost += terminal_calc(robot_, w.problem.nodes[static_cast<std::size_t>(N)], xN);
   if (!(cost < kHuge)) return false;
   w.cost_try = cost;
@@ -665,6 +674,7 @@ void FddpSolver::trial_point(int t, double alpha, const VectorX& xnext) noexcept
   x = xnext;
   if (!w.is_feasible && alpha != 1.0) close_gap(t, alpha, x);
   const VectorP dx = padded(x - w.xs[w.cur][i]);
+  if (!w.is_feasible) w.dv_try += w.fVxx[i].dot(dx);
   VectorU& u = w.us[trial][i];
   u = w.us[w.cur][i] - (w.direction_ready ? alpha : 0.0) * pol.k[i];  // k = 0 without a prepared direction
   u.noalias() -= pol.Kt[i].transpose().lazyProduct(dx);
@@ -698,18 +708,11 @@ double FddpSolver::trial_node(int t, bool exact, bool keep) noexcept {
   return running_calc(robot_, c, dt, x, u, w.xnext[trial][i]);
 }
 
-// expectedImprovement: the gap terms of the trial, dv = -[infeasible] sum_k V_xx,k f_k . (x_k - x^_k).
+// expectedImprovement: the gap terms of the trial, dv = -[infeasible] sum_k V_xx,k f_k . (x_k - x^_k), which
+// the rollout summed as it went (dv_try, the same terms with x^_k - x_k).
 void FddpSolver::expected_improvement(double& d1, double& d2) const noexcept {
   const FddpWorkspace& w = *ws_;
-  double dv = 0.0;
-  if (!w.is_feasible) {
-    const auto& xs = w.xs[w.cur];
-    const auto& xt = w.xs[1 - w.cur];
-    for (int k = 0; k <= w.problem.N; ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      dv -= w.fVxx[i].dot(padded(xs[i] - xt[i]));
-    }
-  }
+  const double dv = w.is_feasible ? 0.0 : w.dv_try;
   d1 = w.dg + dv;
   d2 = w.dq - 2.0 * dv;
 }

@@ -101,6 +101,7 @@ struct FddpWorkspace {
   double cost = 0.0, cost_try = 0.0;
   double preg = 0.0;
   double dg = 0.0, dq = 0.0;  // updateExpectedImprovement terms
+  double dv_try = 0.0;        // the last rollout's sum of V_xx,k f_k . (x^_k - x_k) (expected_improvement)
   double stop = 0.0, steplength = 0.0, gap_norm = 0.0;
   bool is_feasible = false, was_feasible = false;
   bool box = false;
