@@ -58,9 +58,9 @@ std::string emit_aba_derivatives(const EmitContext& ctx) {
                               "lane_passes.hpp",
                               "void aba_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq,\n"
                               "                     MatrixQ& dddq_dv, MatrixQ& Minv) noexcept",
-                              [](CodeWriter& w) {
+                              [&](CodeWriter& w) {
                                 w.line("detail::LanePass d;");
-                                passes::forward_dynamics_derivatives(w, "ddq", "dddq_dq", "dddq_dv", "Minv");
+                                passes::forward_dynamics_derivatives(w, "ddq", "dddq_dq", "dddq_dv", "Minv", {}, ctx.lane_width >= 8);
                               });
 }
 

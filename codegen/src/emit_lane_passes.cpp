@@ -131,6 +131,7 @@ void emit_struct(CodeWriter& w) {
   w.line("lanes::Spatial h[kPacks];              // composite momenta");
   w.line("lanes::Spatial F[kPacks];              // body forces; after the joint accelerations: composite forces");
   w.line("lanes::Spatial m[kPacks];              // Yc s: the columns of M in force form");
+  w.line("lanes::Spatial pv[kPacks];             // Vc s - s x* h (velocity_partials)");
   w.close("};");
   w.line();
 }
@@ -326,27 +327,26 @@ void emit_joint_accelerations(CodeWriter& w, const LaneTree& t) {
   w.line();
 }
 
-// d tau/dq and d tau/dv as columns of packs, from the composite quantities (emit_derivatives.cpp).
-void emit_torque_partials(CodeWriter& w, const LaneTree& t) {
+// Whether column j of a pairing matrix has a row r that is a strict ancestor of j.
+bool any_upper(const LaneTree& t, int j) {
+  for (int r = 0; r < t.size(); ++r)
+    if (tree_case(t, r, j) == 1) return true;
+  return false;
+}
+
+// d tau/dv (columns of packs) from the composite quantities; pv kept in d for position_partials. It does not
+// depend on the joint accelerations: forward_dynamics_derivatives runs it while M is being factorised.
+void emit_velocity_partials(CodeWriter& w, const LaneTree& t) {
   const int n = t.size(), P = packs(t);
-  w.line("// d tau/dq and d tau/dv (columns of packs) from the composite quantities, F composite (emit_derivatives.cpp):");
-  w.line("//   r in the subtree of j:  dq_rj = sd_j . pv_r + alpha_j . m_r,   dv_rj = s_j . pv_r + 2 sd_j . m_r,");
-  w.line("//   r a strict ancestor:     dq_rj = s_r . wq_j,                    dv_rj = s_r . wv_j,");
-  w.line("// alpha_i = -(s_i x acc_p + sd_i x vel_p) = -(s_i x acc_i + sd_i x vel_i) (the terms of joint i cancel:");
-  w.line("// s x sd + sd x s = 0), pv = Vc s - s x* h, wq = s x* F + sd x* h + Vc sd + Yc alpha,");
-  w.line("// wv = s x* h + Vc s + 2 Yc sd, m = Yc s (set by mass_matrix when with_m is false).");
-  w.open("RBD_INLINE void torque_partials(LanePass& d, bool with_m, lanes::Pack (&dq)[kNv][kPacks], lanes::Pack (&dv)[kNv][kPacks]) noexcept");
-  w.line("lanes::Spatial alpha[kPacks], pv[kPacks], wq[kPacks], wv[kPacks];");
+  w.open("RBD_INLINE void velocity_partials(LanePass& d, bool with_m, lanes::Pack (&dv)[kNv][kPacks]) noexcept");
+  w.line("lanes::Spatial wv[kPacks];");
   for (int k = 0; k < P; ++k) {
     const std::string K = idx(k);
     w.open("");
     w.line("const lanes::Spatial& s = d.s[" + K + "];");
     w.line("if (with_m) d.m[" + K + "] = d.Yc[" + K + "] * s;");
-    w.line("alpha[" + K + "] = -(lanes::cross_motion(s, d.acc[" + K + "]) + lanes::cross_motion(d.sd[" + K + "], d.vel[" + K + "]));");
     w.line("const lanes::Spatial Vs = d.Vc[" + K + "] * s, sh = lanes::cross_force(s, d.h[" + K + "]);");
-    w.line("pv[" + K + "] = Vs - sh;");
-    w.line("wq[" + K + "] = lanes::cross_force(s, d.F[" + K + "]) + lanes::cross_force(d.sd[" + K + "], d.h[" + K + "]) + d.Vc[" + K +
-           "] * d.sd[" + K + "] + d.Yc[" + K + "] * alpha[" + K + "];");
+    w.line("d.pv[" + K + "] = Vs - sh;");
     w.line("wv[" + K + "] = sh + Vs + d.Yc[" + K + "] * d.sd[" + K + "] * 2.0;");
     w.close();
   }
@@ -354,18 +354,64 @@ void emit_torque_partials(CodeWriter& w, const LaneTree& t) {
     const std::string J = idx(j);
     w.open("");
     w.line(body_label(t, j) + ": column " + J);
-    w.line("const lanes::Row<6> sj = lanes::row(d.s, " + J + "), sdj = lanes::row(d.sd, " + J + "), aj = lanes::row(alpha, " + J + ");");
-    bool any_upper = false;
-    for (int r = 0; r < n; ++r) any_upper = any_upper || tree_case(t, r, j) == 1;
-    if (any_upper) w.line("const lanes::Row<6> wqj = lanes::row(wq, " + J + "), wvj = lanes::row(wv, " + J + ");");
+    w.line("const lanes::Row<6> sj = lanes::row(d.s, " + J + "), sdj = lanes::row(d.sd, " + J + ");");
+    if (any_upper(t, j)) w.line("const lanes::Row<6> wvj = lanes::row(wv, " + J + ");");
     for (int k = 0; k < P; ++k) {
       const std::string K = idx(k);
       const auto c = column_cases(t, j, k, [&](int r, int jj) { return tree_case(t, r, jj); });
-      w.line("dq[" + J + "][" + K + "] = " + case_select(c, {"lanes::pair(sdj, pv[" + K + "]) + lanes::pair(aj, d.m[" + K + "])", "lanes::pair(wqj, d.s[" + K + "])"}) + ";");
-      w.line("dv[" + J + "][" + K + "] = " + case_select(c, {"lanes::pair(sj, pv[" + K + "]) + 2.0 * lanes::pair(sdj, d.m[" + K + "])", "lanes::pair(wvj, d.s[" + K + "])"}) + ";");
+      w.line("dv[" + J + "][" + K + "] = " + case_select(c, {"lanes::pair(sj, d.pv[" + K + "]) + 2.0 * lanes::pair(sdj, d.m[" + K + "])", "lanes::pair(wvj, d.s[" + K + "])"}) + ";");
     }
     w.close();
   }
+  w.close();
+  w.line();
+}
+
+// d tau/dq (columns of packs) at the accelerations and composite forces in d, after velocity_partials.
+void emit_position_partials(CodeWriter& w, const LaneTree& t) {
+  const int n = t.size(), P = packs(t);
+  w.open("RBD_INLINE void position_partials(const LanePass& d, lanes::Pack (&dq)[kNv][kPacks]) noexcept");
+  w.line("lanes::Spatial alpha[kPacks], wq[kPacks];");
+  for (int k = 0; k < P; ++k) {
+    const std::string K = idx(k);
+    w.open("");
+    w.line("const lanes::Spatial& s = d.s[" + K + "];");
+    w.line("alpha[" + K + "] = -(lanes::cross_motion(s, d.acc[" + K + "]) + lanes::cross_motion(d.sd[" + K + "], d.vel[" + K + "]));");
+    w.line("wq[" + K + "] = lanes::cross_force(s, d.F[" + K + "]) + lanes::cross_force(d.sd[" + K + "], d.h[" + K + "]) + d.Vc[" + K +
+           "] * d.sd[" + K + "] + d.Yc[" + K + "] * alpha[" + K + "];");
+    w.close();
+  }
+  for (int j = 0; j < n; ++j) {
+    const std::string J = idx(j);
+    w.open("");
+    w.line(body_label(t, j) + ": column " + J);
+    w.line("const lanes::Row<6> sdj = lanes::row(d.sd, " + J + "), aj = lanes::row(alpha, " + J + ");");
+    if (any_upper(t, j)) w.line("const lanes::Row<6> wqj = lanes::row(wq, " + J + ");");
+    for (int k = 0; k < P; ++k) {
+      const std::string K = idx(k);
+      const auto c = column_cases(t, j, k, [&](int r, int jj) { return tree_case(t, r, jj); });
+      w.line("dq[" + J + "][" + K + "] = " + case_select(c, {"lanes::pair(sdj, d.pv[" + K + "]) + lanes::pair(aj, d.m[" + K + "])", "lanes::pair(wqj, d.s[" + K + "])"}) + ";");
+    }
+    w.close();
+  }
+  w.close();
+  w.line();
+}
+
+// d tau/dq and d tau/dv as columns of packs, from the composite quantities (emit_derivatives.cpp).
+void emit_torque_partials(CodeWriter& w, const LaneTree& t) {
+  w.line("// d tau/dq and d tau/dv (columns of packs) from the composite quantities, F composite (emit_derivatives.cpp):");
+  w.line("//   r in the subtree of j:  dq_rj = sd_j . pv_r + alpha_j . m_r,   dv_rj = s_j . pv_r + 2 sd_j . m_r,");
+  w.line("//   r a strict ancestor:     dq_rj = s_r . wq_j,                    dv_rj = s_r . wv_j,");
+  w.line("// alpha_i = -(s_i x acc_p + sd_i x vel_p) = -(s_i x acc_i + sd_i x vel_i) (the terms of joint i cancel:");
+  w.line("// s x sd + sd x s = 0), pv = Vc s - s x* h, wq = s x* F + sd x* h + Vc sd + Yc alpha,");
+  w.line("// wv = s x* h + Vc s + 2 Yc sd, m = Yc s (set by mass_matrix when with_m is false).");
+  w.line("// velocity_partials (d tau/dv, pv) needs no accelerations, position_partials (d tau/dq) does.");
+  emit_velocity_partials(w, t);
+  emit_position_partials(w, t);
+  w.open("RBD_INLINE void torque_partials(LanePass& d, bool with_m, lanes::Pack (&dq)[kNv][kPacks], lanes::Pack (&dv)[kNv][kPacks]) noexcept");
+  w.line("velocity_partials(d, with_m, dv);");
+  w.line("position_partials(d, dq);");
   w.close();
   w.line();
 }
@@ -518,7 +564,7 @@ void emit_ee_terms(CodeWriter& w, const LaneTree& t, int b) {
 
 namespace passes {
 void forward_dynamics_derivatives(CodeWriter& w, const std::string& ddq, const std::string& dq, const std::string& dv,
-                                  const std::string& Minv) {
+                                  const std::string& Minv, const std::function<void(CodeWriter&)>& independent, bool overlap) {
   w.line("// zero-acceleration pass: M, nle; ddq = M^-1 (tau - nle); then d tau/dq, d tau/dv at (q, v, ddq)");
   w.line("detail::forward_pass(q, v, d);");
   w.line("MatrixQ M;");
@@ -526,14 +572,21 @@ void forward_dynamics_derivatives(CodeWriter& w, const std::string& ddq, const s
   w.line("detail::mass_matrix(d, M);");
   w.line("detail::bias_torques(d, nle);");
   w.line("detail::invert_inertia(M, " + Minv + ");");
+  w.line("rbd::lanes::Pack dtau_dq[kNv][detail::kPacks], dtau_dv[kNv][detail::kPacks];");
+  if (overlap) {
+    w.line("// what needs no joint accelerations next, so that it runs during the factorisation's chain of divisions");
+    w.line("detail::velocity_partials(d, false, dtau_dv);");
+    if (independent) independent(w);
+  }
   w.line(ddq + ".noalias() = " + Minv + " * (tau - nle);");
   w.line("detail::add_joint_accelerations(d, " + ddq + ");");
-  w.line("rbd::lanes::Pack dtau_dq[kNv][detail::kPacks], dtau_dv[kNv][detail::kPacks];");
-  w.line("detail::torque_partials(d, false, dtau_dq, dtau_dv);");
+  if (!overlap) w.line("detail::velocity_partials(d, false, dtau_dv);");
+  w.line("detail::position_partials(d, dtau_dq);");
   w.line("// d ddq/dq = -M^-1 d tau/dq, d ddq/dv = -M^-1 d tau/dv");
   w.line("rbd::lanes::Pack Mi[kNv][detail::kPacks];");
-  w.line("for (int k = 0; k < kNv; ++k) rbd::lanes::load(Mi[k], &" + Minv + "(0, k), kNv);");
+  w.line("for (int c = 0; c < kNv; ++c) rbd::lanes::load(Mi[c], &" + Minv + "(0, c), kNv);");
   w.line("rbd::lanes::negated_products(Mi, dtau_dq, dtau_dv, " + dq + ".data(), " + dv + ".data());");
+  if (!overlap && independent) independent(w);
 }
 }  // namespace passes
 

@@ -9,9 +9,8 @@ namespace codegen {
 
 namespace {
 
-void node_body(CodeWriter& w, const KinematicTree& t) {
-  w.line("detail::LanePass d;");
-  passes::forward_dynamics_derivatives(w, "out.ddq", "out.dddq_dq", "out.dddq_dv", "out.Minv");
+// The gravity and end-effector terms: they read the forward pass alone.
+void gravity_and_ee(CodeWriter& w, const KinematicTree& t) {
   w.line("detail::gravity_terms(d, out.g, out.dg_dq);");
   w.line("// end effector: the placement of kinematics.cpp on the same poses, the Jacobian and velocity partials");
   w.line("// from the lanes' joint axes and twists");
@@ -28,6 +27,12 @@ void node_body(CodeWriter& w, const KinematicTree& t) {
   }
 }
 
+void node_body(CodeWriter& w, const EmitContext& ctx) {
+  w.line("detail::LanePass d;");
+  passes::forward_dynamics_derivatives(w, "out.ddq", "out.dddq_dq", "out.dddq_dv", "out.Minv",
+                                       [&](CodeWriter& cw) { gravity_and_ee(cw, ctx.tree); }, ctx.lane_width >= 8);
+}
+
 }  // namespace
 
 std::string emit_node(const EmitContext& ctx) {
@@ -35,7 +40,7 @@ std::string emit_node(const EmitContext& ctx) {
       ctx, "One shooting node from one kinematic pass: dynamics, gravity and end-effector terms with their derivatives.",
       "lane_passes.hpp",
       "void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, const NodeOutputs& out) noexcept",
-      [&](CodeWriter& w) { node_body(w, ctx.tree); });
+      [&](CodeWriter& w) { node_body(w, ctx); });
 }
 
 }  // namespace codegen
