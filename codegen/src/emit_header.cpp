@@ -206,6 +206,56 @@ void header_node(CodeWriter& w, const KinematicTree& t) {
   w.line();
 }
 
+// The robot as one type, for code generic over the robot: `Model` names the namespace's sizes, constants
+// and routines (a namespace cannot be a template argument; solver::GeneratedRobot<ns::Model> is the
+// solver's RobotModel on it). Each routine forwards to the free function of the same name.
+void header_model(CodeWriter& w, const EmitContext& ctx) {
+  const std::string ns = "::" + ctx.ns + "::";
+  w.line("// ---- the robot as one type (for code generic over the robot) ----");
+  w.line("// Model: this namespace's sizes, constants and routines as static members, e.g. solver::GeneratedRobot<" +
+         ctx.ns + "::Model>");
+  w.line("// (the solver's RobotModel adapter, solver/generated_robot.hpp). Every routine forwards to the free one.");
+  w.open("struct Model");
+  w.line("static constexpr std::string_view kName = \"" + ctx.ns + "\";");
+  for (const char* c : {"kNq", "kNv", "kNumBodies", "kNumFrames", "kEeFrame"})
+    w.line(std::string("static constexpr int ") + c + " = " + ns + c + ";");
+  for (const char* c : {"kJointNames", "kFrameNames", "kJointFrame", "kParent", "kLowerPositionLimit",
+                        "kUpperPositionLimit", "kVelocityLimit", "kEffortLimit", "kArmature", "kGravity"})
+    w.line(std::string("static constexpr const auto& ") + c + " = " + ns + c + ";");
+  w.line("static constexpr std::string_view kEeFrameName = " + ns + "kEeFrameName;");
+  for (const char* t : {"VectorQ", "MatrixQ", "Matrix3Q", "Matrix6Q", "Placement", "NodeData", "NodeOutputs"})
+    w.line(std::string("using ") + t + " = " + ns + t + ";");
+  struct Routine {
+    const char* name;
+    const char* params;
+    const char* args;
+  };
+  static const Routine kRoutines[] = {
+      {"ee_placement", "const VectorQ& q, Placement& oMee", "q, oMee"},
+      {"link_placements", "const VectorQ& q, std::array<Placement, kNumFrames>& oMf", "q, oMf"},
+      {"ee_jacobian", "const VectorQ& q, Placement& oMee, Matrix6Q& J", "q, oMee, J"},
+      {"ee_velocity_derivatives", "const VectorQ& q, const VectorQ& v, Eigen::Vector3d& vel, Matrix3Q& d_dq, Matrix3Q& d_dv",
+       "q, v, vel, d_dq, d_dv"},
+      {"rnea", "const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorQ& tau", "q, v, a, tau"},
+      {"nle", "const VectorQ& q, const VectorQ& v, VectorQ& out", "q, v, out"},
+      {"gravity", "const VectorQ& q, VectorQ& g", "q, g"},
+      {"crba", "const VectorQ& q, MatrixQ& M", "q, M"},
+      {"minv", "const VectorQ& q, MatrixQ& Minv", "q, Minv"},
+      {"aba", "const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq", "q, v, tau, ddq"},
+      {"rnea_derivatives", "const VectorQ& q, const VectorQ& v, const VectorQ& a, MatrixQ& dtau_dq, MatrixQ& dtau_dv",
+       "q, v, a, dtau_dq, dtau_dv"},
+      {"gravity_derivatives", "const VectorQ& q, VectorQ& g, MatrixQ& dg_dq", "q, g, dg_dq"},
+      {"aba_derivatives",
+       "const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq, MatrixQ& dddq_dv, MatrixQ& Minv",
+       "q, v, tau, ddq, dddq_dq, dddq_dv, Minv"},
+      {"node_derivatives", "const VectorQ& q, const VectorQ& v, const VectorQ& tau, const NodeOutputs& out", "q, v, tau, out"},
+  };
+  for (const Routine& r : kRoutines)
+    w.line(std::string("static void ") + r.name + "(" + r.params + ") noexcept { " + ns + r.name + "(" + r.args + "); }");
+  w.close("};");
+  w.line();
+}
+
 }  // namespace
 
 std::string emit_header(const EmitContext& ctx) {
@@ -218,6 +268,7 @@ std::string emit_header(const EmitContext& ctx) {
   header_types(w);
   header_routines(w, ctx.tree);
   header_node(w, ctx.tree);
+  header_model(w, ctx);
   w.close("}  // namespace " + ctx.ns);
   return w.str();
 }

@@ -1,8 +1,8 @@
 // The robot as the solver sees it: forward and inverse dynamics, end-effector kinematics and the gravity torque,
 // each with its first derivatives. All functions are noexcept and must not allocate.
 //
-// Two implementations ship with the library: Iiwa14Robot (iiwa_robot.hpp; the generated iiwa14::dynamics
-// code) and LinearRobot (linear_robot.hpp; an affine model used for the LQ and solver-logic tests,
+// Two implementations ship with the library: GeneratedRobot<ns::Model> (generated_robot.hpp; any generated
+// robot's code, e.g. Iiwa14Robot in iiwa_robot.hpp) and LinearRobot (linear_robot.hpp; an affine model used for the LQ and solver-logic tests,
 // a mock peer of the real robot).
 #pragma once
 
@@ -78,7 +78,7 @@ class RobotModel {
 
   // Everything one shooting node needs at once: the dynamics and the cost terms' robot quantities, written
   // where the caller keeps them. This default composes the four calls above (each with its own kinematic
-  // pass); a model with a fused routine overrides it (Iiwa14Robot: the generated node_derivatives, one
+  // pass); a model with a fused routine overrides it (GeneratedRobot: the generated node_derivatives, one
   // pass). Same results to rounding.
   virtual void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, NodeDynamics& dyn,
                                 NodeKinematics& kin) const noexcept {
