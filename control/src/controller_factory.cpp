@@ -28,7 +28,7 @@ ControllerKind controller_kind(const std::string& name) {
 
 std::unique_ptr<Controller> make_controller(const TaskConfig& task, ControllerKind kind,
                                             const solver::RobotModel& robot) {
-  if (kind == ControllerKind::Tsid) return std::make_unique<TsidController>(task.tsid, task.task);
+  if (kind == ControllerKind::Tsid) return std::make_unique<TsidController>(task.tsid, task.task, robot);
   MpcParams p = task.mpc;
   p.mode = kind == ControllerKind::ClosedLoopMpc ? MpcParams::Mode::ClosedLoop : MpcParams::Mode::OpenLoop;
   return std::make_unique<MpcController>(p, robot, task.task);

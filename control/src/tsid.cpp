@@ -1,12 +1,13 @@
 #include "control/tsid.hpp"
 
 #include <Eigen/Cholesky>
-#include <iiwa14/dynamics.hpp>
 #include <stdexcept>
 
 namespace control {
 
-TsidController::TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task) : p_(p), task_(std::move(task)) {
+TsidController::TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task,
+                               const solver::RobotModel& robot)
+    : p_(p), task_(std::move(task)), robot_(robot) {
   if (!task_) throw std::invalid_argument("TSID needs a task");
 }
 
@@ -16,23 +17,23 @@ TickStatus TsidController::feedback(double t, const JointState& x, Command& cmd)
   cmd.tau.setZero();
   cmd.gravity.setZero();
   if (!x.q.allFinite() || !x.v.allFinite()) return TickStatus::Fallback;
-  using iiwa14::MatrixQ;
-  iiwa14::Placement oMee;
-  iiwa14::Matrix6Q J6;
-  iiwa14::ee_jacobian(x.q, oMee, J6);
+  using solver::MatrixQ;
+  Eigen::Vector3d p;
+  solver::Matrix6Q J6;
+  robot_.ee_jacobian(x.q, p, J6);
   Eigen::Vector3d pdot;
-  iiwa14::Matrix3Q dv_dq, dv_dv;
-  iiwa14::ee_velocity_derivatives(x.q, x.v, pdot, dv_dq, dv_dv);
+  solver::Matrix3Q dv_dq, dv_dv;
+  robot_.ee_linear_velocity_derivatives(x.q, x.v, pdot, dv_dq, dv_dv);
   const Eigen::Vector3d Jdot_v = dv_dq * x.v;  // d/dt (J v) at constant v = (d(Jv)/dq) v
   const auto J = J6.topRows<3>();
 
   MatrixQ M;
-  iiwa14::crba(x.q, M);
+  robot_.mass_matrix(x.q, M);
   VectorQ b, g;
-  iiwa14::nle(x.q, x.v, b);
-  iiwa14::gravity(x.q, g);
+  robot_.nonlinear_effects(x.q, x.v, b);
+  robot_.gravity(x.q, g);
 
-  const Eigen::Vector3d a_task = p_.kp_task * (task_->target(t) - oMee.translation) - p_.kd_task * pdot;
+  const Eigen::Vector3d a_task = p_.kp_task * (task_->target(t) - p) - p_.kd_task * pdot;
   const VectorQ a_post = p_.kp_post * (p_.q_ref - x.q) - p_.kd_post * x.v;
 
   MatrixQ H = p_.w_task * J.transpose() * J + p_.w_tau * M.transpose() * M;

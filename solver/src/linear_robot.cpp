@@ -28,6 +28,18 @@ void LinearRobot::inverse_dynamics(const VectorQ& q, const VectorQ& v, const Vec
   tau = B.partialPivLu().solve(rhs);
 }
 
+void LinearRobot::mass_matrix(const VectorQ&, MatrixQ& M) const noexcept {
+  if (nan_in_dynamics) {
+    M.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  M = B.partialPivLu().inverse();
+}
+
+void LinearRobot::nonlinear_effects(const VectorQ& q, const VectorQ& v, VectorQ& nle) const noexcept {
+  inverse_dynamics(q, v, VectorQ::Zero(), nle);
+}
+
 void LinearRobot::forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
                                                VectorQ& a, MatrixQ& da_dq, MatrixQ& da_dv,
                                                MatrixQ& Minv) const noexcept {

@@ -51,6 +51,10 @@ class WrappedIiwa : public solver::RobotModel {
   void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept override {
     r_.inverse_dynamics(q, v, a, tau);
   }
+  void mass_matrix(const VectorQ& q, solver::MatrixQ& M) const noexcept override { r_.mass_matrix(q, M); }
+  void nonlinear_effects(const VectorQ& q, const VectorQ& v, VectorQ& h) const noexcept override {
+    r_.nonlinear_effects(q, v, h);
+  }
   void ee_position(const VectorQ& q, solver::Vector3& p) const noexcept override { r_.ee_position(q, p); }
   void ee_jacobian(const VectorQ& q, solver::Vector3& p, solver::Matrix6Q& J) const noexcept override {
     r_.ee_jacobian(q, p, J);

@@ -6,6 +6,7 @@
 #include "control/tsid.hpp"
 #include "iiwa14/dynamics.hpp"
 #include "sim/robot_sim.hpp"
+#include "solver/iiwa_robot.hpp"
 #include "task/reach.hpp"
 
 namespace {
@@ -25,7 +26,7 @@ std::shared_ptr<const task::Task> reach(const Eigen::Vector3d& target) {
 TEST(Tsid, ReachesTheTargetOnTheSimulatedArm) {
   control::TsidParams p;
   p.q_ref = kQ0;
-  control::TsidController c(p, reach(kTarget));
+  control::TsidController c(p, reach(kTarget), solver::iiwa14_robot());
   sim::RobotSim robot{sim::SimConfig{}};
   robot.reset(kQ0, VectorQ::Zero());
   ASSERT_TRUE(c.init({kQ0, VectorQ::Zero()}));
@@ -44,7 +45,7 @@ TEST(Tsid, ReachesTheTargetOnTheSimulatedArm) {
 TEST(Tsid, TorqueIsTheQpOptimum) {
   control::TsidParams p;
   p.q_ref = kQ0;
-  control::TsidController c(p, reach(kTarget));
+  control::TsidController c(p, reach(kTarget), solver::iiwa14_robot());
   const JointState x{kQ0 + VectorQ::Constant(0.05), VectorQ::LinSpaced(-0.3, 0.4)};
   VectorQ tau_cmd;
   ASSERT_EQ(c.tick(0.0, x, tau_cmd), control::TickStatus::Ok);
@@ -80,7 +81,7 @@ TEST(Tsid, TorqueIsTheQpOptimum) {
 // A non-finite measurement: Fallback (the caller's guard holds), and the command stays finite (zero
 // whole torque, zero gravity: nothing undefined even for a caller that ignores the status).
 TEST(Tsid, NonFiniteMeasurementFallsBackWithAFiniteCommand) {
-  control::TsidController c(control::TsidParams{}, reach(kTarget));
+  control::TsidController c(control::TsidParams{}, reach(kTarget), solver::iiwa14_robot());
   VectorQ q = kQ0;
   q[3] = NAN;
   const VectorQ v = VectorQ::Constant(0.2);
@@ -101,7 +102,7 @@ TEST(Tsid, NonFiniteMeasurementFallsBackWithAFiniteCommand) {
 }
 
 TEST(Tsid, TickDoesNotAllocate) {
-  control::TsidController c(control::TsidParams{}, reach(kTarget));
+  control::TsidController c(control::TsidParams{}, reach(kTarget), solver::iiwa14_robot());
   VectorQ tau;
   const auto n = testing_support::allocations_during([&] {
     for (int k = 0; k < 100; ++k) c.tick(0.001 * k, {kQ0, VectorQ::Constant(0.1)}, tau);

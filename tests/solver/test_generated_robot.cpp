@@ -57,6 +57,13 @@ void expect_dynamics(const RobotModel& r, const State& x) {
   r.gravity(x.q, g);
   M::gravity(x.q, g0);
   EXPECT_TRUE(same_bits(g, g0));
+  MatrixQ Mq, Mq0;
+  r.mass_matrix(x.q, Mq);
+  M::crba(x.q, Mq0);
+  EXPECT_TRUE(same_bits(Mq, Mq0));
+  r.nonlinear_effects(x.q, x.v, tau);
+  M::nle(x.q, x.v, tau0);
+  EXPECT_TRUE(same_bits(tau, tau0));
   r.gravity_derivatives(x.q, g, dg);
   M::gravity_derivatives(x.q, g0, dg0);
   EXPECT_TRUE(same_bits(g, g0) && same_bits(dg, dg0));

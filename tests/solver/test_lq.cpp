@@ -161,3 +161,18 @@ TEST(BoxLq, InactiveBoundsMatchTheUnconstrainedSolve) {
   for (int k = 0; k < pr->N; ++k) EXPECT_LT((a.us()[static_cast<std::size_t>(k)] - b.us()[static_cast<std::size_t>(k)]).norm(), 1e-9);
   EXPECT_NEAR(a.info().cost, b.info().cost, 1e-12);
 }
+
+// The mock's inertia and nonlinear effects are those of its dynamics: a = M^-1 (tau - nle).
+TEST(LinearRobotModel, MassMatrixAndNonlinearEffectsGiveItsDynamics) {
+  const LinearRobot robot = make_robot();
+  VectorQ q, v, tau;
+  q << 0.3, -0.2, 0.1, 0.5, -0.4, 0.2, 0.7;
+  v << -0.1, 0.2, 0.3, -0.4, 0.5, -0.6, 0.7;
+  tau << 1, -2, 3, -4, 5, -6, 7;
+  VectorQ a, h;
+  MatrixQ M;
+  robot.forward_dynamics(q, v, tau, a);
+  robot.mass_matrix(q, M);
+  robot.nonlinear_effects(q, v, h);
+  EXPECT_LT((M.partialPivLu().solve(tau - h) - a).lpNorm<Eigen::Infinity>(), 1e-12);
+}

@@ -132,7 +132,7 @@ VectorQ tsid_torque(const Mapping& m, const task::Task& task, const control::Mpc
   }
   auto point = std::make_shared<PointTarget>();
   point->set(target);
-  control::TsidController ctrl(tsid_params(m, w.position_weight, p.q_ref), point);
+  control::TsidController ctrl(tsid_params(m, w.position_weight, p.q_ref), point, solver::iiwa14_robot());
   VectorQ tau_cmd;
   ctrl.tick(t, control::JointState{q, v}, tau_cmd);
   return ctrl.last_torque();
@@ -375,7 +375,7 @@ class MatchedTsid final : public control::Controller {
   control::TickStatus feedback(double t, const control::JointState& x, control::Command& cmd) noexcept override {
     const task::EeObjective wt = terminal_weights(*task_, p_, t);
     target_->set(wt.target);
-    control::TsidController ctrl(tsid_params(m_, wt.position_weight, p_.q_ref), target_);
+    control::TsidController ctrl(tsid_params(m_, wt.position_weight, p_.q_ref), target_, solver::iiwa14_robot());
     return ctrl.feedback(t, x, cmd);
   }
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <solver/robot_model.hpp>
 #include <task/task.hpp>
 
 #include "control/controller.hpp"
@@ -26,8 +27,9 @@ struct TsidParams {
 
 class TsidController final : public Controller {
  public:
-  // Tracks task->target(t) (world frame); throws std::invalid_argument without a task.
-  TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task);
+  // Tracks task->target(t) (world frame) on `robot` (which must outlive the controller); throws
+  // std::invalid_argument without a task.
+  TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task, const solver::RobotModel& robot);
 
   const char* name() const noexcept override { return "tsid"; }
   bool init(const JointState& x0) override;
@@ -39,6 +41,7 @@ class TsidController final : public Controller {
  private:
   TsidParams p_;
   std::shared_ptr<const task::Task> task_;
+  const solver::RobotModel& robot_;
   VectorQ tau_ = VectorQ::Zero();
 };
 

@@ -30,6 +30,10 @@ class GeneratedRobot final : public RobotModel {
   void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept override {
     M::rnea(q, v, a, tau);
   }
+  void mass_matrix(const VectorQ& q, MatrixQ& Mq) const noexcept override { M::crba(q, Mq); }
+  void nonlinear_effects(const VectorQ& q, const VectorQ& v, VectorQ& nle) const noexcept override {
+    M::nle(q, v, nle);
+  }
   void ee_position(const VectorQ& q, Vector3& p) const noexcept override {
     typename M::Placement pl;
     M::ee_placement(q, pl);

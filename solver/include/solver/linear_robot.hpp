@@ -30,6 +30,9 @@ class LinearRobot final : public RobotModel {
                                     MatrixQ& da_dq, MatrixQ& da_dv, MatrixQ& Minv) const noexcept override;
   // tau = B^-1 (a - Aq q - Av v - a0) (B must be invertible).
   void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept override;
+  // M = B^-1 and nle = -B^-1 (Aq q + Av v + a0), so that a = M^-1 (tau - nle) (B must be invertible).
+  void mass_matrix(const VectorQ& q, MatrixQ& M) const noexcept override;
+  void nonlinear_effects(const VectorQ& q, const VectorQ& v, VectorQ& nle) const noexcept override;
   void ee_position(const VectorQ& q, Vector3& p) const noexcept override;
   void ee_jacobian(const VectorQ& q, Vector3& p, Matrix6Q& J) const noexcept override;
   void ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p, Vector3& vel) const noexcept override;

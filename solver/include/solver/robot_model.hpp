@@ -61,6 +61,10 @@ class RobotModel {
   // disturbance observer).
   virtual void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a,
                                 VectorU& tau) const noexcept = 0;
+  // The joint-space inertia M(q) (armature included), full symmetric, and the nonlinear effects
+  // nle(q, v) = C(q, v) v + g(q) (TSID, the simulated arm).
+  virtual void mass_matrix(const VectorQ& q, MatrixQ& M) const noexcept = 0;
+  virtual void nonlinear_effects(const VectorQ& q, const VectorQ& v, VectorQ& nle) const noexcept = 0;
   // Position of the end-effector frame origin in the world.
   virtual void ee_position(const VectorQ& q, Vector3& p) const noexcept = 0;
   // Position and the LOCAL_WORLD_ALIGNED frame Jacobian: rows 0-2 = dp/dq (linear velocity of the
