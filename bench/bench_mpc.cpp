@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iiwa14/dynamics.hpp>
 #include <string>
 #include <chrono>
 #include <control/mpc.hpp>

@@ -68,8 +68,8 @@ endif()
 
 # --- the simulated robot --------------------------------------------------------------------
 if(TARGET iiwa_sim)
-  add_executable(test_robot_sim sim/test_robot_sim.cpp sim/test_safety_monitor.cpp sim/test_plant.cpp)
-  target_link_libraries(test_robot_sim PRIVATE iiwa_sim test_support GTest::gtest_main)
+  add_executable(test_robot_sim sim/test_robot_sim.cpp sim/test_safety_monitor.cpp sim/test_plant.cpp sim/test_registry.cpp)
+  target_link_libraries(test_robot_sim PRIVATE iiwa_sim iiwa_solver iiwa14::dynamics panda::dynamics test_support GTest::gtest_main)
   gtest_discover_tests(test_robot_sim)
 endif()
 

@@ -14,6 +14,7 @@
 // stop. --print-budget prints the bus-load table.
 //
 // Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 CAN or output error.
+#include <iiwa14/dynamics.hpp>
 #include <poll.h>
 
 #include <can/bus_budget.hpp>

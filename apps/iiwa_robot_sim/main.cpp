@@ -28,6 +28,7 @@
 #include <cstring>
 #include <fri/robot_session.hpp>
 #include <fri/udp.hpp>
+#include <iiwa14/dynamics.hpp>
 #include <iostream>
 #include <loop/report.hpp>
 #include <loop/sim_transport.hpp>

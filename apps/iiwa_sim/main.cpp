@@ -14,6 +14,7 @@
 // Exit codes (shell/exit_code.hpp): 0 ok, 1 the run ended in a fallback, a safety stop (--safety-stop), an
 // error or `failed` (the plant went unstable: the reason is the summary's `error`), 2 bad command line or config, 4 an output file could not be written.
 #include <closed_loop/closed_loop.hpp>
+#include <iiwa14/dynamics.hpp>
 #include <iostream>
 #include <loop/sim_transport.hpp>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,7 @@
 #include "loop/sim_transport.hpp"
 
 #include <cmath>
+#include <iiwa14/dynamics.hpp>
 #include <nlohmann/json.hpp>
 
 namespace loop {

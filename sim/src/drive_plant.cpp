@@ -12,10 +12,6 @@ sim::SimConfig bare_arm(sim::SimConfig c) {
   c.safety.mode = sim::SafetyMode::Off;
   return c;
 }
-// The brake's stiffness and damping at a 1 ms step, scaled down for longer steps (a discrete PD on a
-// 0.1 kg m^2 rotor stays well damped: K dt^2 / I = 0.02, B dt / I = 0.2).
-constexpr double kBrakeStiffness = 2000.0;  // N m / rad
-constexpr double kBrakeDamping = 20.0;      // N m s / rad
 }  // namespace
 
 DrivePlant::DrivePlant(sim::SimConfig c, const sim::VectorQ& q0) : arm_(bare_arm(c)) {
@@ -32,15 +28,20 @@ void DrivePlant::publish() noexcept {
 
 sim::SimStatus DrivePlant::step() noexcept {
   sim::VectorQ g;
-  iiwa14::gravity(arm_.q(), g);
+  arm_.robot().model->gravity(arm_.q(), g);
+  // The brake's stiffness and damping at a 1 ms step (the robot's, robots::SimSettings), scaled down for
+  // longer steps.
+  const robots::SimSettings& brake = arm_.robot().sim;
   for (int j = 0; j < kJoints; ++j) {
     const auto i = static_cast<std::size_t>(j);
     const firmware::SimMotor& m = motors_[i];
     if (m.brake()) {
       if (!was_braked_[i]) q_lock_(j) = arm_.q()(j);  // the brake closes here
       const double r = 1e-3 / arm_.config().control_dt;
-      const double hold = g(j) + kBrakeStiffness * r * r * (q_lock_(j) - arm_.q()(j)) - kBrakeDamping * r * arm_.v()(j);
-      applied_(j) = std::clamp(hold, -iiwa14::kEffortLimit[i], iiwa14::kEffortLimit[i]);
+      const double hold =
+          g(j) + brake.brake_stiffness * r * r * (q_lock_(j) - arm_.q()(j)) - brake.brake_damping * r * arm_.v()(j);
+      const double limit = arm_.robot().limits.effort[i];
+      applied_(j) = std::clamp(hold, -limit, limit);
     } else {
       applied_(j) = m.torque();
     }

@@ -8,7 +8,7 @@
 
 namespace sim {
 
-static_assert(kPlantJoints == iiwa14::kNv, "the plant's per-joint arrays are the arm's joints");
+static_assert(kPlantJoints == solver::kNv, "the plant's per-joint arrays are the arm's joints");
 
 const char* to_string(SimStatus s) noexcept {
   static constexpr const char* kNames[] = {"ok", "invalid config", "invalid state or command",
@@ -34,9 +34,15 @@ std::string RobotSim::validate(const SimConfig& c) {
   return {};
 }
 
-RobotSim::RobotSim(const SimConfig& c) : cfg_(c), safety_(c.safety), rng_(c.seed) {
+RobotSim::RobotSim(const SimConfig& c)
+    : cfg_(c),
+      robot_(c.robot ? c.robot : &robots::iiwa14()),
+      model_(robot_->model),
+      safety_(c.safety, robot_->limits),
+      rng_(c.seed) {
   const std::string why = validate(c);
   if (!why.empty()) throw std::invalid_argument("sim config: " + why);
+  if (!model_) throw std::invalid_argument("sim config: robot '" + robot_->name + "' has no model");
   reset(VectorQ::Zero(), VectorQ::Zero());
 }
 
@@ -58,13 +64,13 @@ void RobotSim::motor_torque(const VectorQ& tau_cmd, VectorQ& tau) const noexcept
   tau = tau_cmd;
   if (cfg_.gravity_compensation) {
     VectorQ g;
-    iiwa14::gravity(q_, g);
+    model_->gravity(q_, g);
     if (cfg_.plant.kuka_gravity_scale != 1.0) g *= cfg_.plant.kuka_gravity_scale;  // the robot's own model
     tau += g;
   }
   if (cfg_.saturate) {
-    for (int i = 0; i < iiwa14::kNv; ++i) {
-      const double lim = iiwa14::kEffortLimit[static_cast<size_t>(i)];
+    for (int i = 0; i < solver::kNv; ++i) {
+      const double lim = robot_->limits.effort[static_cast<size_t>(i)];
       tau[i] = std::fmin(lim, std::fmax(-lim, tau[i]));
     }
   }
@@ -73,32 +79,32 @@ void RobotSim::motor_torque(const VectorQ& tau_cmd, VectorQ& tau) const noexcept
 void RobotSim::acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, double t, VectorQ& a) const noexcept {
   VectorQ total = tau;
   if (push_.duration > 0.0 && t >= push_.start && t < push_.start + push_.duration) {
-    iiwa14::Placement p;
-    iiwa14::Matrix6Q J;
-    iiwa14::ee_jacobian(q, p, J);
+    solver::Vector3 p;
+    solver::Matrix6Q J;
+    model_->ee_jacobian(q, p, J);
     total.noalias() += J.topRows<3>().transpose() * push_.force;
   }
   if (cfg_.plant.has_friction())
-    for (int j = 0; j < iiwa14::kNv; ++j) total[j] += friction_torque(cfg_.plant, j, v[j]);
+    for (int j = 0; j < solver::kNv; ++j) total[j] += friction_torque(cfg_.plant, j, v[j]);
   if (cfg_.plant.changes_inertia()) {
     plant_acceleration(q, v, total, a);
   } else {
-    iiwa14::aba(q, v, total, a);
+    model_->forward_dynamics(q, v, total, a);
   }
 }
 
 // a = M_plant^-1 (tau - s nle(q, v)), M_plant = s (M - A_model) + A_plant (inertia linear in the parameters).
 void RobotSim::plant_acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& a) const noexcept {
   const double s = cfg_.plant.link_inertia_scale;
-  iiwa14::MatrixQ M;
-  iiwa14::crba(q, M);
+  solver::MatrixQ M;
+  model_->mass_matrix(q, M);
   VectorQ h;
-  iiwa14::nle(q, v, h);
+  model_->nonlinear_effects(q, v, h);
   M *= s;
-  for (int j = 0; j < iiwa14::kNv; ++j) {
+  for (int j = 0; j < solver::kNv; ++j) {
     const auto i = static_cast<std::size_t>(j);
-    const double rotor = cfg_.plant.armature ? (*cfg_.plant.armature)[i] : iiwa14::kArmature[i];
-    M(j, j) += rotor - s * iiwa14::kArmature[i];
+    const double rotor = cfg_.plant.armature ? (*cfg_.plant.armature)[i] : robot_->armature[i];
+    M(j, j) += rotor - s * robot_->armature[i];
   }
   a = M.llt().solve(tau - s * h);
 }
@@ -122,7 +128,7 @@ SimStatus RobotSim::step(const VectorQ& tau_cmd_in) noexcept {
   delay(tau_cmd);
   if (safety_.stopped()) {  // the stop: brake (gravity compensated), then the brakes hold the arm
     VectorQ g;
-    iiwa14::gravity(q_, g);
+    model_->gravity(q_, g);
     safety_.braking_torque(v_, g, tau_cmd);
     for (VectorQ& d : delayed_) d.setZero();
   }
@@ -138,7 +144,7 @@ SimStatus RobotSim::step(const VectorQ& tau_cmd_in) noexcept {
   }
   t_ = static_cast<double>(++ticks_) * cfg_.control_dt;
   meas_.tau_motor = tau;
-  for (int i = 0; i < iiwa14::kNv; ++i) meas_.tau_motor[i] += cfg_.plant.torque_offset[static_cast<std::size_t>(i)];
+  for (int i = 0; i < solver::kNv; ++i) meas_.tau_motor[i] += cfg_.plant.torque_offset[static_cast<std::size_t>(i)];
   if (!q_.allFinite() || !v_.allFinite()) return SimStatus::NonFinite;
   safety_.check_state(q_, v_, ticks_, t_);
   safety_.update_brakes(v_, ticks_);
@@ -172,15 +178,15 @@ void RobotSim::integrate(const VectorQ& tau) noexcept {
 
 void RobotSim::measure() noexcept {
   VectorQ qm = q_;
-  for (int i = 0; i < iiwa14::kNv; ++i) {
+  for (int i = 0; i < solver::kNv; ++i) {
     if (cfg_.position_noise > 0.0) qm[i] += cfg_.position_noise * normal_(rng_);
     if (cfg_.encoder_resolution > 0.0) qm[i] = cfg_.encoder_resolution * std::round(qm[i] / cfg_.encoder_resolution);
   }
   meas_.v = v_;
   if (cfg_.plant.torque_noise > 0.0)
-    for (int i = 0; i < iiwa14::kNv; ++i) meas_.tau_motor[i] += cfg_.plant.torque_noise * normal_(rng_);
+    for (int i = 0; i < solver::kNv; ++i) meas_.tau_motor[i] += cfg_.plant.torque_noise * normal_(rng_);
   if (cfg_.velocity_noise > 0.0)
-    for (int i = 0; i < iiwa14::kNv; ++i) meas_.v[i] += cfg_.velocity_noise * normal_(rng_);
+    for (int i = 0; i < solver::kNv; ++i) meas_.v[i] += cfg_.velocity_noise * normal_(rng_);
   meas_.q = qm;
   meas_.t = t_;
 }

@@ -6,8 +6,11 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <robots/registry.hpp>
 
 namespace sim {
+
+SafetyMonitor::SafetyMonitor(const SafetyConfig& c) : SafetyMonitor(c, robots::iiwa14().limits) {}
 
 namespace {
 // In enumerator order.
@@ -74,8 +77,8 @@ void SafetyMonitor::end_tick(long tick) noexcept {
 
 void SafetyMonitor::check_command(const VectorQ& tau_cmd, long tick, double t) noexcept {
   if (cfg_.mode == SafetyMode::Off || stopped_) return;  // a stopped arm ignores its commands
-  for (int i = 0; i < iiwa14::kNv; ++i) {
-    const double lim = iiwa14::kEffortLimit[static_cast<std::size_t>(i)];
+  for (int i = 0; i < solver::kNv; ++i) {
+    const double lim = limits_.effort[static_cast<std::size_t>(i)];
     const double v = tau_cmd(i);
     const bool bad = !std::isfinite(v) || std::fabs(v) > lim;
     observe(i, LimitKind::Torque, bad, std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN(),
@@ -86,19 +89,19 @@ void SafetyMonitor::check_command(const VectorQ& tau_cmd, long tick, double t) n
 
 void SafetyMonitor::check_state(const VectorQ& q, const VectorQ& v, long tick, double t) noexcept {
   if (cfg_.mode == SafetyMode::Off) return;
-  for (int i = 0; i < iiwa14::kNv; ++i) {
+  for (int i = 0; i < solver::kNv; ++i) {
     const auto j = static_cast<std::size_t>(i);
-    const double lo = iiwa14::kLowerPositionLimit[j], hi = iiwa14::kUpperPositionLimit[j];
+    const double lo = limits_.q_lower[j], hi = limits_.q_upper[j];
     observe(i, LimitKind::Position, !(q(i) >= lo && q(i) <= hi), q(i), q(i) < lo ? lo : hi, tick, t);
-    const double vmax = iiwa14::kVelocityLimit[j];
+    const double vmax = limits_.v_max[j];
     observe(i, LimitKind::Velocity, !(std::fabs(v(i)) <= vmax), v(i), v(i) < 0 ? -vmax : vmax, tick, t);
   }
   end_tick(tick);
 }
 
 void SafetyMonitor::braking_torque(const VectorQ& v, const VectorQ& g, VectorQ& tau_cmd) const noexcept {
-  for (int i = 0; i < iiwa14::kNv; ++i) {
-    const double lim = iiwa14::kEffortLimit[static_cast<std::size_t>(i)];
+  for (int i = 0; i < solver::kNv; ++i) {
+    const double lim = limits_.effort[static_cast<std::size_t>(i)];
     const double brake = std::isfinite(v(i)) ? -cfg_.braking_damping * v(i) : 0.0;
     tau_cmd(i) = std::fmin(lim - g(i), std::fmax(-lim - g(i), brake));
   }

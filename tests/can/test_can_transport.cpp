@@ -6,6 +6,7 @@
 
 #include <can/bus_budget.hpp>
 #include <cmath>
+#include <iiwa14/dynamics.hpp>
 #include <sim/drive_plant.hpp>
 #include <firmware/drive.hpp>
 #include <loop/can_transport.hpp>

@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <iiwa14/dynamics.hpp>
 #include <sim/plant.hpp>
 #include <sim/robot_sim.hpp>
 

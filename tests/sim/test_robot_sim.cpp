@@ -2,6 +2,7 @@
 // gravity compensation and saturation, the sensors, the delay, pushes, determinism, bad input.
 // (Its safety controller: test_safety_monitor.cpp.)
 #include <gtest/gtest.h>
+#include <iiwa14/dynamics.hpp>
 
 #include "../support/alloc_counter.hpp"
 #include "sim/robot_sim.hpp"

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iiwa14/dynamics.hpp>
 
 #include "../support/alloc_counter.hpp"
 #include "sim/robot_sim.hpp"

@@ -39,6 +39,7 @@
 #include <control/tsid.hpp>
 #include <cstdio>
 #include <fstream>
+#include <iiwa14/dynamics.hpp>
 #include <initializer_list>
 #include <solver/fddp.hpp>
 #include <solver/iiwa_robot.hpp>

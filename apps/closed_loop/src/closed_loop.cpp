@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iiwa14/dynamics.hpp>
 #include <safety/command_guard.hpp>
 #include <control/controller_factory.hpp>
 #include <control/mpc.hpp>

@@ -15,7 +15,8 @@ namespace sim {
 
 class DrivePlant {
  public:
-  static constexpr int kJoints = 7;
+  static constexpr int kJoints = 7;  // the drive bus's node count (firmware/, can/): the iiwa's seven
+  static_assert(kJoints == solver::kNq, "one drive per joint of the arm");
 
   // control_dt of `c` is the plant's step; gravity_compensation is forced off. Throws on a bad config.
   DrivePlant(sim::SimConfig c, const sim::VectorQ& q0);

@@ -5,7 +5,7 @@
 //   link inertia     every link's inertial parameters (mass, first and second moments) scaled by
 //                    link_inertia_scale: M = s (M_urdf - A_urdf) + A, nle = s nle_urdf (exact: the
 //                    dynamics are linear in the inertial parameters)
-//   rotor inertia    A = armature on diag(M) (the URDF model's: iiwa14::kArmature)
+//   rotor inertia    A = armature on diag(M) (the URDF model's: robots::Robot::armature)
 //   KUKA's gravity   the robot adds kuka_gravity_scale * g_urdf(q) to every command (its own model)
 //   torque sensors   the reported joint torque = applied + torque_offset + N(0, torque_noise^2)
 // The sensor side (encoder quantisation, delay, velocity from positions) lives in SimConfig and in the
@@ -29,7 +29,7 @@ struct PlantConfig {
   double stribeck_velocity = 0.1;  // vs, rad/s
   double coulomb_velocity = 0.01;  // vc, rad/s: width of the smoothed sign
   double link_inertia_scale = 1.0; // 1: the URDF's links
-  std::optional<JointArray> armature;  // rotor inertia, kg m^2; empty: the model's (iiwa14::kArmature)
+  std::optional<JointArray> armature;  // rotor inertia, kg m^2; empty: the model's (robots::Robot::armature)
   double kuka_gravity_scale = 1.0;     // the robot's gravity model relative to the URDF's
   double torque_noise = 0.0;       // N m, standard deviation of the reported joint torques
   JointArray torque_offset{};      // N m, bias of the reported joint torques

@@ -1,4 +1,5 @@
-// The simulated iiwa: the true rigid-body dynamics (generated ABA, armature included)
+// The simulated arm (the iiwa 14 unless SimConfig::robot names another of robots/registry.hpp): the true
+// rigid-body dynamics (the robot's generated ABA through its RobotModel, armature included)
 // integrated with RK4 (or semi-implicit Euler) at `substeps` internal steps per control tick,
 // with the KUKA controller's behaviour on the robot side:
 //   tau_motor = sat(tau_cmd + g(q)) + J^T F_push      (gravity compensated inside the robot,
@@ -19,8 +20,8 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
-#include <iiwa14/dynamics.hpp>
 #include <random>
+#include <robots/registry.hpp>
 #include <string>
 
 #include "sim/plant.hpp"
@@ -28,7 +29,7 @@
 
 namespace sim {
 
-using iiwa14::VectorQ;
+using solver::VectorQ;
 
 enum class Integrator { RK4, SemiImplicitEuler };
 
@@ -44,7 +45,9 @@ struct SimConfig {
   int command_delay_ticks = 0;      // [0, kMaxDelayTicks]: the command acts this many ticks later
   double hold_damping = 5.0;        // Nm s/rad: the robot's damped hold -D v for a non-finite command
   std::uint64_t seed = 1;
-  SafetyConfig safety;              // limits enforced (default), observed or off
+  SafetyConfig safety;              // limits enforced (default), observed or off (braking_damping: the
+                                    // robot's robots::SimSettings for a program's arm)
+  const robots::Robot* robot = nullptr;  // the simulated arm (robots/registry.hpp); nullptr: the iiwa 14
   std::string plant_name = "ideal"; // the preset the plant came from (reports)
   PlantConfig plant;                // how the arm differs from the model (sim/plant.hpp); default: not at all
 };
@@ -93,6 +96,7 @@ class RobotSim {
   double time() const noexcept { return t_; }
   const SimConfig& config() const noexcept { return cfg_; }
   const SafetyMonitor& safety() const noexcept { return safety_; }
+  const robots::Robot& robot() const noexcept { return *robot_; }
   bool safety_stopped() const noexcept { return safety_.stopped(); }
   long ticks() const noexcept { return ticks_; }
 
@@ -105,6 +109,8 @@ class RobotSim {
   void plant_acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& a) const noexcept;
 
   SimConfig cfg_;
+  const robots::Robot* robot_;
+  const solver::RobotModel* model_;
   Push push_;
   VectorQ q_, v_;
   double t_ = 0.0;

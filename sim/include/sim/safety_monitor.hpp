@@ -3,7 +3,8 @@
 // moves faster than its velocity limit (axis velocity monitoring) or is commanded a torque beyond the
 // joint's limit; the stop brakes the arm (a STOP 1: braking, then drives off with the brakes closed),
 // the FRI session leaves COMMANDING_ACTIVE and robot info reports the safety state. KUKA's controller
-// code is not public: this is the model (the limits are the URDF's, from the generated constants):
+// code is not public: this is the model (the limits are the URDF's, from the generated constants of the
+// simulated robot, robots/registry.hpp; the iiwa 14 by default):
 //
 //   position  q_i < q_lower,i  or  q_i > q_upper,i          (the true joint position)
 //   velocity  |v_i| > v_max,i                              (the true joint velocity)
@@ -21,7 +22,7 @@
 
 #include <array>
 #include <cstdint>
-#include <iiwa14/dynamics.hpp>
+#include <solver/robot_model.hpp>
 #include <string_view>
 
 namespace sim {
@@ -61,8 +62,10 @@ struct SafetyCounters {
 
 class SafetyMonitor {
  public:
-  using VectorQ = iiwa14::VectorQ;
-  explicit SafetyMonitor(const SafetyConfig& c = {}) noexcept : cfg_(c) {}
+  using VectorQ = solver::VectorQ;
+  // The limits of the robot it watches (default: the iiwa 14's).
+  explicit SafetyMonitor(const SafetyConfig& c = {});
+  SafetyMonitor(const SafetyConfig& c, const solver::JointLimits& limits) noexcept : cfg_(c), limits_(limits) {}
 
   // The command about to be applied at `tick` (before the integration of that tick).
   void check_command(const VectorQ& tau_cmd, long tick, double t) noexcept;
@@ -86,8 +89,9 @@ class SafetyMonitor {
   void end_tick(long tick) noexcept;
 
   SafetyConfig cfg_;
+  solver::JointLimits limits_;
   SafetyCounters counters_;
-  std::array<std::array<bool, iiwa14::kNv>, kNumLimitKinds> active_{};
+  std::array<std::array<bool, solver::kNv>, kNumLimitKinds> active_{};
   bool any_this_tick_ = false;
   long counted_tick_ = -1;  // the last tick counted in violation_ticks
   bool stopped_ = false, brakes_ = false;

@@ -2,7 +2,8 @@
 // generated routines of namespace `ns` (codegen/, the header's `struct Model`). One adapter for every
 // generated robot; there is none written per robot. A robot whose size is not the solver's
 // (solver/types.hpp: kNq = kNv = kNu = 7) has no adapter: instantiating it fails at compile time with the
-// static_assert below, and has_solver_size<M> says so beforehand (code generic over the robots tests it).
+// static_assert below, and has_solver_size<M> says so beforehand (robots/registry.hpp lists such a robot
+// without a model and refuses it by name).
 #pragma once
 
 #include "solver/robot_model.hpp"
