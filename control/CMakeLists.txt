@@ -7,4 +7,4 @@ target_include_directories(iiwa_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(iiwa_control PUBLIC iiwa14::dynamics iiwa_solver iiwa_task nlohmann_json::nlohmann_json)
 
 add_library(iiwa_control_config STATIC src/task_config.cpp src/controller_factory.cpp)
-target_link_libraries(iiwa_control_config PUBLIC iiwa_control iiwa_guard iiwa_task)
+target_link_libraries(iiwa_control_config PUBLIC iiwa_control iiwa_guard iiwa_task iiwa_robots)

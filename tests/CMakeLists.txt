@@ -90,7 +90,8 @@ if(TARGET iiwa_control)
 
   add_executable(test_mpc control/test_mpc.cpp control/test_mpc_observer.cpp control/test_mpc_rti.cpp control/test_task_config.cpp control/test_task_costs.cpp)
   target_link_libraries(test_mpc PRIVATE iiwa_control_config iiwa_sim test_support GTest::gtest_main)
-  target_compile_definitions(test_mpc PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
+  target_compile_definitions(test_mpc PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml"
+    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml")
   gtest_discover_tests(test_mpc)
 
   add_executable(test_mpc_threads control/test_mpc_threads.cpp)
@@ -110,7 +111,8 @@ endif()
 if(TARGET iiwa_closed_loop)
   add_executable(test_closed_loop control/test_closed_loop.cpp)
   target_link_libraries(test_closed_loop PRIVATE iiwa_closed_loop GTest::gtest_main)
-  target_compile_definitions(test_closed_loop PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml")
+  target_compile_definitions(test_closed_loop PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml"
+    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml")
   gtest_discover_tests(test_closed_loop)
 endif()
 if(TARGET iiwa-sim)
@@ -119,7 +121,8 @@ if(TARGET iiwa-sim)
   add_dependencies(test_iiwa_sim_cli iiwa-sim)
   target_compile_definitions(test_iiwa_sim_cli PRIVATE IIWA_SIM_EXE="$<TARGET_FILE:iiwa-sim>"
     IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml"
-    IIWA_REACH_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/reach.yaml")
+    IIWA_REACH_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/reach.yaml"
+    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml")
   gtest_discover_tests(test_iiwa_sim_cli)
 endif()
 

@@ -3,7 +3,8 @@
 //
 //   iiwa-sim --controller cl|ol|tsid [--config FILE] [--duration S] [--horizon N] [--iterations K]
 //            [--iteration-cutoff-us US] [--seed S] [--set key=value ...] [--json FILE] [--csv FILE]
-//            [--safety-stop] [--plant ideal|iiwa]
+//            [--safety-stop] [--plant ideal|iiwa] [--robot iiwa14|panda]
+// --robot runs another arm of robots/registry.hpp (the task file must be for it: its `robot` key).
 // --plant picks the simulated arm (sim/plant.hpp; --set plant.KEY=VALUE changes one effect); the summary's
 // `plant` section names the preset, the seed and every effect's value.
 // The simulated robot observes its limits as KUKA's controller would enforce them: the summary's
@@ -14,7 +15,6 @@
 // Exit codes (shell/exit_code.hpp): 0 ok, 1 the run ended in a fallback, a safety stop (--safety-stop), an
 // error or `failed` (the plant went unstable: the reason is the summary's `error`), 2 bad command line or config, 4 an output file could not be written.
 #include <closed_loop/closed_loop.hpp>
-#include <iiwa14/dynamics.hpp>
 #include <iostream>
 #include <loop/sim_transport.hpp>
 #include <nlohmann/json.hpp>
@@ -38,7 +38,8 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const shell::ProgramTask
   j["control_period_s"] = task.control_period_s;
   j["task"] = task.task->kind();
   j["cycle_period_s"] = task.task->period();
-  j["velocity_limits"] = std::vector<double>(iiwa14::kVelocityLimit.begin(), iiwa14::kVelocityLimit.end());
+  j["robot"] = task.robot->name;
+  j["velocity_limits"] = task.robot->limits.v_max;
   j["iterations"] = r.iterations;
   j["running_cost"] = r.running_cost;
   j["arrivals"] = nlohmann::json::array();
@@ -63,7 +64,7 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const shell::ProgramTask
   j["plant"] = shell::plant_report(pt.sim.config, pt.sim.velocity_cutoff_hz);
   j["isa"] = rt::isa_info();
   j["code_pages"] = rt::code_pages_at_start();
-  j["safety"] = loop::safety_report(r.safety, r.safety_mode, r.safety_stopped, task.control_period_s);
+  j["safety"] = loop::safety_report(r.safety, r.safety_mode, r.safety_stopped, task.control_period_s, *task.robot);
   j["controller_report"] = r.controller_report;
   j["status"] = closed_loop::to_string(r.outcome);
   if (!r.error.empty()) j["error"] = r.error;
@@ -82,7 +83,8 @@ struct Options {
 // Runs the loop and writes its outputs.
 shell::ExitCode run(const Options& o) {
   shell::ProgramTask task;
-  if (!shell::load_task(o.task.config, o.task.overrides(), "iiwa-sim", task)) return shell::ExitCode::BadUsage;
+  if (!shell::load_task(o.task.config, o.task.overrides(), "iiwa-sim", task, o.task.robot))
+    return shell::ExitCode::BadUsage;
   if (o.seed >= 0) task.sim.config.seed = static_cast<std::uint64_t>(o.seed);
   closed_loop::RunOptions opt;
   opt.controller = o.task.controller;
@@ -111,9 +113,10 @@ shell::ExitCode run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Closed-loop simulation of the iiwa 14 under MPC or TSID, as fast as possible"};
+  CLI::App app{"Closed-loop simulation of an arm (the iiwa 14, or --robot) under MPC or TSID, as fast as possible"};
   Options o;
   shell::add_task_options(app, o.task, "the task file's mpc.iteration_cutoff_us");
+  shell::add_robot_option(app, o.task);
   shell::add_plant_option(app, o.task.sets);
   app.add_option("--duration", o.duration, "simulated seconds (default: the config's duration_s)")
       ->check(CLI::Range(1e-3, 1e6));

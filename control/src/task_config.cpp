@@ -1,8 +1,7 @@
 #include "control/task_config.hpp"
 
 #include <cmath>
-#include <iiwa14/dynamics.hpp>
-#include <solver/iiwa_robot.hpp>
+#include <set>
 #include <sstream>
 #include <task/task_reader.hpp>
 
@@ -14,18 +13,15 @@ using task::Section;
 namespace {
 
 constexpr double kInf = 1e300;
-constexpr int kNq = iiwa14::kNq;
+constexpr int kNq = solver::kNq;
 
 }  // namespace
 
-std::string target_reachability(const Eigen::Vector3d& p) {
-  // Shoulder: the A2 axis origin; reach: shoulder to end effector with the arm stretched (q = 0).
-  std::array<iiwa14::Placement, iiwa14::kNumFrames> frames;
-  iiwa14::link_placements(VectorQ::Zero(), frames);
-  // The shoulder: the origin of the link joint A2 moves (on the A2 axis).
-  const int shoulder_frame = iiwa14::kJointFrame[static_cast<std::size_t>(iiwa14::Joint::A2)];
-  const Eigen::Vector3d shoulder = frames[static_cast<std::size_t>(shoulder_frame)].translation;
-  const double reach = (frames[iiwa14::kEeFrame].translation - shoulder).norm();
+std::string target_reachability(const Eigen::Vector3d& p, const robots::Robot& robot) {
+  // Shoulder: the origin of the link joint 2 moves (on its axis; the iiwa's A2); reach: shoulder to end
+  // effector at q = 0 (the iiwa stretched upright), both from the robot's generated model.
+  const Eigen::Vector3d& shoulder = robot.shoulder;
+  const double reach = robot.reach;
   std::ostringstream s;
   if (p.z() < 0.0) {
     s << "below the base plane (z = " << p.z() << " m)";
@@ -41,23 +37,43 @@ std::string target_reachability(const Eigen::Vector3d& p) {
 
 namespace {
 
+// --- the robot the task is for (optional: the iiwa 14), which must be the program's; with joint_names
+// (optional) the robot's joints in order.
+void read_robot(Section& top, const robots::Robot& robot) {
+  std::set<std::string> known;
+  for (const robots::Robot& r : robots::all()) known.insert(r.name);
+  const std::string name = top.choice("robot", known, "iiwa14");
+  if (name != robot.name)
+    top.fail("robot", "the task is for " + name + ", the program runs " + robot.name +
+                          " (--robot); give a task file for " + robot.name);
+  if (!top.has("joint_names")) return top.skip("joint_names");
+  const std::vector<std::string> joints = top.words("joint_names");
+  if (joints.size() != robot.joint_names.size())
+    top.fail("joint_names", std::to_string(joints.size()) + " joints, " + robot.name + " has " +
+                                std::to_string(robot.joint_names.size()));
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    if (joints[i] != robot.joint_names[i])
+      top.fail("joint_names[" + std::to_string(i) + "]",
+               "'" + joints[i] + "', " + robot.name + "'s joint " + std::to_string(i) + " is '" + robot.joint_names[i] + "'");
+}
+
 // --- initial state (within the URDF limits)
-void read_initial_state(Section& top, JointState& x) {
+void read_initial_state(Section& top, const solver::JointLimits& lim, JointState& x) {
   Section init = top.child("initial_state");
   x.q = init.vector<kNq>("q", -kInf, kInf);
   x.v = init.vector<kNq>("v", -kInf, kInf);
   for (int i = 0; i < kNq; ++i) {
     const auto j = static_cast<std::size_t>(i);
-    if (x.q(i) < iiwa14::kLowerPositionLimit[j] || x.q(i) > iiwa14::kUpperPositionLimit[j])
+    if (x.q(i) < lim.q_lower[j] || x.q(i) > lim.q_upper[j])
       init.fail("initial_state.q[" + std::to_string(i) + "]", "outside the joint's URDF limits");
-    if (std::abs(x.v(i)) > iiwa14::kVelocityLimit[j])
+    if (std::abs(x.v(i)) > lim.v_max[j])
       init.fail("initial_state.v[" + std::to_string(i) + "]", "above the joint's URDF velocity limit");
   }
   init.finish();
 }
 
 // --- OCP
-void read_ocp(Section& top, MpcParams& m) {
+void read_ocp(Section& top, const solver::JointLimits& lim, MpcParams& m) {
   Section ocp = top.child("ocp");
   m.horizon = static_cast<int>(ocp.integer("horizon", 1, solver::kMaxHorizon));
   m.node_dt = ocp.number("node_dt", 1e-4, 1.0);
@@ -68,7 +84,7 @@ void read_ocp(Section& top, MpcParams& m) {
   m.limits_weight = ocp.number("limits_weight", 0.0, 1e12);
   const double v_fraction = ocp.number_or("velocity_barrier_fraction", 0.1, 1.0, 1.0);
   ocp.finish();
-  solver::iiwa14_limits().state_box(m.state_lower, m.state_upper);
+  lim.state_box(m.state_lower, m.state_upper);
   m.state_lower.tail<kNq>() *= v_fraction;
   m.state_upper.tail<kNq>() *= v_fraction;
 }
@@ -140,14 +156,16 @@ void read_guard(Section& top, safety::GuardConfig& g) {
 
 }  // namespace
 
-TaskConfig read_task_config(Section& top, const std::string& source) {
+TaskConfig read_task_config(Section& top, const std::string& source, const robots::Robot& robot) {
   TaskConfig c;
   c.source = source;
+  c.robot = &robot;
   try {
+    read_robot(top, robot);
     c.duration_s = top.number_or("duration_s", 1e-3, 1e6, 10.0);
-    c.task = task::read_task(top, &target_reachability);
-    read_initial_state(top, c.initial);
-    read_ocp(top, c.mpc);
+    c.task = task::read_task(top, [&robot](const Eigen::Vector3d& p) { return target_reachability(p, robot); });
+    read_initial_state(top, robot.limits, c.initial);
+    read_ocp(top, robot.limits, c.mpc);
     c.mpc.q_ref = c.initial.q;
     c.tsid.q_ref = c.initial.q;
     read_mpc(top, c.mpc);
@@ -171,10 +189,10 @@ bool set_control_period(TaskConfig& task, double period_s) noexcept {
 }
 
 // The controller's sections of a whole document; the simulator's (sim, plant, push) are accepted unread.
-TaskConfig read_controller_sections(const task::ConfigDocument& doc) {
+TaskConfig read_controller_sections(const task::ConfigDocument& doc, const robots::Robot& robot) {
   try {
     Section top = doc.top();
-    TaskConfig c = read_task_config(top, doc.source());
+    TaskConfig c = read_task_config(top, doc.source(), robot);
     top.skip("sim");  // the simulated robot's sections (apps/shell/program_task.hpp)
     top.skip("plant");
     top.skip("push");
@@ -186,12 +204,13 @@ TaskConfig read_controller_sections(const task::ConfigDocument& doc) {
 }
 
 TaskConfig parse_task_config(const std::string& text, const std::string& source,
-                             const std::vector<std::string>& overrides) {
-  return read_controller_sections(task::ConfigDocument(text, source, overrides));
+                             const std::vector<std::string>& overrides, const robots::Robot& robot) {
+  return read_controller_sections(task::ConfigDocument(text, source, overrides), robot);
 }
 
-TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides) {
-  return read_controller_sections(task::ConfigDocument::from_file(path, overrides));
+TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides,
+                            const robots::Robot& robot) {
+  return read_controller_sections(task::ConfigDocument::from_file(path, overrides), robot);
 }
 
 }  // namespace control

@@ -1,7 +1,6 @@
 #include "loop/sim_transport.hpp"
 
 #include <cmath>
-#include <iiwa14/dynamics.hpp>
 #include <nlohmann/json.hpp>
 
 namespace loop {
@@ -38,16 +37,16 @@ bool SimTransport::send(const VectorQ& tau_wire) noexcept {
 void SimTransport::report(nlohmann::json& j) const {
   j["messages"] = {{"sent", 0}, {"received", 0}, {"lost", 0}, {"late", 0}, {"malformed", 0}, {"out_of_order", 0}};
   j["sim_faults"] = sim_faults_;
-  j["robot_safety"] = safety_report(robot_.safety(), robot_.config().control_dt);
+  j["robot_safety"] = safety_report(robot_.safety(), robot_.config().control_dt, robot_.robot());
 }
 
 namespace {
-nlohmann::json event_json(const sim::SafetyEvent& e) {
+nlohmann::json event_json(const sim::SafetyEvent& e, const robots::Robot& robot) {
   if (e.kind == sim::LimitKind::None) return nullptr;
   const bool finite = std::isfinite(e.value);
   return {{"tick", e.tick},
           {"t", e.t},
-          {"joint", std::string(iiwa14::kJointNames[static_cast<std::size_t>(e.joint)])},
+          {"joint", robot.joint_names[static_cast<std::size_t>(e.joint)]},
           {"limit_kind", sim::to_string(e.kind)},
           {"value", finite ? nlohmann::json(e.value) : nlohmann::json("non-finite")},
           {"limit", e.limit},
@@ -55,11 +54,12 @@ nlohmann::json event_json(const sim::SafetyEvent& e) {
 }
 }  // namespace
 
-nlohmann::json safety_report(const sim::SafetyMonitor& s, double control_dt) {
-  return safety_report(s.counters(), s.config().mode, s.stopped(), control_dt);
+nlohmann::json safety_report(const sim::SafetyMonitor& s, double control_dt, const robots::Robot& robot) {
+  return safety_report(s.counters(), s.config().mode, s.stopped(), control_dt, robot);
 }
 
-nlohmann::json safety_report(const sim::SafetyCounters& c, sim::SafetyMode mode, bool stopped, double control_dt) {
+nlohmann::json safety_report(const sim::SafetyCounters& c, sim::SafetyMode mode, bool stopped, double control_dt,
+                             const robots::Robot& robot) {
   nlohmann::json by = nlohmann::json::object();
   for (int k = 1; k < sim::kNumLimitKinds; ++k)
     by[sim::to_string(static_cast<sim::LimitKind>(k))] = c.by_kind[static_cast<std::size_t>(k)];
@@ -69,9 +69,9 @@ nlohmann::json safety_report(const sim::SafetyCounters& c, sim::SafetyMode mode,
           {"violations", c.episodes},
           {"violations_by_limit", by},
           {"violation_ticks", c.violation_ticks},
-          {"stop", event_json(c.stop)},
-          {"first_violation", event_json(c.first)},
-          {"last_violation", event_json(c.last)},
+          {"stop", event_json(c.stop, robot)},
+          {"first_violation", event_json(c.first, robot)},
+          {"last_violation", event_json(c.last, robot)},
           {"brakes_closed_t", c.brakes_tick >= 0 ? nlohmann::json(static_cast<double>(c.brakes_tick) * control_dt)
                                                  : nlohmann::json(nullptr)},
           {"definition", "a violation: a joint beyond its URDF position limit, faster than its URDF velocity limit, or "

@@ -4,6 +4,8 @@
 # control/task_config.cpp, the task section by task/src/task_reader.cpp, the simulated robot's (sim,
 # push) by apps/shell/src/program_task.cpp (strict: unknown keys and out-of-range values are errors
 # naming the key).
+robot: iiwa14           # the robot the task is for (robots/registry.hpp; default iiwa14): a program running
+                         # another (--robot) refuses the file
 duration_s: 10.0
 control_period: 0.001    # s: the one control period (1 kHz): MPC tick, command guard, simulated robot
 

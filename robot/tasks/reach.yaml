@@ -1,6 +1,8 @@
 # Reach and hold on the iiwa 14: the end effector goes to one target and stays there (task/reach.hpp).
 # The other sections are those of robot/tasks/pick_place.yaml (see its header for the keys); a task file
 # names its task's kind, and nothing in solver/ or control/ knows which kinds exist.
+robot: iiwa14           # the robot the task is for (robots/registry.hpp; default iiwa14): a program running
+                         # another (--robot) refuses the file
 duration_s: 10.0
 control_period: 0.001    # s: the one control period (1 kHz): MPC tick, command guard, simulated robot
 

@@ -71,6 +71,17 @@ std::string Section::choice(const std::string& k, const std::set<std::string>& a
   return n.Scalar();
 }
 
+std::vector<std::string> Section::words(const std::string& k) {
+  const YAML::Node n = get(k);
+  if (!n.IsSequence()) fail(key(k), "must be a list of names");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) fail(key(k) + "[" + std::to_string(i) + "]", "must be a name");
+    out.push_back(n[i].Scalar());
+  }
+  return out;
+}
+
 Eigen::VectorXd Section::vector(const std::string& k, int size, double lo, double hi) {
   const YAML::Node n = get(k);
   if (!n.IsSequence() || n.size() != static_cast<std::size_t>(size))

@@ -109,3 +109,20 @@ TEST(ClosedLoop, UnknownControllerIsAnError) {
 }
 
 }  // namespace
+
+// The Panda (robot/tasks/panda_pick_place.yaml, iiwa-sim --robot panda): the same closed loop on another
+// arm, each arrival after the first within 5 mm, no fallback, no would-be safety stop; the simulated arm
+// and the controller are the Panda (its limits bound the velocity ratio).
+TEST(ClosedLoop, ThePandaReachesBothTargets) {
+  const shell::ProgramTask t = shell::load_program_task(PANDA_TASK, {}, robots::get("panda"));
+  ASSERT_EQ(t.sim.config.robot, &robots::get("panda"));
+  const auto r = run(t, "cl", 4.0);
+  ASSERT_EQ(r.outcome, closed_loop::Outcome::Ok) << r.error;
+  ASSERT_EQ(r.arrivals.size(), 4u);
+  for (std::size_t i = 1; i < r.arrivals.size(); ++i)
+    EXPECT_LT(r.arrivals[i].ee_error_mm, 5.0) << "arrival " << i << " at t = " << r.arrivals[i].t;
+  EXPECT_EQ(r.fallback_ticks, 0);
+  EXPECT_EQ(r.safety.episodes, 0u);
+  EXPECT_GT(r.joint_limit_margin, 0.0);
+  EXPECT_LT(r.max_velocity_ratio, 1.0);
+}

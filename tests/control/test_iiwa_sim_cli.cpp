@@ -40,6 +40,20 @@ TEST(IiwaSimCli, ClosedLoopSummaryHasTheReviewedKeys) {
 // A second task file whose task is of another kind (robot/tasks/reach.yaml: reach and hold) runs with
 // the same programs, nothing in solver/ or control/ knowing the kind: the summary names it, and the end
 // effector holds the target within 1 mm at every checkpoint after the first second.
+// --robot panda runs the Panda's task: the summary names the robot and its velocity limits.
+TEST(IiwaSimCli, ThePandaRunsWithItsTask) {
+  const auto dir = testing_support::fresh_dir("iiwa-sim-panda");
+  const auto json = dir / "panda.json";
+  const auto r = run_command(std::string(IIWA_SIM_EXE) + " --robot panda --config " + PANDA_TASK +
+                             " --duration 1.1 --quiet --json " + json.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream f(json);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["robot"], "panda");
+  EXPECT_EQ(j["velocity_limits"][6].get<double>(), 2.61);
+  EXPECT_EQ(j["status"], "ok");
+}
+
 TEST(IiwaSimCli, TheReachTaskFileRuns) {
   const auto dir = testing_support::fresh_dir("iiwa-sim-reach");
   const auto json = dir / "reach.json";
@@ -136,6 +150,12 @@ TEST(IiwaSimCli, BadInputExits2NamingTheProblemAndWritesNothing) {
       {"--config " + far.string(), "'task.target_b': out of reach"},
       {"--set ocp.horizn=3", "no key 'ocp.horizn'"},
       {"--set ocp.control_weight=-1", "'ocp.control_weight'"},
+      // --robot: the robot must be known and have a model, and the task must be for it.
+      {"--robot kinova", "--robot: kinova not in {iiwa14,panda,ur5}"},
+      {"--robot ur5", "robot 'ur5' has 6 joints; the solver is built for 7"},
+      {"--robot panda", "built-in pick_place.yaml: key 'robot': the task is for iiwa14, the program runs panda"},
+      {"--config " + std::string(PANDA_TASK), "panda_pick_place.yaml: key 'robot': the task is for panda, the program runs iiwa14"},
+      {"--robot panda --config " + std::string(PANDA_TASK) + " --plant iiwa", "key 'plant.preset': 'iiwa' is not a preset of panda"},
   };
   for (const auto& c : cases) {
     const auto json = dir / "out.json";

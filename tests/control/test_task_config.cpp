@@ -228,3 +228,57 @@ TEST(TaskConfig, DisturbanceObserverSection) {
 }
 
 }  // namespace
+
+// --- a task names its robot: a program running another robot refuses it naming the file and the key
+
+std::string panda_text() {
+  std::ifstream f(PANDA_TASK);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+void expect_error_for(const std::string& text, const robots::Robot& robot, std::initializer_list<const char*> fragments) {
+  try {
+    control::parse_task_config(text, "test.yaml", {}, robot);
+    ADD_FAILURE() << "accepted for " << robot.name;
+  } catch (const task::ConfigError& e) {
+    const std::string msg = e.what();
+    for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << msg;
+  }
+}
+
+TEST(TaskConfig, ThePandaTaskIsThePandas) {
+  const robots::Robot& panda = robots::get("panda");
+  const control::TaskConfig c = control::parse_task_config(panda_text(), "panda.yaml", {}, panda);
+  EXPECT_EQ(c.robot, &panda);
+  // The limits box is the Panda's: joint 4's upper limit -0.0698 rad, joint 7's velocity 2.61 rad/s x 0.9.
+  EXPECT_EQ(c.mpc.state_upper(3), panda.limits.q_upper[3]);
+  EXPECT_DOUBLE_EQ(c.mpc.state_upper(7 + 6), 0.9 * panda.limits.v_max[6]);
+  EXPECT_EQ(control::parse_task_config(default_text(), "iiwa.yaml").robot, &robots::iiwa14());
+}
+
+TEST(TaskConfig, ATaskForAnotherRobotIsRefused) {
+  const robots::Robot& panda = robots::get("panda");
+  expect_error_for(default_text(), panda, {"test.yaml: key 'robot'", "the task is for iiwa14, the program runs panda"});
+  expect_error_for(panda_text(), robots::iiwa14(), {"test.yaml: key 'robot'", "the task is for panda, the program runs iiwa14"});
+  // The default robot is the iiwa 14: a file without the key is the iiwa's.
+  expect_error_for(with_line(default_text(), "robot", ""), panda, {"key 'robot'", "the task is for iiwa14"});
+  expect_error_for(with_line(default_text(), "robot", "robot: kinova"), robots::iiwa14(), {"key 'robot'", "must be one of"});
+}
+
+TEST(TaskConfig, JointNamesAndCountMustBeTheRobots) {
+  const robots::Robot& panda = robots::get("panda");
+  expect_error_for(with_line(panda_text(), "joint_names", "joint_names: [panda_joint1, panda_joint2, panda_joint3]"), panda,
+                   {"key 'joint_names'", "3 joints, panda has 7"});
+  expect_error_for(with_line(panda_text(), "joint_names",
+                             "joint_names: [panda_joint1, panda_joint2, panda_joint3, A4, panda_joint5, panda_joint6, "
+                             "panda_joint7]"),
+                   panda, {"key 'joint_names[3]'", "'A4', panda's joint 3 is 'panda_joint4'"});
+  expect_error_for(with_line(panda_text(), "joint_names", "joint_names: 3"), panda, {"key 'joint_names'", "list of names"});
+  // Another DoF: a six-joint start state.
+  expect_error_for(with_line(panda_text(), "q", "q: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571]"), panda,
+                   {"'initial_state.q'", "7"});
+  // The Panda's targets lie in its workspace; the iiwa's do not.
+  expect_error_for(with_line(default_text(), "robot", "robot: panda"), panda, {"'task.target_a'", "out of reach"});
+}

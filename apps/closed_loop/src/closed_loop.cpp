@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <iiwa14/dynamics.hpp>
 #include <safety/command_guard.hpp>
 #include <control/controller_factory.hpp>
 #include <control/mpc.hpp>
@@ -28,38 +27,41 @@ struct Score {
   std::vector<std::int64_t> latency_ns;
 };
 
+// The robot a task was read for (robots/registry.hpp; the iiwa 14 for a TaskConfig made in code).
+const robots::Robot& robot_of(const control::TaskConfig& task) { return task.robot ? *task.robot : robots::iiwa14(); }
+
 // The OCP's running cost at t, at the measured state and the whole torque u the robot applied.
 double running_cost(const control::TaskConfig& task, solver::NodeCosts& costs, double t, double dt,
-                    const solver::VectorX& xm, const iiwa14::VectorQ& u) {
+                    const solver::VectorX& xm, const solver::VectorQ& u) {
   const task::EeObjective w = task.task->objective(t, task.mpc.node_dt);
   costs.ee_position_weight = w.position_weight;
   costs.ee_position_target = w.target;
   costs.ee_velocity_weight = w.velocity_weight;
-  return solver::running_cost(solver::iiwa14_robot(), costs, dt, xm, u);
+  return solver::running_cost(*robot_of(task).model, costs, dt, xm, u);
 }
 
 void score_limits(const sim::RobotSim& robot, RunResult& r, Score& s) {
+  const solver::JointLimits& lim = robot.robot().limits;
   for (int j = 0; j < kNq; ++j) {
     const auto jj = static_cast<std::size_t>(j);
-    const double ratio = std::abs(robot.v()(j)) / iiwa14::kVelocityLimit[jj];
+    const double ratio = std::abs(robot.v()(j)) / lim.v_max[jj];
     s.vel_ratio_sum += ratio;
     r.max_velocity_ratio = std::max(r.max_velocity_ratio, ratio);
     if (ratio >= 1.0) ++s.vel_hits;
-    s.margin = std::min({s.margin, iiwa14::kUpperPositionLimit[jj] - robot.q()(j),
-                         robot.q()(j) - iiwa14::kLowerPositionLimit[jj]});
+    s.margin = std::min({s.margin, lim.q_upper[jj] - robot.q()(j), robot.q()(j) - lim.q_lower[jj]});
   }
 }
 
 TickRecord log_record(const control::TaskConfig& task, const loop::CycleRecord& c, const loop::Measurement& m,
-                      const control::MpcController* mpc, double t, const iiwa14::VectorQ& u, double x1e, double lc) {
+                      const control::MpcController* mpc, double t, const solver::VectorQ& u, double x1e, double lc) {
   TickRecord rec{};
   rec.cycle = c;
   for (int j = 0; j < kNq; ++j) rec.tau_applied[j] = u(j);
-  iiwa14::Placement ee;
-  iiwa14::ee_placement(m.x.q, ee);
+  solver::Vector3 ee;
+  robot_of(task).model->ee_position(m.x.q, ee);
   const Eigen::Vector3d target = task.task->target(t);
   for (int k = 0; k < 3; ++k) {
-    rec.ee[k] = ee.translation(k);
+    rec.ee[k] = ee(k);
     rec.target[k] = target(k);
   }
   rec.position_weight = task.task->objective(t, task.mpc.node_dt).position_weight;
@@ -79,8 +81,8 @@ void score_cycle(const control::TaskConfig& task, const sim::RobotSim& robot, co
   const double dt = task.control_period_s, t = static_cast<double>(i) * dt;
   s.compute_ns.push_back(c.sample.compute_ns);
   if (c.commanded) s.latency_ns.push_back(c.ready_ns);
-  iiwa14::VectorQ g, u;
-  iiwa14::gravity(m.x.q, g);
+  solver::VectorQ g, u;
+  robot.robot().model->gravity(m.x.q, g);
   for (int j = 0; j < kNq; ++j) u(j) = c.tau_sent[j] + (robot_adds_gravity ? g(j) : 0.0);
   solver::VectorX xm;
   xm << m.x.q, m.x.v;
@@ -139,7 +141,7 @@ struct SimRig {
   SimRig(const shell::ProgramTask& pt, const RunOptions& o, const solver::RobotModel& model)
       : robot(arm_config(pt, o)),
         transport(robot, pt.task.initial, pt.sim.velocity_cutoff_hz),
-        guard(guard_config(pt.task, transport.robot_adds_gravity()), solver::iiwa14_limits(), model) {
+        guard(guard_config(pt.task, transport.robot_adds_gravity()), robot.robot().limits, model) {
     if (pt.sim.has_push) robot.set_push(pt.sim.push);
   }
 };
@@ -149,10 +151,12 @@ struct SimRig {
 constexpr double kRunawayRatio = 10.0;
 std::string unstable(const SimRig& rig, double running_cost) {
   if (rig.transport.sim_faults() > 0) return "the integration diverged (non-finite state)";
+  const robots::Robot& arm = rig.robot.robot();
   for (int j = 0; j < kNq; ++j) {
-    const double ratio = std::abs(rig.robot.v()(j)) / iiwa14::kVelocityLimit[static_cast<std::size_t>(j)];
+    const auto jj = static_cast<std::size_t>(j);
+    const double ratio = std::abs(rig.robot.v()(j)) / arm.limits.v_max[jj];
     if (!(ratio <= kRunawayRatio))
-      return "joint A" + std::to_string(j + 1) + " at " + std::to_string(ratio) + " x its velocity limit";
+      return "joint " + arm.joint_names[jj] + " at " + std::to_string(ratio) + " x its velocity limit";
   }
   if (!std::isfinite(running_cost)) return "the running cost is not finite";
   return {};
@@ -162,7 +166,7 @@ std::string unstable(const SimRig& rig, double running_cost) {
 void run_ticks(const control::TaskConfig& task, SimRig& rig, loop::ControlCycle<>& cycle,
                const control::MpcController* mpc, bool keep_log, RunResult& r, Score& s) {
   const double dt = task.control_period_s;
-  const solver::RobotModel& model = solver::iiwa14_robot();
+  const solver::RobotModel& model = *rig.robot.robot().model;
   task::ArrivalTracker arrivals(*task.task, dt);
   solver::NodeCosts costs = control::mpc_running_costs(task.mpc);
   for (long i = 0; i < r.ticks; ++i) {
@@ -198,9 +202,10 @@ RunResult run(const shell::ProgramTask& pt, const RunOptions& options) {
   r.iterations = kind == control::ControllerKind::Tsid ? 0 : task.mpc.max_iterations;
   r.ticks = std::lround(options.duration_s / task.control_period_s);
   std::unique_ptr<control::Controller> owned;
-  if (!options.controller_instance) owned = control::make_controller(task, kind, solver::iiwa14_robot());
+  const solver::RobotModel& model = *robot_of(task).model;
+  if (!options.controller_instance) owned = control::make_controller(task, kind, model);
   control::Controller* ctrl = options.controller_instance ? options.controller_instance : owned.get();
-  SimRig rig(pt, options, solver::iiwa14_robot());
+  SimRig rig(pt, options, model);
   r.safety_mode = rig.robot.config().safety.mode;
   loop::Measurement first;
   std::string error;

@@ -70,13 +70,15 @@ sim::JointArray plant_joints(task::Section& s, const std::string& k, double lo, 
 
 // The plant section: a preset, then each key (sim/plant.hpp). The preset's sensor side (encoder,
 // delay, velocity from positions) replaces the sim section's unless the plant key says otherwise.
-void read_plant(task::Section& top, double node_dt, SimTask& t) {
+void read_plant(task::Section& top, double node_dt, const robots::Robot& robot, SimTask& t) {
   if (!top.has("plant")) {
     top.skip("plant");
     return;
   }
   task::Section s = top.child("plant");
   const std::string name = s.choice("preset", {"ideal", "iiwa"}, "ideal");
+  if (!robot.has_plant_preset(name))
+    s.fail(s.key("preset"), "'" + name + "' is not a preset of " + robot.name + " (use ideal)");
   const sim::PlantPreset p = *sim::plant_preset(name);
   sim::SimConfig& c = t.config;
   c.plant_name = name;
@@ -111,13 +113,15 @@ void read_plant(task::Section& top, double node_dt, SimTask& t) {
 
 }  // namespace
 
-ProgramTask read_program_task(const task::ConfigDocument& doc) {
+ProgramTask read_program_task(const task::ConfigDocument& doc, const robots::Robot& robot) {
   try {
     task::Section top = doc.top();
     ProgramTask t;
-    t.task = control::read_task_config(top, doc.source());
+    t.task = control::read_task_config(top, doc.source(), robot);
     t.sim = read_sim(top, t.task.control_period_s);
-    read_plant(top, t.task.mpc.node_dt, t.sim);
+    t.sim.config.robot = &robot;
+    t.sim.config.safety.braking_damping = robot.sim.braking_damping;
+    read_plant(top, t.task.mpc.node_dt, robot, t.sim);
     top.finish();
     return t;
   } catch (const YAML::Exception& e) {
@@ -125,14 +129,15 @@ ProgramTask read_program_task(const task::ConfigDocument& doc) {
   }
 }
 
-ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides) {
-  return read_program_task(load_task_document(path, overrides));
+ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides,
+                              const robots::Robot& robot) {
+  return read_program_task(load_task_document(path, overrides), robot);
 }
 
 bool load_task(const std::string& path, const std::vector<std::string>& overrides, const char* program,
-               ProgramTask& out) {
+               ProgramTask& out, const std::string& robot) {
   try {
-    out = load_program_task(path, overrides);
+    out = load_program_task(path, overrides, robots::get(robot));
     return true;
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";

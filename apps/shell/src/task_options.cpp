@@ -1,5 +1,7 @@
 #include "shell/task_options.hpp"
 
+#include <robots/registry.hpp>
+
 namespace shell {
 
 std::vector<std::string> TaskOptions::overrides() const {
@@ -10,6 +12,17 @@ std::vector<std::string> TaskOptions::overrides() const {
   if (!disturbance_observer.empty())
     s.push_back(std::string("mpc.disturbance_observer.enabled=") + (disturbance_observer == "on" ? "true" : "false"));
   return s;
+}
+
+void add_robot_option(CLI::App& app, TaskOptions& o) {
+  std::vector<std::string> names;
+  for (const robots::Robot& r : robots::all()) names.push_back(r.name);
+  app.add_option("--robot", o.robot,
+                 "the robot (" + robots::names() +
+                     "; robots/registry.hpp); the task file must be for it (its `robot` key; the built-in task is the "
+                     "iiwa14's)")
+      ->check(CLI::IsMember(names))
+      ->capture_default_str();
 }
 
 void add_task_options(CLI::App& app, TaskOptions& o, const std::string& cutoff_default) {

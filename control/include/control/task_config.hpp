@@ -12,6 +12,7 @@
 #pragma once
 
 #include <memory>
+#include <robots/registry.hpp>
 #include <safety/command_guard.hpp>
 #include <string>
 #include <task/config_reader.hpp>
@@ -26,6 +27,7 @@ namespace control {
 
 struct TaskConfig {
   std::string source;              // file name (for messages)
+  const robots::Robot* robot = nullptr;  // the robot it was read for (its `robot` key; robots/registry.hpp)
   double duration_s = 10.0;        // default run length
   double control_period_s = 1e-3;  // the one control period: MPC tick, guard, simulated robot step
   JointState initial;              // the arm's start state (also the posture reference q_ref)
@@ -37,19 +39,25 @@ struct TaskConfig {
 
 // Reads the controller's sections of a document from its top-level section (marks them read; the
 // caller calls top.finish() after every other reader). Throws ConfigError.
-TaskConfig read_task_config(task::Section& top, const std::string& source);
+// The task is for `robot` (the program's): the file's `robot` key (default iiwa14) must name it and its
+// optional `joint_names` list its joints in order, else an error naming the file and the key; the
+// initial state, the limits box and the workspace test are the robot's.
+TaskConfig read_task_config(task::Section& top, const std::string& source,
+                            const robots::Robot& robot = robots::iiwa14());
 
 // The whole document for a program that does not simulate: the controller's sections, the
 // simulator's sections (sim, push) accepted unread, nothing else. Throws ConfigError.
-TaskConfig read_controller_sections(const task::ConfigDocument& doc);
+TaskConfig read_controller_sections(const task::ConfigDocument& doc, const robots::Robot& robot = robots::iiwa14());
 TaskConfig parse_task_config(const std::string& yaml_text, const std::string& source,
-                             const std::vector<std::string>& overrides = {});
-TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides = {});
+                             const std::vector<std::string>& overrides = {},
+                             const robots::Robot& robot = robots::iiwa14());
+TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides = {},
+                            const robots::Robot& robot = robots::iiwa14());
 
 // Sets the control period everywhere it is used (--rate); false if it exceeds ocp.node_dt.
 bool set_control_period(TaskConfig& task, double period_s) noexcept;
 
 // The workspace test of the task's targets (exposed for tests): empty if reachable, else why not.
-std::string target_reachability(const Eigen::Vector3d& p);
+std::string target_reachability(const Eigen::Vector3d& p, const robots::Robot& robot = robots::iiwa14());
 
 }  // namespace control

@@ -19,9 +19,12 @@ namespace loop {
 
 // The robot's safety section of a report: {mode, stopped, stops, violations, violations_by_limit,
 // violation_ticks, stop, first_violation, last_violation, brakes_closed_t, definition}; an event is
-// {tick, t, joint (A1..A7), limit_kind, value, limit, ratio}. Used by every program with a simulated arm.
-nlohmann::json safety_report(const sim::SafetyCounters& c, sim::SafetyMode mode, bool stopped, double control_dt);
-nlohmann::json safety_report(const sim::SafetyMonitor& s, double control_dt);
+// {tick, t, joint (the robot's joint name, e.g. A1..A7), limit_kind, value, limit, ratio}. Used by every
+// program with a simulated arm.
+nlohmann::json safety_report(const sim::SafetyCounters& c, sim::SafetyMode mode, bool stopped, double control_dt,
+                             const robots::Robot& robot = robots::iiwa14());
+nlohmann::json safety_report(const sim::SafetyMonitor& s, double control_dt,
+                             const robots::Robot& robot = robots::iiwa14());
 
 class SimTransport final : public Transport {
  public:

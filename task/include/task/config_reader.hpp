@@ -46,6 +46,8 @@ class Section {
   long integer(const std::string& k, long lo, long hi);
   long integer_or(const std::string& k, long lo, long hi, long def);
   std::string choice(const std::string& k, const std::set<std::string>& allowed, const std::string& def);
+  // A list of names (strings).
+  std::vector<std::string> words(const std::string& k);
   // A list of exactly `size` finite numbers in [lo, hi].
   Eigen::VectorXd vector(const std::string& k, int size, double lo, double hi);
   template <int Size>

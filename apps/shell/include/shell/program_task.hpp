@@ -34,13 +34,17 @@ struct ProgramTask {
   SimTask sim;
 };
 
-// Every section of a document (throws task::ConfigError naming the key).
-ProgramTask read_program_task(const task::ConfigDocument& doc);
+// Every section of a document for `robot` (throws task::ConfigError naming the key): the task must be
+// for that robot (control/task_config.hpp), the simulated arm is that robot with its settings
+// (robots::SimSettings), and plant.preset must be one of the robot's presets.
+ProgramTask read_program_task(const task::ConfigDocument& doc, const robots::Robot& robot = robots::iiwa14());
 // The document is `path`, or the built-in pick_place.yaml when path is empty; with the overrides.
-ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides);
-// The same for a program's start-up: prints "<program>: <message>" and returns false on error.
+ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides,
+                              const robots::Robot& robot = robots::iiwa14());
+// The same for a program's start-up, for the robot named `robot` (its --robot): prints
+// "<program>: <message>" and returns false on error (an unknown robot or one without a model too).
 bool load_task(const std::string& path, const std::vector<std::string>& overrides, const char* program,
-               ProgramTask& out);
+               ProgramTask& out, const std::string& robot = "iiwa14");
 // --plant ideal|iiwa (the task file's plant.preset), appended to `sets` as plant.preset=NAME.
 void add_plant_option(CLI::App& app, std::vector<std::string>& sets);
 // The report's plant section: preset, seed and every effect's value.

@@ -17,11 +17,14 @@ struct TaskOptions {
   int horizon = -1, iterations = -1;
   double iteration_cutoff_us = -1;  // < 0: the task file's
   std::string disturbance_observer;  // on | off; empty: the task file's
+  std::string robot = "iiwa14";      // --robot (add_robot_option): the robot the program runs
   // The --set overrides followed by those the shortcuts stand for.
   std::vector<std::string> overrides() const;
 };
 
 // `cutoff_default` completes the help of --iteration-cutoff-us (what the program uses without it).
 void add_task_options(CLI::App& app, TaskOptions& o, const std::string& cutoff_default);
+// --robot NAME (robots/registry.hpp), for the programs that run another robot than the iiwa 14.
+void add_robot_option(CLI::App& app, TaskOptions& o);
 
 }  // namespace shell
