@@ -9,6 +9,9 @@
 // mpc_controller_tick/cl_n30_observer: the closed loop with the disturbance observer on
 // (control/disturbance_observer.hpp).
 //
+// mpc_controller_tick/panda_cl_n30: the same tick on the Franka Panda (robot/tasks/panda_pick_place.yaml,
+// its simulated arm), to compare with cl_n30 side by side.
+//
 // mpc_controller_tick_slow_node: the same with an injected slow node (the solver's test hook busy-waits
 // in one node's dynamics linearisation, on every 10th tick), with and without a compute budget: the
 // compute time distribution a stalled node gives, and what the budget cut makes of it. (A node that
@@ -19,7 +22,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iiwa14/dynamics.hpp>
+#include <robots/registry.hpp>
 #include <string>
 #include <chrono>
 #include <control/mpc.hpp>
@@ -66,14 +69,16 @@ void add_summary(benchmark::State& state, const char* prefix, std::vector<std::i
 }
 
 void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, double budget_us = 0.0,
-                         SlowNode slow = {}, int threads = 1, bool observer = false) {
-  control::TaskConfig task = control::load_task_config(IIWA_DEFAULT_TASK, {"ocp.horizon=" + std::to_string(N)});
+                         SlowNode slow = {}, int threads = 1, bool observer = false, const char* robot_name = "iiwa14") {
+  const robots::Robot& robot_of = robots::get(robot_name);
+  const char* file = robot_of.name == "iiwa14" ? IIWA_DEFAULT_TASK : PANDA_TASK;
+  control::TaskConfig task = control::load_task_config(file, {"ocp.horizon=" + std::to_string(N)}, robot_of);
   control::MpcParams p = task.mpc;
   p.mode = closed_loop ? control::MpcParams::Mode::ClosedLoop : control::MpcParams::Mode::OpenLoop;
   p.iteration_cutoff_s = budget_us * 1e-6;
   p.observer.enabled = observer;
   p.observer.delay_ticks = 0;  // the arm below applies each command over the next tick
-  control::MpcController c(p, solver::iiwa14_robot(), task.task);
+  control::MpcController c(p, *robot_of.model, task.task);
   if (slow.node >= 0) c.set_node_hook(slow_node_hook, &slow);
   bench::BenchWorker bw;
   if (threads == 2) {
@@ -85,6 +90,7 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
   }
   sim::SimConfig sc;
   sc.control_dt = task.control_period_s;
+  sc.robot = &robot_of;
   sim::RobotSim robot(sc);
   robot.reset(task.initial.q, task.initial.v);
   c.init(task.initial);
@@ -94,7 +100,7 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
   long i = 0;
   for (auto _ : state) {
     const sim::Measurement& m = robot.measurement();
-    iiwa14::VectorQ tau;
+    solver::VectorQ tau;
     const auto t0 = Clock::now();
     const control::TickStatus st = c.tick(static_cast<double>(i) * task.control_period_s, {m.q, m.v}, tau);
     const auto t1 = Clock::now();
@@ -135,6 +141,8 @@ BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_threads2, 30, true, 0.0, SlowNode{
     ->Name("mpc_controller_tick/cl_n30/threads:2")->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n100_threads2, 100, true, 0.0, SlowNode{}, 2)
     ->Name("mpc_controller_tick/cl_n100/threads:2")->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(mpc_controller_tick, panda_cl_n30, 30, true, 0.0, SlowNode{}, 1, false, "panda")
+    ->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, ol_n30, 30, false)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 // With the disturbance observer (offset-free MPC, the task file's gains): its update in the preparation.
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_observer, 30, true, 0.0, SlowNode{}, 1, true)
