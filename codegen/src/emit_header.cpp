@@ -1,6 +1,9 @@
 // Emits include/<ns>/dynamics.hpp: the public, light API of the generated robot code.
+#include <algorithm>
 #include <cctype>
+#include <iterator>
 #include <set>
+#include <string>
 
 #include "emitters.hpp"
 
@@ -123,48 +126,97 @@ void header_types(CodeWriter& w) {
   w.line();
 }
 
+// One generated routine: its header comment (after an optional section heading), name, parameters and the
+// arguments that forward them. The declarations (header_routines, header_node) and Model's forwarding members
+// (header_model) are both written from this one table. "{ee}" in a comment is the end-effector frame's name.
+struct Routine {
+  const char* section;  // nullptr: the section of the routine above
+  const char* comment;  // lines separated by '\n'
+  const char* name;
+  const char* params;
+  const char* args;
+};
+
+const Routine kRoutines[] = {
+    {"kinematics (kinematics.cpp)", "Placement of the end-effector frame '{ee}'.", "ee_placement",
+     "const VectorQ& q, Placement& oMee", "q, oMee"},
+    {nullptr, "Placements of every URDF link frame, in the order of kFrameNames.", "link_placements",
+     "const VectorQ& q, std::array<Placement, kNumFrames>& oMf", "q, oMf"},
+    {nullptr,
+     "End-effector placement and frame Jacobian in world-aligned axes at the frame origin\n"
+     "(Pinocchio's LOCAL_WORLD_ALIGNED): rows 0-2 linear velocity, rows 3-5 angular velocity.",
+     "ee_jacobian", "const VectorQ& q, Placement& oMee, Matrix6Q& J", "q, oMee, J"},
+    {nullptr, "Linear velocity of the end-effector origin in world axes (= J[0:3] v) and its partial derivatives.",
+     "ee_velocity_derivatives",
+     "const VectorQ& q, const VectorQ& v, Eigen::Vector3d& ee_linear_velocity, Matrix3Q& d_dq, Matrix3Q& d_dv",
+     "q, v, ee_linear_velocity, d_dq, d_dv"},
+    {"inverse dynamics (rnea.cpp)", "tau = M(q) a + C(q, v) v + g(q).", "rnea",
+     "const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorQ& tau", "q, v, a, tau"},
+    {nullptr, "nle = C(q, v) v + g(q) = rnea(q, v, 0).", "nle", "const VectorQ& q, const VectorQ& v, VectorQ& out",
+     "q, v, out"},
+    {nullptr, "g(q) = rnea(q, 0, 0).", "gravity", "const VectorQ& q, VectorQ& g", "q, g"},
+    {"joint-space inertia (crba.cpp, minv.cpp)", "M(q), full symmetric, armature included.", "crba",
+     "const VectorQ& q, MatrixQ& M", "q, M"},
+    {nullptr, "M(q)^-1, full symmetric (tree-sparse LTDL factorisation of M).", "minv",
+     "const VectorQ& q, MatrixQ& Minv", "q, Minv"},
+    {"forward dynamics (aba.cpp)", "ddq = M(q)^-1 (tau - nle(q, v)), articulated-body algorithm.", "aba",
+     "const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq", "q, v, tau, ddq"},
+    {"analytic derivatives (rnea_derivatives.cpp, aba_derivatives.cpp)",
+     "d tau / dq and d tau / dv of rnea at (q, v, a); d tau / da = M. Entry (i, j) = d tau_i / d q_j.",
+     "rnea_derivatives", "const VectorQ& q, const VectorQ& v, const VectorQ& a, MatrixQ& dtau_dq, MatrixQ& dtau_dv",
+     "q, v, a, dtau_dq, dtau_dv"},
+    {nullptr, "g(q) and d g / dq.", "gravity_derivatives", "const VectorQ& q, VectorQ& g, MatrixQ& dg_dq",
+     "q, g, dg_dq"},
+    {nullptr,
+     "Forward dynamics and its partial derivatives in one pass (what each FDDP node needs):\n"
+     "ddq, d ddq / dq = -M^-1 d tau/dq, d ddq / dv = -M^-1 d tau/dv, and M^-1 = d ddq / d tau.",
+     "aba_derivatives",
+     "const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq, MatrixQ& dddq_dv, "
+     "MatrixQ& Minv",
+     "q, v, tau, ddq, dddq_dq, dddq_dv, Minv"},
+};
+// Declared after NodeData and NodeOutputs (header_node); the comment is header_node's.
+const Routine kNodeRoutine = {nullptr, "", "node_derivatives",
+                              "const VectorQ& q, const VectorQ& v, const VectorQ& tau, const NodeOutputs& out",
+                              "q, v, tau, out"};
+
+// "void name(params) noexcept;", the parameters wrapped after a comma to keep lines under 110 columns.
+void declare(CodeWriter& w, const Routine& r) {
+  const std::string head = std::string("void ") + r.name + "(";
+  const std::string indent(head.size(), ' ');
+  std::string line = head, params = std::string(r.params) + ") noexcept;";
+  for (std::size_t at = 0; at < params.size();) {
+    std::size_t end = params.find(", ", at);
+    end = end == std::string::npos ? params.size() : end + 2;
+    const std::string piece = params.substr(at, end - at);
+    if (line.size() > indent.size() && line.size() + piece.size() > 110) {
+      w.line(line.substr(0, line.find_last_not_of(' ') + 1));
+      line = indent;
+    }
+    line += piece;
+    at = end;
+  }
+  w.line(line);
+}
+
 // The routines of kinematics.cpp, rnea.cpp, crba.cpp, minv.cpp, aba.cpp and the derivatives.
 void header_routines(CodeWriter& w, const KinematicTree& t) {
-  w.line("// ---- kinematics (kinematics.cpp) ----");
-  w.line("// Placement of the end-effector frame '" + t.frames[static_cast<size_t>(t.ee_frame)].name + "'.");
-  w.line("void ee_placement(const VectorQ& q, Placement& oMee) noexcept;");
-  w.line("// Placements of every URDF link frame, in the order of kFrameNames.");
-  w.line("void link_placements(const VectorQ& q, std::array<Placement, kNumFrames>& oMf) noexcept;");
-  w.line("// End-effector placement and frame Jacobian in world-aligned axes at the frame origin");
-  w.line("// (Pinocchio's LOCAL_WORLD_ALIGNED): rows 0-2 linear velocity, rows 3-5 angular velocity.");
-  w.line("void ee_jacobian(const VectorQ& q, Placement& oMee, Matrix6Q& J) noexcept;");
-  w.line("// Linear velocity of the end-effector origin in world axes (= J[0:3] v) and its partial derivatives.");
-  w.line("void ee_velocity_derivatives(const VectorQ& q, const VectorQ& v, Eigen::Vector3d& ee_linear_velocity,");
-  w.line("                             Matrix3Q& d_dq, Matrix3Q& d_dv) noexcept;");
-  w.line();
-  w.line("// ---- inverse dynamics (rnea.cpp) ----");
-  w.line("// tau = M(q) a + C(q, v) v + g(q).");
-  w.line("void rnea(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorQ& tau) noexcept;");
-  w.line("// nle = C(q, v) v + g(q) = rnea(q, v, 0).");
-  w.line("void nle(const VectorQ& q, const VectorQ& v, VectorQ& out) noexcept;");
-  w.line("// g(q) = rnea(q, 0, 0).");
-  w.line("void gravity(const VectorQ& q, VectorQ& g) noexcept;");
-  w.line();
-  w.line("// ---- joint-space inertia (crba.cpp, minv.cpp) ----");
-  w.line("// M(q), full symmetric, armature included.");
-  w.line("void crba(const VectorQ& q, MatrixQ& M) noexcept;");
-  w.line("// M(q)^-1, full symmetric (tree-sparse LTDL factorisation of M).");
-  w.line("void minv(const VectorQ& q, MatrixQ& Minv) noexcept;");
-  w.line();
-  w.line("// ---- forward dynamics (aba.cpp) ----");
-  w.line("// ddq = M(q)^-1 (tau - nle(q, v)), articulated-body algorithm.");
-  w.line("void aba(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq) noexcept;");
-  w.line();
-  w.line("// ---- analytic derivatives (rnea_derivatives.cpp, aba_derivatives.cpp) ----");
-  w.line("// d tau / dq and d tau / dv of rnea at (q, v, a); d tau / da = M. Entry (i, j) = d tau_i / d q_j.");
-  w.line("void rnea_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& a, MatrixQ& dtau_dq,");
-  w.line("                      MatrixQ& dtau_dv) noexcept;");
-  w.line("// g(q) and d g / dq.");
-  w.line("void gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) noexcept;");
-  w.line("// Forward dynamics and its partial derivatives in one pass (what each FDDP node needs):");
-  w.line("// ddq, d ddq / dq = -M^-1 d tau/dq, d ddq / dv = -M^-1 d tau/dv, and M^-1 = d ddq / d tau.");
-  w.line("void aba_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq,");
-  w.line("                     MatrixQ& dddq_dv, MatrixQ& Minv) noexcept;");
+  const std::string ee = t.frames[static_cast<size_t>(t.ee_frame)].name;
+  for (std::size_t i = 0; i < std::size(kRoutines); ++i) {
+    const Routine& r = kRoutines[i];
+    if (r.section != nullptr) {
+      if (i > 0) w.line();
+      w.line(std::string("// ---- ") + r.section + " ----");
+    }
+    std::string comment = r.comment;
+    if (const std::size_t at = comment.find("{ee}"); at != std::string::npos) comment.replace(at, 4, ee);
+    for (std::size_t at = 0; at <= comment.size();) {
+      const std::size_t end = std::min(comment.find('\n', at), comment.size());
+      w.line("// " + comment.substr(at, end - at));
+      at = end + 1;
+    }
+    declare(w, r);
+  }
   w.line();
 }
 
@@ -198,7 +250,7 @@ void header_node(CodeWriter& w, const KinematicTree& t) {
   w.line("Matrix3Q& ee_dvel_dq;");
   w.line("Matrix3Q& ee_dvel_dv;");
   w.close("};");
-  w.line("void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, const NodeOutputs& out) noexcept;");
+  declare(w, kNodeRoutine);
   w.open("inline void node_derivatives(const VectorQ& q, const VectorQ& v, const VectorQ& tau, NodeData& out) noexcept");
   w.line("node_derivatives(q, v, tau, NodeOutputs{out.ddq, out.dddq_dq, out.dddq_dv, out.Minv, out.g, out.dg_dq, out.ee,");
   w.line("                                        out.ee_jacobian, out.ee_linear_velocity, out.ee_dvel_dq, out.ee_dvel_dv});");
@@ -225,33 +277,11 @@ void header_model(CodeWriter& w, const EmitContext& ctx) {
   w.line("static constexpr std::string_view kEeFrameName = " + ns + "kEeFrameName;");
   for (const char* t : {"VectorQ", "MatrixQ", "Matrix3Q", "Matrix6Q", "Placement", "NodeData", "NodeOutputs"})
     w.line(std::string("using ") + t + " = " + ns + t + ";");
-  struct Routine {
-    const char* name;
-    const char* params;
-    const char* args;
-  };
-  static const Routine kRoutines[] = {
-      {"ee_placement", "const VectorQ& q, Placement& oMee", "q, oMee"},
-      {"link_placements", "const VectorQ& q, std::array<Placement, kNumFrames>& oMf", "q, oMf"},
-      {"ee_jacobian", "const VectorQ& q, Placement& oMee, Matrix6Q& J", "q, oMee, J"},
-      {"ee_velocity_derivatives", "const VectorQ& q, const VectorQ& v, Eigen::Vector3d& vel, Matrix3Q& d_dq, Matrix3Q& d_dv",
-       "q, v, vel, d_dq, d_dv"},
-      {"rnea", "const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorQ& tau", "q, v, a, tau"},
-      {"nle", "const VectorQ& q, const VectorQ& v, VectorQ& out", "q, v, out"},
-      {"gravity", "const VectorQ& q, VectorQ& g", "q, g"},
-      {"crba", "const VectorQ& q, MatrixQ& M", "q, M"},
-      {"minv", "const VectorQ& q, MatrixQ& Minv", "q, Minv"},
-      {"aba", "const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq", "q, v, tau, ddq"},
-      {"rnea_derivatives", "const VectorQ& q, const VectorQ& v, const VectorQ& a, MatrixQ& dtau_dq, MatrixQ& dtau_dv",
-       "q, v, a, dtau_dq, dtau_dv"},
-      {"gravity_derivatives", "const VectorQ& q, VectorQ& g, MatrixQ& dg_dq", "q, g, dg_dq"},
-      {"aba_derivatives",
-       "const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& ddq, MatrixQ& dddq_dq, MatrixQ& dddq_dv, MatrixQ& Minv",
-       "q, v, tau, ddq, dddq_dq, dddq_dv, Minv"},
-      {"node_derivatives", "const VectorQ& q, const VectorQ& v, const VectorQ& tau, const NodeOutputs& out", "q, v, tau, out"},
-  };
-  for (const Routine& r : kRoutines)
+  auto forward = [&](const Routine& r) {
     w.line(std::string("static void ") + r.name + "(" + r.params + ") noexcept { " + ns + r.name + "(" + r.args + "); }");
+  };
+  for (const Routine& r : kRoutines) forward(r);
+  forward(kNodeRoutine);
   w.close("};");
   w.line();
 }

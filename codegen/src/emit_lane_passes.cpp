@@ -11,6 +11,9 @@
 // with constant masks, so a chain needs no blend at all in most packs.
 #include <algorithm>
 #include <functional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "emitters.hpp"
 
@@ -334,10 +337,34 @@ bool any_upper(const LaneTree& t, int j) {
   return false;
 }
 
+// The column loop of velocity_partials and position_partials: column j reads the rows `rows` (name, array) of
+// its own joint and, where a row is a strict ancestor of j, the row `upper`j of the array `upper`; then
+// out[j][k] = subtree(K) for the rows in the subtree of j, lanes::pair(<upper>j, d.s[K]) for its ancestors.
+void emit_partial_columns(CodeWriter& w, const LaneTree& t, const std::string& out,
+                          const std::vector<std::pair<std::string, std::string>>& rows, const std::string& upper,
+                          const std::function<std::string(const std::string&)>& subtree) {
+  for (int j = 0; j < t.size(); ++j) {
+    const std::string J = idx(j);
+    w.open("");
+    w.line(body_label(t, j) + ": column " + J);
+    std::string decl = "const lanes::Row<6> ";
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      decl += (r ? ", " : "") + rows[r].first + " = lanes::row(" + rows[r].second + ", " + J + ")";
+    w.line(decl + ";");
+    if (any_upper(t, j)) w.line("const lanes::Row<6> " + upper + "j = lanes::row(" + upper + ", " + J + ");");
+    for (int k = 0; k < packs(t); ++k) {
+      const std::string K = idx(k);
+      const auto c = column_cases(t, j, k, [&](int r, int jj) { return tree_case(t, r, jj); });
+      w.line(out + "[" + J + "][" + K + "] = " + case_select(c, {subtree(K), "lanes::pair(" + upper + "j, d.s[" + K + "])"}) + ";");
+    }
+    w.close();
+  }
+}
+
 // d tau/dv (columns of packs) from the composite quantities; pv kept in d for position_partials. It does not
 // depend on the joint accelerations: forward_dynamics_derivatives runs it while M is being factorised.
 void emit_velocity_partials(CodeWriter& w, const LaneTree& t) {
-  const int n = t.size(), P = packs(t);
+  const int P = packs(t);
   w.open("RBD_INLINE void velocity_partials(LanePass& d, bool with_m, lanes::Pack (&dv)[kNv][kPacks]) noexcept");
   w.line("lanes::Spatial wv[kPacks];");
   for (int k = 0; k < P; ++k) {
@@ -350,26 +377,16 @@ void emit_velocity_partials(CodeWriter& w, const LaneTree& t) {
     w.line("wv[" + K + "] = sh + Vs + d.Yc[" + K + "] * d.sd[" + K + "] * 2.0;");
     w.close();
   }
-  for (int j = 0; j < n; ++j) {
-    const std::string J = idx(j);
-    w.open("");
-    w.line(body_label(t, j) + ": column " + J);
-    w.line("const lanes::Row<6> sj = lanes::row(d.s, " + J + "), sdj = lanes::row(d.sd, " + J + ");");
-    if (any_upper(t, j)) w.line("const lanes::Row<6> wvj = lanes::row(wv, " + J + ");");
-    for (int k = 0; k < P; ++k) {
-      const std::string K = idx(k);
-      const auto c = column_cases(t, j, k, [&](int r, int jj) { return tree_case(t, r, jj); });
-      w.line("dv[" + J + "][" + K + "] = " + case_select(c, {"lanes::pair(sj, d.pv[" + K + "]) + 2.0 * lanes::pair(sdj, d.m[" + K + "])", "lanes::pair(wvj, d.s[" + K + "])"}) + ";");
-    }
-    w.close();
-  }
+  emit_partial_columns(w, t, "dv", {{"sj", "d.s"}, {"sdj", "d.sd"}}, "wv", [](const std::string& K) {
+    return "lanes::pair(sj, d.pv[" + K + "]) + 2.0 * lanes::pair(sdj, d.m[" + K + "])";
+  });
   w.close();
   w.line();
 }
 
 // d tau/dq (columns of packs) at the accelerations and composite forces in d, after velocity_partials.
 void emit_position_partials(CodeWriter& w, const LaneTree& t) {
-  const int n = t.size(), P = packs(t);
+  const int P = packs(t);
   w.open("RBD_INLINE void position_partials(const LanePass& d, lanes::Pack (&dq)[kNv][kPacks]) noexcept");
   w.line("lanes::Spatial alpha[kPacks], wq[kPacks];");
   for (int k = 0; k < P; ++k) {
@@ -381,19 +398,9 @@ void emit_position_partials(CodeWriter& w, const LaneTree& t) {
            "] * d.sd[" + K + "] + d.Yc[" + K + "] * alpha[" + K + "];");
     w.close();
   }
-  for (int j = 0; j < n; ++j) {
-    const std::string J = idx(j);
-    w.open("");
-    w.line(body_label(t, j) + ": column " + J);
-    w.line("const lanes::Row<6> sdj = lanes::row(d.sd, " + J + "), aj = lanes::row(alpha, " + J + ");");
-    if (any_upper(t, j)) w.line("const lanes::Row<6> wqj = lanes::row(wq, " + J + ");");
-    for (int k = 0; k < P; ++k) {
-      const std::string K = idx(k);
-      const auto c = column_cases(t, j, k, [&](int r, int jj) { return tree_case(t, r, jj); });
-      w.line("dq[" + J + "][" + K + "] = " + case_select(c, {"lanes::pair(sdj, d.pv[" + K + "]) + lanes::pair(aj, d.m[" + K + "])", "lanes::pair(wqj, d.s[" + K + "])"}) + ";");
-    }
-    w.close();
-  }
+  emit_partial_columns(w, t, "dq", {{"sdj", "d.sd"}, {"aj", "alpha"}}, "wq", [](const std::string& K) {
+    return "lanes::pair(sdj, d.pv[" + K + "]) + lanes::pair(aj, d.m[" + K + "])";
+  });
   w.close();
   w.line();
 }
