@@ -54,6 +54,12 @@ const char* program_name(const char* argv0) {
   return slash != nullptr ? slash + 1 : argv0;
 }
 
+// Removes argv[at .. at + count) and keeps argv[argc] the terminating null pointer.
+void remove_args(int& argc, char** argv, int at, int count) {
+  for (int j = at; j + count <= argc; ++j) argv[j] = argv[j + count];
+  argc -= count;
+}
+
 // Takes "--isa X" / "--isa=X" out of argv; value = X, or nullptr when absent. false: --isa without a value.
 bool take_isa_option(int& argc, char** argv, const char*& value) {
   value = nullptr;
@@ -68,8 +74,7 @@ bool take_isa_option(int& argc, char** argv, const char*& value) {
       used = 1;
     }
     if (used == 0) continue;
-    for (int j = i; j + used <= argc; ++j) argv[j] = argv[j + used];
-    argc -= used;
+    remove_args(argc, argv, i, used);
     return true;
   }
   return true;
@@ -89,8 +94,7 @@ bool take_flag(int& argc, char** argv, const char* flag) {
       ++i;
       continue;
     }
-    for (int j = i; j < argc; ++j) argv[j] = argv[j + 1];
-    --argc;
+    remove_args(argc, argv, i, 1);
     found = true;
   }
   return found;
