@@ -18,10 +18,12 @@ namespace {
 
 // The code pages of a benchmark built once: moved here unless file_pages; what the context says.
 std::string move_code_pages_here(bool file_pages) {
-  if (file_pages) return "file (--file-code-pages)";
+  using Kind = rt::CodePagesAtStart::Kind;
+  if (file_pages) return summary(rt::CodePagesAtStart{Kind::FileRequested, "file (--file-code-pages)", 0, 0, ""});
   const rt::CodePagesResult r = rt::move_code_to_anonymous_pages();
   if (!r.ok) std::fprintf(stderr, "iiwa-bench: warning: code pages stay file-backed: %s\n", r.detail.c_str());
-  return r.ok ? "anonymous (" + std::to_string(r.bytes) + " bytes)" : "file (move failed: " + r.detail + ")";
+  return summary(r.ok ? rt::CodePagesAtStart{Kind::Moved, "anonymous", r.bytes, r.mappings, ""}
+                      : rt::CodePagesAtStart{Kind::MoveFailed, "file (move failed)", r.bytes, r.mappings, r.detail.c_str()});
 }
 
 }  // namespace
@@ -36,10 +38,7 @@ int main(int argc, char** argv) {
       args.push_back(argv[i]);
   }
   const rt::CodePagesAtStart start = rt::code_pages_at_start();
-  const std::string code_pages =
-      !start.by_start_up() ? move_code_pages_here(file_pages)
-      : start.moved()      ? "anonymous (" + std::to_string(start.bytes) + " bytes)"
-                           : std::string(start.state) + (start.detail[0] != '\0' ? std::string(": ") + start.detail : "");
+  const std::string code_pages = start.by_start_up() ? summary(start) : move_code_pages_here(file_pages);
   int n = static_cast<int>(args.size());
   args.push_back(nullptr);
   benchmark::Initialize(&n, args.data());

@@ -118,14 +118,18 @@ CodePagesResult move_code_to_anonymous_pages() noexcept {
   return r;
 }
 
-bool CodePagesAtStart::moved() const noexcept { return bytes > 0 && detail[0] == '\0'; }
-bool CodePagesAtStart::by_start_up() const noexcept { return &iiwa_code_pages_record != nullptr; }
-
 CodePagesAtStart code_pages_at_start() noexcept {
-  if (&iiwa_code_pages_record == nullptr) return {"file (built once)", 0, 0, ""};
+  using Kind = CodePagesAtStart::Kind;
+  if (&iiwa_code_pages_record == nullptr) return {Kind::BuiltOnce, "file (built once)", 0, 0, ""};
   const IiwaCodePagesRecord& r = iiwa_code_pages_record;
-  static constexpr const char* kStates[] = {"file (--file-code-pages)", "anonymous", "file (move failed)"};
-  return {kStates[r.state >= 0 && r.state <= 2 ? r.state : 2], r.bytes, r.mappings, r.detail};
+  if (r.state == 0) return {Kind::FileRequested, "file (--file-code-pages)", 0, 0, ""};
+  if (r.state == 1) return {Kind::Moved, "anonymous", r.bytes, r.mappings, ""};
+  return {Kind::MoveFailed, "file (move failed)", r.bytes, r.mappings, r.detail};
+}
+
+std::string summary(const CodePagesAtStart& c) {
+  if (c.moved()) return std::string(c.state) + " (" + std::to_string(c.bytes) + " bytes)";
+  return std::string(c.state) + (c.detail[0] != '\0' ? std::string(": ") + c.detail : "");
 }
 
 bool move_code_at_start(bool keep_file_pages) noexcept {

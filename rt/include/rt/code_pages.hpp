@@ -41,14 +41,19 @@ CodePagesResult move_code_to_anonymous_pages() noexcept;
 // moves them in `main` (apps/shell/src/isa_dispatch.cpp), before any constructor or thread of its path
 // runs, unless started with --file-code-pages; a program built once (a test, a sanitizer build) does not.
 struct CodePagesAtStart {
+  enum class Kind { Moved, FileRequested, MoveFailed, BuiltOnce };
+  Kind kind;
   const char* state;   // "anonymous" | "file (--file-code-pages)" | "file (move failed)" | "file (built once)"
   std::size_t bytes;   // moved
   int mappings;        // moved
   const char* detail;  // the failed step and errno text, else ""
-  bool moved() const noexcept;
-  bool by_start_up() const noexcept;  // false: a program built once (no start-up move)
+  bool moved() const noexcept { return kind == Kind::Moved; }
+  bool by_start_up() const noexcept { return kind != Kind::BuiltOnce; }  // false: no start-up move
 };
 CodePagesAtStart code_pages_at_start() noexcept;
+
+// One line for a report: "anonymous (N bytes)" when moved, else the state and the failed step.
+std::string summary(const CodePagesAtStart& c);
 
 // The start-up's move (or not, keep_file_pages), recorded for code_pages_at_start(). Only the ISA
 // dispatcher calls it, first thing in `main`; false when the move failed (the program runs on file pages).
