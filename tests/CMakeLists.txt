@@ -166,5 +166,8 @@ if(TARGET iiwa-mpc AND TARGET iiwa-robot-sim AND EXISTS ${CMAKE_CURRENT_SOURCE_D
   add_subdirectory(hil)
 endif()
 
+# --- the bench summary's tables and verdicts on made-up medians (tools/bench_summary.py) ---------
+add_test(NAME bench.Summary COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_bench_summary.py)
+
 # --- fuzz targets: corpus replay in make test, libFuzzer runs in make fuzz --------------------
 add_subdirectory(fuzz)

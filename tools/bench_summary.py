@@ -46,6 +46,15 @@ UNIT_TARGETS = {"avx512": {"aba_derivatives": 330.0, "node_pass": 1600.0},
                 "avx2": {"aba_derivatives": 1350.0, "node_pass": 1600.0}}
 COLD_SOLVE_SPEEDUP = 5.0
 
+# Per robot (robot/): the benchmark names of its ABA derivatives, node pass and closed-loop controller tick
+# at N = 30 (bench_dynamics.cpp, bench_robots.cpp, bench_mpc.cpp), judged against Pinocchio's ABA derivatives
+# on the same URDF (anchors.json "robots") and, for the tick, the iiwa's.
+ROBOTS = [("iiwa14", "aba_derivatives", "node_pass", CONTROLLER_TICK),
+          ("panda", "panda/aba_derivatives", "panda/node_pass", "mpc_controller_tick/panda_cl_n30/iterations:10000/manual_time"),
+          ("ur5", "ur5/aba_derivatives", "ur5/node_pass", None)]
+ROBOT_ABA_SPEEDUP = 4.0
+ROBOT_TICK_WITHIN = 0.10
+
 
 def medians(paths):
     rows, context = {}, None
@@ -68,7 +77,7 @@ def verdict(ok):
 def unit_table(rows, pinocchio, targets):
     print(f"{'routine':26s} {'ours ns':>9s} {'Pinocchio ns':>13s} {'speed-up':>9s} {'target':>9s}")
     for name, b in rows.items():
-        if "/" in name or name.startswith(("BM_", "mpc_")):
+        if "/" in name or name.startswith(("BM_", "mpc_")):  # robot/routine rows: robot_table
             continue
         t = b["real_ns"]
         ref = pinocchio.get(name)
@@ -78,6 +87,27 @@ def unit_table(rows, pinocchio, targets):
             print(f"{name:26s} {t:9.0f} {ref:13d} {ref / t:8.1f}x{tail}")
         else:
             print(f"{name:26s} {t:9.0f} {'-':>13s} {'':9s}{tail}")
+
+
+def robot_table(rows, robots):
+    """ABA derivatives beside Pinocchio's on each robot's URDF (>= 4x), node pass, the tick beside the iiwa's."""
+    if not robots or not any(aba in rows for _, aba, _, _ in ROBOTS):
+        return
+    print(f"\n{'robot':8s} {'aba_derivatives ns':>19s} {'Pinocchio ns':>13s} {'speed-up':>9s} {'>= %gx' % ROBOT_ABA_SPEEDUP:>7s} "
+          f"{'node_pass ns':>13s} {'tick N=30 us':>13s} {'/ iiwa':>7s}")
+    iiwa_tick = rows.get(ROBOTS[0][3], {}).get("real_ns")
+    for robot, aba, node, tick in ROBOTS:
+        if aba not in rows:
+            continue
+        ours, ref = rows[aba]["real_ns"], robots.get(robot, {}).get("aba_derivatives")
+        ratio = f"{ref / ours:8.1f}x {verdict(ref / ours >= ROBOT_ABA_SPEEDUP):>7s}" if ref else f"{'-':>9s} {'':7s}"
+        node_ns = f"{rows[node]['real_ns']:13.0f}" if node in rows else f"{'-':>13s}"
+        t = rows.get(tick, {}).get("real_ns") if tick else None
+        tick_us = f"{t * 1e-3:13.2f}" if t else f"{'- (no solver)' if tick is None else '-':>14s}"
+        rel = ""
+        if t and iiwa_tick and robot != ROBOTS[0][0]:
+            rel = f"{t / iiwa_tick:7.3f} {verdict(abs(t / iiwa_tick - 1.0) <= ROBOT_TICK_WITHIN)} (within {ROBOT_TICK_WITHIN:.0%})"
+        print(f"{robot:8s} {ours:19.0f} {ref if ref else '-':>13} {ratio} {node_ns} {tick_us} {rel}")
 
 
 def tick_table(rows, crocoddyl, targets):
@@ -163,6 +193,7 @@ def main(argv):
         unit_table(rows, anchors["unit_ns"], UNIT_TARGETS[path])
         tick_table(rows, anchors["crocoddyl_us"], TICK_TARGETS[path])
         cold_table(rows)
+        robot_table(rows, anchors.get("robots", {}))
 
 
 if __name__ == "__main__":
