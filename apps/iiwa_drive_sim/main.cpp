@@ -1,20 +1,22 @@
-// iiwa-drive-sim: the arm behind the drive bus, as a separate process. Seven drive firmware instances
-// (firmware/: node IDs 1-7, one per joint, each with its own SocketCAN socket on --can-if, as seven MCUs
-// with seven CAN controllers) around the simulated iiwa's true dynamics (drive_plant.hpp: no gravity
-// compensation on this bus, the joints' holding brakes). Every period (--rate) of its SCHED_FIFO loop:
-//   1. between the periods: every frame as it arrives (ppoll on the seven sockets), handled by its
+// iiwa-drive-sim: the arm behind the drive bus, as a separate process. One drive firmware instance per
+// joint of --robot (robots/registry.hpp; the iiwa 14 by default: firmware/, node IDs 1-N, each with its own
+// SocketCAN socket on --can-if, as N MCUs with N CAN controllers; its rated torque 0x6076 the joint's URDF
+// effort limit) around the simulated arm's true dynamics (sim/drive_plant.hpp: no gravity compensation on
+// this bus, the joints' holding brakes). The plant runs the arms the solver's RobotModel takes (seven
+// joints: iiwa14, panda); a robot of another size (ur5, six) is refused naming why, though --print-budget
+// prints its bus. Every period (--rate) of its SCHED_FIFO loop:
+//   1. between the periods: every frame as it arrives (ppoll on the N sockets), handled by its
 //      drive at once (SYNC -> the feedback TPDO; the command PDO -> torque target; SDO; NMT);
 //   2. at the period: each drive's control tick (velocity, watchdog, stop, torque, heartbeat), the
 //      injected faults that are due, one integration step of the arm with the motors' torques.
-// Faults (--fault, repeatable, the fault grammar of shell/fault_spec.hpp; start in s after all seven
+// Faults (--fault, repeatable, the fault grammar of shell/fault_spec.hpp; start in s after all N
 // drives first reached OPERATION_ENABLED, i.e. the controller's loop runs): silent,node=N,start=T (drive
 // N stops transmitting), emcy,node=N,start=T (drive N raises an over-temperature fault, EMCY 0x4310),
 // startup-fault,node=N (drive N is in a fault a reset cannot clear). The report (--report) has per
 // drive its state, watchdog trips, commands received and every other counter, and the time of its first
-// stop. --print-budget prints the bus-load table.
+// stop. --print-budget prints the bus-load table of the robot's N drives.
 //
 // Exit codes: 0 ok, 2 bad options, 3 real-time set-up failed in enforce mode, 4 CAN or output error.
-#include <iiwa14/dynamics.hpp>
 #include <poll.h>
 
 #include <can/bus_budget.hpp>
@@ -31,6 +33,7 @@
 #include <rt/cycle_stats.hpp>
 #include <rt/periodic.hpp>
 #include <rt/report_json.hpp>
+#include <robots/registry.hpp>
 #include <rt/setup.hpp>
 #include <sim/drive_plant.hpp>
 
@@ -41,14 +44,16 @@
 #include <shell/program_task.hpp>
 #include <shell/report_file.hpp>
 #include <shell/stop_signal.hpp>
+#include <shell/task_options.hpp>
 
 namespace {
 
 using nlohmann::json;
 using shell::ExitCode;
-constexpr int kJoints = sim::DrivePlant::kJoints;
+constexpr int kMaxDrives = can::kMaxDrives;
 
 struct Options {
+  std::string robot = "iiwa14";
   std::string can_if;
   std::string config;
   std::vector<std::string> sets;
@@ -76,22 +81,25 @@ struct DriveFault {
   const char* name() const { return kFaultNames[static_cast<int>(kind)]; }
 };
 
-// silent,node=N,start=T | emcy,node=N,start=T | startup-fault,node=N; false + error naming the key.
-bool parse_fault(const std::string& text, DriveFault& f, std::string& error) {
+// silent,node=N,start=T | emcy,node=N,start=T | startup-fault,node=N (N 1..drives); false + error naming the key.
+bool parse_fault(const std::string& text, int drives, DriveFault& f, std::string& error) {
   shell::FaultSpec s;
   int kind = 0;
   if (!shell::FaultSpec::parse(text, kFaultNames, s, kind, error)) return false;
   f.kind = static_cast<FaultKind>(kind);
   long long node = 0;
-  if (!s.required_integer("node", 1, can::kNumDrives, node, error)) return false;
+  if (!s.required_integer("node", 1, drives, node, error)) return false;
   f.node = static_cast<int>(node);
   if (f.kind != FaultKind::StartupFault && !s.required_number("start", 0.0, 1e7, f.t, error)) return false;
   return s.finish(error);
 }
 
-void print_budget() {
+// The bus-load table of a bus of `drives` nodes (the robot's joints) at 1 kHz.
+void print_budget(const robots::Robot& robot) {
   using namespace can;
   const double period = 1e-3;
+  const int n = robot.dof;
+  std::printf("%s: %d drives (nodes 1-%d)\n\n", robot.name.c_str(), n, n);
   std::printf("| frame | bytes | per 1 ms | bits nominal + data (worst-case stuffing) | us each | us per period |\n");
   std::printf("|---|---|---|---|---|---|\n");
   auto row = [](const CycleFrame& f) {
@@ -100,50 +108,73 @@ void print_budget() {
     std::printf("| %s | %d | %d | %d + %d | %.2f | %.2f |\n", f.name, f.len, f.per_cycle, b.nominal, b.data, us,
                 us * f.per_cycle);
   };
-  for (const CycleFrame& f : kCycleFrames) row(f);
+  for (const CycleFrame& f : cycle_frames(n)) row(f);
   std::printf("| **total at %.0f / %.0f Mbit/s** | | | | | **%.1f (%.1f %% of the period, limit %.0f %%)** |\n",
-              kBusRates.nominal_bps / 1e6, kBusRates.data_bps / 1e6, 1e6 * cycle_bus_time_s(),
-              100 * cycle_bus_load(period), 100 * kMaxBusLoad);
+              kBusRates.nominal_bps / 1e6, kBusRates.data_bps / 1e6, 1e6 * cycle_bus_time_s(n),
+              100 * cycle_bus_load(period, n), 100 * kMaxBusLoad);
   row(kEmcyFrame);
-  std::printf("| a period with one EMCY | | | | | %.1f (%.1f %%) |\n", 1e6 * cycle_bus_load_with_emcy(period) * period,
-              100 * cycle_bus_load_with_emcy(period));
+  std::printf("| a period with one EMCY | | | | | %.1f (%.1f %%) |\n", 1e6 * cycle_bus_load_with_emcy(period, n) * period,
+              100 * cycle_bus_load_with_emcy(period, n));
   for (double d : {2e6, 5e6})
-    std::printf("| same frames at 1 / %.0f Mbit/s | | | | | %.1f (%.1f %%) |\n", d / 1e6, 1e6 * cycle_bus_time_s({1e6, d}),
-                100 * cycle_bus_load(period, {1e6, d}));
-  std::printf("| classic CAN 1 Mbit/s (8-byte frames: SYNC, 14 feedback, 4 command, heartbeat, EMCY) | | | | | %.1f (%.1f %%) |\n",
-              1e6 * classic_cycle_bus_time_s(), 100 * classic_cycle_bus_time_s() / period);
+    std::printf("| same frames at 1 / %.0f Mbit/s | | | | | %.1f (%.1f %%) |\n", d / 1e6, 1e6 * cycle_bus_time_s(n, {1e6, d}),
+                100 * cycle_bus_load(period, n, {1e6, d}));
+  for (const LayoutBudget& l : layouts(n))
+    std::printf("| layout %s | | | | | %.1f (%.1f %%; within %.0f %% up to %.0f Hz) |\n", l.name, 1e6 * layout_bus_time_s(l),
+                100 * layout_bus_time_s(l) / period, 100 * kMaxBusLoad, layout_max_rate_hz(l));
+  std::printf("| classic CAN 1 Mbit/s (8-byte frames: SYNC, %d feedback, %d command, heartbeat, EMCY) | | | | | %.1f (%.1f %%) |\n",
+              2 * n, classic_command_frames(n), 1e6 * classic_cycle_bus_time_s(1e6, n),
+              100 * classic_cycle_bus_time_s(1e6, n) / period);
 }
 
-// The seven drives on their sockets, the arm, what happened to each drive.
+// The robot's drives on their sockets, the arm, what happened to each drive.
 struct Bench {
+  const robots::Robot* robot = nullptr;
+  int count = 0;  // the drives: the robot's joints, nodes 1..count
   std::unique_ptr<sim::DrivePlant> plant;
-  std::array<can::SocketCanPort, kJoints> ports;
+  std::array<can::SocketCanPort, kMaxDrives> ports;
   firmware::LinuxClock clock;
   std::vector<std::unique_ptr<firmware::Drive>> drives;
   std::vector<DriveFault> faults;
-  std::array<can::State402, kJoints> last_state{};
-  std::array<double, kJoints> first_stop_t{};  // first entry into QUICK_STOP_ACTIVE / FAULT_REACTION_ACTIVE
-  std::array<const char*, kJoints> first_stop_state{};
-  std::array<int, kJoints> state_changes{};
+  std::array<can::State402, kMaxDrives> last_state{};
+  std::array<double, kMaxDrives> first_stop_t{};  // first entry into QUICK_STOP_ACTIVE / FAULT_REACTION_ACTIVE
+  std::array<const char*, kMaxDrives> first_stop_state{};
+  std::array<int, kMaxDrives> state_changes{};
   double t0 = 0.0;
-  double enabled_t = -1.0;  // all seven drives OPERATION_ENABLED for the first time
+  double enabled_t = -1.0;  // all drives OPERATION_ENABLED for the first time
   long long sim_faults = 0;
 };
 
 ExitCode make_drives(const Options& o, Bench& b);
 
+// The robot whose drives are simulated: one with a plant (the solver's joint count); nullptr after a
+// message naming why otherwise.
+const robots::Robot* drive_robot(const Options& o) {
+  const robots::Robot* r = robots::find(o.robot);  // --robot is checked against the registry's names
+  if (r == nullptr) return nullptr;
+  if (r->has_model() && r->dof == sim::DrivePlant::kJoints && r->dof <= kMaxDrives) return r;
+  std::cerr << "iiwa-drive-sim: --robot " << r->name << ": its bus carries " << r->dof << " drives (nodes 1-" << r->dof
+            << "; --print-budget prints its bus load), but there is no " << r->dof
+            << "-joint plant yet: the simulated arm behind the drives (sim::DrivePlant) runs through the solver's "
+               "RobotModel, built for "
+            << sim::DrivePlant::kJoints << " joints (solver/types.hpp kNq)\n";
+  return nullptr;
+}
+
 ExitCode make_bench(const Options& o, Bench& b) {
+  b.robot = drive_robot(o);
+  if (b.robot == nullptr) return ExitCode::BadUsage;
+  b.count = b.robot->dof;
   shell::ProgramTask pt;
-  if (!shell::load_task(o.config, o.sets, "iiwa-drive-sim", pt)) return ExitCode::BadUsage;
+  if (!shell::load_task(o.config, o.sets, "iiwa-drive-sim", pt, b.robot->name)) return ExitCode::BadUsage;
   pt.sim.config.control_dt = 1.0 / o.rate_hz;
   pt.sim.config.seed = static_cast<std::uint64_t>(o.seed);
   if (o.position_noise > 0) pt.sim.config.position_noise = o.position_noise;
   for (const std::string& s : o.faults) {
     DriveFault f;
     std::string error;
-    if (!parse_fault(s, f, error)) {
+    if (!parse_fault(s, b.count, f, error)) {
       std::cerr << "iiwa-drive-sim: --fault: " << error << " (silent,node=N,start=T; emcy,node=N,start=T; "
-                << "startup-fault,node=N; N 1..7, T >= 0 s)\n";
+                << "startup-fault,node=N; N 1.." << b.count << " for " << b.robot->name << ", T >= 0 s)\n";
       return ExitCode::BadUsage;
     }
     b.faults.push_back(f);
@@ -164,9 +195,10 @@ ExitCode make_bench(const Options& o, Bench& b) {
   return make_drives(o, b);
 }
 
-// The seven drives, each on its own socket with its node's receive filters.
+// The robot's drives, each on its own socket with its node's receive filters, its rated torque the joint's
+// effort limit.
 ExitCode make_drives(const Options& o, Bench& b) {
-  for (int j = 0; j < kJoints; ++j) {
+  for (int j = 0; j < b.count; ++j) {
     const int node = j + 1;
     can::Filter f[firmware::kDriveFilterCount];
     firmware::drive_filters(node, f);
@@ -176,7 +208,7 @@ ExitCode make_drives(const Options& o, Bench& b) {
     }
     firmware::DriveConfig dc;
     dc.node = static_cast<std::uint8_t>(node);
-    dc.rated_torque_nm = iiwa14::kEffortLimit[static_cast<std::size_t>(j)];
+    dc.rated_torque_nm = b.robot->limits.effort[static_cast<std::size_t>(j)];
     dc.cycle_period_us = static_cast<std::uint32_t>(std::lround(1e6 / o.rate_hz));
     dc.heartbeat_ms = static_cast<std::uint16_t>(o.heartbeat_ms);
     dc.fixed_mapping = o.fixed_mapping;
@@ -188,7 +220,7 @@ ExitCode make_drives(const Options& o, Bench& b) {
 
 void start_drives(Bench& b) {
   b.t0 = 1e-9 * static_cast<double>(rt::monotonic_ns());
-  for (int j = 0; j < kJoints; ++j) {
+  for (int j = 0; j < b.count; ++j) {
     firmware::Drive& d = *b.drives[static_cast<std::size_t>(j)];
     d.start();
     for (const DriveFault& f : b.faults)
@@ -202,7 +234,7 @@ void start_drives(Bench& b) {
 double now_s(const Bench& b) { return 1e-9 * static_cast<double>(rt::monotonic_ns()) - b.t0; }
 
 void note_states(Bench& b) noexcept {
-  for (int j = 0; j < kJoints; ++j) {
+  for (int j = 0; j < b.count; ++j) {
     const auto i = static_cast<std::size_t>(j);
     const can::State402 s = b.drives[i]->state();
     if (s == b.last_state[i]) continue;
@@ -222,19 +254,19 @@ void note_states(Bench& b) noexcept {
 
 // Until the deadline: every frame as it arrives, handled by its drive.
 void serve_frames(Bench& b, std::int64_t until_ns) noexcept {
-  pollfd fds[kJoints];
-  for (int j = 0; j < kJoints; ++j) fds[j] = {b.ports[static_cast<std::size_t>(j)].fd(), POLLIN, 0};
+  pollfd fds[kMaxDrives];
+  for (int j = 0; j < b.count; ++j) fds[j] = {b.ports[static_cast<std::size_t>(j)].fd(), POLLIN, 0};
   for (;;) {
     const std::int64_t left = until_ns - rt::monotonic_ns();
     if (left <= 0) break;
     timespec ts{left / 1'000'000'000, left % 1'000'000'000};
-    const int r = ::ppoll(fds, kJoints, &ts, nullptr);
+    const int r = ::ppoll(fds, static_cast<nfds_t>(b.count), &ts, nullptr);
     if (r <= 0) {
       if (r < 0 && errno != EINTR) break;
       if (r == 0) break;
       continue;
     }
-    for (int j = 0; j < kJoints; ++j)
+    for (int j = 0; j < b.count; ++j)
       if ((fds[j].revents & POLLIN) != 0) b.drives[static_cast<std::size_t>(j)]->process_frames();
     note_states(b);
   }
@@ -253,14 +285,14 @@ void inject_due_faults(Bench& b, double t) noexcept {
 
 json drives_section(const Bench& b, double period_s) {
   json a = json::array();
-  for (int j = 0; j < kJoints; ++j) {
+  for (int j = 0; j < b.count; ++j) {
     const auto i = static_cast<std::size_t>(j);
     const firmware::Drive& d = *b.drives[i];
     const firmware::DriveCounters& c = d.counters();
     const firmware::WatchdogEvent& w = d.last_watchdog();
     char code[8];
     std::snprintf(code, sizeof code, "0x%04X", d.error_code());
-    a.push_back({{"joint", std::string(iiwa14::kJointNames[i])},
+    a.push_back({{"joint", b.robot->joint_names[i]},
                  {"node", j + 1},
                  {"state", can::to_string(d.state())},
                  {"nmt", can::to_string(d.nmt_state())},
@@ -300,7 +332,7 @@ ExitCode report(const Options& o, const Bench& b, const rt::CycleStats& stats, c
   j["drives"] = drives_section(b, 1.0 / o.rate_hz);
   json faults = json::array();
   for (const DriveFault& f : b.faults)
-    faults.push_back({{"kind", f.name()}, {"node", f.node}, {"joint", std::string(iiwa14::kJointNames[static_cast<std::size_t>(f.node - 1)])},
+    faults.push_back({{"kind", f.name()}, {"node", f.node}, {"joint", b.robot->joint_names[static_cast<std::size_t>(f.node - 1)]},
                       {"after_enabled_s", f.t}, {"at", f.kind == FaultKind::StartupFault ? json(0.0) : (f.done ? json(f.at) : json(nullptr))}});
   j["faults"] = faults;
   j["enabled_at"] = b.enabled_t < 0 ? json(nullptr) : json(b.enabled_t);
@@ -308,7 +340,8 @@ ExitCode report(const Options& o, const Bench& b, const rt::CycleStats& stats, c
   j["plant"] = shell::plant_report(b.plant->arm().config(), 0.0);
   j["sim_faults"] = b.sim_faults;
   const sim::VectorQ& q = b.plant->arm().q();
-  j["final_q"] = std::vector<double>(q.data(), q.data() + kJoints);
+  j["robot"] = b.robot->name;
+  j["final_q"] = std::vector<double>(q.data(), q.data() + b.count);
   if (shell::write_report("iiwa-drive-sim", o.report_path, j) != ExitCode::Ok) return ExitCode::IoError;
   std::cerr << "iiwa-drive-sim: " << stats.cycles() << " cycles; drive states:";
   for (const auto& d : b.drives) std::cerr << " " << can::to_string(d->state());
@@ -342,7 +375,8 @@ ExitCode run(const Options& o) {
   loop::LoopReport lr = shell::start_realtime("iiwa-drive-sim", o.rate_hz, o.rt);
   if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
   start_drives(b);
-  std::cerr << "iiwa-drive-sim: 7 drives (nodes 1-7) on " << o.can_if << ", " << o.rate_hz << " Hz\n";
+  std::cerr << "iiwa-drive-sim: " << b.count << " drives of " << b.robot->name << " (nodes 1-" << b.count << ") on "
+            << o.can_if << ", " << o.rate_hz << " Hz\n";
   loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);
   lr.stop = run_loop(o, b, stats, monitor);
   lr.monitor = &monitor;
@@ -350,6 +384,7 @@ ExitCode run(const Options& o) {
 }
 
 void add_options(CLI::App& app, Options& o) {
+  shell::add_robot_option(app, o.robot);
   app.add_option("--can-if", o.can_if, "SocketCAN interface (CAN FD capable: MTU 72), e.g. vcan0");
   app.add_option("--config", o.config, "task YAML for the initial state and the sim section (default: built-in)")
       ->check(CLI::ExistingFile);
@@ -375,7 +410,8 @@ void add_options(CLI::App& app, Options& o) {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{
-      "iiwa-drive-sim: the iiwa 14 behind a CAN FD bus of seven CiA 402 drives (node IDs 1-7), for\n"
+      "iiwa-drive-sim: an arm (--robot; the iiwa 14 by default) behind a CAN FD bus of its CiA 402 drives (node IDs\n"
+      "1-N, one per joint), for\n"
       "iiwa-mpc --transport can. Example:\n"
       "  iiwa-drive-sim --can-if vcan0 --duration 10 --report drives.json"};
   app.add_flag("--fixed-mapping", o.fixed_mapping,
@@ -384,9 +420,10 @@ int main(int argc, char** argv) {
   add_options(app, o);
   if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
   if (budget->count() > 0) {
-    print_budget();
+    print_budget(*robots::find(o.robot));  // --robot is checked against the registry's names
     return shell::code(ExitCode::Ok);
   }
+  if (drive_robot(o) == nullptr) return shell::code(ExitCode::BadUsage);
   if (o.can_if.empty()) {
     std::cerr << "iiwa-drive-sim: --can-if is required (e.g. --can-if vcan0)\n";
     return shell::code(ExitCode::BadUsage);

@@ -1,6 +1,7 @@
 // The bus configuration file (can_bus_config.hpp).
 #include "can_bus_config.hpp"
 
+#include <algorithm>
 #include <task/config_reader.hpp>
 
 namespace iiwa_mpc {
@@ -12,7 +13,7 @@ void read(const task::ConfigDocument& doc, loop::CanTransportConfig& c) {
   c.layout = layout == "shared" ? loop::CanLayout::Shared : layout == "per_node" ? loop::CanLayout::PerNode : loop::CanLayout::Cia402;
   if (top.has("nodes")) {
     task::Section nodes = top.child("nodes");
-    for (int n = 1; n <= can::kNumDrives; ++n) {
+    for (int n = 1; n <= std::clamp(c.drives, 0, can::kMaxDrives); ++n) {
       const std::string key = std::to_string(n);
       if (!nodes.has(key)) continue;
       task::Section s = nodes.child(key);
@@ -22,7 +23,7 @@ void read(const task::ConfigDocument& doc, loop::CanTransportConfig& c) {
       c.product_code[j] = static_cast<std::uint32_t>(s.integer_or("product_code", 0, 0xFFFFFFFFL, c.product_code[j]));
       s.finish();
     }
-    nodes.finish();  // a node outside 1..7 is an unknown key
+    nodes.finish();  // a node outside 1..N (the robot's joints) is an unknown key
   }
   top.finish();
 }

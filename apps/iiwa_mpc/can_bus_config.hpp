@@ -7,8 +7,9 @@
 //     "3": {device_type: 0x00020192, vendor_id: 0x00000000, product_code: 0x00140402}
 //
 // The master compares 0x1000, 0x1018:1 and 0x1018:2 of every node with these values at start-up and
-// refuses a mismatch naming node, object and both values. Errors (unknown key, node outside 1..7, a
-// value outside UNSIGNED32, an unknown layout) throw task::ConfigError naming the file and the key.
+// refuses a mismatch naming node, object and both values. Errors (unknown key, a node outside 1..N, the
+// robot's joints = c.drives as set before reading, a value outside UNSIGNED32, an unknown layout) throw
+// task::ConfigError naming the file and the key.
 #pragma once
 
 #include <loop/can_transport.hpp>

@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fri/version.hpp>
-#include <iiwa14/dynamics.hpp>
 #include <loop/fri_transport.hpp>
 #include <loop/socketcan_transport.hpp>
+#include <robots/registry.hpp>
+#include <stdexcept>
 
 #include "can_bus_config.hpp"
 #include "program.hpp"
@@ -45,8 +46,8 @@ class FriKind final : public TransportKind {
   int port_ = 30200;
 };
 
-// --transport can: the CANopen master of seven CiA 402 drives on a SocketCAN CAN FD interface; the wire
-// carries the whole torque (no gravity added by the drives).
+// --transport can: the CANopen master of the robot's CiA 402 drives (one per joint: seven for the iiwa)
+// on a SocketCAN CAN FD interface; the wire carries the whole torque (no gravity added by the drives).
 class CanKind final : public TransportKind {
  public:
   const char* name() const noexcept override { return "can"; }
@@ -82,18 +83,29 @@ void CanKind::add_options(CLI::App& app) {
       ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
 }
 
-// The bus from the options and the task: the SYNC period, the guard's torque limits and rate limit, the
-// URDF effort limits the drives must report as their rated torque.
+// The bus from the robot the task is for (robots/registry.hpp: one node per joint, its names, its URDF
+// effort limits the drives must report as their rated torque), the options and the task: the SYNC
+// period, the guard's torque limits and rate limit. A robot of another joint count than the controller's
+// is refused (std::invalid_argument naming both), as is a bus the master cannot run (can::check_config).
 std::unique_ptr<loop::Transport> CanKind::make(const control::TaskConfig& task, const task::ConfigDocument&) const {
+  const robots::Robot& robot = task.robot != nullptr ? *task.robot : robots::iiwa14();
+  if (robot.dof != solver::kNq)
+    throw std::invalid_argument("--transport can: robot '" + robot.name + "' has " + std::to_string(robot.dof) +
+                                " drives; this controller is built for " + std::to_string(solver::kNq) + " joints");
   loop::CanTransportConfig c = c_;
+  c.robot = robot.name;
+  c.drives = robot.dof;
   if (!bus_config_.empty()) read_can_bus_config_file(bus_config_, c);  // throws naming the file and key
   c.period_s = task.control_period_s;
   c.heartbeat_timeout_ms = heartbeat_timeout_ms_ > 0 ? heartbeat_timeout_ms_ : c.heartbeat_ms + 10e3 * task.control_period_s;
   c.torque_rate_limit = task.guard.torque_rate_limit;
-  for (std::size_t j = 0; j < c.rated_torque_nm.size(); ++j) {
-    c.rated_torque_nm[j] = iiwa14::kEffortLimit[j];
-    c.max_torque_nm[j] = std::min(iiwa14::kEffortLimit[j], task.guard.torque_limit(static_cast<int>(j)));
+  for (std::size_t j = 0; j < static_cast<std::size_t>(robot.dof); ++j) {
+    c.joint_names[j] = robot.joint_names[j];
+    c.rated_torque_nm[j] = robot.limits.effort[j];
+    c.max_torque_nm[j] = std::min(robot.limits.effort[j], task.guard.torque_limit(static_cast<int>(j)));
   }
+  std::string error;
+  if (!can::check_config(c, error)) throw std::invalid_argument("--transport can: " + error);
   return std::make_unique<loop::SocketCanTransport>(c, log_path_);
 }
 

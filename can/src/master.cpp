@@ -2,6 +2,7 @@
 #include "can/master.hpp"
 
 #include "can/bus_budget.hpp"
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 
@@ -32,8 +33,8 @@ std::int64_t realtime_ns() noexcept {
 }  // namespace
 
 Master::Master(const MasterConfig& c, Port& port)
-    : cfg_(c), port_(port), period_ns_(std::llround(c.period_s * 1e9)) {
-  for (int n = 1; n <= kNumDrives; ++n) view(n).lsb = torque_lsb(cfg_.rated_torque_nm[static_cast<std::size_t>(n - 1)]);
+    : cfg_(c), port_(port), n_(std::clamp(c.drives, 0, kMaxDrives)), period_ns_(std::llround(c.period_s * 1e9)) {
+  for (int n = 1; n <= n_; ++n) view(n).lsb = torque_lsb(cfg_.rated_torque_nm[static_cast<std::size_t>(n - 1)]);
 }
 
 const char* Master::state_name() const noexcept {
@@ -44,8 +45,8 @@ const char* Master::state_name() const noexcept {
 
 bool Master::may_command() const noexcept {
   if (phase_ != Phase::Enabling && phase_ != Phase::Operational) return false;
-  for (const DriveView& d : drives_)
-    if (d.state != State402::SwitchedOn && d.state != State402::OperationEnabled) return false;
+  for (int n = 1; n <= n_; ++n)
+    if (drive(n).state != State402::SwitchedOn && drive(n).state != State402::OperationEnabled) return false;
   return true;
 }
 
@@ -100,8 +101,9 @@ void Master::dispatch(const Frame& f, std::int64_t now) noexcept {
     return;
   }
   const int node = static_cast<int>(id - base);
-  if (!valid_node(node)) {
-    ++c_.unknown_node;
+  if (base == kIdHeartbeatBase && f.len == kHeartbeatLen) heard_[static_cast<std::size_t>(node)] = true;
+  if (!valid_node(node, n_)) {
+    ++c_.unknown_node;  // not a node of this robot's bus (start-up refuses its heartbeat or boot-up)
     return;
   }
   view(node).last_frame_ns = now;
@@ -252,7 +254,7 @@ void Master::collect(std::int64_t until_ns) noexcept {
   for (;;) {
     drain(port_.now_ns());
     bool all = true;
-    for (bool g : got_) all = all && g;
+    for (int n = 1; n <= n_; ++n) all = all && got_[static_cast<std::size_t>(n - 1)];
     if (all) break;
     if (port_.now_ns() >= until_ns) break;
     port_.wait(until_ns);
@@ -263,7 +265,7 @@ void Master::collect(std::int64_t until_ns) noexcept {
 bool Master::send_command(const JointTorques* tau, bool quick_stop) noexcept {
   CommandPdo c;
   c.sync_counter = counter_;
-  for (int n = 1; n <= kNumDrives; ++n) {
+  for (int n = 1; n <= n_; ++n) {
     DriveView& d = view(n);
     CommandSlot& s = c.slot[n - 1];
     if (quick_stop) {
@@ -290,9 +292,9 @@ bool Master::send_command(const JointTorques* tau, bool quick_stop) noexcept {
 
 bool Master::transmit_command(const CommandPdo& c) noexcept {
   ++c_.commands_sent;
-  if (cfg_.layout == Layout::Shared) return transmit(encode_command(c));
+  if (cfg_.layout == Layout::Shared) return transmit(encode_command(c, n_));
   bool ok = true;
-  for (int n = 1; n <= kNumDrives; ++n)
+  for (int n = 1; n <= n_; ++n)
     ok = transmit(cfg_.layout == Layout::PerNode ? encode_node_command(n, c.sync_counter, c.slot[n - 1])
                                                    : encode_cia402_command(n, c.slot[n - 1])) && ok;
   return ok;
@@ -305,13 +307,13 @@ void Master::quick_stop_all(MasterStop reason, int node, std::uint32_t detail, s
   stop_.cycle = c_.cycles;
   stop_.t = t_of(now);
   stop_.detail = detail;
-  if (valid_node(node)) stop_.since_last_frame_ms = 1e-6 * static_cast<double>(now - view(node).last_frame_ns);
+  if (valid_node(node, n_)) stop_.since_last_frame_ms = 1e-6 * static_cast<double>(now - view(node).last_frame_ns);
   phase_ = Phase::Stopped;  // receive() sends every drive the quick stop in this cycle and every later one
 }
 
 void Master::check_health(std::int64_t now) noexcept {
   const std::int64_t hb_timeout = std::llround(cfg_.heartbeat_timeout_ms * 1e6);
-  for (int n = 1; n <= kNumDrives && phase_ != Phase::Stopped; ++n) {
+  for (int n = 1; n <= n_ && phase_ != Phase::Stopped; ++n) {
     DriveView& d = view(n);
     if (d.state == State402::Fault || d.state == State402::FaultReactionActive)
       quick_stop_all(MasterStop::DriveFault, n, static_cast<std::uint32_t>(d.state), now);
@@ -336,7 +338,7 @@ CycleStatus Master::receive(std::int64_t deadline_ns, BusState& m) noexcept {
   collect((deadline_ns > 0 ? deadline_ns : now) + window);
   const std::int64_t after = port_.now_ns();
   bool all = true;
-  for (int n = 1; n <= kNumDrives; ++n) {
+  for (int n = 1; n <= n_; ++n) {
     if (got_[static_cast<std::size_t>(n - 1)]) continue;
     all = false;
     DriveView& d = view(n);
@@ -359,7 +361,7 @@ CycleStatus Master::receive(std::int64_t deadline_ns, BusState& m) noexcept {
 void Master::fill(BusState& m) const noexcept {
   m.t = t_of(sync_ns_);
   const double dt = 1e-9 * static_cast<double>(period_ns_);
-  for (int n = 1; n <= kNumDrives; ++n) {
+  for (int n = 1; n <= n_; ++n) {
     const DriveView& d = drives_[static_cast<std::size_t>(n - 1)];
     const bool have = got_[static_cast<std::size_t>(n - 1)];
     // A missing answer (at most feedback_timeout_cycles - 1 in a row): the position extrapolated.
@@ -372,7 +374,8 @@ void Master::fill(BusState& m) const noexcept {
 bool Master::send(const JointTorques& tau_wire) noexcept {
   if (phase_ != Phase::Enabling && phase_ != Phase::Operational) return false;
   bool all_enabled = true;
-  for (DriveView& d : drives_) {
+  for (int n = 1; n <= n_; ++n) {
+    DriveView& d = view(n);
     const bool enabled = d.state == State402::OperationEnabled;
     all_enabled = all_enabled && enabled;
     d.enable_cycles = enabled ? 0 : d.enable_cycles + 1;

@@ -18,6 +18,34 @@ std::string hex(std::uint32_t v, int digits) {
 std::string object_text(ObjectId o) { return hex(o.index, 4) + ":" + hex(o.sub, 2).substr(2); }
 }  // namespace
 
+bool check_config(const MasterConfig& c, std::string& error) {
+  const std::string bus = "the drive bus of " + c.robot + " (" + std::to_string(c.drives) + " drives)";
+  if (c.drives < 1 || c.drives > kMaxDrives) {
+    error = bus + ": the node count must be 1.." + std::to_string(kMaxDrives) + " (the master's capacity, kMaxDrives)";
+    return false;
+  }
+  if (c.layout == Layout::Shared && !shared_layout_holds(c.drives)) {
+    error = bus + ": the shared command frame on 0x200 cannot hold " + std::to_string(c.drives) + " drives' slots (" +
+            std::to_string(command_mapped_len(c.drives)) + " bytes of CAN FD's " + std::to_string(kMaxFdLen) + ", " +
+            std::to_string(shared_command_entries(c.drives)) + " mapping entries of a PDO's " + std::to_string(kMaxPdoEntries) +
+            "): it holds at most " + std::to_string(kMaxSharedDrives) + "; use the per_node layout";
+    return false;
+  }
+  for (int n = 1; n <= c.drives; ++n) {
+    const auto j = static_cast<std::size_t>(n - 1);
+    if (c.joint_names[j].empty()) {
+      error = bus + ": node " + std::to_string(n) + " has no joint name";
+      return false;
+    }
+    if (!(std::isfinite(c.rated_torque_nm[j]) && c.rated_torque_nm[j] > 0.0)) {
+      error = bus + ": joint " + c.joint_names[j] + " (node " + std::to_string(n) + "): rated torque " +
+              std::to_string(c.rated_torque_nm[j]) + " N m must be finite and positive (the URDF's effort limit)";
+      return false;
+    }
+  }
+  return true;
+}
+
 std::string Master::joint(int node) const {
   return std::string("joint ") + cfg_.joint_names[static_cast<std::size_t>(node - 1)] + " (node " +
          std::to_string(node) + ")";
@@ -34,7 +62,7 @@ void Master::pump_until(std::int64_t until_ns) noexcept {
 bool Master::wait_for_all(bool DriveView::*flag, std::int64_t limit_ns, std::int64_t poll_ns) {
   for (;;) {
     bool all = true;
-    for (const DriveView& d : drives_) all = all && d.*flag;
+    for (int n = 1; n <= n_; ++n) all = all && drive(n).*flag;
     if (all) return true;
     if (port_.now_ns() >= limit_ns) return false;
     pump_until(std::min(limit_ns, port_.now_ns() + poll_ns));
@@ -43,7 +71,7 @@ bool Master::wait_for_all(bool DriveView::*flag, std::int64_t limit_ns, std::int
 
 std::string Master::drives_without(bool DriveView::*flag) const {
   std::string names;
-  for (int n = 1; n <= kNumDrives; ++n)
+  for (int n = 1; n <= n_; ++n)
     if (!(drives_[static_cast<std::size_t>(n - 1)].*flag)) names.append(" ").append(joint(n));
   return names;
 }
@@ -53,15 +81,57 @@ bool Master::wait_heartbeats(double timeout_s, std::string& error) {
   const std::int64_t limit = timeout_s < 0 ? INT64_MAX : start + std::llround(timeout_s * 1e9);
   if (wait_for_all(&DriveView::have_heartbeat, limit, 10'000'000)) return true;
   error = "no heartbeat within " + std::to_string(timeout_s) + " s on " + cfg_.interface + " from" +
-          drives_without(&DriveView::have_heartbeat) + " (is iiwa-drive-sim running on " + cfg_.interface + "?)";
+          drives_without(&DriveView::have_heartbeat);
+  const std::string heard = nodes_heard();
+  if (heard.empty())
+    error += " (is iiwa-drive-sim running on " + cfg_.interface + "?)";
+  else
+    error += "; heard" + heard + ": the bus must carry " + std::to_string(n_) + " drives, nodes 1-" + std::to_string(n_) +
+             ", one per joint of " + cfg_.robot + " (drives for another robot? iiwa-drive-sim --robot " + cfg_.robot + ")";
   return false;
+}
+
+// " nodes 1-6 9" of every node whose heartbeat or boot-up came; empty: none.
+std::string Master::nodes_heard() const {
+  std::string s;
+  int count = 0;
+  for (int n = 1; n < static_cast<int>(heard_.size()); ++n) {
+    if (!heard_[static_cast<std::size_t>(n)]) continue;
+    int last = n;
+    while (last + 1 < static_cast<int>(heard_.size()) && heard_[static_cast<std::size_t>(last + 1)]) ++last;
+    s.append(" ").append(std::to_string(n));
+    if (last > n) s.append("-").append(std::to_string(last));
+    count += last - n + 1;
+    n = last;
+  }
+  if (s.empty()) return s;
+  std::string out(count == 1 ? " node" : " nodes");
+  out.append(s);
+  return out;
+}
+
+// A heartbeat or boot-up from a node beyond 1..N: a drive this robot does not have.
+bool Master::refuse_extra_nodes(std::string& error) const {
+  for (int n = n_ + 1; n < static_cast<int>(heard_.size()); ++n) {
+    if (!heard_[static_cast<std::size_t>(n)]) continue;
+    error = "node " + std::to_string(n) + " is on " + cfg_.interface + " (heartbeat " + hex(kIdHeartbeatBase + static_cast<std::uint32_t>(n), 3) +
+            "), but " + cfg_.robot + " has " + std::to_string(n_) + " joints, nodes 1-" + std::to_string(n_) +
+            " (heard" + nodes_heard() + "): an extra drive, or drives for another robot";
+    return false;
+  }
+  return true;
 }
 
 bool Master::reset_and_boot(std::string& error) {
   for (DriveView& d : drives_) d.booted = false;
   transmit(encode_nmt(NmtCommand::ResetCommunication, 0));
   const std::int64_t limit = port_.now_ns() + std::llround(cfg_.boot_timeout_s * 1e9);
-  if (wait_for_all(&DriveView::booted, limit, 5'000'000)) return true;
+  if (wait_for_all(&DriveView::booted, limit, 5'000'000)) {
+    // Every node on the bus answers the broadcast reset with its boot-up: listen a little longer for one
+    // this robot does not have.
+    pump_until(port_.now_ns() + std::llround(cfg_.boot_settle_s * 1e9));
+    return refuse_extra_nodes(error);
+  }
   error = "no boot-up message after NMT reset communication within " + std::to_string(cfg_.boot_timeout_s) + " s from" +
           drives_without(&DriveView::booted);
   return false;
@@ -272,7 +342,7 @@ bool Master::switch_on(BusState& first, std::string& error) {
     send_sync(port_.now_ns());
     collect(next + std::llround(cfg_.rx_window * static_cast<double>(period_ns_)));
     bool all = true, answered = true;
-    for (int n = 1; n <= kNumDrives; ++n) {
+    for (int n = 1; n <= n_; ++n) {
       answered = answered && got_[static_cast<std::size_t>(n - 1)];
       all = all && got_[static_cast<std::size_t>(n - 1)] && view(n).state == State402::SwitchedOn;
     }
@@ -285,7 +355,7 @@ bool Master::switch_on(BusState& first, std::string& error) {
     }
   }
   error = "the CiA 402 switch-on sequence did not reach SWITCHED_ON within " + std::to_string(limit) + " cycles:";
-  for (int n = 1; n <= kNumDrives; ++n)
+  for (int n = 1; n <= n_; ++n)
     if (view(n).state != State402::SwitchedOn || !got_[static_cast<std::size_t>(n - 1)])
       error.append(" ").append(joint(n)).append(got_[static_cast<std::size_t>(n - 1)] ? " refuses, in " : " sends no feedback")
           .append(got_[static_cast<std::size_t>(n - 1)] ? to_string(view(n).state) : "");
@@ -293,14 +363,16 @@ bool Master::switch_on(BusState& first, std::string& error) {
 }
 
 std::string Master::describe_start() const {
-  return "the heartbeats of " + std::to_string(kNumDrives) + " drives on " + cfg_.interface + " (bus master)";
+  return "the heartbeats of " + std::to_string(n_) + " drives (" + cfg_.robot + ", nodes 1-" + std::to_string(n_) + ") on " +
+         cfg_.interface + " (bus master)";
 }
 
 std::string Master::describe() const {
-  return std::to_string(kNumDrives) + " drives on " + cfg_.interface + ", bus " + state_name();
+  return std::to_string(n_) + " drives (" + cfg_.robot + ") on " + cfg_.interface + ", bus " + state_name();
 }
 
 bool Master::start(double timeout_s, BusState& first, std::string& error) {
+  if (!check_config(cfg_, error)) return false;
   if (!(cfg_.heartbeat_timeout_ms > cfg_.heartbeat_ms + 8.0 * cfg_.period_s * 1e3)) {
     error = "the heartbeat timeout (" + std::to_string(cfg_.heartbeat_timeout_ms) +
             " ms) must exceed the producer time plus 8 periods (the heartbeats wait for their SYNC slot)";
@@ -310,7 +382,7 @@ bool Master::start(double timeout_s, BusState& first, std::string& error) {
   t0_ns_ = port_.now_ns();
   if (!wait_heartbeats(timeout_s, error) || !reset_and_boot(error)) return false;
   transmit(encode_nmt(NmtCommand::EnterPreOperational, 0));
-  for (int n = 1; n <= kNumDrives; ++n)
+  for (int n = 1; n <= n_; ++n)
     if (!configure(n, error) || !clear_fault(n, error)) return false;
   transmit(encode_nmt(NmtCommand::Start, 0));
   phase_ = Phase::Enabling;
@@ -326,8 +398,8 @@ bool Master::start(double timeout_s, BusState& first, std::string& error) {
     d.pending_counter = 0;
     d.last_heartbeat_ns = port_.now_ns();  // the consumer starts now
   }
-  startup_ += "heartbeats, NMT reset communication, boot-up, identity, PDO layout and SDO configuration of 7 "
-              "drives read back, NMT start, SWITCHED_ON";
+  startup_ += "heartbeats, NMT reset communication, boot-up (no other node), identity, PDO layout and SDO configuration of " +
+              std::to_string(n_) + " drives read back, NMT start, SWITCHED_ON";
   if (!ok) phase_ = Phase::Stopped;
   return ok;
 }

@@ -18,10 +18,10 @@ std::string hex4(std::uint32_t v) {
   return b;
 }
 
-json stop_section(const CanStopEvent& e, const CanTransportConfig& cfg) {
+json stop_section(const CanStopEvent& e, const CanTransportConfig& cfg, int drives) {
   if (e.reason == CanStop::None) return nullptr;
   json stop = {{"reason", to_string(e.reason)}, {"cycle", e.cycle}, {"t", e.t}, {"detail", e.detail}};
-  if (valid_node(e.node)) {
+  if (valid_node(e.node, drives)) {
     stop["joint"] = cfg.joint_names[static_cast<std::size_t>(e.node - 1)];
     stop["node"] = e.node;
     stop["since_last_frame_ms"] = e.since_last_frame_ms;
@@ -40,7 +40,7 @@ json stop_section(const CanStopEvent& e, const CanTransportConfig& cfg) {
 json quantisation_section(const CanTransport& t) {
   double worst_q = 0.0, smallest_effort = 1e300;
   json q_err = json::array(), q_step = json::array();
-  for (int n = 1; n <= kNumDrives; ++n) {
+  for (int n = 1; n <= t.master().drives(); ++n) {
     const DriveView& d = t.drive(n);
     worst_q = std::max(worst_q, d.max_quantisation_nm);
     smallest_effort = std::min(smallest_effort, t.config().rated_torque_nm[static_cast<std::size_t>(n - 1)]);
@@ -66,7 +66,7 @@ json counters_section(const CanCounters& c) {
 
 json drives_section(const CanTransport& t) {
   json drives = json::array();
-  for (int n = 1; n <= kNumDrives; ++n) {
+  for (int n = 1; n <= t.master().drives(); ++n) {
     const DriveView& d = t.drive(n);
     drives.push_back({{"joint", t.config().joint_names[static_cast<std::size_t>(n - 1)]},
                       {"node", n},
@@ -95,7 +95,9 @@ void CanTransport::report(json& j) const {
               {"bitrate_nominal", kBusRates.nominal_bps},
               {"bitrate_data", kBusRates.data_bps},
               {"bus_load_percent", loop_s > 0 ? 100.0 * c_.loop_bus_time_s / loop_s : 0.0},
-              {"bus_load_budget_percent", 100.0 * cycle_bus_load(cfg_.period_s)},
+              {"bus_load_budget_percent", 100.0 * cycle_bus_load(cfg_.period_s, master_.drives())},
+              {"robot", cfg_.robot},
+              {"node_count", master_.drives()},
               {"bus_load_definition", "the loop's frames (sent and received) at 1/8 Mbit/s with worst-case stuffing, "
                                       "over the loop's cycles times the period"},
               {"heartbeat_ms", cfg_.heartbeat_ms},
@@ -106,7 +108,7 @@ void CanTransport::report(json& j) const {
               {"layout", to_string(cfg_.layout)},
               {"sdo_timeouts", c_.sdo_timeouts},
               {"startup", master_.startup()},
-              {"stop", stop_section(master_.stop_event(), cfg_)}});
+              {"stop", stop_section(master_.stop_event(), cfg_, master_.drives())}});
   j["can"] = can;
   j["drives"] = drives_section(*this);
   j["session"] = {{"final_state", state_name()}};

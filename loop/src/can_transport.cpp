@@ -5,9 +5,13 @@
 
 namespace loop {
 
+namespace {
+constexpr int kNq = VectorQ::RowsAtCompileTime;  // the controller's joints: one drive each
+}  // namespace
+
 void CanTransport::to_measurement(const can::BusState& s, Measurement& m) noexcept {
   m.t = s.t;
-  for (int j = 0; j < can::kNumDrives; ++j) {
+  for (int j = 0; j < kNq; ++j) {  // start() refused a bus of another size
     const auto k = static_cast<std::size_t>(j);
     m.x.q(j) = s.q[k];
     m.x.v(j) = s.v[k];
@@ -16,6 +20,11 @@ void CanTransport::to_measurement(const can::BusState& s, Measurement& m) noexce
 }
 
 bool CanTransport::start(double timeout_s, Measurement& first, std::string& error) {
+  if (master_.drives() != kNq) {
+    error = "the drive bus of " + master_.config().robot + " has " + std::to_string(master_.drives()) +
+            " drives; this controller is built for " + std::to_string(kNq) + " joints (one drive per joint)";
+    return false;
+  }
   can::BusState s;
   const bool ok = master_.start(timeout_s, s, error);
   if (ok) to_measurement(s, first);
@@ -31,7 +40,7 @@ RxStatus CanTransport::receive(std::int64_t deadline_ns, Measurement& m) noexcep
 
 bool CanTransport::send(const VectorQ& tau_wire) noexcept {
   can::JointTorques tau{};
-  for (int j = 0; j < can::kNumDrives; ++j) tau[static_cast<std::size_t>(j)] = tau_wire(j);
+  for (int j = 0; j < kNq; ++j) tau[static_cast<std::size_t>(j)] = tau_wire(j);
   return master_.send(tau);
 }
 

@@ -394,5 +394,34 @@ TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
   }
 }
 
+// iiwa-drive-sim --robot: the robot's drives (the Panda's seven, its task file), the UR5's six-drive bus
+// budget, and the UR5 refused naming why (no six-joint plant); a fault's node within the robot's nodes.
+TEST(AppsCli, DriveSimTakesItsNodeCountFromTheRobot) {
+  const fs::path d = test_dir();
+  const std::string panda_task = (fs::path(IIWA_TASK_FILE).parent_path() / "panda_pick_place.yaml").string();
+  const auto budget = run_program({kDriveSim, "--robot", "ur5", "--print-budget"}, d, "budget_ur5", 20s);
+  EXPECT_EQ(budget.exit.exit_code, 0);
+  EXPECT_NE(budget.out.find("ur5: 6 drives (nodes 1-6)"), std::string::npos) << budget.out;
+  EXPECT_NE(budget.out.find("521.4 (52.1 % of the period, limit 60 %)"), std::string::npos) << budget.out;
+  const auto ur5 = run_program({kDriveSim, "--robot", "ur5", "--can-if", "vcan0", "--duration", "1"}, d, "ur5", 20s);
+  EXPECT_EQ(ur5.exit.exit_code, 2);
+  EXPECT_NE(ur5.err.find("--robot ur5: its bus carries 6 drives"), std::string::npos) << ur5.err;
+  EXPECT_NE(ur5.err.find("no 6-joint plant yet"), std::string::npos) << ur5.err;
+  const auto wrong_task = run_program({kDriveSim, "--robot", "panda", "--can-if", "vcan0", "--duration", "1"}, d, "panda_iiwa_task", 20s);
+  EXPECT_EQ(wrong_task.exit.exit_code, 2);
+  EXPECT_NE(wrong_task.err.find("panda"), std::string::npos) << wrong_task.err;
+  const auto bad = run_program({kDriveSim, "--robot", "panda", "--config", panda_task, "--can-if", "vcan0", "--fault",
+                                "silent,node=8,start=1"}, d, "panda_fault", 20s);
+  EXPECT_EQ(bad.exit.exit_code, 2);
+  EXPECT_NE(bad.err.find("'node' must be a whole number in [1, 7]"), std::string::npos) << bad.err;
+  if (::access("/proc/net/can/version", F_OK) == 0)
+    GTEST_SKIP() << "this kernel has SocketCAN: the Panda's drives would wait for the bus instead of failing";
+  // The Panda's plant and drives are built; only the sockets fail on this kernel.
+  const auto panda = run_program({kDriveSim, "--robot", "panda", "--config", panda_task, "--can-if", "vcan0", "--duration",
+                                  "1", "--rt", "off"}, d, "panda_nocan", 30s);
+  EXPECT_EQ(panda.exit.exit_code, 4) << panda.err;
+  EXPECT_NE(panda.err.find("drive 1: socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << panda.err;
+}
+
 }  // namespace
 }  // namespace apps_test

@@ -1,5 +1,5 @@
 # Host-side tests of the drive bus (no SocketCAN here): the wire layout and its budget, the candump
-# format, the drive firmware through its HAL, and the master with seven drives on an in-process bus.
+# format, the drive firmware through its HAL, and the master with six or seven drives on an in-process bus.
 include(GoogleTest)
 
 add_executable(test_can_protocol test_protocol.cpp test_bus_budget.cpp test_candump.cpp)
@@ -37,6 +37,17 @@ set_tests_properties(firmware.EdsReadByTheNpmCanopenParser PROPERTIES SKIP_RETUR
 add_executable(test_can_master test_master.cpp)
 target_link_libraries(test_can_master PRIVATE iiwa_can_master iiwa_firmware GTest::gtest_main)
 gtest_discover_tests(test_can_master TEST_PREFIX "can.")
+
+# The bus sized by the robot: six- and seven-node buses (the UR5's and the Panda's joints), a missing and
+# an extra node, a count the shared frame cannot hold, the budget per count.
+add_executable(test_can_bus_size test_bus_size.cpp)
+target_link_libraries(test_can_bus_size PRIVATE iiwa_can_master iiwa_firmware panda::dynamics ur5::dynamics GTest::gtest_main)
+gtest_discover_tests(test_can_bus_size TEST_PREFIX "can.")
+
+# Another robot's bus end to end: the Panda's drives around the simulated Panda, through the transport.
+add_executable(test_can_bus_robot test_bus_robot.cpp)
+target_link_libraries(test_can_bus_robot PRIVATE iiwa_loop_can iiwa_sim_drives GTest::gtest_main)
+gtest_discover_tests(test_can_bus_robot TEST_PREFIX "can.")
 
 # The npm package canopen as the master of one drive (drive_bridge over stdin / stdout).
 add_executable(drive_bridge drive_bridge.cpp)

@@ -14,10 +14,12 @@ std::vector<std::string> TaskOptions::overrides() const {
   return s;
 }
 
-void add_robot_option(CLI::App& app, TaskOptions& o) {
+void add_robot_option(CLI::App& app, TaskOptions& o) { add_robot_option(app, o.robot); }
+
+void add_robot_option(CLI::App& app, std::string& robot) {
   std::vector<std::string> names;
   for (const robots::Robot& r : robots::all()) names.push_back(r.name);
-  app.add_option("--robot", o.robot,
+  app.add_option("--robot", robot,
                  "the robot (" + robots::names() +
                      "; robots/registry.hpp); the task file must be for it (its `robot` key; the built-in task is the "
                      "iiwa14's)")

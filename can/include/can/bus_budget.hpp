@@ -55,42 +55,58 @@ constexpr double frame_time_s(const Frame& f, BitRates r = kBusRates) noexcept {
   return frame_time_s(f.fd ? fd_frame_bits(f.len, (f.flags & kFlagBrs) != 0) : classic_frame_bits(f.len), r);
 }
 
-// The frames on the bus in one control period, worst case: the cyclic traffic (SYNC, the seven feedback
-// TPDOs, the command frame) and at most one heartbeat (each drive sends it in its SYNC slot). The
-// services of at most 8 bytes are classic frames (CiA 301, for classic masters), the PDOs CAN FD.
+// The frames on the bus in one control period of a bus of N drives, worst case: the cyclic traffic
+// (SYNC, the N feedback TPDOs, the command frame of command_len(N) bytes) and the heartbeats (each drive
+// sends its own in its SYNC slot, node n at the counters = n mod 8: at most one per period up to eight
+// drives, ceil(N / 8) beyond). The services of at most 8 bytes are classic frames (CiA 301, for classic
+// masters), the PDOs CAN FD. kCycleFrames, kLayouts: the iiwa's seven drives.
 struct CycleFrame {
   const char* name = "";
   int len = 0;
   int per_cycle = 0;
   bool fd = false;
 };
-inline constexpr std::array<CycleFrame, 4> kCycleFrames{{
-    {"SYNC 0x080 (classic)", kSyncLen, 1, false},
-    {"TPDO1 feedback 0x181-0x187", kFeedbackLen, kNumDrives, true},
-    {"RPDO1 command 0x200", kCommandLen, 1, true},
-    {"heartbeat 0x701-0x707 (classic; in its SYNC slot: at most one per period)", kHeartbeatLen, 1, false},
-}};
+inline constexpr int kHeartbeatSlots = 8;  // the SYNC slots of the heartbeats (firmware/src/drive.cpp)
+constexpr int heartbeats_per_period(int drives) noexcept { return (drives + kHeartbeatSlots - 1) / kHeartbeatSlots; }
+constexpr std::array<CycleFrame, 4> cycle_frames(int drives) noexcept {
+  const int command = command_len(drives);
+  return {{
+      {"SYNC 0x080 (classic)", kSyncLen, 1, false},
+      {"TPDO1 feedback 0x180 + n", kFeedbackLen, drives, true},
+      {"RPDO1 command 0x200", command, 1, command > kMaxClassicLen},
+      {"heartbeat 0x700 + n (classic; in its SYNC slot: at most one per period per 8 drives)", kHeartbeatLen,
+       heartbeats_per_period(drives), false},
+  }};
+}
+inline constexpr std::array<CycleFrame, 4> kCycleFrames = cycle_frames(kNumDrives);
 // An EMCY (classic, 8 bytes) is an event, not cyclic traffic: a period that carries one is counted apart.
-inline constexpr CycleFrame kEmcyFrame{"EMCY 0x081-0x087 (classic; an event)", kEmcyLen, 1, false};
+inline constexpr CycleFrame kEmcyFrame{"EMCY 0x080 + n (classic; an event)", kEmcyLen, 1, false};
 
 constexpr double frame_time_s(const CycleFrame& f, BitRates r = kBusRates) noexcept {
   return f.per_cycle * frame_time_s(f.fd ? fd_frame_bits(f.len) : classic_frame_bits(f.len), r);
 }
-constexpr double cycle_bus_time_s(BitRates r = kBusRates) noexcept {
+constexpr double cycle_bus_time_s(int drives, BitRates r = kBusRates) noexcept {
   double t = 0.0;
-  for (const CycleFrame& f : kCycleFrames) t += frame_time_s(f, r);
+  for (const CycleFrame& f : cycle_frames(drives)) t += frame_time_s(f, r);
   return t;
 }
+constexpr double cycle_bus_time_s(BitRates r = kBusRates) noexcept { return cycle_bus_time_s(kNumDrives, r); }
+constexpr double cycle_bus_load(double period_s, int drives, BitRates r = kBusRates) noexcept {
+  return cycle_bus_time_s(drives, r) / period_s;
+}
 constexpr double cycle_bus_load(double period_s, BitRates r = kBusRates) noexcept {
-  return cycle_bus_time_s(r) / period_s;
+  return cycle_bus_load(period_s, kNumDrives, r);
 }
 // The load of a period in which one EMCY is sent as well.
+constexpr double cycle_bus_load_with_emcy(double period_s, int drives, BitRates r = kBusRates) noexcept {
+  return (cycle_bus_time_s(drives, r) + frame_time_s(kEmcyFrame, r)) / period_s;
+}
 constexpr double cycle_bus_load_with_emcy(double period_s, BitRates r = kBusRates) noexcept {
-  return (cycle_bus_time_s(r) + frame_time_s(kEmcyFrame, r)) / period_s;
+  return cycle_bus_load_with_emcy(period_s, kNumDrives, r);
 }
 
-// Every layout the master can be asked for (can/pdo_layout.hpp), per period: SYNC, the PDOs, one heartbeat.
-//   shared     RPDO1 = one 32-byte command frame for all drives (FD), TPDO1 = the 12-byte feedback (FD)
+// Every layout the master can be asked for (can/pdo_layout.hpp), per period: SYNC, the PDOs, the heartbeats.
+//   shared     RPDO1 = one command frame for all drives (FD), TPDO1 = the 12-byte feedback (FD)
 //   per_node   RPDO1 0x200 + n per drive (0x2002, 0x6040, 0x6071: 5 bytes, classic), the same feedback
 //   cia402     a drive with only CiA 402-style fixed mappings: RPDO1 0x6040 + 0x6071 (4 bytes), TPDO1
 //              0x6041 + 0x6064 (6 bytes), TPDO2 0x606C + 0x6077 (6 bytes), all classic
@@ -99,17 +115,18 @@ struct LayoutBudget {
   std::array<CycleFrame, 5> frames;
   int count;
 };
-inline constexpr std::array<LayoutBudget, 3> kLayouts{{
-    {"shared", {{kCycleFrames[0], kCycleFrames[1], kCycleFrames[2], kCycleFrames[3], {}}}, 4},
-    {"per_node",
-     {{kCycleFrames[0], kCycleFrames[1], {"RPDO1 command 0x201-0x207 (classic)", 5, kNumDrives, false}, kCycleFrames[3], {}}},
-     4},
-    {"cia402",
-     {{kCycleFrames[0], {"RPDO1 0x6040 0x6071 (classic)", 4, kNumDrives, false},
-       {"TPDO1 0x6041 0x6064 (classic)", 6, kNumDrives, false}, {"TPDO2 0x606C 0x6077 (classic)", 6, kNumDrives, false},
-       kCycleFrames[3]}},
-     5},
-}};
+constexpr std::array<LayoutBudget, 3> layouts(int drives) noexcept {
+  const std::array<CycleFrame, 4> c = cycle_frames(drives);
+  return {{
+      {"shared", {{c[0], c[1], c[2], c[3], {}}}, 4},
+      {"per_node", {{c[0], c[1], {"RPDO1 command 0x200 + n (classic)", 5, drives, false}, c[3], {}}}, 4},
+      {"cia402",
+       {{c[0], {"RPDO1 0x6040 0x6071 (classic)", 4, drives, false}, {"TPDO1 0x6041 0x6064 (classic)", 6, drives, false},
+         {"TPDO2 0x606C 0x6077 (classic)", 6, drives, false}, c[3]}},
+       5},
+  }};
+}
+inline constexpr std::array<LayoutBudget, 3> kLayouts = layouts(kNumDrives);
 constexpr double layout_bus_time_s(const LayoutBudget& l, BitRates r = kBusRates) noexcept {
   double t = 0.0;
   for (int i = 0; i < l.count; ++i) t += frame_time_s(l.frames[static_cast<std::size_t>(i)], r);
@@ -120,11 +137,13 @@ constexpr double layout_max_rate_hz(const LayoutBudget& l, BitRates r = kBusRate
   return kMaxBusLoad / layout_bus_time_s(l, r);
 }
 
-// The same traffic on classic CAN at 1 Mbit/s: 12-byte feedback and the 32-byte command need 2 and 4
-// classic frames (8 bytes each), so one period carries SYNC + 14 feedback + 4 command + heartbeat + EMCY.
-constexpr double classic_cycle_bus_time_s(double nominal_bps = 1e6) noexcept {
+// The same traffic on classic CAN at 1 Mbit/s: the 12-byte feedback and the command need 2 and
+// ceil((4 + 4 N) / 8) classic frames (8 bytes each: 4 for N = 6 or 7), so one period carries SYNC + 2 N
+// feedback + the command's frames + heartbeat + EMCY.
+constexpr int classic_command_frames(int drives) noexcept { return (command_mapped_len(drives) + 7) / 8; }
+constexpr double classic_cycle_bus_time_s(double nominal_bps = 1e6, int drives = kNumDrives) noexcept {
   const double c8 = classic_frame_bits(8).nominal / nominal_bps;
-  return classic_frame_bits(1).nominal / nominal_bps * 2 + (2 * kNumDrives + 4) * c8 + c8;
+  return classic_frame_bits(1).nominal / nominal_bps * 2 + (2 * drives + classic_command_frames(drives)) * c8 + c8;
 }
 
 }  // namespace can

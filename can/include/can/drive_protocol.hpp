@@ -5,15 +5,17 @@
 // (nominal 1 Mbit/s, data 8 Mbit/s: can/bus_budget.hpp). Either side accepts a short service in either
 // format.
 //
-// Identifiers (11-bit, the CiA 301 predefined connection set; node = 1..7 = joint A1..A7):
+// Identifiers (11-bit, the CiA 301 predefined connection set; node n = 1..N = the robot's joint n, N its
+// joint count: seven on the iiwa 14 and the Panda, six on the UR5):
 //   0x000           NMT             master -> all   2 bytes: command, node (0 = all)
 //   0x080 (0x1005)  SYNC            master -> all   0 bytes (0x1019 = 0) or 1 byte: counter 1..0x1019
 //   0x080 + node    EMCY (0x1014)   drive -> master 8 bytes: error code, error register 0x1001, 5 bytes
 //   0x180 + node    TPDO1           drive -> master default 0x6041; the master maps the feedback
 //                                   (FeedbackPdo, 12 bytes, pdo_layout.hpp), one per SYNC
 //   0x200 + node    RPDO1           master -> drive default 0x6040; the master may instead configure one
-//                                   shared command frame for all drives on 0x200 (CommandPdo, 32 bytes:
-//                                   each drive maps its own 4-byte slot, dummy entries for the rest)
+//                                   shared command frame for all drives on 0x200 (CommandPdo, 4 + 4 N
+//                                   bytes padded to a CAN FD length, 32 for N = 6 or 7: each drive maps
+//                                   its own 4-byte slot, dummy entries for the rest)
 //   0x580 + node    SDO response    drive -> master 8 bytes, CiA 301 expedited and segmented transfer
 //   0x600 + node    SDO request     master -> drive 8 bytes
 //   0x700 + node    heartbeat       drive -> master 1 byte: NMT state (0x00 boot-up)
@@ -39,8 +41,13 @@
 
 namespace can {
 
-inline constexpr int kNumDrives = 7;  // node IDs 1..7
-inline constexpr bool valid_node(int node) noexcept { return node >= 1 && node <= kNumDrives; }
+// The bus's node count N is the robot's joint count (MasterConfig::drives); the master's per-drive state
+// has a fixed capacity of kMaxDrives nodes (no allocation in the loop). kNumDrives is the iiwa 14's seven,
+// the default configuration.
+inline constexpr int kMaxDrives = 16;  // node IDs 1..N, N <= kMaxDrives
+inline constexpr int kNumDrives = 7;   // the iiwa 14's drives, nodes 1..7: the default N
+// A node of a bus of `drives` nodes (the iiwa's seven unless told).
+constexpr bool valid_node(int node, int drives = kNumDrives) noexcept { return node >= 1 && node <= drives && node <= kMaxDrives; }
 
 // --- identifiers -------------------------------------------------------------------------------------
 inline constexpr std::uint32_t kIdNmt = 0x000;
@@ -53,11 +60,19 @@ inline constexpr std::uint32_t kIdSdoRxBase = 0x600;  // client -> server
 inline constexpr std::uint32_t kIdHeartbeatBase = 0x700;
 
 // --- lengths ---------------------------------------------------------------------------------------
-inline constexpr int kNmtLen = 2, kSyncLen = 1, kSyncNoCounterLen = 0, kEmcyLen = 8, kFeedbackLen = 12, kCommandLen = 32, kSdoLen = 8,
+inline constexpr int kNmtLen = 2, kSyncLen = 1, kSyncNoCounterLen = 0, kEmcyLen = 8, kFeedbackLen = 12, kSdoLen = 8,
                      kHeartbeatLen = 1;
-static_assert(valid_fd_length(kFeedbackLen) && valid_fd_length(kCommandLen), "PDO lengths must be CAN FD lengths");
 inline constexpr int kCommandSlotOffset = 4, kCommandSlotLen = 4;
-static_assert(kCommandSlotOffset + kNumDrives * kCommandSlotLen <= kCommandLen, "the command PDO holds every drive");
+// The shared command frame of a bus of `drives` nodes: the bytes its slots fill, and the frame's length
+// (the next CAN FD length, the padding sent as zeros; 0 when no CAN FD frame holds them).
+constexpr int command_mapped_len(int drives) noexcept { return kCommandSlotOffset + kCommandSlotLen * drives; }
+constexpr int command_len(int drives) noexcept {
+  for (int len = command_mapped_len(drives); len <= kMaxFdLen; ++len)
+    if (valid_fd_length(len)) return len;
+  return 0;
+}
+inline constexpr int kCommandLen = command_len(kNumDrives);  // the iiwa's seven drives: 32
+static_assert(valid_fd_length(kFeedbackLen) && kCommandLen == 32, "PDO lengths must be CAN FD lengths");
 
 // --- NMT (CiA 301) -----------------------------------------------------------------------------------
 enum class NmtCommand : std::uint8_t { Start = 0x01, Stop = 0x02, EnterPreOperational = 0x80, ResetNode = 0x81,
@@ -284,6 +299,12 @@ inline constexpr std::uint8_t kFbSlewLimited = 0x04;     // the torque slope 0x6
 inline constexpr std::uint8_t kFbVelocitySaturated = 0x08;
 inline constexpr std::uint8_t kFbWatchdog = 0x10;        // the command watchdog tripped (since the last reset)
 
+// A PDO of len bytes as the bus carries it: classic up to 8 bytes, CAN FD with BRS above (len a CAN FD length).
+inline Frame pdo_frame(std::uint32_t id, int len) noexcept {
+  return len <= kMaxClassicLen ? Frame::classic(id, static_cast<std::uint8_t>(len))
+                               : Frame::fd_brs(id, static_cast<std::uint8_t>(len));
+}
+
 struct FeedbackPdo {  // 0x180 + node, 12 bytes
   std::uint16_t statusword = 0;
   std::int32_t position = 0;   // counts
@@ -296,9 +317,9 @@ struct CommandSlot {
   std::uint16_t controlword = 0;
   std::int16_t target_torque = 0;
 };
-struct CommandPdo {  // 0x200, 32 bytes: counter, 3 reserved, then 7 slots of 4 bytes
+struct CommandPdo {  // 0x200, command_len(N) bytes: counter, 3 reserved, then N slots of 4 bytes
   std::uint8_t sync_counter = 0;  // the SYNC whose feedback this command answers
-  CommandSlot slot[kNumDrives];
+  CommandSlot slot[kMaxDrives];   // node n's in slot[n - 1]; the per-node layouts send the same slots
 };
 
 inline Frame encode_feedback(int node, const FeedbackPdo& p) noexcept {
@@ -321,17 +342,19 @@ inline FeedbackPdo decode_feedback(const Frame& f) noexcept {  // the caller che
   p.flags = f.data[11];
   return p;
 }
-inline Frame encode_command(const CommandPdo& c) noexcept {
-  Frame f = Frame::fd_brs(kIdCommand, kCommandLen);
+// The shared command frame of a bus of `drives` nodes (command_len(drives) != 0: can/pdo_layout.hpp
+// shared_layout_holds; classic up to 8 bytes, as every PDO).
+inline Frame encode_command(const CommandPdo& c, int drives = kNumDrives) noexcept {
+  Frame f = pdo_frame(kIdCommand, command_len(drives));
   f.data[0] = c.sync_counter;
-  for (int n = 0; n < kNumDrives; ++n) {
+  for (int n = 0; n < drives && n < kMaxDrives; ++n) {
     std::uint8_t* s = f.data + kCommandSlotOffset + kCommandSlotLen * n;
     put_u16(s, c.slot[n].controlword);
     put_u16(s + 2, static_cast<std::uint16_t>(c.slot[n].target_torque));
   }
   return f;
 }
-// One drive's slot of a command frame (node 1..7).
+// One drive's slot of a command frame (node 1..N, the caller checked the frame's length).
 inline CommandSlot decode_command_slot(const Frame& f, int node) noexcept {
   const std::uint8_t* s = f.data + kCommandSlotOffset + kCommandSlotLen * (node - 1);
   return {get_u16(s), static_cast<std::int16_t>(get_u16(s + 2))};
@@ -348,11 +371,6 @@ inline Frame encode_sync(std::uint8_t counter) noexcept {
   return f;
 }
 inline Frame encode_sync_without_counter() noexcept { return Frame::classic(kIdSync, kSyncNoCounterLen); }
-// A PDO of len bytes as the bus carries it: classic up to 8 bytes, CAN FD with BRS above (len a CAN FD length).
-inline Frame pdo_frame(std::uint32_t id, int len) noexcept {
-  return len <= kMaxClassicLen ? Frame::classic(id, static_cast<std::uint8_t>(len))
-                               : Frame::fd_brs(id, static_cast<std::uint8_t>(len));
-}
 inline Frame encode_nmt(NmtCommand c, std::uint8_t node) noexcept {
   Frame f = Frame::classic(kIdNmt, kNmtLen);
   f.data[0] = static_cast<std::uint8_t>(c);

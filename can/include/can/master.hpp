@@ -1,11 +1,13 @@
-// The CANopen master of the drive bus (CiA 301 / CiA 302 style): seven CiA 402 drives (node n = joint
-// An) on any Port (can/drive_protocol.hpp: the wire layout; can/pdo_layout.hpp: the PDO layouts;
+// The CANopen master of the drive bus (CiA 301 / CiA 302 style): N CiA 402 drives (node n = the robot's
+// joint n; N = MasterConfig::drives, the robot's joint count, 1..kMaxDrives) on any Port (can/drive_protocol.hpp: the wire layout; can/pdo_layout.hpp: the PDO layouts;
 // can/bus_budget.hpp: the bus-load budget). The loop's transport (loop/can_transport.hpp) is a thin
 // adapter around it, as loop/fri_transport is around fri/'s session; tests/can drive it against the
 // firmware without the loop. On this bus no robot controller adds gravity: the command is the whole torque.
 //
-// start() (before the loop, allocates): a heartbeat from every drive; NMT reset communication and the
-// boot-up of every drive; per drive, the identity (0x1000, 0x1018 against the expected one), the PDO
+// start() (before the loop, allocates): the configuration checked (check_config: the node count, the
+// shared frame holds it); a heartbeat from each of nodes 1..N; NMT reset communication and the boot-up
+// of each of them, and no boot-up or heartbeat from any other node (an extra drive, or drives for
+// another robot: refused naming the node); per drive, the identity (0x1000, 0x1018 against the expected one), the PDO
 // layout by CiA 301's procedure (RPDO1 = the shared command frame on 0x200, TPDO1 = the feedback, the
 // other PDOs off, SYNC with counter: can/pdo_layout.hpp), the SDO configuration with read-back (0x6060 = 10 CST, 0x6072 max
 // torque, 0x6087 torque slope, 0x1006 cycle period, 0x1017 heartbeat, 0x2000 watchdog cycles, 0x2001
@@ -15,7 +17,7 @@
 // Every failure names the joint, the object and the SDO abort code or the state.
 // Per cycle (noexcept, allocation-free):
 //   receive(): the frames that came since the last cycle (late feedback, EMCY, heartbeats, error frames),
-//              the heartbeat consumer; SYNC with the next counter; the seven feedback TPDOs of that SYNC,
+//              the heartbeat consumer; SYNC with the next counter; the N feedback TPDOs of that SYNC,
 //              waited for until deadline + rx_window; a drive whose feedback is missing is extrapolated
 //              for up to feedback_timeout_cycles - 1 SYNCs, then it is lost (feedback that comes after
 //              its window is late, not lost: it is the newest state, and the drive is alive).
@@ -39,8 +41,9 @@
 
 namespace can {
 
-// The PDO layout the master writes (can/pdo_layout.hpp; bus time per layout: can/bus_budget.hpp kLayouts).
-//   Shared   one 32-byte command frame for all drives + the 12-byte feedback TPDO (fits 1 kHz)
+// The PDO layout the master writes (can/pdo_layout.hpp; bus time per layout: can/bus_budget.hpp layouts()).
+//   Shared   one command frame for all drives (32 bytes for 6 or 7) + the 12-byte feedback TPDO (fits 1 kHz
+//            up to 7 drives; at most kMaxSharedDrives = 12 drives)
 //   PerNode  a 5-byte command RPDO per drive + the 12-byte feedback TPDO
 //   Cia402   CiA 402-style mappings only (a drive that cannot be remapped): a 4-byte RPDO (0x6040, 0x6071)
 //            and two 6-byte TPDOs (0x6041 + 0x6064, 0x606C + 0x6077) per drive; no SYNC counter, so a
@@ -50,6 +53,10 @@ const char* to_string(Layout l) noexcept;
 
 struct MasterConfig {
   std::string interface = "vcan0";     // for messages and the report
+  // The bus's nodes 1..drives, one per joint of `robot` (its joint count; the iiwa 14 by default); the
+  // per-node arrays below hold kMaxDrives, the first `drives` are used.
+  int drives = kNumDrives;
+  std::string robot = "iiwa14";        // for messages and the report
   double period_s = 1e-3;              // the SYNC period (0x1006)
   double rx_window = 0.8;              // feedback is waited for until deadline + rx_window * period
   int heartbeat_ms = 20;               // the drives' producer heartbeat time (0x1017)
@@ -58,26 +65,32 @@ struct MasterConfig {
   int feedback_timeout_cycles = 2;     // consecutive SYNCs without a drive's feedback: the drive is lost
   int enable_timeout_cycles = 50;      // cycles a drive may take to reach OPERATION_ENABLED
   double quick_stop_damping = 10.0;    // N m s / rad (0x2001)
-  std::array<double, kNumDrives> rated_torque_nm{};  // expected 0x6076 (the URDF effort limits)
-  std::array<double, kNumDrives> max_torque_nm{};    // 0x6072 (the guard's torque limit)
+  std::array<double, kMaxDrives> rated_torque_nm{};  // expected 0x6076 (the URDF effort limits)
+  std::array<double, kMaxDrives> max_torque_nm{};    // 0x6072 (the guard's torque limit)
   double torque_rate_limit = 2e4;      // N m / s -> 0x6087
   double sdo_timeout_s = 0.2;
   int sdo_retries = 2;                 // a timed-out SDO is aborted (0x05040000) and sent again this often
   // The identity each node must have (0x1000, 0x1018:1-2): this project's drive by default (the bus
   // configuration file, can_bus_config.hpp, sets them).
-  std::array<std::uint32_t, kNumDrives> device_type = filled(kOurDriveDeviceType),
+  std::array<std::uint32_t, kMaxDrives> device_type = filled(kOurDriveDeviceType),
                                              vendor_id = filled(kOurDriveVendorId),
                                              product_code = filled(kOurDriveProductCode);
   Layout layout = Layout::Shared;
-  static constexpr std::array<std::uint32_t, kNumDrives> filled(std::uint32_t v) {
-    std::array<std::uint32_t, kNumDrives> a{};
+  static constexpr std::array<std::uint32_t, kMaxDrives> filled(std::uint32_t v) {
+    std::array<std::uint32_t, kMaxDrives> a{};
     a.fill(v);
     return a;
   }
   double boot_timeout_s = 2.0;         // for the boot-up messages after NMT reset communication
-  std::array<const char*, kNumDrives> joint_names{"A1", "A2", "A3", "A4", "A5", "A6", "A7"};
+  double boot_settle_s = 0.02;         // listened on after the last boot-up: another node's boot-up is refused
+  std::array<std::string, kMaxDrives> joint_names{"A1", "A2", "A3", "A4", "A5", "A6", "A7"};  // the robot's
   rt::SpscRing<LoggedFrame>* log = nullptr;  // every frame on the bus as this node sees it
 };
+
+// The configuration a bus can run: 1 <= drives <= kMaxDrives, the shared layout's frame holds them
+// (shared_layout_holds), a finite positive rated torque and a name per joint. false + error naming the
+// value and the limit.
+bool check_config(const MasterConfig& c, std::string& error);
 
 enum class MasterStop : std::uint8_t { None, Emcy, DriveFault, FeedbackTimeout, HeartbeatTimeout, DriveRebooted,
                                     EnableRefused, BusOff, SendError };
@@ -119,9 +132,9 @@ struct StopEvent {
 // position, velocity and torque.
 struct BusState {
   double t = 0.0;
-  std::array<double, kNumDrives> q{}, v{}, tau{};
+  std::array<double, kMaxDrives> q{}, v{}, tau{};  // the first MasterConfig::drives are the joints'
 };
-using JointTorques = std::array<double, kNumDrives>;
+using JointTorques = std::array<double, kMaxDrives>;
 enum class CycleStatus : std::uint8_t { Fresh, Lost };
 
 // The most frames one drain reads: the rest stays queued for the next (collect() drains again until its
@@ -145,6 +158,7 @@ class Master {
 
   const MasterCounters& can_counters() const noexcept { return c_; }
   const MasterConfig& config() const noexcept { return cfg_; }
+  int drives() const noexcept { return n_; }  // the bus's node count
   const DriveView& drive(int node) const noexcept { return drives_[static_cast<std::size_t>(node - 1)]; }
   const StopEvent& stop_event() const noexcept { return stop_; }
   const std::string& startup() const noexcept { return startup_; }
@@ -163,6 +177,8 @@ class Master {
   bool wait_for_all(bool DriveView::*flag, std::int64_t limit_ns, std::int64_t poll_ns);  // false: timed out
   std::string drives_without(bool DriveView::*flag) const;  // " A3 A5"
   bool wait_heartbeats(double timeout_s, std::string& error);
+  std::string nodes_heard() const;  // " nodes 1-6" of the heartbeats / boot-ups so far
+  bool refuse_extra_nodes(std::string& error) const;
   bool reset_and_boot(std::string& error);
   bool configure(int node, std::string& error);
   bool check_identity(int node, std::string& error);
@@ -200,9 +216,11 @@ class Master {
   MasterConfig cfg_;
   Port& port_;
   Phase phase_ = Phase::Idle;
-  std::array<DriveView, kNumDrives> drives_{};
-  std::array<bool, kNumDrives> got_{};
-  std::array<std::uint8_t, kNumDrives> parts_{};  // Cia402 layout: bit 0 TPDO1, bit 1 TPDO2 of this SYNC
+  int n_ = kNumDrives;  // cfg_.drives within 0..kMaxDrives (start() refuses a count check_config does not take)
+  std::array<DriveView, kMaxDrives> drives_{};
+  std::array<bool, kMaxDrives> got_{};
+  std::array<std::uint8_t, kMaxDrives> parts_{};  // Cia402 layout: bit 0 TPDO1, bit 1 TPDO2 of this SYNC
+  std::array<bool, 0x80> heard_{};  // node IDs 1..127 whose heartbeat or boot-up came during start-up
   std::uint8_t counter_ = 0;  // the last SYNC's counter
   bool collecting_ = false;
   std::int64_t period_ns_ = 1'000'000, t0_ns_ = 0, sync_ns_ = 0;

@@ -4,10 +4,12 @@
 //   feedback_tpdo(n)        TPDO1 on 0x180 + n, synchronous (every SYNC), 12 bytes (CAN FD):
 //                           0x6041 statusword, 0x6064 position, 0x2003 velocity (I16), 0x6077 torque,
 //                           0x2004 the SYNC's counter, 0x2005 flags  (= FeedbackPdo)
-//   shared_command_rpdo(n)  RPDO1 on 0x200, event-driven (applied at once), 32 bytes (CAN FD): 0x2002
-//                           the SYNC counter, 24 dummy bits, a 32-bit dummy per slot before node n's,
-//                           0x6040 controlword, 0x6071 target torque, a 32-bit dummy per later slot
-//                           (= CommandPdo: one frame for all seven drives)
+//   shared_command_rpdo(n, N)  RPDO1 on 0x200, event-driven (applied at once), 4 + 4 N bytes (CAN FD,
+//                           32 for N = 6 or 7): 0x2002 the SYNC counter, 24 dummy bits, a 32-bit dummy per
+//                           slot before node n's, 0x6040 controlword, 0x6071 target torque, a 32-bit dummy
+//                           per later slot (= CommandPdo: one frame for all N drives). N + 4 entries of the
+//                           drive's 16 and 4 + 4 N bytes of CAN FD's 64: at most kMaxSharedDrives = 12
+//                           drives (shared_layout_holds)
 //   per_node_command_rpdo(n)  RPDO1 on 0x200 + n, event-driven, 5 bytes (classic): 0x2002, 0x6040, 0x6071
 //                           (one frame per drive: more bus time, can/bus_budget.hpp kLayouts)
 //   Defaults of the drive (CiA 301's predefined connection set, CiA 402's default mappings where the CST
@@ -55,14 +57,30 @@ constexpr PdoConfig feedback_tpdo(int node) noexcept {
 }
 static_assert(mapped_bytes(feedback_tpdo(1)) == kFeedbackLen, "the feedback mapping is FeedbackPdo");
 
-constexpr PdoConfig shared_command_rpdo(int node) noexcept {
+// The shared frame's mapping: 3 header entries, then one per slot (node n's slot takes two).
+inline constexpr int kSharedHeaderEntries = 3;
+constexpr int shared_command_entries(int drives) noexcept { return kSharedHeaderEntries + drives + 1; }
+// Whether one shared command frame can carry `drives` slots: its mapping fits a PDO's entries and its
+// bytes a CAN FD frame.
+constexpr bool shared_layout_holds(int drives) noexcept {
+  return drives >= 1 && shared_command_entries(drives) <= kMaxPdoEntries && command_len(drives) != 0;
+}
+inline constexpr int kMaxSharedDrives = [] {
+  int n = 0;
+  while (shared_layout_holds(n + 1)) ++n;
+  return n;
+}();
+static_assert(kMaxSharedDrives == 12 && kMaxSharedDrives <= kMaxDrives, "16 mapping entries hold 12 slots");
+
+constexpr PdoConfig shared_command_rpdo(int node, int drives = kNumDrives) noexcept {
   PdoConfig p;
   p.cob_id = kIdCommand;
   p.type = kTransEventProfile;
   p.entry[p.count++] = map_entry(kObjCommandCounter, 8);
   p.entry[p.count++] = map_entry(kDummyU8, 8);
   p.entry[p.count++] = map_entry(kDummyU16, 16);
-  for (int n = 1; n <= kNumDrives; ++n) {
+  if (!shared_layout_holds(drives)) return p;  // the header only: the master refuses such a bus first
+  for (int n = 1; n <= drives; ++n) {
     if (n == node) {
       p.entry[p.count++] = map_entry(kObjControlword, 16);
       p.entry[p.count++] = map_entry(kObjTargetTorque, 16);
@@ -74,7 +92,12 @@ constexpr PdoConfig shared_command_rpdo(int node) noexcept {
 }
 static_assert(mapped_bytes(shared_command_rpdo(1)) == kCommandLen && mapped_bytes(shared_command_rpdo(7)) == kCommandLen,
               "every drive's command mapping covers the whole CommandPdo");
-static_assert(shared_command_rpdo(7).count <= kMaxPdoEntries, "the shared mapping fits the drive's mapping objects");
+static_assert(mapped_bytes(shared_command_rpdo(6, 6)) == command_mapped_len(6) && command_len(6) == 32,
+              "six drives map 28 bytes of a 32-byte frame");
+static_assert(shared_command_rpdo(kMaxSharedDrives, kMaxSharedDrives).count == kMaxPdoEntries &&
+                  shared_command_rpdo(1, kMaxSharedDrives).count == kMaxPdoEntries &&
+                  mapped_bytes(shared_command_rpdo(kMaxSharedDrives, kMaxSharedDrives)) == command_mapped_len(kMaxSharedDrives),
+              "the shared mapping fits the drive's mapping objects");
 
 // One RPDO per drive on 0x200 + n: the SYNC counter, controlword, target torque (5 bytes, classic).
 constexpr PdoConfig per_node_command_rpdo(int node) noexcept {

@@ -26,5 +26,7 @@ struct TaskOptions {
 void add_task_options(CLI::App& app, TaskOptions& o, const std::string& cutoff_default);
 // --robot NAME (robots/registry.hpp), for the programs that run another robot than the iiwa 14.
 void add_robot_option(CLI::App& app, TaskOptions& o);
+// The same into `robot`, for a program without the task options (iiwa-drive-sim).
+void add_robot_option(CLI::App& app, std::string& robot);
 
 }  // namespace shell

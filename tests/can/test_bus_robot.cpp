@@ -1,0 +1,121 @@
+// The drive bus of another robot end to end on the fake bus: the Panda's seven drives (firmware, rated
+// torques its URDF effort limits) around the simulated Panda (sim::DrivePlant), its master configured from
+// the robot registry (names, effort limits, node count) through the loop's transport, holding a pose with
+// the whole torque on the wire; and the transport refusing a bus of another size than the controller's.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <firmware/drive.hpp>
+#include <loop/can_transport.hpp>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <robots/registry.hpp>
+#include <sim/drive_plant.hpp>
+
+#include "fake_bus.hpp"
+
+using namespace can;
+
+namespace {
+
+constexpr std::int64_t kPeriod = 1'000'000;
+
+// The master's configuration of a robot's bus, as iiwa-mpc's CAN transport fills it.
+loop::CanTransportConfig bus_of(const robots::Robot& r) {
+  loop::CanTransportConfig c;
+  c.robot = r.name;
+  c.drives = r.dof;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(r.dof); ++j) {
+    c.joint_names[j] = r.joint_names[j];
+    c.rated_torque_nm[j] = c.max_torque_nm[j] = r.limits.effort[j];
+  }
+  c.heartbeat_ms = 20;
+  c.heartbeat_timeout_ms = 35;
+  return c;
+}
+
+struct RobotArm {
+  const robots::Robot& robot;
+  testbus::FakeBus bus;
+  testbus::FakePort master_port{bus};
+  std::vector<std::unique_ptr<testbus::FakePort>> ports;
+  testbus::FakeMicros<firmware::Clock> clock{bus};
+  std::unique_ptr<sim::DrivePlant> plant;
+  std::vector<std::unique_ptr<firmware::Drive>> drives;
+  std::int64_t next_tick = 0, next_cycle = 0;
+
+  RobotArm(const robots::Robot& r, const sim::VectorQ& q0) : robot(r) {
+    sim::SimConfig sc;
+    sc.control_dt = 1e-3;
+    sc.robot = &r;
+    plant = std::make_unique<sim::DrivePlant>(sc, q0);
+    for (int j = 0; j < r.dof; ++j) {
+      ports.push_back(std::make_unique<testbus::FakePort>(bus));
+      firmware::DriveConfig dc;
+      dc.node = static_cast<std::uint8_t>(j + 1);
+      dc.rated_torque_nm = r.limits.effort[static_cast<std::size_t>(j)];
+      drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
+    }
+    bus.env = [this](std::int64_t now) {
+      for (auto& d : drives) d->process_frames();
+      while (now >= next_tick) {
+        for (auto& d : drives) d->poll();
+        plant->step();
+        next_tick += kPeriod;
+      }
+    };
+    next_tick = bus.now + kPeriod;
+    for (auto& d : drives) d->start();
+  }
+};
+
+}  // namespace
+
+TEST(CanBusRobot, ThePandasSevenDrivesHoldItsPoseOverTheBus) {
+  const robots::Robot& panda = robots::get("panda");
+  sim::VectorQ q0;
+  q0 << 0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8;
+  RobotArm a(panda, q0);
+  loop::CanTransport master(bus_of(panda), a.master_port);
+  loop::Measurement first, m;
+  std::string error;
+  ASSERT_TRUE(master.start(0.5, first, error)) << error;
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(first.x.q(j), q0(j), 1e-4);
+  a.next_cycle = a.bus.now + kPeriod;
+  double worst = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    a.bus.advance(a.next_cycle - a.bus.now);
+    ASSERT_EQ(master.receive(a.next_cycle, m), loop::RxStatus::Fresh) << "cycle " << k;
+    sim::VectorQ g;
+    panda.model->gravity(m.x.q, g);  // the whole torque: nobody else adds gravity on this bus
+    master.send(g + 100.0 * (q0 - m.x.q) - 1.5 * m.x.v);
+    a.next_cycle += kPeriod;
+    if (k > 500)
+      for (int j = 0; j < 7; ++j) worst = std::max(worst, std::fabs(a.plant->arm().q()(j) - q0(j)));
+  }
+  EXPECT_LT(worst, 2e-3) << "the Panda holds its pose with the whole torque over its bus";
+  for (auto& d : a.drives) EXPECT_EQ(d->state(), State402::OperationEnabled);
+  EXPECT_EQ(master.can_counters().lost, 0u);
+  EXPECT_EQ(master.drive(7).lsb, panda.limits.effort[6] / kTorqueFullScale);
+  nlohmann::json report;
+  master.report(report);
+  EXPECT_EQ(report["can"]["robot"], "panda");
+  EXPECT_EQ(report["can"]["node_count"], 7);
+  EXPECT_EQ(report["drives"].size(), 7u);
+  EXPECT_EQ(report["drives"][6]["joint"], "panda_joint7");
+}
+
+TEST(CanBusRobot, TheTransportRefusesABusOfAnotherSizeThanTheController) {
+  const robots::Robot& panda = robots::get("panda");
+  sim::VectorQ q0 = sim::VectorQ::Zero();
+  RobotArm a(panda, q0);
+  loop::CanTransportConfig c = bus_of(panda);
+  c.robot = "a six-joint arm";
+  c.drives = 6;
+  loop::CanTransport master(c, a.master_port);
+  loop::Measurement first;
+  std::string error;
+  EXPECT_FALSE(master.start(0.5, first, error));
+  EXPECT_NE(error.find("has 6 drives; this controller is built for 7 joints"), std::string::npos) << error;
+  EXPECT_TRUE(a.master_port.sent.empty());
+}
