@@ -38,7 +38,7 @@ class SimKind final : public iiwa_mpc::TransportKind {
   void add_options(CLI::App&) override {}
   // The task file's sim and push sections, the arm stepping once per control period.
   std::unique_ptr<loop::Transport> make(const control::TaskConfig& task, const task::ConfigDocument& doc) const override {
-    shell::ProgramTask pt = shell::read_program_task(doc);
+    shell::ProgramTask pt = shell::read_program_task(doc, *task.robot);  // the controller's robot
     if (!shell::set_control_period(pt, task.control_period_s)) throw std::invalid_argument("the control period does not fit the task");
     return std::make_unique<OwningSimTransport>(pt);
   }

@@ -21,7 +21,7 @@
 #include <shell/stop_signal.hpp>
 #include <shell/task_file.hpp>
 #include <shell/task_options.hpp>
-#include <solver/iiwa_robot.hpp>
+#include <robots/registry.hpp>
 #include <task/arrivals.hpp>
 
 #include "report.hpp"
@@ -74,7 +74,8 @@ void add_run_options(CLI::App& app, Options& o, bool offers_unpaced) {
 struct Setup {
   std::optional<task::ConfigDocument> doc;  // the task file
   control::TaskConfig task;
-  const solver::RobotModel* model = &solver::iiwa14_robot();
+  const robots::Robot* robot = nullptr;   // --robot (robots/registry.hpp)
+  const solver::RobotModel* model = nullptr;
   control::ControllerKind kind = control::ControllerKind::ClosedLoopMpc;
   std::unique_ptr<control::Controller> controller;
   std::unique_ptr<loop::Transport> transport;
@@ -85,13 +86,21 @@ struct Setup {
   shell::NodeWorkerStart threads;
 };
 
-// The task with the command line's overrides and the control period.
+// The robot (one with a model: another joint count than the solver's is refused naming it), the task for
+// it with the command line's overrides and the control period.
 bool load(const Options& o, const char* program, Setup& s) {
+  try {
+    s.robot = &robots::get(o.task.robot);
+  } catch (const std::exception& e) {
+    std::cerr << program << ": --robot: " << e.what() << "\n";
+    return false;
+  }
+  s.model = s.robot->model;
   shell::TaskOptions t = o.task;
   const double period_s = 1.0 / o.rate_hz;
   // Deadline policy: no new iteration after 60 % of the period unless told otherwise.
   if (t.iteration_cutoff_us < 0) t.iteration_cutoff_us = 0.6e6 * period_s;
-  return shell::load_controller_task(t.config, t.overrides(), period_s, program, s.doc, s.task);
+  return shell::load_controller_task(t.config, t.overrides(), period_s, program, s.doc, s.task, *s.robot);
 }
 
 ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
@@ -104,7 +113,7 @@ ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
       if (o.transport == k->name()) s.transport = k->make(s.task, *s.doc);
     safety::GuardConfig gc = s.task.guard;
     gc.robot_adds_gravity = s.transport->robot_adds_gravity();
-    s.guard = std::make_unique<safety::CommandGuard>(gc, solver::iiwa14_limits(), *s.model);
+    s.guard = std::make_unique<safety::CommandGuard>(gc, s.robot->limits, *s.model);
   } catch (const std::exception& e) {
     std::cerr << spec.name << ": " << e.what() << "\n";
     return ExitCode::BadUsage;
@@ -274,6 +283,7 @@ int run_program(const ProgramSpec& spec, int argc, char** argv) {
   app.add_option("--transport", o.transport, help)->check(CLI::IsMember(names))->capture_default_str();
   for (const auto& k : spec.transports) k->add_options(app);
   shell::add_task_options(app, o.task, "60 % of the period");
+  shell::add_robot_option(app, o.task);
   add_run_options(app, o, spec.offers_unpaced);
   if (spec.hooks) spec.hooks->add_options(app);
   if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);

@@ -1,7 +1,6 @@
 #include "report.hpp"
 
 #include <cmath>
-#include <iiwa14/dynamics.hpp>
 #include <iostream>
 #include <rt/cyclictest_format.hpp>
 #include <rt/report_json.hpp>
@@ -43,15 +42,15 @@ json controller_section(const ReportInputs& in, const LoopResult& out) {
   return j;
 }
 
-json guard_event(const safety::GuardEvent& e) {
+json guard_event(const safety::GuardEvent& e, const robots::Robot& robot) {
   if (e.reason == safety::GuardReason::None) return nullptr;
   return {{"cycle", e.cycle},
-          {"joint", e.joint < 0 ? json(nullptr) : json(iiwa14::kJointNames[static_cast<std::size_t>(e.joint)])},
+          {"joint", e.joint < 0 ? json(nullptr) : json(robot.joint_names[static_cast<std::size_t>(e.joint)])},
           {"reason", safety::to_string(e.reason)},
           {"value", std::isfinite(e.value) ? json(e.value) : json("non-finite")}};
 }
 
-json guard_section(const safety::CommandGuard& g) {
+json guard_section(const safety::CommandGuard& g, const robots::Robot& robot) {
   const safety::GuardCounters& c = g.counters();
   json by_reason = json::object();
   for (int r = 1; r < safety::kNumGuardReasons; ++r)
@@ -60,7 +59,7 @@ json guard_section(const safety::CommandGuard& g) {
   return {{"trips", c.trips},           {"trips_by_reason", by_reason},     {"hold_cycles", c.hold_cycles},
           {"clamped_cycles", c.clamped_cycles}, {"rate_limited_cycles", c.rate_limited_cycles},
           {"clamped_by_joint", c.clamped}, {"rate_limited_by_joint", c.rate_limited},
-          {"first_trip", guard_event(c.first_trip)}, {"last_trip", guard_event(c.last_trip)},
+          {"first_trip", guard_event(c.first_trip, robot)}, {"last_trip", guard_event(c.last_trip, robot)},
           {"torque_limit", std::vector<double>(limit.data(), limit.data() + limit.size())},
           {"torque_rate_limit_per_cycle", g.config().torque_rate_limit * g.config().period_s}};
 }
@@ -89,7 +88,8 @@ json make_report(const ReportInputs& in, const LoopResult& out, const rt::CycleS
   rt::add_cycle_stats(j, stats);
   in.transport.report(j);
   if (j.contains("session")) j["session"]["commanding_interrupted"] = out.cycle.commanding_interrupted;
-  j["guard"] = guard_section(in.guard);
+  j["robot"] = in.task.robot->name;
+  j["guard"] = guard_section(in.guard, *in.task.robot);
   return j;
 }
 

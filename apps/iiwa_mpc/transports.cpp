@@ -33,6 +33,9 @@ class FriKind final : public TransportKind {
         ->check(CLI::Range(0.0, 1e5))->capture_default_str();
   }
   std::unique_ptr<loop::Transport> make(const control::TaskConfig& task, const task::ConfigDocument&) const override {
+    if (task.robot != nullptr && task.robot->name != "iiwa14")
+      throw std::invalid_argument("--transport fri: FRI is KUKA's controller interface, for the iiwa; robot '" +
+                                  task.robot->name + "' runs over --transport can");
     loop::FriTransportConfig c = c_;
     c.port = static_cast<std::uint16_t>(port_);
     fri::parse_version(version_, c.version);  // checked by the option parser

@@ -394,9 +394,10 @@ TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
   }
 }
 
-// iiwa-drive-sim --robot: the robot's drives (the Panda's seven, its task file), the UR5's six-drive bus
-// budget, and the UR5 refused naming why (no six-joint plant); a fault's node within the robot's nodes.
-TEST(AppsCli, DriveSimTakesItsNodeCountFromTheRobot) {
+// --robot on the drive bus: iiwa-drive-sim simulates the robot's drives (the Panda's seven, its task
+// file), prints the UR5's six-drive budget and refuses the UR5 naming why (no six-joint plant), takes a
+// fault's node within the robot's nodes; iiwa-mpc masters the robot's bus and refuses a robot it cannot run.
+TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
   const fs::path d = test_dir();
   const std::string panda_task = (fs::path(IIWA_TASK_FILE).parent_path() / "panda_pick_place.yaml").string();
   const auto budget = run_program({kDriveSim, "--robot", "ur5", "--print-budget"}, d, "budget_ur5", 20s);
@@ -414,8 +415,19 @@ TEST(AppsCli, DriveSimTakesItsNodeCountFromTheRobot) {
                                 "silent,node=8,start=1"}, d, "panda_fault", 20s);
   EXPECT_EQ(bad.exit.exit_code, 2);
   EXPECT_NE(bad.err.find("'node' must be a whole number in [1, 7]"), std::string::npos) << bad.err;
+  // The bus master: a robot the controller cannot run is refused (the UR5: six joints), FRI is for the iiwa.
+  const auto mpc_ur5 = run_program({kMpc, "--robot", "ur5", "--transport", "can", "--can-if", "vcan0", "--rt", "off"}, d, "mpc_ur5", 20s);
+  EXPECT_EQ(mpc_ur5.exit.exit_code, 2);
+  EXPECT_NE(mpc_ur5.err.find("--robot: robot 'ur5' has 6 joints; the solver is built for 7"), std::string::npos) << mpc_ur5.err;
+  const auto mpc_fri = run_program({kMpc, "--robot", "panda", "--config", panda_task, "--rt", "off"}, d, "mpc_panda_fri", 20s);
+  EXPECT_EQ(mpc_fri.exit.exit_code, 2);
+  EXPECT_NE(mpc_fri.err.find("FRI is KUKA's controller interface, for the iiwa"), std::string::npos) << mpc_fri.err;
   if (::access("/proc/net/can/version", F_OK) == 0)
     GTEST_SKIP() << "this kernel has SocketCAN: the Panda's drives would wait for the bus instead of failing";
+  const auto mpc_panda = run_program({kMpc, "--robot", "panda", "--config", panda_task, "--transport", "can", "--can-if", "vcan0",
+                                      "--duration", "1", "--rt", "off"}, d, "mpc_panda", 30s);
+  EXPECT_EQ(mpc_panda.exit.exit_code, 4) << mpc_panda.err;
+  EXPECT_NE(mpc_panda.err.find("the heartbeats of 7 drives (panda, nodes 1-7) on vcan0"), std::string::npos) << mpc_panda.err;
   // The Panda's plant and drives are built; only the sockets fail on this kernel.
   const auto panda = run_program({kDriveSim, "--robot", "panda", "--config", panda_task, "--can-if", "vcan0", "--duration",
                                   "1", "--rt", "off"}, d, "panda_nocan", 30s);

@@ -7,6 +7,7 @@
 #                                 HOST_REF/sha256.txt and /hil/host/sha256.txt
 #   /hil/tools/hil, /hil/tools/jitter   the plan (run-plan.sh, steps/) and compare_cyclictest.sh
 #   /hil/tools/wcet               tools/wcet/run.sh (the wcet step)
+#   /hil/robot/tasks              robot/tasks/*.yaml (the task files of the steps that run another robot)
 #   /hil/host                     what the host measured for the guest (sha256.txt, tick.json)
 #   /lib/modules/<release>/...    the modules the plan needs, from the same kernel package, with
 #                                 /etc/hil/modules: their load order (modprobe --show-depends)
@@ -76,6 +77,7 @@ for b in "${STATIC_BINARIES[@]}"; do cp "$bin/$b" "$root/hil/bin/"; done
 cp -r "$here/run-plan.sh" "$here/steps" "$here/jitter-summary.jq" "$root/hil/tools/hil/"
 cp "$tools/jitter/compare_cyclictest.sh" "$root/hil/tools/jitter/"
 cp "$tools/wcet/run.sh" "$root/hil/tools/wcet/"
+mkdir -p "$root/hil/robot" && cp -r "$tools/../robot/tasks" "$root/hil/robot/"
 cp -r "$host_ref/." "$root/hil/host/"
 cp "$here/init" "$root/init"
 for e in "${extra[@]}"; do

@@ -28,6 +28,7 @@ PLAN=(
   "can 150"
   "fri_iiwa 150"
   "can_iiwa 150"
+  "can_panda 150"
   "watchdog_test 120"
   "drive_loss_test 120"
   "can_conformance 120"
@@ -83,6 +84,7 @@ plan_env="$out/plan.env"
 # Settings the host passes to the steps (run.sh: the HIL_* variables of its environment).
 [[ -n "$host_ref" && -s "$host_ref/settings.env" ]] && cp "$host_ref/settings.env" "$plan_env"
 export HIL_BIN="$bin" HIL_TOOLS="$here" HIL_HOST_REF="$host_ref" HIL_PLAN_ENV="$plan_env"
+export HIL_TASKS="$(cd "$here/../../robot/tasks" 2>/dev/null && pwd)"  # the task files (the VM: /hil/robot/tasks)
 
 # run_step NAME TIMEOUT SCRIPT: the step in its own process group, killed at its timeout.
 run_step() {

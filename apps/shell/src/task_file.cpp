@@ -12,10 +12,11 @@ task::ConfigDocument load_task_document(const std::string& path, const std::vect
 }
 
 bool load_controller_task(const std::string& path, const std::vector<std::string>& overrides, double period_s,
-                          const char* program, std::optional<task::ConfigDocument>& doc, control::TaskConfig& out) {
+                          const char* program, std::optional<task::ConfigDocument>& doc, control::TaskConfig& out,
+                          const robots::Robot& robot) {
   try {
     doc = load_task_document(path, overrides);
-    out = control::read_controller_sections(*doc);
+    out = control::read_controller_sections(*doc, robot);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
     return false;

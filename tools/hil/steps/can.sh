@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Step can: iiwa-mpc --transport can (the bus master) and iiwa-drive-sim (seven CiA 402 drives around the
-# simulated arm) as two processes over a CAN FD vcan, both --rt enforce, for HIL_CAN_SECONDS (default 5;
+# Step can: iiwa-mpc --transport can (the bus master) and iiwa-drive-sim (the robot's CiA 402 drives, seven
+# for the iiwa, around the simulated arm) as two processes over a CAN FD vcan, both --rt enforce, for HIL_CAN_SECONDS (default 5;
 # the controller's run). Half-way, malformed frames are injected with cansend (an unknown id, a 29-bit
 # id, feedback from node 8 that does not exist, short feedback from node 1, a short EMCY, a short command
 # PDO). Passes when: both exit 0; the controller's status is ok; 0 frames lost; the injected frames are
@@ -10,7 +10,8 @@
 # the feedback the drives sent = received + late); the arm tracks the task (every arrival after a whole
 # half cycle of operational commanding within 5 mm, at least 2); the computed bus load is within the
 # budget; every line of the controller's bus log is a line of candump's log of the same bus (the same
-# frames in can-utils' format, timestamps aside).
+# frames in can-utils' format, timestamps aside); both programs ran the same robot with one drive per
+# joint (the master's node count = the drives iiwa-drive-sim reports = the robot's joints).
 source "$HIL_TOOLS/steps/lib.sh"
 source "$HIL_TOOLS/steps/can_lib.sh"
 
@@ -61,7 +62,8 @@ jq --argjson judged "$judged" --argjson mrc "$mrc" --argjson src "$src" --argjso
   ([$drv.drives[] | .feedback_sent] | add) as $fb_sent |
   {summary: {can: {
      rate_hz: .rate_hz, horizon: .horizon, controller: .controller, chosen_by: $chosen, duration_s: ($seconds | tonumber),
-     plant: $plant, mpc_args: $mpc_args,
+     plant: $plant, mpc_args: $mpc_args, robot: .robot, drive_sim_robot: $drv.robot, node_count: $c.node_count,
+     drive_sim_drives: ($drv.drives | length),
      status: .status, status_reasons: .status_reasons,
      frames_sent: $c.frames_sent, frames_received: $c.frames_received, lost: $c.lost, late: $c.late,
      malformed: $c.malformed, unknown_id: $c.unknown_id, unknown_node: $c.unknown_node, foreign: $c.foreign,
@@ -89,6 +91,9 @@ r() { jq -r "$1" "$HIL_OUT/result.json"; }
 [[ "$(r .summary.can.lost)" == 0 ]] || problems+=("$(r .summary.can.lost) frames lost")
 [[ "$(r .summary.can.stop)" == null ]] || problems+=("the master stopped the bus: $(r .summary.can.stop)")
 [[ "$(r .summary.can.counters_consistent)" == true ]] || problems+=("the two reports' counters disagree")
+[[ "$(r .summary.can.robot)" == "$(r .summary.can.drive_sim_robot)" && "$(r .summary.can.node_count)" == "$(r .summary.can.drive_sim_drives)" &&
+   "$(r '.summary.can.drives | length')" == "$(r .summary.can.node_count)" ]] ||
+  problems+=("robot $(r .summary.can.robot) with $(r .summary.can.node_count) nodes, the drive sim's $(r .summary.can.drive_sim_robot) with $(r .summary.can.drive_sim_drives)")
 (( $(r .summary.can.unknown_id) >= 2 && $(r .summary.can.unknown_node) >= 1 && $(r .summary.can.malformed) >= 2 )) ||
   problems+=("the injected frames were not all counted (unknown_id $(r .summary.can.unknown_id), unknown_node $(r .summary.can.unknown_node), malformed $(r .summary.can.malformed))")
 bad_drives="$(r '[.summary.can.drives[] | select(.watchdog_trips != 0 or .malformed != 1 or .drive_state != "READY_TO_SWITCH_ON") | .joint] | join(",")')"

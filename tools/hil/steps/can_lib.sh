@@ -7,6 +7,8 @@
 # slow for the MPC at any rate), the bus is tested at 100 Hz with the TSID controller, whose tick fits
 # there: the bus, the drives and their faults do not depend on the controller (the MPC over the bus is
 # tested in-process on the host, tests/can). HIL_CAN_CONTROLLER overrides (cl | ol | tsid).
+#   HIL_CAN_ROBOT, HIL_CAN_TASK: both programs run that robot (--robot) on that task file of robot/tasks
+#   ($HIL_TASKS; the bus has one drive per joint); unset: the iiwa 14 on the built-in task.
 #   HIL_CAN_DEV (vcan0), HIL_CAN_WATCHDOG (the drives' watchdog, periods), HIL_CAN_FEEDBACK_TIMEOUT (SYNCs
 #   without a drive's feedback before the master declares it lost), HIL_CAN_HEARTBEAT_MS (the producer
 #   time; default 8 periods, at least 20 ms).
@@ -25,6 +27,11 @@ period_ms=$(awk -v r="$rate" 'BEGIN {printf "%.6g", 1000 / r}')
 watchdog="${HIL_CAN_WATCHDOG:-3}"
 feedback_timeout="${HIL_CAN_FEEDBACK_TIMEOUT:-2}"
 heartbeat_ms="${HIL_CAN_HEARTBEAT_MS:-$(awk -v p="$period_ms" 'BEGIN {h = 8 * p; print (h < 20 ? 20 : int(h + 0.5))}')}"
+robot_args=()
+if [[ -n "${HIL_CAN_ROBOT:-}" ]]; then
+  robot_args=(--robot "$HIL_CAN_ROBOT" --config "$HIL_TASKS/${HIL_CAN_TASK:?HIL_CAN_TASK names the robot's task file}")
+  [[ -s "${robot_args[3]}" ]] || fail "the task file ${robot_args[3]} is missing (mkinitramfs.sh copies robot/tasks)"
+fi
 mpc_cpu="$(last_cpu)"
 sim_cpu=0
 (( mpc_cpu > 0 )) || sim_cpu=-1
@@ -56,11 +63,11 @@ can_dump_start() {
 }
 can_dump_stop() { kill "$dump_pid" 2>/dev/null || true; wait "$dump_pid" 2>/dev/null || true; }
 
-# can_drive_sim SECONDS [--fault ...]: the seven drives (background; pid in $sim_pid).
+# can_drive_sim SECONDS [--fault ...]: the robot's drives (background; pid in $sim_pid).
 can_drive_sim() {
   local seconds="$1"
   shift
-  "$HIL_BIN/iiwa-drive-sim" --can-if "$can_dev" --rate "$rate" --duration "$seconds" --plant "${HIL_PLANT:-ideal}" \
+  "$HIL_BIN/iiwa-drive-sim" "${robot_args[@]}" --can-if "$can_dev" --rate "$rate" --duration "$seconds" --plant "${HIL_PLANT:-ideal}" \
     --rt enforce --priority 80 \
     --cpu "$sim_cpu" --report "$HIL_OUT/drives.json" "$@" >"$HIL_OUT/drives.log" 2>&1 &
   sim_pid=$!
@@ -74,7 +81,7 @@ can_mpc() {
   local seconds="$1"
   local h=()
   [[ -n "$horizon" ]] && h=(--horizon "$horizon")
-  "$HIL_BIN/iiwa-mpc" --transport can --can-if "$can_dev" --controller "$controller" --rate "$rate" "${h[@]}" "${mpc_args[@]}" \
+  "$HIL_BIN/iiwa-mpc" "${robot_args[@]}" --transport can --can-if "$can_dev" --controller "$controller" --rate "$rate" "${h[@]}" "${mpc_args[@]}" \
     --duration "$seconds" --rt enforce \
     --priority 80 --cpu "$mpc_cpu" --connect-timeout 30 --warmup-cycles "$rate" --max-deadline-miss-ratio 1 \
     --can-watchdog-cycles "$watchdog" \

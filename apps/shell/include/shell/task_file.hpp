@@ -16,10 +16,12 @@ namespace shell {
 // Throws task::ConfigError naming the file and the key.
 task::ConfigDocument load_task_document(const std::string& path, const std::vector<std::string>& overrides);
 
-// For a program's start-up: the document and its controller's sections, the control period set to
-// period_s (its --rate). Prints "<program>: <message>" and returns false on error.
+// For a program's start-up: the document and its controller's sections for `robot` (the task must be
+// for it), the control period set to period_s (its --rate). Prints "<program>: <message>" and returns
+// false on error.
 bool load_controller_task(const std::string& path, const std::vector<std::string>& overrides, double period_s,
-                          const char* program, std::optional<task::ConfigDocument>& doc, control::TaskConfig& out);
+                          const char* program, std::optional<task::ConfigDocument>& doc, control::TaskConfig& out,
+                          const robots::Robot& robot = robots::iiwa14());
 
 // The built-in task's text.
 const char* default_task_text() noexcept;
