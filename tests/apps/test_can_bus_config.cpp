@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <task/config_reader.hpp>
+#include <vector>
 
 #include "../../apps/iiwa_mpc/can_bus_config.hpp"
 
@@ -23,9 +24,26 @@ TEST(CanBusConfig, TheExampleIsThisProjectsDrives) {
   c.product_code.fill(0);
   iiwa_mpc::read_can_bus_config_file(IIWA_CAN_BUS_EXAMPLE, c);
   EXPECT_EQ(c.layout, loop::CanLayout::Shared);
-  EXPECT_EQ(c.product_code, defaults.product_code);
-  EXPECT_EQ(c.device_type, defaults.device_type);
-  EXPECT_EQ(c.vendor_id, defaults.vendor_id);
+  // Every node of the bus (the iiwa's seven; the arrays hold kMaxDrives) is this project's drive.
+  const auto n = static_cast<std::size_t>(c.drives);
+  auto first_n = [n](const auto& a) { return std::vector<std::uint32_t>(a.begin(), a.begin() + static_cast<long>(n)); };
+  EXPECT_EQ(n, 7u);
+  EXPECT_EQ(first_n(c.product_code), first_n(defaults.product_code));
+  EXPECT_EQ(first_n(c.device_type), first_n(defaults.device_type));
+  EXPECT_EQ(first_n(c.vendor_id), first_n(defaults.vendor_id));
+}
+
+TEST(CanBusConfig, NodesAreTheRobotsJoints) {
+  loop::CanTransportConfig c;
+  c.drives = 6;  // the UR5's bus: node 7 is not one of its nodes
+  EXPECT_NO_THROW(iiwa_mpc::read_can_bus_config("nodes:\n  \"6\": {vendor_id: 1}\n", "b.yaml", c));
+  EXPECT_EQ(c.vendor_id[5], 1u);
+  try {
+    iiwa_mpc::read_can_bus_config("nodes:\n  \"7\": {vendor_id: 1}\n", "b.yaml", c);
+    ADD_FAILURE() << "node 7 of a six-node bus accepted";
+  } catch (const task::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("nodes.7"), std::string::npos) << e.what();
+  }
 }
 
 TEST(CanBusConfig, PerNodeIdentityAndLayout) {
