@@ -29,7 +29,7 @@ feedback_timeout="${HIL_CAN_FEEDBACK_TIMEOUT:-2}"
 heartbeat_ms="${HIL_CAN_HEARTBEAT_MS:-$(awk -v p="$period_ms" 'BEGIN {h = 8 * p; print (h < 20 ? 20 : int(h + 0.5))}')}"
 robot_args=()
 if [[ -n "${HIL_CAN_ROBOT:-}" ]]; then
-  robot_args=(--robot "$HIL_CAN_ROBOT" --config "$HIL_TASKS/${HIL_CAN_TASK:?HIL_CAN_TASK names the robot's task file}")
+  robot_args=(--robot "$HIL_CAN_ROBOT" --config "$HIL_TASKS/${HIL_CAN_TASK:?HIL_CAN_TASK names the task file of HIL_CAN_ROBOT}")
   [[ -s "${robot_args[3]}" ]] || fail "the task file ${robot_args[3]} is missing (mkinitramfs.sh copies robot/tasks)"
 fi
 mpc_cpu="$(last_cpu)"
