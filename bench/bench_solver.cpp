@@ -3,6 +3,7 @@
 // quasi-static guess: a 1-iteration solve) and warm (the second iteration of a solve), a warm-started MPC
 // tick (x0 moved along the closed loop, 1 iteration per call), and each phase (with its time per node).
 // The iteration / MPC benchmarks also report the median, p99 and max of the individual calls (µs).
+// ur5/fddp_iteration_n30: the cold iteration on the UR5's reach (6 joints, solver/reach.hpp).
 //
 // Cold solves with per-phase accounting (BM_cold_solve/<problem>): every problem of reach_public.json and
 // box_public.json, and a pick-and-place problem with per-node weights at N = 60 (box_public.json's
@@ -27,7 +28,10 @@
 #include <rt/cycle_stats.hpp>
 
 #include "bench_threads.hpp"
+#include <ur5/dynamics.hpp>
+
 #include "solver/fddp.hpp"
+#include "solver/generated_robot.hpp"
 #include "solver/iiwa_robot.hpp"
 #include "solver/node.hpp"
 #include <control/task_costs.hpp>
@@ -40,25 +44,38 @@ namespace {
 using namespace solver;
 using Clock = std::chrono::steady_clock;
 
-struct Setup {
-  std::unique_ptr<OcpProblem> problem;
-  std::unique_ptr<FddpSolver> solver;
-  std::vector<VectorX> xs0;
-  std::vector<VectorU> us0;
+// A robot's reach problem, its solver and the quasi-static guess (xs = x0, us = g(q0)).
+template <int Nq>
+struct SetupOf {
+  std::unique_ptr<generic::OcpProblem<Nq>> problem;
+  std::unique_ptr<generic::FddpSolver<Nq>> solver;
+  std::vector<generic::VectorX<Nq>> xs0;
+  std::vector<generic::VectorU<Nq>> us0;
 };
+using Setup = SetupOf<kNq>;
 
-Setup make_setup(int N) {
-  Setup s;
+template <int Nq>
+SetupOf<Nq> make_reach_setup(const generic::RobotModel<Nq>& robot, const generic::ReachTask<Nq>& task, int N) {
+  SetupOf<Nq> s;
   ReachOptions o;
   o.N = N;
-  s.problem = make_reach_problem(o);
-  s.solver = std::make_unique<FddpSolver>(iiwa14_robot());
+  s.problem = generic::make_reach_problem(task, o);
+  s.solver = std::make_unique<generic::FddpSolver<Nq>>(robot);
   s.solver->init(*s.problem);
-  VectorU g;
-  iiwa14_robot().gravity(s.problem->x0.head<kNq>(), g);
+  generic::VectorU<Nq> g;
+  robot.gravity(s.problem->x0.template head<Nq>(), g);
   s.xs0.assign(static_cast<std::size_t>(N + 1), s.problem->x0);
   s.us0.assign(static_cast<std::size_t>(N), g);
   return s;
+}
+
+// The iiwa's reach-n30 (make_reach_problem) at horizon N.
+Setup make_setup(int N) { return make_reach_setup(iiwa14_robot(), iiwa14_reach_task(), N); }
+
+// The UR5 (6 joints: generic::FddpSolver<6>) on its reach task.
+SetupOf<6> make_ur5_setup(int N) {
+  static const GeneratedRobot<ur5::Model> ur5_robot;
+  return make_reach_setup<6>(ur5_robot, ur5_reach_task(), N);
 }
 
 // The tail counters of a timed benchmark (samples in us), with the project's one percentile
@@ -74,8 +91,8 @@ void report_tail(benchmark::State& state, const std::vector<double>& t) {
 }
 
 // One FDDP iteration from the quasi-static guess (what a 1-iteration cold solve costs).
-void fddp_iteration(benchmark::State& state, int N) {
-  Setup s = make_setup(N);
+template <int Nq>
+void fddp_iteration_of(benchmark::State& state, SetupOf<Nq>& s) {
   std::vector<double> t;
   t.reserve(1 << 20);
   for (auto _ : state) {
@@ -85,6 +102,10 @@ void fddp_iteration(benchmark::State& state, int N) {
     if (t.size() < t.capacity()) t.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
   report_tail(state, t);
+}
+void fddp_iteration(benchmark::State& state, int N) {
+  Setup s = make_setup(N);
+  fddp_iteration_of(state, s);
 }
 
 // A steady-state iteration: the second iteration of a cold solve (its dynamics derivatives come from the
@@ -506,6 +527,10 @@ void BM_fddp_phase_backward_box_n30(benchmark::State& state) {
 
 void BM_fddp_iteration_n30(benchmark::State& st) { fddp_iteration(st, 30); }
 void BM_fddp_iteration_n100(benchmark::State& st) { fddp_iteration(st, 100); }
+void BM_ur5_fddp_iteration_n30(benchmark::State& st) {
+  SetupOf<6> s = make_ur5_setup(30);
+  fddp_iteration_of(st, s);
+}
 void BM_fddp_iteration_warm_n30(benchmark::State& st) { fddp_iteration_warm(st, 30); }
 void BM_fddp_iteration_warm_n100(benchmark::State& st) { fddp_iteration_warm(st, 100); }
 void BM_mpc_tick_n30(benchmark::State& st) { mpc_tick(st, 30); }
@@ -554,6 +579,7 @@ void BM_fddp_cold_solve_reach_n30_threads2(benchmark::State& state) {
 
 BENCHMARK(BM_fddp_iteration_n30)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_iteration_n100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ur5_fddp_iteration_n30)->Name("ur5/fddp_iteration_n30")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_iteration_warm_n30)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_fddp_iteration_warm_n100)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_mpc_tick_n30)->Unit(benchmark::kMicrosecond);

@@ -23,7 +23,7 @@ if(TARGET iiwa14::dynamics)
     src/problem_json.cpp)
   target_link_libraries(iiwa_solver
     PUBLIC iiwa_solver_core
-    PRIVATE iiwa14::dynamics nlohmann_json::nlohmann_json)
+    PRIVATE iiwa14::dynamics ur5::dynamics nlohmann_json::nlohmann_json)
 
   add_executable(iiwa-ocp apps/iiwa_ocp.cpp)
   target_link_libraries(iiwa-ocp PRIVATE iiwa_solver iiwa_shell CLI11::CLI11 nlohmann_json::nlohmann_json)

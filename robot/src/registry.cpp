@@ -20,7 +20,8 @@ void set_workspace(Robot& r) {
   r.reach = (frames[static_cast<std::size_t>(M::kEeFrame)].translation - r.shoulder).norm();
 }
 
-// The entry of the generated robot M; with the adapter only if M has the solver's size.
+// The entry of the generated robot M; with the adapter only if M has the controllers' size (solver::kNq:
+// control/ and sim/ run the 7-joint solver).
 template <class M>
 Robot entry(SimSettings sim) {
   Robot r;
@@ -30,7 +31,7 @@ Robot entry(SimSettings sim) {
   r.ee_frame = std::string(M::kEeFrameName);
   set_workspace<M>(r);
   r.sim = std::move(sim);
-  if constexpr (solver::has_solver_size<M>) {
+  if constexpr (solver::has_solver_size<M> && M::kNq == solver::kNq) {
     static const solver::GeneratedRobot<M> model;
     r.model = &model;
     r.limits = solver::generated_limits<M>();
@@ -49,7 +50,7 @@ Robot entry(SimSettings sim) {
 //    and B dt / I_min small: iiwa 2000 and 20 (0.02 and 0.2), Panda 100 and 1 (0.015 and 0.15).
 //  - plant_presets: "ideal" (the model itself) for every arm; "iiwa" (friction, inertia error, KUKA's
 //    gravity model, sensors; sim/README.md) only for the iiwa, whose measured values it holds.
-// The UR5 has no model (6 joints), so no simulated arm: its settings are left empty.
+// The UR5 has no model here (6 joints; the controllers are the 7-joint ones), so no simulated arm: its settings are left empty.
 const std::vector<Robot>& table() {
   static const std::vector<Robot> robots = {
       entry<iiwa14::Model>({50.0, 2000.0, 20.0, {"ideal", "iiwa"}}),
@@ -84,8 +85,8 @@ const Robot& get(std::string_view name) {
   if (!r) throw std::invalid_argument("unknown robot '" + std::string(name) + "' (the robots: " + names() + ")");
   if (!r->has_model())
     throw std::invalid_argument("robot '" + r->name + "' has " + std::to_string(r->dof) +
-                                " joints; the solver is built for " + std::to_string(solver::kNq) +
-                                " (solver/types.hpp kNq): it cannot run the controllers yet");
+                                " joints; the controllers are built for " + std::to_string(solver::kNq) +
+                                " (solver::kNq; the solver itself also for 6): it cannot run them yet");
   return *r;
 }
 

@@ -11,7 +11,7 @@
 #include "fddp_workspace.hpp"
 #include "node_pass.hpp"
 
-namespace solver {
+namespace solver::generic {
 
 using detail::bounded;
 using detail::kAlphas;
@@ -23,9 +23,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+template <int Nq>
 inline void add_to_diagonal(MatrixP& M, double mu) noexcept {
-  M.diagonal().head<kNq>().array() += mu;
-  M.diagonal().segment<kNv>(kVOff).array() += mu;
+  M.diagonal().template head<kNq<Nq>>().array() += mu;
+  M.diagonal().template segment<kNv<Nq>>(kVOff).array() += mu;
 }
 
 // Crocoddyl's raiseIfNaN on a value function: NaN/Inf anywhere (through the sum) or a diagonal / gradient
@@ -84,15 +85,17 @@ inline void add_gap_terms(const VectorP& f, const MatrixP& V, VectorP& Vf, Vecto
 
 // The action-value function of one node (Q_u lives in the workspace: box-FDDP edits it). R starts as
 // Z A (fddp.hpp), the part of Fx^T V' Fx that does not depend on the gains.
-struct FddpSolver::ActionValue {
+template <int Nq>
+struct FddpSolver<Nq>::ActionValue {
   VectorP Qx;
-  MatrixPU Qxu;
-  MatrixU Quu;
+  MatrixPU<Nq> Qxu;
+  MatrixU<Nq> Quu;
   MatrixP R;
 };
 
 // What try_step() found for one step length.
-struct FddpSolver::Trial {
+template <int Nq>
+struct FddpSolver<Nq>::Trial {
   bool finite = false;
   bool accepted = false;
   double dV = 0.0, d1 = 0.0, d2 = 0.0, dVexp = 0.0;
@@ -102,16 +105,17 @@ struct FddpSolver::Trial {
 // The solve loop (Crocoddyl's SolverFDDP::solve)
 // ================================================================================================
 
-Status FddpSolver::solve(std::span<const VectorX> xs, std::span<const VectorU> us, bool is_feasible,
+template <int Nq>
+Status FddpSolver<Nq>::solve(std::span<const VectorX<Nq>> xs, std::span<const VectorU<Nq>> us, bool is_feasible,
                          int max_iterations) noexcept {
   if (worker_busy()) return Status::Timeout;
   if (!initialised_) return Status::NotInitialised;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   const int N = w.problem.N;
   if (static_cast<int>(xs.size()) != N + 1 || static_cast<int>(us.size()) != N) return Status::InvalidInput;
-  for (const VectorX& x : xs)
+  for (const VectorX<Nq>& x : xs)
     if (!x.allFinite()) return Status::InvalidInput;
-  for (const VectorU& u : us)
+  for (const VectorU<Nq>& u : us)
     if (!u.allFinite()) return Status::InvalidInput;
   if (max_iterations < -1) return Status::InvalidInput;
   // Copy into the trial buffers and make them current; swap back if the warm start does not evaluate.
@@ -135,11 +139,12 @@ Status FddpSolver::solve(std::span<const VectorX> xs, std::span<const VectorU> u
   return run(max_iterations);
 }
 
-Status FddpSolver::solve(int max_iterations) noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::solve(int max_iterations) noexcept {
   if (worker_busy()) return Status::Timeout;
   if (!initialised_) return Status::NotInitialised;
   if (max_iterations < -1) return Status::InvalidInput;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   w.is_feasible = false;
   w.was_feasible = false;
   begin_solve();
@@ -153,10 +158,11 @@ Status FddpSolver::solve(int max_iterations) noexcept {
 
 // Derivatives and backward pass at the current trajectory, as the first half of an iteration of
 // solve() from it (infeasible, mu from reg_min).
-Status FddpSolver::prepare_direction() noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::prepare_direction() noexcept {
   if (worker_busy()) return Status::Timeout;
   if (!initialised_) return Status::NotInitialised;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   w.is_feasible = false;
   w.was_feasible = false;
   w.direction_ready = false;
@@ -169,10 +175,11 @@ Status FddpSolver::prepare_direction() noexcept {
 // The second half: the line search of the prepared direction from the current x0 (with
 // accept_full_step the alpha = 1 rollout whenever it is finite), then the regularisation update. Without
 // a prepared direction: the rollout of the feedback policy alone (k = 0), accepted when finite.
-Status FddpSolver::apply_direction() noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::apply_direction() noexcept {
   if (worker_busy()) return Status::Timeout;
   if (!initialised_) return Status::NotInitialised;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   begin_solve();
   if (!w.direction_ready) {
     ++w.info.forward_passes;
@@ -192,8 +199,9 @@ Status FddpSolver::apply_direction() noexcept {
 }
 
 // Iterations, after compute_derivatives() at the starting trajectory succeeded.
-Status FddpSolver::run(int max_iterations) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+Status FddpSolver<Nq>::run(int max_iterations) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const SolverOptions& o = w.options;
   const int max_iter = max_iterations < 0 ? o.max_iterations : max_iterations;
   const Clock::time_point t0 = Clock::now();
@@ -222,8 +230,9 @@ Status FddpSolver::run(int max_iterations) noexcept {
   return finish(Status::MaxIterations, max_iter);
 }
 
-void FddpSolver::begin_solve() noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::begin_solve() noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   w.stop = 0.0;
   w.steplength = 0.0;
   w.log_size = 0;
@@ -241,8 +250,9 @@ void FddpSolver::begin_solve() noexcept {
   w.cut = false;
 }
 
-Status FddpSolver::finish(Status s, int iterations) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+Status FddpSolver<Nq>::finish(Status s, int iterations) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   w.info.status = s;
   w.info.iterations = iterations;
   w.info.cost = w.cost;
@@ -256,8 +266,9 @@ Status FddpSolver::finish(Status s, int iterations) noexcept {
 
 // computeDirection: derivatives (unless current), then the backward pass, raising the regularisation
 // until it succeeds (a pass cut by the deadline is not retried: Timeout).
-Status FddpSolver::compute_direction(bool recalc) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+Status FddpSolver<Nq>::compute_direction(bool recalc) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   w.direction_ready = false;
   while (true) {
     if (recalc && !compute_derivatives()) return w.cut ? Status::Timeout : Status::NonFinite;
@@ -275,8 +286,9 @@ Status FddpSolver::compute_direction(bool recalc) noexcept {
 
 // The step lengths 1, 1/2, ..., 1/512 until one is accepted. Returns the last finite trial (or an empty
 // one) and counts the non-finite trials.
-FddpSolver::Trial FddpSolver::line_search(int& non_finite) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+FddpSolver<Nq>::Trial FddpSolver<Nq>::line_search(int& non_finite) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   PhaseTimer timer(w.options.measure_phases, w.info.line_search_us);
   const bool linearise = rollout_linearises();
   Trial last;
@@ -303,8 +315,9 @@ FddpSolver::Trial FddpSolver::line_search(int& non_finite) noexcept {
 // refreshes the linearisation (rollout_relinearise_nodes), only when the last accepted step was a full one:
 // a rejected full step wastes the linearisation (box_public.json's box-n30: the full step is rejected in
 // 25 of 38 iterations; 1141 linearisations per solve instead of 1651).
-bool FddpSolver::rollout_linearises() const noexcept {
-  const FddpWorkspace& w = *ws_;
+template <int Nq>
+bool FddpSolver<Nq>::rollout_linearises() const noexcept {
+  const FddpWorkspace<Nq>& w = *ws_;
   const SolverOptions& o = w.options;
   if (!o.reuse_rollout_derivatives) return false;
   if (w.is_feasible && std::abs(w.dg + 0.5 * w.dq) < o.stop_threshold) return false;
@@ -313,8 +326,9 @@ bool FddpSolver::rollout_linearises() const noexcept {
 
 // tryStep: the rollout with step length alpha, its cost reduction dV against the expected one dVexp, and
 // the acceptance test.
-FddpSolver::Trial FddpSolver::try_step(double alpha, bool linearise) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+FddpSolver<Nq>::Trial FddpSolver<Nq>::try_step(double alpha, bool linearise) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const SolverOptions& o = w.options;
   Trial t;
   ++w.info.forward_passes;
@@ -330,8 +344,9 @@ FddpSolver::Trial FddpSolver::try_step(double alpha, bool linearise) noexcept {
   return t;
 }
 
-void FddpSolver::accept_trial() noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::accept_trial() noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   w.was_feasible = w.is_feasible;
   w.is_feasible = w.was_feasible || w.steplength == 1.0;
   w.full_step_accepted = w.steplength == 1.0;
@@ -341,8 +356,9 @@ void FddpSolver::accept_trial() noexcept {
 }
 
 // After the line search: mu down after a long step, up after a short one; false when it hit reg_max.
-bool FddpSolver::update_regularisation() noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+bool FddpSolver<Nq>::update_regularisation() noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   if (w.steplength > w.options.th_stepdec) decrease_regularisation();
   if (w.steplength <= w.options.th_stepinc) {
     increase_regularisation();
@@ -351,14 +367,16 @@ bool FddpSolver::update_regularisation() noexcept {
   return true;
 }
 
-void FddpSolver::increase_regularisation() noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::increase_regularisation() noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   w.preg *= w.options.reg_increase_factor;
   if (w.preg > w.options.reg_max) w.preg = w.options.reg_max;
 }
 
-void FddpSolver::decrease_regularisation() noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::decrease_regularisation() noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   w.preg /= w.options.reg_decrease_factor;
   if (w.preg < w.options.reg_min) w.preg = w.options.reg_min;
 }
@@ -367,9 +385,10 @@ void FddpSolver::decrease_regularisation() noexcept {
 // Derivatives
 // ================================================================================================
 
-double FddpSolver::calc() noexcept {
+template <int Nq>
+double FddpSolver<Nq>::calc() noexcept {
   if (worker_busy()) return ws_->cost;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   const int N = w.problem.N;
   const auto& xs = w.xs[w.cur];
   const auto& us = w.us[w.cur];
@@ -387,9 +406,10 @@ double FddpSolver::calc() noexcept {
 // Values, linearisation and gaps at the current trajectory. The node loop and its partition between the
 // calling thread and the node worker: node_pass.cpp (a node's dynamics are linearised unless kept from
 // the rollout, or copied from its predecessor at the same point: the quasi-static guess).
-bool FddpSolver::compute_derivatives() noexcept {
+template <int Nq>
+bool FddpSolver<Nq>::compute_derivatives() noexcept {
   if (worker_busy()) return false;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   PhaseTimer timer(w.options.measure_phases, w.info.derivatives_us);
   ++w.info.derivative_passes;
   double cost = 0.0;
@@ -405,18 +425,19 @@ bool FddpSolver::compute_derivatives() noexcept {
 }
 
 // Gaps: recomputed while infeasible, zeroed once when the trajectory became feasible.
-void FddpSolver::update_gaps() noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::update_gaps() noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const int N = w.problem.N;
   if (!w.is_feasible) {
     const auto& xs = w.xs[w.cur];
     const auto& xn = w.xnext[w.cur];
-    pad(w.problem.x0 - xs[0], w.fs[0]);
-    double gmax = w.fs[0].lpNorm<Eigen::Infinity>();
+    pad<Nq>(w.problem.x0 - xs[0], w.fs[0]);
+    double gmax = w.fs[0].template lpNorm<Eigen::Infinity>();
     for (int k = 0; k < N; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      pad(xn[i] - xs[i + 1], w.fs[i + 1]);
-      gmax = std::max(gmax, w.fs[i + 1].lpNorm<Eigen::Infinity>());
+      pad<Nq>(xn[i] - xs[i + 1], w.fs[i + 1]);
+      gmax = std::max(gmax, w.fs[i + 1].template lpNorm<Eigen::Infinity>());
     }
     w.gap_norm = gmax;
   } else if (!w.was_feasible) {
@@ -433,9 +454,10 @@ void FddpSolver::update_gaps() noexcept {
 // next node (P = V'_xx, p = V'_x) and of this one ping-pong between two buffers. false when Q_uu (or the
 // box-QP's free block) is not positive definite or a value is not finite; the policy of the last
 // complete pass then stays active.
-bool FddpSolver::backward_pass() noexcept {
+template <int Nq>
+bool FddpSolver<Nq>::backward_pass() noexcept {
   if (worker_busy()) return false;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   PhaseTimer timer(w.options.measure_phases, w.info.backward_us);
   MatrixP V[2];
   VectorP p;
@@ -456,11 +478,12 @@ bool FddpSolver::backward_pass() noexcept {
 }
 
 // V_N,xx = l_N,xx + mu I,  V_N,x = l_N,x (+ V_N,xx f_N while infeasible).
-bool FddpSolver::terminal_value_function(MatrixP& V, VectorP& v) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+bool FddpSolver<Nq>::terminal_value_function(MatrixP& V, VectorP& v) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const auto n = static_cast<std::size_t>(w.problem.N);
   V = w.lin_T.Lxx;
-  add_to_diagonal(V, w.preg);
+  add_to_diagonal<Nq>(V, w.preg);
   v = w.lin_T.Lx;
   ImprovementTerms& e = w.terms[n];
   e = ImprovementTerms{};
@@ -471,79 +494,82 @@ bool FddpSolver::terminal_value_function(MatrixP& V, VectorP& v) noexcept {
 // Q_x, Q_u, Q_xu, Q_uu (+ mu I) of node t from the next node's value function (P, p), with the structure
 // Fx = Phi + E A, Fu = E B: PE = P E, W = E^T P E, G = Phi^T P E, Y = G + A^T W = Fx^T P E,
 // Z = G + A^T W / 2 (E = [dt^2 I; dt I], Phi = [[I, dt I], [0, I]]); R = Z A.
-void FddpSolver::compute_action_value(int t, const MatrixP& P, const VectorP& p, ActionValue& Q) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::compute_action_value(int t, const MatrixP& P, const VectorP& p, ActionValue& Q) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const auto i = static_cast<std::size_t>(t);
-  const RunningLinearisation& L = w.pool[static_cast<std::size_t>(w.slot[w.cur][i])];
+  const RunningLinearisation<Nq>& L = w.pool[static_cast<std::size_t>(w.slot[w.cur][i])];
   const double dt = w.problem.dt;
   const double dt2 = dt * dt;
-  MatrixPU PE;
-  PE.noalias() = dt2 * P.middleCols<kNq>(0) + dt * P.middleCols<kNv>(kVOff);
-  Eigen::Matrix<double, 8, kNu> W8;
-  W8.noalias() = dt2 * PE.topRows<8>() + dt * PE.bottomRows<8>();
-  MatrixPU G;
-  G.topRows<8>() = PE.topRows<8>();
-  G.bottomRows<8>() = dt * PE.topRows<8>() + PE.bottomRows<8>();
+  MatrixPU<Nq> PE;
+  PE.noalias() = dt2 * P.template middleCols<kNq<Nq>>(0) + dt * P.template middleCols<kNv<Nq>>(kVOff);
+  Eigen::Matrix<double, 8, kNu<Nq>> W8;
+  W8.noalias() = dt2 * PE.template topRows<8>() + dt * PE.template bottomRows<8>();
+  MatrixPU<Nq> G;
+  G.template topRows<8>() = PE.template topRows<8>();
+  G.template bottomRows<8>() = dt * PE.template topRows<8>() + PE.template bottomRows<8>();
   // Phi^T p and E^T p
   VectorP Phip;
-  Phip.head<8>() = p.head<8>();
-  Phip.tail<8>() = dt * p.head<8>() + p.tail<8>();
-  const VectorU Ep = dt2 * p.head<kNq>() + dt * p.segment<kNv>(kVOff);
+  Phip.template head<8>() = p.template head<8>();
+  Phip.template tail<8>() = dt * p.template head<8>() + p.template tail<8>();
+  const VectorU<Nq> Ep = dt2 * p.template head<kNq<Nq>>() + dt * p.template segment<kNv<Nq>>(kVOff);
 
-  MatrixPU AtW;
-  detail::gemm16x7<kNu, false>(L.At, detail::col_major(W8.data(), 8), AtW.data());
-  const MatrixPU Y = G + AtW;
-  const MatrixPU Z = G + 0.5 * AtW;
+  MatrixPU<Nq> AtW;
+  detail::gemm16xu<Nq, kNu<Nq>, false>(L.At, detail::col_major(W8.data(), 8), AtW.data());
+  const MatrixPU<Nq> Y = G + AtW;
+  const MatrixPU<Nq> Z = G + 0.5 * AtW;
 
   Q.Qx = L.Lx + Phip;
   Q.Qx.noalias() += L.At.lazyProduct(Ep);
   Eigen::Matrix<double, 8, 1> BtEp;
   BtEp.noalias() = L.Bt8.lazyProduct(Ep);
-  w.Qu[i] = L.Lu + BtEp.head<kNu>();
+  w.Qu[i] = L.Lu + BtEp.template head<kNu<Nq>>();
   Q.Qxu = L.Lxu;
-  detail::gemm16x7<kNu, true>(Y, detail::col_major(L.B.data(), kNu), Q.Qxu.data());
-  Eigen::Matrix<double, 8, kNu> WB8, BtWB8;
-  WB8.noalias() = W8.lazyProduct(L.B);  // row 7 is zero
-  BtWB8.noalias() = L.Bt8.lazyProduct(WB8.topRows<kNu>());
-  Q.Quu = L.Luu + BtWB8.topRows<kNu>();
+  detail::gemm16xu<Nq, kNu<Nq>, true>(Y, detail::col_major(L.B.data(), kNu<Nq>), Q.Qxu.data());
+  Eigen::Matrix<double, 8, kNu<Nq>> WB8, BtWB8;
+  WB8.noalias() = W8.lazyProduct(L.B);  // rows Nu..7 are zero
+  BtWB8.noalias() = L.Bt8.lazyProduct(WB8.template topRows<kNu<Nq>>());
+  Q.Quu = L.Luu + BtWB8.template topRows<kNu<Nq>>();
   Q.Quu.diagonal().array() += w.preg;
-  detail::gemm16x7<kNp, false>(Z, detail::transposed16(L.At), Q.R.data());
+  detail::gemm16xu<Nq, kNp, false>(Z, detail::transposed16(L.At), Q.R.data());
 }
 
 // computeGains: k = Q_uu^-1 Q_u, K^T = Q_xu Q_uu^-1, or box-FDDP's gains once the trajectory is feasible.
-bool FddpSolver::compute_gains(int t, const ActionValue& Q) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+bool FddpSolver<Nq>::compute_gains(int t, const ActionValue& Q) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   if (w.box && w.is_feasible) return compute_box_gains(t, Q);
   const auto i = static_cast<std::size_t>(t);
-  PolicyBuffer& pol = w.policy[1 - w.active];
-  detail::Ldlt7 f;
-  if (!detail::ldlt7(Q.Quu, f)) return false;
-  MatrixU Hinv;
-  detail::ldlt7_inverse(f, Hinv);
+  PolicyBuffer<Nq>& pol = w.policy[1 - w.active];
+  detail::Ldlt<Nq> f;
+  if (!detail::ldlt(Q.Quu, f)) return false;
+  MatrixU<Nq> Hinv;
+  detail::ldlt_inverse(f, Hinv);
   pol.k[i].noalias() = Hinv.lazyProduct(w.Qu[i]);
-  detail::gemm16x7<kNu, false>(Q.Qxu, detail::col_major(Hinv.data(), kNu), pol.Kt[i].data());
+  detail::gemm16xu<Nq, kNu<Nq>, false>(Q.Qxu, detail::col_major(Hinv.data(), kNu<Nq>), pol.Kt[i].data());
   return true;
 }
 
 // box-FDDP: du* = argmin 1/2 du^T Q_uu du + Q_u^T du on u_lb - u_k <= du <= u_ub - u_k, warm-started from
 // the previous pass (box_qp_crocoddyl_warm_start), k = -du*, K = Q_uu,ff^-1 Q_ux on the free controls,
 // and Q_u's clamped entries zeroed (they do not count in the expected improvement).
-bool FddpSolver::compute_box_gains(int t, const ActionValue& Q) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+bool FddpSolver<Nq>::compute_box_gains(int t, const ActionValue& Q) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const auto i = static_cast<std::size_t>(t);
-  PolicyBuffer& pol = w.policy[1 - w.active];
-  const VectorU& k_prev = w.policy[w.active].k[i];
+  PolicyBuffer<Nq>& pol = w.policy[1 - w.active];
+  const VectorU<Nq>& k_prev = w.policy[w.active].k[i];
   if (!Q.Quu.allFinite()) return false;
-  const VectorU& u = w.us[w.cur][i];
-  const VectorU lb = w.problem.u_lower - u;
-  const VectorU ub = w.problem.u_upper - u;
-  const VectorU xinit = w.options.box_qp_crocoddyl_warm_start ? VectorU(k_prev) : VectorU(-k_prev);
-  BoxQpSolution sol;
+  const VectorU<Nq>& u = w.us[w.cur][i];
+  const VectorU<Nq> lb = w.problem.u_lower - u;
+  const VectorU<Nq> ub = w.problem.u_upper - u;
+  const VectorU<Nq> xinit = w.options.box_qp_crocoddyl_warm_start ? VectorU<Nq>(k_prev) : VectorU<Nq>(-k_prev);
+  BoxQpSolution<Nq> sol;
   if (!box_qp_solve(Q.Quu, w.Qu[i], lb, ub, xinit, w.box_options, sol)) return false;
   pol.k[i] = -sol.x;
-  for (int j = 0; j < kNu; ++j)
+  for (int j = 0; j < kNu<Nq>; ++j)
     if (sol.clamped[static_cast<std::size_t>(j)]) w.Qu[i](j) = 0.0;
-  detail::gemm16x7<kNu, false>(Q.Qxu, detail::col_major(sol.Hff_inv.data(), kNu), pol.Kt[i].data());  // symmetric
+  detail::gemm16xu<Nq, kNu<Nq>, false>(Q.Qxu, detail::col_major(sol.Hff_inv.data(), kNu<Nq>), pol.Kt[i].data());  // symmetric
   return true;
 }
 
@@ -551,22 +577,23 @@ bool FddpSolver::compute_box_gains(int t, const ActionValue& Q) noexcept {
 // V = L_xx + Phi^T P Phi + R + R^T + mu I),  V_x = Q_x - K^T Q_u (+ V f while infeasible); P, p are the
 // next node's value function on input, v becomes this node's gradient. Records the node's
 // expected-improvement terms.
-bool FddpSolver::update_value_function(int t, ActionValue& Q, const MatrixP& P, MatrixP& V, VectorP& v) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+bool FddpSolver<Nq>::update_value_function(int t, ActionValue& Q, const MatrixP& P, MatrixP& V, VectorP& v) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const auto i = static_cast<std::size_t>(t);
-  const RunningLinearisation& L = w.pool[static_cast<std::size_t>(w.slot[w.cur][i])];
-  const PolicyBuffer& pol = w.policy[1 - w.active];
-  const VectorU& k = pol.k[i];
-  const MatrixPU& Kt = pol.Kt[i];
-  const VectorU& Qu = w.Qu[i];
-  const MatrixPU Kh = -0.5 * Kt;
-  detail::gemm16x7<kNp, true>(Kh, detail::transposed16(Q.Qxu), Q.R.data());
-  const double vsum = detail::assemble_value_function(L.Lxx, P, Q.R, w.problem.dt, w.preg, V);
+  const RunningLinearisation<Nq>& L = w.pool[static_cast<std::size_t>(w.slot[w.cur][i])];
+  const PolicyBuffer<Nq>& pol = w.policy[1 - w.active];
+  const VectorU<Nq>& k = pol.k[i];
+  const MatrixPU<Nq>& Kt = pol.Kt[i];
+  const VectorU<Nq>& Qu = w.Qu[i];
+  const MatrixPU<Nq> Kh = -0.5 * Kt;
+  detail::gemm16xu<Nq, kNp, true>(Kh, detail::transposed16(Q.Qxu), Q.R.data());
+  const double vsum = detail::assemble_value_function<Nq>(L.Lxx, P, Q.R, w.problem.dt, w.preg, V);
   v = Q.Qx;
   v.noalias() -= Kt.lazyProduct(Qu);
 
   ImprovementTerms& e = w.terms[i];
-  VectorU Quuk;
+  VectorU<Nq> Quuk;
   Quuk.noalias() = Q.Quu.lazyProduct(k);
   e.Qu_k = Qu.dot(k);
   e.k_Quu_k = k.dot(Quuk);
@@ -578,8 +605,9 @@ bool FddpSolver::update_value_function(int t, ActionValue& Q, const MatrixP& P, 
 
 // updateExpectedImprovement: dg = sum Q_u.k - [infeasible] sum V_x.f,  dq = -sum k.Q_uu k + [infeasible]
 // sum f.V_xx f, summed from the terminal node down, in the order the backward pass visits the nodes.
-void FddpSolver::update_expected_improvement() noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::update_expected_improvement() noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const int N = w.problem.N;
   const bool infeasible = !w.is_feasible;
   double dg = 0.0, dq = 0.0;
@@ -604,7 +632,8 @@ void FddpSolver::update_expected_improvement() noexcept {
 // Forward pass
 // ================================================================================================
 
-bool FddpSolver::forward_pass(double alpha, double* cost_try) noexcept {
+template <int Nq>
+bool FddpSolver<Nq>::forward_pass(double alpha, double* cost_try) noexcept {
   if (worker_busy()) return false;
   const bool ok = rollout(alpha, ws_->options.reuse_rollout_derivatives && alpha == 1.0);
   if (ok && cost_try != nullptr) *cost_try = ws_->cost_try;
@@ -613,8 +642,9 @@ bool FddpSolver::forward_pass(double alpha, double* cost_try) noexcept {
 
 // The feasibility-driven rollout into the trial buffers (fddp.hpp), linearising the dynamics on the way
 // when asked (all nodes, or the rollout_relinearise_nodes window). false on a non-finite trial.
-bool FddpSolver::rollout(double alpha, bool linearise) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+bool FddpSolver<Nq>::rollout(double alpha, bool linearise) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   PhaseTimer timer(w.options.measure_phases, w.info.forward_us, &w.info.rollout_max_us);
   const int N = w.problem.N;
   const int trial = 1 - w.cur;
@@ -630,7 +660,7 @@ bool FddpSolver::rollout(double alpha, bool linearise) noexcept {
 
   double cost = 0.0;
   w.dv_try = 0.0;
-  const VectorX* xnext = &w.problem.x0;
+  const VectorX<Nq>* xnext = &w.problem.x0;
   for (int t = 0; t < N; ++t) {
     const auto i = static_cast<std::size_t>(t);
     trial_point(t, alpha, *xnext);
@@ -639,16 +669,16 @@ bool FddpSolver::rollout(double alpha, bool linearise) noexcept {
     const bool old_valid = w.dyn_valid[w.cur][i];
     const bool exact = linearise && (in_window(t) || !old_valid) && !detail::past_deadline(w);
     cost += trial_node(t, exact, linearise && old_valid);
-    if (!(cost < kHuge) || !bounded(w.xnext[trial][i])) {
+    if (!(cost < kHuge) || !bounded<Nq>(w.xnext[trial][i])) {
       for (int j = t; j < N; ++j) valid[static_cast<std::size_t>(j)] = false;
       return false;
     }
     xnext = &w.xnext[trial][i];
   }
-  VectorX& xN = xt[static_cast<std::size_t>(N)];
+  VectorX<Nq>& xN = xt[static_cast<std::size_t>(N)];
   xN = *xnext;
   if (!w.is_feasible && alpha != 1.0) close_gap(N, alpha, xN);
-  if (!w.is_feasible) w.dv_try += w.fVxx[static_cast<std::size_t>(N)].dot(padded(xN - w.xs[w.cur][static_cast<std::size_t>(N)]));
+  if (!w.is_feasible) w.dv_try += w.fVxx[static_cast<std::size_t>(N)].dot(padded<Nq>(xN - w.xs[w.cur][static_cast<std::size_t>(N)]));
   cost += terminal_calc(robot_, w.problem.nodes[static_cast<std::size_t>(N)], xN);
   if (!(cost < kHuge)) return false;
   w.cost_try = cost;
@@ -656,26 +686,28 @@ bool FddpSolver::rollout(double alpha, bool linearise) noexcept {
 }
 
 // x^_t = x_next - (1 - alpha) f_t (the gap is not closed by a full step or on a feasible trajectory).
-void FddpSolver::close_gap(int t, double alpha, VectorX& x) const noexcept {
+template <int Nq>
+void FddpSolver<Nq>::close_gap(int t, double alpha, VectorX<Nq>& x) const noexcept {
   const VectorP& f = ws_->fs[static_cast<std::size_t>(t)];
   const double gap_scale = alpha - 1.0;
-  x.head<kNq>() += gap_scale * f.head<kNq>();
-  x.tail<kNv>() += gap_scale * f.segment<kNv>(kVOff);
+  x.template head<kNq<Nq>>() += gap_scale * f.template head<kNq<Nq>>();
+  x.template tail<kNv<Nq>>() += gap_scale * f.template segment<kNv<Nq>>(kVOff);
 }
 
 // The trial point of node t: x^_t from the previous node's f(x^, u^), u^_t = u_t - alpha k_t - K_t (x^_t - x_t),
 // clamped to the torque limits (box-FDDP).
-void FddpSolver::trial_point(int t, double alpha, const VectorX& xnext) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::trial_point(int t, double alpha, const VectorX<Nq>& xnext) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const auto i = static_cast<std::size_t>(t);
   const int trial = 1 - w.cur;
-  const PolicyBuffer& pol = w.policy[w.active];
-  VectorX& x = w.xs[trial][i];
+  const PolicyBuffer<Nq>& pol = w.policy[w.active];
+  VectorX<Nq>& x = w.xs[trial][i];
   x = xnext;
   if (!w.is_feasible && alpha != 1.0) close_gap(t, alpha, x);
-  const VectorP dx = padded(x - w.xs[w.cur][i]);
+  const VectorP dx = padded<Nq>(x - w.xs[w.cur][i]);
   if (!w.is_feasible) w.dv_try += w.fVxx[i].dot(dx);
-  VectorU& u = w.us[trial][i];
+  VectorU<Nq>& u = w.us[trial][i];
   u = w.us[w.cur][i] - (w.direction_ready ? alpha : 0.0) * pol.k[i];  // k = 0 without a prepared direction
   u.noalias() -= pol.Kt[i].transpose().lazyProduct(dx);
   if (w.box) u = u.cwiseMax(w.problem.u_lower).cwiseMin(w.problem.u_upper);
@@ -683,15 +715,16 @@ void FddpSolver::trial_point(int t, double alpha, const VectorX& xnext) noexcept
 
 // Cost and f(x^, u^) of trial node t; with `exact` its dynamics linearised there, else, when the rollout
 // linearises (`keep`), the accepted node's A, B kept for the trial point (inexact, see SolverOptions).
-double FddpSolver::trial_node(int t, bool exact, bool keep) noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+double FddpSolver<Nq>::trial_node(int t, bool exact, bool keep) noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   const auto i = static_cast<std::size_t>(t);
   const int trial = 1 - w.cur;
-  const VectorX& x = w.xs[trial][i];
-  const VectorU& u = w.us[trial][i];
-  const NodeCosts& c = w.problem.nodes[i];
+  const VectorX<Nq>& x = w.xs[trial][i];
+  const VectorU<Nq>& u = w.us[trial][i];
+  const NodeCosts<Nq>& c = w.problem.nodes[i];
   const double dt = w.problem.dt;
-  RunningLinearisation& to = w.pool[static_cast<std::size_t>(w.slot[trial][i])];
+  RunningLinearisation<Nq>& to = w.pool[static_cast<std::size_t>(w.slot[trial][i])];
   w.dyn_valid[trial][i] = exact || keep;
   if (exact) {
     detail::node_hook(w, t);
@@ -700,7 +733,7 @@ double FddpSolver::trial_node(int t, bool exact, bool keep) noexcept {
     return running_cost(robot_, c, dt, x, u, &to);  // the kinematics of the same robot pass
   }
   if (keep) {
-    const RunningLinearisation& from = w.pool[static_cast<std::size_t>(w.slot[w.cur][i])];
+    const RunningLinearisation<Nq>& from = w.pool[static_cast<std::size_t>(w.slot[w.cur][i])];
     to.At = from.At;
     to.B = from.B;
     to.Bt8 = from.Bt8;
@@ -710,11 +743,16 @@ double FddpSolver::trial_node(int t, bool exact, bool keep) noexcept {
 
 // expectedImprovement: the gap terms of the trial, dv = -[infeasible] sum_k V_xx,k f_k . (x_k - x^_k), which
 // the rollout summed as it went (dv_try, the same terms with x^_k - x_k).
-void FddpSolver::expected_improvement(double& d1, double& d2) const noexcept {
-  const FddpWorkspace& w = *ws_;
+template <int Nq>
+void FddpSolver<Nq>::expected_improvement(double& d1, double& d2) const noexcept {
+  const FddpWorkspace<Nq>& w = *ws_;
   const double dv = w.is_feasible ? 0.0 : w.dv_try;
   d1 = w.dg + dv;
   d2 = w.dq - 2.0 * dv;
 }
 
-}  // namespace solver
+#define SOLVER_INSTANTIATE(Nq) template class FddpSolver<Nq>;
+SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
+#undef SOLVER_INSTANTIATE
+
+}  // namespace solver::generic

@@ -7,24 +7,9 @@
 
 namespace solver {
 
-namespace {
 
-// a <- c a + phi b for the robot quantities the cost terms read (the first-order values at the
-// interpolated point, as for A and B).
-void interpolate_kinematics(NodeKinematics& a, const NodeKinematics& b, double c, double phi) noexcept {
-  a.p = c * a.p + phi * b.p;
-  a.J = c * a.J + phi * b.J;
-  a.vel = c * a.vel + phi * b.vel;
-  a.dvel_dq = c * a.dvel_dq + phi * b.dvel_dq;
-  a.dvel_dv = c * a.dvel_dv + phi * b.dvel_dv;
-  a.g = c * a.g + phi * b.g;
-  a.dg_dq = c * a.dg_dq + phi * b.dg_dq;
-}
-
-}  // namespace
-
-using detail::kAlphas;
-using detail::kNumAlphas;
+using generic::detail::kAlphas;
+using generic::detail::kNumAlphas;
 
 const char* validate_options(const SolverOptions& o) noexcept {
   auto finite = [](double v) { return std::isfinite(v); };
@@ -60,6 +45,25 @@ int max_backward_passes(const SolverOptions& o) noexcept {
   return passes;
 }
 
+namespace generic {
+
+namespace {
+
+// a <- c a + phi b for the robot quantities the cost terms read (the first-order values at the
+// interpolated point, as for A and B).
+template <int Nq>
+void interpolate_kinematics(NodeKinematics<Nq>& a, const NodeKinematics<Nq>& b, double c, double phi) noexcept {
+  a.p = c * a.p + phi * b.p;
+  a.J = c * a.J + phi * b.J;
+  a.vel = c * a.vel + phi * b.vel;
+  a.dvel_dq = c * a.dvel_dq + phi * b.dvel_dq;
+  a.dvel_dv = c * a.dvel_dv + phi * b.dvel_dv;
+  a.g = c * a.g + phi * b.g;
+  a.dg_dq = c * a.dg_dq + phi * b.dg_dq;
+}
+
+}  // namespace
+
 namespace {
 BoxQpOptions box_qp_options(const SolverOptions& o) noexcept {
   return {o.box_qp_max_iterations, o.box_qp_th_acceptstep, o.box_qp_th_grad, 0.0, o.force.box_qp_max_iterations};
@@ -70,7 +74,8 @@ BoxQpOptions box_qp_options(const SolverOptions& o) noexcept {
 // Set-up and updates
 // ================================================================================================
 
-FddpSolver::FddpSolver(const RobotModel& robot) : robot_(robot), ws_(std::make_unique<FddpWorkspace>()) {
+template <int Nq>
+FddpSolver<Nq>::FddpSolver(const RobotModel<Nq>& robot) : robot_(robot), ws_(std::make_unique<FddpWorkspace<Nq>>()) {
   ws_->robot = &robot;
   for (int b = 0; b < 2; ++b) {
     for (int k = 0; k < kMaxHorizon; ++k) {
@@ -86,21 +91,24 @@ FddpSolver::FddpSolver(const RobotModel& robot) : robot_(robot), ws_(std::make_u
   for (auto& f : ws_->fVxx) f.setZero();
 }
 
-FddpSolver::~FddpSolver() = default;
+template <int Nq>
+FddpSolver<Nq>::~FddpSolver() = default;
 
-void FddpSolver::resolve_references(NodeCosts& c) const noexcept {
+template <int Nq>
+void FddpSolver<Nq>::resolve_references(NodeCosts<Nq>& c) const noexcept {
   if (c.control_ref == ControlReference::GravityQ0) {
-    const VectorQ q0 = ws_->problem.x0.head<kNq>();
+    const VectorQ<Nq> q0 = ws_->problem.x0.template head<kNq<Nq>>();
     robot_.gravity(q0, c.control_ref_value);
     c.control_ref = ControlReference::Constant;
   }
 }
 
-Status FddpSolver::init(const OcpProblem& problem, const SolverOptions& options) noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::init(const OcpProblem<Nq>& problem, const SolverOptions& options) noexcept {
   if (worker_busy()) return Status::Timeout;
   if (validate_problem(problem).field != nullptr || validate_options(options) != nullptr)
     return Status::InvalidInput;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   w.problem = problem;
   w.options = options;
   for (int k = 0; k <= problem.N; ++k) resolve_references(w.problem.nodes[static_cast<std::size_t>(k)]);
@@ -124,42 +132,47 @@ Status FddpSolver::init(const OcpProblem& problem, const SolverOptions& options)
   return Status::Ok;
 }
 
-Status FddpSolver::set_options(const SolverOptions& options) noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::set_options(const SolverOptions& options) noexcept {
   if (validate_options(options) != nullptr) return Status::InvalidInput;
   ws_->options = options;
   ws_->box_options = box_qp_options(options);
   return Status::Ok;
 }
 
-Status FddpSolver::set_x0(const VectorX& x0) noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::set_x0(const VectorX<Nq>& x0) noexcept {
   if (!initialised_) return Status::NotInitialised;
   if (!x0.allFinite()) return Status::InvalidInput;
   ws_->problem.x0 = x0;
   return Status::Ok;
 }
 
-Status FddpSolver::set_node_costs(int k, const NodeCosts& costs) noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::set_node_costs(int k, const NodeCosts<Nq>& costs) noexcept {
   if (!initialised_) return Status::NotInitialised;
   if (worker_busy()) return Status::Timeout;
   if (k < 0 || k > ws_->problem.N || validate_node_costs(costs) != nullptr) return Status::InvalidInput;
-  NodeCosts& c = ws_->problem.nodes[static_cast<std::size_t>(k)];
+  NodeCosts<Nq>& c = ws_->problem.nodes[static_cast<std::size_t>(k)];
   c = costs;
   resolve_references(c);
   return Status::Ok;
 }
 
-Status FddpSolver::set_ee_position(int k, double weight, const Vector3& target) noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::set_ee_position(int k, double weight, const Vector3& target) noexcept {
   if (!initialised_) return Status::NotInitialised;
   if (worker_busy()) return Status::Timeout;
   if (k < 0 || k > ws_->problem.N || !std::isfinite(weight) || weight < 0.0 || !target.allFinite())
     return Status::InvalidInput;
-  NodeCosts& c = ws_->problem.nodes[static_cast<std::size_t>(k)];
+  NodeCosts<Nq>& c = ws_->problem.nodes[static_cast<std::size_t>(k)];
   c.ee_position_weight = weight;
   c.ee_position_target = target;
   return Status::Ok;
 }
 
-Status FddpSolver::set_ee_velocity_weight(int k, double weight) noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::set_ee_velocity_weight(int k, double weight) noexcept {
   if (!initialised_) return Status::NotInitialised;
   if (worker_busy()) return Status::Timeout;
   if (k < 0 || k > ws_->problem.N || !std::isfinite(weight) || weight < 0.0) return Status::InvalidInput;
@@ -167,12 +180,13 @@ Status FddpSolver::set_ee_velocity_weight(int k, double weight) noexcept {
   return Status::Ok;
 }
 
-void FddpSolver::set_quasi_static_guess() noexcept {
+template <int Nq>
+void FddpSolver<Nq>::set_quasi_static_guess() noexcept {
   if (worker_busy()) return;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   const int N = w.problem.N;
-  VectorU g;
-  const VectorQ q0 = w.problem.x0.head<kNq>();
+  VectorU<Nq> g;
+  const VectorQ<Nq> q0 = w.problem.x0.template head<kNq<Nq>>();
   robot_.gravity(q0, g);
   for (int k = 0; k <= N; ++k) w.xs[w.cur][static_cast<std::size_t>(k)] = w.problem.x0;
   for (int k = 0; k < N; ++k) w.us[w.cur][static_cast<std::size_t>(k)] = g;
@@ -181,15 +195,17 @@ void FddpSolver::set_quasi_static_guess() noexcept {
   w.direction_ready = false;
 }
 
-void FddpSolver::invalidate_linearisation() noexcept {
+template <int Nq>
+void FddpSolver<Nq>::invalidate_linearisation() noexcept {
   if (worker_busy()) return;
   ws_->dyn_valid[0].fill(false);
   ws_->dyn_valid[1].fill(false);
 }
 
-void FddpSolver::shift_warm_start() noexcept {
+template <int Nq>
+void FddpSolver<Nq>::shift_warm_start() noexcept {
   if (worker_busy()) return;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   const int N = w.problem.N;
   auto [xs, us, xn, slot, valid] = detail::accepted(w);
   for (int k = 0; k < N; ++k) xs[static_cast<std::size_t>(k)] = xs[static_cast<std::size_t>(k + 1)];
@@ -207,11 +223,12 @@ void FddpSolver::shift_warm_start() noexcept {
   w.direction_ready = false;
 }
 
-Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcept {
+template <int Nq>
+Status FddpSolver<Nq>::shift_warm_start(double phi, bool keep_linearisation) noexcept {
   if (!initialised_) return Status::NotInitialised;
   if (worker_busy()) return Status::Timeout;
   if (!(phi >= 0.0 && phi <= 1.0)) return Status::InvalidInput;
-  FddpWorkspace& w = *ws_;
+  FddpWorkspace<Nq>& w = *ws_;
   const int N = w.problem.N;
   auto [xs, us, xn, slot, valid] = detail::accepted(w);
   const double c = 1.0 - phi;
@@ -219,10 +236,10 @@ Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcep
   for (int k = 0; k + 1 < N; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const bool interpolate = keep_linearisation && valid[i] && valid[i + 1];
-    RunningLinearisation* kin_of = nullptr;  // node k's robot quantities, interpolated with its point
+    RunningLinearisation<Nq>* kin_of = nullptr;  // node k's robot quantities, interpolated with its point
     if (interpolate) {
-      RunningLinearisation& a = w.pool[static_cast<std::size_t>(slot[i])];
-      const RunningLinearisation& b = w.pool[static_cast<std::size_t>(slot[i + 1])];
+      RunningLinearisation<Nq>& a = w.pool[static_cast<std::size_t>(slot[i])];
+      const RunningLinearisation<Nq>& b = w.pool[static_cast<std::size_t>(slot[i + 1])];
       a.At = c * a.At + phi * b.At;
       a.B = c * a.B + phi * b.B;
       a.Bt8 = c * a.Bt8 + phi * b.Bt8;
@@ -247,44 +264,52 @@ Status FddpSolver::shift_warm_start(double phi, bool keep_linearisation) noexcep
   return Status::Ok;
 }
 
-bool FddpSolver::direction_ready() const noexcept { return ws_->direction_ready; }
+template <int Nq>
+bool FddpSolver<Nq>::direction_ready() const noexcept { return ws_->direction_ready; }
 
 // u = u_0 - k_0 - K_0 (x - x_0), the same operations as the rollout's first node (trial_point with
 // alpha = 1), so the two agree bitwise.
-void FddpSolver::first_control(const VectorX& x, VectorU& u) const noexcept {
-  const FddpWorkspace& w = *ws_;
-  const PolicyBuffer& pol = w.policy[w.active];
-  const VectorP dx = detail::padded(x - w.xs[w.cur][0]);
+template <int Nq>
+void FddpSolver<Nq>::first_control(const VectorX<Nq>& x, VectorU<Nq>& u) const noexcept {
+  const FddpWorkspace<Nq>& w = *ws_;
+  const PolicyBuffer<Nq>& pol = w.policy[w.active];
+  const VectorP dx = detail::padded<Nq>(x - w.xs[w.cur][0]);
   u = w.us[w.cur][0] - (w.direction_ready ? 1.0 : 0.0) * pol.k[0];
   u.noalias() -= pol.Kt[0].transpose().lazyProduct(dx);
   if (w.box) u = u.cwiseMax(w.problem.u_lower).cwiseMin(w.problem.u_upper);
 }
 
-void FddpSolver::set_deadline(std::chrono::steady_clock::time_point t) noexcept {
+template <int Nq>
+void FddpSolver<Nq>::set_deadline(std::chrono::steady_clock::time_point t) noexcept {
   ws_->has_deadline = true;
   ws_->deadline = t;
 }
-void FddpSolver::clear_deadline() noexcept { ws_->has_deadline = false; }
+template <int Nq>
+void FddpSolver<Nq>::clear_deadline() noexcept { ws_->has_deadline = false; }
 
-void FddpSolver::set_node_hook(NodeHook hook, void* user) noexcept {
+template <int Nq>
+void FddpSolver<Nq>::set_node_hook(NodeHook hook, void* user) noexcept {
   if (worker_busy()) return;
   ws_->node_hook = hook;
   ws_->node_hook_user = user;
 }
 
-bool FddpSolver::set_node_worker(NodeWorker* worker) noexcept {
+template <int Nq>
+bool FddpSolver<Nq>::set_node_worker(NodeWorker* worker) noexcept {
   if (worker_busy()) return false;
   if (worker != nullptr && !worker->running()) return false;
   ws_->worker = worker;
   return true;
 }
 
-bool FddpSolver::node_worker_idle() const noexcept { return ws_->worker == nullptr || ws_->worker->idle(); }
+template <int Nq>
+bool FddpSolver<Nq>::node_worker_idle() const noexcept { return ws_->worker == nullptr || ws_->worker->idle(); }
 
 // A call while the worker still runs a job it missed the barrier of: refused (nothing changes), recorded
 // as a budget cut.
-bool FddpSolver::worker_busy() noexcept {
-  FddpWorkspace& w = *ws_;
+template <int Nq>
+bool FddpSolver<Nq>::worker_busy() noexcept {
+  FddpWorkspace<Nq>& w = *ws_;
   if (w.worker == nullptr || w.worker->idle()) return false;
   w.cut = true;
   w.info.status = Status::Timeout;
@@ -298,41 +323,60 @@ bool FddpSolver::worker_busy() noexcept {
 // Results
 // ================================================================================================
 
-int FddpSolver::horizon() const noexcept { return ws_->problem.N; }
-const OcpProblem& FddpSolver::problem() const noexcept { return ws_->problem; }
-const SolverOptions& FddpSolver::options() const noexcept { return ws_->options; }
-const SolveInfo& FddpSolver::info() const noexcept { return ws_->info; }
+template <int Nq>
+int FddpSolver<Nq>::horizon() const noexcept { return ws_->problem.N; }
+template <int Nq>
+const OcpProblem<Nq>& FddpSolver<Nq>::problem() const noexcept { return ws_->problem; }
+template <int Nq>
+const SolverOptions& FddpSolver<Nq>::options() const noexcept { return ws_->options; }
+template <int Nq>
+const SolveInfo& FddpSolver<Nq>::info() const noexcept { return ws_->info; }
 
-std::span<const VectorX> FddpSolver::xs() const noexcept {
+template <int Nq>
+std::span<const VectorX<Nq>> FddpSolver<Nq>::xs() const noexcept {
   return {ws_->xs[ws_->cur].data(), static_cast<std::size_t>(ws_->problem.N + 1)};
 }
-std::span<const VectorU> FddpSolver::us() const noexcept {
+template <int Nq>
+std::span<const VectorU<Nq>> FddpSolver<Nq>::us() const noexcept {
   return {ws_->us[ws_->cur].data(), static_cast<std::size_t>(ws_->problem.N)};
 }
-const VectorU& FddpSolver::feedforward(int k) const noexcept {
+template <int Nq>
+const VectorU<Nq>& FddpSolver<Nq>::feedforward(int k) const noexcept {
   return ws_->policy[ws_->active].k[static_cast<std::size_t>(k)];
 }
-MatrixUX FddpSolver::feedback(int k) const noexcept {
-  const MatrixPU& Kt = ws_->policy[ws_->active].Kt[static_cast<std::size_t>(k)];
-  MatrixUX K;
-  K.leftCols<kNq>() = Kt.topRows<kNq>().transpose();
-  K.rightCols<kNv>() = Kt.middleRows<kNv>(kVOff).transpose();
+template <int Nq>
+MatrixUX<Nq> FddpSolver<Nq>::feedback(int k) const noexcept {
+  const MatrixPU<Nq>& Kt = ws_->policy[ws_->active].Kt[static_cast<std::size_t>(k)];
+  MatrixUX<Nq> K;
+  K.template leftCols<kNq<Nq>>() = Kt.template topRows<kNq<Nq>>().transpose();
+  K.template rightCols<kNv<Nq>>() = Kt.template middleRows<kNv<Nq>>(kVOff).transpose();
   return K;
 }
-VectorX FddpSolver::gap(int k) const noexcept {
-  VectorX g;
-  unpad(ws_->fs[static_cast<std::size_t>(k)], g);
+template <int Nq>
+VectorX<Nq> FddpSolver<Nq>::gap(int k) const noexcept {
+  VectorX<Nq> g;
+  unpad<Nq>(ws_->fs[static_cast<std::size_t>(k)], g);
   return g;
 }
-std::span<const VectorX> FddpSolver::trial_xs() const noexcept {
+template <int Nq>
+std::span<const VectorX<Nq>> FddpSolver<Nq>::trial_xs() const noexcept {
   return {ws_->xs[1 - ws_->cur].data(), static_cast<std::size_t>(ws_->problem.N + 1)};
 }
-std::span<const VectorU> FddpSolver::trial_us() const noexcept {
+template <int Nq>
+std::span<const VectorU<Nq>> FddpSolver<Nq>::trial_us() const noexcept {
   return {ws_->us[1 - ws_->cur].data(), static_cast<std::size_t>(ws_->problem.N)};
 }
-std::span<const IterationRecord> FddpSolver::iteration_log() const noexcept {
+template <int Nq>
+std::span<const IterationRecord> FddpSolver<Nq>::iteration_log() const noexcept {
   return {ws_->log.data(), static_cast<std::size_t>(ws_->log_size)};
 }
 
+
+// The members defined here; fddp.cpp instantiates those it defines.
+#define SOLVER_INSTANTIATE(Nq) template class FddpSolver<Nq>;
+SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
+#undef SOLVER_INSTANTIATE
+
+}  // namespace generic
 
 }  // namespace solver

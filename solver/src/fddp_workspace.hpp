@@ -13,7 +13,7 @@
 #include "solver/node_worker.hpp"
 #include "kernels.hpp"
 
-namespace solver {
+namespace solver::generic {
 
 namespace detail {
 
@@ -22,24 +22,27 @@ inline constexpr double kAlphas[kNumAlphas] = {1.0,     0.5,      0.25,      0.1
                                                0.03125, 0.015625, 0.0078125, 0.00390625, 0.001953125};
 inline constexpr double kHuge = 1e30;  // Crocoddyl's raiseIfNaN threshold
 
-inline VectorP padded(const VectorX& x) noexcept {
+template <int Nq>
+inline VectorP padded(const VectorX<Nq>& x) noexcept {
   VectorP p;
-  pad(x, p);
+  pad<Nq>(x, p);
   return p;
 }
 
 // Crocoddyl's raiseIfNaN on a state: NaN/Inf or an entry beyond 1e30 fails.
-inline bool bounded(const VectorX& x) noexcept {
-  for (int i = 0; i < kNx; ++i)
+template <int Nq>
+inline bool bounded(const VectorX<Nq>& x) noexcept {
+  for (int i = 0; i < kNx<Nq>; ++i)
     if (!(std::abs(x(i)) < kHuge)) return false;
   return true;
 }
 
 }  // namespace detail
 
+template <int Nq>
 struct PolicyBuffer {
-  std::array<VectorU, kMaxHorizon> k;
-  std::array<MatrixPU, kMaxHorizon> Kt;  // K^T in the padded layout (u = u_k - k - Kt^T dx)
+  std::array<VectorU<Nq>, kMaxHorizon> k;
+  std::array<MatrixPU<Nq>, kMaxHorizon> Kt;  // K^T in the padded layout (u = u_k - k - Kt^T dx)
 };
 
 // One thread's share of the derivative phase's nodes (node_pass.cpp): [begin, end), the deadline it
@@ -68,22 +71,23 @@ struct ImprovementTerms {
   double f_Vxx_f = 0.0;  // f . V_xx f       (infeasible only)
 };
 
+template <int Nq>
 struct FddpWorkspace {
-  OcpProblem problem;
+  OcpProblem<Nq> problem;
   SolverOptions options;
   SolveInfo info;
   BoxQpOptions box_options;
 
   // Trajectories, double-buffered: [cur] is the accepted one, [1 - cur] the line-search trial.
-  std::array<VectorX, kMaxHorizon + 1> xs[2];
-  std::array<VectorU, kMaxHorizon> us[2];
-  std::array<VectorX, kMaxHorizon> xnext[2];  // f(x_k, u_k) of each buffer
+  std::array<VectorX<Nq>, kMaxHorizon + 1> xs[2];
+  std::array<VectorU<Nq>, kMaxHorizon> us[2];
+  std::array<VectorX<Nq>, kMaxHorizon> xnext[2];  // f(x_k, u_k) of each buffer
   int cur = 0;
 
   // Node linearisations live in a pool addressed through slot[buffer][node], so that the trial rollout
   // can linearise the dynamics next to the accepted trajectory, and a shift only moves indices.
   // dyn_valid[buffer][node]: the slot's dynamics part (A, B, xnext) belongs to (xs, us)[buffer][node].
-  std::array<RunningLinearisation, 2 * kMaxHorizon> pool;
+  std::array<RunningLinearisation<Nq>, 2 * kMaxHorizon> pool;
   std::array<int, kMaxHorizon> slot[2];
   std::array<bool, kMaxHorizon> dyn_valid[2];
   TerminalLinearisation lin_T;
@@ -92,9 +96,9 @@ struct FddpWorkspace {
   // The backward pass's products: the policy (double buffered, [active] is the last complete pass),
   // Q_u (clamped entries zeroed by box-FDDP), V_xx,k f_k (for the line-search expectation) and the
   // expected-improvement terms.
-  PolicyBuffer policy[2];
+  PolicyBuffer<Nq> policy[2];
   int active = 0;
-  std::array<VectorU, kMaxHorizon> Qu;
+  std::array<VectorU<Nq>, kMaxHorizon> Qu;
   std::array<VectorP, kMaxHorizon + 1> fVxx;
   std::array<ImprovementTerms, kMaxHorizon + 1> terms;
 
@@ -113,12 +117,12 @@ struct FddpWorkspace {
   bool has_deadline = false;
   std::chrono::steady_clock::time_point deadline{};
   bool cut = false;
-  FddpSolver::NodeHook node_hook = nullptr;
+  FddpSolver<Nq>::NodeHook node_hook = nullptr;
   void* node_hook_user = nullptr;
 
   // The derivative phase's node pass (node_pass.cpp): the robot, each node's sums, the optional worker
   // (set_node_worker) and its share.
-  const RobotModel* robot = nullptr;
+  const RobotModel<Nq>* robot = nullptr;
   std::array<NodeSums, kMaxHorizon> node_sums;
   NodeWorker* worker = nullptr;
   NodeRange worker_range;
@@ -130,29 +134,33 @@ struct FddpWorkspace {
 namespace detail {
 
 // True (and the call marked as cut) once the deadline has passed; one clock read when a deadline is set.
-inline bool past_deadline(FddpWorkspace& w) noexcept {
+template <int Nq>
+inline bool past_deadline(FddpWorkspace<Nq>& w) noexcept {
   if (!w.has_deadline || std::chrono::steady_clock::now() < w.deadline) return false;
   w.cut = true;
   w.info.budget_cut = true;
   return true;
 }
 
-inline void node_hook(const FddpWorkspace& w, int node) noexcept {
+template <int Nq>
+inline void node_hook(const FddpWorkspace<Nq>& w, int node) noexcept {
   if (w.node_hook != nullptr) w.node_hook(node, w.node_hook_user);
 }
 
 // The accepted trajectory's node arrays (buffer [cur]), for the warm-start shifts.
+template <int Nq>
 struct AcceptedTrajectory {
-  std::array<VectorX, kMaxHorizon + 1>& xs;
-  std::array<VectorU, kMaxHorizon>& us;
-  std::array<VectorX, kMaxHorizon>& xnext;
+  std::array<VectorX<Nq>, kMaxHorizon + 1>& xs;
+  std::array<VectorU<Nq>, kMaxHorizon>& us;
+  std::array<VectorX<Nq>, kMaxHorizon>& xnext;
   std::array<int, kMaxHorizon>& slot;
   std::array<bool, kMaxHorizon>& dyn_valid;
 };
-inline AcceptedTrajectory accepted(FddpWorkspace& w) noexcept {
+template <int Nq>
+inline AcceptedTrajectory<Nq> accepted(FddpWorkspace<Nq>& w) noexcept {
   return {w.xs[w.cur], w.us[w.cur], w.xnext[w.cur], w.slot[w.cur], w.dyn_valid[w.cur]};
 }
 
 }  // namespace detail
 
-}  // namespace solver
+}  // namespace solver::generic

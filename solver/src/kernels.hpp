@@ -1,5 +1,6 @@
-// Private small kernels of the backward pass (AVX2 with a plain Eigen fallback; the (16x7)(7xn) products
-// also in AVX-512): 7x7 LDL^T (positive-definiteness test, solve, inverse), the (16x7)(7xn) products, the
+// Private small kernels of the backward pass for Nq = Nu joints (AVX2 with a plain Eigen fallback; the
+// (16xNu)(Nuxn) products also in AVX-512): Nu x Nu LDL^T (positive-definiteness test, solve, inverse),
+// the (16xNu)(Nuxn) products, the
 // value-function assembly with the symmetrisation R + R^T by 4x4-block transposes, and a vectorised
 // finiteness test.
 #pragma once
@@ -13,18 +14,20 @@
 #include <immintrin.h>
 #endif
 
-namespace solver::detail {
+namespace solver::generic::detail {
 
-// LDL^T factorisation of a symmetric 7x7 matrix (lower triangle read): H = L D L^T, L unit lower.
+// LDL^T factorisation of a symmetric Nu x Nu matrix (lower triangle read): H = L D L^T, L unit lower.
 // Returns false unless every pivot is positive and finite (H not positive definite).
-struct Ldlt7 {
-  double L[kNu][kNu];  // strictly lower part used
-  double d_inv[kNu];
+template <int Nq>
+struct Ldlt {
+  double L[kNu<Nq>][kNu<Nq>];  // strictly lower part used
+  double d_inv[kNu<Nq>];
 };
-inline bool ldlt7(const MatrixU& H, Ldlt7& f) noexcept {
-  double LD[kNu][kNu];  // L(i,j) * D(j)
+template <int Nq>
+inline bool ldlt(const MatrixU<Nq>& H, Ldlt<Nq>& f) noexcept {
+  double LD[kNu<Nq>][kNu<Nq>];  // L(i,j) * D(j)
 #pragma GCC unroll 7
-  for (int j = 0; j < kNu; ++j) {
+  for (int j = 0; j < kNu<Nq>; ++j) {
     double d = H(j, j);
 #pragma GCC unroll 7
     for (int k = 0; k < j; ++k) d -= f.L[j][k] * LD[j][k];
@@ -32,7 +35,7 @@ inline bool ldlt7(const MatrixU& H, Ldlt7& f) noexcept {
     const double di = 1.0 / d;
     f.d_inv[j] = di;
 #pragma GCC unroll 7
-    for (int i = j + 1; i < kNu; ++i) {
+    for (int i = j + 1; i < kNu<Nq>; ++i) {
       double s = H(i, j);
 #pragma GCC unroll 7
       for (int k = 0; k < j; ++k) s -= f.L[i][k] * LD[j][k];
@@ -43,31 +46,32 @@ inline bool ldlt7(const MatrixU& H, Ldlt7& f) noexcept {
   return true;
 }
 // Hinv = L^-T D^-1 L^-1 (symmetric).
-inline void ldlt7_inverse(const Ldlt7& f, MatrixU& Hinv) noexcept {
-  double M[kNu][kNu];  // L^-1, unit lower (only the lower triangle is used)
+template <int Nq>
+inline void ldlt_inverse(const Ldlt<Nq>& f, MatrixU<Nq>& Hinv) noexcept {
+  double M[kNu<Nq>][kNu<Nq>];  // L^-1, unit lower (only the lower triangle is used)
 #pragma GCC unroll 7
-  for (int j = 0; j < kNu; ++j) {
+  for (int j = 0; j < kNu<Nq>; ++j) {
     M[j][j] = 1.0;
 #pragma GCC unroll 7
-    for (int i = j + 1; i < kNu; ++i) {
+    for (int i = j + 1; i < kNu<Nq>; ++i) {
       double t = -f.L[i][j];
 #pragma GCC unroll 7
       for (int k = j + 1; k < i; ++k) t -= f.L[i][k] * M[k][j];
       M[i][j] = t;
     }
   }
-  double DM[kNu][kNu];  // D^-1 L^-1
+  double DM[kNu<Nq>][kNu<Nq>];  // D^-1 L^-1
 #pragma GCC unroll 7
-  for (int k = 0; k < kNu; ++k)
+  for (int k = 0; k < kNu<Nq>; ++k)
 #pragma GCC unroll 7
     for (int j = 0; j <= k; ++j) DM[k][j] = f.d_inv[k] * M[k][j];
 #pragma GCC unroll 7
-  for (int j = 0; j < kNu; ++j) {
+  for (int j = 0; j < kNu<Nq>; ++j) {
 #pragma GCC unroll 7
-    for (int i = j; i < kNu; ++i) {
+    for (int i = j; i < kNu<Nq>; ++i) {
       double t = 0.0;
 #pragma GCC unroll 7
-      for (int k = i; k < kNu; ++k) t += M[k][i] * DM[k][j];
+      for (int k = i; k < kNu<Nq>; ++k) t += M[k][i] * DM[k][j];
       Hinv(i, j) = t;
       Hinv(j, i) = t;
     }
@@ -75,21 +79,22 @@ inline void ldlt7_inverse(const Ldlt7& f, MatrixU& Hinv) noexcept {
 }
 
 // x = H^-1 b
-inline void ldlt7_solve(const Ldlt7& f, const VectorU& b, VectorU& x) noexcept {
+template <int Nq>
+inline void ldlt_solve(const Ldlt<Nq>& f, const VectorU<Nq>& b, VectorU<Nq>& x) noexcept {
 #pragma GCC unroll 7
-  for (int i = 0; i < kNu; ++i) {
+  for (int i = 0; i < kNu<Nq>; ++i) {
     double s = b(i);
 #pragma GCC unroll 7
     for (int k = 0; k < i; ++k) s -= f.L[i][k] * x(k);
     x(i) = s;
   }
 #pragma GCC unroll 7
-  for (int i = 0; i < kNu; ++i) x(i) *= f.d_inv[i];
+  for (int i = 0; i < kNu<Nq>; ++i) x(i) *= f.d_inv[i];
 #pragma GCC unroll 7
-  for (int i = kNu - 1; i >= 0; --i) {
+  for (int i = kNu<Nq> - 1; i >= 0; --i) {
     double s = x(i);
 #pragma GCC unroll 7
-    for (int k = i + 1; k < kNu; ++k) s -= f.L[k][i] * x(k);
+    for (int k = i + 1; k < kNu<Nq>; ++k) s -= f.L[k][i] * x(k);
     x(i) = s;
   }
 }
@@ -100,21 +105,22 @@ struct Operand {
   const double* p;
   int sj;
 };
-// Column-major 7 x n (leading dimension ld), and the transpose of a column-major 16x7 matrix.
+// Column-major Nu x n (leading dimension ld), and the transpose of a column-major 16xNu matrix.
 inline Operand<1> col_major(const double* p, int ld) noexcept { return {p, ld}; }
-inline Operand<kNp> transposed16(const MatrixPU& M) noexcept { return {M.data(), 1}; }
+template <int Nq>
+inline Operand<kNp> transposed16(const MatrixPU<Nq>& M) noexcept { return {M.data(), 1}; }
 
-// C (16 x n) [+]= A (16 x 7) * B (7 x n), column-major C and A: one definition per ISA.
+// C (16 x n) [+]= A (16 x Nu) * B (Nu x n), column-major C and A: one definition per ISA.
 #if defined(__AVX512F__)
 // AVX-512 (the -march=native benchmark build; its effect on the backward phase: bench/README.md): a
 // column of 16 is two 512-bit registers, A's seven columns (14 registers) stay loaded, four output columns
 // per pass.
-template <int n, bool Accumulate, int SK>
-inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
+template <int Nq, int n, bool Accumulate, int SK>
+inline void gemm16xu(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
   const double* a = A.data();
-  __m512d ak[kNu][2];
+  __m512d ak[kNu<Nq>][2];
 #pragma GCC unroll 7
-  for (int k = 0; k < kNu; ++k) ak[k][0] = _mm512_loadu_pd(a + k * kNp), ak[k][1] = _mm512_loadu_pd(a + k * kNp + 8);
+  for (int k = 0; k < kNu<Nq>; ++k) ak[k][0] = _mm512_loadu_pd(a + k * kNp), ak[k][1] = _mm512_loadu_pd(a + k * kNp + 8);
   auto columns = [&](int j, auto count_tag) {
     constexpr int m = decltype(count_tag)::value;
     __m512d x[m][2];
@@ -127,7 +133,7 @@ inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcep
       }
     }
 #pragma GCC unroll 7
-    for (int k = 0; k < kNu; ++k) {
+    for (int k = 0; k < kNu<Nq>; ++k) {
 #pragma GCC unroll 4
       for (int c = 0; c < m; ++c) {
         const __m512d s = _mm512_set1_pd(B.p[k * SK + (j + c) * B.sj]);
@@ -143,8 +149,8 @@ inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcep
 }
 #elif defined(__AVX2__)
 // AVX2: two output columns per pass share the A loads (8 accumulators).
-template <int n, bool Accumulate, int SK>
-inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
+template <int Nq, int n, bool Accumulate, int SK>
+inline void gemm16xu(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
   const double* a = A.data();
   auto column_pair = [&](int j, auto two_tag) {
     constexpr bool two = decltype(two_tag)::value;
@@ -163,7 +169,7 @@ inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcep
       if constexpr (two) y0 = y1 = y2 = y3 = _mm256_setzero_pd();
     }
 #pragma GCC unroll 7
-    for (int k = 0; k < kNu; ++k) {
+    for (int k = 0; k < kNu<Nq>; ++k) {
       const double* ak = a + k * kNp;
       const __m256d a0 = _mm256_loadu_pd(ak), a1 = _mm256_loadu_pd(ak + 4), a2 = _mm256_loadu_pd(ak + 8),
                     a3 = _mm256_loadu_pd(ak + 12);
@@ -187,11 +193,11 @@ inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcep
 }
 #else
 // Without AVX2: Eigen's product.
-template <int n, bool Accumulate, int SK>
-inline void gemm16x7(const MatrixPU& A, const Operand<SK>& B, double* C) noexcept {
+template <int Nq, int n, bool Accumulate, int SK>
+inline void gemm16xu(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
   Eigen::Map<Eigen::Matrix<double, kNp, n>> Cm(C);
-  Eigen::Matrix<double, kNu, n> Bm;
-  for (int k = 0; k < kNu; ++k)
+  Eigen::Matrix<double, kNu<Nq>, n> Bm;
+  for (int k = 0; k < kNu<Nq>; ++k)
     for (int jj = 0; jj < n; ++jj) Bm(k, jj) = B.p[k * SK + jj * B.sj];
   if constexpr (Accumulate) {
     Cm.noalias() += A.lazyProduct(Bm);
@@ -269,6 +275,7 @@ inline bool all_bounded(const double* x, double huge) noexcept {
 // V = Lxx + Phi^T P Phi + R + R^T + mu I (real diagonal entries only), in one pass over 4x4 blocks;
 // returns the sum of V's entries (for the finiteness test). Phi = [[I, dt I], [0, I]] on the 8-blocks:
 //   qq: P_qq   qv: dt P_qq + P_qv   vq: dt P_qq + P_vq   vv: dt^2 P_qq + dt (P_qv + P_vq) + P_vv
+template <int Nq>
 inline double assemble_value_function(const MatrixP& Lxx, const MatrixP& P, const MatrixP& R, double dt,
                                       double mu, MatrixP& V) noexcept {
 #if defined(__AVX2__)
@@ -284,26 +291,26 @@ inline double assemble_value_function(const MatrixP& Lxx, const MatrixP& P, cons
     for (int bi = 0; bi < kNp; bi += 4) value_block(l, p, r, bi, bj, vdt, vdt2, v, sum);
   }
 #pragma GCC unroll 7
-  for (int i = 0; i < kNq; ++i) {
+  for (int i = 0; i < kNq<Nq>; ++i) {
     v[i * kNp + i] += mu;
     v[(i + kVOff) * kNp + i + kVOff] += mu;
   }
   alignas(32) double s4[4];
   _mm256_store_pd(s4, _mm256_add_pd(_mm256_add_pd(sum[0], sum[1]), _mm256_add_pd(sum[2], sum[3])));
-  return s4[0] + s4[1] + s4[2] + s4[3] + 14.0 * mu;
+  return s4[0] + s4[1] + s4[2] + s4[3] + static_cast<double>(kNx<Nq>) * mu;
 #else
-  V.topLeftCorner<8, 8>() = Lxx.topLeftCorner<8, 8>() + P.topLeftCorner<8, 8>();
-  V.topRightCorner<8, 8>() = Lxx.topRightCorner<8, 8>() + dt * P.topLeftCorner<8, 8>() + P.topRightCorner<8, 8>();
-  V.bottomLeftCorner<8, 8>() = Lxx.bottomLeftCorner<8, 8>() + dt * P.topLeftCorner<8, 8>() + P.bottomLeftCorner<8, 8>();
-  V.bottomRightCorner<8, 8>() = Lxx.bottomRightCorner<8, 8>() + dt * dt * P.topLeftCorner<8, 8>() +
-                                dt * (P.topRightCorner<8, 8>() + P.bottomLeftCorner<8, 8>()) +
-                                P.bottomRightCorner<8, 8>();
+  V.template topLeftCorner<8, 8>() = Lxx.template topLeftCorner<8, 8>() + P.template topLeftCorner<8, 8>();
+  V.template topRightCorner<8, 8>() = Lxx.template topRightCorner<8, 8>() + dt * P.template topLeftCorner<8, 8>() + P.template topRightCorner<8, 8>();
+  V.template bottomLeftCorner<8, 8>() = Lxx.template bottomLeftCorner<8, 8>() + dt * P.template topLeftCorner<8, 8>() + P.template bottomLeftCorner<8, 8>();
+  V.template bottomRightCorner<8, 8>() = Lxx.template bottomRightCorner<8, 8>() + dt * dt * P.template topLeftCorner<8, 8>() +
+                                dt * (P.template topRightCorner<8, 8>() + P.template bottomLeftCorner<8, 8>()) +
+                                P.template bottomRightCorner<8, 8>();
   V += R;
   V += R.transpose();
-  V.diagonal().head<kNq>().array() += mu;
-  V.diagonal().segment<kNv>(kVOff).array() += mu;
+  V.diagonal().template head<kNq<Nq>>().array() += mu;
+  V.diagonal().template segment<kNv<Nq>>(kVOff).array() += mu;
   return V.sum();
 #endif
 }
 
-}  // namespace solver::detail
+}  // namespace solver::generic::detail

@@ -3,10 +3,11 @@
 #include <Eigen/LU>
 #include <limits>
 
-namespace solver {
+namespace solver::generic {
 
-void LinearRobot::forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau,
-                                   VectorQ& a) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::forward_dynamics(const VectorQ<Nq>& q, const VectorQ<Nq>& v, const VectorU<Nq>& tau,
+                                   VectorQ<Nq>& a) const noexcept {
   if (nan_in_dynamics) {
     a.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
@@ -17,18 +18,20 @@ void LinearRobot::forward_dynamics(const VectorQ& q, const VectorQ& v, const Vec
   a += a0;
 }
 
-void LinearRobot::inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::inverse_dynamics(const VectorQ<Nq>& q, const VectorQ<Nq>& v, const VectorQ<Nq>& a, VectorU<Nq>& tau) const noexcept {
   if (nan_in_dynamics) {
     tau.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
-  VectorQ rhs = a - a0;
+  VectorQ<Nq> rhs = a - a0;
   rhs.noalias() -= Aq * q;
   rhs.noalias() -= Av * v;
   tau = B.partialPivLu().solve(rhs);
 }
 
-void LinearRobot::mass_matrix(const VectorQ&, MatrixQ& M) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::mass_matrix(const VectorQ<Nq>&, MatrixQ<Nq>& M) const noexcept {
   if (nan_in_dynamics) {
     M.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
@@ -36,16 +39,18 @@ void LinearRobot::mass_matrix(const VectorQ&, MatrixQ& M) const noexcept {
   M = B.partialPivLu().inverse();
 }
 
-void LinearRobot::nonlinear_effects(const VectorQ& q, const VectorQ& v, VectorQ& nle) const noexcept {
-  inverse_dynamics(q, v, VectorQ::Zero(), nle);
+template <int Nq>
+void LinearRobot<Nq>::nonlinear_effects(const VectorQ<Nq>& q, const VectorQ<Nq>& v, VectorQ<Nq>& nle) const noexcept {
+  inverse_dynamics(q, v, VectorQ<Nq>::Zero(), nle);
 }
 
-void LinearRobot::forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau,
-                                               VectorQ& a, MatrixQ& da_dq, MatrixQ& da_dv,
-                                               MatrixQ& Minv) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::forward_dynamics_derivatives(const VectorQ<Nq>& q, const VectorQ<Nq>& v, const VectorU<Nq>& tau,
+                                               VectorQ<Nq>& a, MatrixQ<Nq>& da_dq, MatrixQ<Nq>& da_dv,
+                                               MatrixQ<Nq>& Minv) const noexcept {
   if (nan_in_dynamics) {
     a.setConstant(std::numeric_limits<double>::quiet_NaN());
-    da_dq = da_dv = Minv = MatrixQ::Constant(std::numeric_limits<double>::quiet_NaN());
+    da_dq = da_dv = Minv = MatrixQ<Nq>::Constant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
   a.noalias() = Aq * q;
@@ -57,38 +62,48 @@ void LinearRobot::forward_dynamics_derivatives(const VectorQ& q, const VectorQ& 
   Minv = derivative_scale * B;
 }
 
-void LinearRobot::ee_position(const VectorQ& q, Vector3& p) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::ee_position(const VectorQ<Nq>& q, Vector3& p) const noexcept {
   p.noalias() = C * q;
   p += p0;
 }
 
-void LinearRobot::ee_jacobian(const VectorQ& q, Vector3& p, Matrix6Q& J) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::ee_jacobian(const VectorQ<Nq>& q, Vector3& p, Matrix6Q<Nq>& J) const noexcept {
   ee_position(q, p);
-  J.topRows<3>() = C;
-  J.bottomRows<3>().setZero();
+  J.template topRows<3>() = C;
+  J.template bottomRows<3>().setZero();
 }
 
-void LinearRobot::ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p,
+template <int Nq>
+void LinearRobot<Nq>::ee_linear_velocity(const VectorQ<Nq>& q, const VectorQ<Nq>& v, Vector3& p,
                                      Vector3& vel) const noexcept {
   ee_position(q, p);
   vel.noalias() = C * v;
 }
 
-void LinearRobot::ee_linear_velocity_derivatives(const VectorQ& /*q*/, const VectorQ& v, Vector3& vel,
-                                                 Matrix3Q& dvel_dq, Matrix3Q& dvel_dv) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::ee_linear_velocity_derivatives(const VectorQ<Nq>& /*q*/, const VectorQ<Nq>& v, Vector3& vel,
+                                                 Matrix3Q<Nq>& dvel_dq, Matrix3Q<Nq>& dvel_dv) const noexcept {
   vel.noalias() = C * v;
   dvel_dq.setZero();
   dvel_dv = C;
 }
 
-void LinearRobot::gravity(const VectorQ& q, VectorQ& g) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::gravity(const VectorQ<Nq>& q, VectorQ<Nq>& g) const noexcept {
   g.noalias() = G * q;
   g += g0;
 }
 
-void LinearRobot::gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) const noexcept {
+template <int Nq>
+void LinearRobot<Nq>::gravity_derivatives(const VectorQ<Nq>& q, VectorQ<Nq>& g, MatrixQ<Nq>& dg_dq) const noexcept {
   gravity(q, g);
   dg_dq = G;
 }
 
-}  // namespace solver
+#define SOLVER_INSTANTIATE(Nq) template class LinearRobot<Nq>;
+SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
+#undef SOLVER_INSTANTIATE
+
+}  // namespace solver::generic

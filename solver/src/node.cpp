@@ -3,172 +3,206 @@
 
 #include "cost_kernels.hpp"
 
-namespace solver {
+namespace solver::generic {
 
 using detail::CostNeeds;
-using detail::Kinematics;
+template <int Nq>
+using Kinematics = detail::Kinematics<Nq>;
 
 namespace {
 
-double node_cost_values(const NodeCosts& c, const CostNeeds& n, const Kinematics& k, const VectorX& x,
-                        const VectorU* u) noexcept {
+template <int Nq>
+double node_cost_values(const NodeCosts<Nq>& c, const CostNeeds& n, const Kinematics<Nq>& k, const VectorX<Nq>& x,
+                        const VectorU<Nq>* u) noexcept {
   double l = 0.0;
-  if (n.position) l += detail::value_ee_position(c, k);
-  if (n.velocity) l += detail::value_ee_velocity(c, k);
-  if (c.state_weight != 0.0) l += detail::value_state_reg(c, x);
-  if (u != nullptr && c.control_weight != 0.0) l += detail::value_control_reg(c, k, *u);
-  if (c.limits_weight != 0.0) l += detail::value_state_limits(c, x);
+  if (n.position) l += detail::value_ee_position<Nq>(c, k);
+  if (n.velocity) l += detail::value_ee_velocity<Nq>(c, k);
+  if (c.state_weight != 0.0) l += detail::value_state_reg<Nq>(c, x);
+  if (u != nullptr && c.control_weight != 0.0) l += detail::value_control_reg<Nq>(c, k, *u);
+  if (c.limits_weight != 0.0) l += detail::value_state_limits<Nq>(c, x);
   return l;
 }
 
-double node_cost_derivatives(const NodeCosts& c, const CostNeeds& n, const Kinematics& k, const VectorX& x,
-                             const VectorU* u, double scale, detail::PaddedAcc& acc) noexcept {
+template <int Nq>
+double node_cost_derivatives(const NodeCosts<Nq>& c, const CostNeeds& n, const Kinematics<Nq>& k, const VectorX<Nq>& x,
+                             const VectorU<Nq>* u, double scale, detail::PaddedAcc<Nq>& acc) noexcept {
   double l = 0.0;
-  if (n.position) l += detail::acc_ee_position(c, k, scale, acc);
-  if (n.velocity) l += detail::acc_ee_velocity(c, k, x.tail<kNv>(), scale, acc);
-  if (c.state_weight != 0.0) l += detail::acc_state_reg(c, x, scale, acc);
-  if (u != nullptr && c.control_weight != 0.0) l += detail::acc_control_reg(c, k, *u, scale, acc);
-  if (c.limits_weight != 0.0) l += detail::acc_state_limits(c, x, scale, acc);
+  if (n.position) l += detail::acc_ee_position<Nq>(c, k, scale, acc);
+  if (n.velocity) l += detail::acc_ee_velocity<Nq>(c, k, x.template tail<kNv<Nq>>(), scale, acc);
+  if (c.state_weight != 0.0) l += detail::acc_state_reg<Nq>(c, x, scale, acc);
+  if (u != nullptr && c.control_weight != 0.0) l += detail::acc_control_reg<Nq>(c, k, *u, scale, acc);
+  if (c.limits_weight != 0.0) l += detail::acc_state_limits<Nq>(c, x, scale, acc);
   return l;
 }
 
-inline void euler_step(const VectorX& x, const VectorQ& a, double dt, VectorX& xnext) noexcept {
-  xnext.tail<kNv>() = x.tail<kNv>() + dt * a;
-  xnext.head<kNq>() = x.head<kNq>() + dt * xnext.tail<kNv>();
+template <int Nq>
+inline void euler_step(const VectorX<Nq>& x, const VectorQ<Nq>& a, double dt, VectorX<Nq>& xnext) noexcept {
+  xnext.template tail<kNv<Nq>>() = x.template tail<kNv<Nq>>() + dt * a;
+  xnext.template head<kNq<Nq>>() = x.template head<kNq<Nq>>() + dt * xnext.template tail<kNv<Nq>>();
 }
 
 // lin.kin, if it was computed at exactly this state (same numbers, so the same kinematics).
-const Kinematics* kinematics_at(const RunningLinearisation* lin, const VectorX& x) noexcept {
+template <int Nq>
+const Kinematics<Nq>* kinematics_at(const RunningLinearisation<Nq>* lin, const VectorX<Nq>& x) noexcept {
   return lin != nullptr && (lin->kin_at.array() == x.array()).all() ? &lin->kin : nullptr;
 }
 
 }  // namespace
 
-double running_calc(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
-                    const VectorU& u, VectorX& xnext) noexcept {
-  const VectorQ q = x.head<kNq>();
-  const VectorQ v = x.tail<kNv>();
-  VectorQ a;
+template <int Nq>
+double running_calc(const RobotModel<Nq>& robot, const NodeCosts<Nq>& costs, double dt, const VectorX<Nq>& x,
+                    const VectorU<Nq>& u, VectorX<Nq>& xnext) noexcept {
+  const VectorQ<Nq> q = x.template head<kNq<Nq>>();
+  const VectorQ<Nq> v = x.template tail<kNv<Nq>>();
+  VectorQ<Nq> a;
   robot.forward_dynamics(q, v, u, a);
-  const CostNeeds n = detail::cost_needs(costs, true);
-  Kinematics k;
-  detail::kinematics_values(robot, n, q, v, k);
-  const double l = node_cost_values(costs, n, k, x, &u);
-  euler_step(x, a, dt, xnext);
+  const CostNeeds n = detail::cost_needs<Nq>(costs, true);
+  Kinematics<Nq> k;
+  detail::kinematics_values<Nq>(robot, n, q, v, k);
+  const double l = node_cost_values<Nq>(costs, n, k, x, &u);
+  euler_step<Nq>(x, a, dt, xnext);
   return dt * l;
 }
 
-double terminal_calc(const RobotModel& robot, const NodeCosts& costs, const VectorX& x) noexcept {
-  const VectorQ q = x.head<kNq>();
-  const VectorQ v = x.tail<kNv>();
-  const CostNeeds n = detail::cost_needs(costs, false);
-  Kinematics k;
-  detail::kinematics_values(robot, n, q, v, k);
-  return node_cost_values(costs, n, k, x, nullptr);
+template <int Nq>
+double terminal_calc(const RobotModel<Nq>& robot, const NodeCosts<Nq>& costs, const VectorX<Nq>& x) noexcept {
+  const VectorQ<Nq> q = x.template head<kNq<Nq>>();
+  const VectorQ<Nq> v = x.template tail<kNv<Nq>>();
+  const CostNeeds n = detail::cost_needs<Nq>(costs, false);
+  Kinematics<Nq> k;
+  detail::kinematics_values<Nq>(robot, n, q, v, k);
+  return node_cost_values<Nq>(costs, n, k, x, nullptr);
 }
 
-void running_linearise_dynamics(const RobotModel& robot, double dt, const VectorX& x, const VectorU& u,
-                                VectorX& xnext, RunningLinearisation& lin) noexcept {
-  const VectorQ q = x.head<kNq>();
-  const VectorQ v = x.tail<kNv>();
-  NodeDynamics nd;
+template <int Nq>
+void running_linearise_dynamics(const RobotModel<Nq>& robot, double dt, const VectorX<Nq>& x, const VectorU<Nq>& u,
+                                VectorX<Nq>& xnext, RunningLinearisation<Nq>& lin) noexcept {
+  const VectorQ<Nq> q = x.template head<kNq<Nq>>();
+  const VectorQ<Nq> v = x.template tail<kNv<Nq>>();
+  NodeDynamics<Nq> nd;
   robot.node_derivatives(q, v, u, nd, lin.kin);
-  euler_step(x, nd.a, dt, xnext);
+  euler_step<Nq>(x, nd.a, dt, xnext);
   lin.B = nd.Minv;
-  lin.At.topRows<kNq>() = nd.da_dq.transpose();
-  lin.At.row(kNq).setZero();
-  lin.At.middleRows<kNv>(kVOff) = nd.da_dv.transpose();
-  lin.At.row(kNp - 1).setZero();
-  lin.Bt8.topRows<kNu>() = lin.B.transpose();
-  lin.Bt8.row(kNu).setZero();
+  lin.At.template topRows<kNq<Nq>>() = nd.da_dq.transpose();
+  lin.At.template middleRows<kNv<Nq>>(kVOff) = nd.da_dv.transpose();
+  zero_padding_rows<Nq>(lin.At);
+  lin.Bt8.template topRows<kNu<Nq>>() = lin.B.transpose();
+  lin.Bt8.template bottomRows<8 - kNu<Nq>>().setZero();
   lin.kin_at = x;
 }
 
-double running_linearise_costs(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
-                               const VectorU& u, RunningLinearisation& lin) noexcept {
-  const VectorQ q = x.head<kNq>();
-  const VectorQ v = x.tail<kNv>();
+template <int Nq>
+double running_linearise_costs(const RobotModel<Nq>& robot, const NodeCosts<Nq>& costs, double dt, const VectorX<Nq>& x,
+                               const VectorU<Nq>& u, RunningLinearisation<Nq>& lin) noexcept {
+  const VectorQ<Nq> q = x.template head<kNq<Nq>>();
+  const VectorQ<Nq> v = x.template tail<kNv<Nq>>();
   lin.Lx.setZero();
   lin.Lxx.setZero();
   lin.Lu.setZero();
   lin.Lxu.setZero();
   lin.Luu.setZero();
-  const CostNeeds n = detail::cost_needs(costs, true);
-  const Kinematics* k = kinematics_at(&lin, x);
-  Kinematics own;
+  const CostNeeds n = detail::cost_needs<Nq>(costs, true);
+  const Kinematics<Nq>* k = kinematics_at<Nq>(&lin, x);
+  Kinematics<Nq> own;
   if (k == nullptr) {
-    detail::kinematics_derivatives(robot, n, q, v, own);
+    detail::kinematics_derivatives<Nq>(robot, n, q, v, own);
     k = &own;
   }
-  detail::PaddedAcc acc{lin.Lx, lin.Lxx, &lin.Lu, &lin.Lxu, &lin.Luu};
-  return node_cost_derivatives(costs, n, *k, x, &u, dt, acc);
+  detail::PaddedAcc<Nq> acc{lin.Lx, lin.Lxx, &lin.Lu, &lin.Lxu, &lin.Luu};
+  return node_cost_derivatives<Nq>(costs, n, *k, x, &u, dt, acc);
 }
 
-double running_cost(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
-                    const VectorU& u, const RunningLinearisation* lin) noexcept {
-  const CostNeeds n = detail::cost_needs(costs, true);
-  const Kinematics* k = kinematics_at(lin, x);
-  Kinematics own;
+template <int Nq>
+double running_cost(const RobotModel<Nq>& robot, const NodeCosts<Nq>& costs, double dt, const VectorX<Nq>& x,
+                    const VectorU<Nq>& u, const RunningLinearisation<Nq>* lin) noexcept {
+  const CostNeeds n = detail::cost_needs<Nq>(costs, true);
+  const Kinematics<Nq>* k = kinematics_at<Nq>(lin, x);
+  Kinematics<Nq> own;
   if (k == nullptr) {
-    detail::kinematics_values(robot, n, x.head<kNq>(), x.tail<kNv>(), own);
+    detail::kinematics_values<Nq>(robot, n, x.template head<kNq<Nq>>(), x.template tail<kNv<Nq>>(), own);
     k = &own;
   }
-  return dt * node_cost_values(costs, n, *k, x, &u);
+  return dt * node_cost_values<Nq>(costs, n, *k, x, &u);
 }
 
-double running_linearise(const RobotModel& robot, const NodeCosts& costs, double dt, const VectorX& x,
-                         const VectorU& u, VectorX& xnext, RunningLinearisation& lin) noexcept {
+template <int Nq>
+double running_linearise(const RobotModel<Nq>& robot, const NodeCosts<Nq>& costs, double dt, const VectorX<Nq>& x,
+                         const VectorU<Nq>& u, VectorX<Nq>& xnext, RunningLinearisation<Nq>& lin) noexcept {
   running_linearise_dynamics(robot, dt, x, u, xnext, lin);
   return running_linearise_costs(robot, costs, dt, x, u, lin);
 }
 
-double terminal_linearise(const RobotModel& robot, const NodeCosts& costs, const VectorX& x,
+template <int Nq>
+double terminal_linearise(const RobotModel<Nq>& robot, const NodeCosts<Nq>& costs, const VectorX<Nq>& x,
                           TerminalLinearisation& lin) noexcept {
-  const VectorQ q = x.head<kNq>();
-  const VectorQ v = x.tail<kNv>();
+  const VectorQ<Nq> q = x.template head<kNq<Nq>>();
+  const VectorQ<Nq> v = x.template tail<kNv<Nq>>();
   lin.Lx.setZero();
   lin.Lxx.setZero();
-  const CostNeeds n = detail::cost_needs(costs, false);
-  Kinematics k;
-  detail::kinematics_derivatives(robot, n, q, v, k);
-  detail::PaddedAcc acc{lin.Lx, lin.Lxx, nullptr, nullptr, nullptr};
-  return node_cost_derivatives(costs, n, k, x, nullptr, 1.0, acc);
+  const CostNeeds n = detail::cost_needs<Nq>(costs, false);
+  Kinematics<Nq> k;
+  detail::kinematics_derivatives<Nq>(robot, n, q, v, k);
+  detail::PaddedAcc<Nq> acc{lin.Lx, lin.Lxx, nullptr, nullptr, nullptr};
+  return node_cost_derivatives<Nq>(costs, n, k, x, nullptr, 1.0, acc);
 }
 
 namespace {
-void unpad_matrix(const MatrixP& p, MatrixX& m) noexcept {
-  for (int i = 0; i < kNx; ++i)
-    for (int j = 0; j < kNx; ++j) m(i, j) = p(detail::pidx(i), detail::pidx(j));
+template <int Nq>
+void unpad_matrix(const MatrixP& p, MatrixX<Nq>& m) noexcept {
+  for (int i = 0; i < kNx<Nq>; ++i)
+    for (int j = 0; j < kNx<Nq>; ++j) m(i, j) = p(detail::pidx<Nq>(i), detail::pidx<Nq>(j));
 }
-void unpad_rows(const MatrixPU& p, MatrixXU& m) noexcept {
-  for (int i = 0; i < kNx; ++i) m.row(i) = p.row(detail::pidx(i));
+template <int Nq>
+void unpad_rows(const MatrixPU<Nq>& p, MatrixXU<Nq>& m) noexcept {
+  for (int i = 0; i < kNx<Nq>; ++i) m.row(i) = p.row(detail::pidx<Nq>(i));
 }
 }  // namespace
 
-void to_dense(const RunningLinearisation& lin, double dt, DenseLinearisation& out) noexcept {
-  MatrixUX A;
-  for (int j = 0; j < kNx; ++j) A.col(j) = lin.At.row(detail::pidx(j)).transpose();
+template <int Nq>
+void to_dense(const RunningLinearisation<Nq>& lin, double dt, DenseLinearisation<Nq>& out) noexcept {
+  MatrixUX<Nq> A;
+  for (int j = 0; j < kNx<Nq>; ++j) A.col(j) = lin.At.row(detail::pidx<Nq>(j)).transpose();
   out.Fx.setIdentity();
-  out.Fx.topRightCorner<kNq, kNv>().diagonal().array() += dt;
-  out.Fx.topRows<kNq>() += dt * dt * A;
-  out.Fx.bottomRows<kNv>() += dt * A;
-  out.Fu.topRows<kNq>() = dt * dt * lin.B;
-  out.Fu.bottomRows<kNv>() = dt * lin.B;
-  unpad(lin.Lx, out.Lx);
+  out.Fx.template topRightCorner<kNq<Nq>, kNv<Nq>>().diagonal().array() += dt;
+  out.Fx.template topRows<kNq<Nq>>() += dt * dt * A;
+  out.Fx.template bottomRows<kNv<Nq>>() += dt * A;
+  out.Fu.template topRows<kNq<Nq>>() = dt * dt * lin.B;
+  out.Fu.template bottomRows<kNv<Nq>>() = dt * lin.B;
+  unpad<Nq>(lin.Lx, out.Lx);
   out.Lu = lin.Lu;
-  unpad_matrix(lin.Lxx, out.Lxx);
-  unpad_rows(lin.Lxu, out.Lxu);
+  unpad_matrix<Nq>(lin.Lxx, out.Lxx);
+  unpad_rows<Nq>(lin.Lxu, out.Lxu);
   out.Luu = lin.Luu;
 }
 
-void to_dense(const TerminalLinearisation& lin, DenseLinearisation& out) noexcept {
+template <int Nq>
+void to_dense(const TerminalLinearisation& lin, DenseLinearisation<Nq>& out) noexcept {
   out.Fx.setZero();
   out.Fu.setZero();
-  unpad(lin.Lx, out.Lx);
+  unpad<Nq>(lin.Lx, out.Lx);
   out.Lu.setZero();
-  unpad_matrix(lin.Lxx, out.Lxx);
+  unpad_matrix<Nq>(lin.Lxx, out.Lxx);
   out.Lxu.setZero();
   out.Luu.setZero();
 }
 
-}  // namespace solver
+#define SOLVER_INSTANTIATE(Nq)                                                                                \
+  template double running_calc(const RobotModel<Nq>&, const NodeCosts<Nq>&, double, const VectorX<Nq>&,       \
+                               const VectorU<Nq>&, VectorX<Nq>&) noexcept;                                    \
+  template double terminal_calc(const RobotModel<Nq>&, const NodeCosts<Nq>&, const VectorX<Nq>&) noexcept;   \
+  template void running_linearise_dynamics(const RobotModel<Nq>&, double, const VectorX<Nq>&, const VectorU<Nq>&, \
+                                           VectorX<Nq>&, RunningLinearisation<Nq>&) noexcept;                 \
+  template double running_linearise_costs(const RobotModel<Nq>&, const NodeCosts<Nq>&, double, const VectorX<Nq>&, \
+                                          const VectorU<Nq>&, RunningLinearisation<Nq>&) noexcept;            \
+  template double running_cost(const RobotModel<Nq>&, const NodeCosts<Nq>&, double, const VectorX<Nq>&,       \
+                               const VectorU<Nq>&, const RunningLinearisation<Nq>*) noexcept;                 \
+  template double running_linearise(const RobotModel<Nq>&, const NodeCosts<Nq>&, double, const VectorX<Nq>&,  \
+                                    const VectorU<Nq>&, VectorX<Nq>&, RunningLinearisation<Nq>&) noexcept;    \
+  template double terminal_linearise(const RobotModel<Nq>&, const NodeCosts<Nq>&, const VectorX<Nq>&,         \
+                                     TerminalLinearisation&) noexcept;                                        \
+  template void to_dense(const RunningLinearisation<Nq>&, double, DenseLinearisation<Nq>&) noexcept;          \
+  template void to_dense(const TerminalLinearisation&, DenseLinearisation<Nq>&) noexcept;
+SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
+#undef SOLVER_INSTANTIATE
+
+}  // namespace solver::generic

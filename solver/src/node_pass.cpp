@@ -3,18 +3,20 @@
 #include <algorithm>
 #include <chrono>
 
-namespace solver::detail {
+namespace solver::generic::detail {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-inline bool same_point(const VectorX& xa, const VectorU& ua, const VectorX& xb, const VectorU& ub) noexcept {
+template <int Nq>
+inline bool same_point(const VectorX<Nq>& xa, const VectorU<Nq>& ua, const VectorX<Nq>& xb, const VectorU<Nq>& ub) noexcept {
   return xa == xb && ua == ub;  // bitwise (NaN never equal)
 }
 
 // Node k would copy node k - 1's linearisation (both unlinearised, the same point).
-bool copies_predecessor(const FddpWorkspace& w, int k) noexcept {
+template <int Nq>
+bool copies_predecessor(const FddpWorkspace<Nq>& w, int k) noexcept {
   if (k == 0) return false;
   const auto i = static_cast<std::size_t>(k);
   const auto& valid = w.dyn_valid[w.cur];
@@ -28,19 +30,20 @@ std::int64_t to_ns(Clock::time_point t) noexcept {
 }
 
 // Node k's dynamics (unless kept or copied) and cost terms; its sums into w.node_sums[k].
-void derive_node(FddpWorkspace& w, int k, bool copy, int& linearised) noexcept {
+template <int Nq>
+void derive_node(FddpWorkspace<Nq>& w, int k, bool copy, int& linearised) noexcept {
   const auto i = static_cast<std::size_t>(k);
   const auto& xs = w.xs[w.cur];
   const auto& us = w.us[w.cur];
   auto& xn = w.xnext[w.cur];
   auto& valid = w.dyn_valid[w.cur];
   const auto& slot = w.slot[w.cur];
-  RunningLinearisation& L = w.pool[static_cast<std::size_t>(slot[i])];
+  RunningLinearisation<Nq>& L = w.pool[static_cast<std::size_t>(slot[i])];
   NodeSums& s = w.node_sums[i];
   s.check_dynamics = 0.0;
   if (!valid[i]) {
     if (copy) {
-      const RunningLinearisation& P = w.pool[static_cast<std::size_t>(slot[i - 1])];
+      const RunningLinearisation<Nq>& P = w.pool[static_cast<std::size_t>(slot[i - 1])];
       L.At = P.At;
       L.B = P.B;
       L.Bt8 = P.Bt8;
@@ -60,7 +63,8 @@ void derive_node(FddpWorkspace& w, int k, bool copy, int& linearised) noexcept {
 }
 
 // The nodes [r.begin, r.end) in order; stops before a node once r's deadline has passed.
-void derive_range(FddpWorkspace& w, NodeRange& r) noexcept {
+template <int Nq>
+void derive_range(FddpWorkspace<Nq>& w, NodeRange& r) noexcept {
   const auto& valid = w.dyn_valid[w.cur];
   const auto& xs = w.xs[w.cur];
   const auto& us = w.us[w.cur];
@@ -78,13 +82,15 @@ void derive_range(FddpWorkspace& w, NodeRange& r) noexcept {
 }
 
 // The worker's job: its share of the nodes.
+template <int Nq>
 void worker_job(void* context) noexcept {
-  FddpWorkspace& w = *static_cast<FddpWorkspace*>(context);
+  FddpWorkspace<Nq>& w = *static_cast<FddpWorkspace<Nq>*>(context);
   derive_range(w, w.worker_range);
 }
 
 // The caller's wait for the worker; false when it missed its barrier.
-bool join_worker(FddpWorkspace& w, std::int64_t release_ns) noexcept {
+template <int Nq>
+bool join_worker(FddpWorkspace<Nq>& w, std::int64_t release_ns) noexcept {
   const std::int64_t until = w.has_deadline ? to_ns(w.deadline) + kWorkerGraceNs : release_ns + w.worker->stall_limit_ns();
   if (w.worker->wait_until(until)) return true;
   w.info.worker_missed = true;
@@ -93,7 +99,8 @@ bool join_worker(FddpWorkspace& w, std::int64_t release_ns) noexcept {
 
 }  // namespace
 
-int node_pass_split(const FddpWorkspace& w) noexcept {
+template <int Nq>
+int node_pass_split(const FddpWorkspace<Nq>& w) noexcept {
   const int N = w.problem.N;
   const auto& valid = w.dyn_valid[w.cur];
   auto weight = [&](int k) noexcept { return valid[static_cast<std::size_t>(k)] ? 1 : 3; };
@@ -106,7 +113,8 @@ int node_pass_split(const FddpWorkspace& w) noexcept {
   return split;
 }
 
-bool node_pass(FddpWorkspace& w, double& cost, double& check) noexcept {
+template <int Nq>
+bool node_pass(FddpWorkspace<Nq>& w, double& cost, double& check) noexcept {
   const int N = w.problem.N;
   NodeRange mine{0, N, w.has_deadline, w.deadline, 0, false};
   const int split = w.worker != nullptr && N >= 2 ? node_pass_split(w) : N;
@@ -116,7 +124,7 @@ bool node_pass(FddpWorkspace& w, double& cost, double& check) noexcept {
     w.worker_range = NodeRange{split, N, w.has_deadline, w.deadline, 0, false};
     mine.end = split;
     release_ns = NodeWorker::now_ns();
-    w.worker->release(&worker_job, &w, release_ns);
+    w.worker->release(&worker_job<Nq>, &w, release_ns);
   }
   derive_range(w, mine);
   const auto n = static_cast<std::size_t>(N);
@@ -142,4 +150,10 @@ bool node_pass(FddpWorkspace& w, double& cost, double& check) noexcept {
   return true;
 }
 
-}  // namespace solver::detail
+#define SOLVER_INSTANTIATE(Nq)                                      \
+  template int node_pass_split(const FddpWorkspace<Nq>&) noexcept; \
+  template bool node_pass(FddpWorkspace<Nq>&, double&, double&) noexcept;
+SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
+#undef SOLVER_INSTANTIATE
+
+}  // namespace solver::generic::detail

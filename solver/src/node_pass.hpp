@@ -22,16 +22,18 @@
 
 #include "fddp_workspace.hpp"
 
-namespace solver::detail {
+namespace solver::generic::detail {
 
 inline constexpr std::int64_t kWorkerGraceNs = 20'000;  // after the deadline
 
 // The first node the worker takes (N: none, the calling thread does them all).
-int node_pass_split(const FddpWorkspace& w) noexcept;
+template <int Nq>
+int node_pass_split(const FddpWorkspace<Nq>& w) noexcept;
 
 // Every running node and the terminal node: cost (sum of the node values) and check (NaN/Inf anywhere in
 // the derivatives propagates into it). false when the deadline cut the pass or the worker missed its
 // barrier (w.cut is then set; a non-finite result is the caller's test on cost and check).
-bool node_pass(FddpWorkspace& w, double& cost, double& check) noexcept;
+template <int Nq>
+bool node_pass(FddpWorkspace<Nq>& w, double& cost, double& check) noexcept;
 
-}  // namespace solver::detail
+}  // namespace solver::generic::detail

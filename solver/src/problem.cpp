@@ -13,12 +13,16 @@ const char* to_string(Status s) noexcept {
   return i < std::size(kNames) ? kNames[i] : "Unknown";
 }
 
-void OcpProblem::set_costs(const NodeCosts& running_costs, const NodeCosts& terminal_costs) {
+namespace generic {
+
+template <int Nq>
+void OcpProblem<Nq>::set_costs(const NodeCosts<Nq>& running_costs, const NodeCosts<Nq>& terminal_costs) {
   for (int k = 0; k < N; ++k) nodes[static_cast<std::size_t>(k)] = running_costs;
   nodes[static_cast<std::size_t>(N)] = terminal_costs;
 }
 
-ProblemError validate_problem(const OcpProblem& p) noexcept {
+template <int Nq>
+ProblemError validate_problem(const OcpProblem<Nq>& p) noexcept {
   if (p.N < 1 || p.N > kMaxHorizon) return {"N", -1};
   if (!std::isfinite(p.dt) || p.dt <= 0.0) return {"dt", -1};
   if (!p.x0.allFinite()) return {"x0", -1};
@@ -32,5 +36,13 @@ ProblemError validate_problem(const OcpProblem& p) noexcept {
   }
   return {};
 }
+
+#define SOLVER_INSTANTIATE(Nq)                                         \
+  template struct OcpProblem<Nq>;                                      \
+  template ProblemError validate_problem(const OcpProblem<Nq>&) noexcept;
+SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
+#undef SOLVER_INSTANTIATE
+
+}  // namespace generic
 
 }  // namespace solver

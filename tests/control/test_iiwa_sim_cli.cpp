@@ -152,7 +152,7 @@ TEST(IiwaSimCli, BadInputExits2NamingTheProblemAndWritesNothing) {
       {"--set ocp.control_weight=-1", "'ocp.control_weight'"},
       // --robot: the robot must be known and have a model, and the task must be for it.
       {"--robot kinova", "--robot: kinova not in {iiwa14,panda,ur5}"},
-      {"--robot ur5", "robot 'ur5' has 6 joints; the solver is built for 7"},
+      {"--robot ur5", "robot 'ur5' has 6 joints; the controllers are built for 7"},
       {"--robot panda", "built-in pick_place.yaml: key 'robot': the task is for iiwa14, the program runs panda"},
       {"--config " + std::string(PANDA_TASK), "panda_pick_place.yaml: key 'robot': the task is for panda, the program runs iiwa14"},
       {"--robot panda --config " + std::string(PANDA_TASK) + " --plant iiwa", "key 'plant.preset': 'iiwa' is not a preset of panda"},

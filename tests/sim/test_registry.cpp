@@ -54,7 +54,7 @@ TEST(Registry, EntriesAreTheGeneratedRobots) {
 }
 
 TEST(Registry, RefusesOtherSizesAndUnknownNames) {
-  EXPECT_NE(error_of("ur5").find("robot 'ur5' has 6 joints; the solver is built for 7"), std::string::npos)
+  EXPECT_NE(error_of("ur5").find("robot 'ur5' has 6 joints; the controllers are built for 7"), std::string::npos)
       << error_of("ur5");
   ASSERT_NE(robots::find("ur5"), nullptr);
   EXPECT_FALSE(robots::find("ur5")->has_model());

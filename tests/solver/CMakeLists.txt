@@ -15,7 +15,8 @@ if(TARGET iiwa_solver)
     test_reference.cpp
     test_problem_json.cpp
     test_iiwa_solver.cpp
-    test_generated_robot.cpp)
+    test_generated_robot.cpp
+    test_ur5_solver.cpp)
   target_link_libraries(test_solver_iiwa PRIVATE iiwa_solver iiwa_control test_support GTest::gtest_main nlohmann_json::nlohmann_json
     iiwa14::dynamics panda::dynamics ur5::dynamics)
   target_compile_definitions(test_solver_iiwa PRIVATE

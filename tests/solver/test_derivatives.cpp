@@ -1,5 +1,6 @@
 // Analytic derivatives of every cost term and of the full node linearisation (Fx, Fu, Lx, Lu, Lxx, Lxu,
-// Luu) against central finite differences on the iiwa 14. Gauss-Newton Hessians are checked against
+// Luu) against central finite differences, on the iiwa 14 (7 joints) and the UR5 (6, the solver's
+// 6-joint instantiation). Gauss-Newton Hessians are checked against
 // w R^T A R with the residual Jacobian R taken by finite differences of residuals the test builds itself
 // from the robot's value functions.
 #include <gtest/gtest.h>
@@ -8,11 +9,10 @@
 #include <functional>
 #include <random>
 
-#include "solver/iiwa_robot.hpp"
+#include "robot_cases.hpp"
 #include "solver/node.hpp"
-#include "solver/reach.hpp"
 
-using namespace solver;
+namespace solver::generic {
 
 namespace {
 
@@ -34,53 +34,65 @@ double rel_err(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).lpNorm<Eigen::Infinity>() / std::max(1.0, b.lpNorm<Eigen::Infinity>());
 }
 
-Eigen::VectorXd z_of(const VectorX& x, const VectorU& u) {
-  Eigen::VectorXd z(kNx + kNu);
+template <int Nq>
+Eigen::VectorXd z_of(const VectorX<Nq>& x, const VectorU<Nq>& u) {
+  Eigen::VectorXd z(kNx<Nq> + kNu<Nq>);
   z << x, u;
   return z;
 }
-VectorX x_of(const Eigen::VectorXd& z) { return z.head(kNx); }
-VectorU u_of(const Eigen::VectorXd& z) { return z.tail(kNu); }
+template <int Nq>
+VectorX<Nq> x_of(const Eigen::VectorXd& z) { return z.head(kNx<Nq>); }
+template <int Nq>
+VectorU<Nq> u_of(const Eigen::VectorXd& z) { return z.tail(kNu<Nq>); }
 
+template <int Nq>
 struct Sample {
-  VectorX x;
-  VectorU u;
+  VectorX<Nq> x;
+  VectorU<Nq> u;
 };
 
-std::vector<Sample> samples(bool beyond_limits) {
+// The state entries the limit samples put beyond the limits: q_1 above its upper bound, v_2 below -v_max.
+constexpr int kAboveUpper = 1;
+template <int Nq>
+constexpr int kBelowLower = Nq + 2;
+
+// Around the reach start q0; with beyond_limits q_1 0.2 rad above q_upper and v_2 0.15 rad/s below -v_max.
+template <int Nq>
+std::vector<Sample<Nq>> samples(const RobotModel<Nq>& robot, const ReachTask<Nq>& task, bool beyond_limits) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> d(-1.0, 1.0);
-  const RobotModel& robot = iiwa14_robot();
-  std::vector<Sample> out;
+  std::vector<Sample<Nq>> out;
   for (int n = 0; n < 6; ++n) {
-    Sample s;
-    s.x << 0.1, 0.7, 0.0, 0.7, -0.5, 1.5, 0.0, 0, 0, 0, 0, 0, 0, 0;
-    for (int i = 0; i < kNq; ++i) {
+    Sample<Nq> s;
+    s.x.setZero();
+    s.x.template head<Nq>() = task.q0;
+    for (int i = 0; i < kNq<Nq>; ++i) {
       s.x(i) += 0.6 * d(rng);
-      s.x(kNq + i) = 1.2 * d(rng);
+      s.x(kNq<Nq> + i) = 1.2 * d(rng);
     }
     if (beyond_limits) {
-      s.x(1) = 2.3;   // > q_upper 2.0944
-      s.x(9) = -1.9;  // < -v_max 1.74533
+      s.x(kAboveUpper) = task.limits.q_upper[kAboveUpper] + 0.2;
+      s.x(kBelowLower<Nq>) = -task.limits.v_max[2] - 0.15;
     }
-    VectorQ g;
-    robot.gravity(s.x.head<kNq>(), g);
-    for (int i = 0; i < kNu; ++i) s.u(i) = g(i) + 5.0 * d(rng);
+    VectorQ<Nq> g;
+    robot.gravity(s.x.template head<kNq<Nq>>(), g);
+    for (int i = 0; i < kNu<Nq>; ++i) s.u(i) = g(i) + 5.0 * d(rng);
     out.push_back(s);
   }
   return out;
 }
 
 // The reach costs with every term on (gravity_q control reference, velocity term, a target).
-NodeCosts all_terms(bool pinocchio_dq) {
+template <int Nq>
+NodeCosts<Nq> all_terms(const ReachTask<Nq>& task, bool pinocchio_dq) {
   ReachOptions o;
   o.gravity_q_and_velocity = true;
-  auto p = make_reach_problem(o);
-  NodeCosts c = p->node(0);
+  auto p = make_reach_problem(task, o);
+  NodeCosts<Nq> c = p->node(0);
   c.ee_velocity_weight = 0.7;
   c.ee_velocity_pinocchio_dq = pinocchio_dq;
   c.state_ref(3) = 0.2;
-  c.state_ref(10) = -0.3;
+  c.state_ref(Nq + 3) = -0.3;
   return c;
 }
 
@@ -96,14 +108,14 @@ struct Residual {
   Eigen::VectorXd a;      // activation weights (diag A), per residual entry, at z
 };
 
-Residual residual_of(CostTerm term, const NodeCosts& c, const Eigen::VectorXd& z0) {
-  const RobotModel& robot = iiwa14_robot();
+template <int Nq>
+Residual residual_of(const RobotModel<Nq>& robot, CostTerm term, const NodeCosts<Nq>& c, const Eigen::VectorXd& z0) {
   Residual res;
   switch (term) {
     case CostTerm::EePosition:
       res.r = [&robot, c](const Eigen::VectorXd& z) {
         Vector3 p;
-        robot.ee_position(x_of(z).head<kNq>(), p);
+        robot.ee_position(x_of<Nq>(z).template head<kNq<Nq>>(), p);
         return Eigen::VectorXd(p - c.ee_position_target);
       };
       res.a = Eigen::VectorXd::Ones(3);
@@ -111,34 +123,35 @@ Residual residual_of(CostTerm term, const NodeCosts& c, const Eigen::VectorXd& z
     case CostTerm::EeVelocity:
       res.r = [&robot](const Eigen::VectorXd& z) {
         Vector3 p, v;
-        robot.ee_linear_velocity(x_of(z).head<kNq>(), x_of(z).tail<kNv>(), p, v);
+        robot.ee_linear_velocity(x_of<Nq>(z).template head<kNq<Nq>>(), x_of<Nq>(z).template tail<kNv<Nq>>(), p, v);
         return Eigen::VectorXd(v);
       };
       res.a = Eigen::VectorXd::Ones(3);
       break;
     case CostTerm::StateReg:
-      res.r = [c](const Eigen::VectorXd& z) { return Eigen::VectorXd(x_of(z) - c.state_ref); };
+      res.r = [c](const Eigen::VectorXd& z) { return Eigen::VectorXd(x_of<Nq>(z) - c.state_ref); };
       res.a = c.state_activation;
       break;
     case CostTerm::ControlReg:
       res.r = [&robot](const Eigen::VectorXd& z) {
-        VectorQ g;
-        robot.gravity(x_of(z).head<kNq>(), g);
-        return Eigen::VectorXd(u_of(z) - g);
+        VectorQ<Nq> g;
+        robot.gravity(x_of<Nq>(z).template head<kNq<Nq>>(), g);
+        return Eigen::VectorXd(u_of<Nq>(z) - g);
       };
-      res.a = Eigen::VectorXd::Ones(kNu);
+      res.a = Eigen::VectorXd::Ones(kNu<Nq>);
       break;
     case CostTerm::StateLimits: {
-      res.r = [](const Eigen::VectorXd& z) { return Eigen::VectorXd(x_of(z)); };
-      const VectorX x = x_of(z0);
-      res.a = ((x.array() <= c.limits_lower.array()) || (x.array() >= c.limits_upper.array())).cast<double>();
+      res.r = [](const Eigen::VectorXd& z) { return Eigen::VectorXd(x_of<Nq>(z)); };
+      const VectorX<Nq> x = x_of<Nq>(z0);
+      res.a = ((x.array() <= c.limits_lower.array()) || (x.array() >= c.limits_upper.array())).template cast<double>();
       break;
     }
   }
   return res;
 }
 
-double weight_of(CostTerm term, const NodeCosts& c) {
+template <int Nq>
+double weight_of(CostTerm term, const NodeCosts<Nq>& c) {
   switch (term) {
     case CostTerm::EePosition: return c.ee_position_weight;
     case CostTerm::EeVelocity: return c.ee_velocity_weight;
@@ -154,160 +167,179 @@ const CostTerm kTerms[] = {CostTerm::EePosition, CostTerm::EeVelocity, CostTerm:
 
 }  // namespace
 
-class CostTerms : public ::testing::TestWithParam<bool> {};  // param: beyond the state limits
+template <class Robot>
+class CostTerms : public ::testing::Test {};
+template <class Robot>
+class Node : public ::testing::Test {};
+using Robots = ::testing::Types<solver_test::Iiwa14, solver_test::Ur5>;
+TYPED_TEST_SUITE(CostTerms, Robots);
+TYPED_TEST_SUITE(Node, Robots);
 
-TEST_P(CostTerms, GradientAndGaussNewtonHessianMatchFiniteDifferences) {
-  const RobotModel& robot = iiwa14_robot();
-  const NodeCosts c = all_terms(false);
-  for (const Sample& s : samples(GetParam())) {
-    const Eigen::VectorXd z0 = z_of(s.x, s.u);
+// Within and beyond the state limits.
+TYPED_TEST(CostTerms, GradientAndGaussNewtonHessianMatchFiniteDifferences) {
+  constexpr int Nq = TypeParam::kNq;
+  const RobotModel<Nq>& robot = TypeParam::robot();
+  const ReachTask<Nq> task = TypeParam::reach();
+  const NodeCosts<Nq> c = all_terms(task, false);
+  for (bool beyond_limits : {false, true})
+  for (const Sample<Nq>& s : samples(robot, task, beyond_limits)) {
+    const Eigen::VectorXd z0 = z_of<Nq>(s.x, s.u);
     for (CostTerm term : kTerms) {
       SCOPED_TRACE(static_cast<int>(term));
-      CostDerivatives d;
+      CostDerivatives<Nq> d;
       evaluate_cost_term(robot, c, term, s.x, &s.u, d);
       // value
       EXPECT_NEAR(d.value, cost_term_value(robot, c, term, s.x, &s.u), 1e-12 * std::max(1.0, std::abs(d.value)));
       // gradient
       const Fun l = [&](const Eigen::VectorXd& z) {
-        const VectorU u = u_of(z);
-        return Eigen::VectorXd::Constant(1, cost_term_value(robot, c, term, x_of(z), &u));
+        const VectorU<Nq> u = u_of<Nq>(z);
+        return Eigen::VectorXd::Constant(1, cost_term_value(robot, c, term, x_of<Nq>(z), &u));
       };
       const Eigen::MatrixXd g = fd_jacobian(l, z0).transpose();
-      EXPECT_LT(rel_err(d.Lx, g.topRows(kNx)), 1e-6);
-      EXPECT_LT(rel_err(d.Lu, g.bottomRows(kNu)), 1e-6);
+      EXPECT_LT(rel_err(d.Lx, g.topRows(kNx<Nq>)), 1e-6);
+      EXPECT_LT(rel_err(d.Lu, g.bottomRows(kNu<Nq>)), 1e-6);
       // Gauss-Newton Hessian from the finite-difference residual Jacobian
-      const Residual res = residual_of(term, c, z0);
+      const Residual res = residual_of(robot, term, c, z0);
       const Eigen::MatrixXd R = fd_jacobian(res.r, z0);
       const Eigen::MatrixXd H = weight_of(term, c) * R.transpose() * res.a.asDiagonal() * R;
-      EXPECT_LT(rel_err(d.Lxx, H.topLeftCorner(kNx, kNx)), 1e-6);
-      EXPECT_LT(rel_err(d.Lxu, H.topRightCorner(kNx, kNu)), 1e-6);
-      EXPECT_LT(rel_err(d.Luu, H.bottomRightCorner(kNu, kNu)), 1e-6);
+      EXPECT_LT(rel_err(d.Lxx, H.topLeftCorner(kNx<Nq>, kNx<Nq>)), 1e-6);
+      EXPECT_LT(rel_err(d.Lxu, H.topRightCorner(kNx<Nq>, kNu<Nq>)), 1e-6);
+      EXPECT_LT(rel_err(d.Luu, H.bottomRightCorner(kNu<Nq>, kNu<Nq>)), 1e-6);
     }
   }
 }
-INSTANTIATE_TEST_SUITE_P(Limits, CostTerms, ::testing::Values(false, true));
 
-TEST(CostTerms, BarrierIsActiveInTheLimitSamples) {
-  const RobotModel& robot = iiwa14_robot();
-  const NodeCosts c = all_terms(false);
-  const Sample s = samples(true)[0];
-  CostDerivatives d;
+TYPED_TEST(CostTerms, BarrierIsActiveInTheLimitSamples) {
+  constexpr int Nq = TypeParam::kNq;
+  const RobotModel<Nq>& robot = TypeParam::robot();
+  const ReachTask<Nq> task = TypeParam::reach();
+  const NodeCosts<Nq> c = all_terms(task, false);
+  const Sample<Nq> s = samples(robot, task, true)[0];
+  CostDerivatives<Nq> d;
   evaluate_cost_term(robot, c, CostTerm::StateLimits, s.x, &s.u, d);
   EXPECT_GT(d.value, 0.0);
-  EXPECT_GT(d.Lx(1), 0.0);
-  EXPECT_LT(d.Lx(9), 0.0);
-  EXPECT_EQ(d.Lxx(1, 1), c.limits_weight);
+  EXPECT_GT(d.Lx(kAboveUpper), 0.0);
+  EXPECT_LT(d.Lx(kBelowLower<Nq>), 0.0);
+  EXPECT_EQ(d.Lxx(kAboveUpper, kAboveUpper), c.limits_weight);
   EXPECT_EQ(d.Lxx(0, 0), 0.0);
 }
 
-TEST(CostTerms, PinocchioVelocityConventionIsTheExactDerivativeMinusOmegaCrossJ) {
-  const RobotModel& robot = iiwa14_robot();
-  const NodeCosts exact = all_terms(false);
-  const NodeCosts pin = all_terms(true);
-  for (const Sample& s : samples(false)) {
-    CostDerivatives de, dp;
+TYPED_TEST(CostTerms, PinocchioVelocityConventionIsTheExactDerivativeMinusOmegaCrossJ) {
+  constexpr int Nq = TypeParam::kNq;
+  const RobotModel<Nq>& robot = TypeParam::robot();
+  const ReachTask<Nq> task = TypeParam::reach();
+  const NodeCosts<Nq> exact = all_terms(task, false);
+  const NodeCosts<Nq> pin = all_terms(task, true);
+  for (const Sample<Nq>& s : samples(robot, task, false)) {
+    CostDerivatives<Nq> de, dp;
     evaluate_cost_term(robot, exact, CostTerm::EeVelocity, s.x, &s.u, de);
     evaluate_cost_term(robot, pin, CostTerm::EeVelocity, s.x, &s.u, dp);
     Vector3 p;
-    Matrix6Q J;
-    robot.ee_jacobian(s.x.head<kNq>(), p, J);
-    const Vector3 w = J.bottomRows<3>() * s.x.tail<kNv>();
-    const Vector3 vel = J.topRows<3>() * s.x.tail<kNv>();
-    const Matrix3Q Dq_exact = fd_jacobian(
+    Matrix6Q<Nq> J;
+    robot.ee_jacobian(s.x.template head<kNq<Nq>>(), p, J);
+    const Vector3 w = J.template bottomRows<3>() * s.x.template tail<kNv<Nq>>();
+    const Vector3 vel = J.template topRows<3>() * s.x.template tail<kNv<Nq>>();
+    const Matrix3Q<Nq> Dq_exact = fd_jacobian(
         [&](const Eigen::VectorXd& q) {
           Vector3 pp, vv;
-          robot.ee_linear_velocity(q, s.x.tail<kNv>(), pp, vv);
+          robot.ee_linear_velocity(q, s.x.template tail<kNv<Nq>>(), pp, vv);
           return Eigen::VectorXd(vv);
         },
-        Eigen::VectorXd(s.x.head<kNq>()));
-    const Matrix3Q Dq_pin = Dq_exact - skew(w) * J.topRows<3>();
-    const VectorQ expected = pin.ee_velocity_weight * Dq_pin.transpose() * vel;
-    EXPECT_LT(rel_err(dp.Lx.head<kNq>(), expected), 1e-6);
-    EXPECT_LT(rel_err(dp.Lx.tail<kNv>(), de.Lx.tail<kNv>()), 1e-12);
+        Eigen::VectorXd(s.x.template head<kNq<Nq>>()));
+    const Matrix3Q<Nq> Dq_pin = Dq_exact - skew(w) * J.template topRows<3>();
+    const VectorQ<Nq> expected = pin.ee_velocity_weight * Dq_pin.transpose() * vel;
+    EXPECT_LT(rel_err(dp.Lx.template head<kNq<Nq>>(), expected), 1e-6);
+    EXPECT_LT(rel_err(dp.Lx.template tail<kNv<Nq>>(), de.Lx.template tail<kNv<Nq>>()), 1e-12);
     EXPECT_GT((dp.Lx - de.Lx).norm(), 1e-6 * de.Lx.norm());  // the conventions really differ
   }
 }
 
-TEST(Node, RunningLinearisationMatchesFiniteDifferences) {
-  const RobotModel& robot = iiwa14_robot();
+TYPED_TEST(Node, RunningLinearisationMatchesFiniteDifferences) {
+  constexpr int Nq = TypeParam::kNq;
+  const RobotModel<Nq>& robot = TypeParam::robot();
+  const ReachTask<Nq> task = TypeParam::reach();
   const double dt = 0.03;
   for (bool pinocchio_dq : {false, true}) {
-    const NodeCosts c = all_terms(pinocchio_dq);
-    for (const Sample& s : samples(true)) {
-      RunningLinearisation lin;
-      VectorX xnext;
+    const NodeCosts<Nq> c = all_terms(task, pinocchio_dq);
+    for (const Sample<Nq>& s : samples(robot, task, true)) {
+      RunningLinearisation<Nq> lin;
+      VectorX<Nq> xnext;
       const double l = running_linearise(robot, c, dt, s.x, s.u, xnext, lin);
-      DenseLinearisation d;
+      DenseLinearisation<Nq> d;
       to_dense(lin, dt, d);
-      VectorX xnext_calc;
+      VectorX<Nq> xnext_calc;
       EXPECT_NEAR(l, running_calc(robot, c, dt, s.x, s.u, xnext_calc), 1e-12 * std::max(1.0, l));
       EXPECT_LT((xnext - xnext_calc).norm(), 1e-12);
-      const Eigen::VectorXd z0 = z_of(s.x, s.u);
+      const Eigen::VectorXd z0 = z_of<Nq>(s.x, s.u);
       // dynamics
       const Eigen::MatrixXd F = fd_jacobian(
           [&](const Eigen::VectorXd& z) {
-            VectorX xn;
-            running_calc(robot, c, dt, x_of(z), u_of(z), xn);
+            VectorX<Nq> xn;
+            running_calc(robot, c, dt, x_of<Nq>(z), u_of<Nq>(z), xn);
             return Eigen::VectorXd(xn);
           },
           z0);
-      EXPECT_LT(rel_err(d.Fx, F.leftCols(kNx)), 1e-6);
-      EXPECT_LT(rel_err(d.Fu, F.rightCols(kNu)), 1e-6);
+      EXPECT_LT(rel_err(d.Fx, F.leftCols(kNx<Nq>)), 1e-6);
+      EXPECT_LT(rel_err(d.Fu, F.rightCols(kNu<Nq>)), 1e-6);
       // cost gradient (exact mode: against finite differences of the node cost)
-      Eigen::VectorXd g_expected = dt * Eigen::VectorXd::Zero(kNx + kNu);
-      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kNx + kNu, kNx + kNu);
+      Eigen::VectorXd g_expected = dt * Eigen::VectorXd::Zero(kNx<Nq> + kNu<Nq>);
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kNx<Nq> + kNu<Nq>, kNx<Nq> + kNu<Nq>);
       for (CostTerm term : kTerms) {
-        CostDerivatives dd;
+        CostDerivatives<Nq> dd;
         evaluate_cost_term(robot, c, term, s.x, &s.u, dd);
-        g_expected.head(kNx) += dt * dd.Lx;
-        g_expected.tail(kNu) += dt * dd.Lu;
-        const Residual res = residual_of(term, c, z0);
+        g_expected.head(kNx<Nq>) += dt * dd.Lx;
+        g_expected.tail(kNu<Nq>) += dt * dd.Lu;
+        const Residual res = residual_of(robot, term, c, z0);
         const Eigen::MatrixXd R = fd_jacobian(res.r, z0);
         if (term == CostTerm::EeVelocity && pinocchio_dq) continue;  // convention checked above
         H += dt * weight_of(term, c) * R.transpose() * res.a.asDiagonal() * R;
       }
-      EXPECT_LT(rel_err(d.Lx, g_expected.head(kNx)), 1e-12);
-      EXPECT_LT(rel_err(d.Lu, g_expected.tail(kNu)), 1e-12);
+      EXPECT_LT(rel_err(d.Lx, g_expected.head(kNx<Nq>)), 1e-12);
+      EXPECT_LT(rel_err(d.Lu, g_expected.tail(kNu<Nq>)), 1e-12);
       if (!pinocchio_dq) {
         const Eigen::MatrixXd g = fd_jacobian(
             [&](const Eigen::VectorXd& z) {
-              VectorX xn;
-              return Eigen::VectorXd::Constant(1, running_calc(robot, c, dt, x_of(z), u_of(z), xn));
+              VectorX<Nq> xn;
+              return Eigen::VectorXd::Constant(1, running_calc(robot, c, dt, x_of<Nq>(z), u_of<Nq>(z), xn));
             },
             z0).transpose();
-        EXPECT_LT(rel_err(d.Lx, g.topRows(kNx)), 1e-6);
-        EXPECT_LT(rel_err(d.Lu, g.bottomRows(kNu)), 1e-6);
-        EXPECT_LT(rel_err(d.Lxx, H.topLeftCorner(kNx, kNx)), 1e-6);
-        EXPECT_LT(rel_err(d.Lxu, H.topRightCorner(kNx, kNu)), 1e-6);
-        EXPECT_LT(rel_err(d.Luu, H.bottomRightCorner(kNu, kNu)), 1e-6);
+        EXPECT_LT(rel_err(d.Lx, g.topRows(kNx<Nq>)), 1e-6);
+        EXPECT_LT(rel_err(d.Lu, g.bottomRows(kNu<Nq>)), 1e-6);
+        EXPECT_LT(rel_err(d.Lxx, H.topLeftCorner(kNx<Nq>, kNx<Nq>)), 1e-6);
+        EXPECT_LT(rel_err(d.Lxu, H.topRightCorner(kNx<Nq>, kNu<Nq>)), 1e-6);
+        EXPECT_LT(rel_err(d.Luu, H.bottomRightCorner(kNu<Nq>, kNu<Nq>)), 1e-6);
       }
     }
   }
 }
 
-TEST(Node, TerminalLinearisationMatchesFiniteDifferences) {
-  const RobotModel& robot = iiwa14_robot();
-  NodeCosts c = all_terms(false);
+TYPED_TEST(Node, TerminalLinearisationMatchesFiniteDifferences) {
+  constexpr int Nq = TypeParam::kNq;
+  const RobotModel<Nq>& robot = TypeParam::robot();
+  const ReachTask<Nq> task = TypeParam::reach();
+  NodeCosts<Nq> c = all_terms(task, false);
   c.control_weight = 5.0;  // ignored on the terminal node
-  for (const Sample& s : samples(true)) {
+  for (const Sample<Nq>& s : samples(robot, task, true)) {
     TerminalLinearisation lin;
     const double l = terminal_linearise(robot, c, s.x, lin);
     EXPECT_NEAR(l, terminal_calc(robot, c, s.x), 1e-12 * std::max(1.0, l));
-    DenseLinearisation d;
+    DenseLinearisation<Nq> d;
     to_dense(lin, d);
     const Eigen::VectorXd x0 = s.x;
     const Eigen::MatrixXd g = fd_jacobian(
         [&](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, terminal_calc(robot, c, x)); }, x0)
                                   .transpose();
     EXPECT_LT(rel_err(d.Lx, g), 1e-6);
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kNx, kNx);
-    const Eigen::VectorXd z0 = z_of(s.x, VectorU::Zero());
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kNx<Nq>, kNx<Nq>);
+    const Eigen::VectorXd z0 = z_of<Nq>(s.x, VectorU<Nq>::Zero());
     for (CostTerm term : kTerms) {
       if (term == CostTerm::ControlReg) continue;
-      const Residual res = residual_of(term, c, z0);
-      const Eigen::MatrixXd R = fd_jacobian(res.r, z0).leftCols(kNx);
+      const Residual res = residual_of(robot, term, c, z0);
+      const Eigen::MatrixXd R = fd_jacobian(res.r, z0).leftCols(kNx<Nq>);
       H += weight_of(term, c) * R.transpose() * res.a.asDiagonal() * R;
     }
     EXPECT_LT(rel_err(d.Lxx, H), 1e-6);
   }
 }
+
+}  // namespace solver::generic

@@ -10,25 +10,23 @@ using namespace lqtest;
 
 namespace {
 
-double max_diff(std::span<const VectorX> a, const std::vector<VectorX>& b) {
+template <class V>
+double max_diff(std::span<const V> a, const std::vector<V>& b) {
   double m = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, (a[i] - b[i]).lpNorm<Eigen::Infinity>());
-  return m;
-}
-double max_diff(std::span<const VectorU> a, const std::vector<VectorU>& b) {
-  double m = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, (a[i] - b[i]).lpNorm<Eigen::Infinity>());
+  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, (a[i] - b[i]).template lpNorm<Eigen::Infinity>());
   return m;
 }
 
 }  // namespace
 
-class Lq : public ::testing::TestWithParam<bool> {};
-
-TEST_P(Lq, OneStepReachesTheKktSolution) {
-  const LinearRobot robot = make_robot();
-  const auto pr = make_problem(12, GetParam());
-  const DenseSolution ref = solve_dense(robot, *pr);
+// One FDDP step on the LQ problem of an Nq-joint LinearRobot reaches the dense KKT solution.
+template <int Nq>
+void expect_one_step_reaches_kkt(bool gravity_q) {
+  using VectorX = generic::VectorX<Nq>;
+  using VectorU = generic::VectorU<Nq>;
+  const generic::LinearRobot<Nq> robot = make_robot<Nq>();
+  const auto pr = make_problem<Nq>(12, gravity_q);
+  const auto ref = solve_dense(robot, *pr);
   // the reference is not trivial
   ASSERT_GT(max_diff(std::span<const VectorU>(ref.us), std::vector<VectorU>(ref.us.size(), VectorU::Zero())), 0.1);
 
@@ -36,7 +34,7 @@ TEST_P(Lq, OneStepReachesTheKktSolution) {
   // ~mu / Quu ~ 1e-6 relative (Quu ~ dt * 0.01 here); without it the step is exact.
   SolverOptions opt;
   opt.reg_min = 1e-16;
-  FddpSolver solver(robot);
+  generic::FddpSolver<Nq> solver(robot);
   ASSERT_EQ(solver.init(*pr, opt), Status::Ok);
   // infeasible warm start far from the solution
   std::vector<VectorX> xs(13, VectorX::Constant(0.7));
@@ -64,6 +62,11 @@ TEST_P(Lq, OneStepReachesTheKktSolution) {
   EXPECT_LT(max_diff(solver.us(), ref.us), 1e-4);
   EXPECT_LT(max_diff(solver.xs(), ref.xs), 1e-5);
 }
+
+class Lq : public ::testing::TestWithParam<bool> {};
+
+TEST_P(Lq, OneStepReachesTheKktSolution) { expect_one_step_reaches_kkt<7>(GetParam()); }
+TEST_P(Lq, OneStepReachesTheKktSolutionWithSixJoints) { expect_one_step_reaches_kkt<6>(GetParam()); }
 INSTANTIATE_TEST_SUITE_P(ControlReference, Lq, ::testing::Values(true, false));
 
 TEST(LqPolicy, FeedbackGainPredictsTheOptimalResponse) {
@@ -80,7 +83,7 @@ TEST(LqPolicy, FeedbackGainPredictsTheOptimalResponse) {
   dx(2) = 0.05;
   dx(9) = -0.1;
   pr->x0 += dx;
-  const DenseSolution ref = solve_dense(robot, *pr);
+  const auto ref = solve_dense(robot, *pr);
   EXPECT_LT((ref.us[0] - (u0 - K0 * dx)).norm(), 1e-6);
   EXPECT_GT((ref.us[0] - u0).norm(), 1e-3);
 }

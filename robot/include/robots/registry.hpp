@@ -1,8 +1,9 @@
 // The robots the programs run: one place that maps a robot's name to its RobotModel (the generated
 // adapter, solver/generated_robot.hpp), its joint names, limits and armature (the generated constants,
 // from its URDF and robot.yaml) and the simulated arm's settings that depend on the robot. Every robot
-// generated in robot/CMakeLists.txt is listed; one whose joint count is not the solver's
-// (solver/types.hpp kNq) is listed without a model, and asking for it is an error naming it and why.
+// generated in robot/CMakeLists.txt is listed; one whose joint count is not the controllers' (solver::kNq,
+// 7: control/ and sim/ use the 7-joint solver) is listed without a model, and asking for it is an error
+// naming it and why.
 // Start-up only (lookups by name, strings); the entries are constant and live for the whole program.
 #pragma once
 

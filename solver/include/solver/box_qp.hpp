@@ -1,5 +1,5 @@
 // Box-constrained QP for the control step of box-FDDP (the algorithm of Crocoddyl 3.0.1's BoxQP, fixed
-// size 7, no heap):
+// size N = the joint count, no heap):
 //
 //   min_x  f(x) = 1/2 x^T H x + q^T x   s.t.  lb <= x <= ub
 //
@@ -15,7 +15,7 @@
 // So every solve takes at least one Newton step from its warm start, and the stop test looks at the free
 // gradient only: a clamped entry's gradient is the bound's multiplier, not a residual. The solution
 // reports the clamped set and H_ff^-1 of the last iteration (the set the last Newton step was taken on),
-// H_ff^-1 scattered into a 7x7 matrix with zero rows/columns for clamped indices: box-FDDP's feedback
+// H_ff^-1 scattered into an N x N matrix with zero rows/columns for clamped indices: box-FDDP's feedback
 // gain acts on the free controls only, K = H_ff^-1 Q_ux.
 //
 // Why the acceptance test matters: box-FDDP's H = Q_uu can be small (~1e-4 with a light control
@@ -50,17 +50,30 @@ struct BoxQpOptions {
   bool force_max_iterations = false;
 };
 
+namespace generic {
+
+template <int Nq>
 struct BoxQpSolution {
-  VectorU x;
-  MatrixU Hff_inv;                    // free-block inverse, embedded
-  std::array<bool, kNu> clamped{};    // clamped set of the last iteration
+  VectorU<Nq> x;
+  MatrixU<Nq> Hff_inv;                    // free-block inverse, embedded
+  std::array<bool, kNu<Nq>> clamped{};    // clamped set of the last iteration
   int iterations = 0;                 // Newton steps taken
   bool converged = false;             // the free-gradient test passed
 };
 
 // Returns false when the free block of H is not positive definite or a value is not finite (the caller
 // treats it like a failed Cholesky: more regularisation).
-bool box_qp_solve(const MatrixU& H, const VectorU& q, const VectorU& lb, const VectorU& ub,
-                  const VectorU& xinit, const BoxQpOptions& options, BoxQpSolution& sol) noexcept;
+template <int Nq>
+bool box_qp_solve(const MatrixU<Nq>& H, const VectorU<Nq>& q, const VectorU<Nq>& lb, const VectorU<Nq>& ub,
+                  const VectorU<Nq>& xinit, const BoxQpOptions& options, BoxQpSolution<Nq>& sol) noexcept;
+
+}  // namespace generic
+
+// The 7-joint robot.
+using BoxQpSolution = generic::BoxQpSolution<7>;
+inline bool box_qp_solve(const MatrixU& H, const VectorU& q, const VectorU& lb, const VectorU& ub,
+                         const VectorU& xinit, const BoxQpOptions& options, BoxQpSolution& sol) noexcept {
+  return generic::box_qp_solve<7>(H, q, lb, ub, xinit, options, sol);
+}
 
 }  // namespace solver

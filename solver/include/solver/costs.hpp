@@ -30,7 +30,13 @@ enum class ControlReference : std::uint8_t {
   GravityQ,   // u_ref = g(q_k): residual u - g(q), depends on q
 };
 
+// --- Evaluation of single terms, for tests and tools (the solver uses the fused versions in node.hpp).
+enum class CostTerm : std::uint8_t { EePosition, EeVelocity, StateReg, ControlReg, StateLimits };
+
+namespace generic {
+
 // The cost terms of one node. A weight of 0 switches a term off.
+template <int Nq>
 struct NodeCosts {
   double ee_position_weight = 0.0;
   Vector3 ee_position_target = Vector3::Zero();
@@ -39,38 +45,54 @@ struct NodeCosts {
   bool ee_velocity_pinocchio_dq = true;  // Crocoddyl/Pinocchio LWA q-derivative (see above)
 
   double state_weight = 0.0;
-  VectorX state_ref = VectorX::Zero();
-  VectorX state_activation = VectorX::Ones();  // a_i of the weighted quadratic activation
+  VectorX<Nq> state_ref = VectorX<Nq>::Zero();
+  VectorX<Nq> state_activation = VectorX<Nq>::Ones();  // a_i of the weighted quadratic activation
 
   double control_weight = 0.0;  // ignored on the terminal node
   ControlReference control_ref = ControlReference::Constant;
-  VectorU control_ref_value = VectorU::Zero();
+  VectorU<Nq> control_ref_value = VectorU<Nq>::Zero();
 
   double limits_weight = 0.0;
-  VectorX limits_lower = VectorX::Constant(-1e20);
-  VectorX limits_upper = VectorX::Constant(1e20);
+  VectorX<Nq> limits_lower = VectorX<Nq>::Constant(-1e20);
+  VectorX<Nq> limits_upper = VectorX<Nq>::Constant(1e20);
 };
 
 // Checks finiteness, non-negative weights and activations, lower <= upper.
 // Returns nullptr when valid, else the name of the offending field.
-const char* validate_node_costs(const NodeCosts& c) noexcept;
-
-// --- Evaluation of single terms, for tests and tools (the solver uses the fused versions in node.hpp).
-enum class CostTerm : std::uint8_t { EePosition, EeVelocity, StateReg, ControlReg, StateLimits };
+template <int Nq>
+const char* validate_node_costs(const NodeCosts<Nq>& c) noexcept;
 
 // Value, gradient and Gauss-Newton Hessian of one term (unscaled: no dt, weight included).
 // u may be nullptr for a terminal node (then the control term is zero and the u-parts are zero).
+template <int Nq>
 struct CostDerivatives {
   double value = 0.0;
-  VectorX Lx;
-  VectorU Lu;
-  MatrixX Lxx;
-  MatrixXU Lxu;
-  MatrixU Luu;
+  VectorX<Nq> Lx;
+  VectorU<Nq> Lu;
+  MatrixX<Nq> Lxx;
+  MatrixXU<Nq> Lxu;
+  MatrixU<Nq> Luu;
 };
-void evaluate_cost_term(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x,
-                        const VectorU* u, CostDerivatives& out) noexcept;
-double cost_term_value(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x,
-                       const VectorU* u) noexcept;
+template <int Nq>
+void evaluate_cost_term(const RobotModel<Nq>& robot, const NodeCosts<Nq>& costs, CostTerm term, const VectorX<Nq>& x,
+                        const VectorU<Nq>* u, CostDerivatives<Nq>& out) noexcept;
+template <int Nq>
+double cost_term_value(const RobotModel<Nq>& robot, const NodeCosts<Nq>& costs, CostTerm term, const VectorX<Nq>& x,
+                       const VectorU<Nq>* u) noexcept;
+
+}  // namespace generic
+
+// The 7-joint robot.
+using NodeCosts = generic::NodeCosts<7>;
+using CostDerivatives = generic::CostDerivatives<7>;
+inline const char* validate_node_costs(const NodeCosts& c) noexcept { return generic::validate_node_costs<7>(c); }
+inline void evaluate_cost_term(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x,
+                               const VectorU* u, CostDerivatives& out) noexcept {
+  generic::evaluate_cost_term<7>(robot, costs, term, x, u, out);
+}
+inline double cost_term_value(const RobotModel& robot, const NodeCosts& costs, CostTerm term, const VectorX& x,
+                              const VectorU* u) noexcept {
+  return generic::cost_term_value<7>(robot, costs, term, x, u);
+}
 
 }  // namespace solver

@@ -25,7 +25,7 @@
 //     Q_uu = l_uu + Fu^T V'_xx Fu + mu I
 //     Structure: with W = E^T V' E, G = Phi^T V' E and Z = G + A^T W / 2,
 //     Fx^T V' Fx = Phi^T V' Phi + Z A + (Z A)^T,  Fx^T V' Fu = (G + A^T W) B,  Fu^T V' Fu = B^T W B;
-//     Phi, E only scale and add blocks, so a node costs a few 16x7x7 and 16x16x7 products.
+//     Phi, E only scale and add blocks, so a node costs a few 16xNxN and 16x16xN products (N joints).
 //   compute_gains [computeGains]: k = Q_uu^-1 Q_u,  K = Q_uu^-1 Q_ux  (Q_uu not positive definite: the
 //     pass fails). compute_box_gains (box-FDDP, once the trajectory is feasible): the box-QP on Q_uu, Q_u
 //     with bounds u_lb - u_k <= du <= u_ub - u_k (box_qp.hpp), k = -du*, K = Q_uu,ff^-1 Q_ux on the free
@@ -227,30 +227,35 @@ struct IterationRecord {
 };
 inline constexpr int kMaxLoggedIterations = 512;
 
-struct FddpWorkspace;
 class NodeWorker;
 
+namespace generic {
+
+template <int Nq>
+struct FddpWorkspace;
+
+template <int Nq>
 class FddpSolver {
  public:
-  explicit FddpSolver(const RobotModel& robot);  // allocates the whole workspace (once)
+  explicit FddpSolver(const RobotModel<Nq>& robot);  // allocates the whole workspace (once)
   ~FddpSolver();
   FddpSolver(const FddpSolver&) = delete;
   FddpSolver& operator=(const FddpSolver&) = delete;
 
   // Validates and copies the problem; resolves 'gravity_q0' references; sets the quasi-static guess.
-  Status init(const OcpProblem& problem, const SolverOptions& options = {}) noexcept;
+  Status init(const OcpProblem<Nq>& problem, const SolverOptions& options = {}) noexcept;
   Status set_options(const SolverOptions& options) noexcept;
 
   // --- Updates between solves (validated; no allocation).
-  Status set_x0(const VectorX& x0) noexcept;
-  Status set_node_costs(int k, const NodeCosts& costs) noexcept;  // k in [0, N]
+  Status set_x0(const VectorX<Nq>& x0) noexcept;
+  Status set_node_costs(int k, const NodeCosts<Nq>& costs) noexcept;  // k in [0, N]
   Status set_ee_position(int k, double weight, const Vector3& target) noexcept;
   Status set_ee_velocity_weight(int k, double weight) noexcept;
 
   // --- Solving.
   // From the warm start (xs: N+1 states, us: N controls), Crocoddyl's solve(xs, us, maxiter, is_feasible).
   // max_iterations < 0: the options' value.
-  Status solve(std::span<const VectorX> xs, std::span<const VectorU> us, bool is_feasible,
+  Status solve(std::span<const VectorX<Nq>> xs, std::span<const VectorU<Nq>> us, bool is_feasible,
                int max_iterations = -1) noexcept;
   // From the current trajectory, as infeasible (e.g. after set_x0 in MPC).
   Status solve(int max_iterations = -1) noexcept;
@@ -276,7 +281,7 @@ class FddpSolver {
   // LineSearchFailed (regularisation at its maximum).
   Status prepare_direction() noexcept;
   bool direction_ready() const noexcept;
-  void first_control(const VectorX& x, VectorU& u) const noexcept;  // the policy at node 0
+  void first_control(const VectorX<Nq>& x, VectorU<Nq>& u) const noexcept;  // the policy at node 0
   Status apply_direction() noexcept;
 
   // --- Deadline of the work in progress (steady_clock); cleared by clear_deadline().
@@ -301,18 +306,18 @@ class FddpSolver {
 
   // --- Results.
   int horizon() const noexcept;
-  const OcpProblem& problem() const noexcept;
+  const OcpProblem<Nq>& problem() const noexcept;
   const SolverOptions& options() const noexcept;
   const SolveInfo& info() const noexcept;
-  std::span<const VectorX> xs() const noexcept;
-  std::span<const VectorU> us() const noexcept;
-  const VectorU& feedforward(int k) const noexcept;  // k_k
-  MatrixUX feedback(int k) const noexcept;           // K_k (7x14)
-  VectorX gap(int k) const noexcept;                 // f_k from the last derivative evaluation
+  std::span<const VectorX<Nq>> xs() const noexcept;
+  std::span<const VectorU<Nq>> us() const noexcept;
+  const VectorU<Nq>& feedforward(int k) const noexcept;  // k_k
+  MatrixUX<Nq> feedback(int k) const noexcept;           // K_k (N x 2N)
+  VectorX<Nq> gap(int k) const noexcept;                 // f_k from the last derivative evaluation
   std::span<const IterationRecord> iteration_log() const noexcept;  // records of the last solve()
   // The last line-search trial (forward_pass output), for tests and diagnostics.
-  std::span<const VectorX> trial_xs() const noexcept;
-  std::span<const VectorU> trial_us() const noexcept;
+  std::span<const VectorX<Nq>> trial_xs() const noexcept;
+  std::span<const VectorU<Nq>> trial_us() const noexcept;
 
   // --- The phases (public for benchmarks and tests; solve() composes them).
   // Cost of the current trajectory (values only: dynamics and costs per node).
@@ -331,8 +336,8 @@ class FddpSolver {
   struct Trial;
 
   bool initialised_ = false;
-  const RobotModel& robot_;
-  std::unique_ptr<FddpWorkspace> ws_;
+  const RobotModel<Nq>& robot_;
+  std::unique_ptr<FddpWorkspace<Nq>> ws_;
 
   // The solve loop (fddp.cpp), in the order an iteration runs it.
   Status run(int max_iterations) noexcept;
@@ -350,8 +355,8 @@ class FddpSolver {
   bool rollout_linearises() const noexcept;
   Trial try_step(double alpha, bool linearise) noexcept;
   bool rollout(double alpha, bool linearise) noexcept;
-  void close_gap(int t, double alpha, VectorX& x) const noexcept;
-  void trial_point(int t, double alpha, const VectorX& xnext) noexcept;
+  void close_gap(int t, double alpha, VectorX<Nq>& x) const noexcept;
+  void trial_point(int t, double alpha, const VectorX<Nq>& xnext) noexcept;
   double trial_node(int t, bool exact, bool keep) noexcept;
   void expected_improvement(double& d1, double& d2) const noexcept;
   void accept_trial() noexcept;
@@ -359,8 +364,13 @@ class FddpSolver {
   void increase_regularisation() noexcept;
   void decrease_regularisation() noexcept;
   // Set-up (fddp_setup.cpp).
-  void resolve_references(NodeCosts& c) const noexcept;
+  void resolve_references(NodeCosts<Nq>& c) const noexcept;
   bool worker_busy() noexcept;
 };
+
+}  // namespace generic
+
+// The 7-joint robot.
+using FddpSolver = generic::FddpSolver<7>;
 
 }  // namespace solver

@@ -1,24 +1,34 @@
 // The solver's RobotModel on a generated robot: GeneratedRobot<ns::Model> forwards every call to the
-// generated routines of namespace `ns` (codegen/, the header's `struct Model`). One adapter for every
-// generated robot; there is none written per robot. A robot whose size is not the solver's
-// (solver/types.hpp: kNq = kNv = kNu = 7) has no adapter: instantiating it fails at compile time with the
-// static_assert below, and has_solver_size<M> says so beforehand (robots/registry.hpp lists such a robot
-// without a model and refuses it by name).
+// generated routines of namespace `ns` (codegen/, the header's `struct Model`) and is a
+// generic::RobotModel<ns::Model::kNq>. One adapter for every generated robot; there is none written per
+// robot. A robot whose joint count the solver is not compiled for (solver/types.hpp SOLVER_JOINT_COUNTS),
+// or with kNv != kNq, has no adapter: instantiating it fails at compile time with the static_assert below,
+// and has_solver_size<M> says so beforehand (robots/registry.hpp lists such a robot without a model and
+// refuses it by name).
 #pragma once
 
 #include "solver/robot_model.hpp"
 
 namespace solver {
 
-// True if the generated robot's sizes are the solver's, i.e. GeneratedRobot<M> exists.
+// True if the solver is compiled for the generated robot's joint count (full actuation, kNv = kNq), i.e.
+// GeneratedRobot<M> exists.
 template <class M>
-inline constexpr bool has_solver_size = M::kNq == kNq && M::kNv == kNv && M::kNv == kNu;
+inline constexpr bool has_solver_size = M::kNq == M::kNv && is_solver_joint_count<M::kNq>;
 
 template <class M>
-class GeneratedRobot final : public RobotModel {
+class GeneratedRobot final : public generic::RobotModel<M::kNq> {
   static_assert(has_solver_size<M>,
-                "GeneratedRobot: the robot's joint count is not the solver's (solver/types.hpp kNq); it has no "
-                "RobotModel adapter");
+                "GeneratedRobot: the solver is not compiled for the robot's joint count (solver/types.hpp "
+                "SOLVER_JOINT_COUNTS); it has no RobotModel adapter");
+  static constexpr int Nq = M::kNq;
+  using VectorQ = generic::VectorQ<Nq>;
+  using VectorU = generic::VectorU<Nq>;
+  using MatrixQ = generic::MatrixQ<Nq>;
+  using Matrix3Q = generic::Matrix3Q<Nq>;
+  using Matrix6Q = generic::Matrix6Q<Nq>;
+  using NodeDynamics = generic::NodeDynamics<Nq>;
+  using NodeKinematics = generic::NodeKinematics<Nq>;
 
  public:
   void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a) const noexcept override {
@@ -73,10 +83,10 @@ class GeneratedRobot final : public RobotModel {
 
 // The robot's limits from its generated constants, in joint order.
 template <class M>
-JointLimits generated_limits() noexcept {
-  static_assert(has_solver_size<M>, "generated_limits: the robot's joint count is not the solver's");
-  JointLimits l;
-  for (std::size_t i = 0; i < static_cast<std::size_t>(kNq); ++i) {
+generic::JointLimits<M::kNq> generated_limits() noexcept {
+  static_assert(has_solver_size<M>, "generated_limits: the solver is not compiled for the robot's joint count");
+  generic::JointLimits<M::kNq> l;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(M::kNq); ++i) {
     l.q_lower[i] = M::kLowerPositionLimit[i];
     l.q_upper[i] = M::kUpperPositionLimit[i];
     l.v_max[i] = M::kVelocityLimit[i];

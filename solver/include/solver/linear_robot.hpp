@@ -11,35 +11,43 @@
 
 namespace solver {
 
-class LinearRobot final : public RobotModel {
+namespace generic {
+
+template <int Nq>
+class LinearRobot final : public RobotModel<Nq> {
  public:
-  MatrixQ Aq = MatrixQ::Zero();
-  MatrixQ Av = MatrixQ::Zero();
-  MatrixQ B = MatrixQ::Identity();
-  VectorQ a0 = VectorQ::Zero();
-  Matrix3Q C = Matrix3Q::Zero();
+  MatrixQ<Nq> Aq = MatrixQ<Nq>::Zero();
+  MatrixQ<Nq> Av = MatrixQ<Nq>::Zero();
+  MatrixQ<Nq> B = MatrixQ<Nq>::Identity();
+  VectorQ<Nq> a0 = VectorQ<Nq>::Zero();
+  Matrix3Q<Nq> C = Matrix3Q<Nq>::Zero();
   Vector3 p0 = Vector3::Zero();
-  MatrixQ G = MatrixQ::Zero();
-  VectorQ g0 = VectorQ::Zero();
+  MatrixQ<Nq> G = MatrixQ<Nq>::Zero();
+  VectorQ<Nq> g0 = VectorQ<Nq>::Zero();
   double derivative_scale = 1.0;  // scales the reported da/du (1: truthful)
   bool nan_in_dynamics = false;   // the dynamics return NaN
 
-  void forward_dynamics(const VectorQ& q, const VectorQ& v, const VectorU& tau,
-                        VectorQ& a) const noexcept override;
-  void forward_dynamics_derivatives(const VectorQ& q, const VectorQ& v, const VectorU& tau, VectorQ& a,
-                                    MatrixQ& da_dq, MatrixQ& da_dv, MatrixQ& Minv) const noexcept override;
+  void forward_dynamics(const VectorQ<Nq>& q, const VectorQ<Nq>& v, const VectorU<Nq>& tau,
+                        VectorQ<Nq>& a) const noexcept override;
+  void forward_dynamics_derivatives(const VectorQ<Nq>& q, const VectorQ<Nq>& v, const VectorU<Nq>& tau, VectorQ<Nq>& a,
+                                    MatrixQ<Nq>& da_dq, MatrixQ<Nq>& da_dv, MatrixQ<Nq>& Minv) const noexcept override;
   // tau = B^-1 (a - Aq q - Av v - a0) (B must be invertible).
-  void inverse_dynamics(const VectorQ& q, const VectorQ& v, const VectorQ& a, VectorU& tau) const noexcept override;
+  void inverse_dynamics(const VectorQ<Nq>& q, const VectorQ<Nq>& v, const VectorQ<Nq>& a, VectorU<Nq>& tau) const noexcept override;
   // M = B^-1 and nle = -B^-1 (Aq q + Av v + a0), so that a = M^-1 (tau - nle) (B must be invertible).
-  void mass_matrix(const VectorQ& q, MatrixQ& M) const noexcept override;
-  void nonlinear_effects(const VectorQ& q, const VectorQ& v, VectorQ& nle) const noexcept override;
-  void ee_position(const VectorQ& q, Vector3& p) const noexcept override;
-  void ee_jacobian(const VectorQ& q, Vector3& p, Matrix6Q& J) const noexcept override;
-  void ee_linear_velocity(const VectorQ& q, const VectorQ& v, Vector3& p, Vector3& vel) const noexcept override;
-  void ee_linear_velocity_derivatives(const VectorQ& q, const VectorQ& v, Vector3& vel, Matrix3Q& dvel_dq,
-                                      Matrix3Q& dvel_dv) const noexcept override;
-  void gravity(const VectorQ& q, VectorQ& g) const noexcept override;
-  void gravity_derivatives(const VectorQ& q, VectorQ& g, MatrixQ& dg_dq) const noexcept override;
+  void mass_matrix(const VectorQ<Nq>& q, MatrixQ<Nq>& M) const noexcept override;
+  void nonlinear_effects(const VectorQ<Nq>& q, const VectorQ<Nq>& v, VectorQ<Nq>& nle) const noexcept override;
+  void ee_position(const VectorQ<Nq>& q, Vector3& p) const noexcept override;
+  void ee_jacobian(const VectorQ<Nq>& q, Vector3& p, Matrix6Q<Nq>& J) const noexcept override;
+  void ee_linear_velocity(const VectorQ<Nq>& q, const VectorQ<Nq>& v, Vector3& p, Vector3& vel) const noexcept override;
+  void ee_linear_velocity_derivatives(const VectorQ<Nq>& q, const VectorQ<Nq>& v, Vector3& vel, Matrix3Q<Nq>& dvel_dq,
+                                      Matrix3Q<Nq>& dvel_dv) const noexcept override;
+  void gravity(const VectorQ<Nq>& q, VectorQ<Nq>& g) const noexcept override;
+  void gravity_derivatives(const VectorQ<Nq>& q, VectorQ<Nq>& g, MatrixQ<Nq>& dg_dq) const noexcept override;
 };
+
+}  // namespace generic
+
+// The 7-joint robot.
+using LinearRobot = generic::LinearRobot<7>;
 
 }  // namespace solver

@@ -13,27 +13,38 @@
 
 namespace solver {
 
-struct OcpProblem {
-  int N = 0;       // number of running nodes, 1 <= N <= kMaxHorizon
-  double dt = 0.;  // time step (s), > 0
-  VectorX x0 = VectorX::Zero();
-  std::array<NodeCosts, kMaxHorizon + 1> nodes;  // 0..N-1 running, N terminal
-  bool has_torque_limits = false;
-  VectorU u_lower = VectorU::Zero();
-  VectorU u_upper = VectorU::Zero();
-
-  NodeCosts& running(int k) { return nodes[static_cast<std::size_t>(k)]; }
-  NodeCosts& terminal() { return nodes[static_cast<std::size_t>(N)]; }
-  const NodeCosts& node(int k) const { return nodes[static_cast<std::size_t>(k)]; }
-  // Sets nodes 0..N-1 to `running` and node N to `terminal`.
-  void set_costs(const NodeCosts& running, const NodeCosts& terminal);
-};
-
 // Why a problem is invalid (Status::InvalidInput), for messages. node = -1 when not node-specific.
 struct ProblemError {
   const char* field = nullptr;  // nullptr: valid
   int node = -1;
 };
-ProblemError validate_problem(const OcpProblem& p) noexcept;
+
+namespace generic {
+
+template <int Nq>
+struct OcpProblem {
+  int N = 0;       // number of running nodes, 1 <= N <= kMaxHorizon
+  double dt = 0.;  // time step (s), > 0
+  VectorX<Nq> x0 = VectorX<Nq>::Zero();
+  std::array<NodeCosts<Nq>, kMaxHorizon + 1> nodes;  // 0..N-1 running, N terminal
+  bool has_torque_limits = false;
+  VectorU<Nq> u_lower = VectorU<Nq>::Zero();
+  VectorU<Nq> u_upper = VectorU<Nq>::Zero();
+
+  NodeCosts<Nq>& running(int k) { return nodes[static_cast<std::size_t>(k)]; }
+  NodeCosts<Nq>& terminal() { return nodes[static_cast<std::size_t>(N)]; }
+  const NodeCosts<Nq>& node(int k) const { return nodes[static_cast<std::size_t>(k)]; }
+  // Sets nodes 0..N-1 to `running` and node N to `terminal`.
+  void set_costs(const NodeCosts<Nq>& running, const NodeCosts<Nq>& terminal);
+};
+
+template <int Nq>
+ProblemError validate_problem(const OcpProblem<Nq>& p) noexcept;
+
+}  // namespace generic
+
+// The 7-joint robot.
+using OcpProblem = generic::OcpProblem<7>;
+inline ProblemError validate_problem(const OcpProblem& p) noexcept { return generic::validate_problem<7>(p); }
 
 }  // namespace solver

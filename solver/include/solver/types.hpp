@@ -1,9 +1,15 @@
 // Sizes, fixed-size Eigen types and the status enum shared by the whole solver.
 //
-// The state is x = (q, v) in R^14 and the control u = tau in R^7 (full actuation). Public interfaces use
-// the natural 14-vector layout. Internally the Riccati recursion works in a padded 16 layout
-// (q at rows 0..6, a zero row 7, v at rows 8..14, a zero row 15) so that the q- and v-blocks are 8-row,
-// 32-byte-aligned blocks that vectorise with AVX2; the padding rows and columns are kept exactly zero.
+// The solver is generic over the robot's joint count N (namespace solver::generic: every class and
+// function that depends on it is a template on N, explicitly instantiated in the library's .cpp files
+// for the counts SOLVER_JOINT_COUNTS lists). The state is x = (q, v) in R^2N and the control u = tau in
+// R^N (full actuation). Public interfaces use the natural 2N-vector layout. Internally the Riccati
+// recursion works in a padded 16 layout (q at rows 0..N-1, zero rows N..7, v at rows 8..8+N-1, zero rows
+// up to 15) so that the q- and v-blocks are 8-row, 32-byte-aligned blocks that vectorise with AVX2; the
+// padding rows and columns are kept exactly zero. The layout holds N <= 8 joints.
+//
+// The names without a template argument (solver::kNq, VectorQ, RobotModel, FddpSolver, ...) are the
+// 7-joint instantiation, the KUKA iiwa's (and the Panda's) size, which the rest of the tree uses.
 #pragma once
 
 #include <Eigen/Core>
@@ -11,34 +17,23 @@
 
 namespace solver {
 
-inline constexpr int kNq = 7;
-inline constexpr int kNv = 7;
-inline constexpr int kNx = kNq + kNv;  // 14
-inline constexpr int kNu = 7;
-inline constexpr int kNp = 16;         // padded state dimension (internal)
-inline constexpr int kVOff = 8;        // offset of v in the padded layout
+inline constexpr int kNp = 16;   // padded state dimension (internal)
+inline constexpr int kVOff = 8;  // offset of v in the padded layout
 
 // Horizon capacity: the solver's buffers are sized for N <= kMaxHorizon running nodes.
 inline constexpr int kMaxHorizon = 128;
 
+// The joint counts the solver library is compiled for: X(n) for each (the explicit instantiations of
+// its .cpp files). A robot of another joint count has no solver (is_solver_joint_count says so).
+#define SOLVER_JOINT_COUNTS(X) X(6) X(7)
+template <int N>
+inline constexpr bool is_solver_joint_count = N == 6 || N == 7;
+
 using Vector3 = Eigen::Vector3d;
 using Matrix3 = Eigen::Matrix3d;
-using VectorQ = Eigen::Matrix<double, kNq, 1>;
-using VectorU = Eigen::Matrix<double, kNu, 1>;
-using VectorX = Eigen::Matrix<double, kNx, 1>;
-using MatrixQ = Eigen::Matrix<double, kNq, kNq>;
-using MatrixU = Eigen::Matrix<double, kNu, kNu>;
-using Matrix3Q = Eigen::Matrix<double, 3, kNq>;
-using Matrix6Q = Eigen::Matrix<double, 6, kNq>;
-using MatrixX = Eigen::Matrix<double, kNx, kNx>;
-using MatrixXU = Eigen::Matrix<double, kNx, kNu>;
-using MatrixUX = Eigen::Matrix<double, kNu, kNx>;
-
-// Padded internal types.
+// Padded internal types (every joint count).
 using VectorP = Eigen::Matrix<double, kNp, 1>;
 using MatrixP = Eigen::Matrix<double, kNp, kNp>;
-using MatrixPU = Eigen::Matrix<double, kNp, kNu>;
-using MatrixUP = Eigen::Matrix<double, kNu, kNp>;
 
 // Every way solve() / init() / a setter can end. Nothing in the solver throws.
 enum class Status : std::uint8_t {
@@ -55,16 +50,85 @@ enum class Status : std::uint8_t {
 
 const char* to_string(Status s) noexcept;
 
-// Packing between the public 14-layout and the internal padded 16-layout.
-inline void pad(const VectorX& x, VectorP& xp) noexcept {
-  xp.head<kNq>() = x.head<kNq>();
-  xp(kNq) = 0.0;
-  xp.segment<kNv>(kVOff) = x.tail<kNv>();
-  xp(kNp - 1) = 0.0;
+namespace generic {
+
+// Sizes of an N-joint robot.
+template <int N>
+inline constexpr int kNq = N;
+template <int N>
+inline constexpr int kNv = N;
+template <int N>
+inline constexpr int kNx = 2 * N;
+template <int N>
+inline constexpr int kNu = N;
+
+template <int N>
+using VectorQ = Eigen::Matrix<double, N, 1>;
+template <int N>
+using VectorU = Eigen::Matrix<double, N, 1>;
+template <int N>
+using VectorX = Eigen::Matrix<double, 2 * N, 1>;
+template <int N>
+using MatrixQ = Eigen::Matrix<double, N, N>;
+template <int N>
+using MatrixU = Eigen::Matrix<double, N, N>;
+template <int N>
+using Matrix3Q = Eigen::Matrix<double, 3, N>;
+template <int N>
+using Matrix6Q = Eigen::Matrix<double, 6, N>;
+template <int N>
+using MatrixX = Eigen::Matrix<double, 2 * N, 2 * N>;
+template <int N>
+using MatrixXU = Eigen::Matrix<double, 2 * N, N>;
+template <int N>
+using MatrixUX = Eigen::Matrix<double, N, 2 * N>;
+template <int N>
+using MatrixPU = Eigen::Matrix<double, kNp, N>;
+template <int N>
+using MatrixUP = Eigen::Matrix<double, N, kNp>;
+
+// Zeroes the padding rows (N..7 and 8+N..15) of a padded 16-row matrix or vector.
+template <int N, class Padded>
+inline void zero_padding_rows(Padded& m) noexcept {
+  static_assert(N >= 1 && N <= kVOff, "the padded layout holds at most 8 joints");
+  if constexpr (N < kVOff) {
+    m.template middleRows<kVOff - N>(N).setZero();
+    m.template bottomRows<kNp - kVOff - N>().setZero();
+  }
 }
-inline void unpad(const VectorP& xp, VectorX& x) noexcept {
-  x.head<kNq>() = xp.head<kNq>();
-  x.tail<kNv>() = xp.segment<kNv>(kVOff);
+
+// Packing between the public 2N-layout and the internal padded 16-layout.
+template <int N>
+inline void pad(const VectorX<N>& x, VectorP& xp) noexcept {
+  xp.template head<N>() = x.template head<N>();
+  xp.template segment<kVOff - N>(N).setZero();
+  xp.template segment<N>(kVOff) = x.template tail<N>();
+  xp.template tail<kNp - kVOff - N>().setZero();
 }
+template <int N>
+inline void unpad(const VectorP& xp, VectorX<N>& x) noexcept {
+  x.template head<N>() = xp.template head<N>();
+  x.template tail<N>() = xp.template segment<N>(kVOff);
+}
+
+}  // namespace generic
+
+// The 7-joint names (the iiwa's size).
+inline constexpr int kNq = generic::kNq<7>;
+inline constexpr int kNv = generic::kNv<7>;
+inline constexpr int kNx = generic::kNx<7>;  // 14
+inline constexpr int kNu = generic::kNu<7>;
+using VectorQ = generic::VectorQ<7>;
+using VectorU = generic::VectorU<7>;
+using VectorX = generic::VectorX<7>;
+using MatrixQ = generic::MatrixQ<7>;
+using MatrixU = generic::MatrixU<7>;
+using Matrix3Q = generic::Matrix3Q<7>;
+using Matrix6Q = generic::Matrix6Q<7>;
+using MatrixX = generic::MatrixX<7>;
+using MatrixXU = generic::MatrixXU<7>;
+using MatrixUX = generic::MatrixUX<7>;
+using MatrixPU = generic::MatrixPU<7>;
+using MatrixUP = generic::MatrixUP<7>;
 
 }  // namespace solver
