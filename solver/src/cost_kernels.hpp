@@ -102,7 +102,7 @@ inline double acc_ee_position(const NodeCosts<Nq>& c, const Kinematics<Nq>& k, d
   // J^T with zero rows up to 8: the 8xN products below vectorise (the padding rows of Lxx stay zero).
   Eigen::Matrix<double, 8, 3> Jt8;
   Jt8.template topRows<kNq<Nq>>() = k.J.template topRows<3>().transpose();
-  Jt8.template bottomRows<8 - kNq<Nq>>().setZero();
+  zero_padding_rows<kNq<Nq>>(Jt8);
   const Eigen::Matrix<double, 3, kNq<Nq>> sJ = s * k.J.template topRows<3>();
   Eigen::Matrix<double, 8, 1> g;
   g.noalias() = Jt8.lazyProduct(s * r);
@@ -163,7 +163,7 @@ inline double acc_control_reg(const NodeCosts<Nq>& c, const Kinematics<Nq>& k, c
     // that the 8x7 products vectorise (the padding row stays zero).
     Eigen::Matrix<double, 8, kNq<Nq>> dgt8;
     dgt8.template topRows<kNq<Nq>>() = k.dg_dq.transpose();
-    dgt8.template bottomRows<8 - kNq<Nq>>().setZero();
+    zero_padding_rows<kNq<Nq>>(dgt8);
     const MatrixQ<Nq> sdg = s * k.dg_dq;
     a.Lx.template head<8>().noalias() -= dgt8.lazyProduct(s * r);
     a.Lxx.template topLeftCorner<8, kNq<Nq>>().noalias() += dgt8.lazyProduct(sdg);

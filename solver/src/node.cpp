@@ -87,7 +87,7 @@ void running_linearise_dynamics(const RobotModel<Nq>& robot, double dt, const Ve
   lin.At.template middleRows<kNv<Nq>>(kVOff) = nd.da_dv.transpose();
   zero_padding_rows<Nq>(lin.At);
   lin.Bt8.template topRows<kNu<Nq>>() = lin.B.transpose();
-  lin.Bt8.template bottomRows<8 - kNu<Nq>>().setZero();
+  zero_padding_rows<kNu<Nq>>(lin.Bt8);
   lin.kin_at = x;
 }
 

@@ -87,23 +87,24 @@ using MatrixPU = Eigen::Matrix<double, kNp, N>;
 template <int N>
 using MatrixUP = Eigen::Matrix<double, N, kNp>;
 
-// Zeroes the padding rows (N..7 and 8+N..15) of a padded 16-row matrix or vector.
-template <int N, class Padded>
+// Zeroes the rows first..7 of an 8-row (q-block) matrix, or the padding rows (first..7 and
+// 8+first..15) of a padded 16-row matrix or vector: one row at a time (one store per entry).
+template <int first, class Padded>
 inline void zero_padding_rows(Padded& m) noexcept {
-  static_assert(N >= 1 && N <= kVOff, "the padded layout holds at most 8 joints");
-  if constexpr (N < kVOff) {
-    m.template middleRows<kVOff - N>(N).setZero();
-    m.template bottomRows<kNp - kVOff - N>().setZero();
-  }
+  static_assert(first >= 1 && first <= kVOff, "the padded layout holds at most 8 joints");
+  static_assert(Padded::RowsAtCompileTime == kVOff || Padded::RowsAtCompileTime == kNp);
+  for (int r = first; r < kVOff; ++r) m.row(r).setZero();
+  if constexpr (Padded::RowsAtCompileTime == kNp)
+    for (int r = kVOff + first; r < kNp; ++r) m.row(r).setZero();
 }
 
 // Packing between the public 2N-layout and the internal padded 16-layout.
 template <int N>
 inline void pad(const VectorX<N>& x, VectorP& xp) noexcept {
   xp.template head<N>() = x.template head<N>();
-  xp.template segment<kVOff - N>(N).setZero();
+  for (int i = N; i < kVOff; ++i) xp(i) = 0.0;
   xp.template segment<N>(kVOff) = x.template tail<N>();
-  xp.template tail<kNp - kVOff - N>().setZero();
+  for (int i = kVOff + N; i < kNp; ++i) xp(i) = 0.0;
 }
 template <int N>
 inline void unpad(const VectorP& xp, VectorX<N>& x) noexcept {
