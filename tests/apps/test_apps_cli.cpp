@@ -418,7 +418,7 @@ TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
   // The bus master: a robot the controller cannot run is refused (the UR5: six joints), FRI is for the iiwa.
   const auto mpc_ur5 = run_program({kMpc, "--robot", "ur5", "--transport", "can", "--can-if", "vcan0", "--rt", "off"}, d, "mpc_ur5", 20s);
   EXPECT_EQ(mpc_ur5.exit.exit_code, 2);
-  EXPECT_NE(mpc_ur5.err.find("--robot: robot 'ur5' has 6 joints; the solver is built for 7"), std::string::npos) << mpc_ur5.err;
+  EXPECT_NE(mpc_ur5.err.find("--robot: robot 'ur5' has 6 joints; the controllers are built for 7"), std::string::npos) << mpc_ur5.err;
   const auto mpc_fri = run_program({kMpc, "--robot", "panda", "--config", panda_task, "--rt", "off"}, d, "mpc_panda_fri", 20s);
   EXPECT_EQ(mpc_fri.exit.exit_code, 2);
   EXPECT_NE(mpc_fri.err.find("FRI is KUKA's controller interface, for the iiwa"), std::string::npos) << mpc_fri.err;
