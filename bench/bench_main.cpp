@@ -19,11 +19,11 @@ namespace {
 // The code pages of a benchmark built once: moved here unless file_pages; what the context says.
 std::string move_code_pages_here(bool file_pages) {
   using Kind = rt::CodePagesAtStart::Kind;
-  if (file_pages) return summary(rt::CodePagesAtStart{Kind::FileRequested, "file (--file-code-pages)", 0, 0, ""});
+  if (file_pages) return summary(rt::CodePagesAtStart{Kind::FileRequested, 0, 0, ""});
   const rt::CodePagesResult r = rt::move_code_to_anonymous_pages();
   if (!r.ok) std::fprintf(stderr, "iiwa-bench: warning: code pages stay file-backed: %s\n", r.detail.c_str());
-  return summary(r.ok ? rt::CodePagesAtStart{Kind::Moved, "anonymous", r.bytes, r.mappings, ""}
-                      : rt::CodePagesAtStart{Kind::MoveFailed, "file (move failed)", r.bytes, r.mappings, r.detail.c_str()});
+  return summary(r.ok ? rt::CodePagesAtStart{Kind::Moved, r.bytes, r.mappings, ""}
+                      : rt::CodePagesAtStart{Kind::MoveFailed, r.bytes, r.mappings, r.detail.c_str()});
 }
 
 }  // namespace

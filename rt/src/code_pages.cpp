@@ -120,16 +120,26 @@ CodePagesResult move_code_to_anonymous_pages() noexcept {
 
 CodePagesAtStart code_pages_at_start() noexcept {
   using Kind = CodePagesAtStart::Kind;
-  if (&iiwa_code_pages_record == nullptr) return {Kind::BuiltOnce, "file (built once)", 0, 0, ""};
+  if (&iiwa_code_pages_record == nullptr) return {Kind::BuiltOnce, 0, 0, ""};
   const IiwaCodePagesRecord& r = iiwa_code_pages_record;
-  if (r.state == 0) return {Kind::FileRequested, "file (--file-code-pages)", 0, 0, ""};
-  if (r.state == 1) return {Kind::Moved, "anonymous", r.bytes, r.mappings, ""};
-  return {Kind::MoveFailed, "file (move failed)", r.bytes, r.mappings, r.detail};
+  if (r.state == 0) return {Kind::FileRequested, 0, 0, ""};
+  if (r.state == 1) return {Kind::Moved, r.bytes, r.mappings, ""};
+  return {Kind::MoveFailed, r.bytes, r.mappings, r.detail};
+}
+
+const char* CodePagesAtStart::state() const noexcept {
+  switch (kind) {
+    case Kind::Moved: return "anonymous";
+    case Kind::FileRequested: return "file (--file-code-pages)";
+    case Kind::MoveFailed: return "file (move failed)";
+    case Kind::BuiltOnce: break;
+  }
+  return "file (built once)";
 }
 
 std::string summary(const CodePagesAtStart& c) {
-  if (c.moved()) return std::string(c.state) + " (" + std::to_string(c.bytes) + " bytes)";
-  return std::string(c.state) + (c.detail[0] != '\0' ? std::string(": ") + c.detail : "");
+  if (c.moved()) return std::string(c.state()) + " (" + std::to_string(c.bytes) + " bytes)";
+  return std::string(c.state()) + (c.detail[0] != '\0' ? std::string(": ") + c.detail : "");
 }
 
 bool move_code_at_start(bool keep_file_pages) noexcept {

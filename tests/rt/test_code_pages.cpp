@@ -57,6 +57,6 @@ TEST(CodePages, AProgramBuiltOnceReportsNoStartUpMove) {
   const rt::CodePagesAtStart s = rt::code_pages_at_start();
   EXPECT_FALSE(s.by_start_up());
   EXPECT_FALSE(s.moved());
-  EXPECT_STREQ(s.state, "file (built once)");
+  EXPECT_STREQ(s.state(), "file (built once)");
   EXPECT_FALSE(rt::move_code_at_start(false));  // only the ISA dispatcher records a start-up move
 }

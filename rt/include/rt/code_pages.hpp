@@ -43,10 +43,11 @@ CodePagesResult move_code_to_anonymous_pages() noexcept;
 struct CodePagesAtStart {
   enum class Kind { Moved, FileRequested, MoveFailed, BuiltOnce };
   Kind kind;
-  const char* state;   // "anonymous" | "file (--file-code-pages)" | "file (move failed)" | "file (built once)"
   std::size_t bytes;   // moved
   int mappings;        // moved
   const char* detail;  // the failed step and errno text, else ""
+  // "anonymous" | "file (--file-code-pages)" | "file (move failed)" | "file (built once)"
+  const char* state() const noexcept;
   bool moved() const noexcept { return kind == Kind::Moved; }
   bool by_start_up() const noexcept { return kind != Kind::BuiltOnce; }  // false: no start-up move
 };

@@ -17,7 +17,7 @@ inline void to_json(nlohmann::json& j, const IsaInfo& i) {
 
 // {"state": "anonymous" | "file (...)", "bytes", "mappings", "detail"}: where the executable's pages run from.
 inline void to_json(nlohmann::json& j, const CodePagesAtStart& c) {
-  j = nlohmann::json{{"state", c.state}, {"bytes", c.bytes}, {"mappings", c.mappings}, {"detail", c.detail}};
+  j = nlohmann::json{{"state", c.state()}, {"bytes", c.bytes}, {"mappings", c.mappings}, {"detail", c.detail}};
 }
 
 inline void to_json(nlohmann::json& j, const RtStep& s) {
