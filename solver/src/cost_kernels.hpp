@@ -4,7 +4,37 @@
 
 #include "solver/costs.hpp"
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 namespace solver::generic::detail {
+
+// Sets the n doubles at p to zero with whole-register stores, unrolled: written as a loop (Eigen's
+// setZero), the compiler makes a memset of it and expands that as `rep stos`, whose start-up is tens of
+// cycles per call (most of a node's cost linearisation when it zeroes five matrices).
+template <int n>
+[[gnu::always_inline]] inline void zero_fill(double* p) noexcept {
+#if defined(__AVX512F__)
+  constexpr int w = 8;
+  const __m512d z = _mm512_setzero_pd();
+#pragma GCC unroll 64
+  for (int i = 0; i + w <= n; i += w) _mm512_storeu_pd(p + i, z);
+#elif defined(__AVX__)
+  constexpr int w = 4;
+  const __m256d z = _mm256_setzero_pd();
+#pragma GCC unroll 64
+  for (int i = 0; i + w <= n; i += w) _mm256_storeu_pd(p + i, z);
+#else
+  constexpr int w = 1;
+#endif
+#pragma GCC unroll 8
+  for (int i = n - n % w; i < n; ++i) p[i] = 0.0;
+}
+template <class Fixed>
+[[gnu::always_inline]] inline void set_zero(Fixed& m) noexcept {
+  zero_fill<Fixed::SizeAtCompileTime>(m.data());
+}
 
 // What a node's terms need from the robot.
 struct CostNeeds {
@@ -129,7 +159,8 @@ inline double acc_ee_velocity(const NodeCosts<Nq>& c, const Kinematics<Nq>& k, c
   const double s = scale * c.ee_velocity_weight;
   // The residual's Jacobian D = [dvel/dq | dvel/dv] in the padded layout (the padding columns zero): one
   // 16x3x16 product for the Gauss-Newton term instead of four 7x3x7 blocks.
-  Eigen::Matrix<double, kNp, 3> Dt = Eigen::Matrix<double, kNp, 3>::Zero();
+  Eigen::Matrix<double, kNp, 3> Dt;
+  set_zero(Dt);
   Dt.template topRows<kNq<Nq>>() = velocity_residual_dq<Nq>(c, k, v).transpose();
   Dt.template middleRows<kNv<Nq>>(kVOff) = k.dvel_dv.transpose();
   const Eigen::Matrix<double, 3, kNp> sD = s * Dt.transpose();

@@ -17,7 +17,6 @@ using detail::bounded;
 using detail::kAlphas;
 using detail::kHuge;
 using detail::kNumAlphas;
-using detail::padded;
 
 namespace {
 
@@ -432,12 +431,16 @@ void FddpSolver<Nq>::update_gaps() noexcept {
   if (!w.is_feasible) {
     const auto& xs = w.xs[w.cur];
     const auto& xn = w.xnext[w.cur];
-    pad<Nq>(w.problem.x0 - xs[0], w.fs[0]);
-    double gmax = w.fs[0].template lpNorm<Eigen::Infinity>();
+    // The norm from the gap in registers, not from the padded copy just stored (its pieces would have
+    // to reach memory before one wide load could read them back).
+    const VectorX<Nq> f0 = w.problem.x0 - xs[0];
+    pad<Nq>(f0, w.fs[0]);
+    double gmax = f0.template lpNorm<Eigen::Infinity>();
     for (int k = 0; k < N; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      pad<Nq>(xn[i] - xs[i + 1], w.fs[i + 1]);
-      gmax = std::max(gmax, w.fs[i + 1].template lpNorm<Eigen::Infinity>());
+      const VectorX<Nq> f = xn[i] - xs[i + 1];
+      pad<Nq>(f, w.fs[i + 1]);
+      gmax = std::max(gmax, f.template lpNorm<Eigen::Infinity>());
     }
     w.gap_norm = gmax;
   } else if (!w.was_feasible) {
@@ -531,7 +534,7 @@ void FddpSolver<Nq>::compute_action_value(int t, const MatrixP& P, const VectorP
   BtWB8.noalias() = L.Bt8.lazyProduct(WB8.template topRows<kNu<Nq>>());
   Q.Quu = L.Luu + BtWB8.template topRows<kNu<Nq>>();
   Q.Quu.diagonal().array() += w.preg;
-  detail::gemm16xu<Nq, kNp, false>(Z, detail::transposed16(L.At), Q.R.data());
+  detail::gemm16x16_padded<Nq, false>(Z, detail::transposed16(L.At), Q.R.data());  // At's padding rows are zero
 }
 
 // computeGains: k = Q_uu^-1 Q_u, K^T = Q_xu Q_uu^-1, or box-FDDP's gains once the trajectory is feasible.
@@ -587,7 +590,7 @@ bool FddpSolver<Nq>::update_value_function(int t, ActionValue& Q, const MatrixP&
   const MatrixPU<Nq>& Kt = pol.Kt[i];
   const VectorU<Nq>& Qu = w.Qu[i];
   const MatrixPU<Nq> Kh = -0.5 * Kt;
-  detail::gemm16xu<Nq, kNp, true>(Kh, detail::transposed16(Q.Qxu), Q.R.data());
+  detail::gemm16x16_padded<Nq, true>(Kh, detail::transposed16(Q.Qxu), Q.R.data());  // so are Q_xu's
   const double vsum = detail::assemble_value_function<Nq>(L.Lxx, P, Q.R, w.problem.dt, w.preg, V);
   v = Q.Qx;
   v.noalias() -= Kt.lazyProduct(Qu);
@@ -677,8 +680,13 @@ bool FddpSolver<Nq>::rollout(double alpha, bool linearise) noexcept {
   }
   VectorX<Nq>& xN = xt[static_cast<std::size_t>(N)];
   xN = *xnext;
-  if (!w.is_feasible && alpha != 1.0) close_gap(N, alpha, xN);
-  if (!w.is_feasible) w.dv_try += w.fVxx[static_cast<std::size_t>(N)].dot(padded<Nq>(xN - w.xs[w.cur][static_cast<std::size_t>(N)]));
+  const bool closes_gap = !w.is_feasible && alpha != 1.0;
+  if (closes_gap) close_gap(N, alpha, xN);
+  if (!w.is_feasible) {
+    VectorP dx;
+    detail::pad_difference<Nq>(closes_gap ? xN : *xnext, w.xs[w.cur][static_cast<std::size_t>(N)], dx);
+    w.dv_try += w.fVxx[static_cast<std::size_t>(N)].dot(dx);
+  }
   cost += terminal_calc(robot_, w.problem.nodes[static_cast<std::size_t>(N)], xN);
   if (!(cost < kHuge)) return false;
   w.cost_try = cost;
@@ -704,8 +712,10 @@ void FddpSolver<Nq>::trial_point(int t, double alpha, const VectorX<Nq>& xnext) 
   const PolicyBuffer<Nq>& pol = w.policy[w.active];
   VectorX<Nq>& x = w.xs[trial][i];
   x = xnext;
-  if (!w.is_feasible && alpha != 1.0) close_gap(t, alpha, x);
-  const VectorP dx = padded<Nq>(x - w.xs[w.cur][i]);
+  const bool closes_gap = !w.is_feasible && alpha != 1.0;
+  if (closes_gap) close_gap(t, alpha, x);
+  VectorP dx;  // x^ - x, from xnext where that is x^ (not from the copy just stored)
+  detail::pad_difference<Nq>(closes_gap ? x : xnext, w.xs[w.cur][i], dx);
   if (!w.is_feasible) w.dv_try += w.fVxx[i].dot(dx);
   VectorU<Nq>& u = w.us[trial][i];
   u = w.us[w.cur][i] - (w.direction_ready ? alpha : 0.0) * pol.k[i];  // k = 0 without a prepared direction

@@ -29,6 +29,21 @@ inline VectorP padded(const VectorX<Nq>& x) noexcept {
   return p;
 }
 
+// pad(a - b, out); with AVX-512 as two whole-register stores, so that a wide load of out right after is
+// forwarded from them (from the narrower pieces pad() stores it is not: the load waits for them).
+template <int Nq>
+inline void pad_difference(const VectorX<Nq>& a, const VectorX<Nq>& b, VectorP& out) noexcept {
+#if defined(__AVX512F__)
+  constexpr __mmask8 m = static_cast<__mmask8>((1u << Nq) - 1u);
+  const __m512d q = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, a.data()), _mm512_maskz_loadu_pd(m, b.data()));
+  const __m512d v = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, a.data() + Nq), _mm512_maskz_loadu_pd(m, b.data() + Nq));
+  _mm512_storeu_pd(out.data(), q);
+  _mm512_storeu_pd(out.data() + kVOff, v);
+#else
+  pad<Nq>(a - b, out);
+#endif
+}
+
 // Crocoddyl's raiseIfNaN on a state: NaN/Inf or an entry beyond 1e30 fails.
 template <int Nq>
 inline bool bounded(const VectorX<Nq>& x) noexcept {

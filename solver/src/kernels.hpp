@@ -115,37 +115,67 @@ inline Operand<kNp> transposed16(const MatrixPU<Nq>& M) noexcept { return {M.dat
 // AVX-512 (the -march=native benchmark build; its effect on the backward phase: bench/README.md): a
 // column of 16 is two 512-bit registers, A's seven columns (14 registers) stay loaded, four output columns
 // per pass.
-template <int Nq, int n, bool Accumulate, int SK>
-inline void gemm16xu(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
+template <int Nq>
+struct Columns16 {
+  __m512d a[kNu<Nq>][2];
+};
+template <int Nq>
+[[gnu::always_inline]] inline void load_columns(const MatrixPU<Nq>& A, Columns16<Nq>& c) noexcept {
   const double* a = A.data();
-  __m512d ak[kNu<Nq>][2];
 #pragma GCC unroll 7
-  for (int k = 0; k < kNu<Nq>; ++k) ak[k][0] = _mm512_loadu_pd(a + k * kNp), ak[k][1] = _mm512_loadu_pd(a + k * kNp + 8);
-  auto columns = [&](int j, auto count_tag) {
-    constexpr int m = decltype(count_tag)::value;
-    __m512d x[m][2];
+  for (int k = 0; k < kNu<Nq>; ++k) c.a[k][0] = _mm512_loadu_pd(a + k * kNp), c.a[k][1] = _mm512_loadu_pd(a + k * kNp + 8);
+}
+// Output columns j .. j + m - 1 of C [+]= A B.
+template <int Nq, int m, bool Accumulate, int SK>
+[[gnu::always_inline]] inline void gemm16_columns(const Columns16<Nq>& A, const Operand<SK>& B, double* C, int j) noexcept {
+  __m512d x[m][2];
+#pragma GCC unroll 4
+  for (int c = 0; c < m; ++c) {
+    if constexpr (Accumulate) {
+      x[c][0] = _mm512_loadu_pd(C + (j + c) * kNp), x[c][1] = _mm512_loadu_pd(C + (j + c) * kNp + 8);
+    } else {
+      x[c][0] = x[c][1] = _mm512_setzero_pd();
+    }
+  }
+#pragma GCC unroll 7
+  for (int k = 0; k < kNu<Nq>; ++k) {
 #pragma GCC unroll 4
     for (int c = 0; c < m; ++c) {
-      if constexpr (Accumulate) {
-        x[c][0] = _mm512_loadu_pd(C + (j + c) * kNp), x[c][1] = _mm512_loadu_pd(C + (j + c) * kNp + 8);
-      } else {
-        x[c][0] = x[c][1] = _mm512_setzero_pd();
-      }
+      const __m512d s = _mm512_set1_pd(B.p[k * SK + (j + c) * B.sj]);
+      x[c][0] = _mm512_fmadd_pd(A.a[k][0], s, x[c][0]), x[c][1] = _mm512_fmadd_pd(A.a[k][1], s, x[c][1]);
     }
-#pragma GCC unroll 7
-    for (int k = 0; k < kNu<Nq>; ++k) {
+  }
 #pragma GCC unroll 4
-      for (int c = 0; c < m; ++c) {
-        const __m512d s = _mm512_set1_pd(B.p[k * SK + (j + c) * B.sj]);
-        x[c][0] = _mm512_fmadd_pd(ak[k][0], s, x[c][0]), x[c][1] = _mm512_fmadd_pd(ak[k][1], s, x[c][1]);
-      }
+  for (int c = 0; c < m; ++c) _mm512_storeu_pd(C + (j + c) * kNp, x[c][0]), _mm512_storeu_pd(C + (j + c) * kNp + 8, x[c][1]);
+}
+// Columns [j0, j0 + n) in passes of four.
+template <int Nq, int n, bool Accumulate, int SK>
+[[gnu::always_inline]] inline void gemm16_range(const Columns16<Nq>& A, const Operand<SK>& B, double* C, int j0) noexcept {
+#pragma GCC unroll 4
+  for (int j = 0; j + 4 <= n; j += 4) gemm16_columns<Nq, 4, Accumulate>(A, B, C, j0 + j);
+  if constexpr (n % 4 != 0) gemm16_columns<Nq, n % 4, Accumulate>(A, B, C, j0 + n - n % 4);
+}
+template <int Nq, int n, bool Accumulate, int SK>
+inline void gemm16xu(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
+  Columns16<Nq> a;
+  load_columns(A, a);
+  gemm16_range<Nq, n, Accumulate>(a, B, C, 0);
+}
+// C (16 x 16) [+]= A B where B's padding columns (Nq .. 7, 8 + Nq .. 15) are zero: only the real columns
+// are computed; the padding columns of C are set to zero (left as they are when accumulating).
+template <int Nq, bool Accumulate, int SK>
+inline void gemm16x16_padded(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
+  Columns16<Nq> a;
+  load_columns(A, a);
+  gemm16_range<Nq, kNq<Nq>, Accumulate>(a, B, C, 0);
+  gemm16_range<Nq, kNv<Nq>, Accumulate>(a, B, C, kVOff);
+  if constexpr (!Accumulate) {
+#pragma GCC unroll 8
+    for (int j = kNq<Nq>; j < kVOff; ++j) {
+      _mm512_storeu_pd(C + j * kNp, _mm512_setzero_pd()), _mm512_storeu_pd(C + j * kNp + 8, _mm512_setzero_pd());
+      _mm512_storeu_pd(C + (j + kVOff) * kNp, _mm512_setzero_pd()), _mm512_storeu_pd(C + (j + kVOff) * kNp + 8, _mm512_setzero_pd());
     }
-#pragma GCC unroll 4
-    for (int c = 0; c < m; ++c) _mm512_storeu_pd(C + (j + c) * kNp, x[c][0]), _mm512_storeu_pd(C + (j + c) * kNp + 8, x[c][1]);
-  };
-#pragma GCC unroll 4
-  for (int j = 0; j + 4 <= n; j += 4) columns(j, std::integral_constant<int, 4>{});
-  if constexpr (n % 4 != 0) columns(n - n % 4, std::integral_constant<int, n % 4>{});
+  }
 }
 #elif defined(__AVX2__)
 // AVX2: two output columns per pass share the A loads (8 accumulators).
@@ -204,6 +234,54 @@ inline void gemm16xu(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noe
   } else {
     Cm.noalias() = A.lazyProduct(Bm);
   }
+}
+#endif
+#if !defined(__AVX512F__)
+// C (16 x 16) [+]= A B where B's padding columns are zero (the AVX-512 kernel skips them): the whole product.
+template <int Nq, bool Accumulate, int SK>
+inline void gemm16x16_padded(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
+  gemm16xu<Nq, kNp, Accumulate>(A, B, C);
+}
+#endif
+
+#if defined(__AVX512F__)
+// In-register transpose of the 8 x 8 block whose columns are c[0..7] (lane r of c[j] = element (r, j)):
+// afterwards lane j of c[i] = element (i, j), i.e. c[i] holds row i.
+[[gnu::always_inline]] inline void transpose8(__m512d (&c)[8]) noexcept {
+  __m512d t[8], s[8];
+#pragma GCC unroll 4
+  for (int k = 0; k < 4; ++k) {
+    t[2 * k] = _mm512_unpacklo_pd(c[2 * k], c[2 * k + 1]);      // rows 0 2 4 6 of columns 2k, 2k+1
+    t[2 * k + 1] = _mm512_unpackhi_pd(c[2 * k], c[2 * k + 1]);  // rows 1 3 5 7
+  }
+  const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+#pragma GCC unroll 2
+  for (int h = 0; h < 8; h += 4) {  // columns h .. h+3: rows {0, 4}, {2, 6}, {1, 5}, {3, 7}
+    s[h] = _mm512_permutex2var_pd(t[h], lo, t[h + 2]);
+    s[h + 1] = _mm512_permutex2var_pd(t[h], hi, t[h + 2]);
+    s[h + 2] = _mm512_permutex2var_pd(t[h + 1], lo, t[h + 3]);
+    s[h + 3] = _mm512_permutex2var_pd(t[h + 1], hi, t[h + 3]);
+  }
+  const __m512i first = _mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0), second = _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4);
+  constexpr int row[4] = {0, 2, 1, 3};
+#pragma GCC unroll 4
+  for (int k = 0; k < 4; ++k) {
+    c[row[k]] = _mm512_permutex2var_pd(s[k], first, s[k + 4]);
+    c[row[k] + 4] = _mm512_permutex2var_pd(s[k], second, s[k + 4]);
+  }
+}
+// The n x n column-major matrix m (n <= 8) transposed into the columns of the padded layout: column i of
+// the result, at out + i * ld, is row i of m with zeros in lanes n .. 7 (n columns of eight are written).
+template <int n>
+[[gnu::always_inline]] inline void transpose_padded(const double* m, double* out, int ld) noexcept {
+  static_assert(n >= 1 && n <= 8);
+  __m512d c[8];
+  constexpr __mmask8 mask = static_cast<__mmask8>((1u << n) - 1u);
+#pragma GCC unroll 8
+  for (int j = 0; j < 8; ++j) c[j] = j < n ? _mm512_maskz_loadu_pd(mask, m + j * n) : _mm512_setzero_pd();
+  transpose8(c);
+#pragma GCC unroll 8
+  for (int i = 0; i < n; ++i) _mm512_storeu_pd(out + i * ld, c[i]);
 }
 #endif
 

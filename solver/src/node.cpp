@@ -2,6 +2,7 @@
 #include "solver/node.hpp"
 
 #include "cost_kernels.hpp"
+#include "kernels.hpp"
 
 namespace solver::generic {
 
@@ -83,11 +84,18 @@ void running_linearise_dynamics(const RobotModel<Nq>& robot, double dt, const Ve
   robot.node_derivatives(q, v, u, nd, lin.kin);
   euler_step<Nq>(x, nd.a, dt, xnext);
   lin.B = nd.Minv;
+#if defined(__AVX512F__)
+  // the same copies as below, a row of eight per register (the padding rows are the zero lanes)
+  detail::transpose_padded<kNq<Nq>>(nd.da_dq.data(), lin.At.data(), kNp);
+  detail::transpose_padded<kNv<Nq>>(nd.da_dv.data(), lin.At.data() + kVOff, kNp);
+  detail::transpose_padded<kNu<Nq>>(nd.Minv.data(), lin.Bt8.data(), 8);
+#else
   lin.At.template topRows<kNq<Nq>>() = nd.da_dq.transpose();
   lin.At.template middleRows<kNv<Nq>>(kVOff) = nd.da_dv.transpose();
   zero_padding_rows<Nq>(lin.At);
   lin.Bt8.template topRows<kNu<Nq>>() = lin.B.transpose();
   zero_padding_rows<kNu<Nq>>(lin.Bt8);
+#endif
   lin.kin_at = x;
 }
 
@@ -96,11 +104,11 @@ double running_linearise_costs(const RobotModel<Nq>& robot, const NodeCosts<Nq>&
                                const VectorU<Nq>& u, RunningLinearisation<Nq>& lin) noexcept {
   const VectorQ<Nq> q = x.template head<kNq<Nq>>();
   const VectorQ<Nq> v = x.template tail<kNv<Nq>>();
-  lin.Lx.setZero();
-  lin.Lxx.setZero();
-  lin.Lu.setZero();
-  lin.Lxu.setZero();
-  lin.Luu.setZero();
+  detail::set_zero(lin.Lx);
+  detail::set_zero(lin.Lxx);
+  detail::set_zero(lin.Lu);
+  detail::set_zero(lin.Lxu);
+  detail::set_zero(lin.Luu);
   const CostNeeds n = detail::cost_needs<Nq>(costs, true);
   const Kinematics<Nq>* k = kinematics_at<Nq>(&lin, x);
   Kinematics<Nq> own;
@@ -137,8 +145,8 @@ double terminal_linearise(const RobotModel<Nq>& robot, const NodeCosts<Nq>& cost
                           TerminalLinearisation& lin) noexcept {
   const VectorQ<Nq> q = x.template head<kNq<Nq>>();
   const VectorQ<Nq> v = x.template tail<kNv<Nq>>();
-  lin.Lx.setZero();
-  lin.Lxx.setZero();
+  detail::set_zero(lin.Lx);
+  detail::set_zero(lin.Lxx);
   const CostNeeds n = detail::cost_needs<Nq>(costs, false);
   Kinematics<Nq> k;
   detail::kinematics_derivatives<Nq>(robot, n, q, v, k);
