@@ -69,7 +69,7 @@ endif()
 # --- the simulated robot --------------------------------------------------------------------
 if(TARGET iiwa_sim)
   add_executable(test_robot_sim sim/test_robot_sim.cpp sim/test_safety_monitor.cpp sim/test_plant.cpp sim/test_registry.cpp)
-  target_link_libraries(test_robot_sim PRIVATE iiwa_sim iiwa_solver iiwa14::dynamics panda::dynamics test_support GTest::gtest_main)
+  target_link_libraries(test_robot_sim PRIVATE iiwa_sim iiwa_solver iiwa14::dynamics panda::dynamics ur5::dynamics test_support GTest::gtest_main)
   gtest_discover_tests(test_robot_sim)
 endif()
 
@@ -91,7 +91,8 @@ if(TARGET iiwa_control)
   add_executable(test_mpc control/test_mpc.cpp control/test_mpc_observer.cpp control/test_mpc_rti.cpp control/test_task_config.cpp control/test_task_costs.cpp)
   target_link_libraries(test_mpc PRIVATE iiwa_control_config iiwa_sim test_support GTest::gtest_main)
   target_compile_definitions(test_mpc PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml"
-    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml")
+    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml"
+    UR5_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/ur5_pick_place.yaml")
   gtest_discover_tests(test_mpc)
 
   add_executable(test_mpc_threads control/test_mpc_threads.cpp)
@@ -112,7 +113,8 @@ if(TARGET iiwa_closed_loop)
   add_executable(test_closed_loop control/test_closed_loop.cpp)
   target_link_libraries(test_closed_loop PRIVATE iiwa_closed_loop GTest::gtest_main)
   target_compile_definitions(test_closed_loop PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml"
-    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml")
+    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml"
+    UR5_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/ur5_pick_place.yaml")
   gtest_discover_tests(test_closed_loop)
 endif()
 if(TARGET iiwa-sim)
@@ -122,7 +124,8 @@ if(TARGET iiwa-sim)
   target_compile_definitions(test_iiwa_sim_cli PRIVATE IIWA_SIM_EXE="$<TARGET_FILE:iiwa-sim>"
     IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml"
     IIWA_REACH_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/reach.yaml"
-    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml")
+    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml"
+    UR5_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/ur5_pick_place.yaml")
   gtest_discover_tests(test_iiwa_sim_cli)
 endif()
 

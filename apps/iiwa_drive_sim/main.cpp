@@ -146,7 +146,7 @@ struct Bench {
 
 ExitCode make_drives(const Options& o, Bench& b);
 
-// The robot whose drives are simulated: one with a plant (the solver's joint count); nullptr after a
+// The robot whose drives are simulated: one with a plant (sim::DrivePlant's joint count); nullptr after a
 // message naming why otherwise.
 const robots::Robot* drive_robot(const Options& o) {
   const robots::Robot* r = robots::find(o.robot);  // --robot is checked against the registry's names
@@ -154,9 +154,9 @@ const robots::Robot* drive_robot(const Options& o) {
   if (r->has_model() && r->dof == sim::DrivePlant::kJoints && r->dof <= kMaxDrives) return r;
   std::cerr << "iiwa-drive-sim: --robot " << r->name << ": its bus carries " << r->dof << " drives (nodes 1-" << r->dof
             << "; --print-budget prints its bus load), but there is no " << r->dof
-            << "-joint plant yet: the simulated arm behind the drives (sim::DrivePlant) runs through the solver's "
-               "RobotModel, built for "
-            << sim::DrivePlant::kJoints << " joints (solver/types.hpp kNq)\n";
+            << "-joint plant yet: the simulated arm behind the drives (sim::DrivePlant) is built for "
+            << sim::DrivePlant::kJoints << " joints (its closed loop runs without the bus: iiwa-sim --robot " << r->name
+            << ")\n";
   return nullptr;
 }
 

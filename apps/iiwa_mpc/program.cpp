@@ -86,11 +86,11 @@ struct Setup {
   shell::NodeWorkerStart threads;
 };
 
-// The robot (one with a model: another joint count than the solver's is refused naming it), the task for
-// it with the command line's overrides and the control period.
+// The robot (a 7-joint one with a model: the controller program is built for 7 joints, another joint count
+// is refused naming it), the task for it with the command line's overrides and the control period.
 bool load(const Options& o, const char* program, Setup& s) {
   try {
-    s.robot = &robots::get(o.task.robot);
+    s.robot = &robots::get(o.task.robot, 7);
   } catch (const std::exception& e) {
     std::cerr << program << ": --robot: " << e.what() << "\n";
     return false;

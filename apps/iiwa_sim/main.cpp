@@ -3,8 +3,9 @@
 //
 //   iiwa-sim --controller cl|ol|tsid [--config FILE] [--duration S] [--horizon N] [--iterations K]
 //            [--iteration-cutoff-us US] [--seed S] [--set key=value ...] [--json FILE] [--csv FILE]
-//            [--safety-stop] [--plant ideal|iiwa] [--robot iiwa14|panda]
-// --robot runs another arm of robots/registry.hpp (the task file must be for it: its `robot` key).
+//            [--safety-stop] [--plant ideal|iiwa] [--robot iiwa14|panda|ur5]
+// --robot runs another arm of robots/registry.hpp (the task file must be for it: its `robot` key); the
+// closed loop is the one of the robot's joint count (closed_loop/closed_loop.hpp), chosen at start-up.
 // --plant picks the simulated arm (sim/plant.hpp; --set plant.KEY=VALUE changes one effect); the summary's
 // `plant` section names the preset, the seed and every effect's value.
 // The simulated robot observes its limits as KUKA's controller would enforce them: the summary's
@@ -18,6 +19,7 @@
 #include <iostream>
 #include <loop/sim_transport.hpp>
 #include <nlohmann/json.hpp>
+#include <robots/registry.hpp>
 #include <rt/setup_json.hpp>
 #include <shell/options.hpp>
 #include <shell/program_task.hpp>
@@ -26,8 +28,9 @@
 
 namespace {
 
-nlohmann::json to_json(const closed_loop::RunResult& r, const shell::ProgramTask& pt) {
-  const control::TaskConfig& task = pt.task;
+template <int N>
+nlohmann::json to_json(const closed_loop::generic::RunResult<N>& r, const shell::generic::ProgramTask<N>& pt) {
+  const control::generic::TaskConfig<N>& task = pt.task;
   nlohmann::json j;
   j["controller"] = r.controller;
   j["config"] = task.source;
@@ -39,7 +42,7 @@ nlohmann::json to_json(const closed_loop::RunResult& r, const shell::ProgramTask
   j["task"] = task.task->kind();
   j["cycle_period_s"] = task.task->period();
   j["robot"] = task.robot->name;
-  j["velocity_limits"] = task.robot->limits.v_max;
+  j["velocity_limits"] = task.robot->template arm<N>().limits.v_max;
   j["iterations"] = r.iterations;
   j["running_cost"] = r.running_cost;
   j["arrivals"] = nlohmann::json::array();
@@ -80,20 +83,21 @@ struct Options {
   bool safety_stop = false;
 };
 
-// Runs the loop and writes its outputs.
+// Runs the loop of an N-joint robot and writes its outputs.
+template <int N>
 shell::ExitCode run(const Options& o) {
-  shell::ProgramTask task;
+  shell::generic::ProgramTask<N> task;
   if (!shell::load_task(o.task.config, o.task.overrides(), "iiwa-sim", task, o.task.robot))
     return shell::ExitCode::BadUsage;
   if (o.seed >= 0) task.sim.config.seed = static_cast<std::uint64_t>(o.seed);
-  closed_loop::RunOptions opt;
+  closed_loop::generic::RunOptions<N> opt;
   opt.controller = o.task.controller;
   opt.duration_s = o.duration > 0 ? o.duration : task.task.duration_s;
   opt.keep_log = !o.csv_path.empty();
   opt.safety_stop = o.safety_stop;
-  closed_loop::RunResult r;
+  closed_loop::generic::RunResult<N> r;
   try {
-    r = closed_loop::run(task, opt);
+    r = closed_loop::generic::run(task, opt);
   } catch (const std::exception& e) {
     std::cerr << "iiwa-sim: " << e.what() << "\n";
     return shell::ExitCode::BadUsage;
@@ -101,13 +105,25 @@ shell::ExitCode run(const Options& o) {
   const nlohmann::json j = to_json(r, task);
   if (shell::write_report("iiwa-sim", o.json_path, j) != shell::ExitCode::Ok) return shell::ExitCode::IoError;
   std::string error;
-  if (!o.csv_path.empty() && !shell::write_text_file(o.csv_path, closed_loop::log_csv(r), error)) {
+  if (!o.csv_path.empty() && !shell::write_text_file(o.csv_path, closed_loop::generic::log_csv(r), error)) {
     std::cerr << "iiwa-sim: " << error << "\n";
     return shell::ExitCode::IoError;
   }
   if (!o.quiet) std::cout << j.dump(2) << "\n";
   if (r.outcome == closed_loop::Outcome::Error || r.outcome == closed_loop::Outcome::Failed) std::cerr << "iiwa-sim: " << r.error << "\n";
   return r.outcome == closed_loop::Outcome::Ok ? shell::ExitCode::Ok : shell::ExitCode::Failed;
+}
+
+// The robot's joint count picks the loop, once (an unknown robot or one without a model: its error).
+shell::ExitCode run_robot(const Options& o) {
+  int dof = 0;
+  try {
+    dof = robots::get(o.task.robot).dof;
+  } catch (const std::exception& e) {
+    std::cerr << "iiwa-sim: " << e.what() << "\n";
+    return shell::ExitCode::BadUsage;
+  }
+  return dof == 6 ? run<6>(o) : run<7>(o);
 }
 
 }  // namespace
@@ -130,5 +146,5 @@ int main(int argc, char** argv) {
                "velocity limit, a torque beyond its limit: the arm brakes and ignores every later command); default: "
                "the would-be stops are only counted (summary section safety)");
   if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
-  return shell::code(run(o));
+  return shell::code(run_robot(o));
 }

@@ -26,12 +26,23 @@ ControllerKind controller_kind(const std::string& name) {
   return k;
 }
 
-std::unique_ptr<Controller> make_controller(const TaskConfig& task, ControllerKind kind,
-                                            const solver::RobotModel& robot) {
-  if (kind == ControllerKind::Tsid) return std::make_unique<TsidController>(task.tsid, task.task, robot);
-  MpcParams p = task.mpc;
-  p.mode = kind == ControllerKind::ClosedLoopMpc ? MpcParams::Mode::ClosedLoop : MpcParams::Mode::OpenLoop;
-  return std::make_unique<MpcController>(p, robot, task.task);
+namespace generic {
+
+template <int N>
+std::unique_ptr<Controller<N>> make_controller(const TaskConfig<N>& task, ControllerKind kind,
+                                               const solver::generic::RobotModel<N>& robot) {
+  if (kind == ControllerKind::Tsid) return std::make_unique<TsidController<N>>(task.tsid, task.task, robot);
+  MpcParams<N> p = task.mpc;
+  p.mode = kind == ControllerKind::ClosedLoopMpc ? MpcParams<N>::Mode::ClosedLoop : MpcParams<N>::Mode::OpenLoop;
+  return std::make_unique<MpcController<N>>(p, robot, task.task);
 }
+
+#define CONTROL_FACTORY(n)                                                                                   \
+  template std::unique_ptr<Controller<n>> make_controller<n>(const TaskConfig<n>&, ControllerKind,          \
+                                                             const solver::generic::RobotModel<n>&);
+SOLVER_JOINT_COUNTS(CONTROL_FACTORY)
+#undef CONTROL_FACTORY
+
+}  // namespace generic
 
 }  // namespace control

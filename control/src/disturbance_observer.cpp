@@ -7,13 +7,18 @@
 
 namespace control {
 
-const char* validate(const DisturbanceObserverParams& p) noexcept {
+namespace generic {
+
+template <int N>
+const char* validate(const DisturbanceObserverParams<N>& p) noexcept {
   if (!std::isfinite(p.bandwidth) || p.bandwidth <= 0.0) return "bandwidth";
-  if (p.delay_ticks < 0 || p.delay_ticks > DisturbanceObserverParams::kMaxDelayTicks) return "delay_ticks";
+  if (p.delay_ticks < 0 || p.delay_ticks > kObserverMaxDelayTicks) return "delay_ticks";
   if (!p.max_torque.allFinite() || (p.max_torque.array() <= 0.0).any()) return "max_torque";
   if (!std::isfinite(p.control_dt) || p.control_dt <= 0.0) return "control_dt";
   return nullptr;
 }
+
+}  // namespace generic
 
 const char* to_string(ObserverStatus s) noexcept {
   static constexpr const char* kNames[] = {"ok", "waiting", "saturated", "non_finite"};  // enumerator order
@@ -21,7 +26,10 @@ const char* to_string(ObserverStatus s) noexcept {
   return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
-DisturbanceObserver::DisturbanceObserver(const DisturbanceObserverParams& p, const solver::RobotModel& robot)
+namespace generic {
+
+template <int N>
+DisturbanceObserver<N>::DisturbanceObserver(const DisturbanceObserverParams& p, const solver::generic::RobotModel<N>& robot)
     : p_(p), robot_(robot) {
   if (const char* bad = validate(p))
     throw std::invalid_argument(std::string("disturbance observer parameter '") + bad + "' is invalid");
@@ -29,7 +37,8 @@ DisturbanceObserver::DisturbanceObserver(const DisturbanceObserverParams& p, con
   reset();
 }
 
-void DisturbanceObserver::reset() noexcept {
+template <int N>
+void DisturbanceObserver<N>::reset() noexcept {
   d_.setZero();
   for (VectorQ& c : commands_) c.setZero();
   head_ = 0;
@@ -38,19 +47,22 @@ void DisturbanceObserver::reset() noexcept {
   known_ = 0;
 }
 
-void DisturbanceObserver::interrupt() noexcept {
+template <int N>
+void DisturbanceObserver<N>::interrupt() noexcept {
   have_prev_ = false;
   known_ = 0;
   ++stats_.restarts;
 }
 
-void DisturbanceObserver::record_command(const VectorQ& tau) noexcept {
+template <int N>
+void DisturbanceObserver<N>::record_command(const VectorQ& tau) noexcept {
   commands_[static_cast<std::size_t>(head_)] = tau;
   head_ = (head_ + 1) % kRing;
   if (known_ < kRing) ++known_;
 }
 
-ObserverStatus DisturbanceObserver::update(double t, const VectorQ& q, const VectorQ& v) noexcept {
+template <int N>
+ObserverStatus DisturbanceObserver<N>::update(double t, const VectorQ& q, const VectorQ& v) noexcept {
   const double dt = t - t_prev_;
   // The interval [t_prev, t] was under the command delay_ticks + 1 ticks old, if it is still known.
   const bool usable = have_prev_ && dt > 0.5 * p_.control_dt && dt < 1.5 * p_.control_dt &&
@@ -76,7 +88,8 @@ ObserverStatus DisturbanceObserver::update(double t, const VectorQ& q, const Vec
 }
 
 // d <- d + gamma (r - d), clamped to the bounds; a non-finite residual resets d to zero.
-ObserverStatus DisturbanceObserver::filter(const VectorQ& residual) noexcept {
+template <int N>
+ObserverStatus DisturbanceObserver<N>::filter(const VectorQ& residual) noexcept {
   if (!residual.allFinite()) {
     d_.setZero();
     ++stats_.non_finite;
@@ -96,5 +109,13 @@ ObserverStatus DisturbanceObserver::filter(const VectorQ& residual) noexcept {
   ++stats_.saturated;
   return ObserverStatus::Saturated;
 }
+
+#define CONTROL_OBSERVER(n)                                                   \
+  template const char* validate<n>(const DisturbanceObserverParams<n>&) noexcept; \
+  template class DisturbanceObserver<n>;
+SOLVER_JOINT_COUNTS(CONTROL_OBSERVER)
+#undef CONTROL_OBSERVER
+
+}  // namespace generic
 
 }  // namespace control

@@ -21,16 +21,18 @@ bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 
 }  // namespace
 
-solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept {
-  using namespace solver;
-  NodeCosts run;
+namespace generic {
+
+template <int N>
+solver::generic::NodeCosts<N> mpc_running_costs(const MpcParams<N>& p) noexcept {
+  solver::generic::NodeCosts<N> run;
   run.state_weight = p.state_weight;
-  run.state_ref.head<kNq>() = p.q_ref;
-  run.state_ref.tail<kNv>().setZero();
-  run.state_activation.head<kNq>().setConstant(p.q_weight);
-  run.state_activation.tail<kNv>().setConstant(p.v_weight);
+  run.state_ref.template head<N>() = p.q_ref;
+  run.state_ref.template tail<N>().setZero();
+  run.state_activation.template head<N>().setConstant(p.q_weight);
+  run.state_activation.template tail<N>().setConstant(p.v_weight);
   run.control_weight = p.control_weight;
-  run.control_ref = ControlReference::GravityQ;
+  run.control_ref = solver::ControlReference::GravityQ;
   run.limits_weight = p.limits_weight;
   run.limits_lower = p.state_lower;
   run.limits_upper = p.state_upper;
@@ -40,21 +42,22 @@ solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept {
 
 namespace {
 // The OCP at x0 (the task's weights are written per tick by set_task_costs).
-std::unique_ptr<solver::OcpProblem> make_problem(const MpcParams& p, const solver::VectorX& x0) {
-  using namespace solver;
-  auto ocp = std::make_unique<OcpProblem>();
+template <int N>
+std::unique_ptr<solver::generic::OcpProblem<N>> make_problem(const MpcParams<N>& p, const solver::generic::VectorX<N>& x0) {
+  auto ocp = std::make_unique<solver::generic::OcpProblem<N>>();
   ocp->N = p.horizon;
   ocp->dt = p.node_dt;
   ocp->x0 = x0;
-  const NodeCosts run = mpc_running_costs(p);
-  NodeCosts term = run;
+  const solver::generic::NodeCosts<N> run = mpc_running_costs(p);
+  solver::generic::NodeCosts<N> term = run;
   term.control_weight = 0.0;
   ocp->set_costs(run, term);
   return ocp;
 }
 }  // namespace
 
-const char* validate(const MpcParams& p) noexcept {
+template <int N>
+const char* validate(const MpcParams<N>& p) noexcept {
   if (p.horizon < 1 || p.horizon > solver::kMaxHorizon) return "horizon";
   if (!finite_positive(p.node_dt)) return "node_dt";
   if (!finite_positive(p.control_dt) || p.control_dt > p.node_dt) return "control_dt";
@@ -72,33 +75,38 @@ const char* validate(const MpcParams& p) noexcept {
   if (!p.kp.allFinite() || (p.kp.array() < 0.0).any()) return "kp";
   if (!p.kd.allFinite() || (p.kd.array() < 0.0).any()) return "kd";
   if (p.observer.enabled) {
-    DisturbanceObserverParams o = p.observer;
+    DisturbanceObserverParams<N> o = p.observer;
     o.control_dt = p.control_dt;
     if (validate(o)) return "disturbance_observer";
   }
   return nullptr;
 }
 
-MpcController::MpcController(const MpcParams& p, const solver::RobotModel& robot, std::shared_ptr<const task::Task> task)
+template <int N>
+MpcController<N>::MpcController(const MpcParams& p, const solver::generic::RobotModel<N>& robot,
+                                std::shared_ptr<const task::Task> task)
     : p_(p), robot_(robot), task_(std::move(task)) {
   if (const char* bad = validate(p)) throw std::invalid_argument(std::string("MPC parameter '") + bad + "' is invalid");
   if (!task_) throw std::invalid_argument("the MPC needs a task");
-  solver_ = std::make_unique<solver::FddpSolver>(robot);
+  solver_ = std::make_unique<FddpSolver>(robot);
   if (p_.observer.enabled) {
     p_.observer.control_dt = p_.control_dt;
     observer_ = std::make_unique<DisturbanceObserver>(p_.observer, robot);
   }
 }
 
-MpcController::~MpcController() = default;
+template <int N>
+MpcController<N>::~MpcController() = default;
 
-const char* MpcController::name() const noexcept {
+template <int N>
+const char* MpcController<N>::name() const noexcept {
   return p_.mode == MpcParams::Mode::ClosedLoop ? "cl" : "ol";
 }
 
-bool MpcController::init(const JointState& x0) {
+template <int N>
+bool MpcController<N>::init(const JointState& x0) {
   if (!x0.q.allFinite() || !x0.v.allFinite()) return false;
-  solver::VectorX x;
+  VectorX x;
   x << x0.q, x0.v;
   const auto ocp = make_problem(p_, x);
   solver::SolverOptions o;
@@ -132,7 +140,8 @@ bool MpcController::init(const JointState& x0) {
   return true;
 }
 
-void MpcController::report(nlohmann::json& j) const {
+template <int N>
+void MpcController<N>::report(nlohmann::json& j) const {
   j["last_solver_status"] = solver::to_string(info_.solver_status);
   j["mpc_stats"] = {{"ticks", stats_.ticks}, {"fallback_ticks", stats_.fallback_ticks}, {"budget_cuts", stats_.budget_cuts},
                     {"prepare_failures", stats_.prepare_failures}, {"restarts", stats_.restarts},
@@ -146,7 +155,8 @@ void MpcController::report(nlohmann::json& j) const {
                                {"estimate", std::vector<double>(d.data(), d.data() + d.size())}};
 }
 
-TickStatus MpcController::fallback(solver::Status why, Command& cmd) noexcept {
+template <int N>
+TickStatus MpcController<N>::fallback(solver::Status why, Command& cmd) noexcept {
   info_.solver_status = why;
   cmd.tau.setZero();
   cmd.gravity.setZero();
@@ -158,7 +168,8 @@ TickStatus MpcController::fallback(solver::Status why, Command& cmd) noexcept {
 }
 
 // The feedback phase: the prepared policy at the measured (closed loop) or predicted (open loop) state.
-TickStatus MpcController::feedback(double t, const JointState& measured, Command& cmd) noexcept {
+template <int N>
+TickStatus MpcController<N>::feedback(double t, const JointState& measured, Command& cmd) noexcept {
   using namespace solver;
   tick_start_ = Clock::now();
   fed_back_ = true;
@@ -173,20 +184,20 @@ TickStatus MpcController::feedback(double t, const JointState& measured, Command
   if (need_reset_ || !policy_ok_) return fallback(info_.solver_status, cmd);
   const FddpSolver& s = *solver_;
   x_start_ = p_.mode == MpcParams::Mode::ClosedLoop ? x_meas_ : x_pred_;
-  VectorU u0;
+  VectorQ u0;
   s.first_control(x_start_, u0);
   info_.u0 = u0;
 
   // q(t + dt) = q_s + dt v_1 (the integrator: q_1 = q_0 + delta v_1), v_1 ~ v_s + (v_1 - v_0) of the plan.
   const auto xs = s.xs();
   const VectorQ qg = p_.gravity_at == MpcParams::GravityAt::Predicted
-                         ? VectorQ(x_start_.head<kNq>() + p_.control_dt * (x_start_.tail<kNv>() + xs[1].tail<kNv>() -
-                                                                           xs[0].tail<kNv>()))
+                         ? VectorQ(x_start_.template head<N>() + p_.control_dt * (x_start_.template tail<N>() + xs[1].template tail<N>() -
+                                                                           xs[0].template tail<N>()))
                          : measured.q;
   robot_.gravity(qg, cmd.gravity);
   VectorQ tau = u0;
   if (p_.mode == MpcParams::Mode::OpenLoop) {
-    tau += p_.kp.cwiseProduct(x_pred_.head<kNq>() - measured.q) + p_.kd.cwiseProduct(x_pred_.tail<kNv>() - measured.v);
+    tau += p_.kp.cwiseProduct(x_pred_.template head<N>() - measured.q) + p_.kd.cwiseProduct(x_pred_.template tail<N>() - measured.v);
   }
   if (observer_) {
     info_.disturbance = observer_->estimate();
@@ -205,9 +216,10 @@ TickStatus MpcController::feedback(double t, const JointState& measured, Command
 
 // The preparation phase (mpc.hpp): the step from x_s, the warm start and weights for t + dt, further
 // iterations, the next policy; within the budget from the measurement on.
-void MpcController::prepare() noexcept {
+template <int N>
+void MpcController<N>::prepare() noexcept {
   const Clock::time_point t0 = Clock::now();
-  solver::FddpSolver& s = *solver_;
+  FddpSolver& s = *solver_;
   if (observer_) observe();
   if (!fed_back_) {  // the caller's guard kept the measurement from feedback(): no step this cycle
     tick_start_ = t0;
@@ -250,9 +262,10 @@ void MpcController::prepare() noexcept {
 
 // The observer's update from this tick's measurement, then this tick's command; a tick without a known
 // command (a fallback, the guard kept the measurement) restarts its differencing.
-void MpcController::observe() noexcept {
+template <int N>
+void MpcController<N>::observe() noexcept {
   if (fed_back_ && commanded_) {
-    info_.observer_status = observer_->update(t_, x_meas_.head<solver::kNq>(), x_meas_.tail<solver::kNv>());
+    info_.observer_status = observer_->update(t_, x_meas_.template head<N>(), x_meas_.template tail<N>());
     observer_->record_command(info_.tau);
   } else {
     observer_->interrupt();
@@ -261,7 +274,8 @@ void MpcController::observe() noexcept {
 }
 
 // Accounts the solver phase that just ran (its SolveInfo); false when it failed.
-bool MpcController::account(solver::Status st) noexcept {
+template <int N>
+bool MpcController<N>::account(solver::Status st) noexcept {
   const solver::SolveInfo& i = solver_->info();
   info_.forward_passes += i.forward_passes;
   info_.backward_passes += i.backward_passes;
@@ -277,7 +291,8 @@ bool MpcController::account(solver::Status st) noexcept {
 }
 
 // false when a solver call failed (a budget cut, Timeout, is not a failure).
-bool MpcController::accept(solver::Status st) noexcept {
+template <int N>
+bool MpcController<N>::accept(solver::Status st) noexcept {
   using solver::Status;
   const bool failed = st == Status::NonFinite || st == Status::InvalidInput || st == Status::NotInitialised ||
                       st == Status::RegularisationLimit || st == Status::LineSearchFailed;
@@ -286,8 +301,9 @@ bool MpcController::accept(solver::Status st) noexcept {
 }
 
 // 1. x0 <- x_s and the prepared step from it.
-bool MpcController::step() noexcept {
-  solver::FddpSolver& s = *solver_;
+template <int N>
+bool MpcController<N>::step() noexcept {
+  FddpSolver& s = *solver_;
   if (!accept(s.set_x0(x_start_))) return false;
   if (!account(s.apply_direction())) return false;
   ++info_.iterations;
@@ -296,8 +312,9 @@ bool MpcController::step() noexcept {
 }
 
 // 2-4. The warm start for t_next: shift by dt / delta, x0 <- x1*, the weights, further iterations.
-bool MpcController::warm_start_next(double t_next) noexcept {
-  solver::FddpSolver& s = *solver_;
+template <int N>
+bool MpcController<N>::warm_start_next(double t_next) noexcept {
+  FddpSolver& s = *solver_;
   const double phi = p_.control_dt / p_.node_dt;
   if (!accept(s.shift_warm_start(phi, p_.warm_start == MpcParams::WarmStart::Interpolate))) return false;
   x_pred_ = s.xs()[0];
@@ -311,9 +328,10 @@ bool MpcController::warm_start_next(double t_next) noexcept {
 }
 
 // After a failure: the quasi-static guess at the measured state, the weights for t_next.
-bool MpcController::restart(double t_next) noexcept {
-  solver::FddpSolver& s = *solver_;
-  const solver::VectorX& x = x_meas_;
+template <int N>
+bool MpcController<N>::restart(double t_next) noexcept {
+  FddpSolver& s = *solver_;
+  const VectorX& x = x_meas_;
   ++stats_.restarts;
   need_reset_ = false;
   x_pred_ = x;
@@ -323,8 +341,9 @@ bool MpcController::restart(double t_next) noexcept {
 }
 
 // 5. Derivatives and backward pass: the next feedback's k_0, K_0 (a budget cut keeps the last gains).
-void MpcController::prepare_policy() noexcept {
-  solver::FddpSolver& s = *solver_;
+template <int N>
+void MpcController<N>::prepare_policy() noexcept {
+  FddpSolver& s = *solver_;
   const solver::Status st = s.prepare_direction();
   if (!account(st)) {
     ++stats_.prepare_failures;
@@ -334,5 +353,14 @@ void MpcController::prepare_policy() noexcept {
   }
   if (st == solver::Status::Ok) policy_ok_ = true;
 }
+
+#define CONTROL_MPC(n)                                                                         \
+  template solver::generic::NodeCosts<n> mpc_running_costs<n>(const MpcParams<n>&) noexcept; \
+  template const char* validate<n>(const MpcParams<n>&) noexcept;                            \
+  template class MpcController<n>;
+SOLVER_JOINT_COUNTS(CONTROL_MPC)
+#undef CONTROL_MPC
+
+}  // namespace generic
 
 }  // namespace control

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <task/task_reader.hpp>
 
 namespace control {
@@ -13,7 +14,6 @@ using task::Section;
 namespace {
 
 constexpr double kInf = 1e300;
-constexpr int kNq = solver::kNq;
 
 }  // namespace
 
@@ -58,10 +58,11 @@ void read_robot(Section& top, const robots::Robot& robot) {
 }
 
 // --- initial state (within the URDF limits)
-void read_initial_state(Section& top, const solver::JointLimits& lim, JointState& x) {
+template <int kNq>
+void read_initial_state(Section& top, const solver::generic::JointLimits<kNq>& lim, generic::JointState<kNq>& x) {
   Section init = top.child("initial_state");
-  x.q = init.vector<kNq>("q", -kInf, kInf);
-  x.v = init.vector<kNq>("v", -kInf, kInf);
+  x.q = init.template vector<kNq>("q", -kInf, kInf);
+  x.v = init.template vector<kNq>("v", -kInf, kInf);
   for (int i = 0; i < kNq; ++i) {
     const auto j = static_cast<std::size_t>(i);
     if (x.q(i) < lim.q_lower[j] || x.q(i) > lim.q_upper[j])
@@ -73,7 +74,8 @@ void read_initial_state(Section& top, const solver::JointLimits& lim, JointState
 }
 
 // --- OCP
-void read_ocp(Section& top, const solver::JointLimits& lim, MpcParams& m) {
+template <int kNq>
+void read_ocp(Section& top, const solver::generic::JointLimits<kNq>& lim, generic::MpcParams<kNq>& m) {
   Section ocp = top.child("ocp");
   m.horizon = static_cast<int>(ocp.integer("horizon", 1, solver::kMaxHorizon));
   m.node_dt = ocp.number("node_dt", 1e-4, 1.0);
@@ -85,23 +87,26 @@ void read_ocp(Section& top, const solver::JointLimits& lim, MpcParams& m) {
   const double v_fraction = ocp.number_or("velocity_barrier_fraction", 0.1, 1.0, 1.0);
   ocp.finish();
   lim.state_box(m.state_lower, m.state_upper);
-  m.state_lower.tail<kNq>() *= v_fraction;
-  m.state_upper.tail<kNq>() *= v_fraction;
+  m.state_lower.template tail<kNq>() *= v_fraction;
+  m.state_upper.template tail<kNq>() *= v_fraction;
 }
 
 // --- the disturbance observer of the offset-free MPC (optional subsection of mpc: off)
-void read_observer(Section& mpc, DisturbanceObserverParams& o) {
+template <int kNq>
+void read_observer(Section& mpc, generic::DisturbanceObserverParams<kNq>& o) {
   if (!mpc.has("disturbance_observer")) return mpc.skip("disturbance_observer");
   Section ds = mpc.child("disturbance_observer");
   o.enabled = ds.choice("enabled", {"true", "false"}, "false") == "true";
   o.bandwidth = ds.number("bandwidth", 1e-3, 1e4);
-  o.delay_ticks = static_cast<int>(ds.integer("delay_ticks", 0, DisturbanceObserverParams::kMaxDelayTicks));
-  o.max_torque = ds.vector<kNq>("max_torque", 1e-6, 1e4);
+  o.delay_ticks = static_cast<int>(ds.integer("delay_ticks", 0, kObserverMaxDelayTicks));
+  o.max_torque = ds.template vector<kNq>("max_torque", 1e-6, 1e4);
   ds.finish();
 }
 
 // --- MPC
-void read_mpc(Section& top, MpcParams& m) {
+template <int kNq>
+void read_mpc(Section& top, generic::MpcParams<kNq>& m) {
+  using MpcParams = generic::MpcParams<kNq>;
   Section mpc = top.child("mpc");
   m.max_iterations = static_cast<int>(mpc.integer("iterations", 1, 1000));
   m.iteration_cutoff_s = mpc.number("iteration_cutoff_us", 0.0, 1e7) * 1e-6;
@@ -121,13 +126,14 @@ void read_mpc(Section& top, MpcParams& m) {
   mpc.finish();
 
   Section ol = top.child("open_loop");  // open-loop PD gains
-  m.kp = ol.vector<kNq>("kp", 0.0, 1e5);
-  m.kd = ol.vector<kNq>("kd", 0.0, 1e4);
+  m.kp = ol.template vector<kNq>("kp", 0.0, 1e5);
+  m.kd = ol.template vector<kNq>("kd", 0.0, 1e4);
   ol.finish();
 }
 
 // --- TSID baseline (optional section: defaults)
-void read_tsid(Section& top, TsidParams& t) {
+template <int kNq>
+void read_tsid(Section& top, generic::TsidParams<kNq>& t) {
   if (!top.has("tsid")) return top.skip("tsid");
   Section ts = top.child("tsid");
   t.kp_task = ts.number("kp_task", 0.0, 1e6);
@@ -141,10 +147,11 @@ void read_tsid(Section& top, TsidParams& t) {
 }
 
 // --- command guard (optional section: defaults)
-void read_guard(Section& top, safety::GuardConfig& g) {
+template <int kNq>
+void read_guard(Section& top, safety::generic::GuardConfig<kNq>& g) {
   if (!top.has("guard")) return top.skip("guard");
   Section gs = top.child("guard");
-  if (gs.has("torque_limit")) g.torque_limit = gs.vector<kNq>("torque_limit", 1e-3, 1e6);
+  if (gs.has("torque_limit")) g.torque_limit = gs.template vector<kNq>("torque_limit", 1e-3, 1e6);
   else gs.skip("torque_limit");
   g.torque_rate_limit = gs.number_or("torque_rate_limit", 1.0, 1e9, g.torque_rate_limit);
   g.position_margin = gs.number_or("position_margin", 0.0, 1.0, g.position_margin);
@@ -156,16 +163,23 @@ void read_guard(Section& top, safety::GuardConfig& g) {
 
 }  // namespace
 
-TaskConfig read_task_config(Section& top, const std::string& source, const robots::Robot& robot) {
-  TaskConfig c;
+namespace generic {
+
+template <int N>
+TaskConfig<N> read_task_config(Section& top, const std::string& source, const robots::Robot& robot) {
+  if (robot.dof != N || !robot.has_model())
+    throw std::invalid_argument("read_task_config<" + std::to_string(N) + ">: robot '" + robot.name + "' has " +
+                                std::to_string(robot.dof) + " joints");
+  const solver::generic::JointLimits<N>& limits = robot.arm<N>().limits;
+  TaskConfig<N> c;
   c.source = source;
   c.robot = &robot;
   try {
     read_robot(top, robot);
     c.duration_s = top.number_or("duration_s", 1e-3, 1e6, 10.0);
     c.task = task::read_task(top, [&robot](const Eigen::Vector3d& p) { return target_reachability(p, robot); });
-    read_initial_state(top, robot.limits, c.initial);
-    read_ocp(top, robot.limits, c.mpc);
+    read_initial_state(top, limits, c.initial);
+    read_ocp(top, limits, c.mpc);
     c.mpc.q_ref = c.initial.q;
     c.tsid.q_ref = c.initial.q;
     read_mpc(top, c.mpc);
@@ -180,7 +194,8 @@ TaskConfig read_task_config(Section& top, const std::string& source, const robot
   return c;
 }
 
-bool set_control_period(TaskConfig& task, double period_s) noexcept {
+template <int N>
+bool set_control_period(TaskConfig<N>& task, double period_s) noexcept {
   if (!(period_s > 0.0) || !std::isfinite(period_s) || period_s > task.mpc.node_dt) return false;
   task.control_period_s = period_s;
   task.mpc.control_dt = period_s;
@@ -189,10 +204,11 @@ bool set_control_period(TaskConfig& task, double period_s) noexcept {
 }
 
 // The controller's sections of a whole document; the simulator's (sim, plant, push) are accepted unread.
-TaskConfig read_controller_sections(const task::ConfigDocument& doc, const robots::Robot& robot) {
+template <int N>
+TaskConfig<N> read_controller_sections(const task::ConfigDocument& doc, const robots::Robot& robot) {
   try {
     Section top = doc.top();
-    TaskConfig c = read_task_config(top, doc.source(), robot);
+    TaskConfig<N> c = read_task_config<N>(top, doc.source(), robot);
     top.skip("sim");  // the simulated robot's sections (apps/shell/program_task.hpp)
     top.skip("plant");
     top.skip("push");
@@ -203,14 +219,29 @@ TaskConfig read_controller_sections(const task::ConfigDocument& doc, const robot
   }
 }
 
-TaskConfig parse_task_config(const std::string& text, const std::string& source,
-                             const std::vector<std::string>& overrides, const robots::Robot& robot) {
-  return read_controller_sections(task::ConfigDocument(text, source, overrides), robot);
+template <int N>
+TaskConfig<N> parse_task_config(const std::string& text, const std::string& source,
+                                const std::vector<std::string>& overrides, const robots::Robot& robot) {
+  return read_controller_sections<N>(task::ConfigDocument(text, source, overrides), robot);
 }
 
-TaskConfig load_task_config(const std::string& path, const std::vector<std::string>& overrides,
-                            const robots::Robot& robot) {
-  return read_controller_sections(task::ConfigDocument::from_file(path, overrides), robot);
+template <int N>
+TaskConfig<N> load_task_config(const std::string& path, const std::vector<std::string>& overrides,
+                               const robots::Robot& robot) {
+  return read_controller_sections<N>(task::ConfigDocument::from_file(path, overrides), robot);
 }
+
+#define CONTROL_TASK_CONFIG(n)                                                                                    \
+  template TaskConfig<n> read_task_config<n>(Section&, const std::string&, const robots::Robot&);                 \
+  template TaskConfig<n> read_controller_sections<n>(const task::ConfigDocument&, const robots::Robot&);          \
+  template TaskConfig<n> parse_task_config<n>(const std::string&, const std::string&,                            \
+                                              const std::vector<std::string>&, const robots::Robot&);            \
+  template TaskConfig<n> load_task_config<n>(const std::string&, const std::vector<std::string>&,                \
+                                             const robots::Robot&);                                              \
+  template bool set_control_period<n>(TaskConfig<n>&, double) noexcept;
+SOLVER_JOINT_COUNTS(CONTROL_TASK_CONFIG)
+#undef CONTROL_TASK_CONFIG
+
+}  // namespace generic
 
 }  // namespace control

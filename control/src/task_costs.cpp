@@ -2,7 +2,10 @@
 
 namespace control {
 
-solver::Status set_task_costs(solver::FddpSolver& s, const task::Task& task, double t0) noexcept {
+namespace generic {
+
+template <int Nq>
+solver::Status set_task_costs(solver::generic::FddpSolver<Nq>& s, const task::Task& task, double t0) noexcept {
   const int N = s.horizon();
   const double dt = s.problem().dt;
   for (int k = 0; k <= N; ++k) {
@@ -14,5 +17,12 @@ solver::Status set_task_costs(solver::FddpSolver& s, const task::Task& task, dou
   }
   return solver::Status::Ok;
 }
+
+#define CONTROL_TASK_COSTS(n) \
+  template solver::Status set_task_costs<n>(solver::generic::FddpSolver<n>&, const task::Task&, double) noexcept;
+SOLVER_JOINT_COUNTS(CONTROL_TASK_COSTS)
+#undef CONTROL_TASK_COSTS
+
+}  // namespace generic
 
 }  // namespace control

@@ -5,27 +5,32 @@
 
 namespace control {
 
-TsidController::TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task,
-                               const solver::RobotModel& robot)
+namespace generic {
+
+template <int N>
+TsidController<N>::TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task,
+                                  const solver::generic::RobotModel<N>& robot)
     : p_(p), task_(std::move(task)), robot_(robot) {
   if (!task_) throw std::invalid_argument("TSID needs a task");
 }
 
-bool TsidController::init(const JointState& x0) { return x0.q.allFinite() && x0.v.allFinite(); }
+template <int N>
+bool TsidController<N>::init(const JointState& x0) { return x0.q.allFinite() && x0.v.allFinite(); }
 
-TickStatus TsidController::feedback(double t, const JointState& x, Command& cmd) noexcept {
+template <int N>
+TickStatus TsidController<N>::feedback(double t, const JointState& x, Command& cmd) noexcept {
   cmd.tau.setZero();
   cmd.gravity.setZero();
   if (!x.q.allFinite() || !x.v.allFinite()) return TickStatus::Fallback;
-  using solver::MatrixQ;
+  using MatrixQ = solver::generic::MatrixQ<N>;
   Eigen::Vector3d p;
-  solver::Matrix6Q J6;
+  solver::generic::Matrix6Q<N> J6;
   robot_.ee_jacobian(x.q, p, J6);
   Eigen::Vector3d pdot;
-  solver::Matrix3Q dv_dq, dv_dv;
+  solver::generic::Matrix3Q<N> dv_dq, dv_dv;
   robot_.ee_linear_velocity_derivatives(x.q, x.v, pdot, dv_dq, dv_dv);
   const Eigen::Vector3d Jdot_v = dv_dq * x.v;  // d/dt (J v) at constant v = (d(Jv)/dq) v
-  const auto J = J6.topRows<3>();
+  const auto J = J6.template topRows<3>();
 
   MatrixQ M;
   robot_.mass_matrix(x.q, M);
@@ -47,5 +52,11 @@ TickStatus TsidController::feedback(double t, const JointState& x, Command& cmd)
   cmd.gravity = g;
   return TickStatus::Ok;
 }
+
+#define CONTROL_TSID(n) template class TsidController<n>;
+SOLVER_JOINT_COUNTS(CONTROL_TSID)
+#undef CONTROL_TSID
+
+}  // namespace generic
 
 }  // namespace control

@@ -5,7 +5,10 @@
 
 namespace loop {
 
-bool SimTransport::start(double, Measurement& first, std::string& error) {
+namespace generic {
+
+template <int N>
+bool SimTransport<N>::start(double, Measurement& first, std::string& error) {
   if (robot_.reset(x0_.q, x0_.v) != sim::SimStatus::Ok) {
     error = "the simulated arm cannot start from the task's initial state";
     return false;
@@ -14,8 +17,9 @@ bool SimTransport::start(double, Measurement& first, std::string& error) {
   return receive(0, first) == RxStatus::Fresh;
 }
 
-RxStatus SimTransport::receive(std::int64_t, Measurement& m) noexcept {
-  const sim::Measurement& s = robot_.measurement();
+template <int N>
+RxStatus SimTransport<N>::receive(std::int64_t, Measurement& m) noexcept {
+  const sim::generic::Measurement<N>& s = robot_.measurement();
   m.t = s.t;
   m.t_ns = std::llround(s.t * 1e9);
   m.x.q = s.q;
@@ -26,7 +30,8 @@ RxStatus SimTransport::receive(std::int64_t, Measurement& m) noexcept {
   return RxStatus::Fresh;
 }
 
-bool SimTransport::send(const VectorQ& tau_wire) noexcept {
+template <int N>
+bool SimTransport<N>::send(const VectorQ& tau_wire) noexcept {
   ++counters_.sent;
   if (robot_.step(tau_wire) == sim::SimStatus::NonFinite) ++sim_faults_;
   const bool accepted = !robot_.safety_stopped();  // a stopped robot (also by this command) ignored it and braked
@@ -34,11 +39,18 @@ bool SimTransport::send(const VectorQ& tau_wire) noexcept {
   return accepted;
 }
 
-void SimTransport::report(nlohmann::json& j) const {
+template <int N>
+void SimTransport<N>::report(nlohmann::json& j) const {
   j["messages"] = {{"sent", 0}, {"received", 0}, {"lost", 0}, {"late", 0}, {"malformed", 0}, {"out_of_order", 0}};
   j["sim_faults"] = sim_faults_;
   j["robot_safety"] = safety_report(robot_.safety(), robot_.config().control_dt, robot_.robot());
 }
+
+#define LOOP_SIM_TRANSPORT(n) template class SimTransport<n>;
+SOLVER_JOINT_COUNTS(LOOP_SIM_TRANSPORT)
+#undef LOOP_SIM_TRANSPORT
+
+}  // namespace generic
 
 namespace {
 nlohmann::json event_json(const sim::SafetyEvent& e, const robots::Robot& robot) {
@@ -54,9 +66,14 @@ nlohmann::json event_json(const sim::SafetyEvent& e, const robots::Robot& robot)
 }
 }  // namespace
 
-nlohmann::json safety_report(const sim::SafetyMonitor& s, double control_dt, const robots::Robot& robot) {
+template <int N>
+nlohmann::json safety_report(const sim::generic::SafetyMonitor<N>& s, double control_dt, const robots::Robot& robot) {
   return safety_report(s.counters(), s.config().mode, s.stopped(), control_dt, robot);
 }
+#define LOOP_SAFETY_REPORT(n) \
+  template nlohmann::json safety_report<n>(const sim::generic::SafetyMonitor<n>&, double, const robots::Robot&);
+SOLVER_JOINT_COUNTS(LOOP_SAFETY_REPORT)
+#undef LOOP_SAFETY_REPORT
 
 nlohmann::json safety_report(const sim::SafetyCounters& c, sim::SafetyMode mode, bool stopped, double control_dt,
                              const robots::Robot& robot) {

@@ -20,8 +20,7 @@ void set_workspace(Robot& r) {
   r.reach = (frames[static_cast<std::size_t>(M::kEeFrame)].translation - r.shoulder).norm();
 }
 
-// The entry of the generated robot M; with the adapter only if M has the controllers' size (solver::kNq:
-// control/ and sim/ run the 7-joint solver).
+// The entry of the generated robot M; with the adapter if the solver is compiled for M's joint count.
 template <class M>
 Robot entry(SimSettings sim) {
   Robot r;
@@ -31,31 +30,39 @@ Robot entry(SimSettings sim) {
   r.ee_frame = std::string(M::kEeFrameName);
   set_workspace<M>(r);
   r.sim = std::move(sim);
-  if constexpr (solver::has_solver_size<M> && M::kNq == solver::kNq) {
+  if constexpr (solver::has_solver_size<M>) {
     static const solver::GeneratedRobot<M> model;
-    r.model = &model;
-    r.limits = solver::generated_limits<M>();
-    std::copy(M::kArmature.begin(), M::kArmature.end(), r.armature.begin());
+    Arm<M::kNq>& a = std::get<Arm<M::kNq>>(r.arms);
+    a.model = &model;
+    a.limits = solver::generated_limits<M>();
+    std::copy(M::kArmature.begin(), M::kArmature.end(), a.armature.begin());
+    r.has_model_ = true;
+    if constexpr (M::kNq == solver::kNq) {
+      r.model = a.model;
+      r.limits = a.limits;
+      r.armature = a.armature;
+    }
   }
   return r;
 }
 
 // The per-robot settings of the simulated arm, with their reasons. I_min: the smallest diagonal entry of
 // M(q) (armature included) over 2000 uniform configurations within the limits: iiwa 0.1 kg m^2 (its
-// rotors), Panda 6.7e-3 kg m^2 (joint 7: link 7 and the hand; the URDF has no armature).
+// rotors), Panda 6.7e-3 kg m^2 (joint 7: link 7 and the hand; the URDF has no armature), UR5 1.7e-2
+// kg m^2 (joint 6: wrist 3's link, ROS-Industrial's inertia; no armature).
 //  - braking_damping: the safety stop's -D v is held over a 1 ms tick, so D dt / I_min must stay well
 //    below 1 or the stop oscillates: iiwa 50 (0.5), Panda 1 (0.15; the effort limits, 87 / 12 N m,
-//    saturate it at speed anyway).
+//    saturate it at speed anyway), UR5 5 (0.29; 150 / 28 N m).
 //  - brake_stiffness, brake_damping: the closed holding brake as a discrete PD at 1 ms, K dt^2 / I_min
-//    and B dt / I_min small: iiwa 2000 and 20 (0.02 and 0.2), Panda 100 and 1 (0.015 and 0.15).
+//    and B dt / I_min small: iiwa 2000 and 20 (0.02 and 0.2), Panda 100 and 1 (0.015 and 0.15), UR5 200
+//    and 2 (0.012 and 0.12).
 //  - plant_presets: "ideal" (the model itself) for every arm; "iiwa" (friction, inertia error, KUKA's
 //    gravity model, sensors; sim/README.md) only for the iiwa, whose measured values it holds.
-// The UR5 has no model here (6 joints; the controllers are the 7-joint ones), so no simulated arm: its settings are left empty.
 const std::vector<Robot>& table() {
   static const std::vector<Robot> robots = {
       entry<iiwa14::Model>({50.0, 2000.0, 20.0, {"ideal", "iiwa"}}),
       entry<panda::Model>({1.0, 100.0, 1.0, {"ideal"}}),
-      entry<ur5::Model>({}),
+      entry<ur5::Model>({5.0, 200.0, 2.0, {"ideal"}}),
   };
   return robots;
 }
@@ -85,9 +92,16 @@ const Robot& get(std::string_view name) {
   if (!r) throw std::invalid_argument("unknown robot '" + std::string(name) + "' (the robots: " + names() + ")");
   if (!r->has_model())
     throw std::invalid_argument("robot '" + r->name + "' has " + std::to_string(r->dof) +
-                                " joints; the controllers are built for " + std::to_string(solver::kNq) +
-                                " (solver::kNq; the solver itself also for 6): it cannot run them yet");
+                                " joints; the solver is built for 6 and 7 (solver/types.hpp SOLVER_JOINT_COUNTS)");
   return *r;
+}
+
+const Robot& get(std::string_view name, int joints) {
+  const Robot& r = get(name);
+  if (r.dof != joints)
+    throw std::invalid_argument("robot '" + r.name + "' has " + std::to_string(r.dof) + " joints; this program is built for " +
+                                std::to_string(joints) + "-joint arms only");
+  return r;
 }
 
 const Robot& iiwa14() { return get("iiwa14"); }

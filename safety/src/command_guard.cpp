@@ -10,19 +10,21 @@ namespace safety {
 
 namespace {
 
-using solver::kNq;
-
 bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 
-VectorQ to_vector(const std::array<double, kNq>& a) {
-  VectorQ v;
-  for (int i = 0; i < kNq; ++i) v(i) = a[static_cast<std::size_t>(i)];
+template <std::size_t N>
+solver::generic::VectorQ<static_cast<int>(N)> to_vector(const std::array<double, N>& a) {
+  solver::generic::VectorQ<static_cast<int>(N)> v;
+  for (std::size_t i = 0; i < N; ++i) v(static_cast<int>(i)) = a[i];
   return v;
 }
 
 }  // namespace
 
-const char* validate(const GuardConfig& c) noexcept {
+namespace generic {
+
+template <int N>
+const char* validate(const GuardConfig<N>& c) noexcept {
   if (c.torque_limit.hasNaN() || (c.torque_limit.array() <= 0.0).any()) return "torque_limit";
   if (!(c.torque_rate_limit > 0.0) || std::isnan(c.torque_rate_limit)) return "torque_rate_limit";
   if (!finite_nonneg(c.position_margin)) return "position_margin";
@@ -33,6 +35,8 @@ const char* validate(const GuardConfig& c) noexcept {
   return nullptr;
 }
 
+}  // namespace generic
+
 const char* to_string(GuardReason r) noexcept {
   static constexpr const char* kNames[] = {"none",          "measurement_non_finite", "position_out_of_range",
                                            "velocity_out_of_range", "controller_fallback",    "command_non_finite"};
@@ -41,8 +45,11 @@ const char* to_string(GuardReason r) noexcept {
   return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
-CommandGuard::CommandGuard(const GuardConfig& c, const solver::JointLimits& limits,
-                           const solver::RobotModel& robot)
+namespace generic {
+
+template <int N>
+CommandGuard<N>::CommandGuard(const GuardConfig& c, const solver::generic::JointLimits<N>& limits,
+                              const solver::generic::RobotModel<N>& robot)
     : cfg_(c), robot_(robot) {
   if (const char* bad = validate(c)) throw std::invalid_argument(std::string("guard parameter '") + bad + "' is invalid");
   q_lower_ = to_vector(limits.q_lower);
@@ -58,13 +65,15 @@ CommandGuard::CommandGuard(const GuardConfig& c, const solver::JointLimits& limi
   limit_ = effort.cwiseMin(c.torque_limit);
 }
 
-void CommandGuard::reset() noexcept {
+template <int N>
+void CommandGuard<N>::reset() noexcept {
   prev_sent_.setZero();
   hold_left_ = 0;
   measurement_failed_ = false;
 }
 
-void CommandGuard::trip(GuardReason r, int joint, double value) noexcept {
+template <int N>
+void CommandGuard<N>::trip(GuardReason r, int joint, double value) noexcept {
   GuardEvent e{counters_.cycles, joint, r, value};
   if (counters_.trips == 0) counters_.first_trip = e;
   counters_.last_trip = e;
@@ -73,13 +82,14 @@ void CommandGuard::trip(GuardReason r, int joint, double value) noexcept {
   hold_left_ = cfg_.min_hold_cycles;
 }
 
-bool CommandGuard::check_measurement(const JointState& x) noexcept {
+template <int N>
+bool CommandGuard<N>::check_measurement(const JointState& x) noexcept {
   measurement_failed_ = true;
-  for (int i = 0; i < kNq; ++i) {
+  for (int i = 0; i < N; ++i) {
     if (!std::isfinite(x.q(i))) return trip(GuardReason::MeasurementNonFinite, i, x.q(i)), false;
     if (!std::isfinite(x.v(i))) return trip(GuardReason::MeasurementNonFinite, i, x.v(i)), false;
   }
-  for (int i = 0; i < kNq; ++i) {
+  for (int i = 0; i < N; ++i) {
     if (x.q(i) < q_lower_(i) - cfg_.position_margin || x.q(i) > q_upper_(i) + cfg_.position_margin)
       return trip(GuardReason::PositionOutOfRange, i, x.q(i)), false;
     if (std::abs(x.v(i)) > cfg_.velocity_factor * v_max_(i)) return trip(GuardReason::VelocityOutOfRange, i, x.v(i)), false;
@@ -92,7 +102,8 @@ bool CommandGuard::check_measurement(const JointState& x) noexcept {
 
 // The damped hold as a whole torque: g(q) - D v, with g at the last usable position (zero gravity
 // torque before any, which only matters on a bus that carries the whole torque).
-void CommandGuard::hold_torque(const JointState& x, VectorQ& tau, VectorQ& g) noexcept {
+template <int N>
+void CommandGuard<N>::hold_torque(const JointState& x, VectorQ& tau, VectorQ& g) noexcept {
   g.setZero();
   if (have_good_q_) robot_.gravity(x.q.allFinite() ? x.q : last_good_q_, g);
   if (!g.allFinite()) g.setZero();
@@ -101,11 +112,12 @@ void CommandGuard::hold_torque(const JointState& x, VectorQ& tau, VectorQ& g) no
   tau = g + damp;
 }
 
-void CommandGuard::apply_limits(const VectorQ& tau_in, const VectorQ& g) noexcept {
+template <int N>
+void CommandGuard<N>::apply_limits(const VectorQ& tau_in, const VectorQ& g) noexcept {
   const double step = cfg_.torque_rate_limit * cfg_.period_s;
   VectorQ sent = cfg_.robot_adds_gravity ? VectorQ(tau_in - g) : tau_in;
   bool clamped = false, rated = false;
-  for (int i = 0; i < kNq; ++i) {
+  for (int i = 0; i < N; ++i) {
     // The box on the whole torque (and, where the robot adds g, on the wire value), as bounds on `sent`.
     double lo = -limit_(i), hi = limit_(i);
     if (cfg_.robot_adds_gravity) {
@@ -135,12 +147,13 @@ void CommandGuard::apply_limits(const VectorQ& tau_in, const VectorQ& g) noexcep
   prev_sent_ = sent;
 }
 
-const GuardOutput& CommandGuard::filter(const JointState& x, TickStatus status, const Command& cmd) noexcept {
+template <int N>
+const GuardOutput<N>& CommandGuard<N>::filter(const JointState& x, TickStatus status, const Command& cmd) noexcept {
   if (!measurement_failed_) {
     if (status == TickStatus::Fallback) {
       trip(GuardReason::ControllerFallback, -1, 0.0);
     } else {
-      for (int i = 0; i < kNq; ++i)
+      for (int i = 0; i < N; ++i)
         if (!std::isfinite(cmd.tau(i)) || !std::isfinite(cmd.gravity(i))) {
           trip(GuardReason::CommandNonFinite, i, std::numeric_limits<double>::quiet_NaN());
           break;
@@ -162,12 +175,21 @@ const GuardOutput& CommandGuard::filter(const JointState& x, TickStatus status, 
   return out_;
 }
 
-const GuardOutput& CommandGuard::hold(const JointState& x) noexcept {
+template <int N>
+const GuardOutput<N>& CommandGuard<N>::hold(const JointState& x) noexcept {
   VectorQ tau, g;
   hold_torque(x, tau, g);
   apply_limits(tau, g);
   out_.hold = true;
   return out_;
 }
+
+#define SAFETY_GUARD(n)                                                \
+  template const char* validate<n>(const GuardConfig<n>&) noexcept; \
+  template class CommandGuard<n>;
+SOLVER_JOINT_COUNTS(SAFETY_GUARD)
+#undef SAFETY_GUARD
+
+}  // namespace generic
 
 }  // namespace safety

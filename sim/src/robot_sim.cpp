@@ -8,8 +8,6 @@
 
 namespace sim {
 
-static_assert(kPlantJoints == solver::kNv, "the plant's per-joint arrays are the arm's joints");
-
 const char* to_string(SimStatus s) noexcept {
   static constexpr const char* kNames[] = {"ok", "invalid config", "invalid state or command",
                                            "non-finite state (integration diverged)"};  // in enumerator order
@@ -17,7 +15,10 @@ const char* to_string(SimStatus s) noexcept {
   return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
-std::string RobotSim::validate(const SimConfig& c) {
+namespace generic {
+
+template <int N>
+std::string RobotSim<N>::validate(const SimConfig& c) {
   if (!(c.control_dt > 0.0) || !std::isfinite(c.control_dt)) return "control_dt must be positive";
   if (c.substeps < 1 || c.substeps > 1000) return "substeps must be in [1, 1000]";
   if (!(c.position_noise >= 0.0) || !std::isfinite(c.position_noise)) return "position_noise must be >= 0";
@@ -26,7 +27,7 @@ std::string RobotSim::validate(const SimConfig& c) {
   if (!(c.hold_damping >= 0.0) || !std::isfinite(c.hold_damping)) return "hold_damping must be >= 0";
   if (c.command_delay_ticks < 0 || c.command_delay_ticks > kMaxDelayTicks)
     return "command_delay_ticks must be in [0, " + std::to_string(kMaxDelayTicks) + "]";
-  if (std::string why = sim::validate(c.plant); !why.empty()) return "plant." + why;
+  if (std::string why = generic::validate(c.plant); !why.empty()) return "plant." + why;
   if (!(c.safety.braking_damping > 0.0) || !std::isfinite(c.safety.braking_damping))
     return "safety.braking_damping must be > 0";
   if (!(c.safety.standstill_velocity > 0.0) || !std::isfinite(c.safety.standstill_velocity))
@@ -34,19 +35,32 @@ std::string RobotSim::validate(const SimConfig& c) {
   return {};
 }
 
-RobotSim::RobotSim(const SimConfig& c)
+namespace {
+template <int N>
+const robots::Robot& arm_of(const SimConfig<N>& c) {
+  if (c.robot) return *c.robot;
+  if constexpr (N != 7) throw std::invalid_argument("sim config: no robot (the default, the iiwa 14, has 7 joints)");
+  return robots::iiwa14();
+}
+}  // namespace
+
+template <int N>
+RobotSim<N>::RobotSim(const SimConfig& c)
     : cfg_(c),
-      robot_(c.robot ? c.robot : &robots::iiwa14()),
-      model_(robot_->model),
-      safety_(c.safety, robot_->limits),
+      robot_(&arm_of(c)),
+      model_(robot_->arm<N>().model),
+      safety_(c.safety, robot_->arm<N>().limits),
       rng_(c.seed) {
   const std::string why = validate(c);
   if (!why.empty()) throw std::invalid_argument("sim config: " + why);
-  if (!model_) throw std::invalid_argument("sim config: robot '" + robot_->name + "' has no model");
+  if (!model_)
+    throw std::invalid_argument("sim config: robot '" + robot_->name + "' has " + std::to_string(robot_->dof) +
+                                " joints, no " + std::to_string(N) + "-joint model");
   reset(VectorQ::Zero(), VectorQ::Zero());
 }
 
-SimStatus RobotSim::reset(const VectorQ& q, const VectorQ& v) noexcept {
+template <int N>
+SimStatus RobotSim<N>::reset(const VectorQ& q, const VectorQ& v) noexcept {
   if (!q.allFinite() || !v.allFinite()) return SimStatus::InvalidState;
   q_ = q;
   v_ = v;
@@ -60,7 +74,8 @@ SimStatus RobotSim::reset(const VectorQ& q, const VectorQ& v) noexcept {
   return SimStatus::Ok;
 }
 
-void RobotSim::motor_torque(const VectorQ& tau_cmd, VectorQ& tau) const noexcept {
+template <int N>
+void RobotSim<N>::motor_torque(const VectorQ& tau_cmd, VectorQ& tau) const noexcept {
   tau = tau_cmd;
   if (cfg_.gravity_compensation) {
     VectorQ g;
@@ -69,23 +84,24 @@ void RobotSim::motor_torque(const VectorQ& tau_cmd, VectorQ& tau) const noexcept
     tau += g;
   }
   if (cfg_.saturate) {
-    for (int i = 0; i < solver::kNv; ++i) {
-      const double lim = robot_->limits.effort[static_cast<size_t>(i)];
+    for (int i = 0; i < N; ++i) {
+      const double lim = robot_->arm<N>().limits.effort[static_cast<size_t>(i)];
       tau[i] = std::fmin(lim, std::fmax(-lim, tau[i]));
     }
   }
 }
 
-void RobotSim::acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, double t, VectorQ& a) const noexcept {
+template <int N>
+void RobotSim<N>::acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, double t, VectorQ& a) const noexcept {
   VectorQ total = tau;
   if (push_.duration > 0.0 && t >= push_.start && t < push_.start + push_.duration) {
     solver::Vector3 p;
-    solver::Matrix6Q J;
+    solver::generic::Matrix6Q<N> J;
     model_->ee_jacobian(q, p, J);
-    total.noalias() += J.topRows<3>().transpose() * push_.force;
+    total.noalias() += J.template topRows<3>().transpose() * push_.force;
   }
   if (cfg_.plant.has_friction())
-    for (int j = 0; j < solver::kNv; ++j) total[j] += friction_torque(cfg_.plant, j, v[j]);
+    for (int j = 0; j < N; ++j) total[j] += friction_torque(cfg_.plant, j, v[j]);
   if (cfg_.plant.changes_inertia()) {
     plant_acceleration(q, v, total, a);
   } else {
@@ -94,30 +110,33 @@ void RobotSim::acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& t
 }
 
 // a = M_plant^-1 (tau - s nle(q, v)), M_plant = s (M - A_model) + A_plant (inertia linear in the parameters).
-void RobotSim::plant_acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& a) const noexcept {
+template <int N>
+void RobotSim<N>::plant_acceleration(const VectorQ& q, const VectorQ& v, const VectorQ& tau, VectorQ& a) const noexcept {
   const double s = cfg_.plant.link_inertia_scale;
-  solver::MatrixQ M;
+  solver::generic::MatrixQ<N> M;
   model_->mass_matrix(q, M);
   VectorQ h;
   model_->nonlinear_effects(q, v, h);
   M *= s;
-  for (int j = 0; j < solver::kNv; ++j) {
+  for (int j = 0; j < N; ++j) {
     const auto i = static_cast<std::size_t>(j);
-    const double rotor = cfg_.plant.armature ? (*cfg_.plant.armature)[i] : robot_->armature[i];
-    M(j, j) += rotor - s * robot_->armature[i];
+    const double rotor = cfg_.plant.armature ? (*cfg_.plant.armature)[i] : robot_->arm<N>().armature[i];
+    M(j, j) += rotor - s * robot_->arm<N>().armature[i];
   }
   a = M.llt().solve(tau - s * h);
 }
 
 // The command applied this tick is the one received command_delay_ticks ago (zero before that).
-void RobotSim::delay(VectorQ& tau_cmd) noexcept {
+template <int N>
+void RobotSim<N>::delay(VectorQ& tau_cmd) noexcept {
   const int d = cfg_.command_delay_ticks;
   if (d == 0) return;
   std::swap(tau_cmd, delayed_[static_cast<std::size_t>(delay_head_)]);
   delay_head_ = (delay_head_ + 1) % d;
 }
 
-SimStatus RobotSim::step(const VectorQ& tau_cmd_in) noexcept {
+template <int N>
+SimStatus RobotSim<N>::step(const VectorQ& tau_cmd_in) noexcept {
   SimStatus status = SimStatus::Ok;
   VectorQ tau_cmd = tau_cmd_in;
   safety_.check_command(tau_cmd, ticks_, t_);
@@ -144,7 +163,7 @@ SimStatus RobotSim::step(const VectorQ& tau_cmd_in) noexcept {
   }
   t_ = static_cast<double>(++ticks_) * cfg_.control_dt;
   meas_.tau_motor = tau;
-  for (int i = 0; i < solver::kNv; ++i) meas_.tau_motor[i] += cfg_.plant.torque_offset[static_cast<std::size_t>(i)];
+  for (int i = 0; i < N; ++i) meas_.tau_motor[i] += cfg_.plant.torque_offset[static_cast<std::size_t>(i)];
   if (!q_.allFinite() || !v_.allFinite()) return SimStatus::NonFinite;
   safety_.check_state(q_, v_, ticks_, t_);
   safety_.update_brakes(v_, ticks_);
@@ -152,7 +171,8 @@ SimStatus RobotSim::step(const VectorQ& tau_cmd_in) noexcept {
   return status;
 }
 
-void RobotSim::integrate(const VectorQ& tau) noexcept {
+template <int N>
+void RobotSim<N>::integrate(const VectorQ& tau) noexcept {
   const double h = cfg_.control_dt / cfg_.substeps;
   for (int k = 0; k < cfg_.substeps; ++k) {
     const double t = t_ + k * h;
@@ -176,19 +196,26 @@ void RobotSim::integrate(const VectorQ& tau) noexcept {
   }
 }
 
-void RobotSim::measure() noexcept {
+template <int N>
+void RobotSim<N>::measure() noexcept {
   VectorQ qm = q_;
-  for (int i = 0; i < solver::kNv; ++i) {
+  for (int i = 0; i < N; ++i) {
     if (cfg_.position_noise > 0.0) qm[i] += cfg_.position_noise * normal_(rng_);
     if (cfg_.encoder_resolution > 0.0) qm[i] = cfg_.encoder_resolution * std::round(qm[i] / cfg_.encoder_resolution);
   }
   meas_.v = v_;
   if (cfg_.plant.torque_noise > 0.0)
-    for (int i = 0; i < solver::kNv; ++i) meas_.tau_motor[i] += cfg_.plant.torque_noise * normal_(rng_);
+    for (int i = 0; i < N; ++i) meas_.tau_motor[i] += cfg_.plant.torque_noise * normal_(rng_);
   if (cfg_.velocity_noise > 0.0)
-    for (int i = 0; i < solver::kNv; ++i) meas_.v[i] += cfg_.velocity_noise * normal_(rng_);
+    for (int i = 0; i < N; ++i) meas_.v[i] += cfg_.velocity_noise * normal_(rng_);
   meas_.q = qm;
   meas_.t = t_;
 }
+
+#define SIM_ROBOT(n) template class RobotSim<n>;
+SOLVER_JOINT_COUNTS(SIM_ROBOT)
+#undef SIM_ROBOT
+
+}  // namespace generic
 
 }  // namespace sim

@@ -10,8 +10,6 @@
 
 namespace sim {
 
-SafetyMonitor::SafetyMonitor(const SafetyConfig& c) : SafetyMonitor(c, robots::iiwa14().limits) {}
-
 namespace {
 // In enumerator order.
 constexpr const char* kSafetyModeNames[] = {"off", "observe", "enforce"};
@@ -36,7 +34,15 @@ bool parse_safety_mode(std::string_view text, SafetyMode& out) noexcept {
   return true;
 }
 
-void SafetyMonitor::reset() noexcept {
+namespace generic {
+
+template <int N>
+SafetyMonitor<N>::SafetyMonitor(const SafetyConfig& c)
+  requires(N == 7)
+    : SafetyMonitor(c, robots::iiwa14().limits) {}
+
+template <int N>
+void SafetyMonitor<N>::reset() noexcept {
   counters_ = SafetyCounters{};
   for (auto& k : active_) k.fill(false);
   any_this_tick_ = false;
@@ -44,7 +50,8 @@ void SafetyMonitor::reset() noexcept {
   stopped_ = brakes_ = false;
 }
 
-void SafetyMonitor::observe(int joint, LimitKind kind, bool violated, double value, double limit, long tick,
+template <int N>
+void SafetyMonitor<N>::observe(int joint, LimitKind kind, bool violated, double value, double limit, long tick,
                             double t) noexcept {
   bool& active = active_[static_cast<std::size_t>(kind)][static_cast<std::size_t>(joint)];
   if (!violated) {
@@ -67,7 +74,8 @@ void SafetyMonitor::observe(int joint, LimitKind kind, bool violated, double val
   }
 }
 
-void SafetyMonitor::end_tick(long tick) noexcept {
+template <int N>
+void SafetyMonitor<N>::end_tick(long tick) noexcept {
   if (any_this_tick_ && counted_tick_ != tick) {
     ++counters_.violation_ticks;
     counted_tick_ = tick;
@@ -75,9 +83,10 @@ void SafetyMonitor::end_tick(long tick) noexcept {
   any_this_tick_ = false;
 }
 
-void SafetyMonitor::check_command(const VectorQ& tau_cmd, long tick, double t) noexcept {
+template <int N>
+void SafetyMonitor<N>::check_command(const VectorQ& tau_cmd, long tick, double t) noexcept {
   if (cfg_.mode == SafetyMode::Off || stopped_) return;  // a stopped arm ignores its commands
-  for (int i = 0; i < solver::kNv; ++i) {
+  for (int i = 0; i < N; ++i) {
     const double lim = limits_.effort[static_cast<std::size_t>(i)];
     const double v = tau_cmd(i);
     const bool bad = !std::isfinite(v) || std::fabs(v) > lim;
@@ -87,9 +96,10 @@ void SafetyMonitor::check_command(const VectorQ& tau_cmd, long tick, double t) n
   end_tick(tick);
 }
 
-void SafetyMonitor::check_state(const VectorQ& q, const VectorQ& v, long tick, double t) noexcept {
+template <int N>
+void SafetyMonitor<N>::check_state(const VectorQ& q, const VectorQ& v, long tick, double t) noexcept {
   if (cfg_.mode == SafetyMode::Off) return;
-  for (int i = 0; i < solver::kNv; ++i) {
+  for (int i = 0; i < N; ++i) {
     const auto j = static_cast<std::size_t>(i);
     const double lo = limits_.q_lower[j], hi = limits_.q_upper[j];
     observe(i, LimitKind::Position, !(q(i) >= lo && q(i) <= hi), q(i), q(i) < lo ? lo : hi, tick, t);
@@ -99,20 +109,28 @@ void SafetyMonitor::check_state(const VectorQ& q, const VectorQ& v, long tick, d
   end_tick(tick);
 }
 
-void SafetyMonitor::braking_torque(const VectorQ& v, const VectorQ& g, VectorQ& tau_cmd) const noexcept {
-  for (int i = 0; i < solver::kNv; ++i) {
+template <int N>
+void SafetyMonitor<N>::braking_torque(const VectorQ& v, const VectorQ& g, VectorQ& tau_cmd) const noexcept {
+  for (int i = 0; i < N; ++i) {
     const double lim = limits_.effort[static_cast<std::size_t>(i)];
     const double brake = std::isfinite(v(i)) ? -cfg_.braking_damping * v(i) : 0.0;
     tau_cmd(i) = std::fmin(lim - g(i), std::fmax(-lim - g(i), brake));
   }
 }
 
-void SafetyMonitor::update_brakes(const VectorQ& v, long tick) noexcept {
+template <int N>
+void SafetyMonitor<N>::update_brakes(const VectorQ& v, long tick) noexcept {
   if (!stopped_ || brakes_) return;
   if ((v.array().abs() < cfg_.standstill_velocity).all()) {
     brakes_ = true;
     counters_.brakes_tick = tick;
   }
 }
+
+#define SIM_SAFETY(n) template class SafetyMonitor<n>;
+SOLVER_JOINT_COUNTS(SIM_SAFETY)
+#undef SIM_SAFETY
+
+}  // namespace generic
 
 }  // namespace sim

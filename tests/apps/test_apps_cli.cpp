@@ -81,7 +81,8 @@ TEST(AppsCli, DeployableMpcHasNoBringUpCode) {
     return r.out;
   };
   const std::string deployed = symbols(kMpc, "nm_mpc"), bringup = symbols(kBringup, "nm_bringup");
-  for (const char* code : {"sim::RobotSim::", "loop::SimTransport::", "bringup::FaultInjecting", "shell::read_program_task"}) {
+  for (const char* code : {"sim::generic::RobotSim<7>::", "loop::generic::SimTransport<7>::", "bringup::FaultInjecting",
+                           "shell::generic::read_program_task<7>"}) {
     EXPECT_NE(bringup.find(code), std::string::npos) << "positive control: iiwa-mpc-bringup has no " << code;
     EXPECT_EQ(deployed.find(code), std::string::npos) << "iiwa-mpc contains " << code;
   }
@@ -418,7 +419,9 @@ TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
   // The bus master: a robot the controller cannot run is refused (the UR5: six joints), FRI is for the iiwa.
   const auto mpc_ur5 = run_program({kMpc, "--robot", "ur5", "--transport", "can", "--can-if", "vcan0", "--rt", "off"}, d, "mpc_ur5", 20s);
   EXPECT_EQ(mpc_ur5.exit.exit_code, 2);
-  EXPECT_NE(mpc_ur5.err.find("--robot: robot 'ur5' has 6 joints; the controllers are built for 7"), std::string::npos) << mpc_ur5.err;
+  EXPECT_NE(mpc_ur5.err.find("--robot: robot 'ur5' has 6 joints; this program is built for 7-joint arms only"),
+            std::string::npos)
+      << mpc_ur5.err;
   const auto mpc_fri = run_program({kMpc, "--robot", "panda", "--config", panda_task, "--rt", "off"}, d, "mpc_panda_fri", 20s);
   EXPECT_EQ(mpc_fri.exit.exit_code, 2);
   EXPECT_NE(mpc_fri.err.find("FRI is KUKA's controller interface, for the iiwa"), std::string::npos) << mpc_fri.err;

@@ -126,3 +126,27 @@ TEST(ClosedLoop, ThePandaReachesBothTargets) {
   EXPECT_GT(r.joint_limit_margin, 0.0);
   EXPECT_LT(r.max_velocity_ratio, 1.0);
 }
+
+// The UR5 (robot/tasks/ur5_pick_place.yaml, iiwa-sim --robot ur5): the 6-joint closed loop, each arrival
+// after the first within 5 mm, no fallback, no would-be safety stop; the simulated arm, the guard and the
+// controller are the UR5's (its limits bound the velocity ratio).
+TEST(ClosedLoop, TheUr5ReachesBothTargets) {
+  const robots::Robot& ur5 = robots::get("ur5");
+  const shell::generic::ProgramTask<6> t = shell::generic::load_program_task<6>(UR5_TASK, {}, ur5);
+  ASSERT_EQ(t.sim.config.robot, &ur5);
+  closed_loop::generic::RunOptions<6> o;
+  o.controller = "cl";
+  o.duration_s = 4.0;
+  const closed_loop::generic::RunResult<6> r = closed_loop::generic::run(t, o);
+  ASSERT_EQ(r.outcome, closed_loop::Outcome::Ok) << r.error;
+  ASSERT_EQ(r.arrivals.size(), 4u);
+  for (std::size_t i = 1; i < r.arrivals.size(); ++i)
+    EXPECT_LT(r.arrivals[i].ee_error_mm, 5.0) << "arrival " << i << " at t = " << r.arrivals[i].t;
+  EXPECT_EQ(r.fallback_ticks, 0);
+  EXPECT_EQ(r.safety.episodes, 0u);
+  EXPECT_GT(r.joint_limit_margin, 0.0);
+  EXPECT_LT(r.max_velocity_ratio, 1.0);
+  ASSERT_EQ(r.log.size(), 4000u);
+  EXPECT_NE(closed_loop::generic::log_csv(r).find(",q6,v1,"), std::string::npos);
+}
+

@@ -54,6 +54,29 @@ TEST(IiwaSimCli, ThePandaRunsWithItsTask) {
   EXPECT_EQ(j["status"], "ok");
 }
 
+// --robot ur5 runs the UR5's task with the 6-joint closed loop: the summary names the robot, its six
+// velocity limits, the arrivals within 5 mm; the CSV log has six joints' columns.
+TEST(IiwaSimCli, TheUr5RunsWithItsTask) {
+  const auto dir = testing_support::fresh_dir("iiwa-sim-ur5");
+  const auto json = dir / "ur5.json", csv = dir / "ur5.csv";
+  const auto r = run_command(std::string(IIWA_SIM_EXE) + " --robot ur5 --config " + UR5_TASK +
+                             " --duration 2.1 --quiet --json " + json.string() + " --csv " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json(json);
+  EXPECT_EQ(j["robot"], "ur5");
+  ASSERT_EQ(j["velocity_limits"].size(), 6u);
+  EXPECT_EQ(j["velocity_limits"][5].get<double>(), 3.2);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["arrivals"].size(), 2u);
+  EXPECT_LT(j["arrivals"][1]["ee_error_mm"].get<double>(), 5.0);
+  std::ifstream f(csv);
+  std::string header;
+  std::getline(f, header);
+  EXPECT_NE(header.find(",q6,v1,"), std::string::npos) << header;
+  EXPECT_EQ(header.find("q7"), std::string::npos) << header;
+  EXPECT_NE(header.find(",tau_applied6,ee_x"), std::string::npos) << header;
+}
+
 TEST(IiwaSimCli, TheReachTaskFileRuns) {
   const auto dir = testing_support::fresh_dir("iiwa-sim-reach");
   const auto json = dir / "reach.json";
@@ -152,7 +175,10 @@ TEST(IiwaSimCli, BadInputExits2NamingTheProblemAndWritesNothing) {
       {"--set ocp.control_weight=-1", "'ocp.control_weight'"},
       // --robot: the robot must be known and have a model, and the task must be for it.
       {"--robot kinova", "--robot: kinova not in {iiwa14,panda,ur5}"},
-      {"--robot ur5", "robot 'ur5' has 6 joints; the controllers are built for 7"},
+      {"--robot ur5", "built-in pick_place.yaml: key 'robot': the task is for iiwa14, the program runs ur5"},
+      {"--robot ur5 --config " + std::string(PANDA_TASK), "panda_pick_place.yaml: key 'robot': the task is for panda, the program runs ur5"},
+      {"--config " + std::string(UR5_TASK), "ur5_pick_place.yaml: key 'robot': the task is for ur5, the program runs iiwa14"},
+      {"--robot ur5 --config " + std::string(UR5_TASK) + " --plant iiwa", "key 'plant.preset': 'iiwa' is not a preset of ur5"},
       {"--robot panda", "built-in pick_place.yaml: key 'robot': the task is for iiwa14, the program runs panda"},
       {"--config " + std::string(PANDA_TASK), "panda_pick_place.yaml: key 'robot': the task is for panda, the program runs iiwa14"},
       {"--robot panda --config " + std::string(PANDA_TASK) + " --plant iiwa", "key 'plant.preset': 'iiwa' is not a preset of panda"},

@@ -231,11 +231,24 @@ TEST(TaskConfig, DisturbanceObserverSection) {
 
 // --- a task names its robot: a program running another robot refuses it naming the file and the key
 
-std::string panda_text() {
-  std::ifstream f(PANDA_TASK);
+std::string file_text(const char* path) {
+  std::ifstream f(path);
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
+}
+std::string panda_text() { return file_text(PANDA_TASK); }
+std::string ur5_text() { return file_text(UR5_TASK); }
+
+// The same for the 6-joint reader.
+void expect_ur5_error_for(const std::string& text, std::initializer_list<const char*> fragments) {
+  try {
+    control::generic::parse_task_config<6>(text, "test.yaml", {}, robots::get("ur5"));
+    ADD_FAILURE() << "accepted for ur5";
+  } catch (const task::ConfigError& e) {
+    const std::string msg = e.what();
+    for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << msg;
+  }
 }
 
 void expect_error_for(const std::string& text, const robots::Robot& robot, std::initializer_list<const char*> fragments) {
@@ -282,3 +295,32 @@ TEST(TaskConfig, JointNamesAndCountMustBeTheRobots) {
   // The Panda's targets lie in its workspace; the iiwa's do not.
   expect_error_for(with_line(default_text(), "robot", "robot: panda"), panda, {"'task.target_a'", "out of reach"});
 }
+
+// The UR5's task (robot/tasks/ur5_pick_place.yaml) is read by the 6-joint reader: its limits box is the
+// UR5's. A task of another robot, or with another joint count or other joint names, is refused naming the
+// file and the key; the iiwa's reader refuses the UR5's file (its robot key).
+TEST(TaskConfig, TheUr5TaskIsTheUr5s) {
+  const robots::Robot& ur5 = robots::get("ur5");
+  const control::generic::TaskConfig<6> c = control::generic::parse_task_config<6>(ur5_text(), "ur5.yaml", {}, ur5);
+  EXPECT_EQ(c.robot, &ur5);
+  EXPECT_EQ(c.mpc.state_upper(2), ur5.arm<6>().limits.q_upper[2]);  // the elbow: pi
+  EXPECT_DOUBLE_EQ(c.mpc.state_upper(6 + 5), 0.9 * ur5.arm<6>().limits.v_max[5]);
+  EXPECT_EQ(c.initial.q.size(), 6);
+  expect_error_for(ur5_text(), robots::iiwa14(), {"test.yaml: key 'robot'", "the task is for ur5, the program runs iiwa14"});
+  expect_ur5_error_for(panda_text(), {"test.yaml: key 'robot'", "the task is for panda, the program runs ur5"});
+  expect_ur5_error_for(default_text(), {"test.yaml: key 'robot'", "the task is for iiwa14, the program runs ur5"});
+  expect_ur5_error_for(with_line(ur5_text(), "joint_names",
+                                 "joint_names: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint, "
+                                 "wrist_2_joint, wrist_3_joint, wrist_4_joint]"),
+                       {"test.yaml: key 'joint_names'", "7 joints, ur5 has 6"});
+  expect_ur5_error_for(with_line(ur5_text(), "joint_names",
+                                 "joint_names: [shoulder_pan_joint, shoulder_lift_joint, A3, wrist_1_joint, "
+                                 "wrist_2_joint, wrist_3_joint]"),
+                       {"key 'joint_names[2]'", "'A3', ur5's joint 2 is 'elbow_joint'"});
+  expect_ur5_error_for(with_line(ur5_text(), "q", "q: [0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0, 0.0]"),
+                       {"test.yaml", "'initial_state.q'", "6"});
+  expect_ur5_error_for(with_line(ur5_text(), "kp", "kp: [300.0, 300.0, 200.0, 20.0, 20.0]"), {"'open_loop.kp'", "6"});
+  // The iiwa's targets are out of the UR5's reach.
+  expect_ur5_error_for(with_line(default_text(), "robot", "robot: ur5"), {"'task.target_a'", "out of reach"});
+}
+

@@ -5,6 +5,7 @@
 
 #include <iiwa14/dynamics.hpp>
 #include <panda/dynamics.hpp>
+#include <ur5/dynamics.hpp>
 #include <robots/registry.hpp>
 #include <sim/robot_sim.hpp>
 #include <solver/iiwa_robot.hpp>
@@ -12,25 +13,38 @@
 
 namespace {
 
+// The entry's arm of its joint count is the generated robot's; the other joint counts' are empty.
 template <class M>
 void expect_entry(const robots::Robot& r) {
+  constexpr int N = M::kNq;
   EXPECT_EQ(r.name, M::kName);
-  EXPECT_EQ(r.dof, M::kNq);
+  EXPECT_EQ(r.dof, N);
   ASSERT_TRUE(r.has_model());
-  ASSERT_EQ(r.joint_names.size(), static_cast<std::size_t>(M::kNq));
+  const robots::Arm<N>& a = r.arm<N>();
+  ASSERT_NE(a.model, nullptr);
+  ASSERT_EQ(r.joint_names.size(), static_cast<std::size_t>(N));
   for (std::size_t i = 0; i < r.joint_names.size(); ++i) {
     EXPECT_EQ(r.joint_names[i], M::kJointNames[i]);
-    EXPECT_EQ(r.limits.q_lower[i], M::kLowerPositionLimit[i]);
-    EXPECT_EQ(r.limits.q_upper[i], M::kUpperPositionLimit[i]);
-    EXPECT_EQ(r.limits.v_max[i], M::kVelocityLimit[i]);
-    EXPECT_EQ(r.limits.effort[i], M::kEffortLimit[i]);
-    EXPECT_EQ(r.armature[i], M::kArmature[i]);
+    EXPECT_EQ(a.limits.q_lower[i], M::kLowerPositionLimit[i]);
+    EXPECT_EQ(a.limits.q_upper[i], M::kUpperPositionLimit[i]);
+    EXPECT_EQ(a.limits.v_max[i], M::kVelocityLimit[i]);
+    EXPECT_EQ(a.limits.effort[i], M::kEffortLimit[i]);
+    EXPECT_EQ(a.armature[i], M::kArmature[i]);
   }
   EXPECT_EQ(r.ee_frame, M::kEeFrameName);
   typename M::VectorQ q = M::VectorQ::Constant(0.3), g, g0;
-  r.model->gravity(q, g);
+  a.model->gravity(q, g);
   M::gravity(q, g0);
   EXPECT_EQ(g, g0);
+  // The 7-joint names are the 7-joint arm's; a 6-joint robot has none.
+  if constexpr (N == 7) {
+    EXPECT_EQ(r.model, a.model);
+    EXPECT_EQ(r.arm<6>().model, nullptr);
+    for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(r.limits.effort[i], a.limits.effort[i]);
+  } else {
+    EXPECT_EQ(r.model, nullptr);
+    EXPECT_EQ(r.arm<7>().model, nullptr);
+  }
 }
 
 std::string error_of(const std::string& name) {
@@ -47,17 +61,31 @@ std::string error_of(const std::string& name) {
 TEST(Registry, EntriesAreTheGeneratedRobots) {
   expect_entry<iiwa14::Model>(robots::get("iiwa14"));
   expect_entry<panda::Model>(robots::get("panda"));
+  expect_entry<ur5::Model>(robots::get("ur5"));
   EXPECT_EQ(&robots::iiwa14(), &robots::get("iiwa14"));
   EXPECT_EQ(robots::names(), "iiwa14, panda, ur5");
   // The workspace measure of the task check: the iiwa's shoulder is A2's axis origin at 0.36 m.
   EXPECT_NEAR(robots::iiwa14().shoulder.z(), 0.36, 1e-12);
 }
 
+std::string error_of(const std::string& name, int joints) {
+  try {
+    robots::get(name, joints);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A program built for one joint count refuses a robot of another, naming both; unknown names are refused.
 TEST(Registry, RefusesOtherSizesAndUnknownNames) {
-  EXPECT_NE(error_of("ur5").find("robot 'ur5' has 6 joints; the controllers are built for 7"), std::string::npos)
-      << error_of("ur5");
-  ASSERT_NE(robots::find("ur5"), nullptr);
-  EXPECT_FALSE(robots::find("ur5")->has_model());
+  EXPECT_EQ(&robots::get("ur5", 6), &robots::get("ur5"));
+  EXPECT_EQ(&robots::get("panda", 7), &robots::get("panda"));
+  EXPECT_NE(error_of("ur5", 7).find("robot 'ur5' has 6 joints; this program is built for 7-joint arms only"),
+            std::string::npos)
+      << error_of("ur5", 7);
+  EXPECT_NE(error_of("iiwa14", 6).find("robot 'iiwa14' has 7 joints; this program is built for 6-joint arms only"),
+            std::string::npos);
   EXPECT_NE(error_of("kinova").find("unknown robot 'kinova' (the robots: iiwa14, panda, ur5)"), std::string::npos);
   EXPECT_EQ(robots::find("kinova"), nullptr);
 }

@@ -10,12 +10,13 @@ namespace shell {
 
 namespace {
 
-SimTask read_sim(task::Section& top, double control_period_s) {
-  SimTask t;
+template <int N>
+generic::SimTask<N> read_sim(task::Section& top, double control_period_s) {
+  generic::SimTask<N> t;
   t.config.control_dt = control_period_s;
   if (top.has("sim")) {
     task::Section s = top.child("sim");
-    sim::SimConfig& c = t.config;
+    sim::generic::SimConfig<N>& c = t.config;
     c.substeps = static_cast<int>(s.integer_or("substeps", 1, 1000, 10));
     c.integrator = s.choice("integrator", {"rk4", "semi_implicit_euler"}, "rk4") == "rk4"
                        ? sim::Integrator::RK4
@@ -57,20 +58,23 @@ double plant_number(task::Section& s, const std::string& k, double lo, double hi
   return s.number(k, lo, hi);
 }
 
-sim::JointArray plant_joints(task::Section& s, const std::string& k, double lo, double hi, const sim::JointArray& def) {
+template <int N>
+sim::generic::JointArray<N> plant_joints(task::Section& s, const std::string& k, double lo, double hi,
+                                         const sim::generic::JointArray<N>& def) {
   if (from_preset(s, k)) {
     s.skip(k);
     return def;
   }
-  const Eigen::Matrix<double, 7, 1> v = s.vector<7>(k, lo, hi);
-  sim::JointArray a{};
-  for (int j = 0; j < 7; ++j) a[static_cast<std::size_t>(j)] = v(j);
+  const Eigen::Matrix<double, N, 1> v = s.vector<N>(k, lo, hi);
+  sim::generic::JointArray<N> a{};
+  for (int j = 0; j < N; ++j) a[static_cast<std::size_t>(j)] = v(j);
   return a;
 }
 
 // The plant section: a preset, then each key (sim/plant.hpp). The preset's sensor side (encoder,
 // delay, velocity from positions) replaces the sim section's unless the plant key says otherwise.
-void read_plant(task::Section& top, double node_dt, const robots::Robot& robot, SimTask& t) {
+template <int N>
+void read_plant(task::Section& top, double node_dt, const robots::Robot& robot, generic::SimTask<N>& t) {
   if (!top.has("plant")) {
     top.skip("plant");
     return;
@@ -79,22 +83,22 @@ void read_plant(task::Section& top, double node_dt, const robots::Robot& robot, 
   const std::string name = s.choice("preset", {"ideal", "iiwa"}, "ideal");
   if (!robot.has_plant_preset(name))
     s.fail(s.key("preset"), "'" + name + "' is not a preset of " + robot.name + " (use ideal)");
-  const sim::PlantPreset p = *sim::plant_preset(name);
-  sim::SimConfig& c = t.config;
+  const sim::generic::PlantPreset<N> p = *sim::generic::plant_preset<N>(name);
+  sim::generic::SimConfig<N>& c = t.config;
   c.plant_name = name;
-  sim::PlantConfig& a = c.plant;
+  sim::generic::PlantConfig<N>& a = c.plant;
   a = p.arm;
-  a.friction_viscous = plant_joints(s, "friction_viscous", 0.0, 100.0, p.arm.friction_viscous);
-  a.friction_coulomb = plant_joints(s, "friction_coulomb", 0.0, 100.0, p.arm.friction_coulomb);
-  a.friction_stribeck = plant_joints(s, "friction_stribeck", 0.0, 100.0, p.arm.friction_stribeck);
+  a.friction_viscous = plant_joints<N>(s, "friction_viscous", 0.0, 100.0, p.arm.friction_viscous);
+  a.friction_coulomb = plant_joints<N>(s, "friction_coulomb", 0.0, 100.0, p.arm.friction_coulomb);
+  a.friction_stribeck = plant_joints<N>(s, "friction_stribeck", 0.0, 100.0, p.arm.friction_stribeck);
   a.stribeck_velocity = plant_number(s, "stribeck_velocity", 1e-6, 100.0, p.arm.stribeck_velocity);
   a.coulomb_velocity = plant_number(s, "coulomb_velocity", 1e-6, 100.0, p.arm.coulomb_velocity);
   a.link_inertia_scale = plant_number(s, "link_inertia_scale", 0.1, 10.0, p.arm.link_inertia_scale);
-  if (!from_preset(s, "armature")) a.armature = plant_joints(s, "armature", 0.0, 10.0, {});
+  if (!from_preset(s, "armature")) a.armature = plant_joints<N>(s, "armature", 0.0, 10.0, {});
   else s.skip("armature");
   a.kuka_gravity_scale = plant_number(s, "kuka_gravity_scale", 0.0, 2.0, p.arm.kuka_gravity_scale);
   a.torque_noise = plant_number(s, "torque_noise", 0.0, 100.0, p.arm.torque_noise);
-  a.torque_offset = plant_joints(s, "torque_offset", -100.0, 100.0, p.arm.torque_offset);
+  a.torque_offset = plant_joints<N>(s, "torque_offset", -100.0, 100.0, p.arm.torque_offset);
   if (name != "ideal") {
     c.encoder_resolution = p.encoder_resolution;
     c.command_delay_ticks = p.command_delay_ticks;
@@ -113,12 +117,15 @@ void read_plant(task::Section& top, double node_dt, const robots::Robot& robot, 
 
 }  // namespace
 
-ProgramTask read_program_task(const task::ConfigDocument& doc, const robots::Robot& robot) {
+namespace generic {
+
+template <int N>
+ProgramTask<N> read_program_task(const task::ConfigDocument& doc, const robots::Robot& robot) {
   try {
     task::Section top = doc.top();
-    ProgramTask t;
-    t.task = control::read_task_config(top, doc.source(), robot);
-    t.sim = read_sim(top, t.task.control_period_s);
+    ProgramTask<N> t;
+    t.task = control::generic::read_task_config<N>(top, doc.source(), robot);
+    t.sim = read_sim<N>(top, t.task.control_period_s);
     t.sim.config.robot = &robot;
     t.sim.config.safety.braking_damping = robot.sim.braking_damping;
     read_plant(top, t.task.mpc.node_dt, robot, t.sim);
@@ -129,21 +136,25 @@ ProgramTask read_program_task(const task::ConfigDocument& doc, const robots::Rob
   }
 }
 
-ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides,
-                              const robots::Robot& robot) {
-  return read_program_task(load_task_document(path, overrides), robot);
+template <int N>
+ProgramTask<N> load_program_task(const std::string& path, const std::vector<std::string>& overrides,
+                                 const robots::Robot& robot) {
+  return read_program_task<N>(load_task_document(path, overrides), robot);
 }
 
+template <int N>
 bool load_task(const std::string& path, const std::vector<std::string>& overrides, const char* program,
-               ProgramTask& out, const std::string& robot) {
+               ProgramTask<N>& out, const std::string& robot) {
   try {
-    out = load_program_task(path, overrides, robots::get(robot));
+    out = load_program_task<N>(path, overrides, robots::get(robot, N));
     return true;
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
     return false;
   }
 }
+
+}  // namespace generic
 
 void add_plant_option(CLI::App& app, std::vector<std::string>& sets) {
   app.add_option_function<std::string>(
@@ -153,8 +164,11 @@ void add_plant_option(CLI::App& app, std::vector<std::string>& sets) {
       ->check(CLI::IsMember(sim::plant_preset_names()));
 }
 
-nlohmann::json plant_report(const sim::SimConfig& c, double velocity_cutoff_hz) {
-  const sim::PlantConfig& a = c.plant;
+namespace generic {
+
+template <int N>
+nlohmann::json plant_report(const sim::generic::SimConfig<N>& c, double velocity_cutoff_hz) {
+  const sim::generic::PlantConfig<N>& a = c.plant;
   nlohmann::json j;
   j["preset"] = c.plant_name;
   j["seed"] = c.seed;
@@ -173,10 +187,24 @@ nlohmann::json plant_report(const sim::SimConfig& c, double velocity_cutoff_hz) 
   return j;
 }
 
-bool set_control_period(ProgramTask& t, double period_s) noexcept {
+template <int N>
+bool set_control_period(ProgramTask<N>& t, double period_s) noexcept {
   if (!control::set_control_period(t.task, period_s)) return false;
   t.sim.config.control_dt = period_s;
   return true;
 }
+
+#define SHELL_PROGRAM_TASK(n)                                                                                     \
+  template ProgramTask<n> read_program_task<n>(const task::ConfigDocument&, const robots::Robot&);               \
+  template ProgramTask<n> load_program_task<n>(const std::string&, const std::vector<std::string>&,             \
+                                               const robots::Robot&);                                           \
+  template bool load_task<n>(const std::string&, const std::vector<std::string>&, const char*, ProgramTask<n>&, \
+                             const std::string&);                                                               \
+  template nlohmann::json plant_report<n>(const sim::generic::SimConfig<n>&, double);                           \
+  template bool set_control_period<n>(ProgramTask<n>&, double) noexcept;
+SOLVER_JOINT_COUNTS(SHELL_PROGRAM_TASK)
+#undef SHELL_PROGRAM_TASK
+
+}  // namespace generic
 
 }  // namespace shell

@@ -11,6 +11,8 @@
 // into the command as fast as possible; prepare() does the rest of the work for the next cycle after
 // the command has been sent. A controller without such a split does everything in feedback().
 // Both are noexcept and allocation-free; init() may allocate (before the loop).
+// Generic over the robot's joint count N (namespace generic, as the solver; solver/types.hpp): the names
+// without a template argument are the 7-joint ones.
 #pragma once
 
 #include <nlohmann/json_fwd.hpp>
@@ -18,26 +20,34 @@
 
 namespace control {
 
-using solver::VectorQ;
-
-struct JointState {
-  VectorQ q;
-  VectorQ v;
-};
-
-struct Command {
-  VectorQ tau = VectorQ::Zero();      // whole joint torque (gravity included), N m
-  VectorQ gravity = VectorQ::Zero();  // g(q) the controller assumed; tau - gravity for a robot that adds g
-};
-
 enum class TickStatus {
   Ok,
   Fallback,  // the measurement or the computed torque was not usable: the caller applies the safe hold
 };
 const char* to_string(TickStatus s) noexcept;
 
+namespace generic {
+
+template <int N>
+struct JointState {
+  solver::generic::VectorQ<N> q;
+  solver::generic::VectorQ<N> v;
+};
+
+template <int N>
+struct Command {
+  using VectorQ = solver::generic::VectorQ<N>;
+  VectorQ tau = VectorQ::Zero();      // whole joint torque (gravity included), N m
+  VectorQ gravity = VectorQ::Zero();  // g(q) the controller assumed; tau - gravity for a robot that adds g
+};
+
+template <int N>
 class Controller {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+  using JointState = generic::JointState<N>;
+  using Command = generic::Command<N>;
+
   virtual ~Controller() = default;
   virtual const char* name() const noexcept = 0;
   // Prepares for a run starting at x0 (may allocate: called before the real-time loop).
@@ -61,5 +71,13 @@ class Controller {
     return s;
   }
 };
+
+}  // namespace generic
+
+// The 7-joint names.
+using solver::VectorQ;
+using JointState = generic::JointState<7>;
+using Command = generic::Command<7>;
+using Controller = generic::Controller<7>;
 
 }  // namespace control

@@ -1,6 +1,6 @@
 // Builds the controller a program asks for from the task: the closed- or open-loop MPC on a given
-// robot model, or the TSID baseline (on the generated iiwa14 model: it needs M, nle and the EE
-// kinematics directly). Start-up only (allocates, throws ConfigError for an unknown name).
+// robot model, or the TSID baseline (on the same model: M, nle and the EE kinematics). Generic over
+// the robot's joint count N. Start-up only (allocates, throws ConfigError for an unknown name).
 #pragma once
 
 #include <solver/robot_model.hpp>
@@ -18,8 +18,13 @@ const char* to_string(ControllerKind k) noexcept;                  // "cl", "ol"
 bool parse_controller_kind(std::string_view name, ControllerKind& out) noexcept;
 ControllerKind controller_kind(const std::string& name);          // throws ConfigError naming it
 
+namespace generic {
 // Every controller pursues task.task (shared with the controller).
-std::unique_ptr<Controller> make_controller(const TaskConfig& task, ControllerKind kind,
-                                            const solver::RobotModel& robot);
+template <int N>
+std::unique_ptr<Controller<N>> make_controller(const TaskConfig<N>& task, ControllerKind kind,
+                                               const solver::generic::RobotModel<N>& robot);
+}  // namespace generic
+
+using generic::make_controller;
 
 }  // namespace control

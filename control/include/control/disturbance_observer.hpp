@@ -40,9 +40,15 @@
 
 namespace control {
 
+inline constexpr int kObserverMaxDelayTicks = 8;
+
+namespace generic {
+
 // The model (parameters) of the observer; off by default (the controller's torque is then untouched).
+template <int N>
 struct DisturbanceObserverParams {
-  static constexpr int kMaxDelayTicks = 8;
+  using VectorQ = solver::generic::VectorQ<N>;
+  static constexpr int kMaxDelayTicks = kObserverMaxDelayTicks;
   bool enabled = false;
   double bandwidth = 20.0;  // K, rad/s: the estimate's time constant is 1/K
   int delay_ticks = 0;      // [0, kMaxDelayTicks]: ticks between a command and the tick it is applied over
@@ -51,7 +57,10 @@ struct DisturbanceObserverParams {
 };
 
 // nullptr when valid, else the offending field (e.g. "bandwidth").
-const char* validate(const DisturbanceObserverParams& p) noexcept;
+template <int N>
+const char* validate(const DisturbanceObserverParams<N>& p) noexcept;
+
+}  // namespace generic
 
 enum class ObserverStatus {
   Ok,
@@ -69,10 +78,15 @@ struct ObserverStats {
   std::uint64_t restarts = 0;  // interrupt() calls
 };
 
+namespace generic {
+
+template <int N>
 class DisturbanceObserver {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+  using DisturbanceObserverParams = generic::DisturbanceObserverParams<N>;
   // Throws std::invalid_argument naming the invalid field. `robot` must outlive the observer.
-  DisturbanceObserver(const DisturbanceObserverParams& p, const solver::RobotModel& robot);
+  DisturbanceObserver(const DisturbanceObserverParams& p, const solver::generic::RobotModel<N>& robot);
 
   // Estimate zero, history and statistics cleared.
   void reset() noexcept;
@@ -92,7 +106,7 @@ class DisturbanceObserver {
   ObserverStatus filter(const VectorQ& residual) noexcept;
 
   DisturbanceObserverParams p_;
-  const solver::RobotModel& robot_;
+  const solver::generic::RobotModel<N>& robot_;
   double gamma_ = 0.0;
   VectorQ d_ = VectorQ::Zero();
   // The last measurement and the commands of the last kRing ticks (newest at head_ - 1).
@@ -104,5 +118,11 @@ class DisturbanceObserver {
   int known_ = 0;  // consecutive commands recorded since the last interrupt
   ObserverStats stats_;
 };
+
+}  // namespace generic
+
+using DisturbanceObserverParams = generic::DisturbanceObserverParams<7>;
+using DisturbanceObserver = generic::DisturbanceObserver<7>;
+using generic::validate;
 
 }  // namespace control

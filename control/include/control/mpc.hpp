@@ -42,8 +42,8 @@
 // applies the damped hold; the solver is untouched and the preparation only moves the warm start on);
 // a failed preparation (non-finite values, regularisation limit) or a non-finite torque gives Fallback
 // at the next feedback, counted, and the preparation after it restarts cleanly from the quasi-static
-// guess at the measured state. The robot is a parameter (any generated 7-DoF arm behind
-// solver::RobotModel). feedback() and prepare() allocate nothing; the solver's workspace is
+// guess at the measured state. The robot is a parameter (any generated arm behind
+// solver::RobotModel; generic over its joint count N, the names without N are the 7-joint ones). feedback() and prepare() allocate nothing; the solver's workspace is
 // allocated once by the constructor.
 #pragma once
 
@@ -59,7 +59,12 @@
 
 namespace control {
 
+namespace generic {
+
+template <int N>
 struct MpcParams {
+  using VectorQ = solver::generic::VectorQ<N>;
+  using VectorX = solver::generic::VectorX<N>;
   enum class Mode { ClosedLoop, OpenLoop };
   enum class GravityAt { Predicted, Measured };
   enum class WarmStart { Interpolate, Exact };
@@ -90,8 +95,8 @@ struct MpcParams {
   double v_weight = 1e-1;           // Q for velocities
   double control_weight = 1e-2;     // R, around g(q)
   double limits_weight = 50.0;      // B, barrier on the URDF position and velocity limits
-  solver::VectorX state_lower = solver::VectorX::Constant(-1e300);  // the barrier's box: (q_lower, -v_max)
-  solver::VectorX state_upper = solver::VectorX::Constant(1e300);   // (q_upper, v_max)
+  VectorX state_lower = VectorX::Constant(-1e300);  // the barrier's box: (q_lower, -v_max)
+  VectorX state_upper = VectorX::Constant(1e300);   // (q_upper, v_max)
 
   // Open-loop PD (joint space).
   VectorQ kp = VectorQ::Zero();
@@ -100,18 +105,23 @@ struct MpcParams {
   // Offset-free MPC: the joint-torque disturbance estimate (disturbance_observer.hpp) subtracted from the
   // command (off by default: the command is then the nominal MPC's, bit for bit). Its control_dt is
   // this control_dt.
-  DisturbanceObserverParams observer;
+  DisturbanceObserverParams<N> observer;
 };
 
 // nullptr when valid, else the offending field (e.g. "horizon").
-const char* validate(const MpcParams& p) noexcept;
+template <int N>
+const char* validate(const MpcParams<N>& p) noexcept;
 
 // The running node's cost terms of the OCP without the task's weights (set_task_costs writes those);
 // also what closed-loop runs use to score every controller on the same running cost.
-solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept;
+template <int N>
+solver::generic::NodeCosts<N> mpc_running_costs(const MpcParams<N>& p) noexcept;
 
 // What one tick did (for logs and reports; feedback() and prepare() fill it).
+template <int N>
 struct MpcTickInfo {
+  using VectorQ = solver::generic::VectorQ<N>;
+  using VectorX = solver::generic::VectorX<N>;
   solver::Status solver_status = solver::Status::NotInitialised;  // the first failure, else the last
   int iterations = 0;
   int forward_passes = 0;   // line-search trials (1 when the full step was accepted)
@@ -127,7 +137,7 @@ struct MpcTickInfo {
   double line_search_us = 0.0;
   double rollout_max_us = 0.0;
   double cost = 0.0;        // OCP cost of the trajectory after the step
-  solver::VectorX x1_pred = solver::VectorX::Zero();  // x1*: the previous solution's prediction for this tick
+  VectorX x1_pred = VectorX::Zero();  // x1*: the previous solution's prediction for this tick
   VectorQ u0 = VectorQ::Zero();  // u*_0 (gravity included)
   VectorQ tau = VectorQ::Zero(); // the whole torque the policy asks for (Command::tau)
   // With the disturbance observer: the estimate d subtracted from this tick's tau, and the status of
@@ -135,6 +145,8 @@ struct MpcTickInfo {
   VectorQ disturbance = VectorQ::Zero();
   ObserverStatus observer_status = ObserverStatus::Waiting;
 };
+
+}  // namespace generic
 
 // Counted over the controller's life (init() resets them).
 struct MpcStats {
@@ -146,11 +158,22 @@ struct MpcStats {
   std::uint64_t worker_misses = 0;     // solver calls cut because the node worker missed its barrier
 };
 
-class MpcController final : public Controller {
+namespace generic {
+
+template <int N>
+class MpcController final : public Controller<N> {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+  using VectorX = solver::generic::VectorX<N>;
+  using JointState = generic::JointState<N>;
+  using Command = generic::Command<N>;
+  using MpcParams = generic::MpcParams<N>;
+  using MpcTickInfo = generic::MpcTickInfo<N>;
+  using FddpSolver = solver::generic::FddpSolver<N>;
+  using DisturbanceObserver = generic::DisturbanceObserver<N>;
   // Allocates the solver for `robot` (kept by reference: it must outlive the controller) and the task it
   // pursues; throws std::invalid_argument for invalid parameters or no task.
-  MpcController(const MpcParams& p, const solver::RobotModel& robot, std::shared_ptr<const task::Task> task);
+  MpcController(const MpcParams& p, const solver::generic::RobotModel<N>& robot, std::shared_ptr<const task::Task> task);
   ~MpcController() override;
 
   const char* name() const noexcept override;
@@ -171,8 +194,8 @@ class MpcController final : public Controller {
   // results bit for bit; it must outlive its use here; nullptr: one thread). false: refused.
   bool set_node_worker(solver::NodeWorker* worker) noexcept { return solver_->set_node_worker(worker); }
   // Test hook (fault injection): see FddpSolver::set_node_hook.
-  void set_node_hook(solver::FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
-  const solver::FddpSolver& solver() const noexcept { return *solver_; }
+  void set_node_hook(typename FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
+  const FddpSolver& solver() const noexcept { return *solver_; }
   const MpcParams& params() const noexcept { return p_; }
   const DisturbanceObserver* observer() const noexcept { return observer_.get(); }
   const task::Task& task() const noexcept { return *task_; }
@@ -188,23 +211,32 @@ class MpcController final : public Controller {
   void observe() noexcept;
 
   MpcParams p_;
-  const solver::RobotModel& robot_;
+  const solver::generic::RobotModel<N>& robot_;
   std::shared_ptr<const task::Task> task_;
-  std::unique_ptr<solver::FddpSolver> solver_;
+  std::unique_ptr<FddpSolver> solver_;
   std::unique_ptr<DisturbanceObserver> observer_;  // null when off
   MpcTickInfo info_;
   MpcStats stats_;
   // Between feedback() and prepare(): the tick's start, time and the state the step starts from.
   std::chrono::steady_clock::time_point tick_start_{};
   double t_ = 0.0;
-  solver::VectorX x_meas_ = solver::VectorX::Zero();
-  solver::VectorX x_start_ = solver::VectorX::Zero();
+  VectorX x_meas_ = VectorX::Zero();
+  VectorX x_start_ = VectorX::Zero();
   bool measurement_ok_ = false;
   bool fed_back_ = false;    // feedback() ran since the last prepare()
   bool commanded_ = false;   // ... and returned Ok (its torque info_.tau was sent)
-  solver::VectorX x_pred_ = solver::VectorX::Zero();  // the prepared x_0: x1* of the next tick
+  VectorX x_pred_ = VectorX::Zero();  // the prepared x_0: x1* of the next tick
   bool policy_ok_ = false;   // a complete preparation since the last (re)start
   bool need_reset_ = false;  // the last preparation failed: restart at the next good measurement
 };
+
+}  // namespace generic
+
+// The 7-joint names.
+using MpcParams = generic::MpcParams<7>;
+using MpcTickInfo = generic::MpcTickInfo<7>;
+using MpcController = generic::MpcController<7>;
+inline solver::NodeCosts mpc_running_costs(const MpcParams& p) noexcept { return generic::mpc_running_costs<7>(p); }
+using generic::validate;
 
 }  // namespace control

@@ -8,6 +8,11 @@
 
 namespace control {
 
-solver::Status set_task_costs(solver::FddpSolver& s, const task::Task& task, double t0) noexcept;
+namespace generic {
+template <int Nq>
+solver::Status set_task_costs(solver::generic::FddpSolver<Nq>& s, const task::Task& task, double t0) noexcept;
+}  // namespace generic
+
+using generic::set_task_costs;
 
 }  // namespace control

@@ -6,7 +6,7 @@
 //   a_post = Kp_post (q_ref - q) - Kd_post v  (joint-space PD)
 // Normal equations (w_task J^T J + w_post I + w_tau M^T M) a = w_task J^T (a_task - Jdot v)
 //   + w_post a_post + w_tau M^T (g - b);  tau = M a + b;  sent: tau - g.
-// No QP library: without torque bounds the problem is an unconstrained 7x7 SPD solve.
+// No QP library: without torque bounds the problem is an unconstrained N x N SPD solve (N joints).
 #pragma once
 
 #include <Eigen/Core>
@@ -18,18 +18,27 @@
 
 namespace control {
 
+namespace generic {
+
+template <int N>
 struct TsidParams {
+  using VectorQ = solver::generic::VectorQ<N>;
   double kp_task = 100.0, kd_task = 20.0, w_task = 1.0;
   double kp_post = 10.0, kd_post = 6.0, w_post = 1e-2;
   double w_tau = 1e-4;
   VectorQ q_ref = VectorQ::Zero();
 };
 
-class TsidController final : public Controller {
+template <int N>
+class TsidController final : public Controller<N> {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+  using JointState = generic::JointState<N>;
+  using Command = generic::Command<N>;
+  using TsidParams = generic::TsidParams<N>;
   // Tracks task->target(t) (world frame) on `robot` (which must outlive the controller); throws
   // std::invalid_argument without a task.
-  TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task, const solver::RobotModel& robot);
+  TsidController(const TsidParams& p, std::shared_ptr<const task::Task> task, const solver::generic::RobotModel<N>& robot);
 
   const char* name() const noexcept override { return "tsid"; }
   bool init(const JointState& x0) override;
@@ -41,8 +50,13 @@ class TsidController final : public Controller {
  private:
   TsidParams p_;
   std::shared_ptr<const task::Task> task_;
-  const solver::RobotModel& robot_;
+  const solver::generic::RobotModel<N>& robot_;
   VectorQ tau_ = VectorQ::Zero();
 };
+
+}  // namespace generic
+
+using TsidParams = generic::TsidParams<7>;
+using TsidController = generic::TsidController<7>;
 
 }  // namespace control

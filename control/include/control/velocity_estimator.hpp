@@ -12,8 +12,14 @@
 
 namespace control {
 
+namespace generic {
+
+// Of an N-joint arm.
+template <int N>
 class VelocityEstimator {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+
   explicit VelocityEstimator(double cutoff_hz = 0.0, double max_gap_s = 0.1) noexcept
       : cutoff_hz_(cutoff_hz), max_gap_s_(max_gap_s) {}
 
@@ -51,5 +57,9 @@ class VelocityEstimator {
   VectorQ q_prev_ = VectorQ::Zero();
   VectorQ v_ = VectorQ::Zero();
 };
+
+}  // namespace generic
+
+using VelocityEstimator = generic::VelocityEstimator<7>;
 
 }  // namespace control

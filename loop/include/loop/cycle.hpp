@@ -35,7 +35,10 @@
 
 namespace loop {
 
+namespace generic {
+
 // One cycle as the log and the statistics see it (trivially copyable: it goes through the SPSC ring).
+template <int N>
 struct CycleRecord {
   std::uint64_t cycle = 0;
   double t = 0.0;                   // robot time of the measurement (the last one if not fresh)
@@ -52,10 +55,12 @@ struct CycleRecord {
   bool budget_cut = false;          // the controller's compute budget cut its preparation
   control::TickStatus tick = control::TickStatus::Ok;  // the controller's (Fallback when not ticked)
   std::uint8_t state = 0;           // the transport's session state code
-  double q[solver::kNq] = {};         // the measurement (the last fresh one)
-  double v[solver::kNq] = {};
-  double tau_sent[solver::kNq] = {};  // the command on the wire
+  double q[N] = {};         // the measurement (the last fresh one)
+  double v[N] = {};
+  double tau_sent[N] = {};  // the command on the wire
 };
+
+}  // namespace generic
 
 struct CycleCounters {
   std::uint64_t cycles = 0;
@@ -69,10 +74,17 @@ struct CycleCounters {
   std::uint64_t task_clock_held = 0;  // fresh cycles at which the task clock stood still (not commanding)
 };
 
-template <class Clock = rt::MonotonicClock>
+namespace generic {
+
+template <int N, class Clock = rt::MonotonicClock>
 class ControlCycle {
  public:
-  ControlCycle(Transport& transport, control::Controller& controller, safety::CommandGuard& guard,
+  using Transport = generic::Transport<N>;
+  using Measurement = generic::Measurement<N>;
+  using CycleRecord = generic::CycleRecord<N>;
+  using Controller = control::generic::Controller<N>;
+  using CommandGuard = safety::generic::CommandGuard<N>;
+  ControlCycle(Transport& transport, Controller& controller, CommandGuard& guard,
                const Measurement& first, Clock clock = Clock{}) noexcept
       : transport_(transport),
         controller_(controller),
@@ -113,7 +125,7 @@ class ControlCycle {
     meter_.compute_begin();
     const bool usable = guard_.check_measurement(m_.x);
     if (usable) st = controller_.feedback(task_t_, m_.x, cmd_);
-    const safety::GuardOutput& out = guard_.filter(m_.x, st, cmd_);
+    const safety::generic::GuardOutput<N>& out = guard_.filter(m_.x, st, cmd_);
     meter_.compute_end();
     rec_.ready_ns = clock_.now_ns() - rx_ns;
     rec_.commanded = transport_.send(out.sent);
@@ -130,7 +142,7 @@ class ControlCycle {
     counters_.commanded += rec_.commanded;
     counters_.fallback_ticks += usable && st == control::TickStatus::Fallback;
     counters_.hold_cycles += out.hold;
-    for (int j = 0; j < solver::kNq; ++j) rec_.tau_sent[j] = out.sent(j);
+    for (int j = 0; j < N; ++j) rec_.tau_sent[j] = out.sent(j);
   }
 
   // The task clock (see above): advanced over the interval since the last fresh measurement when the
@@ -148,7 +160,7 @@ class ControlCycle {
     rec_.task_t = task_t_;
     rec_.state = transport_.state_code();
     rec_.phase_shift_ns = transport_.phase_correction_ns();
-    for (int j = 0; j < solver::kNq; ++j) {
+    for (int j = 0; j < N; ++j) {
       rec_.q[j] = m_.x.q(j);
       rec_.v[j] = m_.x.v(j);
     }
@@ -156,17 +168,24 @@ class ControlCycle {
   }
 
   Transport& transport_;
-  control::Controller& controller_;
-  safety::CommandGuard& guard_;
+  Controller& controller_;
+  CommandGuard& guard_;
   Clock clock_;
   rt::BasicCycleMeter<Clock> meter_;
   Measurement m_;
-  control::Command cmd_;
+  control::generic::Command<N> cmd_;
   CycleRecord rec_;
   CycleCounters counters_;
   bool was_commanding_ = false;
   double task_t_ = 0.0;        // the task clock
   double last_fresh_t_ = 0.0;  // robot time of the last fresh measurement
 };
+
+}  // namespace generic
+
+// The 7-joint names.
+using CycleRecord = generic::CycleRecord<7>;
+template <class Clock = rt::MonotonicClock>
+using ControlCycle = generic::ControlCycle<7, Clock>;
 
 }  // namespace loop

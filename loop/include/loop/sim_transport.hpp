@@ -23,13 +23,21 @@ namespace loop {
 // program with a simulated arm.
 nlohmann::json safety_report(const sim::SafetyCounters& c, sim::SafetyMode mode, bool stopped, double control_dt,
                              const robots::Robot& robot = robots::iiwa14());
-nlohmann::json safety_report(const sim::SafetyMonitor& s, double control_dt,
+template <int N>
+nlohmann::json safety_report(const sim::generic::SafetyMonitor<N>& s, double control_dt,
                              const robots::Robot& robot = robots::iiwa14());
 
-class SimTransport final : public Transport {
+namespace generic {
+
+// Of an N-joint arm.
+template <int N>
+class SimTransport final : public Transport<N> {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+  using Measurement = generic::Measurement<N>;
   // `robot` is reset to (q0, v0) by start(); it must outlive the transport.
-  SimTransport(sim::RobotSim& robot, const control::JointState& x0, double velocity_cutoff_hz = 0.0) noexcept
+  SimTransport(sim::generic::RobotSim<N>& robot, const control::generic::JointState<N>& x0,
+               double velocity_cutoff_hz = 0.0) noexcept
       : robot_(robot), x0_(x0), velocity_(velocity_cutoff_hz), estimate_(velocity_cutoff_hz > 0.0) {}
 
   const char* name() const noexcept override { return "sim"; }
@@ -54,12 +62,16 @@ class SimTransport final : public Transport {
   std::uint64_t sim_faults() const noexcept { return sim_faults_; }  // steps that diverged
 
  private:
-  sim::RobotSim& robot_;
-  control::JointState x0_;
-  control::VelocityEstimator velocity_;
+  sim::generic::RobotSim<N>& robot_;
+  control::generic::JointState<N> x0_;
+  control::generic::VelocityEstimator<N> velocity_;
   bool estimate_;
   TransportCounters counters_;
   std::uint64_t sim_faults_ = 0;
 };
+
+}  // namespace generic
+
+using SimTransport = generic::SimTransport<7>;
 
 }  // namespace loop

@@ -9,7 +9,8 @@
 // the link) and report(). The transport knows its session: whether the robot accepts torque commands
 // now (may_command), what state the session is in, whether the robot paces the loop, and it counts
 // its own errors. Everything called in the loop is noexcept and allocation-free; the calls before and
-// after the loop are not.
+// after the loop are not. Generic over the arm's joint count N (namespace generic; the names without N are
+// the 7-joint ones).
 #pragma once
 
 #include <nlohmann/json_fwd.hpp>
@@ -19,14 +20,18 @@
 
 namespace loop {
 
-using control::VectorQ;
+namespace generic {
 
+template <int N>
 struct Measurement {
+  using VectorQ = solver::generic::VectorQ<N>;
   std::int64_t t_ns = 0;      // robot time of the measurement, ns since the first one (exact)
   double t = 0.0;             // the same in s (what the controller's time-varying task reads)
-  control::JointState x;      // measured q; measured or estimated v
+  control::generic::JointState<N> x;  // measured q; measured or estimated v
   VectorQ tau_measured = VectorQ::Zero();
 };
+
+}  // namespace generic
 
 enum class RxStatus : std::uint8_t {
   Fresh,  // a new measurement for this cycle (Measurement filled)
@@ -49,8 +54,13 @@ struct TransportCounters {
   std::uint64_t safety_stops = 0;  // the robot stopped the arm (a limit violated): it no longer accepts commands
 };
 
+namespace generic {
+
+template <int N>
 class Transport {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+  using Measurement = generic::Measurement<N>;
   virtual ~Transport() = default;
   virtual const char* name() const noexcept = 0;
 
@@ -90,5 +100,12 @@ class Transport {
   // After stop(): the transport's report sections (e.g. "messages", "session"), added to `report`.
   virtual void report(nlohmann::json& report) const = 0;
 };
+
+}  // namespace generic
+
+// The 7-joint names.
+using control::VectorQ;
+using Measurement = generic::Measurement<7>;
+using Transport = generic::Transport<7>;
 
 }  // namespace loop

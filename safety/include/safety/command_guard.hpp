@@ -15,6 +15,7 @@
 // Every trip is counted by reason and the first and last are kept with the joint and the value.
 // The guard is configured from the robot (its model for g(q), its URDF limits) and the task (guard
 // section). noexcept and allocation-free after construction; one real-time thread owns it.
+// Generic over the robot's joint count N (namespace generic; the names without N are the 7-joint ones).
 #pragma once
 
 #include <array>
@@ -25,12 +26,13 @@
 
 namespace safety {
 
-using control::Command;
-using control::JointState;
 using control::TickStatus;
-using control::VectorQ;
 
+namespace generic {
+
+template <int N>
 struct GuardConfig {
+  using VectorQ = solver::generic::VectorQ<N>;
   VectorQ torque_limit = VectorQ::Constant(1e300);  // N m; the effective limit is min(this, URDF effort)
   double torque_rate_limit = 2e4;    // N m / s on the whole torque (per joint)
   double position_margin = 0.05;     // rad a measured position may be beyond its URDF limit
@@ -42,7 +44,10 @@ struct GuardConfig {
 };
 
 // nullptr when valid, else the offending field.
-const char* validate(const GuardConfig& c) noexcept;
+template <int N>
+const char* validate(const GuardConfig<N>& c) noexcept;
+
+}  // namespace generic
 
 enum class GuardReason : std::uint8_t {
   None,
@@ -62,27 +67,40 @@ struct GuardEvent {
   double value = 0.0;  // the offending value (rad, rad/s, N m; NaN for non-finite)
 };
 
+namespace generic {
+
+template <int N>
 struct GuardCounters {
   std::uint64_t cycles = 0;        // filter() calls
   std::uint64_t trips = 0;         // cycles a new reason to hold was found
   std::array<std::uint64_t, kNumGuardReasons> trips_by_reason{};
   std::uint64_t hold_cycles = 0;   // cycles the damped hold was sent
   std::uint64_t clamped_cycles = 0, rate_limited_cycles = 0;
-  std::array<std::uint64_t, solver::kNq> clamped{}, rate_limited{};  // per joint
+  std::array<std::uint64_t, N> clamped{}, rate_limited{};  // per joint
   GuardEvent first_trip, last_trip;
 };
 
+template <int N>
 struct GuardOutput {
+  using VectorQ = solver::generic::VectorQ<N>;
   bool hold = false;          // the damped hold was sent
   bool limited = false;       // the box or the rate limit changed the torque
   VectorQ tau = VectorQ::Zero();   // whole torque after the limits
   VectorQ sent = VectorQ::Zero();  // what goes on the wire (tau - g or tau)
 };
 
+template <int N>
 class CommandGuard {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+  using JointState = control::generic::JointState<N>;
+  using Command = control::generic::Command<N>;
+  using GuardConfig = generic::GuardConfig<N>;
+  using GuardCounters = generic::GuardCounters<N>;
+  using GuardOutput = generic::GuardOutput<N>;
   // Throws std::invalid_argument naming the field for an invalid config or limits.
-  CommandGuard(const GuardConfig& c, const solver::JointLimits& limits, const solver::RobotModel& robot);
+  CommandGuard(const GuardConfig& c, const solver::generic::JointLimits<N>& limits,
+               const solver::generic::RobotModel<N>& robot);
 
   // Step 1: may the controller use this measurement? false = a trip (recorded); call filter next.
   bool check_measurement(const JointState& x) noexcept;
@@ -105,7 +123,7 @@ class CommandGuard {
   void hold_torque(const JointState& x, VectorQ& tau, VectorQ& g) noexcept;
 
   GuardConfig cfg_;
-  const solver::RobotModel& robot_;
+  const solver::generic::RobotModel<N>& robot_;
   VectorQ q_lower_, q_upper_, v_max_, limit_;
   GuardCounters counters_;
   GuardOutput out_;
@@ -115,5 +133,17 @@ class CommandGuard {
   bool measurement_failed_ = false;
   int hold_left_ = 0;
 };
+
+}  // namespace generic
+
+// The 7-joint names.
+using control::Command;
+using control::JointState;
+using control::VectorQ;
+using GuardConfig = generic::GuardConfig<7>;
+using GuardCounters = generic::GuardCounters<7>;
+using GuardOutput = generic::GuardOutput<7>;
+using CommandGuard = generic::CommandGuard<7>;
+using generic::validate;
 
 }  // namespace safety

@@ -19,10 +19,15 @@
 
 namespace sim {
 
-inline constexpr int kPlantJoints = 7;
-using JointArray = std::array<double, kPlantJoints>;
+namespace generic {
 
+// Per joint of an N-joint arm.
+template <int N>
+using JointArray = std::array<double, N>;
+
+template <int N>
 struct PlantConfig {
+  using JointArray = generic::JointArray<N>;
   JointArray friction_viscous{};   // Fv, N m s/rad
   JointArray friction_coulomb{};   // Fc, N m
   JointArray friction_stribeck{};  // Fs, N m: static friction above Coulomb at v = 0
@@ -39,21 +44,38 @@ struct PlantConfig {
 };
 
 // A preset: the arm and the sensor side that goes with it.
+template <int N>
 struct PlantPreset {
-  PlantConfig arm;
+  PlantConfig<N> arm;
   double encoder_resolution = 0.0;  // rad
   int command_delay_ticks = 0;
   double velocity_cutoff_hz = 0.0;  // > 0: velocity from differentiated positions (the FRI client's)
 };
 
-// "ideal" (the controller's own model, nothing added) or "iiwa" (every effect at its documented value).
-std::optional<PlantPreset> plant_preset(const std::string& name);
-std::vector<std::string> plant_preset_names();
+// "ideal" (the controller's own model, nothing added) or "iiwa" (every effect at its documented value;
+// a 7-joint preset: empty for another N).
+template <int N>
+std::optional<PlantPreset<N>> plant_preset(const std::string& name);
 
 // Empty if valid, else the reason naming the field.
-std::string validate(const PlantConfig& c);
+template <int N>
+std::string validate(const PlantConfig<N>& c);
 
 // Friction torque of joint j at velocity v (opposes the motion).
-double friction_torque(const PlantConfig& c, int j, double v) noexcept;
+template <int N>
+double friction_torque(const PlantConfig<N>& c, int j, double v) noexcept;
+
+}  // namespace generic
+
+std::vector<std::string> plant_preset_names();
+
+// The 7-joint names.
+inline constexpr int kPlantJoints = 7;
+using JointArray = generic::JointArray<7>;
+using PlantConfig = generic::PlantConfig<7>;
+using PlantPreset = generic::PlantPreset<7>;
+inline std::optional<PlantPreset> plant_preset(const std::string& name) { return generic::plant_preset<7>(name); }
+using generic::friction_torque;
+using generic::validate;
 
 }  // namespace sim

@@ -14,7 +14,8 @@
 // checks every command and the state after every tick against the URDF limits; in Enforce mode a
 // violation stops the arm (braking, then the brakes hold: every later command is ignored) until
 // reset(); in Observe mode it only counts the would-be stops. Time is the tick count times control_dt.
-// Deterministic for a given seed. No allocation after construction.
+// Deterministic for a given seed. No allocation after construction. Generic over the arm's joint count N
+// (namespace generic; the names without N are the 7-joint ones).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,10 +30,13 @@
 
 namespace sim {
 
-using solver::VectorQ;
-
 enum class Integrator { RK4, SemiImplicitEuler };
 
+inline constexpr int kMaxDelayTicks = 64;
+
+namespace generic {
+
+template <int N>
 struct SimConfig {
   double control_dt = 1e-3;         // s, one control tick
   int substeps = 10;                // internal integration steps per tick (10 -> 10 kHz at 1 kHz)
@@ -47,12 +51,12 @@ struct SimConfig {
   std::uint64_t seed = 1;
   SafetyConfig safety;              // limits enforced (default), observed or off (braking_damping: the
                                     // robot's robots::SimSettings for a program's arm)
-  const robots::Robot* robot = nullptr;  // the simulated arm (robots/registry.hpp); nullptr: the iiwa 14
+  const robots::Robot* robot = nullptr;  // the simulated arm (robots/registry.hpp, dof N); nullptr: the iiwa 14
   std::string plant_name = "ideal"; // the preset the plant came from (reports)
-  PlantConfig plant;                // how the arm differs from the model (sim/plant.hpp); default: not at all
+  PlantConfig<N> plant;             // how the arm differs from the model (sim/plant.hpp); default: not at all
 };
 
-inline constexpr int kMaxDelayTicks = 64;
+}  // namespace generic
 
 // A force on the end-effector origin (world frame) during [start, start + duration).
 struct Push {
@@ -61,7 +65,11 @@ struct Push {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
 };
 
+namespace generic {
+
+template <int N>
 struct Measurement {
+  using VectorQ = solver::generic::VectorQ<N>;
   double t = 0.0;      // s
   VectorQ q;           // measured joint positions
   VectorQ v;           // estimated joint velocities
@@ -69,15 +77,26 @@ struct Measurement {
                        // compensation; plus the plant's sensor offset and noise)
 };
 
+}  // namespace generic
+
 enum class SimStatus { Ok, InvalidConfig, InvalidState, NonFinite };
 const char* to_string(SimStatus s) noexcept;
 
+namespace generic {
+
+template <int N>
 class RobotSim {
  public:
+  using VectorQ = solver::generic::VectorQ<N>;
+  using SimConfig = generic::SimConfig<N>;
+  using Measurement = generic::Measurement<N>;
+  using SafetyMonitor = generic::SafetyMonitor<N>;
+
   // Check a config; empty string if valid, else the reason naming the field.
   static std::string validate(const SimConfig& c);
 
-  explicit RobotSim(const SimConfig& c);  // throws std::invalid_argument on an invalid config
+  // Throws std::invalid_argument on an invalid config or a robot without an N-joint model.
+  explicit RobotSim(const SimConfig& c);
 
   // Puts the arm at (q, v) at t = 0; clears the filters and the command queue.
   SimStatus reset(const VectorQ& q, const VectorQ& v) noexcept;
@@ -110,7 +129,7 @@ class RobotSim {
 
   SimConfig cfg_;
   const robots::Robot* robot_;
-  const solver::RobotModel* model_;
+  const solver::generic::RobotModel<N>* model_;
   Push push_;
   VectorQ q_, v_;
   double t_ = 0.0;
@@ -122,5 +141,13 @@ class RobotSim {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
+
+}  // namespace generic
+
+// The 7-joint names.
+using solver::VectorQ;
+using SimConfig = generic::SimConfig<7>;
+using Measurement = generic::Measurement<7>;
+using RobotSim = generic::RobotSim<7>;
 
 }  // namespace sim

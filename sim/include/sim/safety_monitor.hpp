@@ -60,12 +60,18 @@ struct SafetyCounters {
   long stop_tick = -1, brakes_tick = -1;                 // when the arm was stopped / the brakes closed
 };
 
+namespace generic {
+
+// Of an N-joint arm.
+template <int N>
 class SafetyMonitor {
  public:
-  using VectorQ = solver::VectorQ;
+  using VectorQ = solver::generic::VectorQ<N>;
   // The limits of the robot it watches (default: the iiwa 14's).
-  explicit SafetyMonitor(const SafetyConfig& c = {});
-  SafetyMonitor(const SafetyConfig& c, const solver::JointLimits& limits) noexcept : cfg_(c), limits_(limits) {}
+  explicit SafetyMonitor(const SafetyConfig& c = {})
+    requires(N == 7);
+  SafetyMonitor(const SafetyConfig& c, const solver::generic::JointLimits<N>& limits) noexcept
+      : cfg_(c), limits_(limits) {}
 
   // The command about to be applied at `tick` (before the integration of that tick).
   void check_command(const VectorQ& tau_cmd, long tick, double t) noexcept;
@@ -89,12 +95,16 @@ class SafetyMonitor {
   void end_tick(long tick) noexcept;
 
   SafetyConfig cfg_;
-  solver::JointLimits limits_;
+  solver::generic::JointLimits<N> limits_;
   SafetyCounters counters_;
-  std::array<std::array<bool, solver::kNv>, kNumLimitKinds> active_{};
+  std::array<std::array<bool, N>, kNumLimitKinds> active_{};
   bool any_this_tick_ = false;
   long counted_tick_ = -1;  // the last tick counted in violation_ticks
   bool stopped_ = false, brakes_ = false;
 };
+
+}  // namespace generic
+
+using SafetyMonitor = generic::SafetyMonitor<7>;
 
 }  // namespace sim

@@ -23,6 +23,8 @@
 //                        a commanded torque beyond its limit), counted with the first one's time, joint and
 //                        value; by default observed only (the run goes on), RunOptions::safety_stop
 //                        enforces them (the arm brakes and ignores every later command)
+// Generic over the arm's joint count N (namespace generic; the names without N are the 7-joint ones): a
+// program picks N once, from its robot's dof, before the run.
 #pragma once
 
 #include <control/controller.hpp>
@@ -37,9 +39,12 @@
 
 namespace closed_loop {
 
+namespace generic {
+
+template <int N>
 struct RunOptions {
   std::string controller = "cl";  // cl | ol | tsid
-  control::Controller* controller_instance = nullptr;  // if set: run this one (named `controller` in results)
+  control::generic::Controller<N>* controller_instance = nullptr;  // if set: run this one (named `controller` in results)
   double duration_s = 10.0;
   bool keep_log = true;           // fill RunResult::log (one record per tick)
   bool safety_stop = false;       // the robot enforces its limits (stops the arm) instead of observing them
@@ -47,9 +52,10 @@ struct RunOptions {
 
 // One tick: the control cycle as the loop logs it (the measurement, the command sent, the timing) and
 // the simulation's scores at the same measurement.
+template <int N>
 struct TickRecord {
-  loop::CycleRecord cycle;
-  double tau_applied[solver::kNq];  // the whole torque the robot applied before saturation (tau_cmd + g(q))
+  loop::generic::CycleRecord<N> cycle;
+  double tau_applied[N];  // the whole torque the robot applied before saturation (tau_cmd + g(q))
   double ee[3], target[3];          // at the measured configuration; the task's target at t
   double position_weight;
   double x1_error;      // |x^ - x1*| (0 for tsid)
@@ -58,6 +64,8 @@ struct TickRecord {
   int forward_passes;
   int backward_passes;
 };
+
+}  // namespace generic
 
 using task::Arrival;
 
@@ -70,6 +78,9 @@ struct Percentiles {
   double median = 0, p99 = 0, p999 = 0, max = 0;
 };
 
+namespace generic {
+
+template <int N>
 struct RunResult {
   std::string controller;
   double duration_s = 0;
@@ -95,16 +106,27 @@ struct RunResult {
   Outcome outcome = Outcome::Ok;
   std::string error;          // why, when status is error
   nlohmann::json controller_report;  // what the controller counted (Controller::report)
-  std::vector<TickRecord> log;
+  std::vector<TickRecord<N>> log;
 };
 
 // Runs one closed loop (throws task::ConfigError for an unknown controller name). Never throws for a
 // controller's runtime failure: it is reported in the result.
-RunResult run(const shell::ProgramTask& task, const RunOptions& options);
+template <int N>
+RunResult<N> run(const shell::generic::ProgramTask<N>& task, const RunOptions<N>& options);
 
-// The per-tick log as CSV: the control cycle's columns (loop/cycle_log.hpp), then tau_applied1..7,
+// The per-tick log as CSV: the control cycle's columns (loop/cycle_log.hpp), then tau_applied1..N,
 // ee_x, ee_y, ee_z, target_x, target_y, target_z, position_weight, x1_error, running_cost, iterations,
 // forward_passes, backward_passes.
-std::string log_csv(const RunResult& r);
+template <int N>
+std::string log_csv(const RunResult<N>& r);
+
+}  // namespace generic
+
+// The 7-joint names.
+using RunOptions = generic::RunOptions<7>;
+using TickRecord = generic::TickRecord<7>;
+using RunResult = generic::RunResult<7>;
+using generic::log_csv;
+using generic::run;
 
 }  // namespace closed_loop

@@ -22,34 +22,62 @@
 
 namespace shell {
 
+namespace generic {
+
+// Of an N-joint robot.
+template <int N>
 struct SimTask {
-  sim::SimConfig config;            // control_dt = the task's control period
+  sim::generic::SimConfig<N> config;  // control_dt = the task's control period
   double velocity_cutoff_hz = 0.0;  // 0: the simulator's velocity
   bool has_push = false;
   sim::Push push;
 };
 
+template <int N>
 struct ProgramTask {
-  control::TaskConfig task;
-  SimTask sim;
+  control::generic::TaskConfig<N> task;
+  SimTask<N> sim;
 };
 
-// Every section of a document for `robot` (throws task::ConfigError naming the key): the task must be
-// for that robot (control/task_config.hpp), the simulated arm is that robot with its settings
+// Every section of a document for `robot` (dof N; throws task::ConfigError naming the key): the task must
+// be for that robot (control/task_config.hpp), the simulated arm is that robot with its settings
 // (robots::SimSettings), and plant.preset must be one of the robot's presets.
-ProgramTask read_program_task(const task::ConfigDocument& doc, const robots::Robot& robot = robots::iiwa14());
+template <int N>
+ProgramTask<N> read_program_task(const task::ConfigDocument& doc, const robots::Robot& robot);
 // The document is `path`, or the built-in pick_place.yaml when path is empty; with the overrides.
-ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides,
-                              const robots::Robot& robot = robots::iiwa14());
+template <int N>
+ProgramTask<N> load_program_task(const std::string& path, const std::vector<std::string>& overrides,
+                                 const robots::Robot& robot);
 // The same for a program's start-up, for the robot named `robot` (its --robot): prints
-// "<program>: <message>" and returns false on error (an unknown robot or one without a model too).
+// "<program>: <message>" and returns false on error (an unknown robot, one without a model or of another
+// joint count than N too).
+template <int N>
 bool load_task(const std::string& path, const std::vector<std::string>& overrides, const char* program,
-               ProgramTask& out, const std::string& robot = "iiwa14");
+               ProgramTask<N>& out, const std::string& robot = "iiwa14");
+// The report's plant section: preset, seed and every effect's value.
+template <int N>
+nlohmann::json plant_report(const sim::generic::SimConfig<N>& c, double velocity_cutoff_hz);
+// Sets the control period of both parts (--rate); false if it exceeds ocp.node_dt.
+template <int N>
+bool set_control_period(ProgramTask<N>& t, double period_s) noexcept;
+
+}  // namespace generic
+
 // --plant ideal|iiwa (the task file's plant.preset), appended to `sets` as plant.preset=NAME.
 void add_plant_option(CLI::App& app, std::vector<std::string>& sets);
-// The report's plant section: preset, seed and every effect's value.
-nlohmann::json plant_report(const sim::SimConfig& c, double velocity_cutoff_hz);
-// Sets the control period of both parts (--rate); false if it exceeds ocp.node_dt.
-bool set_control_period(ProgramTask& t, double period_s) noexcept;
+
+// The 7-joint names.
+using SimTask = generic::SimTask<7>;
+using ProgramTask = generic::ProgramTask<7>;
+inline ProgramTask read_program_task(const task::ConfigDocument& doc, const robots::Robot& robot = robots::iiwa14()) {
+  return generic::read_program_task<7>(doc, robot);
+}
+inline ProgramTask load_program_task(const std::string& path, const std::vector<std::string>& overrides,
+                                     const robots::Robot& robot = robots::iiwa14()) {
+  return generic::load_program_task<7>(path, overrides, robot);
+}
+using generic::load_task;
+using generic::plant_report;
+using generic::set_control_period;
 
 }  // namespace shell
