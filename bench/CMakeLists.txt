@@ -16,5 +16,6 @@ if(TARGET iiwa_control_config)  # the controller's tick on the simulated arm
   target_sources(iiwa-bench PRIVATE bench_mpc.cpp)
   target_link_libraries(iiwa-bench PRIVATE iiwa_control_config iiwa_sim iiwa_rt)
   target_compile_definitions(iiwa-bench PRIVATE IIWA_DEFAULT_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/pick_place.yaml"
-    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml")
+    PANDA_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/panda_pick_place.yaml"
+    UR5_TASK="${CMAKE_SOURCE_DIR}/robot/tasks/ur5_pick_place.yaml")
 endif()

@@ -10,7 +10,8 @@
 // (control/disturbance_observer.hpp).
 //
 // mpc_controller_tick/panda_cl_n30: the same tick on the Franka Panda (robot/tasks/panda_pick_place.yaml,
-// its simulated arm), to compare with cl_n30 side by side.
+// its simulated arm), to compare with cl_n30 side by side; mpc_controller_tick/ur5_cl_n30: on the UR5
+// (robot/tasks/ur5_pick_place.yaml), the 6-joint controller and simulated arm.
 //
 // mpc_controller_tick_slow_node: the same with an injected slow node (the solver's test hook busy-waits
 // in one node's dynamics linearisation, on every 10th tick), with and without a compute budget: the
@@ -68,17 +69,34 @@ void add_summary(benchmark::State& state, const char* prefix, std::vector<std::i
   state.counters[p + "max_us"] = s.max_us;
 }
 
-void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, double budget_us = 0.0,
-                         SlowNode slow = {}, int threads = 1, bool observer = false, const char* robot_name = "iiwa14") {
-  const robots::Robot& robot_of = robots::get(robot_name);
-  const char* file = robot_of.name == "iiwa14" ? IIWA_DEFAULT_TASK : PANDA_TASK;
-  control::TaskConfig task = control::load_task_config(file, {"ocp.horizon=" + std::to_string(N)}, robot_of);
-  control::MpcParams p = task.mpc;
-  p.mode = closed_loop ? control::MpcParams::Mode::ClosedLoop : control::MpcParams::Mode::OpenLoop;
+// The robot's task file.
+const char* task_file_of(const robots::Robot& r) {
+  if (r.name == "iiwa14") return IIWA_DEFAULT_TASK;
+  return r.name == "panda" ? PANDA_TASK : UR5_TASK;
+}
+
+// The task file's MPC in the benchmark's mode.
+template <int Nq>
+control::generic::MpcParams<Nq> tick_params(const control::generic::TaskConfig<Nq>& task, bool closed_loop,
+                                            double budget_us, bool observer) {
+  using MpcParams = control::generic::MpcParams<Nq>;
+  MpcParams p = task.mpc;
+  p.mode = closed_loop ? MpcParams::Mode::ClosedLoop : MpcParams::Mode::OpenLoop;
   p.iteration_cutoff_s = budget_us * 1e-6;
   p.observer.enabled = observer;
   p.observer.delay_ticks = 0;  // the arm below applies each command over the next tick
-  control::MpcController c(p, *robot_of.model, task.task);
+  return p;
+}
+
+// The tick of a Nq-joint robot.
+template <int Nq>
+void robot_controller_tick(benchmark::State& state, int N, bool closed_loop, double budget_us, SlowNode slow,
+                           int threads, bool observer, const char* robot_name) {
+  const robots::Robot& robot_of = robots::get(robot_name, Nq);
+  control::generic::TaskConfig<Nq> task =
+      control::generic::load_task_config<Nq>(task_file_of(robot_of), {"ocp.horizon=" + std::to_string(N)}, robot_of);
+  control::generic::MpcController<Nq> c(tick_params(task, closed_loop, budget_us, observer),
+                                        *robot_of.arm<Nq>().model, task.task);
   if (slow.node >= 0) c.set_node_hook(slow_node_hook, &slow);
   bench::BenchWorker bw;
   if (threads == 2) {
@@ -88,10 +106,10 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
       return;
     }
   }
-  sim::SimConfig sc;
+  sim::generic::SimConfig<Nq> sc;
   sc.control_dt = task.control_period_s;
   sc.robot = &robot_of;
-  sim::RobotSim robot(sc);
+  sim::generic::RobotSim<Nq> robot(sc);
   robot.reset(task.initial.q, task.initial.v);
   c.init(task.initial);
   std::vector<std::int64_t> t, fb;
@@ -99,8 +117,8 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
   fb.reserve(1 << 20);
   long i = 0;
   for (auto _ : state) {
-    const sim::Measurement& m = robot.measurement();
-    solver::VectorQ tau;
+    const sim::generic::Measurement<Nq>& m = robot.measurement();
+    solver::generic::VectorQ<Nq> tau;
     const auto t0 = Clock::now();
     const control::TickStatus st = c.tick(static_cast<double>(i) * task.control_period_s, {m.q, m.v}, tau);
     const auto t1 = Clock::now();
@@ -136,6 +154,17 @@ void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, doubl
   }
 }
 
+// The tick of a 7-joint robot (the iiwa's rows, the Panda's).
+void mpc_controller_tick(benchmark::State& state, int N, bool closed_loop, double budget_us = 0.0,
+                         SlowNode slow = {}, int threads = 1, bool observer = false, const char* robot_name = "iiwa14") {
+  robot_controller_tick<7>(state, N, closed_loop, budget_us, slow, threads, observer, robot_name);
+}
+
+// The tick of a 6-joint robot (the UR5's row).
+void six_joint_controller_tick(benchmark::State& state, int N, bool closed_loop, const char* robot_name) {
+  robot_controller_tick<6>(state, N, closed_loop, 0.0, SlowNode{}, 1, false, robot_name);
+}
+
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30, 30, true)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_threads2, 30, true, 0.0, SlowNode{}, 2)
     ->Name("mpc_controller_tick/cl_n30/threads:2")->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
@@ -143,6 +172,8 @@ BENCHMARK_CAPTURE(mpc_controller_tick, cl_n100_threads2, 100, true, 0.0, SlowNod
     ->Name("mpc_controller_tick/cl_n100/threads:2")->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, panda_cl_n30, 30, true, 0.0, SlowNode{}, 1, false, "panda")
     ->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(six_joint_controller_tick, ur5_cl_n30, 30, true, "ur5")
+    ->Name("mpc_controller_tick/ur5_cl_n30")->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mpc_controller_tick, ol_n30, 30, false)->UseManualTime()->Iterations(10000)->Unit(benchmark::kMicrosecond);
 // With the disturbance observer (offset-free MPC, the task file's gains): its update in the preparation.
 BENCHMARK_CAPTURE(mpc_controller_tick, cl_n30_observer, 30, true, 0.0, SlowNode{}, 1, true)
