@@ -208,7 +208,7 @@ ExitCode make_drives(const Options& o, Bench& b) {
     }
     firmware::DriveConfig dc;
     dc.node = static_cast<std::uint8_t>(node);
-    dc.rated_torque_nm = b.robot->limits.effort[static_cast<std::size_t>(j)];
+    dc.rated_torque_nm = b.robot->arm<solver::kNq>().limits.effort[static_cast<std::size_t>(j)];
     dc.cycle_period_us = static_cast<std::uint32_t>(std::lround(1e6 / o.rate_hz));
     dc.heartbeat_ms = static_cast<std::uint16_t>(o.heartbeat_ms);
     dc.fixed_mapping = o.fixed_mapping;

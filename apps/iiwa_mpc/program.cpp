@@ -95,7 +95,7 @@ bool load(const Options& o, const char* program, Setup& s) {
     std::cerr << program << ": --robot: " << e.what() << "\n";
     return false;
   }
-  s.model = s.robot->model;
+  s.model = s.robot->arm<solver::kNq>().model;
   shell::TaskOptions t = o.task;
   const double period_s = 1.0 / o.rate_hz;
   // Deadline policy: no new iteration after 60 % of the period unless told otherwise.
@@ -113,7 +113,7 @@ ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
       if (o.transport == k->name()) s.transport = k->make(s.task, *s.doc);
     safety::GuardConfig gc = s.task.guard;
     gc.robot_adds_gravity = s.transport->robot_adds_gravity();
-    s.guard = std::make_unique<safety::CommandGuard>(gc, s.robot->limits, *s.model);
+    s.guard = std::make_unique<safety::CommandGuard>(gc, s.robot->arm<solver::kNq>().limits, *s.model);
   } catch (const std::exception& e) {
     std::cerr << spec.name << ": " << e.what() << "\n";
     return ExitCode::BadUsage;

@@ -104,8 +104,8 @@ std::unique_ptr<loop::Transport> CanKind::make(const control::TaskConfig& task, 
   c.torque_rate_limit = task.guard.torque_rate_limit;
   for (std::size_t j = 0; j < static_cast<std::size_t>(robot.dof); ++j) {
     c.joint_names[j] = robot.joint_names[j];
-    c.rated_torque_nm[j] = robot.limits.effort[j];
-    c.max_torque_nm[j] = std::min(robot.limits.effort[j], task.guard.torque_limit(static_cast<int>(j)));
+    c.rated_torque_nm[j] = robot.arm<solver::kNq>().limits.effort[j];
+    c.max_torque_nm[j] = std::min(robot.arm<solver::kNq>().limits.effort[j], task.guard.torque_limit(static_cast<int>(j)));
   }
   std::string error;
   if (!can::check_config(c, error)) throw std::invalid_argument("--transport can: " + error);

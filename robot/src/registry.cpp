@@ -37,11 +37,6 @@ Robot entry(SimSettings sim) {
     a.limits = solver::generated_limits<M>();
     std::copy(M::kArmature.begin(), M::kArmature.end(), a.armature.begin());
     r.has_model_ = true;
-    if constexpr (M::kNq == solver::kNq) {
-      r.model = a.model;
-      r.limits = a.limits;
-      r.armature = a.armature;
-    }
   }
   return r;
 }

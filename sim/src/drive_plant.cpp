@@ -28,7 +28,7 @@ void DrivePlant::publish() noexcept {
 
 sim::SimStatus DrivePlant::step() noexcept {
   sim::VectorQ g;
-  arm_.robot().model->gravity(arm_.q(), g);
+  arm_.robot().arm<kJoints>().model->gravity(arm_.q(), g);
   // The brake's stiffness and damping at a 1 ms step (the robot's, robots::SimSettings), scaled down for
   // longer steps.
   const robots::SimSettings& brake = arm_.robot().sim;
@@ -40,7 +40,7 @@ sim::SimStatus DrivePlant::step() noexcept {
       const double r = 1e-3 / arm_.config().control_dt;
       const double hold =
           g(j) + brake.brake_stiffness * r * r * (q_lock_(j) - arm_.q()(j)) - brake.brake_damping * r * arm_.v()(j);
-      const double limit = arm_.robot().limits.effort[i];
+      const double limit = arm_.robot().arm<kJoints>().limits.effort[i];
       applied_(j) = std::clamp(hold, -limit, limit);
     } else {
       applied_(j) = m.torque();

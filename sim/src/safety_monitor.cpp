@@ -39,7 +39,7 @@ namespace generic {
 template <int N>
 SafetyMonitor<N>::SafetyMonitor(const SafetyConfig& c)
   requires(N == 7)
-    : SafetyMonitor(c, robots::iiwa14().limits) {}
+    : SafetyMonitor(c, robots::iiwa14().arm<7>().limits) {}
 
 template <int N>
 void SafetyMonitor<N>::reset() noexcept {

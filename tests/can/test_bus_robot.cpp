@@ -27,7 +27,7 @@ loop::CanTransportConfig bus_of(const robots::Robot& r) {
   c.drives = r.dof;
   for (std::size_t j = 0; j < static_cast<std::size_t>(r.dof); ++j) {
     c.joint_names[j] = r.joint_names[j];
-    c.rated_torque_nm[j] = c.max_torque_nm[j] = r.limits.effort[j];
+    c.rated_torque_nm[j] = c.max_torque_nm[j] = r.arm<7>().limits.effort[j];
   }
   c.heartbeat_ms = 20;
   c.heartbeat_timeout_ms = 35;
@@ -53,7 +53,7 @@ struct RobotArm {
       ports.push_back(std::make_unique<testbus::FakePort>(bus));
       firmware::DriveConfig dc;
       dc.node = static_cast<std::uint8_t>(j + 1);
-      dc.rated_torque_nm = r.limits.effort[static_cast<std::size_t>(j)];
+      dc.rated_torque_nm = r.arm<7>().limits.effort[static_cast<std::size_t>(j)];
       drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
     }
     bus.env = [this](std::int64_t now) {
@@ -87,7 +87,7 @@ TEST(CanBusRobot, ThePandasSevenDrivesHoldItsPoseOverTheBus) {
     a.bus.advance(a.next_cycle - a.bus.now);
     ASSERT_EQ(master.receive(a.next_cycle, m), loop::RxStatus::Fresh) << "cycle " << k;
     sim::VectorQ g;
-    panda.model->gravity(m.x.q, g);  // the whole torque: nobody else adds gravity on this bus
+    panda.arm<7>().model->gravity(m.x.q, g);  // the whole torque: nobody else adds gravity on this bus
     master.send(g + 100.0 * (q0 - m.x.q) - 1.5 * m.x.v);
     a.next_cycle += kPeriod;
     if (k > 500)
@@ -96,7 +96,7 @@ TEST(CanBusRobot, ThePandasSevenDrivesHoldItsPoseOverTheBus) {
   EXPECT_LT(worst, 2e-3) << "the Panda holds its pose with the whole torque over its bus";
   for (auto& d : a.drives) EXPECT_EQ(d->state(), State402::OperationEnabled);
   EXPECT_EQ(master.can_counters().lost, 0u);
-  EXPECT_EQ(master.drive(7).lsb, panda.limits.effort[6] / kTorqueFullScale);
+  EXPECT_EQ(master.drive(7).lsb, panda.arm<7>().limits.effort[6] / kTorqueFullScale);
   nlohmann::json report;
   master.report(report);
   EXPECT_EQ(report["can"]["robot"], "panda");

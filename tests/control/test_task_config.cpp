@@ -266,8 +266,8 @@ TEST(TaskConfig, ThePandaTaskIsThePandas) {
   const control::TaskConfig c = control::parse_task_config(panda_text(), "panda.yaml", {}, panda);
   EXPECT_EQ(c.robot, &panda);
   // The limits box is the Panda's: joint 4's upper limit -0.0698 rad, joint 7's velocity 2.61 rad/s x 0.9.
-  EXPECT_EQ(c.mpc.state_upper(3), panda.limits.q_upper[3]);
-  EXPECT_DOUBLE_EQ(c.mpc.state_upper(7 + 6), 0.9 * panda.limits.v_max[6]);
+  EXPECT_EQ(c.mpc.state_upper(3), panda.arm<7>().limits.q_upper[3]);
+  EXPECT_DOUBLE_EQ(c.mpc.state_upper(7 + 6), 0.9 * panda.arm<7>().limits.v_max[6]);
   EXPECT_EQ(control::parse_task_config(default_text(), "iiwa.yaml").robot, &robots::iiwa14());
 }
 

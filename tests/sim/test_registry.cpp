@@ -36,15 +36,11 @@ void expect_entry(const robots::Robot& r) {
   a.model->gravity(q, g);
   M::gravity(q, g0);
   EXPECT_EQ(g, g0);
-  // The 7-joint names are the 7-joint arm's; a 6-joint robot has none.
-  if constexpr (N == 7) {
-    EXPECT_EQ(r.model, a.model);
+  // The arms of the other joint counts are empty.
+  if constexpr (N == 7)
     EXPECT_EQ(r.arm<6>().model, nullptr);
-    for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(r.limits.effort[i], a.limits.effort[i]);
-  } else {
-    EXPECT_EQ(r.model, nullptr);
+  else
     EXPECT_EQ(r.arm<7>().model, nullptr);
-  }
 }
 
 std::string error_of(const std::string& name) {

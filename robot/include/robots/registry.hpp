@@ -41,10 +41,6 @@ struct Robot {
   int dof = 0;                             // the generated model's joint count
   // Per solver joint count (SOLVER_JOINT_COUNTS): arm<dof>() has the model, the others are empty.
   std::tuple<Arm<6>, Arm<7>> arms;
-  // The 7-joint arm's (arm<7>()), under the names the 7-joint code uses: nullptr / empty unless dof is 7.
-  const solver::RobotModel* model = nullptr;
-  solver::JointLimits limits{};
-  std::array<double, solver::kNq> armature{};
   std::vector<std::string> joint_names;    // in joint order (dof of them)
   std::string ee_frame;                    // the end-effector frame
   // The workspace test of a task's targets: the shoulder is the origin of the link joint 2 moves (on its
