@@ -19,6 +19,7 @@ else()
     src/emit_derivatives.cpp
     src/emit_lane_passes.cpp
     src/emit_node.cpp
+    src/emit_mimic.cpp
     src/emit_local_frame.cpp)
   target_link_libraries(robot-codegen PRIVATE robot_codegen_frontend CLI11::CLI11)
   set(ROBOT_CODEGEN robot-codegen)

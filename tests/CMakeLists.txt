@@ -32,6 +32,37 @@ add_executable(test_tree9 dynamics/test_tree9.cpp)
 target_link_libraries(test_tree9 PRIVATE tree9::dynamics GTest::gtest_main)
 gtest_discover_tests(test_tree9)
 
+# --- mimic joints that follow a moving joint: the reduced system ----------------------------
+# mimic7: the iiwa's chain with A7 following A6; panda_fingers: the Panda (URDF unedited) with its fingers
+# moving, panda_finger_joint2 a mimic of panda_finger_joint1 on another branch of the hand.
+robot_codegen(mimic7_dynamics
+  CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/robots/mimic7/robot.yaml
+  URDF ${CMAKE_CURRENT_SOURCE_DIR}/robots/mimic7/mimic7.urdf
+  NAMESPACE mimic7)
+robot_codegen(panda_fingers_dynamics
+  CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/robots/panda_fingers/robot.yaml
+  URDF ${CMAKE_SOURCE_DIR}/robot/panda/panda.urdf
+  NAMESPACE panda_fingers)
+add_executable(test_mimic dynamics/test_mimic.cpp)
+target_link_libraries(test_mimic PRIVATE mimic7::dynamics panda_fingers::dynamics test_support GTest::gtest_main)
+gtest_discover_tests(test_mimic)
+
+# The checker (robot-dyncheck's source) bound to these two robots, on their Pinocchio 3.7 references
+# (tools/dyncheck/reference/ wrote them; CI has no Pinocchio).
+set(DYNCHECK_INCLUDES "#include <mimic7/dynamics.hpp>\n#include <panda_fingers/dynamics.hpp>\n")
+set(DYNCHECK_FOR_EACH "X(mimic7) X(panda_fingers) ")
+configure_file(${CMAKE_SOURCE_DIR}/tools/dyncheck/dyncheck_robots.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/mimic_dyncheck/dyncheck_robots.hpp @ONLY)
+add_executable(test-robots-dyncheck ${CMAKE_SOURCE_DIR}/tools/dyncheck/robot_dyncheck.cpp)
+target_include_directories(test-robots-dyncheck PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/mimic_dyncheck)
+target_link_libraries(test-robots-dyncheck PRIVATE mimic7::dynamics panda_fingers::dynamics iiwa_shell
+  nlohmann_json::nlohmann_json CLI11::CLI11)
+add_test(NAME dyncheck_mimic7_pinocchio
+  COMMAND test-robots-dyncheck --robot mimic7 ${CMAKE_CURRENT_SOURCE_DIR}/robots/mimic7/mimic7_pinocchio.json)
+add_test(NAME dyncheck_panda_fingers_pinocchio
+  COMMAND test-robots-dyncheck --robot panda_fingers
+  ${CMAKE_CURRENT_SOURCE_DIR}/robots/panda_fingers/panda_fingers_pinocchio.json)
+
 # --- the generator and the checker as programs ---------------------------------------------
 add_executable(test_codegen codegen/test_codegen.cpp)
 target_link_libraries(test_codegen PRIVATE GTest::gtest_main)

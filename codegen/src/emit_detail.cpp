@@ -233,7 +233,7 @@ std::string emit_detail(const EmitContext& ctx) {
   w.line();
   w.line("#include <cmath>");
   w.line();
-  w.line("#include \"" + ctx.ns + "/dynamics.hpp\"");
+  w.line("#include \"" + robot_dir(ctx) + "/dynamics.hpp\"");
   w.line("#include \"rbd/sincos.hpp\"");
   w.line("#include \"rbd/spatial.hpp\"");
   w.line();

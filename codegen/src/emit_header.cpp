@@ -39,7 +39,7 @@ namespace {
 // The banner, conventions, include guard and includes.
 void header_preamble(CodeWriter& w, const EmitContext& ctx) {
   const KinematicTree& t = ctx.tree;
-  w.line(banner(ctx, "Fixed-size rigid-body dynamics of robot '" + t.robot_name + "' (" + std::to_string(t.size()) +
+  w.line(banner(ctx, "Fixed-size rigid-body dynamics of robot '" + t.robot_name + "' (" + std::to_string(t.coordinate_bodies().size()) +
                          " DoF)."));
   w.line("// Conventions: q, v, a, tau in joint order (see Joint); world frame = " +
          std::string(t.base_is_root ? "URDF root link '" : "link '") + t.base_link + "';");
@@ -56,19 +56,21 @@ void header_preamble(CodeWriter& w, const EmitContext& ctx) {
   w.line();
 }
 
-// The constants of the header: sizes, the Joint enum, names, frames, parents.
-void header_names(CodeWriter& w, const KinematicTree& t) {
-  const int n = t.size();
+// The constants of the header: sizes, the Joint enum, names, frames, parents. `joints`: the bodies whose
+// joints are the coordinates (every body but the mimics).
+void header_names(CodeWriter& w, const KinematicTree& t, const std::vector<int>& joints) {
+  const int n = static_cast<int>(joints.size());
   const int nf = static_cast<int>(t.frames.size());
+  const auto body = [&](int i) -> const Body& { return t.bodies[static_cast<size_t>(joints[static_cast<size_t>(i)])]; };
   w.line("inline constexpr int kNq = " + idx(n) + ";");
   w.line("inline constexpr int kNv = " + idx(n) + ";");
-  w.line("inline constexpr int kNumBodies = " + idx(n) + ";");
+  w.line("inline constexpr int kNumBodies = " + idx(t.size()) + ";");
   w.line("inline constexpr int kNumFrames = " + idx(nf) + ";  // one per URDF link");
   w.line();
   std::set<std::string> used;
   w.open("enum class Joint : int");
   for (int i = 0; i < n; ++i) {
-    const Body& b = t.bodies[static_cast<size_t>(i)];
+    const Body& b = body(i);
     w.line(identifier(b.joint_name, used) + " = " + idx(i) + ",  // " +
            (b.type == JointType::Prismatic ? "prismatic" : (b.continuous ? "continuous" : "revolute")) + ", moves link '" +
            b.link_name + "'");
@@ -77,29 +79,29 @@ void header_names(CodeWriter& w, const KinematicTree& t) {
   w.line();
   const auto str = [](const std::string& s) { return "\"" + s + "\""; };
   w.line("inline constexpr std::array<std::string_view, kNv> kJointNames = {" +
-         list(n, [&](int i) { return str(t.bodies[static_cast<size_t>(i)].joint_name); }) + "};");
+         list(n, [&](int i) { return str(body(i).joint_name); }) + "};");
   w.line("inline constexpr std::array<std::string_view, kNumFrames> kFrameNames = {" +
          list(nf, [&](int i) { return str(t.frames[static_cast<size_t>(i)].name); }) + "};");
   w.line("inline constexpr int kEeFrame = " + idx(t.ee_frame) + ";");
   w.line("inline constexpr std::string_view kEeFrameName = " + str(t.frames[static_cast<size_t>(t.ee_frame)].name) + ";");
   w.line("// Frame (index into kFrameNames) of the link each joint moves: its origin is on the joint axis.");
   w.line("inline constexpr std::array<int, kNv> kJointFrame = {" + list(n, [&](int i) {
-           const std::string& link = t.bodies[static_cast<size_t>(i)].link_name;
+           const std::string& link = body(i).link_name;
            for (int f = 0; f < nf; ++f)
              if (t.frames[static_cast<size_t>(f)].name == link) return idx(f);
            return idx(-1);
          }) + "};");
   w.line("// Parent body of each body (-1: the fixed base).");
   w.line("inline constexpr std::array<int, kNumBodies> kParent = {" +
-         list(n, [&](int i) { return idx(t.bodies[static_cast<size_t>(i)].parent); }) + "};");
+         list(t.size(), [&](int i) { return idx(t.bodies[static_cast<size_t>(i)].parent); }) + "};");
 }
 
 // Per-joint limits and armature, and gravity.
-void header_limits(CodeWriter& w, const KinematicTree& t) {
-  const int n = t.size();
+void header_limits(CodeWriter& w, const KinematicTree& t, const std::vector<int>& joints) {
+  const int n = static_cast<int>(joints.size());
   const auto arr = [&](const std::string& name, auto get, const std::string& unit) {
     w.line("inline constexpr std::array<double, kNv> " + name + " = {" +
-           list(n, [&](int i) { return lit(get(t.bodies[static_cast<size_t>(i)])); }) + "};  // " + unit);
+           list(n, [&](int i) { return lit(get(t.bodies[static_cast<size_t>(joints[static_cast<size_t>(i)])])); }) + "};  // " + unit);
   };
   arr("kLowerPositionLimit", [](const Body& b) { return b.lower; }, "rad or m");
   arr("kUpperPositionLimit", [](const Body& b) { return b.upper; }, "rad or m");
@@ -200,7 +202,8 @@ void declare(CodeWriter& w, const Routine& r) {
 }
 
 // The routines of kinematics.cpp, rnea.cpp, crba.cpp, minv.cpp, aba.cpp and the derivatives.
-void header_routines(CodeWriter& w, const KinematicTree& t) {
+// `reduced`: the coordinates of a robot with mimic joints, whose M is factorised dense.
+void header_routines(CodeWriter& w, const KinematicTree& t, bool reduced) {
   const std::string ee = t.frames[static_cast<size_t>(t.ee_frame)].name;
   for (std::size_t i = 0; i < std::size(kRoutines); ++i) {
     const Routine& r = kRoutines[i];
@@ -210,6 +213,10 @@ void header_routines(CodeWriter& w, const KinematicTree& t) {
     }
     std::string comment = r.comment;
     if (const std::size_t at = comment.find("{ee}"); at != std::string::npos) comment.replace(at, 4, ee);
+    for (const char* from : {"tree-sparse LTDL factorisation of M", "articulated-body algorithm"}) {
+      if (const std::size_t at = comment.find(from); reduced && at != std::string::npos)
+        comment.replace(at, std::string(from).size(), "dense Cholesky factorisation of M");
+    }
     for (std::size_t at = 0; at <= comment.size();) {
       const std::size_t end = std::min(comment.find('\n', at), comment.size());
       w.line("// " + comment.substr(at, end - at));
@@ -286,6 +293,46 @@ void header_model(CodeWriter& w, const EmitContext& ctx) {
   w.line();
 }
 
+// The mimic joints: which joint each follows, and how.
+void header_mimics(CodeWriter& w, const KinematicTree& t) {
+  std::vector<int> m;
+  for (int i = 0; i < t.size(); ++i)
+    if (t.is_mimic(i)) m.push_back(i);
+  const int n = static_cast<int>(m.size());
+  const auto b = [&](int i) -> const Body& { return t.bodies[static_cast<size_t>(m[static_cast<size_t>(i)])]; };
+  w.line("// Mimic joints: each follows a joint of the model, q = multiplier q[master] + offset (v, a scaled alike),");
+  w.line("// and has no coordinate of its own. q, v, a, tau are the independent joints; every routine is that of");
+  w.line("// the reduced system (G = d q_full / d q: tau = G^T tau_full(q_full, G v, G a), M = G^T M_full G, as");
+  w.line("// Pinocchio's models with mimic joints). Namespace full: the same robot with every joint free.");
+  w.line("inline constexpr int kNumMimics = " + idx(n) + ";");
+  w.line("inline constexpr std::array<std::string_view, kNumMimics> kMimicJointNames = {" +
+         list(n, [&](int i) { return "\"" + b(i).joint_name + "\""; }) + "};");
+  w.line("inline constexpr std::array<int, kNumMimics> kMimicMaster = {" +
+         list(n, [&](int i) { return idx(t.coordinate(m[static_cast<size_t>(i)])); }) + "};  // index into kJointNames");
+  w.line("inline constexpr std::array<double, kNumMimics> kMimicMultiplier = {" +
+         list(n, [&](int i) { return lit(b(i).mimic_multiplier); }) + "};");
+  w.line("inline constexpr std::array<double, kNumMimics> kMimicOffset = {" +
+         list(n, [&](int i) { return lit(b(i).mimic_offset); }) + "};  // rad or m");
+  w.line();
+}
+
+// A robot with mimic joints: the full-coordinate model (every moving joint free, one body per joint)
+// that the reduced routines evaluate and project.
+void header_full(CodeWriter& w, const KinematicTree& t) {
+  std::vector<int> all(static_cast<size_t>(t.size()));
+  for (int i = 0; i < t.size(); ++i) all[static_cast<size_t>(i)] = i;
+  w.line();
+  w.line("// ---- the same robot with every joint free, mimic joints included (what the routines above project) ----");
+  w.open("namespace full");
+  w.line();
+  header_names(w, t, all);
+  header_limits(w, t, all);
+  header_types(w);
+  header_routines(w, t, false);
+  header_node(w, t);
+  w.close("}  // namespace full");
+}
+
 }  // namespace
 
 std::string emit_header(const EmitContext& ctx) {
@@ -293,12 +340,15 @@ std::string emit_header(const EmitContext& ctx) {
   header_preamble(w, ctx);
   w.open("namespace " + ctx.ns);
   w.line();
-  header_names(w, ctx.tree);
-  header_limits(w, ctx.tree);
+  const KinematicTree& t = ctx.tree;
+  header_names(w, t, t.coordinate_bodies());
+  header_limits(w, t, t.coordinate_bodies());
+  if (t.has_mimic()) header_mimics(w, t);
   header_types(w);
-  header_routines(w, ctx.tree);
-  header_node(w, ctx.tree);
+  header_routines(w, t, t.has_mimic());
+  header_node(w, t);
   header_model(w, ctx);
+  if (t.has_mimic()) header_full(w, t);
   w.close("}  // namespace " + ctx.ns);
   return w.str();
 }

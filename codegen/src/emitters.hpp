@@ -24,6 +24,9 @@ struct GeneratedFile {
 };
 
 std::string banner(const EmitContext& ctx, const std::string& what);
+// The robot's folder under include/: the namespace up to its first "::" (a robot with mimic joints has
+// its full-coordinate code in <ns>::full).
+inline std::string robot_dir(const EmitContext& ctx) { return ctx.ns.substr(0, ctx.ns.find("::")); }
 
 std::string emit_header(const EmitContext& ctx);            // include/<ns>/dynamics.hpp
 std::string emit_detail(const EmitContext& ctx);            // src/model_detail.hpp
@@ -36,6 +39,12 @@ std::string emit_rnea_derivatives(const EmitContext& ctx);  // src/rnea_derivati
 std::string emit_aba_derivatives(const EmitContext& ctx);   // src/aba_derivatives.cpp
 std::string emit_lane_passes(const EmitContext& ctx);       // src/lane_passes.hpp
 std::string emit_node(const EmitContext& ctx);              // src/node_derivatives.cpp
+
+// A robot with mimic joints (emit_mimic.cpp): the maps between its coordinates and the full tree's
+// (appended to model_detail.hpp), and the reduced routines of one algorithm file (appended to that
+// file, whose own code is the full tree's in <ns>::full): `file` is e.g. "rnea.cpp".
+std::string emit_mimic_detail(const EmitContext& ctx);
+std::string emit_mimic_routines(const EmitContext& ctx, const std::string& file);
 
 std::vector<GeneratedFile> emit_all(const EmitContext& ctx);
 

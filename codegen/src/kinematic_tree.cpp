@@ -50,6 +50,12 @@ Pose to_pose(const urdf::Pose& u) {
 
 bool finite(const Eigen::Matrix3d& m) { return m.allFinite(); }
 
+std::string num(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
 // Rotation taking the body z axis onto the (unit) joint axis a.
 Eigen::Matrix3d align_z_to(const Eigen::Vector3d& a) {
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
@@ -194,28 +200,81 @@ class TreeBuilder {
     return value;
   }
 
-  // A <mimic> joint: q = multiplier q_master + offset. Only a locked master is supported; the value is
-  // the master's (a value given for the mimic joint itself must agree).
+  // A <mimic> joint: q = multiplier q_master + offset. With a locked master it is locked with it (a value
+  // given for the mimic joint itself must agree); with a moving master it moves with it (none returned;
+  // the master is resolved after the traversal: resolve_mimics).
   std::optional<double> mimic_value(const urdf::Joint& j, std::optional<double> given) {
     const urdf::JointMimic& m = *j.mimic;
     const urdf::JointConstSharedPtr master = model_->getJoint(m.joint_name);
-    if (!master) fail("joint '" + j.name + "': <mimic joint='" + m.joint_name + "'> names no joint of the file");
+    check_mimic(j, master);
     const auto it = config_.locked_joints.find(m.joint_name);
-    if (it == config_.locked_joints.end()) {
-      fail("joint '" + j.name + "': <mimic joint='" + m.joint_name + "'> follows a joint that moves; the generator " +
-           "does not support coupled joints: lock both in robot.yaml (locked_joints: {" + m.joint_name + ": value, " +
-           j.name + ": value})");
-    }
-    const double v = m.multiplier * it->second + m.offset;
     std::ostringstream s;
     s << "Mimic: joint '" << j.name << "' mimics '" << m.joint_name << "' (multiplier " << m.multiplier << ", offset "
-      << m.offset << "): locked with it at " << v;
+      << m.offset << ")";
+    if (it == config_.locked_joints.end()) {
+      if (given) {
+        fail("joint '" + j.name + "': robot.yaml (" + config_.path + ") locks it, but its <mimic joint='" + m.joint_name +
+             "'> follows a joint that moves: lock the master instead (locked_joints: {" + m.joint_name +
+             ": value}; the mimic is locked with it), or leave the joint out of locked_joints");
+      }
+      tree_.notes.push_back(s.str() + ": it follows it, q = " + num(m.multiplier) + " q_" + m.joint_name + " + " +
+                            num(m.offset) + " (v, a scaled alike), and has no coordinate of its own.");
+      return std::nullopt;
+    }
+    const double v = m.multiplier * it->second + m.offset;
+    s << ": locked with it at " << v;
     if (given && std::fabs(*given - v) > 1e-12 * std::max(1.0, std::fabs(v))) {
       fail("joint '" + j.name + "': robot.yaml locks it at a value its <mimic> contradicts (" + s.str() +
            "): write that value, or leave the joint out of locked_joints");
     }
     tree_.notes.push_back(s.str() + ".");
     return v;
+  }
+
+  // What a <mimic> may follow: an existing joint of its own type that is no mimic itself, with a
+  // multiplier other than 0.
+  void check_mimic(const urdf::Joint& j, const urdf::JointConstSharedPtr& master) const {
+    const urdf::JointMimic& m = *j.mimic;
+    const std::string el = "joint '" + j.name + "': <mimic joint='" + m.joint_name + "'>";
+    if (!master) fail(el + " names no joint of the file: name the joint it follows, or remove the <mimic>");
+    if (master->mimic) {
+      const urdf::JointMimic& mm = *master->mimic;
+      fail(el + " follows a joint that is itself a mimic (of '" + mm.joint_name + "'): follow that joint directly, " +
+           "<mimic joint=\"" + mm.joint_name + "\" multiplier=\"" + num(m.multiplier * mm.multiplier) + "\" offset=\"" +
+           num(m.multiplier * mm.offset + m.offset) + "\"/>");
+    }
+    if (m.multiplier == 0.0 || !std::isfinite(m.multiplier) || !std::isfinite(m.offset)) {
+      fail(el + " has multiplier " + num(m.multiplier) + " and offset " + num(m.offset) +
+           ": the multiplier must be finite and non-zero (a joint held at the offset is fixed: make it type " +
+           "'fixed' with that position in its <origin>, or lock it under locked_joints in robot.yaml)");
+    }
+    const auto kind = [](const urdf::Joint& x) {
+      return x.type == urdf::Joint::PRISMATIC ? "prismatic" : x.type == urdf::Joint::CONTINUOUS ? "continuous"
+             : x.type == urdf::Joint::REVOLUTE ? "revolute" : "other";
+    };
+    if (std::string(kind(j)) != kind(*master)) {
+      fail(el + ": the joint is " + kind(j) + " but '" + m.joint_name + "' is " + kind(*master) +
+           ": a mimic follows a joint of its own type; give both the same type, or remove the <mimic>");
+    }
+  }
+
+  // Every moving mimic's master is a moving joint of the model (below base_link, on the chain, not locked).
+  void resolve_mimics() {
+    for (const auto& [body, j] : pending_mimics_) {
+      const urdf::JointMimic& m = *j->mimic;
+      int master = -1;
+      for (int i = 0; i < tree_.size(); ++i)
+        if (tree_.bodies[static_cast<size_t>(i)].joint_name == m.joint_name) master = i;
+      if (master < 0) {
+        fail("joint '" + j->name + "': <mimic joint='" + m.joint_name + "'> follows a joint that is not part of the " +
+             "model (not below base_link '" + tree_.base_link + "'): lock both under locked_joints in robot.yaml (" +
+             config_.path + "), or choose a base_link above '" + m.joint_name + "'");
+      }
+      Body& b = tree_.bodies[static_cast<size_t>(body)];
+      b.mimic_master = master;
+      b.mimic_multiplier = m.multiplier;
+      b.mimic_offset = m.offset;
+    }
   }
 
   void check_locked_value(const urdf::Joint& j, double value) const {
@@ -245,6 +304,7 @@ class TreeBuilder {
     read_limits(j, b);
     tree_.bodies.push_back(b);
     const int idx = static_cast<int>(tree_.bodies.size()) - 1;
+    if (j.mimic) pending_mimics_.emplace_back(idx, &j);
     Pose link_in_body;
     link_in_body.R = Ra.transpose();
     visit(child, idx, link_in_body);
@@ -255,6 +315,11 @@ class TreeBuilder {
   void read_limits(const urdf::Joint& j, Body& b) const {
     const std::string kind = b.continuous ? "continuous" : b.type == JointType::Prismatic ? "prismatic" : "revolute";
     const std::string lock = " (or lock the joint under locked_joints in robot.yaml)";
+    if (j.mimic && !j.limits) {  // its master's limits bound it
+      b.lower = -INFINITY;
+      b.upper = b.velocity = b.effort = INFINITY;
+      return;
+    }
     if (!j.limits) {
       fail("joint '" + j.name + "': a moving " + kind + " joint needs <limit" +
            (b.continuous ? "" : " lower=\"...\" upper=\"...\"") +
@@ -316,6 +381,7 @@ class TreeBuilder {
     if (!root) fail("no root link");
     const urdf::LinkConstSharedPtr base = select_chain(root);
     visit(*base, -1, Pose{});
+    resolve_mimics();
     check_locked_joints_exist();
     if (tree_.bodies.empty()) fail("the robot has no moving joint below link '" + base->name + "'");
   }
@@ -407,18 +473,22 @@ class TreeBuilder {
   std::set<std::string> visited_;
   std::set<std::string> chain_joints_;  // with a tip_link: the joints from base_link to it
   std::set<std::string> used_locks_;    // the locked joints met below the base
+  std::vector<std::pair<int, const urdf::Joint*>> pending_mimics_;  // moving mimics: body, joint
 };
 
 }  // namespace
 
 namespace {
 
-// The armature of every body: one value for all, one per joint in order, or one per joint by name.
+// The armature of every coordinate: one value for all, one per joint in order, or one per joint by name
+// (a mimic joint has no coordinate and no armature: its rotor is its master's).
 void assign_armature(KinematicTree& tree, const RobotConfig& config) {
-  const size_t n = tree.bodies.size();
+  const std::vector<int> coords = tree.coordinate_bodies();
+  const size_t n = coords.size();
   if (!config.armature_by_joint.empty()) {
     std::set<std::string> moving;
-    for (Body& b : tree.bodies) {
+    for (int c : coords) {
+      Body& b = tree.bodies[static_cast<size_t>(c)];
       const auto it = config.armature_by_joint.find(b.joint_name);
       if (it == config.armature_by_joint.end()) {
         throw Error(config.path + ": key 'armature': no value for the moving joint '" + b.joint_name +
@@ -428,15 +498,21 @@ void assign_armature(KinematicTree& tree, const RobotConfig& config) {
       moving.insert(b.joint_name);
     }
     for (const auto& [joint, value] : config.armature_by_joint) {
-      if (!moving.count(joint)) throw Error(config.path + ": key 'armature." + joint + "': not a moving joint of the model: remove it");
+      if (!moving.count(joint)) {
+        throw Error(config.path + ": key 'armature." + joint + "': not a moving joint of the model (a mimic joint has " +
+                    "no armature of its own): remove it");
+      }
     }
     return;
   }
   if (config.armature.size() != 1 && config.armature.size() != n) {
     throw Error(config.path + ": key 'armature' has " + std::to_string(config.armature.size()) +
-                " values but the robot has " + std::to_string(n) + " moving joints");
+                " values but the robot has " + std::to_string(n) + " moving joints" +
+                (tree.has_mimic() ? " (mimic joints not counted)" : ""));
   }
-  for (size_t i = 0; i < n; ++i) tree.bodies[i].armature = config.armature.size() == 1 ? config.armature[0] : config.armature[i];
+  for (size_t i = 0; i < n; ++i) {
+    tree.bodies[static_cast<size_t>(coords[i])].armature = config.armature.size() == 1 ? config.armature[0] : config.armature[i];
+  }
 }
 
 // What build_tree and build_tree_from_xml share after the URDF was read: armature, EE frame, M's check.

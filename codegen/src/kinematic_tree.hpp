@@ -29,6 +29,10 @@ struct Body {
   Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
   double armature = 0.0;
   double lower = 0.0, upper = 0.0, velocity = 0.0, effort = 0.0;
+  // A <mimic> joint that follows a moving joint of the model: q = mimic_multiplier q[mimic_master] +
+  // mimic_offset (v and a scaled alike). It has no coordinate of its own; -1: an independent joint.
+  int mimic_master = -1;
+  double mimic_multiplier = 1.0, mimic_offset = 0.0;
 };
 
 // A URDF link frame: pose relative to its body frame (body -1: the fixed base).
@@ -60,6 +64,26 @@ struct KinematicTree {
   }
   int parent(int i) const { return bodies[static_cast<size_t>(i)].parent; }  // -1 for the base
   int size() const { return static_cast<int>(bodies.size()); }
+  bool is_mimic(int i) const { return bodies[static_cast<size_t>(i)].mimic_master >= 0; }
+  bool has_mimic() const {
+    for (int i = 0; i < size(); ++i)
+      if (is_mimic(i)) return true;
+    return false;
+  }
+  // The model's coordinates (q, v, a, tau): the bodies that are not mimics, in body order.
+  std::vector<int> coordinate_bodies() const {
+    std::vector<int> c;
+    for (int i = 0; i < size(); ++i)
+      if (!is_mimic(i)) c.push_back(i);
+    return c;
+  }
+  // The coordinate that moves body i (its master's for a mimic).
+  int coordinate(int i) const {
+    const int b = is_mimic(i) ? bodies[static_cast<size_t>(i)].mimic_master : i;
+    int c = 0;
+    for (int k = 0; k < b; ++k) c += is_mimic(k) ? 0 : 1;
+    return c;
+  }
 };
 
 struct RobotConfig;

@@ -15,7 +15,29 @@
 
 namespace codegen {
 
+namespace {
+
+// A robot with mimic joints that move (emit_mimic.cpp): the same files, each holding the full tree's code
+// in <ns>::full followed by the routines of the coordinates in <ns>.
+std::vector<GeneratedFile> emit_all_with_mimics(const EmitContext& ctx) {
+  const EmitContext full{ctx.tree, ctx.ns + "::full", ctx.provenance, ctx.lane_width};
+  const std::pair<std::string, std::string (*)(const EmitContext&)> algorithms[] = {
+      {"kinematics.cpp", emit_kinematics}, {"rnea.cpp", emit_rnea},
+      {"crba.cpp", emit_crba}, {"minv.cpp", emit_minv},
+      {"aba.cpp", emit_aba}, {"rnea_derivatives.cpp", emit_rnea_derivatives},
+      {"aba_derivatives.cpp", emit_aba_derivatives}, {"node_derivatives.cpp", emit_node}};
+  std::vector<GeneratedFile> files = {
+      {"include/" + ctx.ns + "/dynamics.hpp", emit_header(ctx)},
+      {"src/model_detail.hpp", emit_detail(full) + emit_mimic_detail(ctx)},
+      {"src/lane_passes.hpp", emit_lane_passes(full)}};
+  for (const auto& [name, emit] : algorithms) files.push_back({"src/" + name, emit(full) + emit_mimic_routines(ctx, name)});
+  return files;
+}
+
+}  // namespace
+
 std::vector<GeneratedFile> emit_all(const EmitContext& ctx) {
+  if (ctx.tree.has_mimic()) return emit_all_with_mimics(ctx);
   return {
       {"include/" + ctx.ns + "/dynamics.hpp", emit_header(ctx)},
       {"src/model_detail.hpp", emit_detail(ctx)},

@@ -53,6 +53,7 @@ void check_mass_matrix(const KinematicTree& tree, const std::string& urdf_name) 
   }
   for (int i = 0; i < n; ++i) {
     const Body& b = tree.bodies[static_cast<size_t>(i)];
+    if (b.mimic_master >= 0) continue;  // it moves with its master, whose diagonal includes it
     const int k = b.type == JointType::Revolute ? 2 : 5;  // the joint's motion is along body z
     const double Mii = Ic[static_cast<size_t>(i)](k, k) + b.armature;
     if (Mii > 1e-12) continue;

@@ -286,10 +286,48 @@ TEST_F(Codegen, JointOffTheChainMustBeLocked) {
                   {"r.urdf", "joint 'side_j'", "not on the chain from base_link 'base' to tip_link 'tip'", "locked_joints"});
 }
 
-TEST_F(Codegen, MimicOfAMovingJointIsRefused) {
+TEST_F(Codegen, MimicOfAMovingJointFollowsIt) {
   const std::string u = hand_urdf();
+  const auto r = generate(&u, "locked_joints: {side_j: 0}\n");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string h = read_file(dir_ / "out/include/r/dynamics.hpp");
+  EXPECT_NE(h.find("kNq = 3;"), std::string::npos) << h;  // j1, j2, fj1; fj2 follows fj1
+  EXPECT_NE(h.find("kNumBodies = 4;"), std::string::npos) << h;
+  EXPECT_NE(h.find("Mimic: joint 'fj2' mimics 'fj1' (multiplier 2, offset 0.1): it follows it, q = 2 q_fj1 + 0.1"),
+            std::string::npos) << h;
+  EXPECT_NE(h.find("kMimicJointNames = {\"fj2\"}"), std::string::npos) << h;
+  EXPECT_NE(h.find("kMimicMaster = {2}"), std::string::npos) << h;
+  EXPECT_NE(h.find("namespace full"), std::string::npos) << h;
+  EXPECT_NE(read_file(dir_ / "out/src/model_detail.hpp").find("kScale = {1.0, 1.0, 1.0, 2.0}"), std::string::npos);
+}
+
+// A mimic joint added to hand_urdf() on l2: <mimic> attributes and the joint's type.
+std::string hand_with_mimic(const std::string& type, const std::string& mimic) {
+  std::string u = hand_urdf();
+  u.insert(u.rfind("</robot>"), "<link name=\"m\">" + kInertial + "</link><joint name=\"mj\" type=\"" + type +
+                                    "\"><parent link=\"l2\"/><child link=\"m\"/><axis xyz=\"1 0 0\"/><limit lower=\"-1\" " +
+                                    "upper=\"1\" effort=\"10\" velocity=\"1\"/>" + mimic + "</joint>\n");
+  return u;
+}
+
+TEST_F(Codegen, BadMimicsAreRefused) {
+  std::string u = hand_with_mimic("prismatic", "<mimic joint=\"fj2\" multiplier=\"3\" offset=\"0.5\"/>");
   expect_rejected(generate(&u, "locked_joints: {side_j: 0}\n"),
-                  {"r.urdf", "joint 'fj2'", "<mimic joint='fj1'> follows a joint that moves", "lock both"});
+                  {"r.urdf", "joint 'mj'", "follows a joint that is itself a mimic (of 'fj1')",
+                   "<mimic joint=\"fj1\" multiplier=\"6\" offset=\"0.8\"/>"});
+  u = hand_with_mimic("prismatic", "<mimic joint=\"nothing\"/>");
+  expect_rejected(generate(&u, "locked_joints: {side_j: 0}\n"), {"r.urdf", "joint 'mj'", "<mimic joint='nothing'> names no joint"});
+  u = hand_with_mimic("prismatic", "<mimic joint=\"fj1\" multiplier=\"0\" offset=\"0.2\"/>");
+  expect_rejected(generate(&u, "locked_joints: {side_j: 0}\n"), {"r.urdf", "joint 'mj'", "multiplier must be finite and non-zero", "fixed"});
+  u = hand_with_mimic("revolute", "<mimic joint=\"fj1\"/>");
+  expect_rejected(generate(&u, "locked_joints: {side_j: 0}\n"),
+                  {"r.urdf", "joint 'mj'", "the joint is revolute but 'fj1' is prismatic", "same type"});
+  u = hand_with_mimic("revolute", "<mimic joint=\"j1\"/>");  // j1 is above base_link l1
+  expect_rejected(generate(&u, "base_link: l1\nlocked_joints: {side_j: 0}\n"),
+                  {"r.urdf", "joint 'mj'", "<mimic joint='j1'> follows a joint that is not part of the model", "base_link 'l1'"});
+  u = hand_urdf();
+  expect_rejected(generate(&u, "locked_joints: {side_j: 0, fj2: 0.1}\n"),
+                  {"r.urdf", "joint 'fj2'", "locks it, but its <mimic joint='fj1'> follows a joint that moves", "lock the master instead"});
 }
 
 TEST_F(Codegen, MimicLockedAtAContradictingValueIsRefused) {
@@ -348,7 +386,7 @@ TEST_F(Codegen, ArmatureByJointName) {
   expect_rejected(generate(&u, "", "tip", "{j1: 0.1, j2: 0.1, j9: 1}"), {"robot.yaml", "armature.j9", "not a moving joint"});
 }
 
-// The URDFs of ../shared/robot as they are: the Panda with its fingers locked, the UR5.
+// The URDFs of ../shared/robot as they are: the Panda with its fingers locked or moving, the UR5.
 TEST_F(Codegen, SharedPandaAndUr5AreAcceptedUnedited) {
   for (const char* r : {"panda", "ur5"}) {
     const auto out = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + ROBOT_DIR + "/" + r + "/robot.yaml --out " +
@@ -357,9 +395,10 @@ TEST_F(Codegen, SharedPandaAndUr5AreAcceptedUnedited) {
   }
   write_text(dir_ / "p.yaml", std::string("name: p\nurdf: ") + ROBOT_DIR + "/panda/panda.urdf\nee_frame: panda_hand_tcp\narmature: 0\n");
   const auto unlocked = run_command(std::string(ROBOT_CODEGEN_EXE) + " --config " + (dir_ / "p.yaml").string() + " --out " + (dir_ / "p").string());
-  EXPECT_EQ(unlocked.exit_code, 1);
-  EXPECT_NE(unlocked.output.find("joint 'panda_finger_joint2': <mimic joint='panda_finger_joint1'> follows a joint that moves"), std::string::npos)
-      << unlocked.output;
+  ASSERT_EQ(unlocked.exit_code, 0) << unlocked.output;  // the fingers move, the second following the first
+  const std::string h = read_file(dir_ / "p/include/p/dynamics.hpp");
+  EXPECT_NE(h.find("kNv = 8;"), std::string::npos);
+  EXPECT_NE(h.find("Mimic: joint 'panda_finger_joint2' mimics 'panda_finger_joint1'"), std::string::npos);
 }
 
 }  // namespace
