@@ -330,6 +330,18 @@ TEST_F(Codegen, BadMimicsAreRefused) {
                   {"r.urdf", "joint 'fj2'", "locks it, but its <mimic joint='fj1'> follows a joint that moves", "lock the master instead"});
 }
 
+// The mass check on the reduced M: a joint that moves nothing itself is fine when its mimic moves inertia.
+TEST_F(Codegen, MimicCarriesItsMastersInertia) {
+  std::string u = hand_urdf();
+  u.replace(u.find("<link name=\"f1\">"), std::string("<link name=\"f1\">" + kInertial + "</link>").size(), "<link name=\"f1\"/>");
+  const auto r = generate(&u, "locked_joints: {side_j: 0}\n", "tip", "0");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  fs::remove_all(dir_ / "out");
+  u.replace(u.find("<link name=\"f2\">"), std::string("<link name=\"f2\">" + kInertial + "</link>").size(), "<link name=\"f2\"/>");
+  expect_rejected(generate(&u, "locked_joints: {side_j: 0}\n", "tip", "0"),
+                  {"r.urdf", "joint 'fj1'", "moves no inertia", "and the mimic joints that follow it", "M(0)[2][2] = 0"});
+}
+
 TEST_F(Codegen, MimicLockedAtAContradictingValueIsRefused) {
   const std::string u = hand_urdf();
   expect_rejected(generate(&u, "locked_joints: {fj1: 0.2, fj2: 0.0, side_j: 0}\n"), {"joint 'fj2'", "contradicts", "locked with it at 0.5"});
