@@ -315,7 +315,7 @@ class TreeBuilder {
   void read_limits(const urdf::Joint& j, Body& b) const {
     const std::string kind = b.continuous ? "continuous" : b.type == JointType::Prismatic ? "prismatic" : "revolute";
     const std::string lock = " (or lock the joint under locked_joints in robot.yaml)";
-    if (j.mimic && !j.limits) {  // its master's limits bound it
+    if (j.mimic) {  // it has no coordinate: its master's limits bound it, its own <limit> (if any) is not used
       b.lower = -INFINITY;
       b.upper = b.velocity = b.effort = INFINITY;
       return;
