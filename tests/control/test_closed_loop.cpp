@@ -108,6 +108,20 @@ TEST(ClosedLoop, UnknownControllerIsAnError) {
   EXPECT_THROW(run(task(), "pid", 1.0), task::ConfigError);
 }
 
+// A pick-and-place run of 4 s on another arm: each arrival after the first within 5 mm, no fallback, no
+// would-be safety stop, within the joint and velocity limits.
+template <int N>
+void expect_reaches_both_targets(const closed_loop::generic::RunResult<N>& r) {
+  ASSERT_EQ(r.outcome, closed_loop::Outcome::Ok) << r.error;
+  ASSERT_EQ(r.arrivals.size(), 4u);
+  for (std::size_t i = 1; i < r.arrivals.size(); ++i)
+    EXPECT_LT(r.arrivals[i].ee_error_mm, 5.0) << "arrival " << i << " at t = " << r.arrivals[i].t;
+  EXPECT_EQ(r.fallback_ticks, 0);
+  EXPECT_EQ(r.safety.episodes, 0u);
+  EXPECT_GT(r.joint_limit_margin, 0.0);
+  EXPECT_LT(r.max_velocity_ratio, 1.0);
+}
+
 }  // namespace
 
 // The Panda (robot/tasks/panda_pick_place.yaml, iiwa-sim --robot panda): the same closed loop on another
@@ -117,14 +131,7 @@ TEST(ClosedLoop, ThePandaReachesBothTargets) {
   const shell::ProgramTask t = shell::load_program_task(PANDA_TASK, {}, robots::get("panda"));
   ASSERT_EQ(t.sim.config.robot, &robots::get("panda"));
   const auto r = run(t, "cl", 4.0);
-  ASSERT_EQ(r.outcome, closed_loop::Outcome::Ok) << r.error;
-  ASSERT_EQ(r.arrivals.size(), 4u);
-  for (std::size_t i = 1; i < r.arrivals.size(); ++i)
-    EXPECT_LT(r.arrivals[i].ee_error_mm, 5.0) << "arrival " << i << " at t = " << r.arrivals[i].t;
-  EXPECT_EQ(r.fallback_ticks, 0);
-  EXPECT_EQ(r.safety.episodes, 0u);
-  EXPECT_GT(r.joint_limit_margin, 0.0);
-  EXPECT_LT(r.max_velocity_ratio, 1.0);
+  expect_reaches_both_targets(r);
 }
 
 // The UR5 (robot/tasks/ur5_pick_place.yaml, iiwa-sim --robot ur5): the 6-joint closed loop, each arrival
@@ -138,14 +145,7 @@ TEST(ClosedLoop, TheUr5ReachesBothTargets) {
   o.controller = "cl";
   o.duration_s = 4.0;
   const closed_loop::generic::RunResult<6> r = closed_loop::generic::run(t, o);
-  ASSERT_EQ(r.outcome, closed_loop::Outcome::Ok) << r.error;
-  ASSERT_EQ(r.arrivals.size(), 4u);
-  for (std::size_t i = 1; i < r.arrivals.size(); ++i)
-    EXPECT_LT(r.arrivals[i].ee_error_mm, 5.0) << "arrival " << i << " at t = " << r.arrivals[i].t;
-  EXPECT_EQ(r.fallback_ticks, 0);
-  EXPECT_EQ(r.safety.episodes, 0u);
-  EXPECT_GT(r.joint_limit_margin, 0.0);
-  EXPECT_LT(r.max_velocity_ratio, 1.0);
+  expect_reaches_both_targets(r);
   ASSERT_EQ(r.log.size(), 4000u);
   EXPECT_NE(closed_loop::generic::log_csv(r).find(",q6,v1,"), std::string::npos);
 }
