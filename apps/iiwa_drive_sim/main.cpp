@@ -2,9 +2,9 @@
 // joint of --robot (robots/registry.hpp; the iiwa 14 by default: firmware/, node IDs 1-N, each with its own
 // SocketCAN socket on --can-if, as N MCUs with N CAN controllers; its rated torque 0x6076 the joint's URDF
 // effort limit) around the simulated arm's true dynamics (sim/drive_plant.hpp: no gravity compensation on
-// this bus, the joints' holding brakes). The plant runs the arms the solver's RobotModel takes (seven
-// joints: iiwa14, panda); a robot of another size (ur5, six) is refused naming why, though --print-budget
-// prints its bus. Every period (--rate) of its SCHED_FIFO loop:
+// this bus, the joints' holding brakes). The plant runs every arm the solver is compiled for (six and seven
+// joints: iiwa14, panda, ur5; the joint count chosen once at start-up); a robot without a model is refused
+// naming why, though --print-budget prints its bus. Every period (--rate) of its SCHED_FIFO loop:
 //   1. between the periods: every frame as it arrives (ppoll on the N sockets), handled by its
 //      drive at once (SYNC -> the feedback TPDO; the command PDO -> torque target; SDO; NMT);
 //   2. at the period: each drive's control tick (velocity, watchdog, stop, torque, heartbeat), the
@@ -126,11 +126,13 @@ void print_budget(const robots::Robot& robot) {
               100 * classic_cycle_bus_time_s(1e6, n) / period);
 }
 
-// The robot's drives on their sockets, the arm, what happened to each drive.
+template <int N>
+using Plant = sim::generic::DrivePlant<N>;
+
+// The robot's drives on their sockets, what happened to each drive (the arm behind them: a Plant<N>).
 struct Bench {
   const robots::Robot* robot = nullptr;
   int count = 0;  // the drives: the robot's joints, nodes 1..count
-  std::unique_ptr<sim::DrivePlant> plant;
   std::array<can::SocketCanPort, kMaxDrives> ports;
   firmware::LinuxClock clock;
   std::vector<std::unique_ptr<firmware::Drive>> drives;
@@ -144,27 +146,27 @@ struct Bench {
   long long sim_faults = 0;
 };
 
-ExitCode make_drives(const Options& o, Bench& b);
+template <int N>
+ExitCode make_drives(const Options& o, Bench& b, Plant<N>& plant);
 
-// The robot whose drives are simulated: one with a plant (sim::DrivePlant's joint count); nullptr after a
+// The robot whose drives are simulated: one with a model (a plant of its joint count); nullptr after a
 // message naming why otherwise.
 const robots::Robot* drive_robot(const Options& o) {
   const robots::Robot* r = robots::find(o.robot);  // --robot is checked against the registry's names
   if (r == nullptr) return nullptr;
-  if (r->has_model() && r->dof == sim::DrivePlant::kJoints && r->dof <= kMaxDrives) return r;
+  if (r->has_model() && r->dof <= kMaxDrives) return r;
   std::cerr << "iiwa-drive-sim: --robot " << r->name << ": its bus carries " << r->dof << " drives (nodes 1-" << r->dof
-            << "; --print-budget prints its bus load), but there is no " << r->dof
-            << "-joint plant yet: the simulated arm behind the drives (sim::DrivePlant) is built for "
-            << sim::DrivePlant::kJoints << " joints (its closed loop runs without the bus: iiwa-sim --robot " << r->name
-            << ")\n";
+            << "; --print-budget prints its bus load), but it has no " << r->dof
+            << "-joint model: the simulated arm behind the drives (sim::DrivePlant) is built for the solver's joint "
+               "counts (solver/types.hpp SOLVER_JOINT_COUNTS)\n";
   return nullptr;
 }
 
-ExitCode make_bench(const Options& o, Bench& b) {
-  b.robot = drive_robot(o);
-  if (b.robot == nullptr) return ExitCode::BadUsage;
+template <int N>
+ExitCode make_bench(const Options& o, const robots::Robot& robot, Bench& b, std::unique_ptr<Plant<N>>& plant) {
+  b.robot = &robot;
   b.count = b.robot->dof;
-  shell::ProgramTask pt;
+  shell::generic::ProgramTask<N> pt;
   if (!shell::load_task(o.config, o.sets, "iiwa-drive-sim", pt, b.robot->name)) return ExitCode::BadUsage;
   pt.sim.config.control_dt = 1.0 / o.rate_hz;
   pt.sim.config.seed = static_cast<std::uint64_t>(o.seed);
@@ -180,7 +182,7 @@ ExitCode make_bench(const Options& o, Bench& b) {
     b.faults.push_back(f);
   }
   try {
-    b.plant = std::make_unique<sim::DrivePlant>(pt.sim.config, pt.task.initial.q);
+    plant = std::make_unique<Plant<N>>(pt.sim.config, pt.task.initial.q);
   } catch (const std::exception& e) {
     std::cerr << "iiwa-drive-sim: " << e.what() << "\n";
     return ExitCode::BadUsage;
@@ -190,14 +192,15 @@ ExitCode make_bench(const Options& o, Bench& b) {
       std::cerr << "iiwa-drive-sim: --push expects START,DURATION,FX,FY,FZ (s, s, N) with START, DURATION >= 0\n";
       return ExitCode::BadUsage;
     }
-    b.plant->arm().set_push({o.push[0], o.push[1], Eigen::Vector3d(o.push[2], o.push[3], o.push[4])});
+    plant->arm().set_push({o.push[0], o.push[1], Eigen::Vector3d(o.push[2], o.push[3], o.push[4])});
   }
-  return make_drives(o, b);
+  return make_drives(o, b, *plant);
 }
 
 // The robot's drives, each on its own socket with its node's receive filters, its rated torque the joint's
 // effort limit.
-ExitCode make_drives(const Options& o, Bench& b) {
+template <int N>
+ExitCode make_drives(const Options& o, Bench& b, Plant<N>& plant) {
   for (int j = 0; j < b.count; ++j) {
     const int node = j + 1;
     can::Filter f[firmware::kDriveFilterCount];
@@ -208,12 +211,12 @@ ExitCode make_drives(const Options& o, Bench& b) {
     }
     firmware::DriveConfig dc;
     dc.node = static_cast<std::uint8_t>(node);
-    dc.rated_torque_nm = b.robot->arm<solver::kNq>().limits.effort[static_cast<std::size_t>(j)];
+    dc.rated_torque_nm = b.robot->arm<N>().limits.effort[static_cast<std::size_t>(j)];
     dc.cycle_period_us = static_cast<std::uint32_t>(std::lround(1e6 / o.rate_hz));
     dc.heartbeat_ms = static_cast<std::uint16_t>(o.heartbeat_ms);
     dc.fixed_mapping = o.fixed_mapping;
     b.drives.push_back(std::make_unique<firmware::Drive>(
-        dc, firmware::Hal{b.ports[static_cast<std::size_t>(j)], b.clock, b.plant->motors()[static_cast<std::size_t>(j)]}));
+        dc, firmware::Hal{b.ports[static_cast<std::size_t>(j)], b.clock, plant.motors()[static_cast<std::size_t>(j)]}));
   }
   return ExitCode::Ok;
 }
@@ -324,7 +327,9 @@ json drives_section(const Bench& b, double period_s) {
   return a;
 }
 
-ExitCode report(const Options& o, const Bench& b, const rt::CycleStats& stats, const loop::LoopReport& lr) {
+template <int N>
+ExitCode report(const Options& o, const Bench& b, const Plant<N>& plant, const rt::CycleStats& stats,
+                const loop::LoopReport& lr) {
   json j;
   to_json(j, lr);
   rt::add_cycle_stats(j, stats);
@@ -337,9 +342,9 @@ ExitCode report(const Options& o, const Bench& b, const rt::CycleStats& stats, c
   j["faults"] = faults;
   j["enabled_at"] = b.enabled_t < 0 ? json(nullptr) : json(b.enabled_t);
   j["period_s"] = 1.0 / o.rate_hz;
-  j["plant"] = shell::plant_report(b.plant->arm().config(), 0.0);
+  j["plant"] = shell::plant_report(plant.arm().config(), 0.0);
   j["sim_faults"] = b.sim_faults;
-  const sim::VectorQ& q = b.plant->arm().q();
+  const auto& q = plant.arm().q();
   j["robot"] = b.robot->name;
   j["final_q"] = std::vector<double>(q.data(), q.data() + b.count);
   if (shell::write_report("iiwa-drive-sim", o.report_path, j) != ExitCode::Ok) return ExitCode::IoError;
@@ -351,7 +356,8 @@ ExitCode report(const Options& o, const Bench& b, const rt::CycleStats& stats, c
 
 // Every period: the frames as they arrive until the deadline, then the drives' ticks, the faults that are
 // due and one step of the arm.
-loop::StopReason run_loop(const Options& o, Bench& b, rt::CycleStats& stats, loop::LoopMonitor& monitor) {
+template <int N>
+loop::StopReason run_loop(const Options& o, Bench& b, Plant<N>& plant, rt::CycleStats& stats, loop::LoopMonitor& monitor) {
   rt::CycleMeter meter;
   return shell::run_periodic(o.rate_hz, o.length.max_cycles(o.rate_hz), monitor, [&](rt::PeriodicTimer<>& timer) noexcept {
     serve_frames(b, timer.next_deadline_ns());
@@ -360,15 +366,17 @@ loop::StopReason run_loop(const Options& o, Bench& b, rt::CycleStats& stats, loo
     inject_due_faults(b, now_s(b));
     for (auto& d : b.drives) d->poll();
     note_states(b);
-    if (b.plant->step() == sim::SimStatus::NonFinite) ++b.sim_faults;
+    if (plant.step() == sim::SimStatus::NonFinite) ++b.sim_faults;
     meter.compute_end();
     stats.record(meter.end());
   });
 }
 
-ExitCode run(const Options& o) {
+template <int N>
+ExitCode run(const Options& o, const robots::Robot& robot) {
   Bench b;
-  if (const ExitCode rc = make_bench(o, b); rc != ExitCode::Ok) return rc;
+  std::unique_ptr<Plant<N>> plant;
+  if (const ExitCode rc = make_bench(o, robot, b, plant); rc != ExitCode::Ok) return rc;
   rt::CycleStatsConfig scfg;
   scfg.sample_capacity = rt::recent_sample_capacity(o.length.max_cycles(o.rate_hz));
   rt::CycleStats stats(scfg);
@@ -378,9 +386,18 @@ ExitCode run(const Options& o) {
   std::cerr << "iiwa-drive-sim: " << b.count << " drives of " << b.robot->name << " (nodes 1-" << b.count << ") on "
             << o.can_if << ", " << o.rate_hz << " Hz\n";
   loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);
-  lr.stop = run_loop(o, b, stats, monitor);
+  lr.stop = run_loop(o, b, *plant, stats, monitor);
   lr.monitor = &monitor;
-  return report(o, b, stats, lr);
+  return report(o, b, *plant, stats, lr);
+}
+
+// The run for the robot's joint count (chosen once here); the robot has a model (drive_robot).
+ExitCode run_robot(const Options& o, const robots::Robot& r) {
+#define DRIVE_SIM_RUN(n) \
+  if (r.dof == n) return run<n>(o, r);
+  SOLVER_JOINT_COUNTS(DRIVE_SIM_RUN)
+#undef DRIVE_SIM_RUN
+  return ExitCode::BadUsage;
 }
 
 void add_options(CLI::App& app, Options& o) {
@@ -423,10 +440,11 @@ int main(int argc, char** argv) {
     print_budget(*robots::find(o.robot));  // --robot is checked against the registry's names
     return shell::code(ExitCode::Ok);
   }
-  if (drive_robot(o) == nullptr) return shell::code(ExitCode::BadUsage);
+  const robots::Robot* robot = drive_robot(o);
+  if (robot == nullptr) return shell::code(ExitCode::BadUsage);
   if (o.can_if.empty()) {
     std::cerr << "iiwa-drive-sim: --can-if is required (e.g. --can-if vcan0)\n";
     return shell::code(ExitCode::BadUsage);
   }
-  return shell::code(run(o));
+  return shell::code(run_robot(o, *robot));
 }

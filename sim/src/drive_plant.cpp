@@ -4,31 +4,38 @@
 
 namespace sim {
 
+namespace generic {
+
 namespace {
 // The bare arm behind the drives: no KUKA controller, so neither its gravity compensation nor its
 // safety controller (sim/safety_monitor.hpp); the drives' firmware clamps and stops on its own.
-sim::SimConfig bare_arm(sim::SimConfig c) {
+template <int N>
+SimConfig<N> bare_arm(SimConfig<N> c) {
   c.gravity_compensation = false;
   c.safety.mode = sim::SafetyMode::Off;
   return c;
 }
 }  // namespace
 
-DrivePlant::DrivePlant(sim::SimConfig c, const sim::VectorQ& q0) : arm_(bare_arm(c)) {
-  arm_.reset(q0, sim::VectorQ::Zero());
+template <int N>
+DrivePlant<N>::DrivePlant(SimConfig<N> c, const VectorQ& q0) : arm_(bare_arm(c)) {
+  arm_.reset(q0, VectorQ::Zero());
   q_lock_ = q0;
   was_braked_.fill(true);
   publish();
 }
 
-void DrivePlant::publish() noexcept {
-  const sim::Measurement& m = arm_.measurement();
+template <int N>
+void DrivePlant<N>::publish() noexcept {
+  const Measurement<N>& m = arm_.measurement();
   for (int j = 0; j < kJoints; ++j) motors_[static_cast<std::size_t>(j)].set_position(m.q(j));
 }
 
-sim::SimStatus DrivePlant::step() noexcept {
-  sim::VectorQ g;
-  arm_.robot().arm<kJoints>().model->gravity(arm_.q(), g);
+template <int N>
+SimStatus DrivePlant<N>::step() noexcept {
+  const robots::Arm<N>& robot = arm_.robot().template arm<N>();
+  VectorQ g;
+  robot.model->gravity(arm_.q(), g);
   // The brake's stiffness and damping at a 1 ms step (the robot's, robots::SimSettings), scaled down for
   // longer steps.
   const robots::SimSettings& brake = arm_.robot().sim;
@@ -40,16 +47,22 @@ sim::SimStatus DrivePlant::step() noexcept {
       const double r = 1e-3 / arm_.config().control_dt;
       const double hold =
           g(j) + brake.brake_stiffness * r * r * (q_lock_(j) - arm_.q()(j)) - brake.brake_damping * r * arm_.v()(j);
-      const double limit = arm_.robot().arm<kJoints>().limits.effort[i];
+      const double limit = robot.limits.effort[i];
       applied_(j) = std::clamp(hold, -limit, limit);
     } else {
       applied_(j) = m.torque();
     }
     was_braked_[i] = m.brake();
   }
-  const sim::SimStatus s = arm_.step(applied_);
+  const SimStatus s = arm_.step(applied_);
   publish();
   return s;
 }
+
+#define SIM_DRIVE_PLANT(n) template class DrivePlant<n>;
+SOLVER_JOINT_COUNTS(SIM_DRIVE_PLANT)
+#undef SIM_DRIVE_PLANT
+
+}  // namespace generic
 
 }  // namespace sim

@@ -395,20 +395,24 @@ TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
   }
 }
 
-// --robot on the drive bus: iiwa-drive-sim simulates the robot's drives (the Panda's seven, its task
-// file), prints the UR5's six-drive budget and refuses the UR5 naming why (no six-joint plant), takes a
+// --robot on the drive bus: iiwa-drive-sim simulates the robot's drives (the Panda's seven, the UR5's six,
+// each with its task file), prints the UR5's six-drive budget, refuses another robot's task, takes a
 // fault's node within the robot's nodes; iiwa-mpc masters the robot's bus and refuses a robot it cannot run.
 TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
   const fs::path d = test_dir();
   const std::string panda_task = (fs::path(IIWA_TASK_FILE).parent_path() / "panda_pick_place.yaml").string();
+  const std::string ur5_task = (fs::path(IIWA_TASK_FILE).parent_path() / "ur5_pick_place.yaml").string();
   const auto budget = run_program({kDriveSim, "--robot", "ur5", "--print-budget"}, d, "budget_ur5", 20s);
   EXPECT_EQ(budget.exit.exit_code, 0);
   EXPECT_NE(budget.out.find("ur5: 6 drives (nodes 1-6)"), std::string::npos) << budget.out;
   EXPECT_NE(budget.out.find("521.4 (52.1 % of the period, limit 60 %)"), std::string::npos) << budget.out;
-  const auto ur5 = run_program({kDriveSim, "--robot", "ur5", "--can-if", "vcan0", "--duration", "1"}, d, "ur5", 20s);
-  EXPECT_EQ(ur5.exit.exit_code, 2);
-  EXPECT_NE(ur5.err.find("--robot ur5: its bus carries 6 drives"), std::string::npos) << ur5.err;
-  EXPECT_NE(ur5.err.find("no 6-joint plant yet"), std::string::npos) << ur5.err;
+  const auto ur5 = run_program({kDriveSim, "--robot", "ur5", "--can-if", "vcan0", "--duration", "1"}, d, "ur5_iiwa_task", 20s);
+  EXPECT_EQ(ur5.exit.exit_code, 2) << "the built-in task is the iiwa's";
+  EXPECT_NE(ur5.err.find("ur5"), std::string::npos) << ur5.err;
+  const auto ur5_fault = run_program({kDriveSim, "--robot", "ur5", "--config", ur5_task, "--can-if", "vcan0", "--fault",
+                                      "silent,node=7,start=1"}, d, "ur5_fault", 20s);
+  EXPECT_EQ(ur5_fault.exit.exit_code, 2);
+  EXPECT_NE(ur5_fault.err.find("'node' must be a whole number in [1, 6]"), std::string::npos) << ur5_fault.err;
   const auto wrong_task = run_program({kDriveSim, "--robot", "panda", "--can-if", "vcan0", "--duration", "1"}, d, "panda_iiwa_task", 20s);
   EXPECT_EQ(wrong_task.exit.exit_code, 2);
   EXPECT_NE(wrong_task.err.find("panda"), std::string::npos) << wrong_task.err;
@@ -436,6 +440,11 @@ TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
                                   "1", "--rt", "off"}, d, "panda_nocan", 30s);
   EXPECT_EQ(panda.exit.exit_code, 4) << panda.err;
   EXPECT_NE(panda.err.find("drive 1: socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << panda.err;
+  // The UR5's six-joint plant and its drives are built likewise.
+  const auto ur5_drives = run_program({kDriveSim, "--robot", "ur5", "--config", ur5_task, "--can-if", "vcan0", "--duration",
+                                       "1", "--rt", "off"}, d, "ur5_nocan", 30s);
+  EXPECT_EQ(ur5_drives.exit.exit_code, 4) << ur5_drives.err;
+  EXPECT_NE(ur5_drives.err.find("drive 1: socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << ur5_drives.err;
 }
 
 }  // namespace

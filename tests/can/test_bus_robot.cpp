@@ -1,9 +1,11 @@
 // The drive bus of another robot end to end on the fake bus: the Panda's seven drives (firmware, rated
 // torques its URDF effort limits) around the simulated Panda (sim::DrivePlant), its master configured from
 // the robot registry (names, effort limits, node count) through the loop's transport, holding a pose with
-// the whole torque on the wire; and the transport refusing a bus of another size than the controller's.
+// the whole torque on the wire; the transport refusing a bus of another size than the controller's; the
+// UR5's six drives around its six-joint arm, mastered directly.
 #include <gtest/gtest.h>
 
+#include <can/master.hpp>
 #include <cmath>
 #include <firmware/drive.hpp>
 #include <loop/can_transport.hpp>
@@ -34,26 +36,28 @@ loop::CanTransportConfig bus_of(const robots::Robot& r) {
   return c;
 }
 
+// The robot's drives (firmware, rated torques its effort limits) around its simulated arm of N joints.
+template <int N>
 struct RobotArm {
   const robots::Robot& robot;
   testbus::FakeBus bus;
   testbus::FakePort master_port{bus};
   std::vector<std::unique_ptr<testbus::FakePort>> ports;
   testbus::FakeMicros<firmware::Clock> clock{bus};
-  std::unique_ptr<sim::DrivePlant> plant;
+  std::unique_ptr<sim::generic::DrivePlant<N>> plant;
   std::vector<std::unique_ptr<firmware::Drive>> drives;
   std::int64_t next_tick = 0, next_cycle = 0;
 
-  RobotArm(const robots::Robot& r, const sim::VectorQ& q0) : robot(r) {
-    sim::SimConfig sc;
+  RobotArm(const robots::Robot& r, const solver::generic::VectorQ<N>& q0) : robot(r) {
+    sim::generic::SimConfig<N> sc;
     sc.control_dt = 1e-3;
     sc.robot = &r;
-    plant = std::make_unique<sim::DrivePlant>(sc, q0);
+    plant = std::make_unique<sim::generic::DrivePlant<N>>(sc, q0);
     for (int j = 0; j < r.dof; ++j) {
       ports.push_back(std::make_unique<testbus::FakePort>(bus));
       firmware::DriveConfig dc;
       dc.node = static_cast<std::uint8_t>(j + 1);
-      dc.rated_torque_nm = r.arm<7>().limits.effort[static_cast<std::size_t>(j)];
+      dc.rated_torque_nm = r.arm<N>().limits.effort[static_cast<std::size_t>(j)];
       drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
     }
     bus.env = [this](std::int64_t now) {
@@ -75,7 +79,7 @@ TEST(CanBusRobot, ThePandasSevenDrivesHoldItsPoseOverTheBus) {
   const robots::Robot& panda = robots::get("panda");
   sim::VectorQ q0;
   q0 << 0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8;
-  RobotArm a(panda, q0);
+  RobotArm<7> a(panda, q0);
   loop::CanTransport master(bus_of(panda), a.master_port);
   loop::Measurement first, m;
   std::string error;
@@ -108,7 +112,7 @@ TEST(CanBusRobot, ThePandasSevenDrivesHoldItsPoseOverTheBus) {
 TEST(CanBusRobot, TheTransportRefusesABusOfAnotherSizeThanTheController) {
   const robots::Robot& panda = robots::get("panda");
   sim::VectorQ q0 = sim::VectorQ::Zero();
-  RobotArm a(panda, q0);
+  RobotArm<7> a(panda, q0);
   loop::CanTransportConfig c = bus_of(panda);
   c.robot = "a six-joint arm";
   c.drives = 6;
@@ -118,4 +122,49 @@ TEST(CanBusRobot, TheTransportRefusesABusOfAnotherSizeThanTheController) {
   EXPECT_FALSE(master.start(0.5, first, error));
   EXPECT_NE(error.find("has 6 drives; this controller is built for 7 joints"), std::string::npos) << error;
   EXPECT_TRUE(a.master_port.sent.empty());
+}
+
+// The UR5's six drives around its six-joint arm (iiwa-drive-sim --robot ur5), mastered directly (the loop's
+// transport is the 7-joint controllers'): started from the registry's names and effort limits, holding a
+// pose with the whole torque on the wire.
+TEST(CanBusRobot, TheUr5sSixDrivesHoldItsPoseOverTheBus) {
+  const robots::Robot& ur5 = robots::get("ur5");
+  solver::generic::VectorQ<6> q0;
+  q0 << 0.1, -1.2, 1.4, -1.8, -1.57, 0.3;
+  RobotArm<6> a(ur5, q0);
+  MasterConfig cfg;
+  cfg.robot = ur5.name;
+  cfg.drives = ur5.dof;
+  for (std::size_t j = 0; j < 6; ++j) {
+    cfg.joint_names[j] = ur5.joint_names[j];
+    cfg.rated_torque_nm[j] = cfg.max_torque_nm[j] = ur5.arm<6>().limits.effort[j];
+  }
+  cfg.heartbeat_ms = 20;
+  cfg.heartbeat_timeout_ms = 35;
+  Master master(cfg, a.master_port);
+  BusState first, s;
+  std::string error;
+  ASSERT_TRUE(master.start(0.5, first, error)) << error;
+  ASSERT_EQ(master.drives(), 6);
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(first.q[static_cast<std::size_t>(j)], q0(j), 1e-4);
+  a.next_cycle = a.bus.now + kPeriod;
+  double worst = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    a.bus.advance(a.next_cycle - a.bus.now);
+    ASSERT_EQ(master.receive(a.next_cycle, s), CycleStatus::Fresh) << "cycle " << k;
+    solver::generic::VectorQ<6> q, v, g;
+    for (int j = 0; j < 6; ++j) q(j) = s.q[static_cast<std::size_t>(j)], v(j) = s.v[static_cast<std::size_t>(j)];
+    ur5.arm<6>().model->gravity(q, g);
+    const solver::generic::VectorQ<6> tau = g + 100.0 * (q0 - q) - 1.5 * v;
+    JointTorques wire{};
+    for (int j = 0; j < 6; ++j) wire[static_cast<std::size_t>(j)] = tau(j);
+    master.send(wire);
+    a.next_cycle += kPeriod;
+    if (k > 500)
+      for (int j = 0; j < 6; ++j) worst = std::max(worst, std::fabs(a.plant->arm().q()(j) - q0(j)));
+  }
+  EXPECT_LT(worst, 2e-3) << "the UR5 holds its pose with the whole torque over its bus";
+  for (auto& d : a.drives) EXPECT_EQ(d->state(), State402::OperationEnabled);
+  EXPECT_EQ(master.can_counters().lost, 0u);
+  EXPECT_EQ(master.drive(6).lsb, ur5.arm<6>().limits.effort[5] / kTorqueFullScale);
 }
