@@ -48,10 +48,12 @@ COLD_SOLVE_SPEEDUP = 5.0
 
 # Per robot (robot/): the benchmark names of its ABA derivatives, node pass and closed-loop controller tick
 # at N = 30 (bench_dynamics.cpp, bench_robots.cpp, bench_mpc.cpp), judged against Pinocchio's ABA derivatives
-# on the same URDF (anchors.json "robots") and, for the tick, the iiwa's.
+# on the same URDF (anchors.json "robots") and, for the tick of an arm of the iiwa's joint count, the iiwa's
+# (another joint count's tick is shown beside the iiwa's without a verdict).
 ROBOTS = [("iiwa14", "aba_derivatives", "node_pass", CONTROLLER_TICK),
           ("panda", "panda/aba_derivatives", "panda/node_pass", "mpc_controller_tick/panda_cl_n30/iterations:10000/manual_time"),
-          ("ur5", "ur5/aba_derivatives", "ur5/node_pass", None)]
+          ("ur5", "ur5/aba_derivatives", "ur5/node_pass", "mpc_controller_tick/ur5_cl_n30/iterations:10000/manual_time")]
+SAME_SIZE_AS_IIWA = {"iiwa14", "panda"}
 ROBOT_ABA_SPEEDUP = 4.0
 ROBOT_TICK_WITHIN = 0.10
 
@@ -103,10 +105,14 @@ def robot_table(rows, robots):
         ratio = f"{ref / ours:8.1f}x {verdict(ref / ours >= ROBOT_ABA_SPEEDUP):>7s}" if ref else f"{'-':>9s} {'':7s}"
         node_ns = f"{rows[node]['real_ns']:13.0f}" if node in rows else f"{'-':>13s}"
         t = rows.get(tick, {}).get("real_ns") if tick else None
-        tick_us = f"{t * 1e-3:13.2f}" if t else f"{'- (no solver)' if tick is None else '-':>14s}"
+        tick_us = f"{t * 1e-3:13.2f}" if t else f"{'-':>13s}"
         rel = ""
         if t and iiwa_tick and robot != ROBOTS[0][0]:
-            rel = f"{t / iiwa_tick:7.3f} {verdict(abs(t / iiwa_tick - 1.0) <= ROBOT_TICK_WITHIN)} (within {ROBOT_TICK_WITHIN:.0%})"
+            rel = f"{t / iiwa_tick:7.3f}"
+            if robot in SAME_SIZE_AS_IIWA:
+                rel += f" {verdict(abs(t / iiwa_tick - 1.0) <= ROBOT_TICK_WITHIN)} (within {ROBOT_TICK_WITHIN:.0%})"
+            else:
+                rel += " (another joint count: no target)"
         print(f"{robot:8s} {ours:19.0f} {ref if ref else '-':>13} {ratio} {node_ns} {tick_us} {rel}")
 
 

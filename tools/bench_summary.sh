@@ -11,7 +11,7 @@ d=$(mktemp -d)
 trap 'rm -rf "$d"' EXIT
 cpu=$(( $(nproc) - 1 ))
 units='^(ee_|rnea|gravity|nle|crba|minv|aba|node_pass|panda/|ur5/)'
-ticks='^(mpc_tick_n30|mpc_tick_n100|mpc_tick_n30_threads2|mpc_tick_n100_threads2|mpc_feedback_n30|mpc_feedback_n100|BM_fddp_iteration_n30|BM_cold_solve/.*)$|^mpc_controller_tick/(cl|panda_cl)_n30/'
+ticks='^(mpc_tick_n30|mpc_tick_n100|mpc_tick_n30_threads2|mpc_tick_n100_threads2|mpc_feedback_n30|mpc_feedback_n100|BM_fddp_iteration_n30|BM_cold_solve/.*)$|^mpc_controller_tick/(cl|panda_cl|ur5_cl)_n30/'
 run_path() {  # PATH_NAME ISA_ARGS...
   local name=$1; shift
   taskset -c "$cpu" "$bench" "$@" --benchmark_filter="$units" --benchmark_repetitions=5 \

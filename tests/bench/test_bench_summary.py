@@ -14,6 +14,7 @@ import bench_summary  # noqa: E402
 
 TICK = "mpc_controller_tick/cl_n30/iterations:10000/manual_time"
 PANDA_TICK = "mpc_controller_tick/panda_cl_n30/iterations:10000/manual_time"
+UR5_TICK = "mpc_controller_tick/ur5_cl_n30/iterations:10000/manual_time"
 
 
 def median(name, real_time, unit="ns", **extra):
@@ -66,14 +67,16 @@ class BenchSummary(unittest.TestCase):
     def test_robot_table_speed_up_and_tick_beside_the_iiwa(self):
         out = summary([median("aba_derivatives", 400.0), median("panda/aba_derivatives", 500.0),
                        median("ur5/aba_derivatives", 300.0), median("panda/node_pass", 600.0),
-                       median(TICK, 35.0, "us", p99_us=50.0), median(PANDA_TICK, 39.0, "us", p99_us=50.0)])
+                       median(TICK, 35.0, "us", p99_us=50.0), median(PANDA_TICK, 39.0, "us", p99_us=50.0),
+                       median(UR5_TICK, 28.0, "us", p99_us=40.0)])
         iiwa, panda, ur5 = line(out, "iiwa14 "), line(out, "panda "), line(out, "ur5 ")
         self.assertRegex(iiwa, r"10\.0x +met")
         self.assertIn("8.0x", panda)
         self.assertIn("600", panda)
         self.assertIn("1.114 MISSED", panda)  # 39 / 35: more than 10 % slower than the iiwa
         self.assertRegex(ur5, r"3\.3x +MISSED")  # 1000 / 300 < 4
-        self.assertIn("no solver", ur5)
+        self.assertIn("28.00", ur5)
+        self.assertIn("0.800 (another joint count: no target)", ur5)  # 28 / 35, no verdict
         out = summary([median(TICK, 35.0, "us", p99_us=50.0), median("panda/aba_derivatives", 500.0),
                        median(PANDA_TICK, 36.0, "us", p99_us=50.0)])
         self.assertIn("1.029 met", line(out, "panda "))
