@@ -36,7 +36,6 @@ Robot entry(SimSettings sim) {
     a.model = &model;
     a.limits = solver::generated_limits<M>();
     std::copy(M::kArmature.begin(), M::kArmature.end(), a.armature.begin());
-    r.has_model_ = true;
   }
   return r;
 }

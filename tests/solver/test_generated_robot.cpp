@@ -8,6 +8,7 @@
 #include <iiwa14/dynamics.hpp>
 #include <panda/dynamics.hpp>
 #include <random>
+#include <tuple>
 #include <type_traits>
 #include <ur5/dynamics.hpp>
 
@@ -186,5 +187,7 @@ TEST(GeneratedRobot, OnlyRobotsOfTheSolverJointCountsHaveAnAdapter) {
   static_assert(has_solver_size<iiwa14::Model> && has_solver_size<panda::Model> && has_solver_size<ur5::Model>);
   static_assert(!has_solver_size<NineJoints> && !has_solver_size<Underactuated>);
   static_assert(is_solver_joint_count<6> && is_solver_joint_count<7> && !is_solver_joint_count<8>);
+  static_assert(std::is_same_v<PerJointCount<generic::RobotModel>,
+                               std::tuple<generic::RobotModel<6>, generic::RobotModel<7>>>);
   EXPECT_EQ(ur5::Model::kNq, 6);
 }

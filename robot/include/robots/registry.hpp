@@ -40,7 +40,7 @@ struct Robot {
   std::string name;                        // the generated namespace: iiwa14, panda, ur5
   int dof = 0;                             // the generated model's joint count
   // Per solver joint count (SOLVER_JOINT_COUNTS): arm<dof>() has the model, the others are empty.
-  std::tuple<Arm<6>, Arm<7>> arms;
+  solver::PerJointCount<Arm> arms;
   std::vector<std::string> joint_names;    // in joint order (dof of them)
   std::string ee_frame;                    // the end-effector frame
   // The workspace test of a task's targets: the shoulder is the origin of the link joint 2 moves (on its
@@ -53,9 +53,11 @@ struct Robot {
   const Arm<N>& arm() const noexcept {
     return std::get<Arm<N>>(arms);
   }
-  bool has_model() const noexcept { return has_model_; }  // a model of its own joint count (dof)
+  // A model of its own joint count (dof): the solver is compiled for it.
+  bool has_model() const noexcept {
+    return std::apply([](const auto&... a) { return ((a.model != nullptr) || ...); }, arms);
+  }
   bool has_plant_preset(const std::string& preset) const;
-  bool has_model_ = false;  // set by the registry
 };
 
 // Every generated robot, iiwa14 first.

@@ -13,7 +13,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <array>
 #include <cstdint>
+#include <tuple>
+#include <utility>
 
 namespace solver {
 
@@ -26,8 +30,19 @@ inline constexpr int kMaxHorizon = 128;
 // The joint counts the solver library is compiled for: X(n) for each (the explicit instantiations of
 // its .cpp files). A robot of another joint count has no solver (is_solver_joint_count says so).
 #define SOLVER_JOINT_COUNTS(X) X(6) X(7)
+#define SOLVER_JOINT_COUNT_ITEM(n) n,
+inline constexpr std::array kSolverJointCounts{SOLVER_JOINT_COUNTS(SOLVER_JOINT_COUNT_ITEM)};
+#undef SOLVER_JOINT_COUNT_ITEM
 template <int N>
-inline constexpr bool is_solver_joint_count = N == 6 || N == 7;
+inline constexpr bool is_solver_joint_count = std::ranges::find(kSolverJointCounts, N) != kSolverJointCounts.end();
+
+namespace detail {
+template <template <int> class T, std::size_t... I>
+std::tuple<T<kSolverJointCounts[I]>...> per_joint_count(std::index_sequence<I...>);
+}  // namespace detail
+// std::tuple<T<n>...> over the solver's joint counts (one member per count, std::get<T<n>> picks it).
+template <template <int> class T>
+using PerJointCount = decltype(detail::per_joint_count<T>(std::make_index_sequence<kSolverJointCounts.size()>{}));
 
 using Vector3 = Eigen::Vector3d;
 using Matrix3 = Eigen::Matrix3d;
