@@ -761,7 +761,14 @@ void FddpSolver<Nq>::expected_improvement(double& d1, double& d2) const noexcept
   d2 = w.dq - 2.0 * dv;
 }
 
-#define SOLVER_INSTANTIATE(Nq) template class FddpSolver<Nq>;
+// The class is instantiated once, in fddp_setup.cpp, with the members defined there; here the public
+// members defined in this file (the private ones they call are instantiated with them).
+#define SOLVER_INSTANTIATE(Nq)                                                                           \
+  template Status FddpSolver<Nq>::solve(std::span<const VectorX<Nq>>, std::span<const VectorU<Nq>>, bool, \
+                                        int) noexcept;                                                   \
+  template Status FddpSolver<Nq>::solve(int) noexcept;                                                   \
+  template Status FddpSolver<Nq>::prepare_direction() noexcept;                                          \
+  template Status FddpSolver<Nq>::apply_direction() noexcept;
 SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
 #undef SOLVER_INSTANTIATE
 

@@ -371,8 +371,8 @@ std::span<const IterationRecord> FddpSolver<Nq>::iteration_log() const noexcept 
   return {ws_->log.data(), static_cast<std::size_t>(ws_->log_size)};
 }
 
-
-// The members defined here; fddp.cpp instantiates those it defines.
+// The class, with the members defined here (the only explicit instantiation of the class: fddp.cpp
+// instantiates the public members it defines one by one).
 #define SOLVER_INSTANTIATE(Nq) template class FddpSolver<Nq>;
 SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
 #undef SOLVER_INSTANTIATE
