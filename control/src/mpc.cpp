@@ -105,6 +105,13 @@ const char* MpcController<N>::name() const noexcept {
 
 template <int N>
 bool MpcController<N>::init(const JointState& x0) {
+  if (!solver_->set_node_worker(nullptr)) return false;  // a job it missed still runs
+  const bool ok = solve_start(x0);
+  return solver_->set_node_worker(worker_) && ok;
+}
+
+template <int N>
+bool MpcController<N>::solve_start(const JointState& x0) {
   if (!x0.q.allFinite() || !x0.v.allFinite()) return false;
   VectorX x;
   x << x0.q, x0.v;

@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <fstream>
 #include <sstream>
@@ -362,7 +363,11 @@ TEST(AppsCli, ThreadsOneOrTwoAndTwoNeedASecondCpu) {
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j.at("threads").at("used").get<int>(), 2);
   EXPECT_NE(j.at("threads").at("worker_cpu").get<int>(), 0);
-  EXPECT_GE(j.at("threads").at("jobs").get<long>(), 300);
+  // Every tick that was not cut released the worker a job (its derivative phase); a cut tick may have
+  // been cut before it (a loaded machine: the start-up solve runs on one thread, mpc.hpp).
+  const long ticks = j.at("mpc_stats").at("ticks").get<long>(), cuts = j.at("mpc_stats").at("budget_cuts").get<long>();
+  EXPECT_EQ(ticks, 300);
+  EXPECT_GE(j.at("threads").at("jobs").get<long>(), std::max(1L, ticks - cuts));
   EXPECT_EQ(j.at("mpc_stats").at("worker_misses").get<long>(),
             j.at("threads").at("misses").get<long>());
 }

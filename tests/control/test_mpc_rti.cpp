@@ -314,8 +314,9 @@ TEST(MpcRti, SlowNodesAreCutAtTheBudgetAndCounted) {
 }
 
 // One node that alone takes longer than the budget (a 6 ms stall against a 4 ms budget, far above a
-// normal tick's ~0.1 ms, so that only the stalled tick is cut even on a loaded machine): that tick is
-// cut right after the node, counted, and the ticks after it are complete.
+// normal tick's ~0.1 ms): that tick is cut right after the node, counted, and the ticks after it are
+// complete. On a loaded machine another tick may be preempted past the budget; it is then cut too, and
+// counted, which is right: a tick other than the stalled one may be cut only if it took the budget.
 TEST(MpcRti, OneSlowNodeIsOneBudgetCut) {
   MpcParams p = params(MpcParams::Mode::ClosedLoop);
   p.iteration_cutoff_s = 4e-3;
@@ -326,19 +327,23 @@ TEST(MpcRti, OneSlowNodeIsOneBudgetCut) {
   slow.node = 7;
   slow.delay = std::chrono::microseconds(6000);
   control::Command cmd;
+  unsigned preempted = 0;
   for (int k = 1; k <= 6; ++k) {
     c.set_node_hook(k == 3 ? slow_node_hook : nullptr, &slow);
     const Clock::time_point t0 = Clock::now();
     ASSERT_EQ(c.feedback(1e-3 * k, perturbed(x0, k), cmd), control::TickStatus::Ok) << "tick " << k;
     c.prepare();
     const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-    EXPECT_EQ(c.last_tick().budget_cut, k == 3) << "tick " << k << ": " << us << " us";
     if (k == 3) {
+      EXPECT_TRUE(c.last_tick().budget_cut) << us << " us";
       EXPECT_FALSE(c.solver().direction_ready());  // cut before the backward pass: the last gains stay
+    } else if (c.last_tick().budget_cut) {
+      EXPECT_GE(us, 4000.0) << "tick " << k << " cut within the budget";
+      ++preempted;
     }
   }
   EXPECT_EQ(slow.calls.load(), 1);
-  EXPECT_EQ(c.stats().budget_cuts, 1u);
+  EXPECT_EQ(c.stats().budget_cuts, 1u + preempted);
   EXPECT_EQ(c.stats().fallback_ticks, 0u);
 }
 

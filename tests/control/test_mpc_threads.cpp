@@ -1,5 +1,6 @@
 // Two threads for the MPC's derivative phase (solver/node_worker.hpp, solver/src/node_pass.hpp): every
-// output of a tick is bit for bit that of one thread, over many warm-started ticks on the moving arm; no
+// output of a tick is bit for bit that of one thread, over many warm-started ticks on the moving arm (the
+// start-up solve runs on one thread); no
 // allocation per tick; a worker that misses its barrier (held by its test hook) cuts the tick at the
 // budget, is counted, is never waited for without bound, and the controller resumes once it is free.
 #include <gtest/gtest.h>
@@ -91,7 +92,7 @@ void one_vs_two_threads(int N, int ticks) {
   Worker worker;
   ASSERT_TRUE(two.set_node_worker(&worker.w));
   ASSERT_TRUE(one.init(task.initial));
-  ASSERT_TRUE(two.init(task.initial));  // the cold solve from the quasi-static guess, with the worker
+  ASSERT_TRUE(two.init(task.initial));  // the start-up solve: on this thread alone (the worker idle)
   expect_same(one, two, -1);
   sim::SimConfig sc;
   sc.control_dt = task.control_period_s;
@@ -209,6 +210,31 @@ TEST(MpcThreads, AStalledWorkerWithoutABudgetIsWaitedForAMillisecondAtMost) {
     EXPECT_TRUE(same_bits(one.feedback(k).reshaped(), s.feedback(k).reshaped())) << k;
   }
   EXPECT_TRUE(s.set_node_worker(nullptr));
+}
+
+// The start-up solve runs on the calling thread alone: with the worker held (a worker not yet scheduled on
+// a loaded machine) init succeeds and releases it no job; the first tick uses it (held: cut, counted).
+TEST(MpcThreads, TheStartUpSolveNeedsNoWorker) {
+  control::TaskConfig task = task_config(30);
+  task.mpc.iteration_cutoff_s = 50e-3;
+  MpcController c(task.mpc, solver::iiwa14_robot(), task.task);
+  Worker worker;
+  Stall stall;
+  worker.w.set_stall_hook(stall_hook, &stall);
+  worker.w.set_stall_limit_ns(solver::NodeWorker::kDefaultStallLimitNs);
+  ASSERT_TRUE(c.set_node_worker(&worker.w));
+  stall.hold = true;
+  ASSERT_TRUE(c.init(task.initial));
+  EXPECT_EQ(worker.w.jobs(), 0u);
+  EXPECT_EQ(stall.held.load(), 0);
+  control::VectorQ tau;
+  ASSERT_EQ(c.tick(0.0, task.initial, tau), control::TickStatus::Ok);
+  EXPECT_TRUE(c.last_tick().budget_cut);
+  EXPECT_EQ(c.stats().worker_misses, 1u);
+  EXPECT_TRUE(tau.allFinite());
+  stall.hold = false;
+  while (!c.solver().node_worker_idle()) std::this_thread::yield();
+  EXPECT_TRUE(c.set_node_worker(nullptr));
 }
 
 TEST(MpcThreads, AWorkerThatIsNotRunningIsRefused) {

@@ -178,7 +178,9 @@ class MpcController final : public Controller<N> {
 
   const char* name() const noexcept override;
   // Builds the OCP at x0 and solves it to convergence (up to 100 iterations) so that the first tick
-  // starts from a good warm start, as on the robot before the controller is switched on.
+  // starts from a good warm start, as on the robot before the controller is switched on. The start-up
+  // solve is not on the tick's clock and runs on the calling thread alone (a node worker is used from
+  // the first tick on, so that a worker not yet scheduled, e.g. on a loaded machine, cannot fail it).
   bool init(const JointState& x0) override;
   TickStatus feedback(double t, const JointState& measured, Command& cmd) noexcept override;
   void prepare() noexcept override;
@@ -192,7 +194,11 @@ class MpcController final : public Controller<N> {
   const MpcStats& stats() const noexcept { return stats_; }
   // A second thread for the derivative phase's node loop (solver::FddpSolver::set_node_worker: the same
   // results bit for bit; it must outlive its use here; nullptr: one thread). false: refused.
-  bool set_node_worker(solver::NodeWorker* worker) noexcept { return solver_->set_node_worker(worker); }
+  bool set_node_worker(solver::NodeWorker* worker) noexcept {
+    if (!solver_->set_node_worker(worker)) return false;
+    worker_ = worker;
+    return true;
+  }
   // Test hook (fault injection): see FddpSolver::set_node_hook.
   void set_node_hook(typename FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
   const FddpSolver& solver() const noexcept { return *solver_; }
@@ -201,6 +207,7 @@ class MpcController final : public Controller<N> {
   const task::Task& task() const noexcept { return *task_; }
 
  private:
+  bool solve_start(const JointState& x0);
   TickStatus fallback(solver::Status why, Command& cmd) noexcept;
   bool accept(solver::Status s) noexcept;   // false on a failure
   bool account(solver::Status s) noexcept;  // accept() after a solver phase, adding its work
@@ -215,6 +222,7 @@ class MpcController final : public Controller<N> {
   std::shared_ptr<const task::Task> task_;
   std::unique_ptr<FddpSolver> solver_;
   std::unique_ptr<DisturbanceObserver> observer_;  // null when off
+  solver::NodeWorker* worker_ = nullptr;           // the solver's from the first tick on (set_node_worker)
   MpcTickInfo info_;
   MpcStats stats_;
   // Between feedback() and prepare(): the tick's start, time and the state the step starts from.
