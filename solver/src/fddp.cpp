@@ -761,14 +761,19 @@ void FddpSolver<Nq>::expected_improvement(double& d1, double& d2) const noexcept
   d2 = w.dq - 2.0 * dv;
 }
 
-// The class is instantiated once, in fddp_setup.cpp, with the members defined there; here the public
-// members defined in this file (the private ones they call are instantiated with them).
+// The class is instantiated once, in fddp_setup.cpp, with the members defined there; here every public
+// member defined in this file (the phases too: the benchmarks call them on their own), and with them the
+// private ones they call.
 #define SOLVER_INSTANTIATE(Nq)                                                                           \
   template Status FddpSolver<Nq>::solve(std::span<const VectorX<Nq>>, std::span<const VectorU<Nq>>, bool, \
                                         int) noexcept;                                                   \
   template Status FddpSolver<Nq>::solve(int) noexcept;                                                   \
   template Status FddpSolver<Nq>::prepare_direction() noexcept;                                          \
-  template Status FddpSolver<Nq>::apply_direction() noexcept;
+  template Status FddpSolver<Nq>::apply_direction() noexcept;                                            \
+  template double FddpSolver<Nq>::calc() noexcept;                                                       \
+  template bool FddpSolver<Nq>::compute_derivatives() noexcept;                                          \
+  template bool FddpSolver<Nq>::backward_pass() noexcept;                                                \
+  template bool FddpSolver<Nq>::forward_pass(double, double*) noexcept;
 SOLVER_JOINT_COUNTS(SOLVER_INSTANTIATE)
 #undef SOLVER_INSTANTIATE
 
