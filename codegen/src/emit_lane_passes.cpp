@@ -298,14 +298,113 @@ void emit_mass_matrix(CodeWriter& w, const LaneTree& t) {
   }
   w.close();
   w.line();
-  w.line("// nle_j = s_j . Fc_j, Fc the subtree sums of the body forces of a forward_pass at zero joint acceleration.");
-  w.open("RBD_INLINE void bias_torques(const LanePass& d, VectorQ& nle) noexcept");
+  w.line("// nle_j = s_j . Fc_j (packs), Fc the subtree sums of the body forces of a forward_pass at zero joint acceleration.");
+  w.open("RBD_INLINE void bias_torques(const LanePass& d, lanes::Pack (&nle)[kPacks]) noexcept");
   w.line("lanes::Spatial Fc[kPacks];");
   for (int k = 0; k < P; ++k) w.line("Fc[" + idx(k) + "] = d.F[" + idx(k) + "];");
   emit_force_sums(w, t, "Fc");
-  w.line("lanes::Pack b[kPacks];");
-  for (int k = 0; k < P; ++k) w.line("b[" + idx(k) + "] = lanes::dot(d.s[" + idx(k) + "], Fc[" + idx(k) + "]);");
-  w.line("lanes::store(nle.data(), b, kNv);");
+  for (int k = 0; k < P; ++k) w.line("nle[" + idx(k) + "] = lanes::dot(d.s[" + idx(k) + "], Fc[" + idx(k) + "]);");
+  w.close();
+  w.line();
+}
+
+// Whether a row of pack k lies in the subtree of j (a column of N = L^-1 or of M's lower triangle there).
+bool subtree_in_pack(const LaneTree& t, int j, int k) {
+  for (int r = t.W * k; r < std::min(t.W * k + t.W, t.size()); ++r)
+    if (t.supports(j, r)) return true;
+  return false;
+}
+
+// M's lower triangle into scalars H[r][j] (r in the subtree of j, armature on the diagonal), from its
+// columns s_j . m_r as packs, then the tree-sparse L^T D L in place (model_detail.hpp's emit_ltdl).
+void emit_lower_ltdl(CodeWriter& w, const LaneTree& t) {
+  const int n = t.size();
+  w.line("double H[kNv][kNv];  // lower triangle, rows in the subtree of the column only");
+  for (int j = 0; j < n; ++j) {
+    const std::string J = idx(j);
+    w.open("");
+    w.line(body_label(t, j) + ": column " + J);
+    w.line("const lanes::Row<6> sj = lanes::row(d.s, " + J + ");");
+    for (int k = 0; k < packs(t); ++k) {
+      if (!subtree_in_pack(t, j, k)) continue;
+      w.line("const lanes::Pack c" + idx(k) + " = lanes::pair(sj, d.m[" + idx(k) + "]);");
+      for (int r = t.W * k; r < std::min(t.W * k + t.W, n); ++r) {
+        if (!t.supports(j, r)) continue;
+        const double arm = r == j ? t.bodies[static_cast<size_t>(j)].armature : 0.0;
+        w.line("H[" + idx(r) + "][" + J + "] = c" + idx(k) + "[" + idx(r - t.W * k) + "]" + (arm != 0.0 ? " + " + lit(arm) : "") + ";");
+      }
+    }
+    w.close();
+  }
+  w.line("double Dinv[kNv];");
+  for (int k = n - 1; k >= 0; --k) {
+    const std::string K = idx(k);
+    w.line("Dinv[" + K + "] = 1.0 / H[" + K + "][" + K + "];");
+    for (int i = t.tree.parent(k); i >= 0; i = t.tree.parent(i)) {
+      const std::string I = idx(i);
+      w.open("");
+      w.line("const double a = H[" + K + "][" + I + "] * Dinv[" + K + "];");
+      for (int j = i; j >= 0; j = t.tree.parent(j)) w.line("H[" + I + "][" + idx(j) + "] -= a * H[" + K + "][" + idx(j) + "];");
+      w.line("H[" + K + "][" + I + "] = a;");
+      w.close();
+    }
+  }
+}
+
+// N = L^-1 by columns (packs), leaves first, from N L = I: N_j = e_j - sum over the strict subtree of
+// j of L_mj N_m (the child last: the latest value ends the chain). nz[j][k]: pack k of N_j not zero.
+void emit_inverse_factor(CodeWriter& w, const LaneTree& t, std::vector<std::vector<bool>>& nz) {
+  const int n = t.size(), P = packs(t);
+  nz.assign(static_cast<size_t>(n), std::vector<bool>(static_cast<size_t>(P), false));
+  w.line("lanes::Pack N[kNv][kPacks];  // N = L^-1, column j in packs");
+  for (int j = n - 1; j >= 0; --j) {
+    for (int k = 0; k < P; ++k) {
+      nz[static_cast<size_t>(j)][static_cast<size_t>(k)] = subtree_in_pack(t, j, k);
+      std::string e = j / t.W == k ? lane_constants(t, k, [&](const Body& b) { return &b == &t.bodies[static_cast<size_t>(j)] ? 1.0 : 0.0; })
+                                   : std::string("lanes::Pack{}");
+      for (int m = n - 1; m > j; --m)
+        if (t.supports(j, m) && nz[static_cast<size_t>(m)][static_cast<size_t>(k)])
+          e += " - H[" + idx(m) + "][" + idx(j) + "] * N[" + idx(m) + "][" + idx(k) + "]";
+      w.line("N[" + idx(j) + "][" + idx(k) + "] = " + e + ";");
+    }
+  }
+}
+
+// M^-1 = N D^-1 N^T by columns: column j sums (N_k N_jk) Dinv_k over the path of j, leaves first (the
+// root's Dinv, the last of the factorisation, last). Entry (i, j) and entry (j, i) are then the same
+// rounded products (N_ik N_jk) times Dinv_k added in the same order (a k off the other path adds an
+// exact zero first), so M^-1 is exactly symmetric.
+void emit_inverse_products(CodeWriter& w, const LaneTree& t, const std::vector<std::vector<bool>>& nz) {
+  const int n = t.size(), P = packs(t);
+  std::vector<int> path;
+  for (int j = 0; j < n; ++j) {
+    path.clear();
+    for (int m = j; m >= 0; m = t.tree.parent(m)) path.push_back(m);  // j first, the root last
+    for (int p = 0; p < P; ++p) {
+      std::string e = "lanes::Pack{}";  // every sum from zero: the same operations in every column
+      for (int k : path) {
+        if (!nz[static_cast<size_t>(k)][static_cast<size_t>(p)]) continue;
+        e += std::string(" + N[") + idx(k) + "][" + idx(p) + "] * lanes::splat<" + idx(j % t.W) + ">(N[" + idx(k) +
+             "][" + idx(j / t.W) + "]) * Dinv[" + idx(k) + "]";
+      }
+      w.line("Mi[" + idx(j) + "][" + idx(p) + "] = " + e + ";");
+    }
+  }
+}
+
+// M^-1 as columns of packs, with d.m = Yc s (what velocity_partials reads).
+void emit_inverse_inertia(CodeWriter& w, const LaneTree& t) {
+  w.line("// M^-1 in columns of packs, from the lower triangle of M (M_rj = s_j . m_r for r in the subtree of j,");
+  w.line("// m = Yc s, kept in d) factorised M = L^T D L on scalars (the tree-sparse LTDL, RBDA 6.5); then on packs");
+  w.line("// N = L^-1 (the same sparsity) by columns, leaves first (from N L = I):");
+  w.line("//   N_j = e_j - sum_{m in the strict subtree of j} L_mj N_m,");
+  w.line("// M^-1 = N D^-1 N^T: column j = sum over the path of j, leaves first, of (N_k N_jk) Dinv_k (exactly symmetric).");
+  w.open("RBD_INLINE void inverse_inertia(LanePass& d, lanes::Pack (&Mi)[kNv][kPacks]) noexcept");
+  for (int k = 0; k < packs(t); ++k) w.line("d.m[" + idx(k) + "] = d.Yc[" + idx(k) + "] * d.s[" + idx(k) + "];");
+  emit_lower_ltdl(w, t);
+  std::vector<std::vector<bool>> nz;
+  emit_inverse_factor(w, t, nz);
+  emit_inverse_products(w, t, nz);
   w.close();
   w.line();
 }
@@ -314,9 +413,7 @@ void emit_joint_accelerations(CodeWriter& w, const LaneTree& t) {
   const int P = packs(t);
   w.line("// The joint accelerations added to the zero-acceleration pass: da_i = da_p + s_i ddq_i,");
   w.line("// acc_i += da_i, F_i += Y_i da_i; then F summed over the subtrees.");
-  w.open("RBD_INLINE void add_joint_accelerations(LanePass& d, const VectorQ& ddq) noexcept");
-  w.line("lanes::Pack ddqq[kPacks];");
-  w.line("lanes::load(ddqq, ddq.data(), kNv);");
+  w.open("RBD_INLINE void add_joint_accelerations(LanePass& d, const lanes::Pack (&ddqq)[kPacks]) noexcept");
   w.line("lanes::Spatial da[kPacks];");
   for (int k = 0; k < P; ++k) w.line("da[" + idx(k) + "] = d.s[" + idx(k) + "] * ddqq[" + idx(k) + "];");
   emit_prefix(w, t, "da", "");
@@ -572,26 +669,24 @@ void emit_ee_terms(CodeWriter& w, const LaneTree& t, int b) {
 namespace passes {
 void forward_dynamics_derivatives(CodeWriter& w, const std::string& ddq, const std::string& dq, const std::string& dv,
                                   const std::string& Minv, const std::function<void(CodeWriter&)>& independent, bool overlap) {
-  w.line("// zero-acceleration pass: M, nle; ddq = M^-1 (tau - nle); then d tau/dq, d tau/dv at (q, v, ddq)");
+  w.line("// zero-acceleration pass: M^-1, nle; ddq = M^-1 (tau - nle); then d tau/dq, d tau/dv at (q, v, ddq)");
   w.line("detail::forward_pass(q, v, d);");
-  w.line("MatrixQ M;");
-  w.line("VectorQ nle;");
-  w.line("detail::mass_matrix(d, M);");
+  w.line("rbd::lanes::Pack Mi[kNv][detail::kPacks], nle[detail::kPacks], ddqq[detail::kPacks];");
+  w.line("detail::inverse_inertia(d, Mi);");
   w.line("detail::bias_torques(d, nle);");
-  w.line("detail::invert_inertia(M, " + Minv + ");");
   w.line("rbd::lanes::Pack dtau_dq[kNv][detail::kPacks], dtau_dv[kNv][detail::kPacks];");
   if (overlap) {
     w.line("// what needs no joint accelerations next, so that it runs during the factorisation's chain of divisions");
     w.line("detail::velocity_partials(d, false, dtau_dv);");
     if (independent) independent(w);
   }
-  w.line(ddq + ".noalias() = " + Minv + " * (tau - nle);");
-  w.line("detail::add_joint_accelerations(d, " + ddq + ");");
+  w.line("rbd::lanes::solved(Mi, tau.data(), nle, ddqq);");
+  w.line("rbd::lanes::store(" + ddq + ".data(), ddqq, kNv);");
+  w.line("for (int c = 0; c < kNv; ++c) rbd::lanes::store(&" + Minv + "(0, c), Mi[c], kNv);");
+  w.line("detail::add_joint_accelerations(d, ddqq);");
   if (!overlap) w.line("detail::velocity_partials(d, false, dtau_dv);");
   w.line("detail::position_partials(d, dtau_dq);");
   w.line("// d ddq/dq = -M^-1 d tau/dq, d ddq/dv = -M^-1 d tau/dv");
-  w.line("rbd::lanes::Pack Mi[kNv][detail::kPacks];");
-  w.line("for (int c = 0; c < kNv; ++c) rbd::lanes::load(Mi[c], &" + Minv + "(0, c), kNv);");
   w.line("rbd::lanes::negated_products(Mi, dtau_dq, dtau_dv, " + dq + ".data(), " + dv + ".data());");
   if (!overlap && independent) independent(w);
 }
@@ -621,6 +716,7 @@ std::string emit_lane_passes(const EmitContext& ctx) {
   emit_forward(w, t, false);
   emit_forward(w, t, true);
   emit_mass_matrix(w, t);
+  emit_inverse_inertia(w, t);
   emit_joint_accelerations(w, t);
   emit_torque_partials(w, t);
   emit_gravity(w, t);

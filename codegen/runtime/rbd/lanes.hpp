@@ -182,6 +182,16 @@ RBD_LANE_SCAN(prefix_sums, shifted_up)
 RBD_LANE_SCAN(suffix_sums, shifted_down)
 #undef RBD_LANE_SCAN
 static_assert(kWidth == 4 || kWidth == 8, "the scans take log2(kWidth) steps for these widths");
+// Lane L of x in every lane (one shuffle in registers; an element read of a pack in an array goes
+// through memory).
+template <int L, std::size_t... I>
+RBD_INLINE Pack splat(Pack x, std::index_sequence<I...>) noexcept {
+  return __builtin_shufflevector(x, x, ((void)I, L)...);
+}
+template <int L>
+RBD_INLINE Pack splat(Pack x) noexcept {
+  return splat<L>(x, std::make_index_sequence<kWidth>{});
+}
 // Every component moved up by one lane (lane l gets lane l - 1, lane 0 zero): in a chain pack, each
 // body's parent's value but the first body's.
 template <int N>
@@ -381,6 +391,18 @@ RBD_INLINE void load(Pack (&x)[P], const double* src, int rows) noexcept {
       x[k] = Pack{};
     }
   }
+}
+
+// x = A (b - c) for an N x N matrix A held as columns of packs (A[k]: column k), b N contiguous doubles
+// and c packs: the difference in packs, each of its entries broadcast against a column of A.
+template <int N, int P>
+RBD_INLINE void solved(const Pack (&A)[N][P], const double* b, const Pack (&c)[P], Pack (&x)[P]) noexcept {
+  Pack r[P];
+  load(r, b, N);
+  for (int p = 0; p < P; ++p) r[p] -= c[p];
+  for (int p = 0; p < P; ++p) x[p] = A[0][p] * r[0][0];
+  for (int k = 1; k < N; ++k)
+    for (int p = 0; p < P; ++p) x[p] += A[k][p] * r[k / kWidth][k % kWidth];
 }
 
 // outA = -A XA and outB = -A XB for N x N matrices held as columns of packs (A[k]: column k; X[j]:
