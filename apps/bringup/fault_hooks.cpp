@@ -43,12 +43,21 @@ bool parse_hook_fault(const std::string& text, HookFault& out, std::string& erro
   return s.finish(error);
 }
 
-FaultInjectingController::FaultInjectingController(std::unique_ptr<control::Controller> inner,
-                                                   std::vector<HookFault> faults)
+bool fits(const HookFault& f, int joints, std::string& error) {
+  if (f.kind != InjectedFault::MeasurementSpike || f.joint < joints) return true;
+  error = "'" + f.text + "': joint=" + std::to_string(f.joint + 1) + ": the robot has " + std::to_string(joints) +
+          " joints (1.." + std::to_string(joints) + ")";
+  return false;
+}
+
+namespace generic {
+
+template <int N>
+FaultInjectingController<N>::FaultInjectingController(std::unique_ptr<Controller> inner, std::vector<HookFault> faults)
     : inner_(std::move(inner)), faults_(std::move(faults)), fired_(faults_.size(), 0) {}
 
-control::TickStatus FaultInjectingController::feedback(double t, const control::JointState& x,
-                                                       control::Command& cmd) noexcept {
+template <int N>
+control::TickStatus FaultInjectingController<N>::feedback(double t, const JointState& x, Command& cmd) noexcept {
   const control::TickStatus st = inner_->feedback(t, x, cmd);
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     const HookFault& f = faults_[i];
@@ -69,7 +78,8 @@ control::TickStatus FaultInjectingController::feedback(double t, const control::
   return st;
 }
 
-void FaultInjectingController::report(nlohmann::json& j) const {
+template <int N>
+void FaultInjectingController<N>::report(nlohmann::json& j) const {
   inner_->report(j);
   nlohmann::json specs = nlohmann::json::array();
   for (const HookFault& f : faults_) specs.push_back(f.text);
@@ -79,12 +89,14 @@ void FaultInjectingController::report(nlohmann::json& j) const {
   j["test_hook"]["note"] = "faults injected on purpose (--inject-fault): a test run, not a controller result";
 }
 
-FaultInjectingTransport::FaultInjectingTransport(std::unique_ptr<loop::Transport> inner, std::vector<HookFault> faults,
-                                                 double period_s)
-    : ForwardingTransport(std::move(inner)), faults_(std::move(faults)), fired_(faults_.size(), 0), period_s_(period_s) {}
+template <int N>
+FaultInjectingTransport<N>::FaultInjectingTransport(std::unique_ptr<Transport> inner, std::vector<HookFault> faults,
+                                                    double period_s)
+    : loop::generic::ForwardingTransport<N>(std::move(inner)), faults_(std::move(faults)), fired_(faults_.size(), 0), period_s_(period_s) {}
 
-loop::RxStatus FaultInjectingTransport::receive(std::int64_t deadline_ns, loop::Measurement& m) noexcept {
-  const loop::RxStatus s = ForwardingTransport::receive(deadline_ns, m);
+template <int N>
+loop::RxStatus FaultInjectingTransport<N>::receive(std::int64_t deadline_ns, Measurement& m) noexcept {
+  const loop::RxStatus s = loop::generic::ForwardingTransport<N>::receive(deadline_ns, m);
   if (s != loop::RxStatus::Fresh) return s;
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     const HookFault& f = faults_[i];
@@ -99,9 +111,18 @@ loop::RxStatus FaultInjectingTransport::receive(std::int64_t deadline_ns, loop::
   return s;
 }
 
-void FaultInjectingTransport::report(nlohmann::json& j) const {
-  ForwardingTransport::report(j);
+template <int N>
+void FaultInjectingTransport<N>::report(nlohmann::json& j) const {
+  loop::generic::ForwardingTransport<N>::report(j);
   j["test_hook"]["spikes"] = counters_.spikes;
 }
+
+#define BRINGUP_FAULT_HOOKS(N)                  \
+  template class FaultInjectingController<N>; \
+  template class FaultInjectingTransport<N>;
+SOLVER_JOINT_COUNTS(BRINGUP_FAULT_HOOKS)
+#undef BRINGUP_FAULT_HOOKS
+
+}  // namespace generic
 
 }  // namespace bringup

@@ -16,9 +16,11 @@
 //   nan,start=2,dur=0.05             NaN commands for 50 ms from t = 2 s
 //   stall,start=2,ms=20              one 20 ms stall at t = 2 s (ms: 0 < ms <= 10000, default 5)
 //   stall,start=2,dur=0.5,ms=3       3 ms in every cycle for 0.5 s
-//   spike,start=2,rad=0.3,joint=4    one 0.3 rad spike on A4 at 2 s (joint 1..7, default 4; rad default 0.3)
+//   spike,start=2,rad=0.3,joint=4    one 0.3 rad spike on A4 at 2 s (joint 1..7, default 4; rad default 0.3;
+//                                    a joint the robot does not have is refused by fits())
 // Both decorators add their counts to the report's test_hook section. noexcept and allocation-free in
-// the loop.
+// the loop. Generic over the robot's joint count N (namespace generic, instantiated for
+// SOLVER_JOINT_COUNTS; the names without N are the 7-joint ones).
 #pragma once
 
 #include <control/controller.hpp>
@@ -45,17 +47,26 @@ struct HookFault {
 
 // false + error (naming the spec and the key) for a bad spec.
 bool parse_hook_fault(const std::string& text, HookFault& out, std::string& error);
+// false + error (naming the spec, the joint and the robot's joint count) for a fault on a joint an arm of
+// `joints` joints does not have.
+bool fits(const HookFault& f, int joints, std::string& error);
 
 struct InjectionCounters {
   std::uint64_t nan_ticks = 0, stall_ticks = 0, spikes = 0;
 };
 
-class FaultInjectingController final : public control::Controller {
+namespace generic {
+
+template <int N>
+class FaultInjectingController final : public control::generic::Controller<N> {
  public:
-  FaultInjectingController(std::unique_ptr<control::Controller> inner, std::vector<HookFault> faults);
+  using Controller = control::generic::Controller<N>;
+  using JointState = control::generic::JointState<N>;
+  using Command = control::generic::Command<N>;
+  FaultInjectingController(std::unique_ptr<Controller> inner, std::vector<HookFault> faults);
   const char* name() const noexcept override { return inner_->name(); }
-  bool init(const control::JointState& x0) override { return inner_->init(x0); }
-  control::TickStatus feedback(double t, const control::JointState& x, control::Command& cmd) noexcept override;
+  bool init(const JointState& x0) override { return inner_->init(x0); }
+  control::TickStatus feedback(double t, const JointState& x, Command& cmd) noexcept override;
   void prepare() noexcept override { inner_->prepare(); }
   bool last_budget_cut() const noexcept override { return inner_->last_budget_cut(); }
   void report(nlohmann::json& section) const override;
@@ -63,16 +74,19 @@ class FaultInjectingController final : public control::Controller {
   const InjectionCounters& counters() const noexcept { return counters_; }
 
  private:
-  std::unique_ptr<control::Controller> inner_;
+  std::unique_ptr<Controller> inner_;
   std::vector<HookFault> faults_;
   std::vector<char> fired_;  // per fault: a one-cycle fault fired already
   InjectionCounters counters_;
 };
 
-class FaultInjectingTransport final : public loop::ForwardingTransport {
+template <int N>
+class FaultInjectingTransport final : public loop::generic::ForwardingTransport<N> {
  public:
-  FaultInjectingTransport(std::unique_ptr<loop::Transport> inner, std::vector<HookFault> faults, double period_s);
-  loop::RxStatus receive(std::int64_t deadline_ns, loop::Measurement& m) noexcept override;
+  using Transport = loop::generic::Transport<N>;
+  using Measurement = loop::generic::Measurement<N>;
+  FaultInjectingTransport(std::unique_ptr<Transport> inner, std::vector<HookFault> faults, double period_s);
+  loop::RxStatus receive(std::int64_t deadline_ns, Measurement& m) noexcept override;
   void report(nlohmann::json& report) const override;
 
   const InjectionCounters& injected() const noexcept { return counters_; }
@@ -83,5 +97,10 @@ class FaultInjectingTransport final : public loop::ForwardingTransport {
   double period_s_;
   InjectionCounters counters_;
 };
+
+}  // namespace generic
+
+using FaultInjectingController = generic::FaultInjectingController<7>;
+using FaultInjectingTransport = generic::FaultInjectingTransport<7>;
 
 }  // namespace bringup

@@ -14,37 +14,42 @@
 
 namespace {
 
-// The simulated arm of the task file (its sim and push sections), built before the transport that steps it
-// and destroyed after it.
+// The simulated arm (N joints) of the task file (its sim and push sections), built before the transport that
+// steps it and destroyed after it.
+template <int N>
 struct SimArm {
-  explicit SimArm(const shell::ProgramTask& pt) : arm(pt.sim.config) {
+  explicit SimArm(const shell::generic::ProgramTask<N>& pt) : arm(pt.sim.config) {
     if (pt.sim.has_push) arm.set_push(pt.sim.push);
   }
-  sim::RobotSim arm;
+  sim::generic::RobotSim<N> arm;
 };
 
 // The simulated arm in-process, owned by its transport.
-class OwningSimTransport final : private SimArm, public loop::ForwardingTransport {
+template <int N>
+class OwningSimTransport final : private SimArm<N>, public loop::generic::ForwardingTransport<N> {
  public:
-  explicit OwningSimTransport(const shell::ProgramTask& pt)
-      : SimArm(pt),
-        ForwardingTransport(std::make_unique<loop::SimTransport>(arm, pt.task.initial, pt.sim.velocity_cutoff_hz)) {}
+  explicit OwningSimTransport(const shell::generic::ProgramTask<N>& pt)
+      : SimArm<N>(pt),
+        loop::generic::ForwardingTransport<N>(std::make_unique<loop::generic::SimTransport<N>>(
+            SimArm<N>::arm, pt.task.initial, pt.sim.velocity_cutoff_hz)) {}
 };
 
-class SimKind final : public iiwa_mpc::TransportKind {
+class SimKind final : public iiwa_mpc::TransportKindOf<SimKind> {
  public:
   const char* name() const noexcept override { return "sim"; }
   const char* help() const noexcept override { return "sim: the simulated arm in-process (bring-up without a robot)"; }
   void add_options(CLI::App&) override {}
   // The task file's sim and push sections, the arm stepping once per control period.
-  std::unique_ptr<loop::Transport> make(const control::TaskConfig& task, const task::ConfigDocument& doc) const override {
-    shell::ProgramTask pt = shell::read_program_task(doc, *task.robot);  // the controller's robot
+  template <int N>
+  std::unique_ptr<loop::generic::Transport<N>> make_for(const control::generic::TaskConfig<N>& task,
+                                                        const task::ConfigDocument& doc) const {
+    shell::generic::ProgramTask<N> pt = shell::generic::read_program_task<N>(doc, *task.robot);  // the controller's robot
     if (!shell::set_control_period(pt, task.control_period_s)) throw std::invalid_argument("the control period does not fit the task");
-    return std::make_unique<OwningSimTransport>(pt);
+    return std::make_unique<OwningSimTransport<N>>(pt);
   }
 };
 
-class FaultHooks final : public iiwa_mpc::Hooks {
+class FaultHooks final : public iiwa_mpc::HooksOf<FaultHooks> {
  public:
   void add_options(CLI::App& app) override {
     app.add_option("--inject-fault", specs_,
@@ -53,17 +58,19 @@ class FaultHooks final : public iiwa_mpc::Hooks {
                    "joint J's measurement); times in s of robot time; repeatable (apps/bringup/fault_hooks.hpp)")
         ->group("Test hooks (fault injection)");
   }
-  bool wrap(std::unique_ptr<control::Controller>& controller, std::unique_ptr<loop::Transport>& transport,
-            double period_s, std::string& error) override {
+  template <int N>
+  bool wrap_for(std::unique_ptr<control::generic::Controller<N>>& controller,
+                std::unique_ptr<loop::generic::Transport<N>>& transport, double period_s, std::string& error) {
     std::vector<bringup::HookFault> faults;
     for (const std::string& text : specs_) {
       bringup::HookFault f;
-      if (!bringup::parse_hook_fault(text, f, error)) return error = "--inject-fault: " + error, false;
+      if (!bringup::parse_hook_fault(text, f, error) || !bringup::fits(f, N, error))
+        return error = "--inject-fault: " + error, false;
       faults.push_back(f);
     }
     if (faults.empty()) return true;
-    controller = std::make_unique<bringup::FaultInjectingController>(std::move(controller), faults);
-    transport = std::make_unique<bringup::FaultInjectingTransport>(std::move(transport), faults, period_s);
+    controller = std::make_unique<bringup::generic::FaultInjectingController<N>>(std::move(controller), faults);
+    transport = std::make_unique<bringup::generic::FaultInjectingTransport<N>>(std::move(transport), faults, period_s);
     std::cerr << "iiwa-mpc-bringup: TEST HOOK: " << faults.size() << " injected fault(s) enabled (--inject-fault)\n";
     return true;
   }

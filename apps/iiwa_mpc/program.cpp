@@ -70,50 +70,53 @@ void add_run_options(CLI::App& app, Options& o, bool offers_unpaced) {
         ->check(CLI::IsMember({"realtime", "none"}))->capture_default_str();
 }
 
-// Everything the loop needs, built before it starts (allocates).
+// Everything the loop of an N-joint robot needs, built before it starts (allocates).
+template <int N>
 struct Setup {
   std::optional<task::ConfigDocument> doc;  // the task file
-  control::TaskConfig task;
+  control::generic::TaskConfig<N> task;
   const robots::Robot* robot = nullptr;   // --robot (robots/registry.hpp)
-  const solver::RobotModel* model = nullptr;
+  const solver::generic::RobotModel<N>* model = nullptr;
   control::ControllerKind kind = control::ControllerKind::ClosedLoopMpc;
-  std::unique_ptr<control::Controller> controller;
-  std::unique_ptr<loop::Transport> transport;
-  std::unique_ptr<safety::CommandGuard> guard;
-  control::MpcController* mpc = nullptr;  // the controller when it is an MPC (before any hook wraps it)
+  std::unique_ptr<control::generic::Controller<N>> controller;
+  std::unique_ptr<loop::generic::Transport<N>> transport;
+  std::unique_ptr<safety::generic::CommandGuard<N>> guard;
+  control::generic::MpcController<N>* mpc = nullptr;  // the controller when it is an MPC (before any hook wraps it)
   // --threads 2: declared after the controller, so that it is joined before the controller goes.
   solver::NodeWorker worker;
   shell::NodeWorkerStart threads;
 };
 
-// The robot (a 7-joint one with a model: the controller program is built for 7 joints, another joint count
-// is refused naming it), the task for it with the command line's overrides and the control period.
-bool load(const Options& o, const char* program, Setup& s) {
+// The robot (one of N joints with a model: another joint count is refused naming it), the task for it with
+// the command line's overrides and the control period.
+template <int N>
+bool load(const Options& o, const char* program, Setup<N>& s) {
   try {
-    s.robot = &robots::get(o.task.robot, 7);
+    s.robot = &robots::get(o.task.robot, N);
   } catch (const std::exception& e) {
     std::cerr << program << ": --robot: " << e.what() << "\n";
     return false;
   }
-  s.model = s.robot->arm<solver::kNq>().model;
+  s.model = s.robot->template arm<N>().model;
   shell::TaskOptions t = o.task;
   const double period_s = 1.0 / o.rate_hz;
   // Deadline policy: no new iteration after 60 % of the period unless told otherwise.
   if (t.iteration_cutoff_us < 0) t.iteration_cutoff_us = 0.6e6 * period_s;
-  return shell::load_controller_task(t.config, t.overrides(), period_s, program, s.doc, s.task, *s.robot);
+  return shell::generic::load_controller_task<N>(t.config, t.overrides(), period_s, program, s.doc, s.task, *s.robot);
 }
 
-ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
+template <int N>
+ExitCode build(const Options& o, const ProgramSpec& spec, Setup<N>& s) {
   if (!load(o, spec.name, s)) return ExitCode::BadUsage;
   try {
     s.kind = control::controller_kind(o.task.controller);
     s.controller = control::make_controller(s.task, s.kind, *s.model);
-    s.mpc = dynamic_cast<control::MpcController*>(s.controller.get());
+    s.mpc = dynamic_cast<control::generic::MpcController<N>*>(s.controller.get());
     for (const auto& k : spec.transports)
       if (o.transport == k->name()) s.transport = k->make(s.task, *s.doc);
-    safety::GuardConfig gc = s.task.guard;
+    safety::generic::GuardConfig<N> gc = s.task.guard;
     gc.robot_adds_gravity = s.transport->robot_adds_gravity();
-    s.guard = std::make_unique<safety::CommandGuard>(gc, s.robot->arm<solver::kNq>().limits, *s.model);
+    s.guard = std::make_unique<safety::generic::CommandGuard<N>>(gc, s.robot->template arm<N>().limits, *s.model);
   } catch (const std::exception& e) {
     std::cerr << spec.name << ": " << e.what() << "\n";
     return ExitCode::BadUsage;
@@ -133,10 +136,12 @@ ExitCode build(const Options& o, const ProgramSpec& spec, Setup& s) {
 
 // The period the worker sleeps between its jobs by (NodeWorker::set_idle_sleep): one derivative phase per
 // tick; with several iterations per tick (several phases) it spins (0).
-double worker_period_s(const Setup& s) { return s.task.mpc.max_iterations == 1 ? s.task.control_period_s : 0.0; }
+template <int N>
+double worker_period_s(const Setup<N>& s) { return s.task.mpc.max_iterations == 1 ? s.task.control_period_s : 0.0; }
 
 // --threads 2: the node worker, handed to the MPC (the TSID has no node pass: one thread, a warning).
-ExitCode start_threads(const Options& o, const char* program, const std::vector<int>& allowed, Setup& s) {
+template <int N>
+ExitCode start_threads(const Options& o, const char* program, const std::vector<int>& allowed, Setup<N>& s) {
   if (o.rt.threads == 2 && s.mpc == nullptr) {
     s.threads.threads_requested = 2;
     s.threads.warning = "the TSID controller has no node pass";
@@ -152,7 +157,8 @@ ExitCode start_threads(const Options& o, const char* program, const std::vector<
 }
 
 // The robot's first measurement and the controller's initial solve from it.
-ExitCode connect(const Options& o, const char* program, Setup& s, loop::Measurement& first) {
+template <int N>
+ExitCode connect(const Options& o, const char* program, Setup<N>& s, loop::generic::Measurement<N>& first) {
   std::cerr << program << ": waiting for " << s.transport->describe_start() << "\n";
   std::string error;
   if (!s.transport->start(o.connect_timeout_s, first, error)) {
@@ -172,12 +178,14 @@ struct ArrivalLog {
   task::ArrivalTracker tracker;
   std::vector<task::Arrival> arrivals;
   double last_ee_error_mm = -1.0;
-  ArrivalLog(const control::TaskConfig& task, long long max_cycles)
+  template <int N>
+  ArrivalLog(const control::generic::TaskConfig<N>& task, long long max_cycles)
       : tracker(*task.task, task.control_period_s) {
     arrivals.reserve(static_cast<std::size_t>(
                          task::ArrivalTracker::count(*task.task, static_cast<double>(max_cycles) * task.control_period_s)) + 16);
   }
-  void update(double t, const control::VectorQ& q, const solver::RobotModel& model) noexcept {
+  template <int N>
+  void update(double t, const solver::generic::VectorQ<N>& q, const solver::generic::RobotModel<N>& model) noexcept {
     if (!tracker.due(t)) return;
     solver::Vector3 p;
     model.ee_position(q, p);
@@ -189,11 +197,11 @@ struct ArrivalLog {
 
 // The loop itself: from the first measurement to the last cycle. Clock: the real one, or rt::UnpacedClock
 // (--pace none: cycles back to back).
-template <class Clock>
-LoopResult run_loop(const Options& o, Setup& s, const loop::Measurement& first, rt::CycleStats& stats,
-                 loop::LoopMonitor& monitor, rt::SpscRing<loop::CycleRecord>* ring) {
-  const control::TaskConfig& task = s.task;
-  loop::ControlCycle<Clock> cycle(*s.transport, *s.controller, *s.guard, first);
+template <class Clock, int N>
+LoopResult run_loop(const Options& o, Setup<N>& s, const loop::generic::Measurement<N>& first, rt::CycleStats& stats,
+                    loop::LoopMonitor& monitor, rt::SpscRing<loop::generic::CycleRecord<N>>* ring) {
+  const control::generic::TaskConfig<N>& task = s.task;
+  loop::generic::ControlCycle<N, Clock> cycle(*s.transport, *s.controller, *s.guard, first);
   rt::PeriodicTimer<Clock> timer(std::llround(1e9 * task.control_period_s));
   loop::LoopOptions lo;
   lo.max_cycles = o.length.max_cycles(o.rate_hz);
@@ -201,7 +209,7 @@ LoopResult run_loop(const Options& o, Setup& s, const loop::Measurement& first, 
   lo.stop = &shell::install_stop_signals();
   LoopResult out;
   ArrivalLog arrivals(task, lo.max_cycles);
-  out.stop = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
+  out.stop = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::generic::CycleRecord<N>& r) noexcept {
     if (r.rx == loop::RxStatus::Fresh) arrivals.update(r.task_t, cycle.measurement().x.q, *s.model);
     if (r.commanded) {
       out.command_latency.record(r.latency_ns, r.cycle);
@@ -216,7 +224,8 @@ LoopResult run_loop(const Options& o, Setup& s, const loop::Measurement& first, 
   return out;
 }
 
-loop::Verdict judge(const Options& o, const Setup& s, const LoopResult& out, const rt::CycleStats& stats) {
+template <int N>
+loop::Verdict judge(const Options& o, const Setup<N>& s, const LoopResult& out, const rt::CycleStats& stats) {
   loop::HealthCounts h;
   h.stop = out.stop;
   h.cycles = stats.cycles();
@@ -230,14 +239,16 @@ loop::Verdict judge(const Options& o, const Setup& s, const LoopResult& out, con
 }
 
 // The loop with its log thread and statistics, from the real-time set-up to the report.
-ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
+template <int N>
+ExitCode run(const Options& o, const ProgramSpec& spec, Setup<N>& s) {
   rt::CycleStatsConfig sc;
   sc.sample_capacity = rt::recent_sample_capacity(o.length.max_cycles(o.rate_hz));
   rt::CycleStats stats(sc);
-  rt::SpscRing<loop::CycleRecord> ring(1 << 14);
+  rt::SpscRing<loop::generic::CycleRecord<N>> ring(1 << 14);
   rt::LogWriterOptions lopt;
   lopt.cpu = o.log_cpu;
-  rt::LogWriter<loop::CycleRecord> log(ring, o.log_path, loop::kCycleLogHeader, loop::format_cycle, lopt);
+  rt::LogWriter<loop::generic::CycleRecord<N>> log(ring, o.log_path, loop::cycle_log_header(N),
+                                                   loop::generic::format_cycle<N>, lopt);
   const bool logging = !o.log_path.empty();
   std::string error;
   if (logging && !log.start(error)) {
@@ -249,10 +260,10 @@ ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
   loop::LoopReport lr = shell::start_realtime(spec.name, o.rate_hz, o.rt);
   if (lr.rt.must_abort()) return ExitCode::RealtimeSetup;
   if (const ExitCode rc = start_threads(o, spec.name, allowed, s); rc != ExitCode::Ok) return rc;
-  loop::Measurement first;
+  loop::generic::Measurement<N> first;
   if (const ExitCode rc = connect(o, spec.name, s, first); rc != ExitCode::Ok) return rc;
   loop::LoopMonitor monitor(o.rt.warmup_cycles, &shell::heap_allocations);
-  rt::SpscRing<loop::CycleRecord>* r = logging ? &ring : nullptr;
+  rt::SpscRing<loop::generic::CycleRecord<N>>* r = logging ? &ring : nullptr;
   LoopResult out = o.pace == "none" ? run_loop<rt::UnpacedClock>(o, s, first, stats, monitor, r)
                                  : run_loop<rt::MonotonicClock>(o, s, first, stats, monitor, r);
   log.stop();
@@ -260,12 +271,33 @@ ExitCode run(const Options& o, const ProgramSpec& spec, Setup& s) {
   lr.stop = out.stop;
   lr.verdict = out.verdict;
   lr.monitor = &monitor;
-  const ReportInputs in{spec.name, o.transport, s.kind == control::ControllerKind::Tsid, s.task, *s.controller,
+  const ReportInputs<N> in{spec.name, o.transport, s.kind == control::ControllerKind::Tsid, s.task, *s.controller,
                         *s.transport, *s.guard};
   json j = make_report(in, out, stats, lr);
   shell::node_worker_json(j["threads"], s.threads, s.worker);
   if (logging) j["log"] = {{"file", o.log_path}, {"written", log.written()}, {"dropped", ring.drops()}};
   return write_outputs(in, out, stats, lr, j, o.report_path, o.histogram_path);
+}
+
+// The program for an N-joint robot, from the transport's construction to the exit code.
+template <int N>
+ExitCode run_for(const Options& o, const ProgramSpec& spec) {
+  Setup<N> s;
+  if (const ExitCode rc = build(o, spec, s); rc != ExitCode::Ok) return rc;
+  return run(o, spec, s);
+}
+
+// The robot's joint count picks the program, once (an unknown robot or one without a model: its error;
+// another joint count: refused by robots::get naming both).
+ExitCode run_robot(const Options& o, const ProgramSpec& spec) {
+  int dof = 0;
+  try {
+    dof = robots::get(o.task.robot).dof;
+  } catch (const std::exception& e) {
+    std::cerr << spec.name << ": --robot: " << e.what() << "\n";
+    return ExitCode::BadUsage;
+  }
+  return dof == 6 ? run_for<6>(o, spec) : run_for<7>(o, spec);
 }
 
 }  // namespace
@@ -287,9 +319,7 @@ int run_program(const ProgramSpec& spec, int argc, char** argv) {
   add_run_options(app, o, spec.offers_unpaced);
   if (spec.hooks) spec.hooks->add_options(app);
   if (const auto rc = shell::parse_command_line(app, argc, argv)) return shell::code(*rc);
-  Setup s;
-  if (const ExitCode rc = build(o, spec, s); rc != ExitCode::Ok) return shell::code(rc);
-  return shell::code(run(o, spec, s));
+  return shell::code(run_robot(o, spec));
 }
 
 }  // namespace iiwa_mpc

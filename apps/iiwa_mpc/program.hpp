@@ -25,6 +25,10 @@
 
 namespace iiwa_mpc {
 
+// The program is generic over the robot's joint count N (picked once at start-up from the --robot's dof;
+// instantiated for SOLVER_JOINT_COUNTS): a transport kind and the hooks offer one overload per N, written
+// once as a template (make_for<N>, wrap_for<N>) in a class deriving from TransportKindOf / HooksOf.
+
 // A way of reaching the arm that a program offers as --transport NAME.
 class TransportKind {
  public:
@@ -33,9 +37,27 @@ class TransportKind {
   virtual const char* help() const noexcept = 0;
   // Its own options (--port, --can-if, ...), declared once per program.
   virtual void add_options(CLI::App& app) = 0;
-  // Builds the transport for the task (its controller's sections; a transport with sections of its own
-  // in the task file reads them from `doc`). Allocates; throws std::exception naming the problem.
-  virtual std::unique_ptr<loop::Transport> make(const control::TaskConfig& task, const task::ConfigDocument& doc) const = 0;
+  // Builds the transport for the task of an N-joint robot (its controller's sections; a transport with
+  // sections of its own in the task file reads them from `doc`). Allocates; throws std::exception naming
+  // the problem (also a robot this transport cannot reach).
+#define IIWA_MPC_TRANSPORT_MAKE(N)                                                                                  \
+  virtual std::unique_ptr<loop::generic::Transport<N>> make(const control::generic::TaskConfig<N>& task, \
+                                                            const task::ConfigDocument& doc) const = 0;
+  SOLVER_JOINT_COUNTS(IIWA_MPC_TRANSPORT_MAKE)
+#undef IIWA_MPC_TRANSPORT_MAKE
+};
+
+// A transport kind whose make() is Kind::make_for<N>.
+template <class Kind>
+class TransportKindOf : public TransportKind {
+ public:
+#define IIWA_MPC_TRANSPORT_MAKE(N)                                                                         \
+  std::unique_ptr<loop::generic::Transport<N>> make(const control::generic::TaskConfig<N>& task,           \
+                                                    const task::ConfigDocument& doc) const override {      \
+    return static_cast<const Kind&>(*this).template make_for<N>(task, doc);                                \
+  }
+  SOLVER_JOINT_COUNTS(IIWA_MPC_TRANSPORT_MAKE)
+#undef IIWA_MPC_TRANSPORT_MAKE
 };
 
 // What a bring-up program adds around the controller and the transport (fault injection).
@@ -44,8 +66,24 @@ class Hooks {
   virtual ~Hooks() = default;
   virtual void add_options(CLI::App& app) = 0;
   // Wraps them after they are built; false + error for bad hook options (exit 2).
-  virtual bool wrap(std::unique_ptr<control::Controller>& controller, std::unique_ptr<loop::Transport>& transport,
-                    double period_s, std::string& error) = 0;
+#define IIWA_MPC_HOOKS_WRAP(N)                                                                                    \
+  virtual bool wrap(std::unique_ptr<control::generic::Controller<N>>& controller,                                \
+                    std::unique_ptr<loop::generic::Transport<N>>& transport, double period_s, std::string& error) = 0;
+  SOLVER_JOINT_COUNTS(IIWA_MPC_HOOKS_WRAP)
+#undef IIWA_MPC_HOOKS_WRAP
+};
+
+// Hooks whose wrap() is H::wrap_for<N>.
+template <class H>
+class HooksOf : public Hooks {
+ public:
+#define IIWA_MPC_HOOKS_WRAP(N)                                                                                 \
+  bool wrap(std::unique_ptr<control::generic::Controller<N>>& controller,                                     \
+            std::unique_ptr<loop::generic::Transport<N>>& transport, double period_s, std::string& error) override { \
+    return static_cast<H&>(*this).template wrap_for<N>(controller, transport, period_s, error);                \
+  }
+  SOLVER_JOINT_COUNTS(IIWA_MPC_HOOKS_WRAP)
+#undef IIWA_MPC_HOOKS_WRAP
 };
 
 struct ProgramSpec {

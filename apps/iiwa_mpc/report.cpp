@@ -12,8 +12,9 @@ namespace {
 
 using nlohmann::json;
 
-json controller_section(const ReportInputs& in, const LoopResult& out) {
-  const control::TaskConfig& task = in.task;
+template <int N>
+json controller_section(const ReportInputs<N>& in, const LoopResult& out) {
+  const control::generic::TaskConfig<N>& task = in.task;
   json j;
   j["transport"] = in.transport_name;
   j["controller"] = in.controller.name();
@@ -50,8 +51,9 @@ json guard_event(const safety::GuardEvent& e, const robots::Robot& robot) {
           {"value", std::isfinite(e.value) ? json(e.value) : json("non-finite")}};
 }
 
-json guard_section(const safety::CommandGuard& g, const robots::Robot& robot) {
-  const safety::GuardCounters& c = g.counters();
+template <int N>
+json guard_section(const safety::generic::CommandGuard<N>& g, const robots::Robot& robot) {
+  const safety::generic::GuardCounters<N>& c = g.counters();
   json by_reason = json::object();
   for (int r = 1; r < safety::kNumGuardReasons; ++r)
     by_reason[safety::to_string(static_cast<safety::GuardReason>(r))] = c.trips_by_reason[static_cast<std::size_t>(r)];
@@ -64,7 +66,8 @@ json guard_section(const safety::CommandGuard& g, const robots::Robot& robot) {
           {"torque_rate_limit_per_cycle", g.config().torque_rate_limit * g.config().period_s}};
 }
 
-void print_summary(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats, const loop::LoopReport& lr,
+template <int N>
+void print_summary(const ReportInputs<N>& in, const LoopResult& out, const rt::CycleStats& stats, const loop::LoopReport& lr,
                    const json& report) {
   const auto& cs = report["compute_us"];
   std::cerr << in.program << ": " << loop::to_string(out.verdict.status) << " (" << loop::to_string(out.stop)
@@ -81,7 +84,8 @@ void print_summary(const ReportInputs& in, const LoopResult& out, const rt::Cycl
 
 }  // namespace
 
-json make_report(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats, const loop::LoopReport& lr) {
+template <int N>
+json make_report(const ReportInputs<N>& in, const LoopResult& out, const rt::CycleStats& stats, const loop::LoopReport& lr) {
   json j;
   to_json(j, lr);
   j.update(controller_section(in, out));
@@ -93,7 +97,8 @@ json make_report(const ReportInputs& in, const LoopResult& out, const rt::CycleS
   return j;
 }
 
-shell::ExitCode write_outputs(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats,
+template <int N>
+shell::ExitCode write_outputs(const ReportInputs<N>& in, const LoopResult& out, const rt::CycleStats& stats,
                               const loop::LoopReport& lr, const json& report, const std::string& report_path,
                               const std::string& histogram_path) {
   std::string error;
@@ -106,5 +111,13 @@ shell::ExitCode write_outputs(const ReportInputs& in, const LoopResult& out, con
   print_summary(in, out, stats, lr, report);
   return shell::exit_code(out.verdict.status);
 }
+
+#define IIWA_MPC_REPORT(N)                                                                                         \
+  template json make_report<N>(const ReportInputs<N>&, const LoopResult&, const rt::CycleStats&,                  \
+                               const loop::LoopReport&);                                                         \
+  template shell::ExitCode write_outputs<N>(const ReportInputs<N>&, const LoopResult&, const rt::CycleStats&,     \
+                                            const loop::LoopReport&, const json&, const std::string&, const std::string&);
+SOLVER_JOINT_COUNTS(IIWA_MPC_REPORT)
+#undef IIWA_MPC_REPORT
 
 }  // namespace iiwa_mpc

@@ -30,21 +30,24 @@ struct LoopResult {
   rt::LatencyHistogram command_ready{10000, 0};  // measurement in -> command handed to send()
 };
 
-// The parts of the program the report reads.
+// The parts of the program the report reads (of an N-joint robot; instantiated for SOLVER_JOINT_COUNTS).
+template <int N>
 struct ReportInputs {
   const char* program;
   const std::string& transport_name;
   bool tsid;
-  const control::TaskConfig& task;
-  const control::Controller& controller;
-  const loop::Transport& transport;
-  const safety::CommandGuard& guard;
+  const control::generic::TaskConfig<N>& task;
+  const control::generic::Controller<N>& controller;
+  const loop::generic::Transport<N>& transport;
+  const safety::generic::CommandGuard<N>& guard;
 };
 
-nlohmann::json make_report(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats,
+template <int N>
+nlohmann::json make_report(const ReportInputs<N>& in, const LoopResult& out, const rt::CycleStats& stats,
                            const loop::LoopReport& lr);
 // The histogram file (cyclictest -h format), the report file, the summary line; the exit code.
-shell::ExitCode write_outputs(const ReportInputs& in, const LoopResult& out, const rt::CycleStats& stats,
+template <int N>
+shell::ExitCode write_outputs(const ReportInputs<N>& in, const LoopResult& out, const rt::CycleStats& stats,
                               const loop::LoopReport& lr, const nlohmann::json& report, const std::string& report_path,
                               const std::string& histogram_path);
 

@@ -16,7 +16,7 @@ namespace iiwa_mpc {
 namespace {
 
 // --transport fri: binds UDP --port, waits for the robot's monitoring messages, answers each one.
-class FriKind final : public TransportKind {
+class FriKind final : public TransportKindOf<FriKind> {
  public:
   const char* name() const noexcept override { return "fri"; }
   const char* help() const noexcept override { return "fri: FRI client over UDP (the robot sends, we answer)"; }
@@ -32,15 +32,22 @@ class FriKind final : public TransportKind {
                    "FRI: low-pass cutoff of the joint-velocity estimate (0 = raw difference)")
         ->check(CLI::Range(0.0, 1e5))->capture_default_str();
   }
-  std::unique_ptr<loop::Transport> make(const control::TaskConfig& task, const task::ConfigDocument&) const override {
+  // The iiwa only (FRI is KUKA's): any other robot, of any joint count, is refused naming why.
+  template <int N>
+  std::unique_ptr<loop::generic::Transport<N>> make_for(const control::generic::TaskConfig<N>& task,
+                                                        const task::ConfigDocument&) const {
     if (task.robot != nullptr && task.robot->name != "iiwa14")
       throw std::invalid_argument("--transport fri: FRI is KUKA's controller interface, for the iiwa; robot '" +
                                   task.robot->name + "' runs over --transport can");
-    loop::FriTransportConfig c = c_;
-    c.port = static_cast<std::uint16_t>(port_);
-    fri::parse_version(version_, c.version);  // checked by the option parser
-    c.phase.rx_window_ns = std::llround(0.5e9 * task.control_period_s);
-    return std::make_unique<loop::FriTransport>(c);
+    if constexpr (N == 7) {
+      loop::FriTransportConfig c = c_;
+      c.port = static_cast<std::uint16_t>(port_);
+      fri::parse_version(version_, c.version);  // checked by the option parser
+      c.phase.rx_window_ns = std::llround(0.5e9 * task.control_period_s);
+      return std::make_unique<loop::FriTransport>(c);
+    } else {
+      throw std::invalid_argument("--transport fri: the iiwa has 7 joints, this controller " + std::to_string(N));
+    }
   }
 
  private:
@@ -49,14 +56,17 @@ class FriKind final : public TransportKind {
   int port_ = 30200;
 };
 
-// --transport can: the CANopen master of the robot's CiA 402 drives (one per joint: seven for the iiwa)
+// --transport can: the CANopen master of the robot's CiA 402 drives (one per joint: seven for the iiwa and
+// the Panda, six for the UR5)
 // on a SocketCAN CAN FD interface; the wire carries the whole torque (no gravity added by the drives).
-class CanKind final : public TransportKind {
+class CanKind final : public TransportKindOf<CanKind> {
  public:
   const char* name() const noexcept override { return "can"; }
   const char* help() const noexcept override { return "can: master of the CiA 402 drive bus"; }
   void add_options(CLI::App& app) override;
-  std::unique_ptr<loop::Transport> make(const control::TaskConfig& task, const task::ConfigDocument& doc) const override;
+  template <int N>
+  std::unique_ptr<loop::generic::Transport<N>> make_for(const control::generic::TaskConfig<N>& task,
+                                                        const task::ConfigDocument& doc) const;
 
  private:
   loop::CanTransportConfig c_;
@@ -88,13 +98,15 @@ void CanKind::add_options(CLI::App& app) {
 
 // The bus from the robot the task is for (robots/registry.hpp: one node per joint, its names, its URDF
 // effort limits the drives must report as their rated torque), the options and the task: the SYNC
-// period, the guard's torque limits and rate limit. A robot of another joint count than the controller's
+// period, the guard's torque limits and rate limit. A robot of another joint count than the controller's N
 // is refused (std::invalid_argument naming both), as is a bus the master cannot run (can::check_config).
-std::unique_ptr<loop::Transport> CanKind::make(const control::TaskConfig& task, const task::ConfigDocument&) const {
+template <int N>
+std::unique_ptr<loop::generic::Transport<N>> CanKind::make_for(const control::generic::TaskConfig<N>& task,
+                                                               const task::ConfigDocument&) const {
   const robots::Robot& robot = task.robot != nullptr ? *task.robot : robots::iiwa14();
-  if (robot.dof != solver::kNq)
+  if (robot.dof != N)
     throw std::invalid_argument("--transport can: robot '" + robot.name + "' has " + std::to_string(robot.dof) +
-                                " drives; this controller is built for " + std::to_string(solver::kNq) + " joints");
+                                " drives; this controller is built for " + std::to_string(N) + " joints");
   loop::CanTransportConfig c = c_;
   c.robot = robot.name;
   c.drives = robot.dof;
@@ -104,12 +116,12 @@ std::unique_ptr<loop::Transport> CanKind::make(const control::TaskConfig& task, 
   c.torque_rate_limit = task.guard.torque_rate_limit;
   for (std::size_t j = 0; j < static_cast<std::size_t>(robot.dof); ++j) {
     c.joint_names[j] = robot.joint_names[j];
-    c.rated_torque_nm[j] = robot.arm<solver::kNq>().limits.effort[j];
-    c.max_torque_nm[j] = std::min(robot.arm<solver::kNq>().limits.effort[j], task.guard.torque_limit(static_cast<int>(j)));
+    c.rated_torque_nm[j] = robot.arm<N>().limits.effort[j];
+    c.max_torque_nm[j] = std::min(robot.arm<N>().limits.effort[j], task.guard.torque_limit(static_cast<int>(j)));
   }
   std::string error;
   if (!can::check_config(c, error)) throw std::invalid_argument("--transport can: " + error);
-  return std::make_unique<loop::SocketCanTransport>(c, log_path_);
+  return std::make_unique<loop::generic::SocketCanTransport<N>>(c, log_path_);
 }
 
 }  // namespace

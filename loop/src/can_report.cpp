@@ -37,10 +37,10 @@ json stop_section(const CanStopEvent& e, const CanTransportConfig& cfg, int driv
 }
 
 // The torque command's fixed-point quantisation per drive: the largest error seen and the step.
-json quantisation_section(const CanTransport& t) {
+json quantisation_section(const Master& t) {
   double worst_q = 0.0, smallest_effort = 1e300;
   json q_err = json::array(), q_step = json::array();
-  for (int n = 1; n <= t.master().drives(); ++n) {
+  for (int n = 1; n <= t.drives(); ++n) {
     const DriveView& d = t.drive(n);
     worst_q = std::max(worst_q, d.max_quantisation_nm);
     smallest_effort = std::min(smallest_effort, t.config().rated_torque_nm[static_cast<std::size_t>(n - 1)]);
@@ -64,9 +64,9 @@ json counters_section(const CanCounters& c) {
           {"cycles_without_feedback", c.cycles_without_feedback}, {"extrapolated_cycles", c.extrapolated}};
 }
 
-json drives_section(const CanTransport& t) {
+json drives_section(const Master& t) {
   json drives = json::array();
-  for (int n = 1; n <= t.master().drives(); ++n) {
+  for (int n = 1; n <= t.drives(); ++n) {
     const DriveView& d = t.drive(n);
     drives.push_back({{"joint", t.config().joint_names[static_cast<std::size_t>(n - 1)]},
                       {"node", n},
@@ -86,32 +86,32 @@ json drives_section(const CanTransport& t) {
 
 }  // namespace
 
-void CanTransport::report(json& j) const {
-  const CanCounters& c_ = master_.can_counters();
-  const CanTransportConfig& cfg_ = master_.config();
-  const double loop_s = static_cast<double>(c_.cycles) * cfg_.period_s;
-  json can = counters_section(c_);
-  can.update({{"interface", cfg_.interface},
+void report_bus(const Master& master, json& j) {
+  const CanCounters& c = master.can_counters();
+  const CanTransportConfig& cfg = master.config();
+  const double loop_s = static_cast<double>(c.cycles) * cfg.period_s;
+  json can = counters_section(c);
+  can.update({{"interface", cfg.interface},
               {"bitrate_nominal", kBusRates.nominal_bps},
               {"bitrate_data", kBusRates.data_bps},
-              {"bus_load_percent", loop_s > 0 ? 100.0 * c_.loop_bus_time_s / loop_s : 0.0},
-              {"bus_load_budget_percent", 100.0 * cycle_bus_load(cfg_.period_s, master_.drives())},
-              {"robot", cfg_.robot},
-              {"node_count", master_.drives()},
+              {"bus_load_percent", loop_s > 0 ? 100.0 * c.loop_bus_time_s / loop_s : 0.0},
+              {"bus_load_budget_percent", 100.0 * cycle_bus_load(cfg.period_s, master.drives())},
+              {"robot", cfg.robot},
+              {"node_count", master.drives()},
               {"bus_load_definition", "the loop's frames (sent and received) at 1/8 Mbit/s with worst-case stuffing, "
                                       "over the loop's cycles times the period"},
-              {"heartbeat_ms", cfg_.heartbeat_ms},
-              {"heartbeat_timeout_ms", cfg_.heartbeat_timeout_ms},
-              {"watchdog_cycles", cfg_.watchdog_cycles},
-              {"feedback_timeout_cycles", cfg_.feedback_timeout_cycles},
-              {"quantisation", quantisation_section(*this)},
-              {"layout", to_string(cfg_.layout)},
-              {"sdo_timeouts", c_.sdo_timeouts},
-              {"startup", master_.startup()},
-              {"stop", stop_section(master_.stop_event(), cfg_, master_.drives())}});
+              {"heartbeat_ms", cfg.heartbeat_ms},
+              {"heartbeat_timeout_ms", cfg.heartbeat_timeout_ms},
+              {"watchdog_cycles", cfg.watchdog_cycles},
+              {"feedback_timeout_cycles", cfg.feedback_timeout_cycles},
+              {"quantisation", quantisation_section(master)},
+              {"layout", to_string(cfg.layout)},
+              {"sdo_timeouts", c.sdo_timeouts},
+              {"startup", master.startup()},
+              {"stop", stop_section(master.stop_event(), cfg, master.drives())}});
   j["can"] = can;
-  j["drives"] = drives_section(*this);
-  j["session"] = {{"final_state", state_name()}};
+  j["drives"] = drives_section(master);
+  j["session"] = {{"final_state", master.state_name()}};
 }
 
 }  // namespace loop

@@ -3,15 +3,12 @@
 
 #include <cmath>
 
-namespace loop {
+namespace loop::generic {
 
-namespace {
-constexpr int kNq = VectorQ::RowsAtCompileTime;  // the controller's joints: one drive each
-}  // namespace
-
-void CanTransport::to_measurement(const can::BusState& s, Measurement& m) noexcept {
+template <int N>
+void CanTransport<N>::to_measurement(const can::BusState& s, Measurement& m) noexcept {
   m.t = s.t;
-  for (int j = 0; j < kNq; ++j) {  // start() refused a bus of another size
+  for (int j = 0; j < N; ++j) {  // start() refused a bus of another size
     const auto k = static_cast<std::size_t>(j);
     m.x.q(j) = s.q[k];
     m.x.v(j) = s.v[k];
@@ -19,10 +16,11 @@ void CanTransport::to_measurement(const can::BusState& s, Measurement& m) noexce
   }
 }
 
-bool CanTransport::start(double timeout_s, Measurement& first, std::string& error) {
-  if (master_.drives() != kNq) {
+template <int N>
+bool CanTransport<N>::start(double timeout_s, Measurement& first, std::string& error) {
+  if (master_.drives() != N) {
     error = "the drive bus of " + master_.config().robot + " has " + std::to_string(master_.drives()) +
-            " drives; this controller is built for " + std::to_string(kNq) + " joints (one drive per joint)";
+            " drives; this controller is built for " + std::to_string(N) + " joints (one drive per joint)";
     return false;
   }
   can::BusState s;
@@ -31,20 +29,23 @@ bool CanTransport::start(double timeout_s, Measurement& first, std::string& erro
   return ok;
 }
 
-RxStatus CanTransport::receive(std::int64_t deadline_ns, Measurement& m) noexcept {
+template <int N>
+RxStatus CanTransport<N>::receive(std::int64_t deadline_ns, Measurement& m) noexcept {
   can::BusState s;
   if (master_.receive(deadline_ns, s) != can::CycleStatus::Fresh) return RxStatus::Lost;
   to_measurement(s, m);
   return RxStatus::Fresh;
 }
 
-bool CanTransport::send(const VectorQ& tau_wire) noexcept {
+template <int N>
+bool CanTransport<N>::send(const VectorQ& tau_wire) noexcept {
   can::JointTorques tau{};
-  for (int j = 0; j < kNq; ++j) tau[static_cast<std::size_t>(j)] = tau_wire(j);
+  for (int j = 0; j < N; ++j) tau[static_cast<std::size_t>(j)] = tau_wire(j);
   return master_.send(tau);
 }
 
-TransportCounters CanTransport::counters() const noexcept {
+template <int N>
+TransportCounters CanTransport<N>::counters() const noexcept {
   const CanCounters& c = master_.can_counters();
   TransportCounters t;
   t.received = c.frames_received;
@@ -59,4 +60,8 @@ TransportCounters CanTransport::counters() const noexcept {
   return t;
 }
 
-}  // namespace loop
+#define LOOP_CAN_TRANSPORT(N) template class CanTransport<N>;
+SOLVER_JOINT_COUNTS(LOOP_CAN_TRANSPORT)
+#undef LOOP_CAN_TRANSPORT
+
+}  // namespace loop::generic

@@ -17,35 +17,40 @@ SocketCanLink::SocketCanLink(const std::string& ifname, const std::string& path)
         line.append(buf, can::format_candump(r.frame, ifname.c_str(), buf, sizeof buf));
       }) {}
 
-namespace {
-CanTransportConfig with_log(CanTransportConfig c, rt::SpscRing<can::LoggedFrame>* ring) {
-  c.log = ring;
+CanTransportConfig with_log(CanTransportConfig c, SocketCanLink& link) {
+  c.log = link.log_path.empty() ? nullptr : &link.ring;
   return c;
 }
-}  // namespace
 
-SocketCanTransport::SocketCanTransport(CanTransportConfig c, const std::string& log_path)
-    : SocketCanLink(c.interface, log_path),
-      ForwardingTransport(std::make_unique<CanTransport>(with_log(c, log_path.empty() ? nullptr : &ring), port)) {}
+namespace generic {
 
-bool SocketCanTransport::start(double timeout_s, Measurement& first, std::string& error) {
+template <int N>
+bool SocketCanTransport<N>::start(double timeout_s, Measurement& first, std::string& error) {
   if (!port.open(interface.c_str(), nullptr, 0, true)) {
     error = port.error();
     return false;
   }
   if (!log_path.empty() && !log.start(error)) return false;
-  return ForwardingTransport::start(timeout_s, first, error);
+  return ForwardingTransport<N>::start(timeout_s, first, error);
 }
 
-void SocketCanTransport::stop() noexcept {
-  ForwardingTransport::stop();
+template <int N>
+void SocketCanTransport<N>::stop() noexcept {
+  ForwardingTransport<N>::stop();
   log.stop();
 }
 
-void SocketCanTransport::report(nlohmann::json& j) const {
-  ForwardingTransport::report(j);
+template <int N>
+void SocketCanTransport<N>::report(nlohmann::json& j) const {
+  ForwardingTransport<N>::report(j);
   if (log_path.empty()) return;
   j["can"]["log"] = {{"file", log_path}, {"format", "candump -L"}, {"written", log.written()}, {"dropped", ring.drops()}};
 }
+
+#define LOOP_SOCKETCAN_TRANSPORT(N) template class SocketCanTransport<N>;
+SOLVER_JOINT_COUNTS(LOOP_SOCKETCAN_TRANSPORT)
+#undef LOOP_SOCKETCAN_TRANSPORT
+
+}  // namespace generic
 
 }  // namespace loop

@@ -402,7 +402,9 @@ TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
 
 // --robot on the drive bus: iiwa-drive-sim simulates the robot's drives (the Panda's seven, the UR5's six,
 // each with its task file), prints the UR5's six-drive budget, refuses another robot's task, takes a
-// fault's node within the robot's nodes; iiwa-mpc masters the robot's bus and refuses a robot it cannot run.
+// fault's node within the robot's nodes; iiwa-mpc masters the robot's bus (the UR5's six drives, the Panda's
+// seven) with the controller of the robot's joint count, FRI only for the iiwa; iiwa-mpc-bringup runs the UR5
+// in-process and refuses a fault on a joint it does not have.
 TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
   const fs::path d = test_dir();
   const std::string panda_task = (fs::path(IIWA_TASK_FILE).parent_path() / "panda_pick_place.yaml").string();
@@ -425,21 +427,43 @@ TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
                                 "silent,node=8,start=1"}, d, "panda_fault", 20s);
   EXPECT_EQ(bad.exit.exit_code, 2);
   EXPECT_NE(bad.err.find("'node' must be a whole number in [1, 7]"), std::string::npos) << bad.err;
-  // The bus master: a robot the controller cannot run is refused (the UR5: six joints), FRI is for the iiwa.
+  // The bus master takes the UR5 (six joints) with its own task; the built-in task is the iiwa's.
   const auto mpc_ur5 = run_program({kMpc, "--robot", "ur5", "--transport", "can", "--can-if", "vcan0", "--rt", "off"}, d, "mpc_ur5", 20s);
   EXPECT_EQ(mpc_ur5.exit.exit_code, 2);
-  EXPECT_NE(mpc_ur5.err.find("--robot: robot 'ur5' has 6 joints; this program is built for 7-joint arms only"),
-            std::string::npos)
-      << mpc_ur5.err;
+  EXPECT_NE(mpc_ur5.err.find("ur5"), std::string::npos) << mpc_ur5.err;
+  EXPECT_EQ(mpc_ur5.err.find("7-joint"), std::string::npos) << mpc_ur5.err;
+  // FRI is for the iiwa: another robot of seven joints or of six is refused naming why.
   const auto mpc_fri = run_program({kMpc, "--robot", "panda", "--config", panda_task, "--rt", "off"}, d, "mpc_panda_fri", 20s);
   EXPECT_EQ(mpc_fri.exit.exit_code, 2);
   EXPECT_NE(mpc_fri.err.find("FRI is KUKA's controller interface, for the iiwa"), std::string::npos) << mpc_fri.err;
+  const auto ur5_fri = run_program({kMpc, "--robot", "ur5", "--config", ur5_task, "--transport", "fri", "--rt", "off"}, d, "mpc_ur5_fri", 20s);
+  EXPECT_EQ(ur5_fri.exit.exit_code, 2);
+  EXPECT_NE(ur5_fri.err.find("--transport fri: FRI is KUKA's controller interface, for the iiwa; robot 'ur5' runs over "
+                             "--transport can"), std::string::npos) << ur5_fri.err;
+  // The bring-up program runs the UR5's six-joint controller around its simulated arm.
+  const auto ur5_sim = run_program({kBringup, "--robot", "ur5", "--config", ur5_task, "--transport", "sim", "--pace", "none",
+                                    "--max-deadline-miss-ratio", "1", "--cycles", "300", "--rt", "off", "--report",
+                                    (d / "ur5_sim.json").string()}, d, "ur5_sim", 60s);
+  EXPECT_EQ(ur5_sim.exit.exit_code, 0) << ur5_sim.err;
+  const json ur5_report = load_report(d / "ur5_sim.json");
+  EXPECT_EQ(ur5_report["robot"], "ur5");
+  EXPECT_EQ(ur5_report["guard"]["torque_limit"].size(), 6u);
+  EXPECT_EQ(ur5_report["commanded_cycles"], 300);
+  const auto ur5_spike = run_program({kBringup, "--robot", "ur5", "--config", ur5_task, "--transport", "sim", "--cycles", "10",
+                                      "--rt", "off", "--inject-fault", "spike,start=0.001,joint=7"}, d, "ur5_spike", 20s);
+  EXPECT_EQ(ur5_spike.exit.exit_code, 2);
+  EXPECT_NE(ur5_spike.err.find("--inject-fault: 'spike,start=0.001,joint=7': joint=7: the robot has 6 joints (1..6)"),
+            std::string::npos) << ur5_spike.err;
   if (::access("/proc/net/can/version", F_OK) == 0)
     GTEST_SKIP() << "this kernel has SocketCAN: the Panda's drives would wait for the bus instead of failing";
   const auto mpc_panda = run_program({kMpc, "--robot", "panda", "--config", panda_task, "--transport", "can", "--can-if", "vcan0",
                                       "--duration", "1", "--rt", "off"}, d, "mpc_panda", 30s);
   EXPECT_EQ(mpc_panda.exit.exit_code, 4) << mpc_panda.err;
   EXPECT_NE(mpc_panda.err.find("the heartbeats of 7 drives (panda, nodes 1-7) on vcan0"), std::string::npos) << mpc_panda.err;
+  const auto mpc_ur5_can = run_program({kMpc, "--robot", "ur5", "--config", ur5_task, "--transport", "can", "--can-if", "vcan0",
+                                        "--duration", "1", "--rt", "off"}, d, "mpc_ur5_can", 30s);
+  EXPECT_EQ(mpc_ur5_can.exit.exit_code, 4) << mpc_ur5_can.err;
+  EXPECT_NE(mpc_ur5_can.err.find("the heartbeats of 6 drives (ur5, nodes 1-6) on vcan0"), std::string::npos) << mpc_ur5_can.err;
   // The Panda's plant and drives are built; only the sockets fail on this kernel.
   const auto panda = run_program({kDriveSim, "--robot", "panda", "--config", panda_task, "--can-if", "vcan0", "--duration",
                                   "1", "--rt", "off"}, d, "panda_nocan", 30s);

@@ -12,6 +12,7 @@ gtest_discover_tests(test_firmware TEST_PREFIX "firmware.")
 
 add_executable(test_can_bus test_can_transport.cpp)
 target_link_libraries(test_can_bus PRIVATE iiwa_loop_can iiwa_sim_drives iiwa_sim_task GTest::gtest_main)
+target_compile_definitions(test_can_bus PRIVATE IIWA_TASK_DIR="${PROJECT_SOURCE_DIR}/robot/tasks")
 gtest_discover_tests(test_can_bus TEST_PREFIX "can.")
 
 # The firmware library as a microcontroller would link it: no heap, no exceptions, no RTTI.

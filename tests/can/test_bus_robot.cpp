@@ -1,8 +1,8 @@
 // The drive bus of another robot end to end on the fake bus: the Panda's seven drives (firmware, rated
 // torques its URDF effort limits) around the simulated Panda (sim::DrivePlant), its master configured from
 // the robot registry (names, effort limits, node count) through the loop's transport, holding a pose with
-// the whole torque on the wire; the transport refusing a bus of another size than the controller's; the
-// UR5's six drives around its six-joint arm, mastered directly.
+// the whole torque on the wire; the transport refusing a bus of another size than the controller's (seven
+// or six joints); the UR5's six drives around its six-joint arm through the six-joint transport.
 #include <gtest/gtest.h>
 
 #include <can/master.hpp>
@@ -22,14 +22,15 @@ namespace {
 
 constexpr std::int64_t kPeriod = 1'000'000;
 
-// The master's configuration of a robot's bus, as iiwa-mpc's CAN transport fills it.
+// The master's configuration of a robot's bus (N joints), as iiwa-mpc's CAN transport fills it.
+template <int N = 7>
 loop::CanTransportConfig bus_of(const robots::Robot& r) {
   loop::CanTransportConfig c;
   c.robot = r.name;
   c.drives = r.dof;
   for (std::size_t j = 0; j < static_cast<std::size_t>(r.dof); ++j) {
     c.joint_names[j] = r.joint_names[j];
-    c.rated_torque_nm[j] = c.max_torque_nm[j] = r.arm<7>().limits.effort[j];
+    c.rated_torque_nm[j] = c.max_torque_nm[j] = r.arm<N>().limits.effort[j];
   }
   c.heartbeat_ms = 20;
   c.heartbeat_timeout_ms = 35;
@@ -122,43 +123,36 @@ TEST(CanBusRobot, TheTransportRefusesABusOfAnotherSizeThanTheController) {
   EXPECT_FALSE(master.start(0.5, first, error));
   EXPECT_NE(error.find("has 6 drives; this controller is built for 7 joints"), std::string::npos) << error;
   EXPECT_TRUE(a.master_port.sent.empty());
+  // The six-joint controller's transport on the Panda's seven-node bus.
+  loop::generic::CanTransport<6> six(bus_of(panda), a.master_port);
+  loop::generic::Measurement<6> first6;
+  EXPECT_FALSE(six.start(0.5, first6, error));
+  EXPECT_NE(error.find("the drive bus of panda has 7 drives; this controller is built for 6 joints"), std::string::npos) << error;
+  EXPECT_TRUE(a.master_port.sent.empty());
 }
 
-// The UR5's six drives around its six-joint arm (iiwa-drive-sim --robot ur5), mastered directly (the loop's
-// transport is the 7-joint controllers'): started from the registry's names and effort limits, holding a
-// pose with the whole torque on the wire.
+// The UR5's six drives around its six-joint arm (iiwa-drive-sim --robot ur5) through the six-joint
+// controller's transport (iiwa-mpc --robot ur5 --transport can): started from the registry's names and
+// effort limits, holding a pose with the whole torque on the wire.
 TEST(CanBusRobot, TheUr5sSixDrivesHoldItsPoseOverTheBus) {
   const robots::Robot& ur5 = robots::get("ur5");
   solver::generic::VectorQ<6> q0;
   q0 << 0.1, -1.2, 1.4, -1.8, -1.57, 0.3;
   RobotArm<6> a(ur5, q0);
-  MasterConfig cfg;
-  cfg.robot = ur5.name;
-  cfg.drives = ur5.dof;
-  for (std::size_t j = 0; j < 6; ++j) {
-    cfg.joint_names[j] = ur5.joint_names[j];
-    cfg.rated_torque_nm[j] = cfg.max_torque_nm[j] = ur5.arm<6>().limits.effort[j];
-  }
-  cfg.heartbeat_ms = 20;
-  cfg.heartbeat_timeout_ms = 35;
-  Master master(cfg, a.master_port);
-  BusState first, s;
+  loop::generic::CanTransport<6> master(bus_of<6>(ur5), a.master_port);
+  loop::generic::Measurement<6> first, m;
   std::string error;
   ASSERT_TRUE(master.start(0.5, first, error)) << error;
-  ASSERT_EQ(master.drives(), 6);
-  for (int j = 0; j < 6; ++j) EXPECT_NEAR(first.q[static_cast<std::size_t>(j)], q0(j), 1e-4);
+  ASSERT_EQ(master.master().drives(), 6);
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(first.x.q(j), q0(j), 1e-4);
   a.next_cycle = a.bus.now + kPeriod;
   double worst = 0.0;
   for (int k = 0; k < 2000; ++k) {
     a.bus.advance(a.next_cycle - a.bus.now);
-    ASSERT_EQ(master.receive(a.next_cycle, s), CycleStatus::Fresh) << "cycle " << k;
-    solver::generic::VectorQ<6> q, v, g;
-    for (int j = 0; j < 6; ++j) q(j) = s.q[static_cast<std::size_t>(j)], v(j) = s.v[static_cast<std::size_t>(j)];
-    ur5.arm<6>().model->gravity(q, g);
-    const solver::generic::VectorQ<6> tau = g + 100.0 * (q0 - q) - 1.5 * v;
-    JointTorques wire{};
-    for (int j = 0; j < 6; ++j) wire[static_cast<std::size_t>(j)] = tau(j);
-    master.send(wire);
+    ASSERT_EQ(master.receive(a.next_cycle, m), loop::RxStatus::Fresh) << "cycle " << k;
+    solver::generic::VectorQ<6> g;
+    ur5.arm<6>().model->gravity(m.x.q, g);
+    master.send(g + 100.0 * (q0 - m.x.q) - 1.5 * m.x.v);
     a.next_cycle += kPeriod;
     if (k > 500)
       for (int j = 0; j < 6; ++j) worst = std::max(worst, std::fabs(a.plant->arm().q()(j) - q0(j)));
@@ -167,4 +161,10 @@ TEST(CanBusRobot, TheUr5sSixDrivesHoldItsPoseOverTheBus) {
   for (auto& d : a.drives) EXPECT_EQ(d->state(), State402::OperationEnabled);
   EXPECT_EQ(master.can_counters().lost, 0u);
   EXPECT_EQ(master.drive(6).lsb, ur5.arm<6>().limits.effort[5] / kTorqueFullScale);
+  nlohmann::json report;
+  master.report(report);
+  EXPECT_EQ(report["can"]["robot"], "ur5");
+  EXPECT_EQ(report["can"]["node_count"], 6);
+  EXPECT_EQ(report["drives"].size(), 6u);
+  EXPECT_EQ(report["drives"][5]["joint"], "wrist_3_joint");
 }

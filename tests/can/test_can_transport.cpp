@@ -1,7 +1,8 @@
 // The bus master (loop::CanTransport) and seven drive firmware instances (firmware/) around the
 // simulated arm (iiwa-drive-sim's DrivePlant) on the in-process fake bus: start-up, the cyclic exchange,
 // counters on both sides, and every fault reaction (silent drive, EMCY, dead controller, start-up
-// faults, SDO aborts, bad frames, bus-off, non-finite commands).
+// faults, SDO aborts, bad frames, bus-off, non-finite commands); and the product's closed loop over the
+// bus, for the iiwa's seven drives and the UR5's six (the fixture is generic over the joint count).
 #include <gtest/gtest.h>
 
 #include <can/bus_budget.hpp>
@@ -17,6 +18,7 @@
 #include <memory>
 #include <shell/program_task.hpp>
 #include <task/arrivals.hpp>
+#include <robots/registry.hpp>
 #include <nlohmann/json.hpp>
 
 #include "fake_bus.hpp"
@@ -29,41 +31,51 @@ namespace {
 
 constexpr std::int64_t kPeriod = 1'000'000;
 
-struct Arm {
+// `robot`'s drives (N joints; the iiwa 14's seven by default) around its simulated arm on the fake bus.
+template <int N>
+struct BusArm {
+  using VectorQ = solver::generic::VectorQ<N>;
+  const robots::Robot& robot;
   FakeBus bus;
   FakePort master_port{bus};
   std::vector<std::unique_ptr<FakePort>> ports;
   testbus::FakeMicros<firmware::Clock> clock{bus};
-  std::unique_ptr<sim::DrivePlant> plant;
+  std::unique_ptr<sim::generic::DrivePlant<N>> plant;
   std::vector<std::unique_ptr<firmware::Drive>> drives;
-  std::unique_ptr<loop::CanTransport> master;
+  std::unique_ptr<loop::generic::CanTransport<N>> master;
   loop::CanTransportConfig cfg;
-  sim::VectorQ q0;
+  VectorQ q0 = VectorQ::Zero();
   std::int64_t next_tick = 0, next_cycle = 0;
   std::int64_t period = kPeriod;  // the drives' tick, the arm's step and the control period
   int hold_back = -1;        // this drive (index) handles no frame before hold_until (a slow drive)
   int sdo_mute = -1;         // this drive (index) never sees an SDO request (its answers never come)
   std::int64_t hold_until = 0;
 
-  explicit Arm(int num_drives = 7, double rated_scale_joint3 = 1.0, const sim::VectorQ* start = nullptr,
-               std::int64_t period_ns = kPeriod)
-      : period(period_ns) {
-    q0 << 0.1, 0.5, -0.2, -1.2, 0.1, 0.8, 0.0;
+  const std::array<double, N>& effort() const { return robot.arm<N>().limits.effort; }
+
+  explicit BusArm(int num_drives = N, double rated_scale_joint3 = 1.0, const VectorQ* start = nullptr,
+                  std::int64_t period_ns = kPeriod, const robots::Robot& r = robots::iiwa14())
+      : robot(r), period(period_ns) {
+    if constexpr (N == 7) q0 << 0.1, 0.5, -0.2, -1.2, 0.1, 0.8, 0.0;
     if (start != nullptr) q0 = *start;
-    sim::SimConfig sc;
+    sim::generic::SimConfig<N> sc;
     sc.control_dt = 1e-9 * static_cast<double>(period);
+    sc.robot = &r;
     cfg.period_s = sc.control_dt;
-    plant = std::make_unique<sim::DrivePlant>(sc, q0);
+    plant = std::make_unique<sim::generic::DrivePlant<N>>(sc, q0);
     for (int j = 0; j < num_drives; ++j) {
       ports.push_back(std::make_unique<FakePort>(bus));
       firmware::DriveConfig dc;
       dc.node = static_cast<std::uint8_t>(j + 1);
-      dc.rated_torque_nm = iiwa14::kEffortLimit[static_cast<std::size_t>(j)] * (j == 2 ? rated_scale_joint3 : 1.0);
+      dc.rated_torque_nm = effort()[static_cast<std::size_t>(j)] * (j == 2 ? rated_scale_joint3 : 1.0);
       drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
     }
-    for (std::size_t j = 0; j < 7; ++j) {
-      cfg.rated_torque_nm[j] = iiwa14::kEffortLimit[j];
-      cfg.max_torque_nm[j] = iiwa14::kEffortLimit[j];
+    cfg.robot = r.name;
+    cfg.drives = N;
+    for (std::size_t j = 0; j < N; ++j) {
+      cfg.joint_names[j] = r.joint_names[j];
+      cfg.rated_torque_nm[j] = effort()[j];
+      cfg.max_torque_nm[j] = effort()[j];
     }
     cfg.heartbeat_ms = 20;
     cfg.heartbeat_timeout_ms = 35;
@@ -82,23 +94,23 @@ struct Arm {
     next_tick = bus.now + period;
     for (auto& d : drives) d->start();
   }
-  void make_master() { master = std::make_unique<loop::CanTransport>(cfg, master_port); }
-  bool start(std::string& error, loop::Measurement& first) {
+  void make_master() { master = std::make_unique<loop::generic::CanTransport<N>>(cfg, master_port); }
+  bool start(std::string& error, loop::generic::Measurement<N>& first) {
     if (!master) make_master();
     const bool ok = master->start(2.0, first, error);
     next_cycle = bus.now + period;
     return ok;
   }
   // Gravity plus a stiff joint PD to q0: the whole torque (no robot adds gravity on this bus).
-  control::VectorQ hold(const loop::Measurement& m) const {
-    sim::VectorQ g;
-    iiwa14::gravity(m.x.q, g);
+  VectorQ hold(const loop::generic::Measurement<N>& m) const {
+    VectorQ g;
+    robot.arm<N>().model->gravity(m.x.q, g);
     return g + 400.0 * (q0 - m.x.q) - 40.0 * m.x.v;
   }
   // One control cycle; returns what receive() said.
-  loop::RxStatus cycle(const control::VectorQ* tau = nullptr) {
+  loop::RxStatus cycle(const VectorQ* tau = nullptr) {
     bus.advance(next_cycle - bus.now);
-    loop::Measurement m;
+    loop::generic::Measurement<N> m;
     const loop::RxStatus s = master->receive(next_cycle, m);
     if (s == loop::RxStatus::Fresh) master->send(tau != nullptr ? *tau : hold(m));
     next_cycle += period;
@@ -110,6 +122,7 @@ struct Arm {
     return n;
   }
 };
+using Arm = BusArm<7>;
 
 void start_ok(Arm& a) {
   std::string error;
@@ -518,28 +531,31 @@ struct BusClock {
 }  // namespace
 
 // The product's loop (ControlCycle, command guard with the whole torque, closed-loop MPC) over the
-// bus: the arm tracks the pick-and-place task through seven drives.
-void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, long long cycles) {
-  shell::ProgramTask pt = shell::load_program_task("", {});
+// bus: the arm of N joints tracks its pick-and-place task (`task_file`; empty: the built-in iiwa one)
+// through its N drives.
+template <int N>
+void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, long long cycles,
+                        const robots::Robot& robot = robots::iiwa14(), const std::string& task_file = "") {
+  shell::generic::ProgramTask<N> pt = shell::generic::load_program_task<N>(task_file, {}, robot);
   ASSERT_TRUE(shell::set_control_period(pt, 1e-9 * static_cast<double>(period_ns)));
-  const control::TaskConfig& task = pt.task;
-  Arm a(7, 1.0, &task.initial.q, period_ns);
+  const control::generic::TaskConfig<N>& task = pt.task;
+  BusArm<N> a(N, 1.0, &task.initial.q, period_ns, robot);
   a.cfg.heartbeat_timeout_ms = a.cfg.heartbeat_ms + 10e-6 * static_cast<double>(period_ns);
-  for (std::size_t j = 0; j < 7; ++j) a.cfg.max_torque_nm[j] = std::min(iiwa14::kEffortLimit[j], task.guard.torque_limit(static_cast<int>(j)));
+  for (std::size_t j = 0; j < N; ++j) a.cfg.max_torque_nm[j] = std::min(a.effort()[j], task.guard.torque_limit(static_cast<int>(j)));
   a.cfg.torque_rate_limit = task.guard.torque_rate_limit;
   a.make_master();
-  const solver::RobotModel& model = solver::iiwa14_robot();
+  const solver::generic::RobotModel<N>& model = *robot.arm<N>().model;
   auto controller = control::make_controller(task, kind, model);
-  safety::GuardConfig gc = task.guard;
+  safety::generic::GuardConfig<N> gc = task.guard;
   gc.robot_adds_gravity = a.master->robot_adds_gravity();
   ASSERT_FALSE(gc.robot_adds_gravity);
-  safety::CommandGuard guard(gc, solver::iiwa14_limits(), model);
+  safety::generic::CommandGuard<N> guard(gc, robot.arm<N>().limits, model);
   std::string error;
-  loop::Measurement first;
+  loop::generic::Measurement<N> first;
   ASSERT_TRUE(a.master->start(2.0, first, error)) << error;
   ASSERT_TRUE(controller->init(first.x));
   BusClock clock{&a.bus};
-  loop::ControlCycle<BusClock> cycle(*a.master, *controller, guard, first, clock);
+  loop::generic::ControlCycle<N, BusClock> cycle(*a.master, *controller, guard, first, clock);
   rt::PeriodicTimer<BusClock> timer(period_ns, clock);
   rt::CycleStatsConfig sc;
   sc.sample_capacity = 4000;
@@ -549,7 +565,7 @@ void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, lo
   lo.max_cycles = cycles;
   task::ArrivalTracker tracker(*task.task, task.control_period_s);
   std::vector<task::Arrival> arrivals;
-  const loop::StopReason st = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::CycleRecord& r) noexcept {
+  const loop::StopReason st = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::generic::CycleRecord<N>& r) noexcept {
     if (r.rx != loop::RxStatus::Fresh || !tracker.due(r.t)) return;
     solver::Vector3 p;
     model.ee_position(cycle.measurement().x.q, p);
@@ -574,16 +590,30 @@ void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, lo
   EXPECT_GE(judged, 1);
   nlohmann::json j;
   a.master->report(j);
-  std::printf("bus load %.1f %%, worst quantisation %.4f N m (%.4f %% of 40 N m)\n", j["can"]["bus_load_percent"].get<double>(),
+  EXPECT_EQ(j["can"]["robot"], robot.name);
+  EXPECT_EQ(j["can"]["node_count"], N);
+  // The budget is the cycle's frames; the measured load also has the heartbeats (every 20 ms), which at a
+  // 10 ms period weigh more than the margin between the two.
+  if (period_ns == kPeriod) {
+    EXPECT_LE(j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>());
+  }
+  std::printf("%s: bus load %.1f %% (budget %.1f %%), worst quantisation %.4f N m (%.4f %% of the smallest effort)\n",
+              robot.name.c_str(), j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>(),
               j["can"]["quantisation"]["worst_nm"].get<double>(),
               j["can"]["quantisation"]["worst_percent_of_smallest_effort"].get<double>());
 }
 
 TEST(CanBus, TheMpcTracksThePickAndPlaceTaskOverTheBus) {
-  track_over_the_bus(control::ControllerKind::ClosedLoopMpc, kPeriod, 3000);
+  track_over_the_bus<7>(control::ControllerKind::ClosedLoopMpc, kPeriod, 3000);
+}
+
+// The UR5's six-joint controller over its six drives (DrivePlant<6>): its own pick-and-place task.
+TEST(CanBus, TheUr5sMpcTracksItsPickAndPlaceTaskOverItsSixDrives) {
+  track_over_the_bus<6>(control::ControllerKind::ClosedLoopMpc, kPeriod, 3000, robots::get("ur5"),
+                        IIWA_TASK_DIR "/ur5_pick_place.yaml");
 }
 
 // The HIL steps' set-up in an emulated guest: TSID at 100 Hz (the drives' tick and the arm's step too).
 TEST(CanBus, TheTsidTracksAt100HzOverTheBus) {
-  track_over_the_bus(control::ControllerKind::Tsid, 10 * kPeriod, 400);
+  track_over_the_bus<7>(control::ControllerKind::Tsid, 10 * kPeriod, 400);
 }

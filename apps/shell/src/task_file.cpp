@@ -11,12 +11,13 @@ task::ConfigDocument load_task_document(const std::string& path, const std::vect
                       : task::ConfigDocument::from_file(path, overrides);
 }
 
-bool load_controller_task(const std::string& path, const std::vector<std::string>& overrides, double period_s,
-                          const char* program, std::optional<task::ConfigDocument>& doc, control::TaskConfig& out,
-                          const robots::Robot& robot) {
+template <int N>
+bool generic::load_controller_task(const std::string& path, const std::vector<std::string>& overrides, double period_s,
+                                   const char* program, std::optional<task::ConfigDocument>& doc,
+                                   control::generic::TaskConfig<N>& out, const robots::Robot& robot) {
   try {
     doc = load_task_document(path, overrides);
-    out = control::read_controller_sections(*doc, robot);
+    out = control::generic::read_controller_sections<N>(*doc, robot);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
     return false;
@@ -28,6 +29,13 @@ bool load_controller_task(const std::string& path, const std::vector<std::string
   }
   return true;
 }
+
+#define SHELL_LOAD_CONTROLLER_TASK(N)                                                                             \
+  template bool generic::load_controller_task<N>(const std::string&, const std::vector<std::string>&, double, \
+                                                 const char*, std::optional<task::ConfigDocument>&,            \
+                                                 control::generic::TaskConfig<N>&, const robots::Robot&);
+SOLVER_JOINT_COUNTS(SHELL_LOAD_CONTROLLER_TASK)
+#undef SHELL_LOAD_CONTROLLER_TASK
 
 const char* default_task_text() noexcept { return kDefaultTask; }
 

@@ -4,6 +4,8 @@
 // around fri/'s session. It turns the master's per-joint arrays into the loop's Measurement and the
 // loop's torque vector into the master's, and writes the report sections (can_report.cpp). On this bus
 // no robot controller adds gravity: the command is the whole torque (robot_adds_gravity() is false).
+// Generic over the controller's joint count N (namespace generic, instantiated for SOLVER_JOINT_COUNTS;
+// the name without N is the 7-joint one): start() refuses a bus whose drive count is not N.
 #pragma once
 
 #include <can/master.hpp>
@@ -20,8 +22,17 @@ using CanCounters = can::MasterCounters;
 using CanStopEvent = can::StopEvent;
 using DriveView = can::DriveView;
 
-class CanTransport final : public Transport {
+// The report sections of a bus master: "can" (counters, bus load, quantisation, the stop), "drives" and
+// "session" (can_report.cpp).
+void report_bus(const can::Master& master, nlohmann::json& report);
+
+namespace generic {
+
+template <int N>
+class CanTransport final : public Transport<N> {
  public:
+  using Measurement = generic::Measurement<N>;
+  using VectorQ = solver::generic::VectorQ<N>;
   CanTransport(const CanTransportConfig& c, can::Port& port) : master_(c, port) {}
 
   // The bus: no robot controller adds gravity (the wire carries the whole torque); SYNC sets the pace.
@@ -38,7 +49,7 @@ class CanTransport final : public Transport {
   std::uint8_t state_code() const noexcept override { return static_cast<std::uint8_t>(master_.phase()); }
   const char* state_name() const noexcept override { return master_.state_name(); }
   TransportCounters counters() const noexcept override;
-  void report(nlohmann::json& report) const override;
+  void report(nlohmann::json& report) const override { report_bus(master_, report); }
   void stop() noexcept override { master_.stop(); }
 
   const can::Master& master() const noexcept { return master_; }
@@ -53,5 +64,9 @@ class CanTransport final : public Transport {
 
   can::Master master_;
 };
+
+}  // namespace generic
+
+using CanTransport = generic::CanTransport<7>;
 
 }  // namespace loop

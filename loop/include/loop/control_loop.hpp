@@ -3,7 +3,7 @@
 // timeout. Per cycle: wait for the deadline, run the cycle, record its statistics, shift the schedule
 // by the transport's phase correction, hand the record to `on_cycle` (the program's log ring and task
 // metrics; must be noexcept and allocation-free). Deadline policy: the timer's (a missed period is
-// counted and skipped, never caught up). The Clock is the timer's (a fake one in tests).
+// counted and skipped, never caught up). The Clock is the timer's (a fake one in tests); N the arm's joint count.
 #pragma once
 
 #include <atomic>
@@ -22,8 +22,8 @@ struct LoopOptions {
   const std::atomic<bool>* stop = nullptr;        // set by a signal handler
 };
 
-template <class Clock, class OnCycle>
-StopReason run_control_loop(ControlCycle<Clock>& cycle, rt::PeriodicTimer<Clock>& timer, rt::CycleStats& stats,
+template <int N, class Clock, class OnCycle>
+StopReason run_control_loop(generic::ControlCycle<N, Clock>& cycle, rt::PeriodicTimer<Clock>& timer, rt::CycleStats& stats,
                            LoopMonitor& monitor, const LoopOptions& o, OnCycle&& on_cycle) noexcept {
   const Clock& clock = timer.clock();
   std::int64_t last_rx_ns = clock.now_ns();
@@ -37,7 +37,7 @@ StopReason run_control_loop(ControlCycle<Clock>& cycle, rt::PeriodicTimer<Clock>
     }
     monitor.at_cycle(n);
     const rt::WakeResult w = timer.wait_next();
-    const CycleRecord& r = cycle.run(w);
+    const generic::CycleRecord<N>& r = cycle.run(w);
     stats.record(r.sample);
     if (r.phase_shift_ns != 0) timer.shift(r.phase_shift_ns);
     on_cycle(r);

@@ -1,6 +1,7 @@
 // A transport around another one (a decorator): every call goes to the inner transport unless a
 // derived class overrides it. The base of the transports that add something to another one (the
-// SocketCAN bus around the bus master, the bring-up program's fault injection).
+// SocketCAN bus around the bus master, the bring-up program's fault injection). Generic over the arm's
+// joint count N (namespace generic; the name without N is the 7-joint one).
 #pragma once
 
 #include <memory>
@@ -9,8 +10,14 @@
 
 namespace loop {
 
-class ForwardingTransport : public Transport {
+namespace generic {
+
+template <int N>
+class ForwardingTransport : public Transport<N> {
  public:
+  using Transport = generic::Transport<N>;
+  using Measurement = generic::Measurement<N>;
+  using VectorQ = solver::generic::VectorQ<N>;
   explicit ForwardingTransport(std::unique_ptr<Transport> inner) noexcept : inner_(std::move(inner)) {}
 
   const char* name() const noexcept override { return inner_->name(); }
@@ -38,5 +45,9 @@ class ForwardingTransport : public Transport {
  private:
   std::unique_ptr<Transport> inner_;
 };
+
+}  // namespace generic
+
+using ForwardingTransport = generic::ForwardingTransport<7>;
 
 }  // namespace loop
