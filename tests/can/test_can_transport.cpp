@@ -530,6 +530,23 @@ struct BusClock {
 };
 }  // namespace
 
+// The bus section of a closed loop's report: the robot's bus, its load and the torque quantisation.
+void expect_bus_report(const can::Master& master, const robots::Robot& robot, int N, std::int64_t period_ns) {
+  nlohmann::json j;
+  loop::report_bus(master, j);
+  EXPECT_EQ(j["can"]["robot"], robot.name);
+  EXPECT_EQ(j["can"]["node_count"], N);
+  // The budget is the cycle's frames; the measured load also has the heartbeats (every 20 ms), which at a
+  // 10 ms period weigh more than the margin between the two.
+  if (period_ns == kPeriod) {
+    EXPECT_LE(j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>());
+  }
+  std::printf("%s: bus load %.1f %% (budget %.1f %%), worst quantisation %.4f N m (%.4f %% of the smallest effort)\n",
+              robot.name.c_str(), j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>(),
+              j["can"]["quantisation"]["worst_nm"].get<double>(),
+              j["can"]["quantisation"]["worst_percent_of_smallest_effort"].get<double>());
+}
+
 // The product's loop (ControlCycle, command guard with the whole torque, closed-loop MPC) over the
 // bus: the arm of N joints tracks its pick-and-place task (`task_file`; empty: the built-in iiwa one)
 // through its N drives.
@@ -588,20 +605,9 @@ void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, lo
     ++judged;
   }
   EXPECT_GE(judged, 1);
-  nlohmann::json j;
-  a.master->report(j);
-  EXPECT_EQ(j["can"]["robot"], robot.name);
-  EXPECT_EQ(j["can"]["node_count"], N);
-  // The budget is the cycle's frames; the measured load also has the heartbeats (every 20 ms), which at a
-  // 10 ms period weigh more than the margin between the two.
-  if (period_ns == kPeriod) {
-    EXPECT_LE(j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>());
-  }
-  std::printf("%s: bus load %.1f %% (budget %.1f %%), worst quantisation %.4f N m (%.4f %% of the smallest effort)\n",
-              robot.name.c_str(), j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>(),
-              j["can"]["quantisation"]["worst_nm"].get<double>(),
-              j["can"]["quantisation"]["worst_percent_of_smallest_effort"].get<double>());
+  expect_bus_report(a.master->master(), robot, N, period_ns);
 }
+
 
 TEST(CanBus, TheMpcTracksThePickAndPlaceTaskOverTheBus) {
   track_over_the_bus<7>(control::ControllerKind::ClosedLoopMpc, kPeriod, 3000);
