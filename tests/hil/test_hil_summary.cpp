@@ -41,7 +41,7 @@ class HilSummary : public ::testing::Test {
 TEST_F(HilSummary, StatusOkAndEveryStepPassed) {
   EXPECT_EQ(s.at("status"), "ok") << s.at("failed_steps").dump();
   for (const char* step : {"kernel", "binaries", "rt_setup", "vcan_fd", "tcg_slowdown", "fri", "jitter", "can",
-                           "watchdog_test", "drive_loss_test", "wcet"}) {
+                           "can_ur5", "watchdog_test", "drive_loss_test", "wcet"}) {
     ASSERT_TRUE(s.at("steps").contains(step)) << step;
     EXPECT_TRUE(s.at("steps").at(step).at("ok").get<bool>()) << step << ": " << s.at("steps").at(step).dump();
     EXPECT_TRUE(fs::exists(kOut / "guest" / "steps" / step / "status.json")) << step;
@@ -158,9 +158,8 @@ TEST_F(HilSummary, CyclictestAndLoopFigures) {
   EXPECT_NE(s.at("timing_note").get<std::string>().find("functional evidence"), std::string::npos);
 }
 
-// The drive bus in the VM: iiwa-mpc --transport can and iiwa-drive-sim as two processes over vcan.
-TEST_F(HilSummary, DriveBusCleanConsistentAndTracking) {
-  const json& c = s.at("can");
+// A drive-bus step's section (steps/can.sh): clean, consistent and tracking.
+void expect_drive_bus_ok(const json& c) {
   EXPECT_EQ(c.at("status"), "ok") << c.at("status_reasons").dump();
   EXPECT_EQ(c.at("lost"), 0);
   EXPECT_GT(c.at("frames_sent").get<long long>(), 0);
@@ -186,6 +185,21 @@ TEST_F(HilSummary, DriveBusCleanConsistentAndTracking) {
       EXPECT_LT(a.at("ee_error_mm").get<double>(), c.at("ee_error_bound_mm").get<double>()) << a.dump();
     }
   EXPECT_GE(judged, 2) << c.at("arrivals").dump();
+  EXPECT_EQ(c.at("allocations"), 0);
+}
+
+// The drive bus in the VM: iiwa-mpc --transport can and iiwa-drive-sim as two processes over vcan.
+TEST_F(HilSummary, DriveBusCleanConsistentAndTracking) { expect_drive_bus_ok(s.at("can")); }
+
+// The same for the UR5: its six-joint controller masters its six drives (nodes 1-6).
+TEST_F(HilSummary, TheUr5sSixDriveBusCleanConsistentAndTracking) {
+  const json& c = s.at("can_ur5");
+  expect_drive_bus_ok(c);
+  EXPECT_EQ(c.at("robot"), "ur5");
+  EXPECT_EQ(c.at("drive_sim_robot"), "ur5");
+  EXPECT_EQ(c.at("node_count"), 6);
+  EXPECT_EQ(c.at("drive_sim_drives"), 6);
+  EXPECT_EQ(c.at("drives").size(), 6u);
 }
 
 TEST_F(HilSummary, ControllerDeathQuickStopsEveryDriveWithinFiveCycles) {

@@ -29,6 +29,7 @@ PLAN=(
   "fri_iiwa 150"
   "can_iiwa 150"
   "can_panda 150"
+  "can_ur5 150"
   "watchdog_test 120"
   "drive_loss_test 120"
   "can_conformance 120"
