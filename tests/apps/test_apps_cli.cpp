@@ -82,7 +82,7 @@ TEST(AppsCli, DeployableMpcHasNoBringUpCode) {
     return r.out;
   };
   const std::string deployed = symbols(kMpc, "nm_mpc"), bringup = symbols(kBringup, "nm_bringup");
-  for (const char* code : {"sim::generic::RobotSim<7>::", "loop::generic::SimTransport<7>::", "bringup::FaultInjecting",
+  for (const char* code : {"sim::generic::RobotSim<7>::", "loop::generic::SimTransport<7>::", "bringup::generic::FaultInjecting",
                            "shell::generic::read_program_task<7>"}) {
     EXPECT_NE(bringup.find(code), std::string::npos) << "positive control: iiwa-mpc-bringup has no " << code;
     EXPECT_EQ(deployed.find(code), std::string::npos) << "iiwa-mpc contains " << code;
