@@ -401,10 +401,8 @@ TEST(AppsCli, DriveBusProgramsWithoutSocketCan) {
 }
 
 // --robot on the drive bus: iiwa-drive-sim simulates the robot's drives (the Panda's seven, the UR5's six,
-// each with its task file), prints the UR5's six-drive budget, refuses another robot's task, takes a
-// fault's node within the robot's nodes; iiwa-mpc masters the robot's bus (the UR5's six drives, the Panda's
-// seven) with the controller of the robot's joint count, FRI only for the iiwa; iiwa-mpc-bringup runs the UR5
-// in-process and refuses a fault on a joint it does not have.
+// each with its task file), prints the UR5's six-drive budget, refuses another robot's task and takes a
+// fault's node within the robot's nodes.
 TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
   const fs::path d = test_dir();
   const std::string panda_task = (fs::path(IIWA_TASK_FILE).parent_path() / "panda_pick_place.yaml").string();
@@ -427,6 +425,27 @@ TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
                                 "silent,node=8,start=1"}, d, "panda_fault", 20s);
   EXPECT_EQ(bad.exit.exit_code, 2);
   EXPECT_NE(bad.err.find("'node' must be a whole number in [1, 7]"), std::string::npos) << bad.err;
+  if (::access("/proc/net/can/version", F_OK) == 0)
+    GTEST_SKIP() << "this kernel has SocketCAN: the drives would wait for the bus instead of failing";
+  // The Panda's plant and drives are built; only the sockets fail on this kernel.
+  const auto panda = run_program({kDriveSim, "--robot", "panda", "--config", panda_task, "--can-if", "vcan0", "--duration",
+                                  "1", "--rt", "off"}, d, "panda_nocan", 30s);
+  EXPECT_EQ(panda.exit.exit_code, 4) << panda.err;
+  EXPECT_NE(panda.err.find("drive 1: socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << panda.err;
+  // The UR5's six-joint plant and its drives are built likewise.
+  const auto ur5_drives = run_program({kDriveSim, "--robot", "ur5", "--config", ur5_task, "--can-if", "vcan0", "--duration",
+                                       "1", "--rt", "off"}, d, "ur5_nocan", 30s);
+  EXPECT_EQ(ur5_drives.exit.exit_code, 4) << ur5_drives.err;
+  EXPECT_NE(ur5_drives.err.find("drive 1: socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << ur5_drives.err;
+}
+
+// --robot in the controller programs: iiwa-mpc masters the robot's bus (the UR5's six drives, the Panda's
+// seven) with the controller of the robot's joint count, FRI only for the iiwa; iiwa-mpc-bringup runs the
+// UR5 in-process and refuses a fault on a joint it does not have.
+TEST(AppsCli, TheControllerProgramsTakeTheRobot) {
+  const fs::path d = test_dir();
+  const std::string panda_task = (fs::path(IIWA_TASK_FILE).parent_path() / "panda_pick_place.yaml").string();
+  const std::string ur5_task = (fs::path(IIWA_TASK_FILE).parent_path() / "ur5_pick_place.yaml").string();
   // The bus master takes the UR5 (six joints) with its own task; the built-in task is the iiwa's.
   const auto mpc_ur5 = run_program({kMpc, "--robot", "ur5", "--transport", "can", "--can-if", "vcan0", "--rt", "off"}, d, "mpc_ur5", 20s);
   EXPECT_EQ(mpc_ur5.exit.exit_code, 2);
@@ -455,7 +474,7 @@ TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
   EXPECT_NE(ur5_spike.err.find("--inject-fault: 'spike,start=0.001,joint=7': joint=7: the robot has 6 joints (1..6)"),
             std::string::npos) << ur5_spike.err;
   if (::access("/proc/net/can/version", F_OK) == 0)
-    GTEST_SKIP() << "this kernel has SocketCAN: the Panda's drives would wait for the bus instead of failing";
+    GTEST_SKIP() << "this kernel has SocketCAN: the masters would wait for the drives instead of failing";
   const auto mpc_panda = run_program({kMpc, "--robot", "panda", "--config", panda_task, "--transport", "can", "--can-if", "vcan0",
                                       "--duration", "1", "--rt", "off"}, d, "mpc_panda", 30s);
   EXPECT_EQ(mpc_panda.exit.exit_code, 4) << mpc_panda.err;
@@ -464,16 +483,6 @@ TEST(AppsCli, TheDriveBusProgramsTakeTheRobot) {
                                         "--duration", "1", "--rt", "off"}, d, "mpc_ur5_can", 30s);
   EXPECT_EQ(mpc_ur5_can.exit.exit_code, 4) << mpc_ur5_can.err;
   EXPECT_NE(mpc_ur5_can.err.find("the heartbeats of 6 drives (ur5, nodes 1-6) on vcan0"), std::string::npos) << mpc_ur5_can.err;
-  // The Panda's plant and drives are built; only the sockets fail on this kernel.
-  const auto panda = run_program({kDriveSim, "--robot", "panda", "--config", panda_task, "--can-if", "vcan0", "--duration",
-                                  "1", "--rt", "off"}, d, "panda_nocan", 30s);
-  EXPECT_EQ(panda.exit.exit_code, 4) << panda.err;
-  EXPECT_NE(panda.err.find("drive 1: socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << panda.err;
-  // The UR5's six-joint plant and its drives are built likewise.
-  const auto ur5_drives = run_program({kDriveSim, "--robot", "ur5", "--config", ur5_task, "--can-if", "vcan0", "--duration",
-                                       "1", "--rt", "off"}, d, "ur5_nocan", 30s);
-  EXPECT_EQ(ur5_drives.exit.exit_code, 4) << ur5_drives.err;
-  EXPECT_NE(ur5_drives.err.find("drive 1: socket(PF_CAN, SOCK_RAW, CAN_RAW) for vcan0"), std::string::npos) << ur5_drives.err;
 }
 
 }  // namespace
