@@ -5,6 +5,8 @@
 // bus, for the iiwa's seven drives and the UR5's six (the fixture is generic over the joint count).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <can/bus_budget.hpp>
 #include <cmath>
 #include <iiwa14/dynamics.hpp>
@@ -582,7 +584,15 @@ void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, lo
   lo.max_cycles = cycles;
   task::ArrivalTracker tracker(*task.task, task.control_period_s);
   std::vector<task::Arrival> arrivals;
+  // Every joint's torque reaches its drive: at each cycle every drive applies the torque the cycle before
+  // sent (within its wire resolution), whatever the joint's effect on the tracked end effector.
+  std::array<double, N> sent{}, worst{};
+  bool have_sent = false;
   const loop::StopReason st = loop::run_control_loop(cycle, timer, stats, monitor, lo, [&](const loop::generic::CycleRecord<N>& r) noexcept {
+    for (std::size_t j = 0; j < N && have_sent; ++j)
+      worst[j] = std::max(worst[j], std::abs(a.drives[j]->torque_out() - sent[j]) / a.drives[j]->torque_lsb());
+    std::copy(std::begin(r.tau_sent), std::end(r.tau_sent), sent.begin());
+    have_sent = r.commanded;
     if (r.rx != loop::RxStatus::Fresh || !tracker.due(r.t)) return;
     solver::Vector3 p;
     model.ee_position(cycle.measurement().x.q, p);
@@ -598,6 +608,7 @@ void track_over_the_bus(control::ControllerKind kind, std::int64_t period_ns, lo
                                         << guard.counters().first_trip.value;
   EXPECT_FALSE(a.master->stopped());
   EXPECT_EQ(a.master->can_counters().lost, 0u);
+  for (std::size_t j = 0; j < N; ++j) EXPECT_LE(worst[j], 1.0) << "joint " << j + 1 << ": applied torque off the sent one, in LSB";
   int judged = 0;
   for (std::size_t i = 1; i < arrivals.size(); ++i) {  // the first one: from the start pose
     std::printf("arrival %c at %.3f s: %.2f mm\n", arrivals[i].target, arrivals[i].t, arrivals[i].ee_error_mm);
