@@ -74,40 +74,49 @@ struct RobotArm {
   }
 };
 
-}  // namespace
-
-TEST(CanBusRobot, ThePandasSevenDrivesHoldItsPoseOverTheBus) {
-  const robots::Robot& panda = robots::get("panda");
-  sim::VectorQ q0;
-  q0 << 0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8;
-  RobotArm<7> a(panda, q0);
-  loop::CanTransport master(bus_of(panda), a.master_port);
-  loop::Measurement first, m;
+// The robot's drives around its arm (iiwa-drive-sim --robot NAME) through the N-joint controller's
+// transport (iiwa-mpc --robot NAME --transport can): started from the registry's names and effort limits,
+// holding the pose q0 with the whole torque on the wire (nobody else adds gravity on this bus).
+template <int N>
+void expect_holds_its_pose_over_the_bus(const robots::Robot& robot, const solver::generic::VectorQ<N>& q0) {
+  RobotArm<N> a(robot, q0);
+  loop::generic::CanTransport<N> master(bus_of<N>(robot), a.master_port);
+  loop::generic::Measurement<N> first, m;
   std::string error;
   ASSERT_TRUE(master.start(0.5, first, error)) << error;
-  for (int j = 0; j < 7; ++j) EXPECT_NEAR(first.x.q(j), q0(j), 1e-4);
+  ASSERT_EQ(master.master().drives(), N);
+  for (int j = 0; j < N; ++j) EXPECT_NEAR(first.x.q(j), q0(j), 1e-4);
   a.next_cycle = a.bus.now + kPeriod;
   double worst = 0.0;
   for (int k = 0; k < 2000; ++k) {
     a.bus.advance(a.next_cycle - a.bus.now);
     ASSERT_EQ(master.receive(a.next_cycle, m), loop::RxStatus::Fresh) << "cycle " << k;
-    sim::VectorQ g;
-    panda.arm<7>().model->gravity(m.x.q, g);  // the whole torque: nobody else adds gravity on this bus
+    solver::generic::VectorQ<N> g;
+    robot.arm<N>().model->gravity(m.x.q, g);
     master.send(g + 100.0 * (q0 - m.x.q) - 1.5 * m.x.v);
     a.next_cycle += kPeriod;
     if (k > 500)
-      for (int j = 0; j < 7; ++j) worst = std::max(worst, std::fabs(a.plant->arm().q()(j) - q0(j)));
+      for (int j = 0; j < N; ++j) worst = std::max(worst, std::fabs(a.plant->arm().q()(j) - q0(j)));
   }
-  EXPECT_LT(worst, 2e-3) << "the Panda holds its pose with the whole torque over its bus";
+  EXPECT_LT(worst, 2e-3) << robot.name << " holds its pose with the whole torque over its bus";
   for (auto& d : a.drives) EXPECT_EQ(d->state(), State402::OperationEnabled);
   EXPECT_EQ(master.can_counters().lost, 0u);
-  EXPECT_EQ(master.drive(7).lsb, panda.arm<7>().limits.effort[6] / kTorqueFullScale);
+  EXPECT_EQ(master.drive(N).lsb, robot.arm<N>().limits.effort[N - 1] / kTorqueFullScale);
   nlohmann::json report;
   master.report(report);
-  EXPECT_EQ(report["can"]["robot"], "panda");
-  EXPECT_EQ(report["can"]["node_count"], 7);
-  EXPECT_EQ(report["drives"].size(), 7u);
-  EXPECT_EQ(report["drives"][6]["joint"], "panda_joint7");
+  EXPECT_EQ(report["can"]["robot"], robot.name);
+  EXPECT_EQ(report["can"]["node_count"], N);
+  EXPECT_EQ(report["drives"].size(), static_cast<std::size_t>(N));
+  EXPECT_EQ(report["drives"][N - 1]["joint"], robot.joint_names.back());
+}
+
+}  // namespace
+
+TEST(CanBusRobot, ThePandasSevenDrivesHoldItsPoseOverTheBus) {
+  sim::VectorQ q0;
+  q0 << 0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8;
+  expect_holds_its_pose_over_the_bus<7>(robots::get("panda"), q0);
+  EXPECT_EQ(robots::get("panda").joint_names.back(), "panda_joint7");
 }
 
 TEST(CanBusRobot, TheTransportRefusesABusOfAnotherSizeThanTheController) {
@@ -131,40 +140,10 @@ TEST(CanBusRobot, TheTransportRefusesABusOfAnotherSizeThanTheController) {
   EXPECT_TRUE(a.master_port.sent.empty());
 }
 
-// The UR5's six drives around its six-joint arm (iiwa-drive-sim --robot ur5) through the six-joint
-// controller's transport (iiwa-mpc --robot ur5 --transport can): started from the registry's names and
-// effort limits, holding a pose with the whole torque on the wire.
+// The UR5's six drives around its six-joint arm.
 TEST(CanBusRobot, TheUr5sSixDrivesHoldItsPoseOverTheBus) {
-  const robots::Robot& ur5 = robots::get("ur5");
   solver::generic::VectorQ<6> q0;
   q0 << 0.1, -1.2, 1.4, -1.8, -1.57, 0.3;
-  RobotArm<6> a(ur5, q0);
-  loop::generic::CanTransport<6> master(bus_of<6>(ur5), a.master_port);
-  loop::generic::Measurement<6> first, m;
-  std::string error;
-  ASSERT_TRUE(master.start(0.5, first, error)) << error;
-  ASSERT_EQ(master.master().drives(), 6);
-  for (int j = 0; j < 6; ++j) EXPECT_NEAR(first.x.q(j), q0(j), 1e-4);
-  a.next_cycle = a.bus.now + kPeriod;
-  double worst = 0.0;
-  for (int k = 0; k < 2000; ++k) {
-    a.bus.advance(a.next_cycle - a.bus.now);
-    ASSERT_EQ(master.receive(a.next_cycle, m), loop::RxStatus::Fresh) << "cycle " << k;
-    solver::generic::VectorQ<6> g;
-    ur5.arm<6>().model->gravity(m.x.q, g);
-    master.send(g + 100.0 * (q0 - m.x.q) - 1.5 * m.x.v);
-    a.next_cycle += kPeriod;
-    if (k > 500)
-      for (int j = 0; j < 6; ++j) worst = std::max(worst, std::fabs(a.plant->arm().q()(j) - q0(j)));
-  }
-  EXPECT_LT(worst, 2e-3) << "the UR5 holds its pose with the whole torque over its bus";
-  for (auto& d : a.drives) EXPECT_EQ(d->state(), State402::OperationEnabled);
-  EXPECT_EQ(master.can_counters().lost, 0u);
-  EXPECT_EQ(master.drive(6).lsb, ur5.arm<6>().limits.effort[5] / kTorqueFullScale);
-  nlohmann::json report;
-  master.report(report);
-  EXPECT_EQ(report["can"]["robot"], "ur5");
-  EXPECT_EQ(report["can"]["node_count"], 6);
-  EXPECT_EQ(report["drives"].size(), 6u);
-  EXPECT_EQ(report["drives"][5]["joint"], "wrist_3_joint");
+  expect_holds_its_pose_over_the_bus<6>(robots::get("ur5"), q0);
+  EXPECT_EQ(robots::get("ur5").joint_names.back(), "wrist_3_joint");
 }
