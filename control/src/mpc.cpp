@@ -105,9 +105,10 @@ const char* MpcController<N>::name() const noexcept {
 
 template <int N>
 bool MpcController<N>::init(const JointState& x0) {
-  if (!solver_->set_node_worker(nullptr)) return false;  // a job it missed still runs
+  solver::NodeWorker* const worker = solver_->node_worker();  // the start-up solve runs on one thread
+  if (!solver_->set_node_worker(nullptr)) return false;        // a job it missed still runs
   const bool ok = solve_start(x0);
-  return solver_->set_node_worker(worker_) && ok;
+  return solver_->set_node_worker(worker) && ok;
 }
 
 template <int N>

@@ -303,6 +303,9 @@ bool FddpSolver<Nq>::set_node_worker(NodeWorker* worker) noexcept {
 }
 
 template <int Nq>
+NodeWorker* FddpSolver<Nq>::node_worker() const noexcept { return ws_->worker; }
+
+template <int Nq>
 bool FddpSolver<Nq>::node_worker_idle() const noexcept { return ws_->worker == nullptr || ws_->worker->idle(); }
 
 // A call while the worker still runs a job it missed the barrier of: refused (nothing changes), recorded

@@ -194,11 +194,7 @@ class MpcController final : public Controller<N> {
   const MpcStats& stats() const noexcept { return stats_; }
   // A second thread for the derivative phase's node loop (solver::FddpSolver::set_node_worker: the same
   // results bit for bit; it must outlive its use here; nullptr: one thread). false: refused.
-  bool set_node_worker(solver::NodeWorker* worker) noexcept {
-    if (!solver_->set_node_worker(worker)) return false;
-    worker_ = worker;
-    return true;
-  }
+  bool set_node_worker(solver::NodeWorker* worker) noexcept { return solver_->set_node_worker(worker); }
   // Test hook (fault injection): see FddpSolver::set_node_hook.
   void set_node_hook(typename FddpSolver::NodeHook hook, void* user) noexcept { solver_->set_node_hook(hook, user); }
   const FddpSolver& solver() const noexcept { return *solver_; }
@@ -222,7 +218,6 @@ class MpcController final : public Controller<N> {
   std::shared_ptr<const task::Task> task_;
   std::unique_ptr<FddpSolver> solver_;
   std::unique_ptr<DisturbanceObserver> observer_;  // null when off
-  solver::NodeWorker* worker_ = nullptr;           // the solver's from the first tick on (set_node_worker)
   MpcTickInfo info_;
   MpcStats stats_;
   // Between feedback() and prepare(): the tick's start, time and the state the step starts from.

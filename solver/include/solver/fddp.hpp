@@ -298,6 +298,7 @@ class FddpSolver {
   // Status calls return Timeout, info() says budget_cut, void calls do nothing. false: refused (busy, or
   // a worker that is not running).
   bool set_node_worker(NodeWorker* worker) noexcept;
+  NodeWorker* node_worker() const noexcept;  // the one set (nullptr: one thread)
   bool node_worker_idle() const noexcept;
 
   // Forget the dynamics derivatives kept from the last rollout (call it when the RobotModel's behaviour
