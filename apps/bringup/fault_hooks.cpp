@@ -24,7 +24,7 @@ bool HookFault::active(double t, bool& fired_once) const noexcept {
   return true;
 }
 
-bool parse_hook_fault(const std::string& text, HookFault& out, std::string& error) {
+bool parse_hook_fault(const std::string& text, int joints, HookFault& out, std::string& error) {
   shell::FaultSpec s;
   int kind = 0;
   if (!shell::FaultSpec::parse(text, kKindNames, s, kind, error)) return false;
@@ -37,17 +37,10 @@ bool parse_hook_fault(const std::string& text, HookFault& out, std::string& erro
     if (!s.number("ms", 1e-3, 10'000.0, 5.0, out.value, error)) return false;
   } else if (out.kind == InjectedFault::MeasurementSpike) {
     long long joint = 4;
-    if (!s.number("rad", -10.0, 10.0, 0.3, out.value, error) || !s.integer("joint", 1, 7, 4, joint, error)) return false;
+    if (!s.number("rad", -10.0, 10.0, 0.3, out.value, error) || !s.integer("joint", 1, joints, 4, joint, error)) return false;
     out.joint = static_cast<int>(joint) - 1;
   }
   return s.finish(error);
-}
-
-bool fits(const HookFault& f, int joints, std::string& error) {
-  if (f.kind != InjectedFault::MeasurementSpike || f.joint < joints) return true;
-  error = "'" + f.text + "': joint=" + std::to_string(f.joint + 1) + ": the robot has " + std::to_string(joints) +
-          " joints (1.." + std::to_string(joints) + ")";
-  return false;
 }
 
 namespace generic {

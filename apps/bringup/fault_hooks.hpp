@@ -16,8 +16,8 @@
 //   nan,start=2,dur=0.05             NaN commands for 50 ms from t = 2 s
 //   stall,start=2,ms=20              one 20 ms stall at t = 2 s (ms: 0 < ms <= 10000, default 5)
 //   stall,start=2,dur=0.5,ms=3       3 ms in every cycle for 0.5 s
-//   spike,start=2,rad=0.3,joint=4    one 0.3 rad spike on A4 at 2 s (joint 1..7, default 4; rad default 0.3;
-//                                    a joint the robot does not have is refused by fits())
+//   spike,start=2,rad=0.3,joint=4    one 0.3 rad spike on A4 at 2 s (joint 1..N of the robot's N joints,
+//                                    default 4; rad default 0.3)
 // Both decorators add their counts to the report's test_hook section. noexcept and allocation-free in
 // the loop. Generic over the robot's joint count N (namespace generic, instantiated for
 // SOLVER_JOINT_COUNTS; the names without N are the 7-joint ones).
@@ -45,11 +45,9 @@ struct HookFault {
   bool active(double t, bool& fired_once) const noexcept;
 };
 
-// false + error (naming the spec and the key) for a bad spec.
-bool parse_hook_fault(const std::string& text, HookFault& out, std::string& error);
-// false + error (naming the spec, the joint and the robot's joint count) for a fault on a joint an arm of
-// `joints` joints does not have.
-bool fits(const HookFault& f, int joints, std::string& error);
+// false + error (naming the spec and the key) for a bad spec, a spike's joint outside 1..joints included
+// (`joints`: the robot's joint count).
+bool parse_hook_fault(const std::string& text, int joints, HookFault& out, std::string& error);
 
 struct InjectionCounters {
   std::uint64_t nan_ticks = 0, stall_ticks = 0, spikes = 0;

@@ -64,7 +64,7 @@ class FaultHooks final : public iiwa_mpc::HooksOf<FaultHooks> {
     std::vector<bringup::HookFault> faults;
     for (const std::string& text : specs_) {
       bringup::HookFault f;
-      if (!bringup::parse_hook_fault(text, f, error) || !bringup::fits(f, N, error))
+      if (!bringup::parse_hook_fault(text, N, f, error))
         return error = "--inject-fault: " + error, false;
       faults.push_back(f);
     }

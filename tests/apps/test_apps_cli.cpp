@@ -471,7 +471,7 @@ TEST(AppsCli, TheControllerProgramsTakeTheRobot) {
   const auto ur5_spike = run_program({kBringup, "--robot", "ur5", "--config", ur5_task, "--transport", "sim", "--cycles", "10",
                                       "--rt", "off", "--inject-fault", "spike,start=0.001,joint=7"}, d, "ur5_spike", 20s);
   EXPECT_EQ(ur5_spike.exit.exit_code, 2);
-  EXPECT_NE(ur5_spike.err.find("--inject-fault: 'spike,start=0.001,joint=7': joint=7: the robot has 6 joints (1..6)"),
+  EXPECT_NE(ur5_spike.err.find("--inject-fault: fault 'spike,start=0.001,joint=7': 'joint' must be a whole number in [1, 6]"),
             std::string::npos) << ur5_spike.err;
   if (::access("/proc/net/can/version", F_OK) == 0)
     GTEST_SKIP() << "this kernel has SocketCAN: the masters would wait for the drives instead of failing";

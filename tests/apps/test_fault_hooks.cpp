@@ -44,7 +44,7 @@ safety::CommandGuard make_guard() {
 bringup::HookFault spec(const std::string& text) {
   bringup::HookFault f;
   std::string why;
-  EXPECT_TRUE(bringup::parse_hook_fault(text, f, why)) << text << ": " << why;
+  EXPECT_TRUE(bringup::parse_hook_fault(text, 7, f, why)) << text << ": " << why;
   return f;
 }
 
@@ -74,7 +74,7 @@ TEST(FaultHooks, SpecsParseAndBadOnesAreNamed) {
   auto refused = [](const std::string& text, const std::string& named) {
     bringup::HookFault f;
     std::string why;
-    EXPECT_FALSE(bringup::parse_hook_fault(text, f, why)) << text;
+    EXPECT_FALSE(bringup::parse_hook_fault(text, 7, f, why)) << text;
     EXPECT_NE(why.find(named), std::string::npos) << text << ": " << why;
     EXPECT_NE(why.find("fault '" + text + "'"), std::string::npos) << why;
   };
@@ -82,6 +82,11 @@ TEST(FaultHooks, SpecsParseAndBadOnesAreNamed) {
   refused("nan", "nan needs start=");
   refused("nan,start=-1", "'start' must be a number in [0,");
   refused("spike,start=1,rad=0.3,joint=8", "'joint' must be a whole number in [1, 7]");
+  bringup::HookFault six;
+  std::string why;
+  EXPECT_FALSE(bringup::parse_hook_fault("spike,start=1,joint=7", 6, six, why));  // the UR5's six joints
+  EXPECT_NE(why.find("'joint' must be a whole number in [1, 6]"), std::string::npos) << why;
+  EXPECT_TRUE(bringup::parse_hook_fault("spike,start=1,joint=6", 6, six, why)) << why;
   refused("stall,start=1,ms=0", "'ms' must be a number in");
   refused("nan,start=1x", "'start' must be a number");
   refused("nan,start=1,joint=2", "nan takes no key 'joint'");
