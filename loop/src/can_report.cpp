@@ -95,7 +95,7 @@ void report_bus(const Master& master, json& j) {
               {"bitrate_nominal", kBusRates.nominal_bps},
               {"bitrate_data", kBusRates.data_bps},
               {"bus_load_percent", loop_s > 0 ? 100.0 * c.loop_bus_time_s / loop_s : 0.0},
-              {"bus_load_budget_percent", 100.0 * cycle_bus_load(cfg.period_s, master.drives())},
+              {"bus_load_budget_percent", 100.0 * bus_load_budget(cfg.period_s, master.drives(), cfg.heartbeat_ms)},
               {"robot", cfg.robot},
               {"node_count", master.drives()},
               {"bus_load_definition", "the loop's frames (sent and received) at 1/8 Mbit/s with worst-case stuffing, "

@@ -45,6 +45,22 @@ TEST(BusBudget, TheCycleFitsSixtyPercentOfOneMillisecond) {
   EXPECT_NEAR(cycle_bus_load_with_emcy(1e-3) - load, classic_frame_bits(8).nominal * 1e-6 / 1e-3, 1e-9);
 }
 
+// The firmware's heartbeat rule (firmware/src/drive.cpp): in the SYNC slots, one per period per 8 drives,
+// while the heartbeat time (20 ms here) is at least 8 periods; else each drive's whenever it is due.
+TEST(BusBudget, HeartbeatsInTheirSlotsOrEveryDrivesInOnePeriod) {
+  EXPECT_EQ(heartbeats_per_period(7, 1e-3, 20), 1);
+  EXPECT_EQ(heartbeats_per_period(9, 1e-3, 20), 2);
+  EXPECT_EQ(heartbeats_per_period(6, 2.5e-3, 20), 1);  // exactly 8 periods
+  EXPECT_EQ(heartbeats_per_period(6, 4e-3, 20), 6);
+  EXPECT_EQ(heartbeats_per_period(6, 10e-3, 20), 6);
+  EXPECT_EQ(heartbeats_per_period(7, 50e-3, 20), 21);  // three per drive in a 50 ms period
+  EXPECT_EQ(heartbeats_per_period(7, 1e-3, 0), 0);     // heartbeats off
+  EXPECT_DOUBLE_EQ(bus_load_budget(1e-3, kNumDrives, 20), cycle_bus_load(1e-3));
+  const double heartbeat_s = frame_time_s(classic_frame_bits(kHeartbeatLen));
+  EXPECT_NEAR(bus_load_budget(10e-3, 6, 20) - cycle_bus_load(10e-3, 6), 5 * heartbeat_s / 10e-3, 1e-12);
+  EXPECT_NEAR(bus_load_budget(1e-3, 6, 0) - cycle_bus_load(1e-3, 6), -heartbeat_s / 1e-3, 1e-12);
+}
+
 TEST(BusBudget, ClassicCanAndSlowerDataRatesDoNotFit) {
   const double classic = classic_cycle_bus_time_s() / 1e-3;
   std::printf("classic CAN 1 Mbit/s: %.1f %%; CAN FD 1/5 Mbit/s: %.1f %%; 1/2 Mbit/s: %.1f %%\n", 100 * classic,

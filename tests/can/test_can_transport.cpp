@@ -538,11 +538,10 @@ void expect_bus_report(const can::Master& master, const robots::Robot& robot, in
   loop::report_bus(master, j);
   EXPECT_EQ(j["can"]["robot"], robot.name);
   EXPECT_EQ(j["can"]["node_count"], N);
-  // The budget is the cycle's frames; the measured load also has the heartbeats (every 20 ms), which at a
-  // 10 ms period weigh more than the margin between the two.
-  if (period_ns == kPeriod) {
-    EXPECT_LE(j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>());
-  }
+  // The budget is one period's worst case: at 1 kHz the heartbeats in their SYNC slots, at 10 ms (the
+  // heartbeat time, 20 ms, under eight periods) every drive's in one period.
+  EXPECT_LE(j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>())
+      << "period " << period_ns << " ns";
   std::printf("%s: bus load %.1f %% (budget %.1f %%), worst quantisation %.4f N m (%.4f %% of the smallest effort)\n",
               robot.name.c_str(), j["can"]["bus_load_percent"].get<double>(), j["can"]["bus_load_budget_percent"].get<double>(),
               j["can"]["quantisation"]["worst_nm"].get<double>(),

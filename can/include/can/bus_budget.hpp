@@ -58,7 +58,7 @@ constexpr double frame_time_s(const Frame& f, BitRates r = kBusRates) noexcept {
 // The frames on the bus in one control period of a bus of N drives, worst case: the cyclic traffic
 // (SYNC, the N feedback TPDOs, the command frame of command_len(N) bytes) and the heartbeats (each drive
 // sends its own in its SYNC slot, node n at the counters = n mod 8: at most one per period up to eight
-// drives, ceil(N / 8) beyond). The services of at most 8 bytes are classic frames (CiA 301, for classic
+// drives, ceil(N / 8) beyond, when the heartbeat time is at least 8 periods; bus_load_budget: any). The services of at most 8 bytes are classic frames (CiA 301, for classic
 // masters), the PDOs CAN FD. kCycleFrames, kLayouts: the iiwa's seven drives.
 struct CycleFrame {
   const char* name = "";
@@ -68,15 +68,29 @@ struct CycleFrame {
 };
 inline constexpr int kHeartbeatSlots = 8;  // the SYNC slots of the heartbeats (firmware/src/drive.cpp)
 constexpr int heartbeats_per_period(int drives) noexcept { return (drives + kHeartbeatSlots - 1) / kHeartbeatSlots; }
-constexpr std::array<CycleFrame, 4> cycle_frames(int drives) noexcept {
+// The heartbeats in one period of `period_s` when every drive sends one each `heartbeat_ms` (0: none). The
+// firmware's rule: in the SYNC slots when the heartbeat time is at least kHeartbeatSlots periods (the
+// count above), else whenever one is due, so at worst every drive's in the same period, each
+// ceil(period / heartbeat time) times.
+constexpr int heartbeats_per_period(int drives, double period_s, int heartbeat_ms) noexcept {
+  if (heartbeat_ms <= 0) return 0;
+  const long long period_us = static_cast<long long>(period_s * 1e6 + 0.5), heartbeat_us = 1000LL * heartbeat_ms;
+  if (heartbeat_us >= kHeartbeatSlots * period_us) return heartbeats_per_period(drives);
+  return drives * static_cast<int>((period_us + heartbeat_us - 1) / heartbeat_us);
+}
+constexpr std::array<CycleFrame, 4> cycle_frames(int drives, int heartbeats) noexcept {
   const int command = command_len(drives);
   return {{
       {"SYNC 0x080 (classic)", kSyncLen, 1, false},
       {"TPDO1 feedback 0x180 + n", kFeedbackLen, drives, true},
       {"RPDO1 command 0x200", command, 1, command > kMaxClassicLen},
       {"heartbeat 0x700 + n (classic; in its SYNC slot: at most one per period per 8 drives)", kHeartbeatLen,
-       heartbeats_per_period(drives), false},
+       heartbeats, false},
   }};
+}
+// The period of at most one heartbeat per 8 drives (the heartbeat time at least 8 periods: 1 kHz).
+constexpr std::array<CycleFrame, 4> cycle_frames(int drives) noexcept {
+  return cycle_frames(drives, heartbeats_per_period(drives));
 }
 inline constexpr std::array<CycleFrame, 4> kCycleFrames = cycle_frames(kNumDrives);
 // An EMCY (classic, 8 bytes) is an event, not cyclic traffic: a period that carries one is counted apart.
@@ -96,6 +110,14 @@ constexpr double cycle_bus_load(double period_s, int drives, BitRates r = kBusRa
 }
 constexpr double cycle_bus_load(double period_s, BitRates r = kBusRates) noexcept {
   return cycle_bus_load(period_s, kNumDrives, r);
+}
+// The worst-case load of one period of `period_s` on a bus of `drives` drives whose heartbeat time is
+// `heartbeat_ms` (the master's report: any control period).
+constexpr double bus_load_budget(double period_s, int drives, int heartbeat_ms, BitRates r = kBusRates) noexcept {
+  double t = 0.0;
+  for (const CycleFrame& f : cycle_frames(drives, heartbeats_per_period(drives, period_s, heartbeat_ms)))
+    t += frame_time_s(f, r);
+  return t / period_s;
 }
 // The load of a period in which one EMCY is sent as well.
 constexpr double cycle_bus_load_with_emcy(double period_s, int drives, BitRates r = kBusRates) noexcept {
