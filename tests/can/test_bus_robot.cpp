@@ -14,7 +14,7 @@
 #include <robots/registry.hpp>
 #include <sim/drive_plant.hpp>
 
-#include "fake_bus.hpp"
+#include "drive_bus.hpp"
 
 using namespace can;
 
@@ -39,38 +39,19 @@ loop::CanTransportConfig bus_of(const robots::Robot& r) {
 
 // The robot's drives (firmware, rated torques its effort limits) around its simulated arm of N joints.
 template <int N>
-struct RobotArm {
+struct RobotArm : testbus::DriveBus {
   const robots::Robot& robot;
-  testbus::FakeBus bus;
-  testbus::FakePort master_port{bus};
-  std::vector<std::unique_ptr<testbus::FakePort>> ports;
-  testbus::FakeMicros<firmware::Clock> clock{bus};
   std::unique_ptr<sim::generic::DrivePlant<N>> plant;
-  std::vector<std::unique_ptr<firmware::Drive>> drives;
-  std::int64_t next_tick = 0, next_cycle = 0;
 
   RobotArm(const robots::Robot& r, const solver::generic::VectorQ<N>& q0) : robot(r) {
     sim::generic::SimConfig<N> sc;
     sc.control_dt = 1e-3;
     sc.robot = &r;
     plant = std::make_unique<sim::generic::DrivePlant<N>>(sc, q0);
-    for (int j = 0; j < r.dof; ++j) {
-      ports.push_back(std::make_unique<testbus::FakePort>(bus));
-      firmware::DriveConfig dc;
-      dc.node = static_cast<std::uint8_t>(j + 1);
-      dc.rated_torque_nm = r.arm<N>().limits.effort[static_cast<std::size_t>(j)];
-      drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
-    }
-    bus.env = [this](std::int64_t now) {
-      for (auto& d : drives) d->process_frames();
-      while (now >= next_tick) {
-        for (auto& d : drives) d->poll();
-        plant->step();
-        next_tick += kPeriod;
-      }
-    };
-    next_tick = bus.now + kPeriod;
-    for (auto& d : drives) d->start();
+    for (int j = 0; j < r.dof; ++j)
+      add_drive(j + 1, r.arm<N>().limits.effort[static_cast<std::size_t>(j)], plant->motors()[static_cast<std::size_t>(j)]);
+    on_tick = [this] { plant->step(); };
+    start_drives();
   }
 };
 

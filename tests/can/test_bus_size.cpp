@@ -15,7 +15,7 @@
 #include <ur5/dynamics.hpp>
 #include <vector>
 
-#include "fake_bus.hpp"
+#include "drive_bus.hpp"
 
 using namespace can;
 
@@ -38,25 +38,16 @@ Joints joints_of(const char* robot) {
 }
 
 // `on_bus` firmware drives (nodes 1..on_bus, rated torques from `bus`) and a master configured for `robot`.
-struct SizedBus {
-  testbus::FakeBus bus;
-  testbus::FakePort master_port{bus};
-  std::vector<std::unique_ptr<testbus::FakePort>> ports;
-  testbus::FakeMicros<firmware::Clock> clock{bus};
+struct SizedBus : testbus::DriveBus {
   std::vector<firmware::SimMotor> motors;
-  std::vector<std::unique_ptr<firmware::Drive>> drives;
   MasterConfig cfg;
-  std::int64_t next_tick = 0, next_cycle = 0;
 
   SizedBus(const Joints& robot, const Joints& bus_joints, int on_bus, Layout layout = Layout::Shared)
       : motors(static_cast<std::size_t>(on_bus)) {
     for (int j = 0; j < on_bus; ++j) {
-      ports.push_back(std::make_unique<testbus::FakePort>(bus));
-      firmware::DriveConfig dc;
-      dc.node = static_cast<std::uint8_t>(j + 1);
-      dc.rated_torque_nm = bus_joints.effort[static_cast<std::size_t>(j) % bus_joints.effort.size()];
       motors[static_cast<std::size_t>(j)].set_position(0.1 * (j + 1));
-      drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, motors[static_cast<std::size_t>(j)]}));
+      add_drive(j + 1, bus_joints.effort[static_cast<std::size_t>(j) % bus_joints.effort.size()],
+                motors[static_cast<std::size_t>(j)]);
     }
     cfg.robot = robot.robot;
     cfg.drives = static_cast<int>(robot.names.size());
@@ -67,30 +58,9 @@ struct SizedBus {
     cfg.layout = layout;
     cfg.heartbeat_ms = 20;
     cfg.heartbeat_timeout_ms = 35;
-    bus.env = [this](std::int64_t now) {
-      for (auto& d : drives) d->process_frames();
-      while (now >= next_tick) {
-        for (auto& d : drives) d->poll();
-        next_tick += kPeriod;
-      }
-    };
-    next_tick = bus.now + kPeriod;
-    for (auto& d : drives) d->start();
+    start_drives();
   }
-  std::string start(Master& m) {
-    BusState first;
-    std::string error;
-    if (!m.start(0.5, first, error)) return error.empty() ? "start failed" : error;
-    next_cycle = bus.now + kPeriod;
-    return {};
-  }
-  CycleStatus cycle(Master& m, const JointTorques& tau, BusState& s) {
-    bus.advance(next_cycle - bus.now);
-    const CycleStatus st = m.receive(next_cycle, s);
-    if (st == CycleStatus::Fresh) m.send(tau);
-    next_cycle += kPeriod;
-    return st;
-  }
+  std::string start(Master& m) { return DriveBus::start(m, 0.5); }
   int requests_to(int node) const {  // SDO requests the master sent to this node
     int k = 0;
     for (const Frame& f : master_port.sent) k += f.id == kIdSdoRxBase + static_cast<std::uint32_t>(node);

@@ -23,7 +23,7 @@
 #include <robots/registry.hpp>
 #include <nlohmann/json.hpp>
 
-#include "fake_bus.hpp"
+#include "drive_bus.hpp"
 
 using namespace can;
 using testbus::FakeBus;
@@ -35,43 +35,34 @@ constexpr std::int64_t kPeriod = 1'000'000;
 
 // `robot`'s drives (N joints; the iiwa 14's seven by default) around its simulated arm on the fake bus.
 template <int N>
-struct BusArm {
+struct BusArm : testbus::DriveBus {
   using VectorQ = solver::generic::VectorQ<N>;
   const robots::Robot& robot;
-  FakeBus bus;
-  FakePort master_port{bus};
-  std::vector<std::unique_ptr<FakePort>> ports;
-  testbus::FakeMicros<firmware::Clock> clock{bus};
   std::unique_ptr<sim::generic::DrivePlant<N>> plant;
-  std::vector<std::unique_ptr<firmware::Drive>> drives;
   std::unique_ptr<loop::generic::CanTransport<N>> master;
   loop::CanTransportConfig cfg;
   VectorQ q0 = VectorQ::Zero();
-  std::int64_t next_tick = 0, next_cycle = 0;
-  std::int64_t period = kPeriod;  // the drives' tick, the arm's step and the control period
   int hold_back = -1;        // this drive (index) handles no frame before hold_until (a slow drive)
   int sdo_mute = -1;         // this drive (index) never sees an SDO request (its answers never come)
   std::int64_t hold_until = 0;
 
   const std::array<double, N>& effort() const { return robot.arm<N>().limits.effort; }
 
+  // `period_ns`: the drives' tick, the arm's step and the control period.
   explicit BusArm(int num_drives = N, double rated_scale_joint3 = 1.0, const VectorQ* start = nullptr,
                   std::int64_t period_ns = kPeriod, const robots::Robot& r = robots::iiwa14())
-      : robot(r), period(period_ns) {
+      : robot(r) {
     if constexpr (N == 7) q0 << 0.1, 0.5, -0.2, -1.2, 0.1, 0.8, 0.0;
     if (start != nullptr) q0 = *start;
+    period = period_ns;
     sim::generic::SimConfig<N> sc;
     sc.control_dt = 1e-9 * static_cast<double>(period);
     sc.robot = &r;
     cfg.period_s = sc.control_dt;
     plant = std::make_unique<sim::generic::DrivePlant<N>>(sc, q0);
-    for (int j = 0; j < num_drives; ++j) {
-      ports.push_back(std::make_unique<FakePort>(bus));
-      firmware::DriveConfig dc;
-      dc.node = static_cast<std::uint8_t>(j + 1);
-      dc.rated_torque_nm = effort()[static_cast<std::size_t>(j)] * (j == 2 ? rated_scale_joint3 : 1.0);
-      drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, plant->motors()[static_cast<std::size_t>(j)]}));
-    }
+    for (int j = 0; j < num_drives; ++j)
+      add_drive(j + 1, effort()[static_cast<std::size_t>(j)] * (j == 2 ? rated_scale_joint3 : 1.0),
+                plant->motors()[static_cast<std::size_t>(j)]);
     cfg.robot = r.name;
     cfg.drives = N;
     for (std::size_t j = 0; j < N; ++j) {
@@ -81,20 +72,13 @@ struct BusArm {
     }
     cfg.heartbeat_ms = 20;
     cfg.heartbeat_timeout_ms = 35;
-    bus.env = [this](std::int64_t now) {
-      for (std::size_t j = 0; j < drives.size(); ++j) {
-        if (static_cast<int>(j) == sdo_mute)
-          std::erase_if(ports[j]->rx, [j](const Frame& f) { return f.id == kIdSdoRxBase + j + 1; });
-        if (static_cast<int>(j) != hold_back || now >= hold_until) drives[j]->process_frames();
-      }
-      while (now >= next_tick) {
-        for (auto& d : drives) d->poll();
-        plant->step();
-        next_tick += period;
-      }
+    handles_frames = [this](std::size_t j, std::int64_t now) {
+      if (static_cast<int>(j) == sdo_mute)
+        std::erase_if(ports[j]->rx, [j](const Frame& f) { return f.id == kIdSdoRxBase + j + 1; });
+      return static_cast<int>(j) != hold_back || now >= hold_until;
     };
-    next_tick = bus.now + period;
-    for (auto& d : drives) d->start();
+    on_tick = [this] { plant->step(); };
+    start_drives();
   }
   void make_master() { master = std::make_unique<loop::generic::CanTransport<N>>(cfg, master_port); }
   bool start(std::string& error, loop::generic::Measurement<N>& first) {

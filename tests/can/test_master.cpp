@@ -9,59 +9,31 @@
 #include <memory>
 #include <vector>
 
-#include "fake_bus.hpp"
+#include "drive_bus.hpp"
 
 using namespace can;
 
 namespace {
 
-struct Bus {
-  testbus::FakeBus bus;
-  testbus::FakePort master_port{bus};
-  std::vector<std::unique_ptr<testbus::FakePort>> ports;
-  testbus::FakeMicros<firmware::Clock> clock{bus};
+// Seven drives on their own simulated motors, rated 40-46 N m, and the master's configuration for them.
+struct Bus : testbus::DriveBus {
   std::vector<firmware::SimMotor> motors = std::vector<firmware::SimMotor>(kNumDrives);
-  std::vector<std::unique_ptr<firmware::Drive>> drives;
   MasterConfig cfg;
-  std::int64_t next_tick = 0, next_cycle = 0;
 
   explicit Bus(Layout layout = Layout::Shared) {
     for (int j = 0; j < kNumDrives; ++j) {
-      ports.push_back(std::make_unique<testbus::FakePort>(bus));
-      firmware::DriveConfig dc;
-      dc.node = static_cast<std::uint8_t>(j + 1);
-      dc.rated_torque_nm = 40.0 + j;
-      drives.push_back(std::make_unique<firmware::Drive>(dc, firmware::Hal{*ports.back(), clock, motors[static_cast<std::size_t>(j)]}));
+      add_drive(j + 1, 40.0 + j, motors[static_cast<std::size_t>(j)]);
       cfg.rated_torque_nm[static_cast<std::size_t>(j)] = cfg.max_torque_nm[static_cast<std::size_t>(j)] = 40.0 + j;
     }
     cfg.layout = layout;
     cfg.heartbeat_ms = 20;
     cfg.heartbeat_timeout_ms = 35;
-    bus.env = [this](std::int64_t now) {
-      for (auto& d : drives) d->process_frames();
-      while (now >= next_tick) {
-        for (auto& d : drives) d->poll();
-        next_tick += 1'000'000;
-      }
-    };
-    next_tick = bus.now + 1'000'000;
-    for (auto& d : drives) d->start();
+    start_drives();
   }
-  // The master's start-up on this bus; the first cycle one period later. Empty, or the master's error.
-  std::string start(Master& m) {
-    BusState first;
-    std::string error;
-    if (!m.start(2.0, first, error)) return error.empty() ? "start failed" : error;
-    next_cycle = bus.now + 1'000'000;
-    return {};
-  }
+  std::string start(Master& m) { return DriveBus::start(m, 2.0); }
   CycleStatus cycle(Master& m, const JointTorques& tau) {
-    bus.advance(next_cycle - bus.now);
     BusState s;
-    const CycleStatus st = m.receive(next_cycle, s);
-    if (st == CycleStatus::Fresh) m.send(tau);
-    next_cycle += 1'000'000;
-    return st;
+    return DriveBus::cycle(m, tau, s);
   }
 };
 
