@@ -29,8 +29,8 @@ inline VectorP padded(const VectorX<Nq>& x) noexcept {
   return p;
 }
 
-// pad(a - b, out); with AVX-512 as two whole-register stores, so that a wide load of out right after is
-// forwarded from them (from the narrower pieces pad() stores it is not: the load waits for them).
+// pad(a - b, out); with AVX-512 (AVX2) as two (four) whole-register stores, so that a wide load of out
+// right after is forwarded from them (from the narrower pieces pad() stores it is not: it waits for them).
 template <int Nq>
 inline void pad_difference(const VectorX<Nq>& a, const VectorX<Nq>& b, VectorP& out) noexcept {
 #if defined(__AVX512F__)
@@ -39,6 +39,18 @@ inline void pad_difference(const VectorX<Nq>& a, const VectorX<Nq>& b, VectorP& 
   const __m512d v = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, a.data() + Nq), _mm512_maskz_loadu_pd(m, b.data() + Nq));
   _mm512_storeu_pd(out.data(), q);
   _mm512_storeu_pd(out.data() + kVOff, v);
+#elif defined(__AVX2__)
+  // four whole-register stores; the masked loads read nothing past the Nq entries of each half
+  const __m256i lane = _mm256_setr_epi64x(0, 1, 2, 3);
+  const __m256i lo = _mm256_cmpgt_epi64(_mm256_set1_epi64x(Nq), lane);
+  const __m256i hi = _mm256_cmpgt_epi64(_mm256_set1_epi64x(Nq - 4), lane);
+  const double* pa = a.data();
+  const double* pb = b.data();
+  double* o = out.data();
+  _mm256_storeu_pd(o, _mm256_sub_pd(_mm256_maskload_pd(pa, lo), _mm256_maskload_pd(pb, lo)));
+  _mm256_storeu_pd(o + 4, _mm256_sub_pd(_mm256_maskload_pd(pa + 4, hi), _mm256_maskload_pd(pb + 4, hi)));
+  _mm256_storeu_pd(o + kVOff, _mm256_sub_pd(_mm256_maskload_pd(pa + Nq, lo), _mm256_maskload_pd(pb + Nq, lo)));
+  _mm256_storeu_pd(o + kVOff + 4, _mm256_sub_pd(_mm256_maskload_pd(pa + Nq + 4, hi), _mm256_maskload_pd(pb + Nq + 4, hi)));
 #else
   pad<Nq>(a - b, out);
 #endif

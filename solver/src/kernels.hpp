@@ -1,8 +1,8 @@
 // Private small kernels of the backward pass for Nq = Nu joints (AVX2 with a plain Eigen fallback; the
 // (16xNu)(Nuxn) products also in AVX-512): Nu x Nu LDL^T (positive-definiteness test, solve, inverse),
-// the (16xNu)(Nuxn) products, the
-// value-function assembly with the symmetrisation R + R^T by 4x4-block transposes, and a vectorised
-// finiteness test.
+// the (16xNu)(Nuxn) products (the 16 x 16 ones skip zero padding columns), the
+// value-function assembly with the symmetrisation R + R^T by 4x4-block transposes, the transposes of a
+// node's A and B into the padded layout, and a vectorised finiteness test.
 #pragma once
 
 #include <cmath>
@@ -178,48 +178,73 @@ inline void gemm16x16_padded(const MatrixPU<Nq>& A, const Operand<SK>& B, double
   }
 }
 #elif defined(__AVX2__)
-// AVX2: two output columns per pass share the A loads (8 accumulators).
+// AVX2: output columns j0 and j1 of C from columns j0 and j1 of B in one pass (j0 alone unless Two): the
+// two share the A loads (8 accumulators).
+template <int Nq, bool Accumulate, bool Two, int SK>
+[[gnu::always_inline]] inline void gemm16_pair(const double* a, const Operand<SK>& B, double* C, int j0, int j1) noexcept {
+  double* c0 = C + j0 * kNp;
+  double* c1 = C + j1 * kNp;
+  const double* b0 = B.p + j0 * B.sj;
+  const double* b1 = B.p + j1 * B.sj;
+  __m256d x0, x1, x2, x3, y0, y1, y2, y3;
+  if constexpr (Accumulate) {
+    x0 = _mm256_loadu_pd(c0), x1 = _mm256_loadu_pd(c0 + 4), x2 = _mm256_loadu_pd(c0 + 8), x3 = _mm256_loadu_pd(c0 + 12);
+    if constexpr (Two) {
+      y0 = _mm256_loadu_pd(c1), y1 = _mm256_loadu_pd(c1 + 4), y2 = _mm256_loadu_pd(c1 + 8), y3 = _mm256_loadu_pd(c1 + 12);
+    }
+  } else {
+    x0 = x1 = x2 = x3 = _mm256_setzero_pd();
+    if constexpr (Two) y0 = y1 = y2 = y3 = _mm256_setzero_pd();
+  }
+#pragma GCC unroll 7
+  for (int k = 0; k < kNu<Nq>; ++k) {
+    const double* ak = a + k * kNp;
+    const __m256d a0 = _mm256_loadu_pd(ak), a1 = _mm256_loadu_pd(ak + 4), a2 = _mm256_loadu_pd(ak + 8),
+                  a3 = _mm256_loadu_pd(ak + 12);
+    const __m256d s0 = _mm256_broadcast_sd(b0 + k * SK);
+    x0 = _mm256_fmadd_pd(a0, s0, x0), x1 = _mm256_fmadd_pd(a1, s0, x1);
+    x2 = _mm256_fmadd_pd(a2, s0, x2), x3 = _mm256_fmadd_pd(a3, s0, x3);
+    if constexpr (Two) {
+      const __m256d s1 = _mm256_broadcast_sd(b1 + k * SK);
+      y0 = _mm256_fmadd_pd(a0, s1, y0), y1 = _mm256_fmadd_pd(a1, s1, y1);
+      y2 = _mm256_fmadd_pd(a2, s1, y2), y3 = _mm256_fmadd_pd(a3, s1, y3);
+    }
+  }
+  _mm256_storeu_pd(c0, x0), _mm256_storeu_pd(c0 + 4, x1), _mm256_storeu_pd(c0 + 8, x2), _mm256_storeu_pd(c0 + 12, x3);
+  if constexpr (Two) {
+    _mm256_storeu_pd(c1, y0), _mm256_storeu_pd(c1 + 4, y1), _mm256_storeu_pd(c1 + 8, y2), _mm256_storeu_pd(c1 + 12, y3);
+  }
+}
 template <int Nq, int n, bool Accumulate, int SK>
 inline void gemm16xu(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
-  const double* a = A.data();
-  auto column_pair = [&](int j, auto two_tag) {
-    constexpr bool two = decltype(two_tag)::value;
-    double* c0 = C + j * kNp;
-    double* c1 = c0 + kNp;
-    const double* b0 = B.p + j * B.sj;
-    const double* b1 = b0 + B.sj;
-    __m256d x0, x1, x2, x3, y0, y1, y2, y3;
-    if constexpr (Accumulate) {
-      x0 = _mm256_loadu_pd(c0), x1 = _mm256_loadu_pd(c0 + 4), x2 = _mm256_loadu_pd(c0 + 8), x3 = _mm256_loadu_pd(c0 + 12);
-      if constexpr (two) {
-        y0 = _mm256_loadu_pd(c1), y1 = _mm256_loadu_pd(c1 + 4), y2 = _mm256_loadu_pd(c1 + 8), y3 = _mm256_loadu_pd(c1 + 12);
-      }
-    } else {
-      x0 = x1 = x2 = x3 = _mm256_setzero_pd();
-      if constexpr (two) y0 = y1 = y2 = y3 = _mm256_setzero_pd();
-    }
-#pragma GCC unroll 7
-    for (int k = 0; k < kNu<Nq>; ++k) {
-      const double* ak = a + k * kNp;
-      const __m256d a0 = _mm256_loadu_pd(ak), a1 = _mm256_loadu_pd(ak + 4), a2 = _mm256_loadu_pd(ak + 8),
-                    a3 = _mm256_loadu_pd(ak + 12);
-      const __m256d s0 = _mm256_broadcast_sd(b0 + k * SK);
-      x0 = _mm256_fmadd_pd(a0, s0, x0), x1 = _mm256_fmadd_pd(a1, s0, x1);
-      x2 = _mm256_fmadd_pd(a2, s0, x2), x3 = _mm256_fmadd_pd(a3, s0, x3);
-      if constexpr (two) {
-        const __m256d s1 = _mm256_broadcast_sd(b1 + k * SK);
-        y0 = _mm256_fmadd_pd(a0, s1, y0), y1 = _mm256_fmadd_pd(a1, s1, y1);
-        y2 = _mm256_fmadd_pd(a2, s1, y2), y3 = _mm256_fmadd_pd(a3, s1, y3);
-      }
-    }
-    _mm256_storeu_pd(c0, x0), _mm256_storeu_pd(c0 + 4, x1), _mm256_storeu_pd(c0 + 8, x2), _mm256_storeu_pd(c0 + 12, x3);
-    if constexpr (two) {
-      _mm256_storeu_pd(c1, y0), _mm256_storeu_pd(c1 + 4, y1), _mm256_storeu_pd(c1 + 8, y2), _mm256_storeu_pd(c1 + 12, y3);
-    }
-  };
 #pragma GCC unroll 8
-  for (int j = 0; j + 1 < n; j += 2) column_pair(j, std::true_type{});
-  if constexpr (n % 2 == 1) column_pair(n - 1, std::false_type{});
+  for (int j = 0; j + 1 < n; j += 2) gemm16_pair<Nq, Accumulate, true>(A.data(), B, C, j, j + 1);
+  if constexpr (n % 2 == 1) gemm16_pair<Nq, Accumulate, false>(A.data(), B, C, n - 1, n - 1);
+}
+// The padding columns (Nq .. 7, 8 + Nq .. 15) of the 16 x 16 column-major C set to zero.
+template <int Nq>
+[[gnu::always_inline]] inline void zero_padding_columns(double* C) noexcept {
+  const __m256d z = _mm256_setzero_pd();
+#pragma GCC unroll 8
+  for (int j = kNq<Nq>; j < kVOff; ++j) {
+#pragma GCC unroll 4
+    for (int h = 0; h < kNp; h += 4) _mm256_storeu_pd(C + j * kNp + h, z), _mm256_storeu_pd(C + (j + kVOff) * kNp + h, z);
+  }
+}
+// Column r (0 .. 2 Nq - 1) of the real columns of the padded layout: q columns 0 .. Nq - 1, then v columns.
+template <int Nq>
+constexpr int real_column(int r) noexcept {
+  return r < kNq<Nq> ? r : r - kNq<Nq> + kVOff;
+}
+// C (16 x 16) [+]= A B where B's padding columns (Nq .. 7, 8 + Nq .. 15) are zero: the 2 Nq real columns
+// in pairs across the q / v boundary; the padding columns of C are set to zero (left as they are when
+// accumulating).
+template <int Nq, bool Accumulate, int SK>
+inline void gemm16x16_padded(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
+  static_assert(kNq<Nq> <= kVOff);
+#pragma GCC unroll 8
+  for (int r = 0; r < 2 * kNq<Nq>; r += 2) gemm16_pair<Nq, Accumulate, true>(A.data(), B, C, real_column<Nq>(r), real_column<Nq>(r + 1));
+  if constexpr (!Accumulate) zero_padding_columns<Nq>(C);
 }
 #else
 // Without AVX2: Eigen's product.
@@ -235,9 +260,7 @@ inline void gemm16xu(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noe
     Cm.noalias() = A.lazyProduct(Bm);
   }
 }
-#endif
-#if !defined(__AVX512F__)
-// C (16 x 16) [+]= A B where B's padding columns are zero (the AVX-512 kernel skips them): the whole product.
+// C (16 x 16) [+]= A B: the whole product.
 template <int Nq, bool Accumulate, int SK>
 inline void gemm16x16_padded(const MatrixPU<Nq>& A, const Operand<SK>& B, double* C) noexcept {
   gemm16xu<Nq, kNp, Accumulate>(A, B, C);
@@ -308,11 +331,8 @@ inline bool all_bounded(const double* x, double huge) noexcept {
 }
 
 #if defined(__AVX2__)
-// tr[c] = rows bi .. bi + 3 of column bj + c of R^T, from the 4x4 block of R at rows bj.., columns bi...
-[[gnu::always_inline]] inline void transposed_block(const double* r, int bi, int bj, __m256d (&tr)[4]) noexcept {
-  const double* src = r + bi * kNp + bj;
-  const __m256d c0 = _mm256_loadu_pd(src), c1 = _mm256_loadu_pd(src + kNp), c2 = _mm256_loadu_pd(src + 2 * kNp),
-                c3 = _mm256_loadu_pd(src + 3 * kNp);
+// The 4x4 block whose columns are c0 .. c3 transposed: tr[r] holds its row r.
+[[gnu::always_inline]] inline void transpose4(__m256d c0, __m256d c1, __m256d c2, __m256d c3, __m256d (&tr)[4]) noexcept {
   const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
   const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
   tr[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
@@ -320,6 +340,39 @@ inline bool all_bounded(const double* x, double huge) noexcept {
   tr[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
   tr[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
+// tr[c] = rows bi .. bi + 3 of column bj + c of R^T, from the 4x4 block of R at rows bj.., columns bi...
+[[gnu::always_inline]] inline void transposed_block(const double* r, int bi, int bj, __m256d (&tr)[4]) noexcept {
+  const double* src = r + bi * kNp + bj;
+  transpose4(_mm256_loadu_pd(src), _mm256_loadu_pd(src + kNp), _mm256_loadu_pd(src + 2 * kNp),
+             _mm256_loadu_pd(src + 3 * kNp), tr);
+}
+#endif
+#if defined(__AVX2__) && !defined(__AVX512F__)
+// The n x n column-major matrix m (n <= 8) transposed into the columns of the padded layout: column i of
+// the result, at out + i * ld, is row i of m with zeros in lanes n .. 7 (n columns of eight are written),
+// in 4x4 blocks (masked loads: nothing past m's n x n entries is read).
+template <int n>
+[[gnu::always_inline]] inline void transpose_padded(const double* m, double* out, int ld) noexcept {
+  static_assert(n >= 1 && n <= 8);
+  const __m256i lane = _mm256_setr_epi64x(0, 1, 2, 3);
+#pragma GCC unroll 2
+  for (int rb = 0; rb < n; rb += 4) {
+    const __m256i rows = _mm256_cmpgt_epi64(_mm256_set1_epi64x(n - rb), lane);
+#pragma GCC unroll 2
+    for (int cb = 0; cb < 8; cb += 4) {
+      __m256d c[4];
+#pragma GCC unroll 4
+      for (int j = 0; j < 4; ++j) c[j] = cb + j < n ? _mm256_maskload_pd(m + (cb + j) * n + rb, rows) : _mm256_setzero_pd();
+      __m256d tr[4];
+      transpose4(c[0], c[1], c[2], c[3], tr);
+#pragma GCC unroll 4
+      for (int r = 0; r < 4; ++r)
+        if (rb + r < n) _mm256_storeu_pd(out + (rb + r) * ld + cb, tr[r]);
+    }
+  }
+}
+#endif
+#if defined(__AVX2__)
 // Block (bi, bj) (rows bi.., columns bj..) of assemble_value_function's V (without mu), column c added into
 // sum[c] (four independent sums: no chain of dependent additions through the whole matrix).
 [[gnu::always_inline]] inline void value_block(const double* l, const double* p, const double* r, int bi, int bj,

@@ -84,8 +84,9 @@ void running_linearise_dynamics(const RobotModel<Nq>& robot, double dt, const Ve
   robot.node_derivatives(q, v, u, nd, lin.kin);
   euler_step<Nq>(x, nd.a, dt, xnext);
   lin.B = nd.Minv;
-#if defined(__AVX512F__)
-  // the same copies as below, a row of eight per register (the padding rows are the zero lanes)
+#if defined(__AVX2__)
+  // the same copies as below, a row of eight per register or pair of registers (the padding rows are the
+  // zero lanes)
   detail::transpose_padded<kNq<Nq>>(nd.da_dq.data(), lin.At.data(), kNp);
   detail::transpose_padded<kNv<Nq>>(nd.da_dv.data(), lin.At.data() + kVOff, kNp);
   detail::transpose_padded<kNu<Nq>>(nd.Minv.data(), lin.Bt8.data(), 8);
