@@ -90,6 +90,8 @@ struct FddpSolver<Nq>::ActionValue {
   MatrixPU<Nq> Qxu;
   MatrixU<Nq> Quu;
   MatrixP R;
+  detail::Ldlt<Nq> f;       // Q_uu = L D L^T (FDDP's gains; not for box-FDDP's)
+  bool factorised = false;  // Q_uu positive definite and f computed
 };
 
 // What try_step() found for one step length.
@@ -508,6 +510,13 @@ void FddpSolver<Nq>::compute_action_value(int t, const MatrixP& P, const VectorP
   PE.noalias() = dt2 * P.template middleCols<kNq<Nq>>(0) + dt * P.template middleCols<kNv<Nq>>(kVOff);
   Eigen::Matrix<double, 8, kNu<Nq>> W8;
   W8.noalias() = dt2 * PE.template topRows<8>() + dt * PE.template bottomRows<8>();
+  Eigen::Matrix<double, 8, kNu<Nq>> WB8, BtWB8;
+  WB8.noalias() = W8.lazyProduct(L.B);  // rows Nu..7 are zero
+  BtWB8.noalias() = L.Bt8.lazyProduct(WB8.template topRows<kNu<Nq>>());
+  Q.Quu = L.Luu + BtWB8.template topRows<kNu<Nq>>();
+  Q.Quu.diagonal().array() += w.preg;
+  // Q_uu first: its factorisation's chain of dependent divisions runs during the products below.
+  Q.factorised = !(w.box && w.is_feasible) && detail::ldlt(Q.Quu, Q.f);
   MatrixPU<Nq> G;
   G.template topRows<8>() = PE.template topRows<8>();
   G.template bottomRows<8>() = dt * PE.template topRows<8>() + PE.template bottomRows<8>();
@@ -529,11 +538,6 @@ void FddpSolver<Nq>::compute_action_value(int t, const MatrixP& P, const VectorP
   w.Qu[i] = L.Lu + BtEp.template head<kNu<Nq>>();
   Q.Qxu = L.Lxu;
   detail::gemm16xu<Nq, kNu<Nq>, true>(Y, detail::col_major(L.B.data(), kNu<Nq>), Q.Qxu.data());
-  Eigen::Matrix<double, 8, kNu<Nq>> WB8, BtWB8;
-  WB8.noalias() = W8.lazyProduct(L.B);  // rows Nu..7 are zero
-  BtWB8.noalias() = L.Bt8.lazyProduct(WB8.template topRows<kNu<Nq>>());
-  Q.Quu = L.Luu + BtWB8.template topRows<kNu<Nq>>();
-  Q.Quu.diagonal().array() += w.preg;
   detail::gemm16x16_padded<Nq, false>(Z, detail::transposed16(L.At), Q.R.data());  // At's padding rows are zero
 }
 
@@ -544,10 +548,9 @@ bool FddpSolver<Nq>::compute_gains(int t, const ActionValue& Q) noexcept {
   if (w.box && w.is_feasible) return compute_box_gains(t, Q);
   const auto i = static_cast<std::size_t>(t);
   PolicyBuffer<Nq>& pol = w.policy[1 - w.active];
-  detail::Ldlt<Nq> f;
-  if (!detail::ldlt(Q.Quu, f)) return false;
+  if (!Q.factorised) return false;  // not positive definite (factorised by compute_action_value)
   MatrixU<Nq> Hinv;
-  detail::ldlt_inverse(f, Hinv);
+  detail::ldlt_inverse(Q.f, Hinv);
   pol.k[i].noalias() = Hinv.lazyProduct(w.Qu[i]);
   detail::gemm16xu<Nq, kNu<Nq>, false>(Q.Qxu, detail::col_major(Hinv.data(), kNu<Nq>), pol.Kt[i].data());
   return true;
