@@ -27,10 +27,12 @@ void gravity_and_ee(CodeWriter& w, const KinematicTree& t) {
   }
 }
 
+// The node routine puts d tau/dv, gravity and the end effector right after the factorisation of M at
+// every lane width (with four lanes too since M^-1 is in packs: bench/README.md).
 void node_body(CodeWriter& w, const EmitContext& ctx) {
   w.line("detail::LanePass d;");
   passes::forward_dynamics_derivatives(w, "out.ddq", "out.dddq_dq", "out.dddq_dv", "out.Minv",
-                                       [&](CodeWriter& cw) { gravity_and_ee(cw, ctx.tree); }, ctx.lane_width >= 8);
+                                       [&](CodeWriter& cw) { gravity_and_ee(cw, ctx.tree); }, true);
 }
 
 }  // namespace

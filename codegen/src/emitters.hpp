@@ -86,8 +86,9 @@ void local_frame_rnea(CodeWriter& w, const KinematicTree& t, bool with_a, const 
 // Inside a function with q, v, tau and `detail::LanePass d`: ddq, its partials and M^-1 into the named
 // outputs (emit_lane_passes.cpp). `independent` (may be empty) emits work that reads d after the forward
 // pass but needs no joint accelerations. With `overlap` it and d tau/dv come right after the factorisation
-// of M, so that they run during its chain of divisions (faster with 8-lane packs, where one pack holds
-// the iiwa; slower with 4 lanes: bench/README.md), else after the partials.
+// of M, so that they run during its chain of divisions (faster in the node routine at both lane widths,
+// and in aba_derivatives with 8-lane packs, where one pack holds the iiwa: bench/README.md), else after
+// the partials.
 void forward_dynamics_derivatives(CodeWriter& w, const std::string& ddq, const std::string& dq, const std::string& dv,
                                   const std::string& Minv, const std::function<void(CodeWriter&)>& independent, bool overlap);
 }  // namespace passes
