@@ -58,16 +58,17 @@ if(NOT IIWA_SANITIZE STREQUAL "")
   set(IIWA_STATIC_APPS OFF)
 endif()
 
+# /usr/bin/python3 owns Debian's python3-* packages (matplotlib, protobuf); both passed on to the ISA
+# paths' sub-build, so set before it.
+set(IIWA_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with Debian's python3-* packages")
+set(IIWA_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared CACHE PATH "The read-only shared/ folder (reference data)")
+
 # The programs' ISA paths (avx512 and avx2 in one binary, chosen at start-up): cmake/isa_paths.cmake.
 include(cmake/isa_paths.cmake)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-
-# /usr/bin/python3 owns Debian's python3-* packages (matplotlib, protobuf).
-set(IIWA_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with Debian's python3-* packages")
-set(IIWA_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared CACHE PATH "The read-only shared/ folder (reference data)")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
