@@ -58,8 +58,9 @@ constexpr double frame_time_s(const Frame& f, BitRates r = kBusRates) noexcept {
 // The frames on the bus in one control period of a bus of N drives, worst case: the cyclic traffic
 // (SYNC, the N feedback TPDOs, the command frame of command_len(N) bytes) and the heartbeats (each drive
 // sends its own in its SYNC slot, node n at the counters = n mod 8: at most one per period up to eight
-// drives, ceil(N / 8) beyond, when the heartbeat time is at least 8 periods; bus_load_budget: any). The services of at most 8 bytes are classic frames (CiA 301, for classic
-// masters), the PDOs CAN FD. kCycleFrames, kLayouts: the iiwa's seven drives.
+// drives, ceil(N / 8) beyond, when the heartbeat time is at least 8 periods; bus_load_budget: any). The
+// services of at most 8 bytes are classic frames (CiA 301, for classic masters), the PDOs CAN FD.
+// kCycleFrames, kLayouts: the iiwa's seven drives.
 struct CycleFrame {
   const char* name = "";
   int len = 0;
@@ -99,10 +100,13 @@ inline constexpr CycleFrame kEmcyFrame{"EMCY 0x080 + n (classic; an event)", kEm
 constexpr double frame_time_s(const CycleFrame& f, BitRates r = kBusRates) noexcept {
   return f.per_cycle * frame_time_s(f.fd ? fd_frame_bits(f.len) : classic_frame_bits(f.len), r);
 }
-constexpr double cycle_bus_time_s(int drives, BitRates r = kBusRates) noexcept {
+constexpr double cycle_bus_time_s(const std::array<CycleFrame, 4>& frames, BitRates r = kBusRates) noexcept {
   double t = 0.0;
-  for (const CycleFrame& f : cycle_frames(drives)) t += frame_time_s(f, r);
+  for (const CycleFrame& f : frames) t += frame_time_s(f, r);
   return t;
+}
+constexpr double cycle_bus_time_s(int drives, BitRates r = kBusRates) noexcept {
+  return cycle_bus_time_s(cycle_frames(drives), r);
 }
 constexpr double cycle_bus_time_s(BitRates r = kBusRates) noexcept { return cycle_bus_time_s(kNumDrives, r); }
 constexpr double cycle_bus_load(double period_s, int drives, BitRates r = kBusRates) noexcept {
@@ -114,10 +118,7 @@ constexpr double cycle_bus_load(double period_s, BitRates r = kBusRates) noexcep
 // The worst-case load of one period of `period_s` on a bus of `drives` drives whose heartbeat time is
 // `heartbeat_ms` (the master's report: any control period).
 constexpr double bus_load_budget(double period_s, int drives, int heartbeat_ms, BitRates r = kBusRates) noexcept {
-  double t = 0.0;
-  for (const CycleFrame& f : cycle_frames(drives, heartbeats_per_period(drives, period_s, heartbeat_ms)))
-    t += frame_time_s(f, r);
-  return t / period_s;
+  return cycle_bus_time_s(cycle_frames(drives, heartbeats_per_period(drives, period_s, heartbeat_ms)), r) / period_s;
 }
 // The load of a period in which one EMCY is sent as well.
 constexpr double cycle_bus_load_with_emcy(double period_s, int drives, BitRates r = kBusRates) noexcept {
