@@ -23,9 +23,10 @@ struct HilRun {
   fs::path out;
 };
 
-HilRun hil(const std::string& name, const std::string& args) {
+// env: assignments put before the command (NAME=value ...).
+HilRun hil(const std::string& name, const std::string& args, const std::string& env = "") {
   const fs::path out = fs::path(HIL_TEST_DIR) / name;
-  const auto r = run_command(std::string(HIL_RUN) + " --build " HIL_BUILD_DIR " --out " + out.string() + " " + args);
+  const auto r = run_command(env + " " + HIL_RUN + " --build " HIL_BUILD_DIR " --out " + out.string() + " " + args);
   return {r.exit_code, r.output, out};
 }
 
@@ -48,6 +49,13 @@ TEST(HilFaults, MissingKernelImage) {
   const HilRun r = hil("fault-no-kernel", "--kernel /nonexistent/vmlinux --steps kernel");
   EXPECT_NE(r.exit_code, 0);
   expect_has(r, "kernel image /nonexistent/vmlinux missing");
+  expect_no_qemu_left(r);
+}
+
+TEST(HilFaults, UnknownAcceleratorIsRefused) {
+  const HilRun r = hil("fault-accel", "--steps kernel", "HIL_ACCEL=xen");
+  EXPECT_NE(r.exit_code, 0);
+  expect_has(r, "HIL_ACCEL must be auto, kvm or tcg (got 'xen')");
   expect_no_qemu_left(r);
 }
 

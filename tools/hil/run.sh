@@ -6,9 +6,9 @@
 #      (steps/tcg_slowdown.sh --reference), and (step 3) the binaries' SHA-256;
 #   3. the initramfs (mkinitramfs.sh): busybox, bash, the static binaries, the tools with their
 #      libraries, the modules, the plan;
-#   4. qemu-system-x86_64 (KVM where /dev/kvm is usable, else TCG) boots it; the guest runs the plan
-#      (run-plan.sh) and writes its results into OUT/guest through a 9p share, one folder per step;
-#      the serial console goes to OUT/console.log;
+#   4. qemu-system-x86_64 (KVM where it boots this kernel, else TCG; HIL_ACCEL) boots it; the guest
+#      runs the plan (run-plan.sh) and writes its results into OUT/guest through a 9p share, one
+#      folder per step; the serial console goes to OUT/console.log;
 #   5. the jitter step's raw histograms are reduced here (compare_cyclictest.sh --reduce-only), and
 #      OUT/summary.json = the guest's summary + boot time, accelerator, wall time, host-side checks.
 # Exit 0 iff every step passed and the summary has every key; otherwise non-zero with the step and the
@@ -49,6 +49,7 @@ while [[ $# -gt 0 ]]; do
 done
 [[ "$timeout_s" =~ ^[1-9][0-9]*$ ]] || die "--timeout must be a positive number of seconds"
 case "$inject" in ""|hang|panic|module:?*) ;; *) die "--inject must be hang, panic or module:NAME" ;; esac
+case "${HIL_ACCEL:-auto}" in auto|kvm|tcg) ;; *) die "HIL_ACCEL must be auto, kvm or tcg (got '$HIL_ACCEL')" ;; esac
 t0=$(date +%s.%N)
 elapsed() { awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
 
@@ -106,7 +107,39 @@ fi
 # on the instructions executed, so the plan's verdicts are the same on a loaded CI machine. The price:
 # one host thread, and qemu's icount does not bring up a second vCPU (the kernel hangs in SMP boot),
 # so the guest has one CPU. With KVM the guest runs in real time on 2 vCPUs.
-if [[ -r /dev/kvm && -w /dev/kvm ]]; then accel=(-accel kvm -cpu host); accel_name=kvm; smp=${smp:-2}
+# KVM only where it runs this kernel: a /dev/kvm that opens and creates VMs can still hang a Linux
+# guest before its first console line (seen under nested virtualisation). The probe boots the kernel
+# alone (no initramfs) with KVM: usable if it reaches its root-mount panic within HIL_KVM_PROBE_S
+# seconds (default 10; about 1 s on a working host). The verdict is kept in BUILD/hil/kvm-probe for this
+# boot of the host and this kernel image. HIL_ACCEL=kvm|tcg forces the choice (kvm: refused when the
+# probe fails).
+kvm_runs_kernel() {
+  [[ -r /dev/kvm && -w /dev/kvm ]] || { kvm_why="/dev/kvm is not there or not readable and writable"; return 1; }
+  local limit="${HIL_KVM_PROBE_S:-10}" cache="$build/hil/kvm-probe" log="$out/work/kvm-probe.log" key verdict
+  [[ "$limit" =~ ^[1-9][0-9]*$ ]] || die "HIL_KVM_PROBE_S must be a positive number of seconds"
+  key="$(cat /proc/sys/kernel/random/boot_id 2>/dev/null) $(stat -c '%s %Y' "$KERNEL_IMAGE") $KERNEL_IMAGE"
+  if [[ -s "$cache" && "$(head -n 1 "$cache")" == "$key" ]]; then
+    verdict="$(sed -n 2p "$cache")"
+  else
+    : >"$log"
+    timeout -s KILL "$limit" setpriv --pdeathsig KILL -- qemu-system-x86_64 -M pc -accel kvm -cpu host -smp 1 -m 256 \
+      -nodefaults -no-reboot -display none -serial "file:$log" -kernel "$KERNEL_IMAGE" \
+      -append "console=ttyS0 panic=-1" >"$out/work/kvm-probe.out" 2>&1 || true
+    if grep -q 'Kernel panic' "$log"; then verdict=ok
+    else verdict="a KVM guest of this kernel printed $(wc -c <"$log") bytes and did not reach its root mount within $limit s"; fi
+    mkdir -p "$build/hil" && printf '%s\n%s\n' "$key" "$verdict" >"$cache.$$" && mv -f "$cache.$$" "$cache"
+  fi
+  [[ "$verdict" == ok ]] && return 0
+  kvm_why="/dev/kvm is there, but $verdict ($cache)"
+  return 1
+}
+kvm_why=""
+case "${HIL_ACCEL:-auto}" in
+  auto) if kvm_runs_kernel; then use_kvm=1; else use_kvm=0; echo "hil: not using KVM: $kvm_why; TCG instead" >&2; fi ;;
+  kvm) kvm_runs_kernel || die "HIL_ACCEL=kvm, but KVM cannot run the guest: $kvm_why"; use_kvm=1 ;;
+  tcg) use_kvm=0 ;;
+esac
+if (( use_kvm )); then accel=(-accel kvm -cpu host); accel_name=kvm; smp=${smp:-2}
 else accel=(-accel tcg,thread=single -cpu max -icount "shift=${HIL_ICOUNT_SHIFT:-0},sleep=off"); accel_name=tcg-icount; smp=${smp:-1}; fi
 console="$out/console.log"
 : >"$console"
