@@ -63,6 +63,8 @@ endif()
 set(IIWA_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter with Debian's python3-* packages")
 set(IIWA_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared CACHE PATH "The read-only shared/ folder (reference data)")
 
+# The compiler of the generated dynamics (clang++ where the project's is GCC), also passed to the sub-build.
+include(cmake/dynamics_compiler.cmake)
 # The programs' ISA paths (avx512 and avx2 in one binary, chosen at start-up): cmake/isa_paths.cmake.
 include(cmake/isa_paths.cmake)
 

@@ -32,11 +32,16 @@ set(IIWA_AVX512_BUILD ${CMAKE_BINARY_DIR}/isa-avx512)
 
 if(IIWA_ISA_PATHS_ACTIVE)
   include(ExternalProject)
+  set(iiwa_dynamics_cxx_arg project)  # the main build's choice of compiler for the generated dynamics
+  if(IIWA_DYNAMICS_LAUNCHER)
+    set(iiwa_dynamics_cxx_arg ${IIWA_DYNAMICS_CXX_USED})
+  endif()
   ExternalProject_Add(iiwa_isa_avx512
     SOURCE_DIR ${CMAKE_SOURCE_DIR}
     BINARY_DIR ${IIWA_AVX512_BUILD}
     CMAKE_ARGS -DIIWA_ISA=x86-64-v4 -DIIWA_ISA_CORE=avx512 -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
                -DIIWA_PYTHON=${IIWA_PYTHON} -DIIWA_SHARED_DIR=${IIWA_SHARED_DIR}
+               -DIIWA_DYNAMICS_CXX=${iiwa_dynamics_cxx_arg}
                -DIIWA_CODEGEN_COMMAND=${CMAKE_BINARY_DIR}/bin/robot-codegen
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON)  # after robot-codegen: CMakeLists.txt adds the dependency

@@ -6,6 +6,7 @@ set -euo pipefail
 
 packages=(
   cmake g++ make pkg-config                      # toolchain
+  clang                                          # the generated dynamics (codegen/README.md: compiler)
   libeigen3-dev                                  # fixed-size linear algebra (hot path)
   liburdfdom-dev liburdfdom-headers-dev libtinyxml2-dev libconsole-bridge-dev   # the generator's URDF input
   libyaml-cpp-dev                                # robot and task configs
@@ -24,7 +25,7 @@ packages=(
 )
 
 # `make fuzz` also needs clang's libFuzzer and sanitizer runtimes.
-[[ "${1:-}" == fuzz ]] && packages+=(clang libclang-rt-14-dev)
+[[ "${1:-}" == fuzz ]] && packages+=(libclang-rt-14-dev)
 
 # Node.js and npm for the independent EDS parser (npm canopen, below): Debian's nodejs and npm, unless a
 # node with its npm is already there (NodeSource's nodejs package ships npm and conflicts with Debian's).
