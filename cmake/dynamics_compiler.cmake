@@ -5,8 +5,8 @@
 # warnings, -Werror), and the rest of the project, the solver included, stays GCC's.
 #
 # IIWA_DYNAMICS_CXX: a clang++ to use, or "project" for the project's compiler. Empty (the default): clang++
-# where found and the project's compiler is GCC; a sanitizer or fuzz build always uses the project's (its
-# runtime instruments every object alike). The ISA paths' sub-build gets the resolved choice.
+# where found and the project's compiler is GCC, except in a sanitizer or fuzz build, which keeps the
+# project's (its runtime instruments every object alike). The ISA paths' sub-build gets the resolved choice.
 set(IIWA_DYNAMICS_CXX "" CACHE STRING "Compiler of the generated dynamics: a clang++, 'project', or empty (clang++ where found)")
 set(IIWA_DYNAMICS_LAUNCHER "")
 set(IIWA_DYNAMICS_CXX_USED "${CMAKE_CXX_COMPILER}")
