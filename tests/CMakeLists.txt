@@ -1,6 +1,18 @@
 # The test suite (make test): GoogleTest binaries registered with CTest.
 include(GoogleTest)
 
+# The tests that load the whole host (faults.reduced: three SCHED_FIFO processes per trial; wcet.smoke:
+# stress-ng on the other CPUs) claim every CPU but one (PROCESSORS; CTest caps it at -j) and the lock of
+# the two-process tests (RESOURCE_LOCK rt_programs): beside them runs at most one other test, never
+# another real-time one. Their COST starts them while the kernel fetch and hil.plan hold the other slot:
+# the VM's one busy qemu thread, which SCHED_FIFO preempts and whose guest clock counts instructions.
+# Without the VM tests (-LE hil) the test beside them is an ordinary one.
+cmake_host_system_information(RESULT iiwa_host_cpus QUERY NUMBER_OF_LOGICAL_CORES)
+math(EXPR IIWA_WHOLE_HOST_PROCESSORS "${iiwa_host_cpus} - 1")
+if(IIWA_WHOLE_HOST_PROCESSORS LESS 1)
+  set(IIWA_WHOLE_HOST_PROCESSORS 1)
+endif()
+
 add_library(test_support STATIC support/alloc_counter.cpp)
 target_include_directories(test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 

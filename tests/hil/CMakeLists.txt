@@ -12,9 +12,9 @@
 #                  cause and leaves no qemu running
 # Each qemu is one busy host thread (TCG with instruction-counted guest time, so a second host core busy
 # with an ordinary test, another VM or the two-process program tests does not change what the guest
-# measures) and has its own output folder: the VM tests run beside the others, never beside the tests that
-# load the whole host (the fault campaign and the WCET run are RUN_SERIAL). hil.plan has the highest COST
-# after the kernel fetch, so that it starts first.
+# measures) and has its own output folder: the VM tests run beside the others, the tests that load the
+# whole host included (the fault campaign and the WCET run: every CPU but one, tests/CMakeLists.txt).
+# hil.plan has the highest COST after the kernel fetch, so that it starts first.
 set(HIL_TEST_DIR ${CMAKE_BINARY_DIR}/hil-test)
 add_test(NAME hil.kernel COMMAND ${CMAKE_SOURCE_DIR}/tools/hil/fetch-kernel.sh ${CMAKE_BINARY_DIR}/hil/kernel)
 set_tests_properties(hil.kernel PROPERTIES LABELS hil TIMEOUT 600 COST 20000 FIXTURES_SETUP hil_kernel)

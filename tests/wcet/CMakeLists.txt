@@ -12,4 +12,6 @@ gtest_discover_tests(test_wcet_bounds TEST_PREFIX wcet.)
 # condition at N = 30 and writes the report; the figures of so few samples mean nothing (label wcet).
 add_test(NAME wcet.smoke COMMAND ${CMAKE_SOURCE_DIR}/tools/wcet/run.sh --bin ${CMAKE_BINARY_DIR}/bin
   --out ${CMAKE_CURRENT_BINARY_DIR}/smoke --horizons 30 --scale 0.01 --warmup 5 --no-callgrind)
-set_tests_properties(wcet.smoke PROPERTIES LABELS wcet RUN_SERIAL TRUE TIMEOUT 240)
+# stress-ng loads the other CPUs: every CPU but one and the rt_programs lock (tests/CMakeLists.txt).
+set_tests_properties(wcet.smoke PROPERTIES LABELS wcet TIMEOUT 240 COST 4000
+  PROCESSORS ${IIWA_WHOLE_HOST_PROCESSORS} RESOURCE_LOCK rt_programs)
