@@ -288,7 +288,7 @@ Status FddpSolver<Nq>::compute_direction(bool recalc) noexcept {
 // The step lengths 1, 1/2, ..., 1/512 until one is accepted. Returns the last finite trial (or an empty
 // one) and counts the non-finite trials.
 template <int Nq>
-FddpSolver<Nq>::Trial FddpSolver<Nq>::line_search(int& non_finite) noexcept {
+typename FddpSolver<Nq>::Trial FddpSolver<Nq>::line_search(int& non_finite) noexcept {
   FddpWorkspace<Nq>& w = *ws_;
   PhaseTimer timer(w.options.measure_phases, w.info.line_search_us);
   const bool linearise = rollout_linearises();
@@ -328,7 +328,7 @@ bool FddpSolver<Nq>::rollout_linearises() const noexcept {
 // tryStep: the rollout with step length alpha, its cost reduction dV against the expected one dVexp, and
 // the acceptance test.
 template <int Nq>
-FddpSolver<Nq>::Trial FddpSolver<Nq>::try_step(double alpha, bool linearise) noexcept {
+typename FddpSolver<Nq>::Trial FddpSolver<Nq>::try_step(double alpha, bool linearise) noexcept {
   FddpWorkspace<Nq>& w = *ws_;
   const SolverOptions& o = w.options;
   Trial t;

@@ -144,7 +144,7 @@ struct FddpWorkspace {
   bool has_deadline = false;
   std::chrono::steady_clock::time_point deadline{};
   bool cut = false;
-  FddpSolver<Nq>::NodeHook node_hook = nullptr;
+  typename FddpSolver<Nq>::NodeHook node_hook = nullptr;
   void* node_hook_user = nullptr;
 
   // The derivative phase's node pass (node_pass.cpp): the robot, each node's sums, the optional worker
