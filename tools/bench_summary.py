@@ -3,10 +3,13 @@
 this machine kind: bench/anchors.json, from ../shared/PERFORMANCE.md) and the speed targets of the
 project, each with its verdict, for each ISA path of the deployable iiwa-bench (cmake/isa_paths.cmake).
 
-Usage: /usr/bin/python3 tools/bench_summary.py [--anchors ANCHORS_JSON]
+Usage: /usr/bin/python3 tools/bench_summary.py [--anchors ANCHORS_JSON] [--machine OSLAT_JSON]
            --path avx512 GOOGLE_BENCHMARK_JSON [...] [--path avx2 GOOGLE_BENCHMARK_JSON [...]]
-A file list without --path is judged by the avx512 path's targets."""
+A file list without --path is judged by the avx512 path's targets. --machine: rt-tests' oslat --json on the
+benchmarks' CPU; each p99 target then shows how many ticks of that p50 the CPU's own stalls alone push past
+it."""
 import json
+import math
 import os
 import sys
 
@@ -116,7 +119,42 @@ def robot_table(rows, robots):
         print(f"{robot:8s} {ours:19.0f} {ref if ref else '-':>13} {ratio} {node_ns} {tick_us} {rel}")
 
 
-def tick_table(rows, crocoddyl, targets):
+def cpu_stalls_of(oslat):
+    """oslat's --json (one thread): its CPU, seconds, its loop's own period and the largest stall in us, and
+    {us: count} (1-us buckets, the last one holding every longer stall)."""
+    thread = oslat["thread"]["0"]
+    return {"cpu": thread["cpu"], "seconds": thread["duration"], "min_us": thread["min"], "max_us": thread["max"],
+            "histogram": {int(us): n for us, n in thread["histogram"].items()}}
+
+
+def read_stalls(path):
+    try:
+        with open(path) as f:
+            return cpu_stalls_of(json.load(f))
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        sys.exit(f"bench_summary: --machine {path} is not oslat's --json of one thread ({type(e).__name__}: {e})")
+
+
+def stalls_per_s(stalls, at_least_us):
+    """Stalls of at least this many us per second, and longer than oslat's own loop (the last bucket's, if it
+    is beyond oslat's buckets)."""
+    at_least_us = min(max(math.ceil(at_least_us), stalls["min_us"] + 1), max(stalls["histogram"]))
+    return sum(n for us, n in stalls["histogram"].items() if us >= at_least_us) / stalls["seconds"]
+
+
+def stalls_line(stalls):
+    return (f"the CPU's own stalls (oslat, {stalls['seconds']:.0f} s on CPU {stalls['cpu']}): "
+            f"{stalls_per_s(stalls, 10):.0f}/s >= 10 us, {stalls_per_s(stalls, 30):.0f}/s >= 30 us, "
+            f"the longest {stalls['max_us']} us")
+
+
+def stalled_past(stalls, typical_us, target_us):
+    """The share of ticks of typical_us that one stall of the CPU alone makes longer than target_us (stalls
+    as a Poisson stream of oslat's rate)."""
+    return 1.0 - math.exp(-stalls_per_s(stalls, target_us - typical_us) * typical_us * 1e-6)
+
+
+def tick_table(rows, crocoddyl, targets, stalls=None):
     print(f"\n{'benchmark':28s} {'median us':>10s} {'p99 us':>8s} {'target':>16s} {'Crocoddyl us':>13s} {'ratio':>7s}")
     for name, figure, target, _, anchor in targets:
         b = rows.get(name)
@@ -131,6 +169,10 @@ def tick_table(rows, crocoddyl, targets):
         what = ("median" if figure == "median" else "p99") + (f" <= {target:g}" if target else "")
         judged = verdict(ours <= target) if target else ""
         print(f"{short:28s} {median:10.2f} {p99:8.2f} {what:>16s} {ref if ref else '-':>13} {ratio:>7s} {judged}")
+        typical = b.get("p50_us")
+        if stalls and figure == "p99_us" and target and typical and typical < target:
+            print(f"{'':28s} the CPU's stalls alone: {100 * stalled_past(stalls, typical, target):.3g}% of ticks of "
+                  f"p50 {typical:.1f} us past {target:g} us")
     worker_table(rows)
 
 
@@ -180,24 +222,34 @@ def path_files(argv):
     return groups
 
 
+def option(argv, name, default):
+    """(the value after `name`, argv without the two) or (default, argv)."""
+    if name not in argv:
+        return default, argv
+    i = argv.index(name)
+    if i + 1 >= len(argv):
+        sys.exit(f"bench_summary: {name} needs a file\n" + __doc__)
+    return argv[i + 1], argv[:i] + argv[i + 2:]
+
+
 def main(argv):
-    anchors_path = os.path.join(HERE, "..", "bench", "anchors.json")
-    if "--anchors" in argv:
-        i = argv.index("--anchors")
-        anchors_path = argv[i + 1]
-        argv = argv[:i] + argv[i + 2:]
+    anchors_path, argv = option(argv, "--anchors", os.path.join(HERE, "..", "bench", "anchors.json"))
+    machine_path, argv = option(argv, "--machine", None)
     if not argv:
         sys.exit(__doc__)
     with open(anchors_path) as f:
         anchors = json.load(f)
     print(f"anchors: {anchors['source']}")
+    stalls = read_stalls(machine_path) if machine_path else None
+    if stalls:
+        print(stalls_line(stalls))
     for path, files in path_files(argv):
         rows, context = medians(files)
         print(f"\n=== ISA path {path}: {context.get('executable', '?')} (isa {context.get('isa', '?')}, code pages "
               f"{context.get('code_pages', '?')}) on {context.get('host_name', '?')} ({context.get('num_cpus', '?')} CPUs), "
               "medians of the repetitions")
         unit_table(rows, anchors["unit_ns"], UNIT_TARGETS[path])
-        tick_table(rows, anchors["crocoddyl_us"], TICK_TARGETS[path])
+        tick_table(rows, anchors["crocoddyl_us"], TICK_TARGETS[path], stalls)
         cold_table(rows)
         robot_table(rows, anchors.get("robots", {}))
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # make bench-summary: the deployable iiwa-bench (BUILD/bin/iiwa-bench) on each of its ISA paths that this
 # CPU has (--isa avx512, --isa avx2; cmake/isa_paths.cmake), pinned to the last CPU, the routines with 5
-# repetitions and the ticks / cold solves with 3; then tools/bench_summary.py's table per path.
+# repetitions and the ticks / cold solves with 3, after 10 s of oslat on that CPU; then
+# tools/bench_summary.py's table per path.
 # A build without ISA paths (BENCH_ISA=native) runs its one path and is judged by the avx512 bounds.
 set -euo pipefail
 build=${1:?usage: tools/bench_summary.sh BUILD}
@@ -20,7 +21,14 @@ run_path() {  # PATH_NAME ISA_ARGS...
     --benchmark_report_aggregates_only=true --benchmark_format=json >"$d/$name-tick.json" 2>/dev/null
   args+=(--path "$name" "$d/$name-unit.json" "$d/$name-tick.json")
 }
+# The CPU's own stalls first (rt-tests' oslat: a busy loop reading the TSC, 1-us buckets up to 64 us): what
+# the machine alone adds to a tick, beside each p99 target.
 args=()
+if oslat -c "$cpu" -D 10 -b 64 -q --json="$d/oslat.json" >/dev/null 2>"$d/oslat.err"; then
+  args+=(--machine "$d/oslat.json")
+else
+  echo "bench-summary: the CPU's own stalls are not measured (oslat on CPU $cpu: $(head -n1 "$d/oslat.err"))"
+fi
 if "$bench" --version >/dev/null 2>&1 && "$bench" --version | grep -q '^isa paths:'; then
   for path in avx512 avx2; do
     if "$bench" --isa "$path" --version >/dev/null 2>"$d/why"; then

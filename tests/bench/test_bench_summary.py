@@ -30,16 +30,24 @@ ANCHORS = {
 }
 
 
-def summary(benchmarks):
+# oslat --json of 10 s: 1000 stalls of 15 us, 2000 of 40 us, 1000 of 64 us or more, the longest 900 us.
+OSLAT = {"thread": {"0": {"cpu": 1, "duration": 10.0, "min": 1, "max": 900,
+                          "histogram": {"1": 10 ** 9, "15": 1000, "40": 2000, "64": 1000}}}}
+
+
+def summary(benchmarks, machine=None):
     with tempfile.TemporaryDirectory() as d:
-        bench, anchors = os.path.join(d, "b.json"), os.path.join(d, "a.json")
+        bench, anchors, oslat = (os.path.join(d, n) for n in ("b.json", "a.json", "o.json"))
         with open(bench, "w") as f:
             json.dump({"context": {"isa": "avx512 (forced)"}, "benchmarks": benchmarks}, f)
         with open(anchors, "w") as f:
             json.dump(ANCHORS, f)
+        with open(oslat, "w") as f:
+            json.dump(machine, f)
         out = io.StringIO()
         with redirect_stdout(out):
-            bench_summary.main(["--anchors", anchors, "--path", "avx512", bench])
+            bench_summary.main(["--anchors", anchors] + (["--machine", oslat] if machine else []) +
+                               ["--path", "avx512", bench])
         return out.getvalue()
 
 
@@ -80,6 +88,28 @@ class BenchSummary(unittest.TestCase):
         out = summary([median(TICK, 35.0, "us", p99_us=50.0), median("panda/aba_derivatives", 500.0),
                        median(PANDA_TICK, 36.0, "us", p99_us=50.0)])
         self.assertIn("1.029 met", line(out, "panda "))
+
+    def test_cpu_stalls_beside_each_p99_target(self):
+        out = summary([median("mpc_tick_n30", 29.0, "us"), median(TICK, 38.0, "us", p99_us=61.0, p50_us=35.0)],
+                      OSLAT)
+        self.assertIn("(oslat, 10 s on CPU 1): 400/s >= 10 us, 300/s >= 30 us, the longest 900 us", out)
+        # stalls of >= 60 - 35 us: 300/s; a 35-us tick holds one with probability 1 - exp(-300 * 35e-6)
+        self.assertIn("the CPU's stalls alone: 1.04% of ticks of p50 35.0 us past 60 us", out)
+        self.assertEqual(1, out.count("the CPU's stalls alone"))  # not beside the median targets
+        out = summary([median("mpc_feedback_n30", 1.8, "us", p99_us=0.2, p50_us=0.1)], OSLAT)
+        self.assertIn("the CPU's stalls alone: 0.004% of ticks of p50 0.1 us past 1 us", out)  # 400/s * 0.1 us
+        self.assertNotIn("the CPU's", summary([median(TICK, 38.0, "us", p99_us=61.0, p50_us=35.0)]))
+
+    def test_stalls_beyond_the_last_bucket_count_as_the_last_bucket(self):
+        stalls = bench_summary.cpu_stalls_of(OSLAT)
+        self.assertEqual(100.0, bench_summary.stalls_per_s(stalls, 100))
+        self.assertEqual(400.0, bench_summary.stalls_per_s(stalls, 14.5))  # whole buckets from 15 us
+        self.assertEqual(400.0, bench_summary.stalls_per_s(stalls, 0.5))  # not oslat's own 1-us loop
+
+    def test_a_machine_file_that_is_not_oslats_is_named(self):
+        with self.assertRaises(SystemExit) as e:
+            summary([median("mpc_tick_n30", 29.0, "us")], {"thread": {}})
+        self.assertIn("is not oslat's --json of one thread (KeyError", str(e.exception.code))
 
     def test_no_robot_rows_no_robot_table(self):
         self.assertNotIn("node_pass ns", summary([median("mpc_tick_n30", 29.0, "us")]))
